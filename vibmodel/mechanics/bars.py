@@ -1,0 +1,189 @@
+r"""Bars: materials, cross-sections and the cantilever stiffness/flexibility of Appendix A (eqs. 6–9).
+
+A bar's local frame has its origin at the bar's loaded (body-side) end ``start``, ``x`` along the
+bar towards ``end``; the cantilever is clamped at ``x = +L``. ``L`` is the distance between the ends
+unless ``stiffness_length`` overrides it (the paper's *published reading*, method.md §7).
+
+Everything here works on the *symmetric* forms: the bar compliance ``c = h η`` maps ``η F = [m; f]``
+to ``Δ = [θ; δ]``; in global coordinates ``C = T c Tᵀ`` (because ``T⁻¹ = η Tᵀ η``), the congruent
+form of eq. (9) ``K⁻¹ = T h T⁻¹``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .screws import frame_from_x, screw_transform
+
+
+@dataclass(frozen=True)
+class Material:
+    """Isotropic elastic material.
+
+    Attributes
+    ----------
+    E : float
+        Young's modulus, Pa.
+    G : float
+        Shear modulus, Pa (isotropic: ``G = E / (2 (1 + ν))``).
+    name : str
+        Label used in platform files.
+    """
+
+    E: float
+    G: float
+    name: str = "material"
+
+    @classmethod
+    def from_poisson(cls, E: float, nu: float, name: str = "material") -> "Material":
+        """Material with ``G = E / (2 (1 + ν))`` (method.md §10)."""
+        return cls(E=E, G=E / (2.0 * (1.0 + nu)), name=name)
+
+
+@dataclass(frozen=True)
+class Section:
+    """Cross-section properties of a bar.
+
+    Attributes
+    ----------
+    A : float
+        Area, m².
+    Ix : float
+        Torsion constant, m⁴.
+    Iy, Iz : float
+        Second moments about the local y and z axes, m⁴.
+    y : tuple or None
+        Hint for the local y axis (projected orthogonal to the bar); ``None``: ``e_Z × x``.
+    shape : tuple
+        How the section was given, for round-trips: ``("circle", d)``, ``("tube", D, d)``,
+        ``("rectangle", b, h)`` or ``("explicit",)``.
+    """
+
+    A: float
+    Ix: float
+    Iy: float
+    Iz: float
+    y: Optional[tuple] = None
+    shape: tuple = ("explicit",)
+
+    @classmethod
+    def circle(cls, d: float) -> "Section":
+        """Solid circle of diameter ``d``: ``A = πd²/4``, ``Iy = Iz = πd⁴/64``, ``Ix = πd⁴/32``."""
+        return cls(np.pi * d**2 / 4, np.pi * d**4 / 32, np.pi * d**4 / 64, np.pi * d**4 / 64,
+                   shape=("circle", float(d)))
+
+    @classmethod
+    def tube(cls, d_out: float, d_in: float) -> "Section":
+        """Circular tube: ``A = π(D²−d²)/4``, ``I = π(D⁴−d⁴)/64``, ``Ix = 2I``."""
+        i = np.pi * (d_out**4 - d_in**4) / 64
+        return cls(np.pi * (d_out**2 - d_in**2) / 4, 2 * i, i, i, shape=("tube", float(d_out), float(d_in)))
+
+    @classmethod
+    def rectangle(cls, b: float, h: float, y=None) -> "Section":
+        """Rectangle, ``b`` along local y and ``h`` along local z.
+
+        ``Iz = h b³/12``, ``Iy = b h³/12``; torsion constant by the Saint-Venant/Roark
+        approximation ``Ix = a c³ (1/3 − 0.21 (c/a)(1 − c⁴/(12 a⁴)))``, ``a = max(b, h)``, ``c = min``.
+        """
+        a, c = max(b, h), min(b, h)
+        ix = a * c**3 * (1.0 / 3.0 - 0.21 * (c / a) * (1.0 - c**4 / (12.0 * a**4)))
+        return cls(b * h, ix, b * h**3 / 12, h * b**3 / 12, y=None if y is None else tuple(map(float, y)),
+                   shape=("rectangle", float(b), float(h)))
+
+
+def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
+    r"""Symmetric local compliance ``c = h η`` of a cantilever clamped at ``x = +L`` (eqs. 6–7).
+
+    Closed-form inverse of the stiffness of method.md §3, so no matrix is inverted. All arguments
+    broadcast (SI units); returns shape ``(..., 6, 6)`` mapping ``[mx my mz fx fy fz]`` to
+    ``[θx θy θz δx δy δz]``.
+    """
+    E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
+    c = np.zeros(E.shape + (6, 6))
+    EIy, EIz = E * Iy, E * Iz
+    c[..., 0, 0] = L / (G * Ix)                 # θx ← mx (torsion)
+    c[..., 1, 1] = L / EIy                      # θy ← my
+    c[..., 2, 2] = L / EIz                      # θz ← mz
+    c[..., 3, 3] = L / (E * A)                  # δx ← fx (axial)
+    c[..., 4, 4] = L**3 / (3 * EIz)             # δy ← fy
+    c[..., 5, 5] = L**3 / (3 * EIy)             # δz ← fz
+    c[..., 1, 5] = c[..., 5, 1] = L**2 / (2 * EIy)    # x–z bending coupling
+    c[..., 2, 4] = c[..., 4, 2] = -L**2 / (2 * EIz)   # x–y bending coupling
+    return c
+
+
+def local_stiffness(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
+    """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in method.md §3."""
+    E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
+    k = np.zeros(E.shape + (6, 6))
+    EIy, EIz = E * Iy, E * Iz
+    k[..., 3, 0] = G * Ix / L                    # mx ← θx
+    k[..., 0, 3] = E * A / L                     # fx ← δx
+    k[..., 1, 4] = 12 * EIz / L**3               # fy ← δy
+    k[..., 1, 2] = 6 * EIz / L**2                # fy ← θz
+    k[..., 5, 4] = 6 * EIz / L**2                # mz ← δy
+    k[..., 5, 2] = 4 * EIz / L                   # mz ← θz
+    k[..., 2, 5] = 12 * EIy / L**3               # fz ← δz
+    k[..., 2, 1] = -6 * EIy / L**2               # fz ← θy
+    k[..., 4, 5] = -6 * EIy / L**2               # my ← δz
+    k[..., 4, 1] = 4 * EIy / L                   # my ← θy
+    return k
+
+
+@dataclass(frozen=True)
+class Bar:
+    """A massless straight bar from ``start`` (body side, loaded end) to ``end`` (base side).
+
+    Attributes
+    ----------
+    start, end : tuple of 3 floats
+        End points in OXYZ, m.
+    material : Material or None
+        ``None`` only for a rigid bar.
+    section : Section or None
+        ``None`` only for a rigid bar.
+    stiffness_length : float or None
+        Length used in the stiffness (m); ``None``: the geometric length.
+    rigid : bool
+        A rigid bar has zero compliance.
+    """
+
+    start: tuple
+    end: tuple
+    material: Optional[Material] = None
+    section: Optional[Section] = None
+    stiffness_length: Optional[float] = None
+    rigid: bool = False
+
+    @property
+    def length(self) -> float:
+        """Geometric length ``|end − start|``, m."""
+        return float(np.linalg.norm(np.subtract(self.end, self.start)))
+
+    @property
+    def effective_length(self) -> float:
+        """Length used by the stiffness, m (``stiffness_length`` or the geometric length)."""
+        return self.length if self.stiffness_length is None else float(self.stiffness_length)
+
+    def rotation(self) -> np.ndarray:
+        """Local axes ``R = [x y z]`` (columns), ``x`` from ``start`` to ``end``."""
+        hint = None if self.section is None else self.section.y
+        return frame_from_x(np.subtract(self.end, self.start), hint)
+
+    def transform(self) -> np.ndarray:
+        """Screw transform ``T`` of the bar's local frame (origin ``start``), method.md §2."""
+        return screw_transform(self.rotation(), self.start)
+
+    def local_compliance(self) -> np.ndarray:
+        """Symmetric local compliance ``h η`` (eq. 7), zero for a rigid bar."""
+        if self.rigid:
+            return np.zeros((6, 6))
+        s, m = self.section, self.material
+        return local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
+
+    def compliance(self) -> np.ndarray:
+        """Symmetric global compliance ``K⁻¹ η = T (h η) Tᵀ`` at O (eq. 9)."""
+        T = self.transform()
+        return T @ self.local_compliance() @ T.T

@@ -1,0 +1,154 @@
+r"""Kinematic chains: bent-bar compliance (eq. 10), joint release (eq. 12), joint motions (eq. 24).
+
+Numerics (method.md §4). With ``C = Σ C_bar`` the chain's symmetric compliance (``Δ = C ηF`` with
+all joints locked) and ``U`` its released screws, joint equilibrium ``Uᵀ η F = 0`` says that
+``w = ηF`` lies in the orthogonal complement of ``span U``. With ``N`` an orthonormal basis of that
+complement (from an SVD, so redundant joints are handled), eq. (12) becomes the congruent form
+
+    ηK_chain = N (Nᵀ C N)⁻¹ Nᵀ,
+
+which never inverts ``C`` nor adds large and small stiffnesses, so near-rigid chains keep their
+digits. To make "orthogonal" meaningful for mixed rotation/translation screws, the computation is
+done on screws scaled by a characteristic length ``ℓ`` (``D = diag(I, I/ℓ)``); the result is exact
+for any ``ℓ``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+import scipy.linalg as sla
+
+from .bars import Bar
+from .joints import Joint
+
+RANK_TOL = 1e-9
+
+
+def scaling(length: float) -> np.ndarray:
+    """Diagonal ``D = diag(1, 1, 1, 1/ℓ, 1/ℓ, 1/ℓ)`` that makes screws dimensionless (``ℓ`` in m)."""
+    return np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
+
+
+def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
+    """Orthonormal bases ``(range, complement)`` of the columns of ``V`` (6 × n), by SVD."""
+    if V.shape[1] == 0:
+        return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
+    Uu, s, _ = np.linalg.svd(V, full_matrices=True)
+    r = int(np.sum(s > tol * max(1.0, s[0])))
+    return Uu[:, :r], Uu[:, r:]
+
+
+@dataclass(frozen=True)
+class Chain:
+    """A kinematic chain from the solid to the base.
+
+    Attributes
+    ----------
+    name : str
+    bars : tuple of Bar
+        From the body side to the base; the last bar is clamped at its ``end``.
+    joints : tuple of Joint
+        The released joints (any order: in series their motions add).
+    rigid : bool
+        ``True``: all bars rigid; the chain then constrains the solid to its joint motions.
+    """
+
+    name: str
+    bars: tuple
+    joints: tuple = ()
+    rigid: bool = False
+
+    # -- geometry ---------------------------------------------------------------------------
+    def characteristic_length(self) -> float:
+        """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
+        pts = [b.start for b in self.bars] + [b.end for b in self.bars] + [j.at for j in self.joints]
+        return max(1e-3, float(np.max(np.linalg.norm(np.asarray(pts, dtype=float), axis=1)))) if pts else 1.0
+
+    def joint_screws(self) -> np.ndarray:
+        """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""
+        cols = [j.screws() for j in self.joints]
+        return np.hstack(cols) if cols else np.zeros((6, 0))
+
+    def coordinate_labels(self) -> list[str]:
+        """``<chain>.<joint>.<component>`` for every column of :meth:`joint_screws`."""
+        labels = []
+        for i, j in enumerate(self.joints):
+            jn = j.name or f"j{i}"
+            labels += [f"{self.name}.{jn}.{c}" for c in j.coordinate_labels()]
+        return labels
+
+    def coordinate_units(self) -> list[str]:
+        """SI units of :meth:`coordinate_labels`."""
+        return [u for j in self.joints for u in j.coordinate_units()]
+
+    def redundancy(self) -> int:
+        """Number of linearly dependent released screws (0 when the joints are independent)."""
+        U = self.joint_screws()
+        rng, _ = span_basis(scaling(self.characteristic_length())[:, None] * U)
+        return U.shape[1] - rng.shape[1]
+
+    def mobility(self) -> int:
+        """Number of independent platform motions the chain's joints allow (rank of ``U``)."""
+        U = self.joint_screws()
+        return span_basis(scaling(self.characteristic_length())[:, None] * U)[0].shape[1]
+
+    def motion_basis(self) -> np.ndarray:
+        """Orthonormal (in scaled coordinates) basis of ``span U``, returned in unscaled Δ (6 × mobility)."""
+        D = scaling(self.characteristic_length())
+        rng, _ = span_basis(D[:, None] * self.joint_screws())
+        return rng / D[:, None]
+
+    def constraint_basis_scaled(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(D, N)``: scaling and orthonormal complement ``N`` of ``span(D U)`` (6 × (6 − mobility))."""
+        D = scaling(self.characteristic_length())
+        _, N = span_basis(D[:, None] * self.joint_screws())
+        return D, N
+
+    # -- elasticity -------------------------------------------------------------------------
+    def compliance(self) -> np.ndarray:
+        """Symmetric bent-bar compliance ``C = Σ K_bar⁻¹ η`` at O (eq. 10), zero if rigid."""
+        if self.rigid:
+            return np.zeros((6, 6))
+        return sum((b.compliance() for b in self.bars), np.zeros((6, 6)))
+
+    def stiffness(self) -> np.ndarray:
+        """Symmetric released stiffness ``ηK_chain = N (Nᵀ C N)⁻¹ Nᵀ`` (eq. 12), PSD, rank 6 − mobility.
+
+        Raises ``ValueError`` for a rigid chain (it has no finite stiffness).
+        """
+        if self.rigid:
+            raise ValueError(f"chain {self.name!r} is rigid: it has no finite stiffness")
+        D, N = self.constraint_basis_scaled()
+        if N.shape[1] == 0:
+            return np.zeros((6, 6))
+        # ηF = w = D Ñ y with Ñ orthonormal in the scaled space; Δ = C w.
+        B = D[:, None] * N
+        Cr = B.T @ self.compliance() @ B
+        cho = sla.cho_factor(Cr)
+        return B @ sla.cho_solve(cho, B.T)
+
+    def wrench(self, delta) -> np.ndarray:
+        """Wrench ``F = K_chain Δ`` carried by the chain (applied to it by the solid at O; the chain
+        exerts ``−F`` on the solid), force first, N and N·m."""
+        from .screws import ETA
+        return ETA @ (self.stiffness() @ np.asarray(delta, dtype=float))
+
+    def joint_motions(self, delta) -> np.ndarray:
+        """Joint coordinates ``ξ`` for a platform displacement ``Δ`` (eq. 24).
+
+        Solves ``U ξ = Δ − C ηF`` in least squares (minimum norm if joints are redundant); for a
+        rigid chain ``ξ = U⁺ Δ``. Units: rad / m per :meth:`coordinate_labels`.
+        """
+        delta = np.asarray(delta, dtype=float)
+        U = self.joint_screws()
+        if U.shape[1] == 0:
+            return np.zeros(0)
+        if self.rigid:
+            rhs = delta
+        else:
+            rhs = delta - self.compliance() @ (self.stiffness() @ delta)
+        D = scaling(self.characteristic_length())
+        xi, *_ = np.linalg.lstsq(D[:, None] * U, D * rhs, rcond=RANK_TOL)
+        return xi

@@ -1,0 +1,98 @@
+r"""Kinematic joints and the unit screws of the motions they release (method.md §1, eq. 11).
+
+A joint at point ``P`` releasing a rotation about the unit axis ``a`` contributes the displacement
+screw ``[a; P × a]`` at O; a translation along ``a`` contributes ``[0; a]``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional
+
+import numpy as np
+
+from .screws import frame_from_x, unit
+
+#: joint type -> (rotations, translations) it releases
+JOINT_TYPES = {
+    "spherical": (3, 0),
+    "revolute": (1, 0),
+    "prismatic": (0, 1),
+    "cylindrical": (1, 1),
+    "universal": (2, 0),
+    "planar": (1, 2),
+    "clamped": (0, 0),
+}
+
+
+@dataclass(frozen=True)
+class Joint:
+    """A joint of a chain.
+
+    Attributes
+    ----------
+    type : str
+        One of :data:`JOINT_TYPES`.
+    at : tuple of 3 floats
+        A point of the joint (on its axis), m.
+    axes : tuple of 3-tuples
+        Unit directions: spherical — three axes (default the global axes); revolute, prismatic,
+        cylindrical — one ``axis``; universal — two; planar — one (the normal); clamped — none.
+    name : str or None
+        Label used in coordinate names (default ``j<index>`` in its chain).
+    """
+
+    type: str
+    at: tuple
+    axes: tuple = ()
+    name: Optional[str] = None
+
+    def __post_init__(self):
+        if self.type not in JOINT_TYPES:
+            raise ValueError(f"unknown joint type {self.type!r}; expected one of {sorted(JOINT_TYPES)}")
+
+    def screws(self) -> np.ndarray:
+        """Released unit screws at O, shape ``(6, n)`` (eq. 11's ``U_J = T_J u_J``)."""
+        P = np.asarray(self.at, dtype=float)
+        rot, tra = self._directions()
+        cols = [np.concatenate([a, np.cross(P, a)]) for a in rot]
+        cols += [np.concatenate([np.zeros(3), t]) for t in tra]
+        return np.array(cols, dtype=float).T.reshape(6, len(cols))
+
+    def coordinate_labels(self) -> list[str]:
+        """Names of the released coordinates (rad for rotations, m for translations)."""
+        return {
+            "spherical": ["theta_x", "theta_y", "theta_z"],
+            "revolute": ["theta"],
+            "prismatic": ["delta"],
+            "cylindrical": ["theta", "delta"],
+            "universal": ["theta_1", "theta_2"],
+            "planar": ["theta_n", "delta_1", "delta_2"],
+            "clamped": [],
+        }[self.type]
+
+    def coordinate_units(self) -> list[str]:
+        """SI units of :meth:`coordinate_labels`."""
+        return ["rad" if lab.startswith("theta") else "m" for lab in self.coordinate_labels()]
+
+    def _directions(self):
+        axes = [unit(a, f"{self.type} joint axis") for a in self.axes]
+        if self.type == "spherical":
+            return (axes if axes else list(np.eye(3))), []
+        if self.type == "revolute":
+            return axes[:1], []
+        if self.type == "prismatic":
+            return [], axes[:1]
+        if self.type == "cylindrical":
+            return axes[:1], axes[:1]
+        if self.type == "universal":
+            return axes[:2], []
+        if self.type == "planar":
+            R = frame_from_x(axes[0])
+            return [R[:, 0]], [R[:, 1], R[:, 2]]
+        return [], []
+
+    @staticmethod
+    def expected_axes(joint_type: str) -> tuple[int, ...]:
+        """Admissible numbers of axes for a joint type (spherical: 0 or 3)."""
+        return {"spherical": (0, 3), "revolute": (1,), "prismatic": (1,), "cylindrical": (1,),
+                "universal": (2,), "planar": (1,), "clamped": (0,)}[joint_type]

@@ -1,0 +1,190 @@
+r"""The hung solid: assembly of chains (eq. 15), rigid-chain motion space (eqs. 22–25), the model.
+
+``Platform`` is the description (body + chains). ``Platform.model()`` returns a ``Model``: the
+reduced, symmetric mass and stiffness matrices in the generalised coordinates, the map ``U_r`` from
+those coordinates to the platform displacement ``Δ``, and the chain stiffnesses. Analyses
+(modes, statics, state space) are functions of the ``Model`` only.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from ..errors import LockedError
+from .body import Body
+from .chains import RANK_TOL, Chain, scaling, span_basis
+from .screws import ETA
+
+DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
+DELTA_UNITS = ("rad", "rad", "rad", "m", "m", "m")
+WRENCH_LABELS = ("F_X", "F_Y", "F_Z", "M_X", "M_Y", "M_Z")
+WRENCH_UNITS = ("N", "N", "N", "N.m", "N.m", "N.m")
+
+
+@dataclass(frozen=True)
+class Platform:
+    """A rigid solid hung from the base by kinematic chains.
+
+    Attributes
+    ----------
+    body : Body
+    chains : tuple of Chain
+    name : str
+    reading : str
+        ``"consistent"``, ``"published"`` or ``"custom"`` — which reading of the paper built it
+        (method.md §7); informational.
+    """
+
+    body: Body
+    chains: tuple
+    name: str = "platform"
+    reading: str = "custom"
+
+    def characteristic_length(self) -> float:
+        """Largest chain characteristic length, m (scales rotations against translations)."""
+        return max([c.characteristic_length() for c in self.chains] + [1e-3])
+
+    def rigid_chains(self) -> tuple:
+        """The chains flagged rigid."""
+        return tuple(c for c in self.chains if c.rigid)
+
+    def elastic_chains(self) -> tuple:
+        """The elastic chains."""
+        return tuple(c for c in self.chains if not c.rigid)
+
+    def model(self) -> "Model":
+        """Assemble the :class:`Model` (eqs. 15, 22–25)."""
+        return assemble(self)
+
+
+@dataclass(frozen=True)
+class Model:
+    r"""Assembled linear model ``M_r q̈ + K_r q = U_rᵀ η F``, ``Δ = U_r q``.
+
+    Attributes
+    ----------
+    platform : Platform
+    coordinates : tuple of str
+        Names of the generalised coordinates ``q`` (``theta_X … delta_Z`` when all chains are
+        elastic; the rigid chain's joint coordinates with one rigid chain; ``q1 …`` with several).
+    units : tuple of str
+        SI units of ``coordinates``.
+    U : ndarray (6, n)
+        ``Δ = U q``: identity (all elastic) or the rigid-chain motion basis ``U_r`` (eq. 22).
+    mass : ndarray (n, n)
+        ``U_rᵀ ηM U_r`` (symmetric positive definite), kg, kg·m, kg·m².
+    stiffness : ndarray (n, n)
+        ``U_rᵀ ηK U_r`` with ``ηK = Σ_elastic ηK_chain`` (symmetric PSD), SI.
+    eta_M, eta_K : ndarray (6, 6)
+        Full symmetric screw matrices at O (``ηK`` of the elastic chains only).
+    chain_stiffness : tuple of ndarray
+        ``ηK_chain`` of each chain in platform order (``None`` for rigid chains).
+    mechanism : ndarray (6, k)
+        Basis (in Δ) of the zero-stiffness motions left free by all chains together.
+    """
+
+    platform: Platform
+    coordinates: tuple
+    units: tuple
+    U: np.ndarray
+    mass: np.ndarray
+    stiffness: np.ndarray
+    eta_M: np.ndarray
+    eta_K: np.ndarray
+    chain_stiffness: tuple
+    mechanism: np.ndarray
+
+    @property
+    def dof(self) -> int:
+        """Number of generalised coordinates."""
+        return len(self.coordinates)
+
+    @property
+    def situation(self) -> str:
+        """``"all elastic"``, ``"rigid chain <name>"`` or ``"rigid chains <names>"``."""
+        rig = [c.name for c in self.platform.rigid_chains()]
+        if not rig:
+            return "all elastic"
+        return ("rigid chain " if len(rig) == 1 else "rigid chains ") + ", ".join(rig)
+
+    @property
+    def mechanism_dof(self) -> int:
+        """Number of independent zero-stiffness motions."""
+        return self.mechanism.shape[1]
+
+    def generalized_load(self, wrench) -> np.ndarray:
+        """``U_rᵀ η F`` for a wrench ``F = [F; M]`` at O (N, N·m) — eqs. (23), (25)."""
+        return self.U.T @ (ETA @ np.asarray(wrench, dtype=float))
+
+    def modes(self, **kwargs):
+        """Eigenpulsations and mode shapes; see :func:`vibmodel.analysis.modes.modes`."""
+        from ..analysis.modes import modes
+        return modes(self, **kwargs)
+
+    def static(self, wrench):
+        """Static response to a wrench at O; see :func:`vibmodel.analysis.statics.static`."""
+        from ..analysis.statics import static
+        return static(self, wrench)
+
+    def dynamic_matrix(self) -> np.ndarray:
+        """Coefficient matrix ``M_r⁻¹ K_r`` of ``q̈ + M_r⁻¹ K_r q = …`` (Appendix C), by a solve."""
+        return np.linalg.solve(self.mass, self.stiffness)
+
+
+def intersect_motion_spaces(chains, length: float) -> np.ndarray:
+    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains`` (method.md §5)."""
+    D = scaling(length)
+    constraints = [span_basis(D[:, None] * c.joint_screws())[1] for c in chains]
+    if not constraints:
+        return np.eye(6)
+    Nall = np.hstack(constraints)
+    if Nall.shape[1] == 0:
+        return np.eye(6)
+    _, s, Vt = np.linalg.svd(Nall.T, full_matrices=True)
+    r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
+    basis = Vt[r:].T
+    return basis / D[:, None]
+
+
+def _rigid_coordinates(platform: Platform, length: float):
+    rigid = platform.rigid_chains()
+    if not rigid:
+        return np.eye(6), DELTA_LABELS, DELTA_UNITS
+    if len(rigid) == 1 and rigid[0].redundancy() == 0:
+        c = rigid[0]
+        U = c.joint_screws()
+        labels, units = tuple(c.coordinate_labels()), tuple(c.coordinate_units())
+    else:
+        U = intersect_motion_spaces(rigid, length)
+        labels = tuple(f"q{i + 1}" for i in range(U.shape[1]))
+        units = tuple("1" for _ in labels)
+    if U.shape[1] == 0:
+        names = ", ".join(c.name for c in rigid)
+        raise LockedError(f"the rigid chain(s) {names} leave the solid no admissible motion: it is locked")
+    return U, labels, units
+
+
+def assemble(platform: Platform) -> Model:
+    """Build the :class:`Model` of ``platform`` (eqs. 15, 22–25).
+
+    Raises
+    ------
+    LockedError
+        If the rigid chains leave no admissible motion.
+    """
+    length = platform.characteristic_length()
+    eta_M = platform.body.mass_matrix()
+    chain_K = tuple(None if c.rigid else c.stiffness() for c in platform.chains)
+    eta_K = sum((k for k in chain_K if k is not None), np.zeros((6, 6)))
+    eta_K = 0.5 * (eta_K + eta_K.T)
+    U, labels, units = _rigid_coordinates(platform, length)
+    mechanism = intersect_motion_spaces(platform.chains, length) if platform.chains else np.eye(6)
+    Mr = U.T @ eta_M @ U
+    Kr = U.T @ eta_K @ U
+    Mr, Kr = 0.5 * (Mr + Mr.T), 0.5 * (Kr + Kr.T)
+    U = np.array(U, dtype=float)
+    for a in (U, Mr, Kr, eta_M, eta_K, mechanism):
+        a.setflags(write=False)
+    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism)

@@ -1,0 +1,103 @@
+r"""Screw algebra: skew matrices, the screw transform ``T`` and the reciprocal-product matrix ``η``.
+
+Conventions (stated once, asserted in the tests):
+
+* a small **displacement screw** at a point is ``Δ = [θX θY θZ δX δY δZ]`` — rotation first (rad, m);
+* a **wrench** at a point is ``F = [FX FY FZ MX MY MZ]`` — force first (N, N·m);
+* the work of ``F`` on ``Δ`` is ``Fᵀ η Δ`` with ``η = [[0, I3], [I3, 0]]`` (method.md §2);
+* a local frame with origin ``r`` and axes the columns of ``R`` maps local screws (either kind)
+  to global ones at ``O`` by ``T = [[R, 0], [skew(r) R, R]]``.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
+ETA.setflags(write=False)
+
+
+def skew(r) -> np.ndarray:
+    """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``."""
+    r = np.asarray(r, dtype=float)
+    z = np.zeros_like(r[..., 0])
+    return np.stack(
+        [
+            np.stack([z, -r[..., 2], r[..., 1]], axis=-1),
+            np.stack([r[..., 2], z, -r[..., 0]], axis=-1),
+            np.stack([-r[..., 1], r[..., 0], z], axis=-1),
+        ],
+        axis=-2,
+    )
+
+
+def screw_transform(R, r) -> np.ndarray:
+    """Screw transform ``T = [[R, 0], [skew(r) R, R]]`` of a frame at ``r`` with axes ``R`` (method.md §2).
+
+    Maps a screw written in the local frame (rotation/force first) to the same screw at the global
+    origin ``O``. Works on stacks: ``R`` of shape ``(..., 3, 3)``, ``r`` of shape ``(..., 3)``.
+    """
+    R = np.asarray(R, dtype=float)
+    r = np.asarray(r, dtype=float)
+    GR = skew(r) @ R
+    Z = np.zeros_like(R)
+    top = np.concatenate([R, Z], axis=-1)
+    bottom = np.concatenate([GR, R], axis=-1)
+    return np.concatenate([top, bottom], axis=-2)
+
+
+def screw_transform_inverse(R, r) -> np.ndarray:
+    """Inverse of :func:`screw_transform`, ``T⁻¹ = [[Rᵀ, 0], [-Rᵀ skew(r), Rᵀ]]`` (closed form, no solve)."""
+    R = np.asarray(R, dtype=float)
+    Rt = np.swapaxes(R, -1, -2)
+    Z = np.zeros_like(Rt)
+    top = np.concatenate([Rt, Z], axis=-1)
+    bottom = np.concatenate([-Rt @ skew(r), Rt], axis=-1)
+    return np.concatenate([top, bottom], axis=-2)
+
+
+def translate_displacement(delta, point) -> np.ndarray:
+    """Displacement ``[θ; δ_P]`` of the point ``P = point`` from the screw ``Δ = [θ; δ_O]`` at O.
+
+    ``δ_P = δ_O + θ × P`` (the rigid-body field). Returns a 6-vector (rotation first).
+    """
+    delta = np.asarray(delta, dtype=float)
+    th, d = delta[..., :3], delta[..., 3:]
+    return np.concatenate([th, d + np.cross(th, np.asarray(point, dtype=float))], axis=-1)
+
+
+def point_wrench(force, point, moment=None) -> np.ndarray:
+    """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27)."""
+    f = np.asarray(force, dtype=float)
+    m = np.cross(np.asarray(point, dtype=float), f)
+    if moment is not None:
+        m = m + np.asarray(moment, dtype=float)
+    return np.concatenate([f, m])
+
+
+def unit(v, name: str = "vector") -> np.ndarray:
+    """Normalise ``v``; raise ``ValueError`` naming ``name`` if it is zero or not finite."""
+    v = np.asarray(v, dtype=float).reshape(3)
+    n = float(np.linalg.norm(v))
+    if not np.isfinite(n) or n == 0.0:
+        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v.tolist()}")
+    return v / n
+
+
+def frame_from_x(x, y_hint=None) -> np.ndarray:
+    """Right-handed rotation ``R = [x y z]`` with first axis along ``x``.
+
+    ``y`` is ``y_hint`` projected orthogonal to ``x``; without a hint it is ``e_Z × x`` (horizontal,
+    so a sloping bar gets a horizontal local y), or ``e_Y`` projected when ``x ∥ e_Z``.
+    """
+    x = unit(x, "bar axis")
+    if y_hint is None:
+        y = np.cross([0.0, 0.0, 1.0], x)
+        if np.linalg.norm(y) < 1e-9:
+            y = np.array([0.0, 1.0, 0.0]) - x[1] * x
+    else:
+        y = np.asarray(y_hint, dtype=float) - np.dot(y_hint, x) * x
+        if np.linalg.norm(y) < 1e-9 * max(1.0, float(np.linalg.norm(y_hint))):
+            raise ValueError(f"local y axis {list(map(float, y_hint))} is parallel to the bar axis {x.tolist()}")
+    y = y / np.linalg.norm(y)
+    z = np.cross(x, y)
+    return np.column_stack([x, y, z])
