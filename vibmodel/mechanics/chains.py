@@ -14,7 +14,8 @@ for any ``ℓ``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass
 from typing import Optional
 
 import numpy as np
@@ -24,6 +25,12 @@ from .bars import Bar
 from .joints import Joint
 
 RANK_TOL = 1e-9
+
+
+def signal_name(text: str) -> str:
+    """``text`` with every character outside ``[A-Za-z0-9_]`` replaced by ``_`` (a valid signal name)."""
+    out = re.sub(r"[^A-Za-z0-9_]", "_", text)
+    return out if out and not out[0].isdigit() else f"_{out}"
 
 
 def scaling(length: float) -> np.ndarray:
@@ -72,11 +79,15 @@ class Chain:
         return np.hstack(cols) if cols else np.zeros((6, 0))
 
     def coordinate_labels(self) -> list[str]:
-        """``<chain>.<joint>.<component>`` for every column of :meth:`joint_screws`."""
+        """``<chain>_<joint>_<component>`` for every column of :meth:`joint_screws`.
+
+        Names are made of letters, digits and ``_`` only, so they are valid python-control and
+        FMI signal names (python-control reserves ``.`` for subsystem paths).
+        """
         labels = []
         for i, j in enumerate(self.joints):
             jn = j.name or f"j{i}"
-            labels += [f"{self.name}.{jn}.{c}" for c in j.coordinate_labels()]
+            labels += [signal_name(f"{self.name}_{jn}_{c}") for c in j.coordinate_labels()]
         return labels
 
     def coordinate_units(self) -> list[str]:

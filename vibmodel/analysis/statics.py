@@ -1,0 +1,75 @@
+r"""Statics (eqs. 20–22): ``K_r q = U_rᵀ η F``, ``Δ = U_r q``; chain wrenches and joint motions."""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..errors import InputError, MechanismError
+from ..mechanics.platform import DELTA_LABELS, Model
+from ..mechanics.screws import ETA
+
+
+@dataclass(frozen=True)
+class StaticResult:
+    """Static response to a wrench at O.
+
+    Attributes
+    ----------
+    delta : ndarray (6,)
+        Platform displacement ``[θ; δ]`` at O (rad, m).
+    coordinates : ndarray (n,)
+        Generalised coordinates ``q`` (eq. 20).
+    chain_wrenches : dict
+        Chain name → wrench ``[F; M]`` at O carried by each elastic chain (N, N·m); with rigid
+        chains, ``"rigid"`` → their total reaction ``F − Σ F_elastic`` (eq. 16).
+    joint_motions : dict
+        Chain name → joint coordinates ``ξ`` (eq. 24), in the chain's coordinate order.
+    """
+
+    delta: np.ndarray
+    coordinates: np.ndarray
+    chain_wrenches: dict
+    joint_motions: dict
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary."""
+        return {
+            "delta": dict(zip(DELTA_LABELS, map(float, self.delta))),
+            "coordinates": [float(v) for v in self.coordinates],
+            "chain_wrenches": {k: [float(x) for x in v] for k, v in self.chain_wrenches.items()},
+            "joint_motions": {k: [float(x) for x in v] for k, v in self.joint_motions.items()},
+        }
+
+
+def static(model: Model, wrench) -> StaticResult:
+    """Static displacement under the wrench ``F = [FX FY FZ MX MY MZ]`` at O (eqs. 20–22).
+
+    Raises
+    ------
+    MechanismError
+        If the model has zero-stiffness motions (they are named in the message).
+    InputError
+        If ``wrench`` is not 6 finite numbers.
+    """
+    F = np.asarray(wrench, dtype=float)
+    if F.shape != (6,) or not np.all(np.isfinite(F)):
+        raise InputError("wrench", f"must be 6 finite numbers [FX FY FZ MX MY MZ], got {np.ravel(F).tolist()}")
+    if model.mechanism_dof:
+        free = "; ".join(
+            "[" + ", ".join(f"{lab}={v:+.3g}" for lab, v in zip(DELTA_LABELS, z / np.max(np.abs(z))) if abs(v) > 1e-9) + "]"
+            for z in model.mechanism.T)
+        raise MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
+                             free_motions=np.array(model.mechanism))
+    q = sla.cho_solve(sla.cho_factor(model.stiffness), model.generalized_load(F))
+    delta = model.U @ q
+    wrenches, total = {}, np.zeros(6)
+    for chain, S in zip(model.platform.chains, model.chain_stiffness):
+        if S is not None:
+            wrenches[chain.name] = ETA @ (S @ delta)
+            total += wrenches[chain.name]
+    if model.platform.rigid_chains():
+        wrenches["rigid"] = F - total
+    joints = {c.name: c.joint_motions(delta) for c in model.platform.chains}
+    return StaticResult(delta, q, wrenches, joints)

@@ -1,0 +1,282 @@
+r"""Model → ``control.StateSpace`` with named signals (design.md "Signals").
+
+The second-order equations ``M q̈ + C q̇ + K q = U_rᵀ η B_w u`` (eqs. 17, 25) become
+
+    x = [q; q̇],   A = [[0, I], [−M⁻¹K, −M⁻¹C]],   B = [[0], [M⁻¹ U_rᵀ η B_w]],
+
+with ``M⁻¹`` applied by Cholesky solves. ``B_w`` maps the inputs to the wrench at O: identity for
+``inputs="wrench"`` (``F_X … M_Z``), or one column ``[f; P × f + c]`` per :class:`PointLoad` (eq. 27).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Optional, Sequence
+
+import control
+import numpy as np
+import scipy.linalg as sla
+
+from .errors import InputError
+from .mechanics.platform import DELTA_LABELS, DELTA_UNITS, WRENCH_LABELS, WRENCH_UNITS, Model
+from .mechanics.chains import signal_name
+from .mechanics.screws import ETA, point_wrench, skew, unit
+
+OUTPUT_GROUPS = ("displacement", "rate", "acceleration", "coordinates", "joints", "chain_wrenches")
+
+
+@dataclass(frozen=True)
+class PointLoad:
+    """A named load of unit amplitude applied to the solid at ``point`` along ``direction``.
+
+    Attributes
+    ----------
+    name : str
+        Input name (e.g. ``"F1"``).
+    point : tuple
+        Application point in OXYZ, m.
+    direction : tuple
+        Force direction (normalised); the input is the force magnitude in N.
+    moment : tuple or None
+        Optional couple direction (N·m per unit input) added to the force.
+    """
+
+    name: str
+    point: tuple
+    direction: tuple
+    moment: Optional[tuple] = None
+
+    def wrench(self) -> np.ndarray:
+        """Wrench at O per unit input (eq. 27)."""
+        return point_wrench(unit(self.direction, f"load {self.name} direction"), self.point, self.moment)
+
+
+@dataclass(frozen=True)
+class PointOutput:
+    """A named point of the solid whose displacement (and rate/acceleration) is an output."""
+
+    name: str
+    point: tuple
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Viscous damping description.
+
+    Attributes
+    ----------
+    kind : {"none", "modal", "rayleigh"}
+    zeta : tuple
+        Modal damping ratios (one value for all modes, or one per mode, descending order).
+    alpha, beta : float
+        Rayleigh coefficients: ``C = α M + β K`` (1/s and s).
+    """
+
+    kind: str = "none"
+    zeta: tuple = ()
+    alpha: float = 0.0
+    beta: float = 0.0
+
+
+def paper_point_loads(l: float) -> tuple:
+    """The paper's three point loads (eq. 27): ``F1`` along X at A1, ``F2`` along Y at A2, ``F3`` along Z at A3."""
+    from .presets.paper import paper_points
+    pts = paper_points(l)
+    return (
+        PointLoad("F1", tuple(pts[0][0]), (1.0, 0.0, 0.0)),
+        PointLoad("F2", tuple(pts[1][0]), (0.0, 1.0, 0.0)),
+        PointLoad("F3", tuple(pts[2][0]), (0.0, 0.0, 1.0)),
+    )
+
+
+def parse_damping(damping) -> Damping:
+    """Normalise ``damping``: ``None``, a float ζ, a sequence of ζ, ``("rayleigh", α, β)``, a dict or a Damping."""
+    if damping is None:
+        return Damping()
+    if isinstance(damping, Damping):
+        d = damping
+    elif isinstance(damping, dict):
+        if "alpha" in damping or "beta" in damping:
+            d = Damping("rayleigh", (), float(damping.get("alpha", 0.0)), float(damping.get("beta", 0.0)))
+        else:
+            z = np.atleast_1d(np.asarray(damping.get("zeta", 0.0), dtype=float))
+            d = Damping("modal", tuple(z))
+    elif isinstance(damping, tuple) and len(damping) == 3 and damping[0] == "rayleigh":
+        d = Damping("rayleigh", (), float(damping[1]), float(damping[2]))
+    else:
+        z = np.atleast_1d(np.asarray(damping, dtype=float))
+        d = Damping("modal", tuple(float(v) for v in z))
+    for i, z in enumerate(d.zeta):
+        if not np.isfinite(z) or z < 0:
+            raise InputError(f"damping.zeta[{i}]", f"must be finite and >= 0, got {z}")
+    for name in ("alpha", "beta"):
+        v = getattr(d, name)
+        if not np.isfinite(v) or v < 0:
+            raise InputError(f"damping.{name}", f"must be finite and >= 0, got {v}")
+    return d
+
+
+def damping_matrix(model: Model, damping) -> np.ndarray:
+    r"""Symmetric damping matrix ``C`` in the generalised coordinates.
+
+    Modal: ``C = M Φ diag(2 ζ_k p_k) Φᵀ M`` with mass-normalised ``Φ`` (so mode k has ratio ζ_k);
+    Rayleigh: ``C = α M + β K``.
+    """
+    d = parse_damping(damping)
+    n = model.dof
+    if d.kind == "none":
+        return np.zeros((n, n))
+    if d.kind == "rayleigh":
+        return d.alpha * model.mass + d.beta * model.stiffness
+    md = model.modes()
+    z = np.asarray(d.zeta, dtype=float)
+    if z.size == 1:
+        z = np.full(n, z[0])
+    if z.size != n:
+        raise InputError("damping.zeta", f"needs 1 or {n} values (one per mode), got {z.size}")
+    MPhi = model.mass @ md.shapes
+    C = MPhi @ np.diag(2 * z * md.eigenpulsations) @ MPhi.T
+    return 0.5 * (C + C.T)
+
+
+def input_matrix(model: Model, inputs) -> tuple[np.ndarray, list[str], list[str]]:
+    """``(B_w, names, units)``: wrench at O per unit of each input (6 × n_inputs)."""
+    if isinstance(inputs, str):
+        if inputs != "wrench":
+            raise InputError("inputs", f"must be 'wrench' or a list of PointLoad, got {inputs!r}")
+        return np.eye(6), list(WRENCH_LABELS), list(WRENCH_UNITS)
+    loads = list(inputs)
+    if not loads:
+        raise InputError("inputs", "must not be empty")
+    cols, names, units = [], [], []
+    for i, ld in enumerate(loads):
+        if not isinstance(ld, PointLoad):
+            raise InputError(f"inputs[{i}]", f"must be a PointLoad, got {type(ld).__name__}")
+        cols.append(ld.wrench())
+        names.append(ld.name)
+        units.append("N")
+    if len(set(names)) != len(names):
+        raise InputError("inputs", f"input names must be unique, got {names}")
+    return np.column_stack(cols), names, units
+
+
+def joint_motion_matrix(model: Model, chain_index: int) -> np.ndarray:
+    """Linear map ``Δ → ξ`` of a chain's joint coordinates (eq. 24), shape (n_joint, 6)."""
+    chain = model.platform.chains[chain_index]
+    return np.column_stack([chain.joint_motions(e) for e in np.eye(6)]) if chain.joint_screws().shape[1] \
+        else np.zeros((0, 6))
+
+
+def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), damping=None,
+               points: Sequence[PointOutput] = ()) -> control.StateSpace:
+    r"""Continuous-time state space of the hung solid with named signals.
+
+    Parameters
+    ----------
+    model : Model
+    inputs : "wrench" or sequence of PointLoad
+        ``"wrench"``: the 6 components ``F_X F_Y F_Z M_X M_Y M_Z`` of the wrench at O (N, N·m).
+    outputs : sequence of str
+        Groups among ``"displacement"`` (``theta_X … delta_Z``, rad / m), ``"rate"`` (``*_dot``),
+        ``"acceleration"`` (``*_ddot``, with the ``D`` feedthrough), ``"coordinates"`` (the
+        generalised coordinates ``q``), ``"joints"`` (every chain's joint motions, eq. 24) and
+        ``"chain_wrenches"`` (each elastic chain's wrench ``K_chain Δ``, force first).
+    damping : None, float, sequence, dict or Damping
+        ``None``: undamped (the paper). A float ζ or one ζ per mode: modal damping. ``{"alpha":…,
+        "beta":…}`` or ``("rayleigh", α, β)``: Rayleigh damping.
+    points : sequence of PointOutput
+        Extra outputs: displacement ``<name>_dX …`` (m) and, if ``"rate"`` is requested,
+        velocity ``<name>_vX …`` (m/s) of named points of the solid.
+
+    Returns
+    -------
+    control.StateSpace
+        States ``q`` then ``q̇`` (names ``<coordinate>`` and ``<coordinate>_dot``).
+    """
+    if not isinstance(model, Model):
+        raise InputError("model", f"must be a vibmodel Model, got {type(model).__name__}")
+    outputs = [outputs] if isinstance(outputs, str) else list(outputs)
+    for i, g in enumerate(outputs):
+        if g not in OUTPUT_GROUPS:
+            raise InputError(f"outputs[{i}]", f"unknown output group {g!r}; expected one of {list(OUTPUT_GROUPS)}")
+    n = model.dof
+    M, K = model.mass, model.stiffness
+    C = damping_matrix(model, damping)
+    Bw, in_names, _ = input_matrix(model, inputs)
+    cho = sla.cho_factor(M)
+    Minv = lambda X: sla.cho_solve(cho, X)  # noqa: E731 — solves, never an inverse
+    G = model.U.T @ ETA @ Bw                 # generalised load per input, eq. (25)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv(K), -Minv(C)]])
+    B = np.vstack([np.zeros((n, Bw.shape[1])), Minv(G)])
+    U = np.asarray(model.U)
+    Z = np.zeros((6, n))
+    rows_C, rows_D, names = [], [], []
+    ni = Bw.shape[1]
+
+    def add(Cq, Cv, Dm, labels):
+        rows_C.append(np.hstack([Cq, Cv]))
+        rows_D.append(Dm)
+        names.extend(labels)
+
+    for g in outputs:
+        if g == "displacement":
+            add(U, Z, np.zeros((6, ni)), DELTA_LABELS)
+        elif g == "rate":
+            add(Z, U, np.zeros((6, ni)), [f"{s}_dot" for s in DELTA_LABELS])
+        elif g == "acceleration":
+            add(U @ A[n:, :n], U @ A[n:, n:], U @ B[n:], [f"{s}_ddot" for s in DELTA_LABELS])
+        elif g == "coordinates":
+            add(np.eye(n), np.zeros((n, n)), np.zeros((n, ni)), list(model.coordinates))
+        elif g == "joints":
+            for ci, chain in enumerate(model.platform.chains):
+                J = joint_motion_matrix(model, ci)
+                if J.shape[0]:
+                    add(J @ U, np.zeros((J.shape[0], n)), np.zeros((J.shape[0], ni)),
+                        [f"joint_{lab}" for lab in chain.coordinate_labels()])
+        elif g == "chain_wrenches":
+            for chain, Sk in zip(model.platform.chains, model.chain_stiffness):
+                if Sk is None:
+                    continue
+                W = ETA @ Sk @ U
+                add(W, np.zeros((6, n)), np.zeros((6, ni)), [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS])
+    for p in points:
+        P = np.asarray(p.point, dtype=float)
+        # δ_P = δ_O + θ × P = δ_O − skew(P) θ
+        Tp = np.hstack([-skew(P), np.eye(3)]) @ U
+        add(Tp, np.zeros((3, n)), np.zeros((3, ni)), [f"{p.name}_d{a}" for a in "XYZ"])
+        if "rate" in outputs:
+            add(np.zeros((3, n)), Tp, np.zeros((3, ni)), [f"{p.name}_v{a}" for a in "XYZ"])
+    if not rows_C:
+        raise InputError("outputs", "must request at least one output")
+    if len(set(names)) != len(names):
+        raise InputError("outputs", "duplicate output names; check point names")
+    states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates]
+    return control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=in_names, outputs=names,
+                      states=states, name=signal_name(model.platform.name))
+
+
+def signal_units(model: Model, sys: control.StateSpace) -> dict:
+    """Units of every input, output and state of a system built by :func:`statespace` (for FMUs)."""
+    units = dict(zip(WRENCH_LABELS, WRENCH_UNITS))
+    units.update(dict(zip(DELTA_LABELS, DELTA_UNITS)))
+    for s, u in zip(DELTA_LABELS, DELTA_UNITS):
+        units[f"{s}_dot"] = f"{u}/s"
+        units[f"{s}_ddot"] = f"{u}/s2"
+    for c, u in zip(model.coordinates, model.units):
+        units[c] = u
+        units[f"{c}_dot"] = "1/s" if u == "1" else f"{u}/s"
+    for chain in model.platform.chains:
+        for lab, u in zip(chain.coordinate_labels(), chain.coordinate_units()):
+            units[f"joint_{lab}"] = u
+        for s, u in zip(WRENCH_LABELS, WRENCH_UNITS):
+            units[signal_name(f"{chain.name}_{s}")] = u
+    out = {}
+    for name in list(sys.input_labels) + list(sys.output_labels) + list(sys.state_labels):
+        if name in units:
+            out[name] = units[name]
+        elif name.endswith(("_dX", "_dY", "_dZ")):
+            out[name] = "m"
+        elif name.endswith(("_vX", "_vY", "_vZ")):
+            out[name] = "m/s"
+        elif name in sys.input_labels:
+            out[name] = "N"
+    return out
