@@ -1,0 +1,56 @@
+"""The ``vibmodel`` command line.
+
+Every sub-command lives in a module of :mod:`vibmodel.commands` that exposes
+``register(subparsers)``; this file only dispatches and turns input errors into one line on
+stderr with exit status 2 (never a traceback).
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+
+from .errors import InputError, LockedError, MechanismError, VibmodelError
+
+#: modules that register sub-commands, in help order
+COMMAND_MODULES = (
+    "vibmodel.commands.core",
+    "vibmodel.commands.demo",
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse's own convention)
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every registered sub-command."""
+    parser = _Parser(prog="vibmodel", description="Vibrations of a rigid solid hung by kinematic chains.")
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMAND_MODULES:
+        importlib.import_module(name).register(sub)
+    return parser
+
+
+def main(argv=None) -> int:
+    """Entry point of the console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (InputError, MechanismError, LockedError) as exc:
+        print(f"vibmodel {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except VibmodelError as exc:
+        print(f"vibmodel {args.command}: error: {exc}", file=sys.stderr)
+        return 2
+    except FileNotFoundError as exc:
+        print(f"vibmodel {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""Sub-commands of the ``vibmodel`` CLI; each module exposes ``register(subparsers)``."""
