@@ -338,3 +338,67 @@ def test_locked_platform_and_published_reading():
     doc["chains"][0]["bars"][0]["stiffness_length"] = 0.2
     with pytest.raises(NotImplementedError):
         fe.platform_stiffness(doc)
+
+
+def test_strut_in_series_with_cantilever_internal_spin():
+    """S-bar-S-bar-clamped: the first bar spins freely (internal zero-energy mode) and
+    is an axial strut in series with the cantilever's force-only compliance at B."""
+    E, G, d1, d2 = 2.1e11, 8e10, 0.004, 0.02
+    A, B, C = np.array([0.1, 0.0, 0.0]), np.array([0.3, 0.05, -0.35]), np.array([0.2, 0.1, -0.6])
+    doc = _doc([{"joints": [{"type": "spherical", "at": A.tolist()},
+                            {"type": "spherical", "at": B.tolist()}],
+                 "bars": [{"from": A.tolist(), "to": B.tolist(), "material": "steel",
+                           "section": {"circle": d1}},
+                          {"from": B.tolist(), "to": C.tolist(), "material": "steel",
+                           "section": {"circle": d2}}]}])
+    K = fe.platform_stiffness(doc)["chains"][0]["K"]
+    L1, L2 = np.linalg.norm(B - A), np.linalg.norm(C - B)
+    n = (B - A) / L1
+    x = (C - B) / L2
+    y = _unit(np.cross([0.0, 0.0, 1.0], x))
+    lam = np.vstack([x, y, np.cross(x, y)])
+    I2 = math.pi * d2**4 / 64
+    k = _tip_stiffness_local(L2, E, G, math.pi * d2**2 / 4, 2 * I2, I2, I2)
+    L6 = np.zeros((6, 6))
+    L6[:3, :3] = lam
+    L6[3:, 3:] = lam
+    h = np.linalg.inv(L6.T @ k @ L6)[:3, :3]  # translation under a pure force at B
+    flex = L1 / (E * math.pi * d1**2 / 4) + n @ h @ n
+    w = np.concatenate([n, np.cross(A, n)])
+    assert rel_diff_K(K, np.outer(w, w) / flex, 1.0) < 1e-10
+
+
+def test_joint_releases_add_up():
+    a = _unit([0.3, -0.2, 1.0])
+    A, B, C = [0.2, 0.0, 0.0], [0.3, 0.1, -0.4], [0.1, 0.0, -0.7]
+
+    def chain(joints):
+        return {"joints": joints,
+                "bars": [{"from": A, "to": B, "material": "steel", "section": {"circle": 0.01}},
+                         {"from": B, "to": C, "material": "steel", "section": {"circle": 0.01}}]}
+
+    k_cyl = fe.chain_stiffness(chain([{"type": "cylindrical", "at": B, "axis": a.tolist()}]),
+                               _doc([])["materials"])
+    k_sum = fe.chain_stiffness(chain([{"type": "revolute", "at": B, "axis": a.tolist()},
+                                      {"type": "prismatic", "at": B, "axis": (-a).tolist()}]),
+                               _doc([])["materials"])
+    assert rel_diff_K(k_cyl, k_sum, 1.0) < 1e-12
+    with pytest.raises(ValueError):
+        fe.chain_stiffness(chain([{"type": "spherical", "at": [9.0, 9.0, 9.0]}]),
+                           _doc([])["materials"])
+
+
+def test_paper_doc_geometry():
+    l = 0.3
+    doc = fe.paper_doc(l, (0.01, 0.02, 0.03), rigid_chain=2)
+    assert [c["rigid"] for c in doc["chains"]] == [False, True, False]
+    for ch in doc["chains"]:
+        A, B = (np.array(p) for p in (ch["bars"][0]["from"], ch["bars"][0]["to"]))
+        C = np.array(ch["bars"][1]["to"])
+        assert math.isclose(np.linalg.norm(A[:2]), l / 2) and A[2] == 0
+        assert math.isclose(np.linalg.norm(B - A), 2 * l)
+        assert math.isclose(np.linalg.norm(C - B), l)
+        assert math.isclose(np.linalg.norm(C[:2]), l)
+        cosang = (A - B) @ (C - B) / (2 * l * l)
+        assert math.isclose(cosang, -0.5, abs_tol=1e-12)  # interior angle 120 deg
+    assert np.allclose(doc["body"]["inertia"], [10 * l**2 / 32, 10 * l**2 / 32, 10 * l**2 / 16])
