@@ -402,3 +402,40 @@ def test_paper_doc_geometry():
         cosang = (A - B) @ (C - B) / (2 * l * l)
         assert math.isclose(cosang, -0.5, abs_tol=1e-12)  # interior angle 120 deg
     assert np.allclose(doc["body"]["inertia"], [10 * l**2 / 32, 10 * l**2 / 32, 10 * l**2 / 16])
+
+
+def _random_chain(rng):
+    """A random 1-3-bar chain without internal zero-energy modes (OpenSees-solvable):
+    spherical or universal or revolute at the platform, clamped in between, and a
+    clamped / prismatic / cylindrical base; joint axes orthogonal (one frame)."""
+    nb = int(rng.integers(1, 4))
+    pts = [rng.uniform(-0.3, 0.3, 3) * [1, 1, 0.1]]
+    for _ in range(nb):
+        pts.append(pts[-1] + rng.uniform(-0.3, 0.3, 3) + [0, 0, -0.3])
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    top = rng.choice(["spherical", "universal", "revolute", "clamped"])
+    base = rng.choice(["clamped", "prismatic", "cylindrical"])
+    joints = []
+    if top == "spherical":
+        joints.append({"type": "spherical", "at": pts[0].tolist()})
+    elif top == "universal":
+        joints.append({"type": "universal", "at": pts[0].tolist(),
+                       "axes": [q[:, 0].tolist(), q[:, 1].tolist()]})
+    elif top == "revolute":
+        joints.append({"type": "revolute", "at": pts[0].tolist(), "axis": q[:, 2].tolist()})
+    if base != "clamped":
+        joints.append({"type": base, "at": pts[-1].tolist(), "axis": q[:, 1].tolist()})
+    secs = [{"circle": 0.01}, {"tube": [0.02, 0.015]},
+            {"rectangle": [0.02, 0.01], "y": rng.normal(size=3).tolist()},
+            {"A": 1e-4, "Ix": 2e-9, "Iy": 1e-9, "Iz": 3e-9}]
+    bars = [{"from": pts[i].tolist(), "to": pts[i + 1].tolist(),
+             "material": str(rng.choice(["steel", "alu"])),
+             "section": secs[int(rng.integers(len(secs)))]} for i in range(nb)]
+    return {"joints": joints, "bars": bars}
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_random_chains_fe_vs_opensees(seed):
+    rng = np.random.default_rng(seed)
+    doc = _doc([_random_chain(rng) for _ in range(4)])
+    _compare(doc)
