@@ -139,10 +139,21 @@ def mixed_doc():
 
 
 # ----------------------------------------------------------------------------- FE vs OpenSees
-ops_mod = pytest.importorskip("reference.opensees_platform")
+try:  # only the cross-checks need OpenSeesPy (system libblas3); closed-form tests do not
+    import openseespy.opensees  # noqa: F401
+
+    from reference import opensees_platform as ops_mod
+except ImportError:  # pragma: no cover
+    ops_mod = None
 
 
 def _compare(doc, tol=AGREE):
+    if ops_mod is None:
+        pytest.skip("openseespy not available")
+    return _compare_engines(doc, tol)
+
+
+def _compare_engines(doc, tol):
     a = fe.platform_stiffness(doc)
     b = ops_mod.platform_stiffness(doc)
     lc = a["length_scale"]
