@@ -1,0 +1,201 @@
+"""Validated, immutable description of an LTI model to export (no FMI details)."""
+from __future__ import annotations
+
+import hashlib
+import uuid
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ._units import derivative_unit, parse_unit
+
+
+@dataclass(frozen=True)
+class Variable:
+    """One FMI variable of the exported model.
+
+    ``kind`` is one of ``time``, ``input``, ``output``, ``state``, ``derivative``,
+    ``start``; ``index`` is the position within its kind; ``vr`` the value reference.
+    """
+
+    name: str
+    kind: str
+    index: int
+    vr: int
+    unit: str | None
+    description: str | None
+    start: float | None = None
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """Everything the exporter needs, validated.
+
+    Matrices are read-only float64 arrays; names are unique.
+    """
+
+    model_name: str
+    model_identifier: str
+    description: str | None
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    x0: np.ndarray
+    variables: tuple[Variable, ...]
+    token: bytes
+
+    @property
+    def nx(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def nu(self) -> int:
+        return self.B.shape[1]
+
+    @property
+    def ny(self) -> int:
+        return self.C.shape[0]
+
+    @property
+    def guid(self) -> str:
+        """The FMI 2 GUID / FMI 3 instantiation token, ``{8-4-4-4-12}``."""
+        return "{" + str(uuid.UUID(bytes=self.token)) + "}"
+
+    def of_kind(self, kind: str) -> tuple[Variable, ...]:
+        return tuple(v for v in self.variables if v.kind == kind)
+
+    def units(self) -> tuple[str, ...]:
+        """Distinct units in order of first use."""
+        seen: dict[str, None] = {}
+        for v in self.variables:
+            if v.unit is not None:
+                seen.setdefault(v.unit, None)
+        return tuple(seen)
+
+
+def _check_text(field: str, value: object) -> str:
+    if not isinstance(value, str):
+        raise ValueError(f"{field}: expected a string, got {type(value).__name__}")
+    for ch in value:
+        if (ord(ch) < 0x20 and ch not in "\t\n\r") or ch in "\ufffe\uffff":
+            raise ValueError(f"{field}: contains the control character {ch!r}, which XML cannot carry")
+    return value
+
+
+def model_identifier_from(name: str) -> str:
+    """A C identifier derived from a model name (used for binary file names)."""
+    ident = "".join(ch if (ch.isascii() and (ch.isalnum() or ch == "_")) else "_" for ch in name)
+    ident = ident.strip("_") or "LTI"
+    if ident[0].isdigit():
+        ident = "m_" + ident
+    return ident[:64]
+
+
+def _matrix(field: str, value: object, shape: tuple[int, int]) -> np.ndarray:
+    arr = np.array(value, dtype=float, copy=True).reshape(shape)
+    bad = np.argwhere(~np.isfinite(arr))
+    if bad.size:
+        i, j = bad[0]
+        raise ValueError(f"{field}: entry ({i}, {j}) is {arr[i, j]!r}; all entries must be finite")
+    arr.setflags(write=False)
+    return arr
+
+
+def build_spec(sys: object, fmi_version: int, model_name: str, start_state: object,
+               units: Mapping[str, str] | None, descriptions: Mapping[str, str] | None,
+               description: str | None) -> ModelSpec:
+    """Validate the public arguments of :func:`fmu.export` into a :class:`ModelSpec`.
+
+    Raises
+    ------
+    ValueError
+        Naming the offending argument or field.
+    """
+    import control
+
+    if not isinstance(sys, control.StateSpace):
+        raise ValueError(f"sys: expected a control.StateSpace, got {type(sys).__name__}")
+    if sys.dt not in (0, None):
+        raise ValueError(f"sys.dt: only continuous-time systems can be exported (dt = {sys.dt!r})")
+    nx, nu, ny = sys.nstates, sys.ninputs, sys.noutputs
+    A = _matrix("sys.A", sys.A, (nx, nx))
+    B = _matrix("sys.B", sys.B, (nx, nu))
+    C = _matrix("sys.C", sys.C, (ny, nx))
+    D = _matrix("sys.D", sys.D, (ny, nu))
+
+    inputs = [_check_text(f"sys.input_labels[{i}]", s) for i, s in enumerate(sys.input_labels)]
+    outputs = [_check_text(f"sys.output_labels[{i}]", s) for i, s in enumerate(sys.output_labels)]
+    states = [_check_text(f"sys.state_labels[{i}]", s) for i, s in enumerate(sys.state_labels)]
+    model_name = _check_text("model_name", model_name)
+    if not model_name.strip():
+        raise ValueError("model_name: must not be empty")
+    if description is not None:
+        _check_text("description", description)
+
+    if start_state is None:
+        x0 = np.zeros(nx)
+    elif isinstance(start_state, Mapping):
+        unknown = sorted(set(start_state) - set(states))
+        if unknown:
+            raise ValueError(f"start_state: unknown state {unknown[0]!r}; states are {states}")
+        x0 = np.array([float(start_state.get(s, 0.0)) for s in states])
+    else:
+        x0 = np.asarray(start_state, dtype=float).ravel()
+        if x0.shape != (nx,):
+            raise ValueError(f"start_state: expected {nx} values, got {x0.size}")
+    if not np.all(np.isfinite(x0)):
+        raise ValueError("start_state: all values must be finite")
+    x0.setflags(write=False)
+
+    signals = inputs + outputs + states
+    units = dict(units or {})
+    descriptions = dict(descriptions or {})
+    for field, mapping in (("units", units), ("descriptions", descriptions)):
+        unknown = sorted(set(mapping) - set(signals), key=str)
+        if unknown:
+            raise ValueError(f"{field}: unknown signal {unknown[0]!r}; signals are {signals}")
+    for name, u in units.items():
+        try:
+            parse_unit(u)
+        except ValueError as exc:
+            raise ValueError(f"units[{name!r}]: {exc}") from None
+    for name, d in descriptions.items():
+        _check_text(f"descriptions[{name!r}]", d)
+
+    variables: list[Variable] = [Variable("time", "time", 0, 0, "s", "Simulation time")]
+    vr = 1
+    for kind, names in (("input", inputs), ("output", outputs), ("state", states)):
+        for i, name in enumerate(names):
+            start = 0.0 if kind == "input" else None
+            variables.append(Variable(name, kind, i, vr, units.get(name), descriptions.get(name), start))
+            vr += 1
+    for i, name in enumerate(states):
+        u = units.get(name)
+        variables.append(Variable(f"der({name})", "derivative", i, vr,
+                                  derivative_unit(u) if u else None, f"time derivative of {name}"))
+        vr += 1
+    for i, name in enumerate(states):
+        variables.append(Variable(f"x0_{name}", "start", i, vr, units.get(name),
+                                  f"start value of {name}", float(x0[i])))
+        vr += 1
+    seen: dict[str, str] = {}
+    for v in variables:
+        if v.name in seen:
+            raise ValueError(f"signal names: {v.name!r} is used twice ({seen[v.name]} and {v.kind}); "
+                             "names of inputs, outputs, states (and der(...), x0_... derived from them) "
+                             "must be unique")
+        seen[v.name] = v.kind
+
+    digest = hashlib.sha256()
+    for part in (str(fmi_version), model_name, description or "", repr(signals), repr(sorted(units.items())),
+                 repr(sorted(descriptions.items()))):
+        digest.update(part.encode("utf-8") + b"\0")
+    for arr in (A, B, C, D, x0):
+        digest.update(np.ascontiguousarray(arr).tobytes() + repr(arr.shape).encode())
+    token = uuid.UUID(bytes=digest.digest()[:16], version=4).bytes
+
+    return ModelSpec(model_name=model_name, model_identifier=model_identifier_from(model_name),
+                     description=description, A=A, B=B, C=C, D=D, x0=x0,
+                     variables=tuple(variables), token=token)

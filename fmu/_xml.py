@@ -1,0 +1,215 @@
+"""modelDescription.xml (FMI 2.0 and 3.0) and buildDescription.xml generation.
+
+Every string is escaped; numbers are written with ``repr`` (round-trip exact).
+"""
+from __future__ import annotations
+
+from typing import Iterable
+
+import numpy as np
+
+from ._spec import ModelSpec, Variable
+from ._units import QUANTITIES, parse_unit
+
+GENERATION_TOOL = "vibmodel fmu exporter"
+LOG_CATEGORIES = (
+    ("logStatusWarning", "Warnings (discarded steps, ignored input derivatives)"),
+    ("logStatusError", "Errors (misuse of the FMI interface)"),
+    ("logCalls", "Every FMI call"),
+)
+RUNTIME_SOURCES = ("lti_core.c", "model_data.c")
+
+
+def escape(text: str) -> str:
+    """Escape a string for use inside a double-quoted XML attribute."""
+    return (text.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;")
+            .replace('"', "&quot;").replace("'", "&apos;").replace("\n", "&#10;")
+            .replace("\r", "&#13;").replace("\t", "&#9;"))
+
+
+def _attrs(pairs: Iterable[tuple[str, object]]) -> str:
+    out = []
+    for key, value in pairs:
+        if value is None:
+            continue
+        if isinstance(value, bool):
+            value = "true" if value else "false"
+        elif isinstance(value, float):
+            value = repr(value)
+        out.append(f'{key}="{escape(str(value))}"')
+    return " ".join(out)
+
+
+def _element(tag: str, pairs: Iterable[tuple[str, object]], indent: int, close: bool = True) -> str:
+    text = _attrs(pairs)
+    return " " * indent + f"<{tag}{' ' + text if text else ''}{'/' if close else ''}>"
+
+
+def type_name(unit: str) -> str:
+    """Name of the declared type used for variables in ``unit``."""
+    return QUANTITIES.get(unit, unit)
+
+
+def source_files(fmi_version: int) -> tuple[str, ...]:
+    return RUNTIME_SOURCES + (f"fmi{fmi_version}_lti.c",)
+
+
+def _dependencies(spec: ModelSpec, var: Variable, initial: bool) -> list[Variable]:
+    """True structural dependencies of an unknown (from the sparsity of A, B, C, D)."""
+    states = spec.of_kind("start" if initial else "state")
+    inputs = spec.of_kind("input")
+    if var.kind == "output":
+        row_x, row_u = spec.C[var.index], spec.D[var.index]
+    elif var.kind == "derivative":
+        row_x, row_u = spec.A[var.index], spec.B[var.index]
+    elif var.kind == "state":
+        return [spec.of_kind("start")[var.index]]
+    else:
+        raise AssertionError(var.kind)
+    deps = [states[j] for j in np.flatnonzero(row_x)] + [inputs[k] for k in np.flatnonzero(row_u)]
+    return sorted(deps, key=lambda v: v.vr)
+
+
+def _unit_definitions(spec: ModelSpec, indent: int) -> list[str]:
+    units = spec.units()
+    if not units:
+        return []
+    lines = [" " * indent + "<UnitDefinitions>"]
+    for u in units:
+        base = parse_unit(u).base_unit_attributes()
+        lines.append(_element("Unit", [("name", u)], indent + 2, close=False))
+        if base:
+            lines.append(_element("BaseUnit", base.items(), indent + 4))
+        lines.append(" " * (indent + 2) + "</Unit>")
+    lines.append(" " * indent + "</UnitDefinitions>")
+    return lines
+
+
+def _causality(var: Variable) -> dict[str, object]:
+    if var.kind == "time":
+        return {"causality": "independent", "variability": "continuous"}
+    if var.kind == "input":
+        return {"causality": "input", "variability": "continuous"}
+    if var.kind == "output":
+        return {"causality": "output", "variability": "continuous", "initial": "calculated"}
+    if var.kind in ("state", "derivative"):
+        return {"causality": "local", "variability": "continuous", "initial": "calculated"}
+    return {"causality": "parameter", "variability": "fixed", "initial": "exact"}
+
+
+def model_description_fmi2(spec: ModelSpec) -> str:
+    """The FMI 2.0 modelDescription.xml of ``spec`` (ME and CS in one FMU)."""
+    index = {v.vr: v.vr + 1 for v in spec.variables}   # 1-based position in ModelVariables
+    common = [("modelIdentifier", spec.model_identifier), ("needsExecutionTool", False),
+              ("canBeInstantiatedOnlyOncePerProcess", False), ("canNotUseMemoryManagementFunctions", False),
+              ("canGetAndSetFMUstate", True), ("canSerializeFMUstate", True),
+              ("providesDirectionalDerivative", True)]
+    files = [_element("File", [("name", f)], 6) for f in source_files(2)]
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             _element("fmiModelDescription", [
+                 ("fmiVersion", "2.0"), ("modelName", spec.model_name), ("guid", spec.guid),
+                 ("description", spec.description), ("generationTool", GENERATION_TOOL),
+                 ("variableNamingConvention", "flat"), ("numberOfEventIndicators", 0)], 0, close=False),
+             _element("ModelExchange", common + [("completedIntegratorStepNotNeeded", True)], 2, close=False),
+             "    <SourceFiles>", *files, "    </SourceFiles>", "  </ModelExchange>",
+             _element("CoSimulation", common + [
+                 ("canHandleVariableCommunicationStepSize", True), ("canInterpolateInputs", True),
+                 ("maxOutputDerivativeOrder", 0), ("canRunAsynchronuously", False)], 2, close=False),
+             "    <SourceFiles>", *files, "    </SourceFiles>", "  </CoSimulation>"]
+    lines += _unit_definitions(spec, 2)
+    units = spec.units()
+    if units:
+        lines.append("  <TypeDefinitions>")
+        for u in units:
+            lines.append(_element("SimpleType", [("name", type_name(u))], 4, close=False))
+            lines.append(_element("Real", [("quantity", QUANTITIES.get(u)), ("unit", u)], 6))
+            lines.append("    </SimpleType>")
+        lines.append("  </TypeDefinitions>")
+    lines.append("  <LogCategories>")
+    lines += [_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES]
+    lines.append("  </LogCategories>")
+    lines.append("  <ModelVariables>")
+    for v in spec.variables:
+        lines.append(f"    <!-- index {index[v.vr]} -->")
+        lines.append(_element("ScalarVariable", [("name", v.name), ("valueReference", v.vr),
+                                                 ("description", v.description), *_causality(v).items()],
+                              4, close=False))
+        real = [("declaredType", type_name(v.unit) if v.unit else None), ("unit", v.unit),
+                ("start", v.start)]
+        if v.kind == "derivative":
+            real.append(("derivative", index[spec.of_kind("state")[v.index].vr]))
+        lines.append(_element("Real", real, 6))
+        lines.append("    </ScalarVariable>")
+    lines.append("  </ModelVariables>")
+    lines.append("  <ModelStructure>")
+
+    def unknown(v: Variable, initial: bool) -> str:
+        deps = " ".join(str(index[d.vr]) for d in _dependencies(spec, v, initial))
+        return _element("Unknown", [("index", index[v.vr]), ("dependencies", deps)], 6)
+
+    for tag, kinds, initial in (("Outputs", ("output",), False), ("Derivatives", ("derivative",), False),
+                                ("InitialUnknowns", ("output", "state", "derivative"), True)):
+        members = [v for v in spec.variables if v.kind in kinds]
+        if members:
+            lines.append(f"    <{tag}>")
+            lines += [unknown(v, initial) for v in members]
+            lines.append(f"    </{tag}>")
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def model_description_fmi3(spec: ModelSpec) -> str:
+    """The FMI 3.0 modelDescription.xml of ``spec`` (ME and CS in one FMU)."""
+    common = [("modelIdentifier", spec.model_identifier), ("needsExecutionTool", False),
+              ("canBeInstantiatedOnlyOncePerProcess", False), ("canGetAndSetFMUState", True),
+              ("canSerializeFMUState", True), ("providesDirectionalDerivatives", True)]
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             _element("fmiModelDescription", [
+                 ("fmiVersion", "3.0"), ("modelName", spec.model_name), ("instantiationToken", spec.guid),
+                 ("description", spec.description), ("generationTool", GENERATION_TOOL),
+                 ("variableNamingConvention", "flat")], 0, close=False),
+             _element("ModelExchange", common + [("needsCompletedIntegratorStep", False)], 2),
+             _element("CoSimulation", common + [
+                 ("canHandleVariableCommunicationStepSize", True), ("maxOutputDerivativeOrder", 0),
+                 ("hasEventMode", False)], 2)]
+    lines += _unit_definitions(spec, 2)
+    units = spec.units()
+    if units:
+        lines.append("  <TypeDefinitions>")
+        lines += [_element("Float64Type", [("name", type_name(u)), ("quantity", QUANTITIES.get(u)),
+                                           ("unit", u)], 4) for u in units]
+        lines.append("  </TypeDefinitions>")
+    lines.append("  <LogCategories>")
+    lines += [_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES]
+    lines.append("  </LogCategories>")
+    lines.append("  <ModelVariables>")
+    states = spec.of_kind("state")
+    for v in spec.variables:
+        attrs = [("name", v.name), ("valueReference", v.vr), ("description", v.description),
+                 *_causality(v).items(), ("declaredType", type_name(v.unit) if v.unit else None),
+                 ("unit", v.unit), ("start", v.start)]
+        if v.kind == "derivative":
+            attrs.append(("derivative", states[v.index].vr))
+        lines.append(_element("Float64", attrs, 4))
+    lines.append("  </ModelVariables>")
+    lines.append("  <ModelStructure>")
+    for tag, kinds, initial in (("Output", ("output",), False),
+                                ("ContinuousStateDerivative", ("derivative",), False),
+                                ("InitialUnknown", ("output", "state", "derivative"), True)):
+        for v in spec.variables:
+            if v.kind in kinds:
+                deps = " ".join(str(d.vr) for d in _dependencies(spec, v, initial))
+                lines.append(_element(tag, [("valueReference", v.vr), ("dependencies", deps)], 4))
+    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def build_description_fmi3(spec: ModelSpec) -> str:
+    """sources/buildDescription.xml for an FMI 3.0 source FMU."""
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             '<fmiBuildDescription fmiVersion="3.0">',
+             _element("BuildConfiguration", [("modelIdentifier", spec.model_identifier)], 2, close=False),
+             '    <SourceFileSet language="C99">']
+    lines += [_element("SourceFile", [("name", f)], 6) for f in source_files(3)]
+    lines += ["    </SourceFileSet>", "  </BuildConfiguration>", "</fmiBuildDescription>", ""]
+    return "\n".join(lines)
