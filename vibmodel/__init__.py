@@ -1,5 +1,27 @@
-"""vibmodel — small vibrations of a rigid solid hung by kinematic chains, in screw coordinates."""
-from .presets.paper import paper_platform
+"""vibmodel — small vibrations of a rigid solid hung by kinematic chains, in screw coordinates.
 
-__all__ = ["paper_platform"]
+Stable public API::
+
+    platform = vibmodel.load("platform.toml")            # or vibmodel.paper_platform(...)
+    model = platform.model()                              # Model: reduced symmetric M, K
+    modes = model.modes()                                 # Modes: eigenpulsations, shapes, blocks
+    result = model.static([FX, FY, FZ, MX, MY, MZ])       # statics, chain wrenches, joint motions
+    sys = vibmodel.statespace(model, inputs="wrench")     # control.StateSpace with named signals
+"""
+from .config import dumps, load, loads, save
+from .errors import InputError, LockedError, MechanismError, VibmodelError
+from .mechanics.bars import Bar, Material, Section
+from .mechanics.body import Body
+from .mechanics.chains import Chain
+from .mechanics.joints import Joint
+from .mechanics.platform import Model, Platform
+from .presets.hexapod import hexapod_platform
+from .presets.paper import paper_platform
+from .statespace import PointLoad, PointOutput, statespace
+
+__all__ = [
+    "load", "loads", "dumps", "save", "paper_platform", "hexapod_platform", "statespace", "PointLoad",
+    "PointOutput", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
+    "InputError", "MechanismError", "LockedError", "VibmodelError",
+]
 __version__ = "0.1.0"

@@ -1,9 +1,11 @@
 r"""Free vibrations: eigenpulsations, mass-normalised shapes, decoupled blocks, degeneracy, mechanisms.
 
-The symmetric generalised eigenproblem ``K_r φ = p² M_r φ`` (eqs. 17–19, 25) is solved with
-LAPACK's symmetric-definite driver. Zero-stiffness motions (mechanisms) are found geometrically —
-as the intersection of all chains' motion spaces — and split off M-orthogonally before the solve,
-so they come out as exact zeros rather than as round-off.
+The symmetric generalised eigenproblem ``K_r φ = p² M_r φ`` (eqs. 17–19, 25) is solved in its
+factored form: with ``K_r = G Gᵀ`` (each chain's factor, see ``Chain.stiffness_factor``) and
+``M_r = L Lᵀ``, the eigenpulsations are the singular values of ``L⁻¹ G`` — computed by a Jacobi
+SVD, which keeps every eigenpulsation to high *relative* accuracy even when one chain is 10¹⁰
+times stiffer than the others (method.md §4, §8). Zero-stiffness motions (mechanisms) are found
+geometrically, as the intersection of all chains' motion spaces, and come out as exact zeros.
 """
 from __future__ import annotations
 
@@ -11,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
 DEGENERACY_RTOL = 1e-6
 COUPLING_RTOL = 1e-9
@@ -134,12 +137,27 @@ def degenerate_groups(values, rtol: float = DEGENERACY_RTOL) -> tuple:
     return tuple(groups)
 
 
-def _mechanism_in_coordinates(model) -> np.ndarray:
-    """Mechanism motions expressed in the generalised coordinates (n × k)."""
-    if model.mechanism_dof == 0:
-        return np.zeros((model.dof, 0))
-    Z, *_ = np.linalg.lstsq(model.U, model.mechanism, rcond=None)
-    return Z
+def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Singular values (descending, length n) and a full orthonormal set of left singular vectors
+    (n × n) of ``W`` (n × r), by LAPACK's preconditioned Jacobi SVD ``dgejsv``, which keeps high
+    relative accuracy for column-graded matrices (Demmel & Veselić 1992; Drmač & Veselić 2008)."""
+    n, r = W.shape
+    if r == 0 or not np.any(W):
+        return np.zeros(n), np.eye(n)
+    if n >= r:
+        sva, u, _, work, _, info = lapack.dgejsv(W)
+        left = u[:, :r]
+    else:
+        sva, _, v, work, _, info = lapack.dgejsv(W.T)
+        left = v
+    if info != 0:  # pragma: no cover - LAPACK failure fallback
+        left, sva, _ = np.linalg.svd(W, full_matrices=False)
+        work = np.ones(2)
+    sigma = sva[: left.shape[1]] * (work[0] / work[1])
+    if left.shape[1] < n:
+        left = np.hstack([left, sla.null_space(left.T)])
+        sigma = np.concatenate([sigma, np.zeros(n - sigma.size)])
+    return sigma, left
 
 
 def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -159,25 +177,20 @@ def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float 
     """
     M, K = model.mass, model.stiffness
     n = model.dof
-    Z = _mechanism_in_coordinates(model)
-    k = Z.shape[1]
+    k = model.mechanism_dof
+    # K = G Gᵀ and M = L Lᵀ: p_j are the singular values of L⁻¹ G, shapes φ = L⁻ᵀ u_j.
+    L = np.linalg.cholesky(M)
+    W = sla.solve_triangular(L, model.stiffness_factor, lower=True)
+    sigma, left = _left_singular(W)
     if k:
-        # M-orthonormal mechanism basis, then its M-orthogonal complement W.
-        Lz = np.linalg.cholesky(Z.T @ M @ Z)
-        Zm = np.linalg.solve(Lz, Z.T).T
-        W = sla.null_space(Zm.T @ M)
-        lam_w, phi_w = sla.eigh(W.T @ K @ W, W.T @ M @ W) if W.shape[1] else (np.zeros(0), np.zeros((0, 0)))
-        lam = np.concatenate([np.clip(lam_w, 0, None), np.zeros(k)])
-        phi = np.hstack([W @ phi_w, Zm])
-    else:
-        lam, phi = sla.eigh(K, M)
-        lam = np.clip(lam, 0, None)
-    order = np.argsort(-lam, kind="stable")
-    lam, phi = lam[order], phi[:, order]
+        sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
+    phi = sla.solve_triangular(L, left, lower=True, trans="T")
+    order = np.argsort(-sigma, kind="stable")
+    sigma, phi = sigma[order], phi[:, order]
     # Deterministic sign: largest component positive.
     signs = np.sign(phi[np.argmax(np.abs(phi), axis=0), np.arange(phi.shape[1])])
     phi = phi * np.where(signs == 0, 1.0, signs)
-    p = np.sqrt(lam)
+    p = sigma
     return Modes(
         eigenpulsations=p,
         shapes=phi,

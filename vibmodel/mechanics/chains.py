@@ -124,21 +124,31 @@ class Chain:
             return np.zeros((6, 6))
         return sum((b.compliance() for b in self.bars), np.zeros((6, 6)))
 
-    def stiffness(self) -> np.ndarray:
-        """Symmetric released stiffness ``ηK_chain = N (Nᵀ C N)⁻¹ Nᵀ`` (eq. 12), PSD, rank 6 − mobility.
+    def stiffness_factor(self) -> np.ndarray:
+        """Factor ``G`` (6 × (6 − mobility)) with ``ηK_chain = G Gᵀ``: ``G = B R⁻¹``, ``BᵀCB = RᵀR``.
 
+        ``B = D N`` spans the wrenches the chain can carry; ``R`` is the Cholesky factor of the
+        compliance it shows to them. Keeping the stiffness factored lets the eigen-solver keep
+        relative accuracy when chains differ in stiffness by many orders of magnitude (method.md §4).
         Raises ``ValueError`` for a rigid chain (it has no finite stiffness).
         """
         if self.rigid:
             raise ValueError(f"chain {self.name!r} is rigid: it has no finite stiffness")
         D, N = self.constraint_basis_scaled()
         if N.shape[1] == 0:
-            return np.zeros((6, 6))
-        # ηF = w = D Ñ y with Ñ orthonormal in the scaled space; Δ = C w.
+            return np.zeros((6, 0))
         B = D[:, None] * N
         Cr = B.T @ self.compliance() @ B
-        cho = sla.cho_factor(Cr)
-        return B @ sla.cho_solve(cho, B.T)
+        R = sla.cholesky(0.5 * (Cr + Cr.T), lower=False)
+        return sla.solve_triangular(R, B.T, trans="T", lower=False).T
+
+    def stiffness(self) -> np.ndarray:
+        """Symmetric released stiffness ``ηK_chain = N (Nᵀ C N)⁻¹ Nᵀ`` (eq. 12), PSD, rank 6 − mobility.
+
+        Raises ``ValueError`` for a rigid chain (it has no finite stiffness).
+        """
+        G = self.stiffness_factor()
+        return G @ G.T
 
     def wrench(self, delta) -> np.ndarray:
         """Wrench ``F = K_chain Δ`` carried by the chain (applied to it by the solid at O; the chain

@@ -83,6 +83,8 @@ class Model:
         ``ηK_chain`` of each chain in platform order (``None`` for rigid chains).
     mechanism : ndarray (6, k)
         Basis (in Δ) of the zero-stiffness motions left free by all chains together.
+    stiffness_factor : ndarray (n, r)
+        ``G_r = U_rᵀ [G_1 G_2 …]`` with ``stiffness = G_r G_rᵀ`` (the chains' factors side by side).
     """
 
     platform: Platform
@@ -95,6 +97,7 @@ class Model:
     eta_K: np.ndarray
     chain_stiffness: tuple
     mechanism: np.ndarray
+    stiffness_factor: np.ndarray
 
     @property
     def dof(self) -> int:
@@ -176,15 +179,16 @@ def assemble(platform: Platform) -> Model:
     """
     length = platform.characteristic_length()
     eta_M = platform.body.mass_matrix()
-    chain_K = tuple(None if c.rigid else c.stiffness() for c in platform.chains)
-    eta_K = sum((k for k in chain_K if k is not None), np.zeros((6, 6)))
-    eta_K = 0.5 * (eta_K + eta_K.T)
+    factors = tuple(None if c.rigid else c.stiffness_factor() for c in platform.chains)
+    chain_K = tuple(None if g is None else g @ g.T for g in factors)
+    G = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
+    eta_K = G @ G.T
     U, labels, units = _rigid_coordinates(platform, length)
     mechanism = intersect_motion_spaces(platform.chains, length) if platform.chains else np.eye(6)
-    Mr = U.T @ eta_M @ U
-    Kr = U.T @ eta_K @ U
-    Mr, Kr = 0.5 * (Mr + Mr.T), 0.5 * (Kr + Kr.T)
     U = np.array(U, dtype=float)
-    for a in (U, Mr, Kr, eta_M, eta_K, mechanism):
+    Gr = U.T @ G
+    Mr = U.T @ eta_M @ U
+    Mr, Kr = 0.5 * (Mr + Mr.T), Gr @ Gr.T
+    for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr):
         a.setflags(write=False)
-    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism)
+    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr)

@@ -46,6 +46,10 @@ def paper_inertia(m: float, l: float) -> tuple:
     return (m * l**2 / 32, m * l**2 / 32, m * l**2 / 16)
 
 
+def _t(v) -> tuple:
+    return tuple(float(x) for x in v)
+
+
 def _per_chain(value, name: str) -> tuple:
     arr = np.broadcast_to(np.asarray(value, dtype=float), (3,))
     return tuple(float(v) for v in arr)
@@ -86,16 +90,18 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
     published = reading == "published"
     chains = []
     for i, (A, B, C) in enumerate(paper_points(l)):
-        mat = Material(Es[i], Gs[i], name=f"steel{i + 1}")
+        A, B, C = (np.array([float(v) for v in P]) for P in (A, B, C))
+        same = len(set(Es)) == 1 and len(set(Gs)) == 1
+        mat = Material(Es[i], Gs[i], name="steel" if same else f"steel{i + 1}")
         sec = Section.circle(ds[i])
         RA = frame_from_x(B - A)
         bars = (
-            Bar(tuple(A), tuple(B), mat, sec, stiffness_length=l if published else None),
-            Bar(tuple(B), tuple(C), mat, sec, stiffness_length=2 * l if published else None),
+            Bar(_t(A), _t(B), mat, sec, stiffness_length=l if published else None),
+            Bar(_t(B), _t(C), mat, sec, stiffness_length=2 * l if published else None),
         )
         joints = (
-            Joint("spherical", tuple(A), tuple(map(tuple, RA.T)), name=f"A{i + 1}"),
-            Joint("prismatic", tuple(B), (tuple((C - B) / np.linalg.norm(C - B)),), name=f"B{i + 1}"),
+            Joint("spherical", _t(A), tuple(_t(a) for a in RA.T), name=f"A{i + 1}"),
+            Joint("prismatic", _t(B), (_t((C - B) / np.linalg.norm(C - B)),), name=f"B{i + 1}"),
         )
         chains.append(Chain(f"A{i + 1}B{i + 1}C{i + 1}", bars, joints, rigid=(rigid_chain == i + 1)))
     body = Body.from_principal(m, paper_inertia(m, l))

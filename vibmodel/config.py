@@ -1,0 +1,395 @@
+"""Platform files (TOML, schema ``vibmodel/1``, design.md): load, validate, save, round-trip.
+
+Every problem is raised as :class:`~vibmodel.errors.InputError` with the path of the field in the
+file (``chains[1].bars[0].section.circle: must be > 0, got -0.01``).
+"""
+from __future__ import annotations
+
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+import json
+
+from .errors import InputError
+from .io import atomic_write_text
+from .mechanics.bars import Bar, Material, Section
+from .mechanics.body import Body
+from .mechanics.chains import Chain
+from .mechanics.joints import JOINT_TYPES, Joint
+from .mechanics.platform import Platform
+
+SCHEMA = "vibmodel/1"
+CONNECT_RTOL = 1e-9
+_TOP_KEYS = {"schema", "name", "reading", "body", "materials", "chains"}
+_AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cylindrical": "axis",
+             "universal": "axes", "planar": "normal", "clamped": None}
+
+
+# -- small validators ---------------------------------------------------------------------------
+def _require(d: dict, key: str, path: str):
+    if not isinstance(d, dict):
+        raise InputError(path, f"must be a table, got {d!r}")
+    if key not in d:
+        raise InputError(f"{path}.{key}" if path else key, "missing required field")
+    return d[key]
+
+
+def _no_unknown(d: dict, allowed, path: str) -> None:
+    for k in d:
+        if k not in allowed:
+            where = f"{path}.{k}" if path else k
+            raise InputError(where, f"unknown field; expected one of {sorted(allowed)}")
+
+
+def _number(v, path: str, positive: bool = False, nonneg: bool = False) -> float:
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        raise InputError(path, f"must be a number, got {v!r}")
+    x = float(v)
+    if not math.isfinite(x):
+        raise InputError(path, f"must be finite, got {v!r}")
+    if positive and x <= 0:
+        raise InputError(path, f"must be > 0, got {v!r}")
+    if nonneg and x < 0:
+        raise InputError(path, f"must be >= 0, got {v!r}")
+    return x
+
+
+def _vector(v, path: str, nonzero: bool = False) -> tuple:
+    if not isinstance(v, (list, tuple)) or len(v) != 3:
+        raise InputError(path, f"must be a list of 3 numbers, got {v!r}")
+    out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
+    if nonzero and not any(out):
+        raise InputError(path, f"must be a non-zero vector, got {list(v)!r}")
+    return out
+
+
+def _string(v, path: str) -> str:
+    if not isinstance(v, str) or not v.strip():
+        raise InputError(path, f"must be a non-empty string, got {v!r}")
+    return v
+
+
+# -- sections, materials, body ------------------------------------------------------------------
+def _section(d, path: str, bar_axis) -> Section:
+    if not isinstance(d, dict):
+        raise InputError(path, f"must be a table such as {{ circle = 0.01 }}, got {d!r}")
+    y = None
+    if "y" in d:
+        y = _vector(d["y"], f"{path}.y", nonzero=True)
+        ax = np.asarray(bar_axis) / np.linalg.norm(bar_axis)
+        if np.linalg.norm(np.asarray(y) - np.dot(y, ax) * ax) < 1e-9 * np.linalg.norm(y):
+            raise InputError(f"{path}.y", f"is parallel to the bar axis, got {list(d['y'])!r}")
+    kinds = [k for k in ("circle", "tube", "rectangle", "A") if k in d]
+    if len(kinds) != 1:
+        raise InputError(path, f"must give exactly one of circle, tube, rectangle or A/Ix/Iy/Iz, got {sorted(d)}")
+    kind = kinds[0]
+    if kind == "circle":
+        _no_unknown(d, {"circle", "y"}, path)
+        return Section.circle(_number(d["circle"], f"{path}.circle", positive=True))
+    if kind == "tube":
+        _no_unknown(d, {"tube", "y"}, path)
+        v = d["tube"]
+        if not isinstance(v, list) or len(v) != 2:
+            raise InputError(f"{path}.tube", f"must be [d_out, d_in], got {v!r}")
+        do = _number(v[0], f"{path}.tube[0]", positive=True)
+        di = _number(v[1], f"{path}.tube[1]", nonneg=True)
+        if di >= do:
+            raise InputError(f"{path}.tube", f"inner diameter must be < outer diameter, got {v!r}")
+        return Section.tube(do, di)
+    if kind == "rectangle":
+        _no_unknown(d, {"rectangle", "y"}, path)
+        v = d["rectangle"]
+        if not isinstance(v, list) or len(v) != 2:
+            raise InputError(f"{path}.rectangle", f"must be [b, h], got {v!r}")
+        b = _number(v[0], f"{path}.rectangle[0]", positive=True)
+        h = _number(v[1], f"{path}.rectangle[1]", positive=True)
+        return Section.rectangle(b, h, y=y)
+    _no_unknown(d, {"A", "Ix", "Iy", "Iz", "y"}, path)
+    vals = {k: _number(_require(d, k, path), f"{path}.{k}", positive=True) for k in ("A", "Ix", "Iy", "Iz")}
+    return Section(vals["A"], vals["Ix"], vals["Iy"], vals["Iz"], y=y)
+
+
+def _materials(d, path: str) -> dict:
+    if not isinstance(d, dict):
+        raise InputError(path, f"must be a table of named materials, got {d!r}")
+    out = {}
+    for name, m in d.items():
+        p = f"{path}.{name}"
+        if not isinstance(m, dict):
+            raise InputError(p, f"must be a table with E and G (or nu), got {m!r}")
+        _no_unknown(m, {"E", "G", "nu"}, p)
+        E = _number(_require(m, "E", p), f"{p}.E", positive=True)
+        if "G" in m and "nu" in m:
+            raise InputError(p, "give G or nu, not both")
+        if "G" in m:
+            G = _number(m["G"], f"{p}.G", positive=True)
+        elif "nu" in m:
+            nu = _number(m["nu"], f"{p}.nu")
+            if not -1.0 < nu < 0.5:
+                raise InputError(f"{p}.nu", f"must be in (-1, 0.5), got {m['nu']!r}")
+            G = E / (2 * (1 + nu))
+        else:
+            raise InputError(f"{p}.G", "missing required field (or give nu)")
+        out[name] = Material(E, G, name=name)
+    return out
+
+
+def _body(d, path: str = "body") -> Body:
+    if not isinstance(d, dict):
+        raise InputError(path, f"must be a table, got {d!r}")
+    _no_unknown(d, {"mass", "inertia", "centre"}, path)
+    m = _number(_require(d, "mass", path), f"{path}.mass", positive=True)
+    J = _require(d, "inertia", path)
+    if isinstance(J, list) and len(J) == 3 and all(isinstance(r, list) for r in J):
+        Jm = np.array([[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
+                       for i, r in enumerate(J)])
+        if not np.allclose(Jm, Jm.T, rtol=1e-12, atol=1e-15 * np.max(np.abs(Jm))):
+            raise InputError(f"{path}.inertia", f"must be symmetric, got {J!r}")
+    else:
+        Jm = np.diag(_vector(J, f"{path}.inertia"))
+    ev = np.linalg.eigvalsh(0.5 * (Jm + Jm.T))
+    if ev[0] <= 0:
+        raise InputError(f"{path}.inertia", f"must be positive definite, got {J!r}")
+    if ev[2] > ev[0] + ev[1] + 1e-12 * ev[2]:
+        raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {J!r}")
+    c = _vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
+    return Body(m, tuple(map(tuple, 0.5 * (Jm + Jm.T))), c)
+
+
+# -- chains -------------------------------------------------------------------------------------
+def _joint(d, path: str) -> Joint:
+    if not isinstance(d, dict):
+        raise InputError(path, f"must be a table, got {d!r}")
+    jt = _require(d, "type", path)
+    if jt not in JOINT_TYPES:
+        raise InputError(f"{path}.type", f"unknown joint type {jt!r}; expected one of {sorted(JOINT_TYPES)}")
+    key = _AXES_KEY[jt]
+    _no_unknown(d, {"type", "at", "name"} | ({key} if key else set()), path)
+    at = _vector(_require(d, "at", path), f"{path}.at")
+    axes: tuple = ()
+    if key == "axes":
+        if jt == "spherical" and "axes" not in d:
+            axes = ()
+        else:
+            v = _require(d, "axes", path)
+            n = 3 if jt == "spherical" else 2
+            if not isinstance(v, list) or len(v) != n:
+                raise InputError(f"{path}.axes", f"must be a list of {n} axes, got {v!r}")
+            axes = tuple(_vector(a, f"{path}.axes[{i}]", nonzero=True) for i, a in enumerate(v))
+            A = np.array([np.asarray(a) / np.linalg.norm(a) for a in axes])
+            if np.linalg.matrix_rank(A, tol=1e-9) < n:
+                raise InputError(f"{path}.axes", f"must be linearly independent, got {v!r}")
+    elif key is not None:
+        axes = (_vector(_require(d, key, path), f"{path}.{key}", nonzero=True),)
+    name = _string(d["name"], f"{path}.name") if "name" in d else None
+    return Joint(jt, at, axes, name)
+
+
+def _points_match(a, b, scale: float) -> bool:
+    return float(np.linalg.norm(np.subtract(a, b))) <= CONNECT_RTOL * max(scale, 1e-12)
+
+
+def _chain(d, path: str, materials: dict, index: int) -> Chain:
+    if not isinstance(d, dict):
+        raise InputError(path, f"must be a table, got {d!r}")
+    _no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
+    name = _string(d.get("name", f"chain{index + 1}"), f"{path}.name")
+    rigid = d.get("rigid", False)
+    if not isinstance(rigid, bool):
+        raise InputError(f"{path}.rigid", f"must be true or false, got {rigid!r}")
+    bars_d = _require(d, "bars", path)
+    if not isinstance(bars_d, list) or not bars_d:
+        raise InputError(f"{path}.bars", "must list at least one bar (a chain must reach the base)")
+    joints_d = d.get("joints", [])
+    if not isinstance(joints_d, list):
+        raise InputError(f"{path}.joints", f"must be a list, got {joints_d!r}")
+    bars = []
+    for i, b in enumerate(bars_d):
+        p = f"{path}.bars[{i}]"
+        if not isinstance(b, dict):
+            raise InputError(p, f"must be a table, got {b!r}")
+        _no_unknown(b, {"from", "to", "material", "section", "stiffness_length"}, p)
+        start = _vector(_require(b, "from", p), f"{p}.from")
+        end = _vector(_require(b, "to", p), f"{p}.to")
+        L = float(np.linalg.norm(np.subtract(end, start)))
+        scale = max(np.linalg.norm(start), np.linalg.norm(end), L)
+        if L <= 1e-12 * max(scale, 1e-300):
+            raise InputError(f"{p}.to", f"coincides with 'from' (zero-length bar), got {list(end)!r}")
+        if bars and not _points_match(bars[-1].end, start, scale):
+            raise InputError(f"{p}.from", f"must equal the previous bar's 'to' {list(bars[-1].end)!r} "
+                                          f"(bars must connect end to end towards the base), got {list(start)!r}")
+        Ls = _number(b["stiffness_length"], f"{p}.stiffness_length", positive=True) if "stiffness_length" in b else None
+        if rigid:
+            mat = materials.get(b["material"]) if "material" in b else None
+            sec = _section(b["section"], f"{p}.section", np.subtract(end, start)) if "section" in b else None
+        else:
+            mname = _require(b, "material", p)
+            if not isinstance(mname, str) or mname not in materials:
+                raise InputError(f"{p}.material", f"unknown material {mname!r}; defined: {sorted(materials)}")
+            mat = materials[mname]
+            sec = _section(_require(b, "section", p), f"{p}.section", np.subtract(end, start))
+        bars.append(Bar(start, end, mat, sec, stiffness_length=Ls))
+    joints = tuple(_joint(j, f"{path}.joints[{i}]") for i, j in enumerate(joints_d))
+    return Chain(name, tuple(bars), joints, rigid)
+
+
+def from_dict(doc: dict) -> Platform:
+    """Validate a parsed platform file and build the :class:`Platform`."""
+    if not isinstance(doc, dict):
+        raise InputError("", "a platform file must be a TOML table")
+    schema = _require(doc, "schema", "")
+    if schema != SCHEMA:
+        raise InputError("schema", f"must be {SCHEMA!r}, got {schema!r}")
+    _no_unknown(doc, _TOP_KEYS, "")
+    name = _string(doc.get("name", "platform"), "name")
+    reading = doc.get("reading", "custom")
+    if reading not in ("consistent", "published", "custom"):
+        raise InputError("reading", f"must be 'consistent', 'published' or 'custom', got {reading!r}")
+    body = _body(_require(doc, "body", ""))
+    materials = _materials(doc.get("materials", {}), "materials")
+    chains_d = _require(doc, "chains", "")
+    if not isinstance(chains_d, list) or not chains_d:
+        raise InputError("chains", "must list at least one chain")
+    chains = tuple(_chain(c, f"chains[{i}]", materials, i) for i, c in enumerate(chains_d))
+    names = [c.name for c in chains]
+    for i, n in enumerate(names):
+        if names.index(n) != i:
+            raise InputError(f"chains[{i}].name", f"duplicate chain name {n!r}")
+    return Platform(body, chains, name, reading)
+
+
+def loads(text: str) -> Platform:
+    """Parse and validate platform-file text."""
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError("", f"not valid TOML: {exc}") from None
+    return from_dict(doc)
+
+
+def load(path) -> Platform:
+    """Load and validate a platform file (``vibmodel.load``)."""
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise InputError(str(p), "file not found") from None
+    except UnicodeDecodeError:
+        raise InputError(str(p), "not a UTF-8 text file") from None
+    return loads(text)
+
+
+# -- writing ------------------------------------------------------------------------------------
+def _section_dict(s: Section) -> dict:
+    kind = s.shape[0]
+    if kind == "circle":
+        d = {"circle": s.shape[1]}
+    elif kind == "tube":
+        d = {"tube": [s.shape[1], s.shape[2]]}
+    elif kind == "rectangle":
+        d = {"rectangle": [s.shape[1], s.shape[2]]}
+    else:
+        d = {"A": s.A, "Ix": s.Ix, "Iy": s.Iy, "Iz": s.Iz}
+    if s.y is not None:
+        d["y"] = list(map(float, s.y))
+    return d
+
+
+def _joint_dict(j: Joint) -> dict:
+    d = {"type": j.type, "at": list(map(float, j.at))}
+    key = _AXES_KEY[j.type]
+    if key == "axes" and j.axes:
+        d["axes"] = [list(map(float, a)) for a in j.axes]
+    elif key and key != "axes":
+        d[key] = list(map(float, j.axes[0]))
+    if j.name:
+        d["name"] = j.name
+    return d
+
+
+def to_dict(platform: Platform) -> dict:
+    """The platform as a ``vibmodel/1`` document (materials shared by name)."""
+    materials: dict = {}
+    names: dict = {}
+
+    def mat_name(m: Material) -> str:
+        key = (m.name, m.E, m.G)
+        if key in names:
+            return names[key]
+        base, n, k = m.name or "material", m.name or "material", 2
+        while n in materials:
+            n, k = f"{base}_{k}", k + 1
+        materials[n] = {"E": m.E, "G": m.G}
+        names[key] = n
+        return n
+
+    body = platform.body
+    chains = []
+    for c in platform.chains:
+        bars = []
+        for b in c.bars:
+            bd = {"from": list(map(float, b.start)), "to": list(map(float, b.end))}
+            if b.material is not None:
+                bd["material"] = mat_name(b.material)
+            if b.section is not None:
+                bd["section"] = _section_dict(b.section)
+            if b.stiffness_length is not None:
+                bd["stiffness_length"] = float(b.stiffness_length)
+            bars.append(bd)
+        chains.append({"name": c.name, "rigid": bool(c.rigid), "joints": [_joint_dict(j) for j in c.joints],
+                       "bars": bars})
+    J = np.asarray(body.inertia, dtype=float)
+    inertia = [float(v) for v in np.diag(J)] if np.count_nonzero(J - np.diag(np.diag(J))) == 0 \
+        else [[float(v) for v in row] for row in J]
+    return {
+        "schema": SCHEMA,
+        "name": platform.name,
+        "reading": platform.reading,
+        "body": {"mass": float(body.mass), "inertia": inertia, "centre": list(map(float, body.centre))},
+        "materials": materials,
+        "chains": chains,
+    }
+
+
+def _toml_value(v) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float, np.floating, np.integer)):
+        x = float(v)
+        return repr(x) if math.isfinite(x) else ("nan" if x != x else ("inf" if x > 0 else "-inf"))
+    if isinstance(v, str):
+        return json.dumps(v, ensure_ascii=False)  # JSON string escapes are valid TOML basic strings
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} to TOML")
+
+
+def _toml_key(k: str) -> str:
+    return k if k.replace("_", "").replace("-", "").isalnum() and k.isascii() else json.dumps(k)
+
+
+def dumps(platform: Platform) -> str:
+    """The platform as ``vibmodel/1`` TOML text in design.md's layout (floats written with ``repr``,
+    so values round-trip exactly)."""
+    doc = to_dict(platform)
+    out = [f"schema = {_toml_value(doc['schema'])}", f"name = {_toml_value(doc['name'])}",
+           f"reading = {_toml_value(doc['reading'])}", "", "[body]"]
+    out += [f"{k} = {_toml_value(v)}" for k, v in doc["body"].items()]
+    for name, m in doc["materials"].items():
+        out += ["", f"[materials.{_toml_key(name)}]"] + [f"{k} = {_toml_value(v)}" for k, v in m.items()]
+    for c in doc["chains"]:
+        out += ["", "[[chains]]", f"name = {_toml_value(c['name'])}", f"rigid = {_toml_value(c['rigid'])}"]
+        for key in ("joints", "bars"):
+            out.append(f"{key} = [")
+            out += [f"  {_toml_value(item)}," for item in c[key]]
+            out.append("]")
+    return "\n".join(out) + "\n"
+
+
+def save(platform: Platform, path) -> Path:
+    """Write the platform file atomically; returns the path."""
+    return atomic_write_text(path, dumps(platform))

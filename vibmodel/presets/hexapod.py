@@ -1,0 +1,113 @@
+r"""A general 6-6 Gough–Stewart hexapod: six legs from platform joints to base joints.
+
+Each leg is a chain of two bars — the piston rod (platform joint → mid-stroke point) and the
+cylinder (mid-stroke → base joint) — with a spherical joint on the platform, a universal (UPS) or
+spherical (SPS) joint on the base, and the actuator at mid-stroke. ``actuator="locked"`` models
+the actuator as holding its length (the leg is an elastic strut: one constraint per leg, six in
+all); ``actuator="free"`` releases the prismatic joint (the paper's free slider; the hexapod is then
+a mechanism). An SPS leg has a redundant joint motion (spin about its own axis), which the chain
+analysis reports.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InputError
+from ..mechanics.bars import Bar, Material, Section
+from ..mechanics.body import Body
+from ..mechanics.chains import Chain
+from ..mechanics.joints import Joint
+from ..mechanics.platform import Platform
+
+
+def _t(v) -> tuple:
+    return tuple(float(x) for x in v)
+
+
+def hexapod_points(base_radius: float, platform_radius: float, height: float,
+                   base_half_angle: float, platform_half_angle: float):
+    """Platform and base joint points of the six legs (m; angles in rad).
+
+    Base joints at ``120°k ± β_b`` on a circle of radius ``base_radius`` in the plane ``Z = −height``;
+    platform joints at ``120°k ± (60° − β_p)`` on a circle of radius ``platform_radius`` in ``Z = 0``;
+    leg ``2k`` joins base ``120°k + β_b`` to platform ``120°k + 60° − β_p``, leg ``2k+1`` joins
+    ``120°k − β_b`` to ``120°k − 60° + β_p``.
+    """
+    legs = []
+    for k in range(3):
+        c = 2 * np.pi * k / 3
+        for s in (+1, -1):
+            ab = c + s * base_half_angle
+            ap = c + s * (np.pi / 3 - platform_half_angle)
+            P = np.array([platform_radius * np.cos(ap), platform_radius * np.sin(ap), 0.0])
+            B = np.array([base_radius * np.cos(ab), base_radius * np.sin(ab), -height])
+            legs.append((P, B))
+    return legs
+
+
+def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, height: float = 0.6,
+                     base_half_angle: float = np.radians(15), platform_half_angle: float = np.radians(15),
+                     legs: str = "UPS", actuator: str = "locked", strut_diameter: float = 0.02,
+                     cylinder_diameters=None, E: float = 2.1e11, G: float = 8e10, mass: float = 20.0,
+                     inertia=None, centre=(0.0, 0.0, 0.0), rigid_leg=None) -> Platform:
+    """A 6-6 Gough–Stewart platform.
+
+    Parameters
+    ----------
+    base_radius, platform_radius, height : float
+        Joint circles (m); the platform joints lie in ``Z = 0``, the base joints in ``Z = −height``.
+    base_half_angle, platform_half_angle : float
+        Half-separations of the joint pairs (rad).
+    legs : {"UPS", "SPS"}
+        Base joint universal (axes ⟂ the leg) or spherical.
+    actuator : {"locked", "free"}
+        Whether the mid-stroke prismatic joint is held (elastic strut) or released.
+    strut_diameter : float
+        Piston-rod diameter (solid circle), m.
+    cylinder_diameters : (float, float) or None
+        Cylinder tube outer/inner diameters, m (default ``2d``, ``1.5d``).
+    E, G : float
+        Steel moduli, Pa.
+    mass : float
+        Platform mass, kg.
+    inertia : 3 floats or None
+        Principal central inertia (kg·m²); default a disc of radius ``platform_radius``.
+    centre : 3 floats
+        Centre of mass, m.
+    rigid_leg : int or None
+        1-based index of a leg made rigid.
+    """
+    if legs not in ("UPS", "SPS"):
+        raise InputError("legs", f"must be 'UPS' or 'SPS', got {legs!r}")
+    if actuator not in ("locked", "free"):
+        raise InputError("actuator", f"must be 'locked' or 'free', got {actuator!r}")
+    for name, v in (("base_radius", base_radius), ("platform_radius", platform_radius), ("height", height),
+                    ("strut_diameter", strut_diameter), ("mass", mass), ("E", E), ("G", G)):
+        if not np.isfinite(v) or v <= 0:
+            raise InputError(name, f"must be > 0, got {v}")
+    d = strut_diameter
+    do, di = cylinder_diameters if cylinder_diameters is not None else (2 * d, 1.5 * d)
+    steel = Material(E, G, name="steel")
+    rod, cyl = Section.circle(d), Section.tube(do, di)
+    chains = []
+    for i, (P, B) in enumerate(hexapod_points(base_radius, platform_radius, height,
+                                              base_half_angle, platform_half_angle)):
+        Mid = 0.5 * (P + B)
+        n = (B - P) / np.linalg.norm(B - P)
+        u1 = np.cross(n, [0.0, 0.0, 1.0])
+        u1 /= np.linalg.norm(u1)
+        u2 = np.cross(n, u1)
+        joints = [Joint("spherical", _t(P), name=f"P{i + 1}")]
+        if actuator == "free":
+            joints.append(Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}"))
+        if legs == "UPS":
+            joints.append(Joint("universal", _t(B), (_t(u1), _t(u2)), name=f"B{i + 1}"))
+        else:
+            joints.append(Joint("spherical", _t(B), name=f"B{i + 1}"))
+        bars = (Bar(_t(P), _t(Mid), steel, rod), Bar(_t(Mid), _t(B), steel, cyl))
+        chains.append(Chain(f"leg{i + 1}", bars, tuple(joints), rigid=(rigid_leg == i + 1)))
+    if inertia is None:
+        r = platform_radius
+        inertia = (mass * r**2 / 4, mass * r**2 / 4, mass * r**2 / 2)
+    body = Body.from_principal(mass, inertia, centre)
+    return Platform(body, tuple(chains), name=f"hexapod {legs} {actuator}", reading="custom")
