@@ -139,17 +139,12 @@ def mixed_doc():
 
 
 # ----------------------------------------------------------------------------- FE vs OpenSees
-try:  # only the cross-checks need OpenSeesPy (system libblas3); closed-form tests do not
-    import openseespy.opensees  # noqa: F401
-
-    from reference import opensees_platform as ops_mod
-except ImportError:  # pragma: no cover
-    ops_mod = None
+# OpenSeesPy (and the system libblas3 it needs) is installed by .ci/run: a missing engine is a
+# failure, not a skip.
+from reference import opensees_platform as ops_mod  # noqa: E402
 
 
 def _compare(doc, tol=AGREE):
-    if ops_mod is None:
-        pytest.skip("openseespy not available")
     return _compare_engines(doc, tol)
 
 
