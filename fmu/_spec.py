@@ -166,10 +166,14 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
 
     variables: list[Variable] = [Variable("time", "time", 0, 0, "s", "Simulation time")]
     vr = 1
-    for kind, names in (("input", inputs), ("output", outputs), ("state", states)):
-        for i, name in enumerate(names):
+    # a state labelled like an input or output (y = x is common) is exposed as "x.<label>"
+    io_names = set(inputs) | set(outputs)
+    state_names = [f"x.{s}" if s in io_names else s for s in states]
+    for kind, names, labels in (("input", inputs, inputs), ("output", outputs, outputs),
+                                ("state", state_names, states)):
+        for i, (name, label) in enumerate(zip(names, labels)):
             start = 0.0 if kind == "input" else None
-            variables.append(Variable(name, kind, i, vr, units.get(name), descriptions.get(name), start))
+            variables.append(Variable(name, kind, i, vr, units.get(label), descriptions.get(label), start))
             vr += 1
     for i, name in enumerate(states):
         u = units.get(name)
