@@ -40,3 +40,34 @@ def units_for(sys: control.StateSpace) -> dict[str, str]:
     return units
 
 
+
+
+def zoh_reference(sys: control.StateSpace, x0: np.ndarray, u: np.ndarray, h: float) -> np.ndarray:
+    """Outputs sampled like fmpy's co-simulation: y[0] = C x0 + D u0, y[k+1] = C x[k+1] + D u[k].
+
+    Exact ZOH via ``scipy.linalg.expm`` of the augmented matrix [[A, B], [0, 0]] h.
+    """
+    from scipy.linalg import expm
+
+    A, B, C, D = (np.asarray(M, dtype=float) for M in (sys.A, sys.B, sys.C, sys.D))
+    n, m = B.shape
+    M = np.zeros((n + m, n + m))
+    M[:n, :n], M[:n, n:] = A * h, B * h
+    E = expm(M)
+    Phi, Gam = E[:n, :n], E[:n, n:]
+    x = np.array(x0, dtype=float)
+    ys = [C @ x + D @ u[0]]
+    for k in range(len(u) - 1):
+        x = Phi @ x + Gam @ u[k]
+        ys.append(C @ x + D @ u[k])
+    return np.array(ys)
+
+
+def structured_input(t: np.ndarray, u: np.ndarray, names) -> np.ndarray:
+    dtype = [("time", float)] + [(n, float) for n in names]
+    return np.array([tuple([ti, *ui]) for ti, ui in zip(t, u)], dtype=dtype)
+
+
+def piecewise_constant_inputs(n_steps: int, m: int, seed: int = 3) -> np.ndarray:
+    rng = np.random.default_rng(seed)
+    return rng.normal(scale=10.0, size=(n_steps + 1, m))
