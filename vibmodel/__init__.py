@@ -17,7 +17,16 @@ from .mechanics.joints import Joint
 from .mechanics.platform import Model, Platform
 from .presets.hexapod import hexapod_platform
 from .presets.paper import paper_platform
-from .statespace import PointLoad, PointOutput, statespace
+
+_LAZY = {"statespace": "statespace", "PointLoad": "statespace", "PointOutput": "statespace"}
+
+
+def __getattr__(name):
+    # python-control takes ~1 s to import: load it only when the state space is asked for.
+    if name in _LAZY:
+        import importlib
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
+    raise AttributeError(f"module 'vibmodel' has no attribute {name!r}")
 
 __all__ = [
     "load", "loads", "dumps", "save", "paper_platform", "hexapod_platform", "statespace", "PointLoad",
