@@ -1,0 +1,282 @@
+r"""Batched eigenpulsations: many configurations of one platform assembled and solved at once.
+
+The structure exploited (method.md §3–5). A chain's released stiffness is (eq. 12, congruent form)
+
+    ηK_chain = B (Bᵀ C B)⁻¹ Bᵀ,      C = Σ_bars T c_loc Tᵀ        (eqs. 9, 10)
+
+with ``B = D N`` the scaled constraint basis (it depends on the joints only) and ``c_loc`` the
+cantilever compliance of eqs. (6)–(7). ``c_loc`` is a sum of eight fixed patterns ``P_k`` weighted
+by ``L/(G Ix)``, ``L/(E Iy)``, ``L/(E Iz)``, ``L/(E A)``, ``L³/(3 E Iz)``, ``L³/(3 E Iy)``,
+``L²/(2 E Iy)``, ``L²/(2 E Iz)``. Hence the reduced chain compliance is a *linear combination of fixed
+matrices*,
+
+    Bᵀ C B = Σ_bars Σ_k f_k(E, G, A, I, L) Q_{bar,k},   Q_{bar,k} = Bᵀ T P_k Tᵀ B,
+
+and a whole stack of configurations is one matrix product followed by small batched solves and a
+batched symmetric eigen-solve of the whitened stiffness ``K̂ = L⁻¹ K_r L⁻ᵀ`` (``M_r = L Lᵀ``,
+eqs. 17–19, 25).
+
+Uniform geometric scaling by ``s`` (every point and stiffness length times ``s``, e.g. the paper's
+``l``) is exact in the same kernel: with ``D_s = diag(I, s I)`` the transforms become
+``T(s) = D_s T D_s⁻¹``, the joint screws span ``D_s span U``, so ``B(s) = D_s⁻¹ B`` and
+``D_s⁻¹ P_k D_s⁻¹`` only rescales the patterns (by ``1``, ``s⁻²`` or ``s⁻¹``). In the coordinates
+``Δ = D_s U q̃`` the reduced stiffness keeps the form ``Wᵀ (BᵀCB)⁻¹ W`` (``W = Uᵀ B`` fixed) and the
+mass becomes ``Uᵀ D_s ηM D_s U``; eigenvalues do not depend on the choice of coordinates.
+
+Everything numeric is held in :class:`State` (stacked arrays, leading axis = configuration); the
+fixed part in :class:`Kernel`. Both are plain frozen dataclasses of arrays, so they pickle cheaply
+to worker processes (``concurrent.futures`` or Dask).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..mechanics.screws import skew
+
+#: number of compliance patterns per bar (see the module docstring)
+N_PATTERNS = 8
+#: powers of ``1/s`` applied to the patterns under geometric scaling
+_SCALE_POWERS = np.array([0, 0, 0, 2, 2, 2, 1, 1])
+
+
+def _patterns() -> np.ndarray:
+    """The eight fixed 6×6 patterns ``P_k`` of the local compliance (eqs. 6–7), shape (8, 6, 6)."""
+    P = np.zeros((N_PATTERNS, 6, 6))
+    for k in range(6):
+        P[k, k, k] = 1.0
+    P[6, 1, 5] = P[6, 5, 1] = 1.0        # x–z bending coupling  (+L²/(2 E Iy))
+    P[7, 2, 4] = P[7, 4, 2] = -1.0       # x–y bending coupling  (−L²/(2 E Iz))
+    return P
+
+
+@dataclass(frozen=True)
+class State:
+    """Numeric data of a stack of configurations (SI units; leading axis: configuration, size N or 1).
+
+    Attributes
+    ----------
+    E, G : ndarray (N, n_bars)
+        Young's and shear moduli of every bar of the platform (chain by chain, body side first), Pa;
+        NaN for rigid bars.
+    A, Ix, Iy, Iz : ndarray (N, n_bars)
+        Section area (m²), torsion constant and second moments (m⁴).
+    L : ndarray (N, n_bars)
+        Stiffness (effective) length, m.
+    scale : ndarray (N,)
+        Geometric scale factor ``s`` of every point relative to the compiled platform.
+    mass : ndarray (N,)
+        Body mass, kg.
+    inertia : ndarray (N, 3, 3)
+        Central inertia tensor, kg·m².
+    centre : ndarray (N, 3)
+        Centre of mass, m (already scaled).
+    """
+
+    E: np.ndarray
+    G: np.ndarray
+    A: np.ndarray
+    Ix: np.ndarray
+    Iy: np.ndarray
+    Iz: np.ndarray
+    L: np.ndarray
+    scale: np.ndarray
+    mass: np.ndarray
+    inertia: np.ndarray
+    centre: np.ndarray
+
+    @property
+    def size(self) -> int:
+        """Number of configurations ``N`` (1 for a broadcastable base state)."""
+        return int(max(a.shape[0] for a in (self.E, self.scale, self.mass, self.inertia, self.centre)))
+
+    def broadcast(self, n: int) -> "State":
+        """The same state with every array broadcast (read-only views) to ``n`` configurations."""
+        def b(a):
+            return np.broadcast_to(a, (n,) + a.shape[1:])
+        return State(*(b(getattr(self, f)) for f in self.__dataclass_fields__))
+
+    def varies_mass(self) -> bool:
+        """Whether the (scaled) mass matrix differs between configurations."""
+        return any(a.shape[0] > 1 and np.ptp(a, axis=0).any() for a in
+                   (self.scale, self.mass, self.inertia, self.centre))
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """Fixed (geometry- and joint-dependent) part of a platform, compiled once by :func:`compile_kernel`.
+
+    Attributes
+    ----------
+    dof : int
+        Number of generalised coordinates ``n``.
+    mechanism_dof : int
+        Zero-stiffness motions (set exactly to zero, as :func:`vibmodel.analysis.modes.modes` does).
+    U : ndarray (6, n)
+        ``Δ = U q`` at scale 1.
+    chain_bars : tuple of ndarray
+        For each elastic, constraining chain: indices of its elastic bars in the :class:`State` arrays.
+    Q : tuple of ndarray (n_b, 8, r, r)
+        Reduced pattern matrices ``Bᵀ T P_k Tᵀ B`` of those bars.
+    W : tuple of ndarray (n, r)
+        ``Uᵀ B`` of each such chain.
+    bar_index : tuple of (int, int)
+        ``(chain, bar)`` of every column of the :class:`State` bar arrays.
+    """
+
+    dof: int
+    mechanism_dof: int
+    U: np.ndarray
+    chain_bars: tuple
+    Q: tuple
+    W: tuple
+    bar_index: tuple
+
+
+def base_state(platform) -> State:
+    """The :class:`State` (N = 1) of ``platform`` as it is."""
+    cols = {k: [] for k in ("E", "G", "A", "Ix", "Iy", "Iz", "L")}
+    for chain in platform.chains:
+        for bar in chain.bars:
+            ok = not bar.rigid and bar.material is not None and bar.section is not None
+            m, s = bar.material, bar.section
+            vals = (m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, bar.effective_length) if ok else (np.nan,) * 6 + (bar.effective_length,)
+            for k, v in zip(cols, vals):
+                cols[k].append(float(v))
+    row = {k: np.array(v, dtype=float).reshape(1, -1) for k, v in cols.items()}
+    b = platform.body
+    return State(**row, scale=np.ones(1), mass=np.array([float(b.mass)]),
+                 inertia=np.asarray(b.inertia, dtype=float).reshape(1, 3, 3),
+                 centre=np.asarray(b.centre, dtype=float).reshape(1, 3))
+
+
+def compile_kernel(platform) -> Kernel:
+    """Precompute the fixed matrices of ``platform`` for :func:`eigenpulsations`.
+
+    Raises :class:`vibmodel.errors.LockedError` if the rigid chains lock the solid.
+    """
+    model = platform.model()
+    U = np.array(model.U, dtype=float)
+    P = _patterns()
+    chain_bars, Qs, Ws, bar_index = [], [], [], []
+    col = 0
+    for ci, chain in enumerate(platform.chains):
+        idx = []
+        for bi, bar in enumerate(chain.bars):
+            bar_index.append((ci, bi))
+            if not bar.rigid and bar.material is not None and bar.section is not None:
+                idx.append(col)
+            col += 1
+        if chain.rigid:
+            continue
+        D, N = chain.constraint_basis_scaled()
+        if N.shape[1] == 0:
+            continue
+        B = D[:, None] * N
+        Q = []
+        for j in idx:
+            ci_, bi_ = bar_index[j]
+            TB = platform.chains[ci_].bars[bi_].transform().T @ B          # Tᵀ B  (6, r)
+            Q.append(np.einsum("ia,kij,jb->kab", TB, P, TB))
+        r = B.shape[1]
+        chain_bars.append(np.array(idx, dtype=int))
+        Qs.append(np.array(Q).reshape(len(idx), N_PATTERNS, r, r) if idx else np.zeros((0, N_PATTERNS, r, r)))
+        Ws.append(U.T @ B)
+    for a in [U, *Qs, *Ws, *chain_bars]:
+        a.setflags(write=False)
+    return Kernel(model.dof, model.mechanism_dof, U, tuple(chain_bars), tuple(Qs), tuple(Ws), tuple(bar_index))
+
+
+def _coefficients(state: State, cols: np.ndarray) -> np.ndarray:
+    """Pattern weights ``f_k`` of the bars ``cols``, shape (N, n_b, 8) (eqs. 6–7, scaled by ``s``)."""
+    E, G, A = state.E[:, cols], state.G[:, cols], state.A[:, cols]
+    Ix, Iy, Iz, L = state.Ix[:, cols], state.Iy[:, cols], state.Iz[:, cols], state.L[:, cols]
+    EIy, EIz = E * Iy, E * Iz
+    f = np.stack([L / (G * Ix), L / EIy, L / EIz, L / (E * A), L**3 / (3 * EIz), L**3 / (3 * EIy),
+                  L**2 / (2 * EIy), L**2 / (2 * EIz)], axis=-1)
+    s = state.scale.reshape(-1, 1, 1)
+    if np.any(s != 1.0):
+        f = f / s ** _SCALE_POWERS
+    return f
+
+
+def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
+    r"""``Uᵀ D_s ηM D_s U`` stacked (N, n, n); ``ηM = [[J − m S², m S], [−m S, m I]]`` (method.md §5)."""
+    m = state.mass.reshape(-1, 1, 1)
+    S = skew(state.centre)
+    J = state.inertia
+    I3 = np.eye(3)
+    top = np.concatenate([J - m * (S @ S), np.broadcast_to(m * S, np.broadcast_shapes(J.shape, S.shape))], axis=-1)
+    bot = np.concatenate([np.broadcast_to(-m * S, np.broadcast_shapes(J.shape, S.shape)),
+                          np.broadcast_to(m * I3, np.broadcast_shapes(J.shape, S.shape))], axis=-1)
+    etaM = np.concatenate([top, bot], axis=-2)
+    ds = np.concatenate([np.ones((state.scale.shape[0], 3)), np.repeat(state.scale[:, None], 3, axis=1)], axis=1)
+    etaM = etaM * ds[:, :, None] * ds[:, None, :]
+    return U.T @ etaM @ U
+
+
+def whitened_stiffness(kernel: Kernel, state: State):
+    """``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky factor.
+
+    ``L`` has a leading axis of size 1 when the mass matrix is the same for all configurations.
+    """
+    n_cfg = state.size
+    Mt = scaled_mass(state if state.varies_mass() else _first(state), kernel.U)
+    Mt = 0.5 * (Mt + np.swapaxes(Mt, -1, -2))
+    Lc = np.linalg.cholesky(Mt)
+    K = np.zeros((n_cfg, kernel.dof, kernel.dof))
+    for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W):
+        r = W.shape[1]
+        f = _coefficients(state, cols)
+        f = f.reshape(f.shape[0], -1)
+        Cr = (f @ Q.reshape(-1, r * r)).reshape(-1, r, r)               # Bᵀ C B, eq. (10) reduced
+        Wh = np.linalg.solve(Lc, W)                                       # L⁻¹ Uᵀ B   (N|1, n, r)
+        X = np.linalg.solve(Cr, np.swapaxes(Wh, -1, -2))                   # (BᵀCB)⁻¹ (L⁻¹UᵀB)ᵀ
+        K = K + Wh @ X                                                     # eq. (12) then (15)
+    K = 0.5 * (K + np.swapaxes(K, -1, -2))
+    return K, Lc
+
+
+def _first(state: State) -> State:
+    return replace(state, scale=state.scale[:1], mass=state.mass[:1], inertia=state.inertia[:1],
+                   centre=state.centre[:1])
+
+
+def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False):
+    """Eigenpulsations (1/s) of every configuration of ``state``, descending per row, like ``modes()``.
+
+    Parameters
+    ----------
+    kernel : Kernel
+    state : State
+        N configurations (arrays with leading axis N, or 1 to broadcast).
+    vectors : bool
+        Also return the mass-normalised mode shapes as platform displacements ``Δ`` (rad, m) and the
+        screw mass matrices ``ηM``, for mode tracking.
+
+    Returns
+    -------
+    p : ndarray (N, n)
+        Eigenpulsations, descending; the ``mechanism_dof`` lowest are exactly 0 (eqs. 17–19, 25).
+    shapes : ndarray (N, 6, n), only if ``vectors``
+    eta_M : ndarray (N, 6, 6), only if ``vectors``
+    """
+    K, Lc = whitened_stiffness(kernel, state)
+    if vectors:
+        lam, psi = np.linalg.eigh(K)
+    else:
+        lam = np.linalg.eigvalsh(K)
+    k = kernel.mechanism_dof
+    if k:
+        lam[:, :k] = 0.0
+    p = np.sqrt(np.clip(lam, 0.0, None))[:, ::-1]
+    if not vectors:
+        return p
+    phi = np.linalg.solve(np.swapaxes(Lc, -1, -2), psi)[:, :, ::-1]       # L⁻ᵀ ψ, descending
+    n_cfg = state.size
+    s = np.broadcast_to(state.scale, (n_cfg,))
+    delta = kernel.U @ phi                                                  # U q̃
+    delta = np.concatenate([delta[:, :3], delta[:, 3:] * s[:, None, None]], axis=1)   # D_s U q̃
+    eta_M = scaled_mass(replace(state, scale=np.ones_like(state.scale)), np.eye(6))
+    return p, delta, np.broadcast_to(eta_M, (n_cfg, 6, 6))
