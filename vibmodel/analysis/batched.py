@@ -189,16 +189,45 @@ def compile_kernel(platform) -> Kernel:
 
 
 def _coefficients(state: State, cols: np.ndarray) -> np.ndarray:
-    """Pattern weights ``f_k`` of the bars ``cols``, shape (N, n_b, 8) (eqs. 6–7, scaled by ``s``)."""
-    E, G, A = state.E[:, cols], state.G[:, cols], state.A[:, cols]
-    Ix, Iy, Iz, L = state.Ix[:, cols], state.Iy[:, cols], state.Iz[:, cols], state.L[:, cols]
+    """Pattern weights ``f_k`` of the bars ``cols``, batch-last: shape (8 · n_b, N) (eqs. 6–7,
+    rescaled by ``s`` for geometric scaling); row ``k · n_b + b`` is pattern ``k`` of bar ``b``."""
+    E, G, A = (np.ascontiguousarray(a[:, cols].T) for a in (state.E, state.G, state.A))
+    Ix, Iy, Iz, L = (np.ascontiguousarray(a[:, cols].T) for a in (state.Ix, state.Iy, state.Iz, state.L))
     EIy, EIz = E * Iy, E * Iz
-    f = np.stack([L / (G * Ix), L / EIy, L / EIz, L / (E * A), L**3 / (3 * EIz), L**3 / (3 * EIy),
-                  L**2 / (2 * EIy), L**2 / (2 * EIz)], axis=-1)
-    s = state.scale.reshape(-1, 1, 1)
+    L2, L3 = L * L, L * L * L
+    f = np.stack([L / (G * Ix), L / EIy, L / EIz, L / (E * A), L3 / (3 * EIz), L3 / (3 * EIy),
+                  L2 / (2 * EIy), L2 / (2 * EIz)])                       # (8, n_b, N|1)
+    s = state.scale
     if np.any(s != 1.0):
-        f = f / s ** _SCALE_POWERS
-    return f
+        f = f * (1.0 / s)[None, None, :] ** _SCALE_POWERS[:, None, None]
+    return f.reshape(-1, f.shape[-1])
+
+
+def _chol_last(A: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factors of SPD matrices stored batch-last, ``A`` (r, r, N) → ``L`` (r, r, N).
+
+    Vectorised over the batch, looping only over the (small) matrix dimension.
+    """
+    r = A.shape[0]
+    L = np.zeros_like(A)
+    for j in range(r):
+        d = A[j, j] - np.einsum("kn,kn->n", L[j, :j], L[j, :j]) if j else A[j, j]
+        L[j, j] = np.sqrt(d)
+        inv = 1.0 / L[j, j]
+        for i in range(j + 1, r):
+            v = A[i, j] - np.einsum("kn,kn->n", L[i, :j], L[j, :j]) if j else A[i, j]
+            L[i, j] = v * inv
+    return L
+
+
+def _forward_last(L: np.ndarray, B: np.ndarray) -> np.ndarray:
+    """Solve ``L X = B`` (``L`` lower, (r, r, N); ``B`` (r, m, N)) batch-last by forward substitution."""
+    r = L.shape[0]
+    X = np.empty(np.broadcast_shapes(B.shape, (r, 1, L.shape[-1])))
+    for i in range(r):
+        v = B[i] - np.einsum("kn,kmn->mn", L[i, :i], X[:i]) if i else B[i]
+        X[i] = v / L[i, i]
+    return X
 
 
 def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
@@ -207,9 +236,9 @@ def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
     S = skew(state.centre)
     J = state.inertia
     I3 = np.eye(3)
-    top = np.concatenate([J - m * (S @ S), np.broadcast_to(m * S, np.broadcast_shapes(J.shape, S.shape))], axis=-1)
-    bot = np.concatenate([np.broadcast_to(-m * S, np.broadcast_shapes(J.shape, S.shape)),
-                          np.broadcast_to(m * I3, np.broadcast_shapes(J.shape, S.shape))], axis=-1)
+    shape = np.broadcast_shapes(J.shape, S.shape, m.shape)
+    top = np.concatenate([np.broadcast_to(J - m * (S @ S), shape), np.broadcast_to(m * S, shape)], axis=-1)
+    bot = np.concatenate([np.broadcast_to(-m * S, shape), np.broadcast_to(m * I3, shape)], axis=-1)
     etaM = np.concatenate([top, bot], axis=-2)
     ds = np.concatenate([np.ones((state.scale.shape[0], 3)), np.repeat(state.scale[:, None], 3, axis=1)], axis=1)
     etaM = etaM * ds[:, :, None] * ds[:, None, :]
@@ -217,24 +246,42 @@ def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
 
 
 def whitened_stiffness(kernel: Kernel, state: State):
-    """``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky factor.
+    r"""``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky
+    factor ``M̃ = L Lᵀ`` ((N|1, n, n); leading size 1 when the mass is the same for all configurations).
 
-    ``L`` has a leading axis of size 1 when the mass matrix is the same for all configurations.
+    ``K̂ = F Fᵀ`` with ``F = [L⁻¹ W_c R_c⁻ᵀ]_c`` and ``Bᵀ C B = R_c R_cᵀ`` per chain (eqs. 10, 12, 15).
     """
     n_cfg = state.size
-    Mt = scaled_mass(state if state.varies_mass() else _first(state), kernel.U)
+    varies = state.varies_mass()
+    Mt = scaled_mass(state if varies else _first(state), kernel.U)
     Mt = 0.5 * (Mt + np.swapaxes(Mt, -1, -2))
-    Lc = np.linalg.cholesky(Mt)
-    K = np.zeros((n_cfg, kernel.dof, kernel.dof))
+    if varies:
+        Lm_last = _chol_last(np.ascontiguousarray(np.moveaxis(Mt, 0, -1)))
+        Lc = np.moveaxis(Lm_last, -1, 0)
+    else:
+        Lc = np.linalg.cholesky(Mt)
+    blocks = []
     for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W):
         r = W.shape[1]
-        f = _coefficients(state, cols)
-        f = f.reshape(f.shape[0], -1)
-        Cr = (f @ Q.reshape(-1, r * r)).reshape(-1, r, r)               # Bᵀ C B, eq. (10) reduced
-        Wh = np.linalg.solve(Lc, W)                                       # L⁻¹ Uᵀ B   (N|1, n, r)
-        X = np.linalg.solve(Cr, np.swapaxes(Wh, -1, -2))                   # (BᵀCB)⁻¹ (L⁻¹UᵀB)ᵀ
-        K = K + Wh @ X                                                     # eq. (12) then (15)
-    K = 0.5 * (K + np.swapaxes(K, -1, -2))
+        f = _coefficients(state, cols)                                     # (8 n_b, N)
+        Qf = np.ascontiguousarray(np.swapaxes(Q, 0, 1)).reshape(-1, r * r)  # (8 n_b, r²)
+        Cr = (Qf.T @ f).reshape(r, r, -1)                                  # Bᵀ C B, batch-last
+        if varies:
+            Wh = _forward_last(Lm_last, np.broadcast_to(W[:, :, None], W.shape + (n_cfg,)))  # L⁻¹ W (n, r, N)
+        else:
+            Wh = np.linalg.solve(Lc[0], W)[:, :, None]                     # (n, r, 1)
+        Rr = _chol_last(Cr)
+        blocks.append(_forward_last(Rr, np.swapaxes(Wh, 0, 1)))          # R⁻¹ (L⁻¹W)ᵀ  (r, n, N)
+    if blocks:
+        F = np.concatenate([np.broadcast_to(b, b.shape[:2] + (n_cfg,)) for b in blocks], axis=0)  # (R, n, N)
+        n = kernel.dof
+        K_last = np.empty((n, n, n_cfg))
+        for a in range(n):
+            for b in range(a, n):
+                K_last[a, b] = K_last[b, a] = np.einsum("kn,kn->n", F[:, a], F[:, b])   # (F Fᵀ)_ab
+        K = np.ascontiguousarray(np.moveaxis(K_last, -1, 0))
+    else:
+        K = np.zeros((n_cfg, kernel.dof, kernel.dof))
     return K, Lc
 
 

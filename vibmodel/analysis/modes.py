@@ -180,11 +180,11 @@ def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float 
     k = model.mechanism_dof
     # K = G Gᵀ and M = L Lᵀ: p_j are the singular values of L⁻¹ G, shapes φ = L⁻ᵀ u_j.
     L = np.linalg.cholesky(M)
-    W = sla.solve_triangular(L, model.stiffness_factor, lower=True)
+    W = np.linalg.solve(L, model.stiffness_factor)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
-    phi = sla.solve_triangular(L, left, lower=True, trans="T")
+    phi = np.linalg.solve(L.T, left)
     order = np.argsort(-sigma, kind="stable")
     sigma, phi = sigma[order], phi[:, order]
     # Deterministic sign: largest component positive.

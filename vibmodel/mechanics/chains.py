@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Optional
 
 import numpy as np
@@ -70,11 +71,19 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
+        return self._length
+
+    @cached_property
+    def _length(self) -> float:
         pts = [b.start for b in self.bars] + [b.end for b in self.bars] + [j.at for j in self.joints]
         return max(1e-3, float(np.max(np.linalg.norm(np.asarray(pts, dtype=float), axis=1)))) if pts else 1.0
 
     def joint_screws(self) -> np.ndarray:
         """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""
+        return self._screws.copy()
+
+    @cached_property
+    def _screws(self) -> np.ndarray:
         cols = [j.screws() for j in self.joints]
         return np.hstack(cols) if cols else np.zeros((6, 0))
 
@@ -96,26 +105,27 @@ class Chain:
 
     def redundancy(self) -> int:
         """Number of linearly dependent released screws (0 when the joints are independent)."""
-        U = self.joint_screws()
-        rng, _ = span_basis(scaling(self.characteristic_length())[:, None] * U)
-        return U.shape[1] - rng.shape[1]
+        return self._screws.shape[1] - self._bases[1].shape[1]
 
     def mobility(self) -> int:
         """Number of independent platform motions the chain's joints allow (rank of ``U``)."""
-        U = self.joint_screws()
-        return span_basis(scaling(self.characteristic_length())[:, None] * U)[0].shape[1]
+        return self._bases[1].shape[1]
 
     def motion_basis(self) -> np.ndarray:
         """Orthonormal (in scaled coordinates) basis of ``span U``, returned in unscaled Δ (6 × mobility)."""
-        D = scaling(self.characteristic_length())
-        rng, _ = span_basis(D[:, None] * self.joint_screws())
+        D, rng, _ = self._bases
         return rng / D[:, None]
 
     def constraint_basis_scaled(self) -> tuple[np.ndarray, np.ndarray]:
         """``(D, N)``: scaling and orthonormal complement ``N`` of ``span(D U)`` (6 × (6 − mobility))."""
+        D, _, N = self._bases
+        return D, N.copy()
+
+    @cached_property
+    def _bases(self):
         D = scaling(self.characteristic_length())
-        _, N = span_basis(D[:, None] * self.joint_screws())
-        return D, N
+        rng, N = span_basis(D[:, None] * self._screws)
+        return D, rng, N
 
     # -- elasticity -------------------------------------------------------------------------
     def compliance(self) -> np.ndarray:
@@ -139,8 +149,9 @@ class Chain:
             return np.zeros((6, 0))
         B = D[:, None] * N
         Cr = B.T @ self.compliance() @ B
-        R = sla.cholesky(0.5 * (Cr + Cr.T), lower=False)
-        return sla.solve_triangular(R, B.T, trans="T", lower=False).T
+        # numpy's LAPACK calls: scipy's threaded trsm costs milliseconds on tiny matrices under load
+        Lc = np.linalg.cholesky(0.5 * (Cr + Cr.T))          # Cr = Lc Lcᵀ
+        return np.linalg.solve(Lc, B.T).T                    # G = B Lc⁻ᵀ, so G Gᵀ = B Cr⁻¹ Bᵀ
 
     def stiffness(self) -> np.ndarray:
         """Symmetric released stiffness ``ηK_chain = N (Nᵀ C N)⁻¹ Nᵀ`` (eq. 12), PSD, rank 6 − mobility.

@@ -10,7 +10,7 @@ from typing import Optional
 
 import numpy as np
 
-from .screws import frame_from_x, unit
+from .screws import cross3, frame_from_x, unit
 
 #: joint type -> (rotations, translations) it releases
 JOINT_TYPES = {
@@ -54,7 +54,7 @@ class Joint:
         """Released unit screws at O, shape ``(6, n)`` (eq. 11's ``U_J = T_J u_J``)."""
         P = np.asarray(self.at, dtype=float)
         rot, tra = self._directions()
-        cols = [np.concatenate([a, np.cross(P, a)]) for a in rot]
+        cols = [np.concatenate([a, cross3(P, a)]) for a in rot]
         cols += [np.concatenate([np.zeros(3), t]) for t in tra]
         return np.array(cols, dtype=float).T.reshape(6, len(cols))
 

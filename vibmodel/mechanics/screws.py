@@ -16,9 +16,19 @@ ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
 ETA.setflags(write=False)
 
 
+def cross3(a, b) -> np.ndarray:
+    """``a × b`` for two 3-vectors (a lean ``np.cross`` for the hot assembly path)."""
+    a0, a1, a2 = a
+    b0, b1, b2 = b
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], dtype=float)
+
+
 def skew(r) -> np.ndarray:
     """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``."""
     r = np.asarray(r, dtype=float)
+    if r.shape == (3,):
+        x, y, z = r
+        return np.array([[0.0, -z, y], [z, 0.0, -x], [-y, x, 0.0]])
     z = np.zeros_like(r[..., 0])
     return np.stack(
         [
@@ -39,6 +49,12 @@ def screw_transform(R, r) -> np.ndarray:
     R = np.asarray(R, dtype=float)
     r = np.asarray(r, dtype=float)
     GR = skew(r) @ R
+    if R.shape == (3, 3):
+        T = np.zeros((6, 6))
+        T[:3, :3] = R
+        T[3:, :3] = GR
+        T[3:, 3:] = R
+        return T
     Z = np.zeros_like(R)
     top = np.concatenate([R, Z], axis=-1)
     bottom = np.concatenate([GR, R], axis=-1)
@@ -68,7 +84,7 @@ def translate_displacement(delta, point) -> np.ndarray:
 def point_wrench(force, point, moment=None) -> np.ndarray:
     """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27)."""
     f = np.asarray(force, dtype=float)
-    m = np.cross(np.asarray(point, dtype=float), f)
+    m = cross3(np.asarray(point, dtype=float), f)
     if moment is not None:
         m = m + np.asarray(moment, dtype=float)
     return np.concatenate([f, m])
@@ -77,7 +93,7 @@ def point_wrench(force, point, moment=None) -> np.ndarray:
 def unit(v, name: str = "vector") -> np.ndarray:
     """Normalise ``v``; raise ``ValueError`` naming ``name`` if it is zero or not finite."""
     v = np.asarray(v, dtype=float).reshape(3)
-    n = float(np.linalg.norm(v))
+    n = float(np.sqrt(v @ v))
     if not np.isfinite(n) or n == 0.0:
         raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v.tolist()}")
     return v / n
@@ -91,13 +107,13 @@ def frame_from_x(x, y_hint=None) -> np.ndarray:
     """
     x = unit(x, "bar axis")
     if y_hint is None:
-        y = np.cross([0.0, 0.0, 1.0], x)
-        if np.linalg.norm(y) < 1e-9:
+        y = np.array([-x[1], x[0], 0.0])          # e_Z × x
+        if np.sqrt(y @ y) < 1e-9:
             y = np.array([0.0, 1.0, 0.0]) - x[1] * x
     else:
         y = np.asarray(y_hint, dtype=float) - np.dot(y_hint, x) * x
         if np.linalg.norm(y) < 1e-9 * max(1.0, float(np.linalg.norm(y_hint))):
             raise ValueError(f"local y axis {list(map(float, y_hint))} is parallel to the bar axis {x.tolist()}")
-    y = y / np.linalg.norm(y)
-    z = np.cross(x, y)
+    y = y / np.sqrt(y @ y)
+    z = cross3(x, y)
     return np.column_stack([x, y, z])
