@@ -198,7 +198,7 @@ def test_fmu_state_roundtrip(fmus, six_dof):
 
 
 def foh_errors(path, sys, x_start, T, steps_list, use_derivatives):
-    """Max state error vs the exact response to u_j(t) = sin(w_j t + j)."""
+    """Largest state error at t = T vs the exact response to u_j(t) = sin(w_j t + j)."""
     md = read_model_description(path)
     vr = {v.name: v.valueReference for v in md.modelVariables}
     A, B = np.asarray(sys.A), np.asarray(sys.B)
