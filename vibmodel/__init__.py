@@ -18,7 +18,8 @@ from .mechanics.platform import Model, Platform
 from .presets.hexapod import hexapod_platform
 from .presets.paper import paper_platform
 
-_LAZY = {"statespace": "statespace", "PointLoad": "statespace", "PointOutput": "statespace"}
+_LAZY = {"statespace": "statespace", "PointLoad": "statespace", "PointOutput": "statespace",
+         "sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
 
 
 def __getattr__(name):

@@ -722,7 +722,7 @@ class FigureStudy:
         return {"figure": self.figure, "reading": self.reading, "title": self.title, "label": self.label,
                 "source": "Stan et al., Symmetry 14 (2022) 770, Sections 6.5-6.8; method.md section 10",
                 "families": list(self.families),
-                "panels": [dict(family=f, situation=s, **sw.to_dict()) for (f, s), sw in self.sweeps.items()]}
+                "panels": [dict(family=f, panel=s, **sw.to_dict()) for (f, s), sw in self.sweeps.items()]}
 
     def to_csv(self) -> str:
         """Long CSV: ``family, situation, value, p1 … p6`` (1/s, sorted descending)."""

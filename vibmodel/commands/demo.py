@@ -39,7 +39,9 @@ def step_paper_tables(out: Path, log) -> dict:
 
 
 #: the stages of the main job, in order
-STEPS = [step_paper_tables]
+from .sweep import step_sweeps  # noqa: E402
+
+STEPS = [step_paper_tables, step_sweeps]
 
 
 def run_demo(out: Path, log=None) -> dict:

@@ -1,0 +1,184 @@
+"""``vibmodel sweep``: parameter studies (method.md §10) and the paper's Figures 7–10.
+
+* ``vibmodel sweep FILE --param PATH --values START:STOP:N [--log] -o DIR`` — one sweep of a platform
+  file (or ``paper:<case>[:<reading>][:rigid<k>]``); writes ``sweep.csv``, ``sweep.json``, ``sweep.png``.
+* ``vibmodel sweep --figure 7|8|9|10 [--reading published|consistent] -o DIR`` — all four families,
+  situations (a) and (b), both readings unless one is chosen; writes ``figure<N>_<reading>.{csv,json,png}``.
+
+``--workers N`` runs the chunks on N local processes; ``--scheduler ADDRESS`` on a Dask cluster
+(``distributed.Client(ADDRESS).get_executor()``). A progress bar is drawn on stderr when it is a
+terminal. Every file is written atomically.
+"""
+from __future__ import annotations
+
+import io
+import json
+import sys
+import time
+from contextlib import contextmanager
+from pathlib import Path
+
+from ..errors import InputError
+from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
+
+
+class ProgressBar:
+    """A one-line progress bar on ``stream`` (drawn only if it is a terminal)."""
+
+    def __init__(self, label: str, stream=None):
+        self.stream = stream or sys.stderr
+        self.label = label
+        self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.t0 = time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        if not self.enabled:
+            return
+        frac = done / max(total, 1)
+        bar = "#" * int(30 * frac)
+        el = time.perf_counter() - self.t0
+        eta = el / frac - el if frac > 0 else 0.0
+        self.stream.write(f"\r{self.label} [{bar:<30}] {done}/{total} chunks, {el:.1f} s, eta {eta:.1f} s")
+        if done >= total:
+            self.stream.write("\n")
+        self.stream.flush()
+
+
+@contextmanager
+def executor_from_args(args):
+    """A ``concurrent.futures.Executor`` from ``--workers`` / ``--scheduler`` (or ``None``)."""
+    if getattr(args, "scheduler", None):
+        try:
+            from distributed import Client
+        except ImportError:  # pragma: no cover
+            raise InputError("--scheduler", "needs the 'distributed' package (pip install dask[distributed])") from None
+        client = Client(args.scheduler)
+        try:
+            yield client.get_executor()
+        finally:
+            client.close()
+    elif getattr(args, "workers", 0) and args.workers > 1:
+        from concurrent.futures import ProcessPoolExecutor
+        with ProcessPoolExecutor(args.workers) as ex:
+            yield ex
+    else:
+        yield None
+
+
+def _png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90)
+    return buf.getvalue()
+
+
+def write_figure(study, out: Path, stem: str) -> dict:
+    """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`FigureStudy` (atomically)."""
+    out = Path(out)
+    atomic_write_text(out / f"{stem}.csv", study.to_csv())
+    atomic_write_json(out / f"{stem}.json", study.to_dict())
+    atomic_write_bytes(out / f"{stem}.png", _png(study.plot()))
+    return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
+
+
+def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
+    """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`Sweep` (atomically)."""
+    from matplotlib.figure import Figure
+    out = Path(out)
+    atomic_write_text(out / f"{stem}.csv", sw.to_csv(tracked=sw.tracking == "mac"))
+    atomic_write_json(out / f"{stem}.json", sw.to_dict())
+    fig = Figure(figsize=(7, 4.5), layout="constrained")
+    ax = fig.subplots()
+    sw.plot(ax=ax)
+    ax.set_title(f"{sw.platform_name}: {sw.situation} ({sw.reading})", fontsize="medium")
+    atomic_write_bytes(out / f"{stem}.png", _png(fig))
+    return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
+
+
+def _param_spec(items):
+    """``--param PATH`` (repeatable; ``PATH=FACTOR`` links a path to the swept value times FACTOR)."""
+    spec = {}
+    for it in items:
+        path, _, factor = it.partition("=")
+        try:
+            spec[path.strip()] = float(factor) if factor else 1.0
+        except ValueError:
+            raise InputError("--param", f"expected PATH or PATH=FACTOR, got {it!r}") from None
+    return spec
+
+
+def _cmd_sweep(args) -> int:
+    from ..analysis.sweep import FIGURES, paper_figure, parse_range, sweep
+    out = Path(args.output)
+    if args.figure is not None:
+        if args.file or args.param or args.values:
+            raise InputError("--figure", "give either --figure or FILE --param --values, not both")
+        if args.figure not in FIGURES:
+            raise InputError("--figure", f"must be one of {sorted(FIGURES)}, got {args.figure}")
+        readings = (args.reading,) if args.reading else ("published", "consistent")
+        summary = {}
+        with executor_from_args(args) as ex:
+            for r in readings:
+                study = paper_figure(args.figure, r, points=args.points, executor=ex, tracking=args.tracking)
+                summary[r] = write_figure(study, out, f"figure{args.figure}_{r}")
+        _report(args, {"figure": args.figure, "output": str(out), "files": summary})
+        return 0
+    if not args.file:
+        raise InputError("FILE", "give a platform file (or paper:<case>), or --figure N")
+    if not args.param:
+        raise InputError("--param", "give the parameter path to sweep, e.g. chains[0].bars[*].section.circle")
+    if not args.values:
+        raise InputError("--values", "give START:STOP:N")
+    from .core import load_platform
+    platform = load_platform(args.file)
+    values = parse_range(args.values, log=args.log)
+    spec = _param_spec(args.param)
+    with executor_from_args(args) as ex:
+        sw = sweep(platform, spec if len(spec) > 1 or list(spec.values()) != [1.0] else next(iter(spec)),
+                   values, executor=ex, chunk_size=args.chunk_size, tracking=args.tracking,
+                   keep_poisson=args.keep_poisson, scale_inertia=args.scale_inertia,
+                   progress=ProgressBar("sweep"))
+    files = write_sweep(sw, out)
+    _report(args, {"parameter": sw.parameter, "n_values": int(sw.values.size), "n_modes": sw.n_modes,
+                   "situation": sw.situation, "output": str(out), "files": files})
+    return 0
+
+
+def _report(args, summary: dict) -> None:
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"wrote {summary['output']}")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="eigenpulsations against a parameter; the paper's Figures 7-10")
+    p.add_argument("file", nargs="?", help="platform file (or paper:<case>[:<reading>][:rigid<k>])")
+    p.add_argument("--param", action="append", default=[], metavar="PATH[=FACTOR]",
+                   help="parameter path, e.g. chains[0].bars[*].section.circle, body.mass, materials.steel.E; "
+                        "repeat with PATH=FACTOR to link paths")
+    p.add_argument("--values", metavar="START:STOP:N", help="the swept values")
+    p.add_argument("--log", action="store_true", help="geometric spacing of --values")
+    p.add_argument("--figure", type=int, help="regenerate the paper's Figure 7, 8, 9 or 10")
+    p.add_argument("--reading", choices=("published", "consistent"), help="with --figure (default: both)")
+    p.add_argument("--points", type=int, default=200, help="values per curve with --figure (default 200)")
+    p.add_argument("--tracking", choices=("sorted", "mac"), default="sorted",
+                   help="sorted by value (the paper) or tracked by mode-shape continuity (MAC)")
+    p.add_argument("--keep-poisson", action="store_true", help="scale G with E (and E with G)")
+    p.add_argument("--scale-inertia", action="store_true", help="scale the inertia with body.mass")
+    p.add_argument("--chunk-size", type=int, default=16384, help="configurations per chunk")
+    p.add_argument("--workers", type=int, default=0, help="local worker processes")
+    p.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786)")
+    p.add_argument("-o", "--output", default="sweep_out", help="output folder")
+    p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
+    p.set_defaults(func=_cmd_sweep)
+
+
+def step_sweeps(out: Path, log) -> dict:
+    """Demo stage: the paper's Figure 7 (diameter sweep), consistent reading, into ``out/sweeps``."""
+    from ..analysis.sweep import paper_figure
+    t0 = time.perf_counter()
+    study = paper_figure(7, "consistent", points=120)
+    files = write_figure(study, Path(out) / "sweeps", "figure7_consistent")
+    n = sum(sw.values.size for sw in study.sweeps.values())
+    log(f"sweeps: Figure 7 regenerated ({n} configurations, {time.perf_counter() - t0:.1f} s)")
+    return {k: f"sweeps/{v}" for k, v in files.items()}
