@@ -15,6 +15,7 @@ from .errors import InputError, LockedError, MechanismError, VibmodelError
 #: modules that register sub-commands, in help order
 COMMAND_MODULES = (
     "vibmodel.commands.core",
+    "vibmodel.commands.fmu_cmd",
     "vibmodel.commands.sweep",
     "vibmodel.commands.demo",
 )

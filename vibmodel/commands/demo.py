@@ -39,9 +39,10 @@ def step_paper_tables(out: Path, log) -> dict:
 
 
 #: the stages of the main job, in order
+from .fmu_cmd import step_fmu  # noqa: E402
 from .sweep import step_sweeps  # noqa: E402
 
-STEPS = [step_paper_tables, step_sweeps]
+STEPS = [step_paper_tables, step_fmu, step_sweeps]
 
 
 def run_demo(out: Path, log=None) -> dict:
