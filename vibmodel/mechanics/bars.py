@@ -114,6 +114,20 @@ def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     return c
 
 
+def _scalar_local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
+    """:func:`local_compliance` for one bar (same entries, built without broadcasting overhead)."""
+    EIy, EIz = E * Iy, E * Iz
+    by, bz = L**2 / (2 * EIy), -L**2 / (2 * EIz)
+    return np.array([
+        [L / (G * Ix), 0.0, 0.0, 0.0, 0.0, 0.0],
+        [0.0, L / EIy, 0.0, 0.0, 0.0, by],
+        [0.0, 0.0, L / EIz, 0.0, bz, 0.0],
+        [0.0, 0.0, 0.0, L / (E * A), 0.0, 0.0],
+        [0.0, 0.0, bz, 0.0, L**3 / (3 * EIz), 0.0],
+        [0.0, by, 0.0, 0.0, 0.0, L**3 / (3 * EIy)],
+    ])
+
+
 def local_stiffness(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in method.md §3."""
     E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
@@ -181,7 +195,7 @@ class Bar:
         if self.rigid:
             return np.zeros((6, 6))
         s, m = self.section, self.material
-        return local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
+        return _scalar_local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
 
     def compliance(self) -> np.ndarray:
         """Symmetric global compliance ``K⁻¹ η = T (h η) Tᵀ`` at O (eq. 9)."""

@@ -137,15 +137,22 @@ class Model:
 
 
 def intersect_motion_spaces(chains, length: float) -> np.ndarray:
-    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains`` (method.md §5)."""
+    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains`` (method.md §5).
+
+    ``Δ ∈ span U_i`` ⇔ ``(D_i N_i)ᵀ Δ = 0`` with each chain's own scaled constraint basis; in the
+    platform's scaled coordinates ``Δ̂ = D Δ`` these rows are ``(D_i N_i)ᵀ D⁻¹`` (all O(1)).
+    """
     D = scaling(length)
-    constraints = [span_basis(D[:, None] * c.joint_screws())[1] for c in chains]
-    if not constraints:
+    rows = []
+    for c in chains:
+        Dc, N = c.constraint_basis_scaled()
+        rows.append((Dc[:, None] * N).T / D[None, :])
+    if not rows:
         return np.eye(6)
-    Nall = np.hstack(constraints)
-    if Nall.shape[1] == 0:
+    A = np.vstack(rows)
+    if A.shape[0] == 0:
         return np.eye(6)
-    _, s, Vt = np.linalg.svd(Nall.T, full_matrices=True)
+    _, s, Vt = np.linalg.svd(A, full_matrices=True)
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
     basis = Vt[r:].T
     return basis / D[:, None]
