@@ -245,7 +245,7 @@ def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
     return U.T @ etaM @ U
 
 
-def whitened_stiffness(kernel: Kernel, state: State):
+def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False):
     r"""``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky
     factor ``M̃ = L Lᵀ`` ((N|1, n, n); leading size 1 when the mass is the same for all configurations).
 
@@ -274,6 +274,8 @@ def whitened_stiffness(kernel: Kernel, state: State):
         blocks.append(_forward_last(Rr, np.swapaxes(Wh, 0, 1)))          # R⁻¹ (L⁻¹W)ᵀ  (r, n, N)
     if blocks:
         F = np.concatenate([np.broadcast_to(b, b.shape[:2] + (n_cfg,)) for b in blocks], axis=0)  # (R, n, N)
+        if factor:                                   # K̂ = Fᵀ F, F batch-first (N, R, n)
+            return np.ascontiguousarray(np.moveaxis(F, -1, 0)), Lc
         n = kernel.dof
         K_last = np.empty((n, n, n_cfg))
         for a in range(n):
@@ -281,7 +283,7 @@ def whitened_stiffness(kernel: Kernel, state: State):
                 K_last[a, b] = K_last[b, a] = np.einsum("kn,kn->n", F[:, a], F[:, b])   # (F Fᵀ)_ab
         K = np.ascontiguousarray(np.moveaxis(K_last, -1, 0))
     else:
-        K = np.zeros((n_cfg, kernel.dof, kernel.dof))
+        K = np.zeros((n_cfg, 0 if factor else kernel.dof, kernel.dof))
     return K, Lc
 
 
@@ -290,7 +292,7 @@ def _first(state: State) -> State:
                    centre=state.centre[:1])
 
 
-def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False):
+def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver: str = "svd"):
     """Eigenpulsations (1/s) of every configuration of ``state``, descending per row, like ``modes()``.
 
     Parameters
@@ -301,6 +303,11 @@ def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False):
     vectors : bool
         Also return the mass-normalised mode shapes as platform displacements ``Δ`` (rad, m) and the
         screw mass matrices ``ηM``, for mode tracking.
+    solver : {"svd", "eigh"}
+        ``"svd"`` (default): the eigenpulsations are the singular values of the stiffness factor
+        ``F`` (``K̂ = Fᵀ F``), accurate to ``ε · p_max`` *absolutely in p* (not in p²), so the lowest
+        mode keeps ~13 digits for ``p_max/p_min`` up to 10³; ``"eigh"``: eigenvalues of ``K̂``
+        (about 1.5× faster, errors ``ε · p_max²`` in ``p²``). Shapes always come from ``eigh``.
 
     Returns
     -------
@@ -309,17 +316,30 @@ def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False):
     shapes : ndarray (N, 6, n), only if ``vectors``
     eta_M : ndarray (N, 6, 6), only if ``vectors``
     """
+    if solver not in ("svd", "eigh"):
+        raise ValueError(f"solver must be 'svd' or 'eigh', got {solver!r}")
+    n, k = kernel.dof, kernel.mechanism_dof
+    if solver == "svd" and not vectors:
+        F, Lc = whitened_stiffness(kernel, state, factor=True)
+        sv = np.linalg.svd(F, compute_uv=False) if F.shape[1] else np.zeros((F.shape[0], 0))
+        p = np.zeros((F.shape[0], n))
+        m = min(n, sv.shape[1])
+        p[:, :m] = sv[:, :m]                                                # descending already
+        if k:
+            p[:, n - k:] = 0.0
+        return p
     K, Lc = whitened_stiffness(kernel, state)
     if vectors:
         lam, psi = np.linalg.eigh(K)
     else:
         lam = np.linalg.eigvalsh(K)
-    k = kernel.mechanism_dof
     if k:
         lam[:, :k] = 0.0
     p = np.sqrt(np.clip(lam, 0.0, None))[:, ::-1]
     if not vectors:
         return p
+    if solver == "svd":                             # values from the factor, shapes from eigh
+        p = eigenpulsations(kernel, state, solver="svd")
     phi = np.linalg.solve(np.swapaxes(Lc, -1, -2), psi)[:, :, ::-1]       # L⁻ᵀ ψ, descending
     n_cfg = state.size
     s = np.broadcast_to(state.scale, (n_cfg,))
