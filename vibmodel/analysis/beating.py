@@ -291,22 +291,15 @@ def output_components(ms: ModalSystem, loads, x0=None, merge_rtol: float = 1e-9)
         scale_out[o] = max([cc.amplitude for cc in lst] + [0.0])
         if any(abs(Aq[o, k]) + abs(Av[o, k]) > 0 for k in resonant_modes):
             resonant.append(name)
-    # drop round-off: outputs / components below 1e-9 of the largest component of outputs of the same kind
-    units = _output_kinds(ms.output_names)
+    # drop round-off (decoupled outputs): outputs whose largest component is below 1e-9 of the largest
+    # of all outputs (the rule of detect_beats), and components below 1e-9 of their output's largest
+    ref = float(scale_out.max()) if ny else 0.0
     for o, name in enumerate(ms.output_names):
-        same = [scale_out[q] for q in range(ny) if units[q] == units[o]]
-        ref = max(same) if same else 0.0
-        comps[name] = [cc for cc in comps[name] if cc.amplitude > 1e-9 * ref]
+        if scale_out[o] <= 1e-9 * ref:
+            comps[name] = []
+        else:
+            comps[name] = [cc for cc in comps[name] if cc.amplitude > 1e-9 * scale_out[o]]
     return comps, resonant
-
-
-def _output_kinds(names) -> list:
-    kinds = []
-    for nm in names:
-        base = nm.replace("_ddot", "").replace("_dot", "")
-        kind = "rot" if base.startswith("theta") else ("tra" if base.startswith("delta") else base)
-        kinds.append(kind + ("_ddot" if nm.endswith("_ddot") else "_dot" if nm.endswith("_dot") else ""))
-    return kinds
 
 
 def predict_beats(model, loads, outputs=("displacement",), damping=None, x0=None, window: float = np.inf,
