@@ -17,6 +17,8 @@ COMMAND_MODULES = (
     "vibmodel.commands.core",
     "vibmodel.commands.fmu_cmd",
     "vibmodel.commands.sweep",
+    "vibmodel.commands.response",
+    "vibmodel.commands.report",
     "vibmodel.commands.demo",
 )
 

@@ -67,7 +67,8 @@ class Beat:
     envelope_period : float
         Period of the Hilbert envelope (detected only; nan for predicted).
     observable : bool
-        The beat period fits the analysed window at least ``3`` times (predicted), or it was seen.
+        Predicted: the beat period fits the analysed window at least 3 times and is shorter than the
+        decay time ``1/σ`` of a damped free component; detected: always True.
     """
 
     output: str
@@ -199,8 +200,10 @@ def _pairs(output, comps, rel_gap, min_ratio, significance, window, envelope=Non
             if big < significance * top or small < min_ratio * big:
                 continue
             period = 2 * np.pi / (c2.omega - c1.omega)
+            # observable: three periods fit the window, and a decaying component lives a beat period
+            life = min(1 / c.decay if c.decay > 0 else np.inf for c in (c1, c2))
             out.append(Beat(output, c1.omega, c2.omega, c1.amplitude, c2.amplitude, (c1.source, c2.source),
-                            period, small / big, float("nan"), bool(period * 3 <= window)))
+                            period, small / big, float("nan"), bool(period * 3 <= window and period <= life)))
     return out
 
 

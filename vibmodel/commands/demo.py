@@ -41,8 +41,9 @@ def step_paper_tables(out: Path, log) -> dict:
 #: the stages of the main job, in order
 from .fmu_cmd import step_fmu  # noqa: E402
 from .sweep import step_sweeps  # noqa: E402
+from .report import step_report  # noqa: E402
 
-STEPS = [step_paper_tables, step_fmu, step_sweeps]
+STEPS = [step_paper_tables, step_fmu, step_sweeps, step_report]
 
 
 def run_demo(out: Path, log=None) -> dict:

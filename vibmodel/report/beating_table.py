@@ -1,0 +1,47 @@
+"""The paper's seven load cases: does the response beat, in which outputs, with which period."""
+from __future__ import annotations
+
+import numpy as np
+
+
+def beating_table(readings=("consistent", "published"), window: float = 60.0) -> tuple:
+    """Predicted and detected beats of the seven load cases, both situations (a) and (b).
+
+    Returns
+    -------
+    rows : list of dict
+    markdown : str
+    """
+    from ..analysis.beating import compare, detect_beats, predict_beats
+    from ..analysis.response import closed_form
+    from ..loads import paper_case
+    rows = []
+    lines = ["| case | l (m) | d (m) | situation | reading | beats? | outputs | beat periods (s) | pairs ω₁/ω₂ (1/s) | detected agrees |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
+    for reading in readings:
+        for case in range(1, 8):
+            pc = paper_case(case)
+            for rigid in (None, 1):
+                model = pc.platform(rigid_chain=rigid, reading=reading).model()
+                outs = ("displacement",) if rigid is None else ("coordinates",)
+                pred = predict_beats(model, pc.loads, outputs=outs, window=window)
+                pmax = max(float(model.modes().eigenpulsations.max()), float(pc.loads.frequencies.max()))
+                t = np.arange(0.0, window, np.pi / (4 * pmax))
+                r = closed_form(model, pc.loads, t, outputs=outs)
+                det = detect_beats(t, r.outputs, r.output_names)
+                c = compare(pred, det)
+                beats = [b for b in pred.beats if b.observable]
+                periods = sorted({round(b.period, 4) for b in beats})
+                pairs = sorted({(round(b.omega1, 2), round(b.omega2, 2)) for b in beats})
+                row = {"case": case, "l": pc.l, "d": list(pc.d), "situation": "a" if rigid is None else "b",
+                       "reading": reading, "beating": bool(beats), "outputs": list(pred.outputs()),
+                       "periods": periods, "pairs": [list(p) for p in pairs],
+                       "agree": not c["missed"] and not c["spurious"],
+                       "detected_periods": sorted({round(b.period, 4) for b in det.beats})}
+                rows.append(row)
+                lines.append(f"| {case} | {pc.l:g} | {', '.join(f'{v:g}' for v in pc.d)} | "
+                             f"{'(a) all elastic' if rigid is None else '(b) chain 1 rigid'} | {reading} | "
+                             f"{'yes' if beats else 'no'} | {', '.join(pred.outputs()) or '—'} | "
+                             f"{', '.join(f'{p:.3f}' for p in periods) or '—'} | "
+                             f"{', '.join(f'{a:g}/{b:g}' for a, b in pairs) or '—'} | {'yes' if row['agree'] else 'NO'} |")
+    return rows, "\n".join(lines) + "\n"
