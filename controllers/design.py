@@ -1,0 +1,635 @@
+r"""Controller design with CasADi (``casadi.Opti`` + IPOPT), issue 5.
+
+Structures (``u`` actuator forces, ``y`` the collocated measurements ``xi_<a>_dot`` / ``v_<p>``):
+
+* ``"decentralised"`` — one gain ``g_i > 0`` per actuator, ``u_i = −g_i ξ̇_i`` with ``ξ̇_i`` the *true*
+  joint rate. For a statically condensed joint (``ξ = H⁻¹(U_aᵀK_fΔ + u)``, see
+  :mod:`controllers.plant`) this law reads ``Γ H⁻¹ u̇ + u = −Γ ẏ₀`` with ``ẏ₀`` the measured rate at
+  frozen force, i.e. the strictly proper controller ``ẋ_c = −H Γ⁻¹ x_c − H ẏ₀``, ``u = x_c`` — exactly
+  a viscous damper ``c_a = g_i`` in the joint (Preumont's integral-force-feedback root locus, poles
+  from the free-joint to the locked-joint frequencies). For a point actuator ``u_i = −g_i v_i``.
+* ``"static"`` — a full output-feedback matrix, ``u = −K y``.
+* ``"dynamic"`` — a strictly proper controller of order ``n_c`` (default: one state per actuator),
+  all of ``A_c, B_c, C_c`` free, initialised with the decentralised design.
+
+Objectives:
+
+* ``"min-damping"`` — maximise ``t`` subject to ``ζ_k ≥ t`` for every closed-loop eigenvalue. The
+  eigenpairs are NLP variables tied to ``A_cl(θ)`` by the smooth equations ``(A_cl − λ_k I) v_k = 0``,
+  ``cᴴ v_k = 1`` (real and imaginary parts), so the max–min is an ordinary smooth NLP (epigraph
+  form) — no eigen-decomposition inside CasADi (``eig_symbolic`` is limited to 3×3) and exact, not a
+  conservative bound. It is well posed where the eigenvalues stay simple; the result is checked
+  afterwards with ``numpy.linalg.eigvals`` / ``control.damp``.
+* ``"h2"`` — minimise ``Σ_plants trace(C_z W C_zᵀ)`` with ``A_cl W + W A_clᵀ + B_cl B_clᵀ = 0`` as a
+  linear equality constraint on ``W`` (the squared H2 norm from the disturbances to the
+  performance outputs, normalised by the initial value), subject to ``ζ_k ≥ min_damping``.
+
+Constraints: gain bounds, a force limit ``û_i ≤ F_max`` with ``û_i = Σ_k |T_{u_i d}(jω_k) F_k| +
+|T_{u_i d}(0) F_0|`` (the peak of the steady-state response to the loads, a sum of harmonic
+amplitudes), and robustness: several plants (same signals) share the controller and every one must
+satisfy the damping constraints. Initial guesses are deterministic (a coarse gain scan, or pole
+placement for a full-order controller); a design never returns a result worse than its start.
+"""
+from __future__ import annotations
+
+import contextlib
+import os
+import time
+from dataclasses import dataclass, field
+
+import casadi as ca
+import control
+import numpy as np
+import scipy.linalg as sla
+
+from vibmodel.errors import InputError
+
+from .closedloop import closed_loop_matrices, split
+
+STRUCTURES = ("decentralised", "static", "dynamic")
+OBJECTIVES = ("min-damping", "h2")
+PAPER_OMEGA = (20 * np.pi, 30 * np.pi, 40 * np.pi, 50 * np.pi)
+
+
+@dataclass(frozen=True)
+class HarmonicLoads:
+    """Loads as constants plus sinusoids on named disturbance inputs (eq. 29 form).
+
+    Attributes
+    ----------
+    constant : dict
+        ``{input: value}`` (N).
+    sinusoids : tuple of (input, amplitude N, ω 1/s)
+    """
+
+    constant: dict
+    sinusoids: tuple
+
+    def frequencies(self) -> tuple:
+        return tuple(sorted({float(w) for _, _, w in self.sinusoids}))
+
+
+def paper_loads(omega=PAPER_OMEGA, F0=(1.0, 2.0, 3.0)) -> HarmonicLoads:
+    """Eq. (29): ``F1 = F01 sin ω1t``, ``F2 = F02(1 + sin ω2t)``, ``F3 = F03(1 + sin ω3t + sin ω4t)``."""
+    w1, w2, w3, w4 = omega
+    return HarmonicLoads({"F2": F0[1], "F3": F0[2]},
+                         (("F1", F0[0], w1), ("F2", F0[1], w2), ("F3", F0[2], w3), ("F3", F0[2], w4)))
+
+
+@dataclass(frozen=True)
+class Design:
+    """Result of :func:`design`.
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        Inputs the measurements, outputs the actuator forces ``u_*`` (named).
+    structure, objective : str
+    gains : dict
+        Decentralised gains ``g_i`` (N·s/m), or the matrices (``K`` or ``Ac Bc Cc``) as lists.
+    min_damping_ratio : float
+        Smallest closed-loop damping ratio over the design plants (from the eigenvalues).
+    certificate : float
+        The epigraph variable ``t`` at the solution (equals ``min_damping_ratio`` at convergence).
+    h2 : tuple
+        H2 norm of disturbance → performance for each design plant.
+    peak_force : tuple
+        ``û_i`` (N) for the nominal plant, steady-state bound under the loads.
+    iterations : int
+        IPOPT iterations. ``solve_time`` (s) is the whole design time.
+    """
+
+    controller: control.StateSpace
+    structure: str
+    objective: str
+    gains: dict
+    min_damping_ratio: float
+    certificate: float
+    h2: tuple
+    peak_force: tuple
+    iterations: int
+    solve_time: float
+    status: str
+    initial_min_damping: float = 0.0
+
+    def to_dict(self) -> dict:
+        return dict(structure=self.structure, objective=self.objective, gains=self.gains,
+                    min_damping_ratio=self.min_damping_ratio, certificate=self.certificate,
+                    h2=list(self.h2), peak_force=list(self.peak_force), iterations=self.iterations,
+                    solve_time=self.solve_time, status=self.status,
+                    initial_min_damping=self.initial_min_damping,
+                    controller=dict(A=np.asarray(self.controller.A).tolist(), B=np.asarray(self.controller.B).tolist(),
+                                    C=np.asarray(self.controller.C).tolist(), D=np.asarray(self.controller.D).tolist(),
+                                    inputs=list(self.controller.input_labels),
+                                    outputs=list(self.controller.output_labels)))
+
+    def plot(self, plant, ax=None):
+        """Closed-loop poles of ``plant`` with this controller in the s-plane (returns the axes)."""
+        import matplotlib.pyplot as plt
+        from .closedloop import closed_loop
+        ax = ax or plt.figure().gca()
+        ev = np.linalg.eigvals(np.asarray(closed_loop(plant, self.controller).A))
+        ax.plot(ev.real, ev.imag, "x")
+        ax.set_xlabel("Re s (1/s)")
+        ax.set_ylabel("Im s (1/s)")
+        ax.grid(True)
+        return ax
+
+
+# ---------------------------------------------------------------------------------------------
+def min_damping_ratio(A) -> float:
+    """Smallest damping ratio ``−Re λ / |λ|`` of the eigenvalues of ``A`` (real poles: ±1)."""
+    ev = np.linalg.eigvals(np.asarray(A, dtype=float))
+    ev = ev[np.abs(ev) > 1e-9 * max(1.0, np.max(np.abs(ev)))]
+    return float(np.min(-ev.real / np.abs(ev))) if ev.size else 1.0
+
+
+def collocated_measurements(plant) -> list:
+    """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured."""
+    from .actuators import JointActuator
+    out = []
+    for u, a in zip(plant.controls, plant.actuators):
+        name = f"xi_{a.label}_dot" if isinstance(a, JointActuator) else f"v_{a.label}"
+        if name not in plant.measurements:
+            raise InputError("sensors", f"collocated feedback of {u} needs the measurement {name!r}; "
+                             f"build the plant with sensors=('joint_rate',) or ('point_rate',)")
+        out.append(name)
+    return out
+
+
+class _Param:
+    """Parametrisation ``θ → (A_c, B_c, C_c, D_c)`` of one controller structure."""
+
+    def __init__(self, structure, plant, meas, order, omega_ref, bounds):
+        from .actuators import JointActuator
+        self.structure = structure
+        self.nu = len(plant.controls)
+        self.ny = len(meas)
+        H = np.asarray(plant.actuator_stiffness, dtype=float)
+        self.joint = [isinstance(a, JointActuator) for a in plant.actuators]
+        for i, (a, j) in enumerate(zip(plant.actuators, self.joint)):
+            if j and H[i, i] <= 0:
+                raise InputError(f"actuators.{a.label}", "decentralised joint feedback needs an undamped joint "
+                                 "actuator (statically condensed coordinate)")
+        self.H = H
+        mref = float(np.max(np.abs(np.diag(plant.model.mass)))) if plant.model is not None else 1.0
+        self.gref = np.array([H[i, i] / omega_ref if j else mref * omega_ref for i, j in enumerate(self.joint)])
+        self.omega_ref = omega_ref
+        lo, hi = bounds
+        self.lo, self.hi = lo, hi
+        self.order = order
+        if structure == "decentralised":
+            self.n = self.nu
+        elif structure == "static":
+            self.n = self.nu * self.ny
+        else:
+            self.n = order * order + order * self.ny + self.nu * order
+        self.init = None
+
+    # decentralised ---------------------------------------------------------------------------
+    def decentralised(self, g, lib=np):
+        """Controller matrices for gains ``g`` (numpy or casadi)."""
+        J = [i for i, j in enumerate(self.joint) if j]
+        nc = len(J)
+        Hj = self.H[np.ix_(J, J)]
+        if lib is np:
+            g = np.asarray(g, dtype=float)
+            Ac = -Hj @ np.diag(1.0 / g[J]) if nc else np.zeros((0, 0))
+            Bc = np.zeros((nc, self.ny)); Cc = np.zeros((self.nu, nc)); Dc = np.zeros((self.nu, self.ny))
+            for k, i in enumerate(J):
+                Bc[:, i] = -Hj[:, k]
+                Cc[i, k] = 1.0
+            for i in range(self.nu):
+                if not self.joint[i]:
+                    Dc[i, i] = -g[i]
+            return Ac, Bc, Cc, Dc
+        Ac = ca.mtimes(ca.DM(-Hj), ca.diag(ca.vertcat(*[1.0 / g[i] for i in J]))) if nc else ca.DM(0, 0)
+        Bc = ca.DM.zeros(nc, self.ny); Cc = ca.DM.zeros(self.nu, nc)
+        for k, i in enumerate(J):
+            Bc[:, i] = -Hj[:, k]
+            Cc[i, k] = 1.0
+        Dc = ca.MX.zeros(self.nu, self.ny) if isinstance(g, ca.MX) else ca.SX.zeros(self.nu, self.ny)
+        for i in range(self.nu):
+            if not self.joint[i]:
+                Dc[i, i] = -g[i]
+        return Ac, Bc, Cc, Dc
+
+    def matrices(self, theta, lib=np):
+        """``(A_c, B_c, C_c, D_c)`` for the parameter vector ``θ``."""
+        if self.structure == "decentralised":
+            g = (np.exp(theta) if lib is np else ca.exp(theta)) * self.gref
+            return self.decentralised(g, lib)
+        if self.structure == "static":
+            S = np.sqrt(np.outer(self.gref, self.gref[:self.ny] if self.ny == self.nu else np.ones(self.ny)))
+            K = (np.reshape(theta, (self.nu, self.ny), order="F") if lib is np
+                 else ca.reshape(theta, self.nu, self.ny)) * S
+            Z = lambda r, c: np.zeros((r, c))  # noqa: E731
+            return Z(0, 0), Z(0, self.ny), Z(self.nu, 0), -K
+        o, ny, nu = self.order, self.ny, self.nu
+        A0, B0, C0, sA, sB, sC = self.init
+        if lib is np:
+            th = np.asarray(theta, dtype=float)
+            rs = lambda v, r, c: np.reshape(v, (r, c), order="F")  # noqa: E731
+        else:
+            th = theta
+            rs = lambda v, r, c: ca.reshape(v, r, c)  # noqa: E731
+        a = rs(th[:o * o], o, o)
+        b = rs(th[o * o:o * o + o * ny], o, ny)
+        c = rs(th[o * o + o * ny:], nu, o)
+        return A0 + sA * a, B0 + sB * b, C0 + sC * c, np.zeros((nu, ny))
+
+    def gains(self, theta) -> dict:
+        th = np.asarray(theta, dtype=float).ravel()
+        if self.structure == "decentralised":
+            return {"g": (np.exp(th) * self.gref).tolist(), "unit": "N.s/m"}
+        Ac, Bc, Cc, Dc = self.matrices(th)
+        if self.structure == "static":
+            return {"K": (-Dc).tolist(), "unit": "N.s/m"}
+        return {"Ac": Ac.tolist(), "Bc": Bc.tolist(), "Cc": Cc.tolist()}
+
+
+def _cl_casadi(P, Ac, Bc, Cc, Dc):
+    A, Bd, Bu, Cy, Cz = (ca.DM(P[k]) for k in ("A", "Bd", "Bu", "Cy", "Cz"))
+    Dyd, Dzu = ca.DM(P["Dyd"]), ca.DM(P["Dzu"])
+    top = ca.horzcat(A + Bu @ Dc @ Cy, Bu @ Cc)
+    bot = ca.horzcat(Bc @ Cy, Ac)
+    Acl = ca.vertcat(top, bot) if Ac.shape[0] else top[:, :A.shape[0]]
+    Bcl = ca.vertcat(ca.DM(P["Bd"]) + Bu @ Dc @ Dyd, Bc @ Dyd) if Ac.shape[0] else Bd + Bu @ Dc @ Dyd
+    Cu = ca.horzcat(Dc @ Cy, Cc) if Ac.shape[0] else Dc @ Cy
+    Du = Dc @ Dyd
+    nc = Ac.shape[0]
+    Czcl = ca.horzcat(Cz, ca.DM.zeros(Cz.shape[0], nc)) + Dzu @ Cu
+    return Acl, Bcl, Czcl, Cu, Du
+
+
+def _np(x):
+    return np.asarray(ca.DM(x), dtype=float) if not isinstance(x, np.ndarray) else x
+
+
+def _vech_lower(n):
+    return [(i, j) for j in range(n) for i in range(j, n)]
+
+
+def _rotated(A, s):
+    c = ca.sqrt(1 - s * s) if not isinstance(s, float) else np.sqrt(1 - s * s)
+    if isinstance(A, np.ndarray):
+        return np.block([[c * A, -s * A], [s * A, c * A]])
+    return ca.vertcat(ca.horzcat(c * A, -s * A), ca.horzcat(s * A, c * A))
+
+
+@contextlib.contextmanager
+def _quiet():
+    """Silence anything the native solver writes on the C-level stdout/stderr."""
+    fds = []
+    try:
+        for fd in (1, 2):
+            fds.append((fd, os.dup(fd)))
+        null = os.open(os.devnull, os.O_WRONLY)
+        for fd, _ in fds:
+            os.dup2(null, fd)
+        os.close(null)
+        yield
+    finally:
+        for fd, saved in fds:
+            os.dup2(saved, fd)
+            os.close(saved)
+
+
+def _harmonic_gain(Acl, Bcl, Cu, Du, w):
+    """``T(jω) = Cu (jωI − A)⁻¹ B + Du`` as (real, imag) casadi expressions (ω = 0: real only)."""
+    n = Acl.shape[0]
+    if w == 0:
+        X = ca.solve(-Acl, Bcl)
+        return Cu @ X + Du, ca.DM.zeros(Du.shape)
+    I = ca.DM.eye(n)
+    Mbig = ca.vertcat(ca.horzcat(-Acl, -w * I), ca.horzcat(w * I, -Acl))
+    X = ca.solve(Mbig, ca.vertcat(Bcl, ca.DM.zeros(Bcl.shape)))
+    Xr, Xi = X[:n, :], X[n:, :]
+    return Cu @ Xr + Du, Cu @ Xi
+
+
+def peak_force_bound(Acl, Bcl, Cu, Du, disturbances, loads: HarmonicLoads) -> np.ndarray:
+    """Numeric ``û_i = Σ_k |T_{u_i d_k}(jω_k)| F_k + |T_{u d}(0) F_0|_i`` (N), see module docstring."""
+    Acl, Bcl, Cu, Du = (np.asarray(x, dtype=float) for x in (Acl, Bcl, Cu, Du))
+    dist = list(disturbances)
+    total = np.zeros(Cu.shape[0])
+    f0 = np.array([loads.constant.get(d, 0.0) for d in dist])
+    if np.any(f0):
+        total += np.abs((Cu @ np.linalg.solve(-Acl, Bcl) + Du) @ f0)
+    for name, amp, w in loads.sinusoids:
+        if name not in dist:
+            raise InputError("loads", f"unknown disturbance {name!r}; the plant has {dist}")
+        k = dist.index(name)
+        T = Cu @ np.linalg.solve(1j * w * np.eye(Acl.shape[0]) - Acl, Bcl[:, k]) + Du[:, k]
+        total += np.abs(T) * abs(amp)
+    return total
+
+
+def _h2(Acl, Bcl, Cz):
+    W = sla.solve_continuous_lyapunov(Acl, -Bcl @ Bcl.T)
+    return float(np.sqrt(max(np.trace(Cz @ W @ Cz.T), 0.0)))
+
+
+def _add_eigen_constraints(opti, Acl, A0, omega_ref, t_var):
+    r"""Track every closed-loop eigenpair as NLP variables: ``(A − λI) v = 0``, ``cᴴ v = 1``.
+
+    For a complex pair ``λ = ω_r(σ + jω)``, ``v = v_r + j v_i`` (real and imaginary parts as
+    variables) the constraints are smooth where the eigenvalue is simple, and the damping ratio
+    ``ζ = −σ/√(σ² + ω²) ≥ t`` enters as a smooth inequality; real eigenvalues get ``σ ≤ −t·|σ|``
+    (i.e. ``σ < 0``). No eigen-decomposition is done inside CasADi.
+    """
+    w, V = np.linalg.eig(A0)
+    N = A0.shape[0]
+    An = Acl / omega_ref
+    for k in range(N):
+        lam = w[k] / omega_ref
+        if lam.imag < 0:
+            continue
+        v0 = V[:, k]
+        v0 = v0 / v0[np.argmax(np.abs(v0))]
+        c = np.conj(v0) / np.vdot(v0, v0).real
+        if lam.imag > 1e-9 * max(1.0, abs(lam)):
+            sg, om = opti.variable(), opti.variable()
+            vr, vi = opti.variable(N), opti.variable(N)
+            opti.set_initial(sg, lam.real); opti.set_initial(om, lam.imag)
+            opti.set_initial(vr, v0.real); opti.set_initial(vi, v0.imag)
+            opti.subject_to(An @ vr - sg * vr + om * vi == 0)
+            opti.subject_to(An @ vi - sg * vi - om * vr == 0)
+            cr, ci = ca.DM(c.real).T, ca.DM(c.imag).T
+            # cᴴ... with c = conj(v0)/|v0|²:  Σ c_k v_k = 1  (complex)
+            opti.subject_to(cr @ vr - ci @ vi == 1)
+            opti.subject_to(cr @ vi + ci @ vr == 0)
+            opti.subject_to(om >= 0)
+            opti.subject_to(-sg >= t_var * ca.sqrt(sg * sg + om * om))
+        else:
+            sg = opti.variable()
+            vr = opti.variable(N)
+            v0 = np.real(v0)
+            opti.set_initial(sg, lam.real); opti.set_initial(vr, v0)
+            opti.subject_to(An @ vr - sg * vr == 0)
+            opti.subject_to(ca.DM(v0 / (v0 @ v0)).T @ vr == 1)
+            opti.subject_to(sg <= -1e-6)
+
+
+def _force_expr(Acl, Bcl, Cu, Du, disturbances, loads):
+    """Vector of ``û_i`` (casadi) — the steady-state peak bound of each actuator force (N)."""
+    dist = list(disturbances)
+    f0 = np.array([loads.constant.get(d, 0.0) for d in dist])
+    tot = 0
+    if np.any(f0):
+        Tr, _ = _harmonic_gain(Acl, Bcl, Cu, Du, 0.0)
+        tot = tot + ca.sqrt((Tr @ ca.DM(f0)) ** 2 + 1e-12)
+    for name, amp, w in loads.sinusoids:
+        if name not in dist:
+            raise InputError("loads", f"unknown disturbance {name!r}; the plant has {dist}")
+        k = dist.index(name)
+        Tr, Ti = _harmonic_gain(Acl, Bcl[:, k], Cu, Du[:, k], float(w))
+        tot = tot + abs(amp) * ca.sqrt(Tr ** 2 + Ti ** 2 + 1e-12)
+    return tot
+
+
+def _h2_expr(opti, P, Acl, Bcl, Czcl, A0n, cl0):
+    r"""``trace(C W Cᵀ) / J₀`` with ``A W + W Aᵀ + B Bᵀ = 0`` as a linear equality on ``W`` (balanced)."""
+    if np.any(P["Dzd"]) or np.any(P["Dzu"]):
+        raise InputError("performance", "the H2 objective needs performance outputs without feedthrough")
+    N = A0n.shape[0]
+    _, (sc_, _) = sla.matrix_balance(A0n, permute=False, separate=True)
+    Tinv, T = ca.DM(np.diag(1.0 / sc_)), ca.DM(np.diag(sc_))
+    Ab0 = np.diag(1 / sc_) @ A0n @ np.diag(sc_)
+    Bb0 = np.diag(1 / sc_) @ cl0[1]
+    Cb0 = cl0[2] @ np.diag(sc_)
+    W0 = sla.solve_continuous_lyapunov(Ab0, -Bb0 @ Bb0.T)
+    J0 = max(float(np.trace(Cb0 @ W0 @ Cb0.T)), 1e-300)
+    widx = _vech_lower(N)
+    wv = opti.variable(len(widx))
+    opti.set_initial(wv, [W0[i, j] / J0 for i, j in widx])
+    Wm = ca.MX(N, N)
+    rows, cols = zip(*widx)
+    Wl = ca.MX.zeros(N, N)
+    for k, (i, j) in enumerate(widx):
+        Wl[i, j] = wv[k]
+    Wm = Wl + Wl.T - ca.diag(ca.diag(Wl))
+    Ab = Tinv @ Acl @ T
+    Bb = Tinv @ Bcl
+    Ew = Ab @ Wm + Wm @ Ab.T + (Bb @ Bb.T) / J0
+    opti.subject_to(ca.vertcat(*[Ew[i, j] for i, j in widx]) == 0)
+    Cb = Czcl @ T
+    return ca.trace(Cb @ Wm @ Cb.T)
+
+
+def placement_controller(P: dict, target: float, observer_factor: float = 1.5, observer_damping: float = 0.3):
+    r"""Full-order observer-based controller (deterministic initial guess of the full-order design).
+
+    State feedback places every open-loop mode ``ω_k`` at damping ``target`` (same ``|λ|``); the
+    observer poles sit at ``observer_factor · ω_k`` with damping ``observer_damping``
+    (``scipy.signal.place_poles``). Returns ``(A_c, B_c, C_c)`` with ``u = C_c x_c``.
+    """
+    import warnings
+    from scipy.signal import place_poles
+    A, Bu, Cy = P["A"], P["Bu"], P["Cy"]
+    ev = np.linalg.eigvals(A)
+    om = np.sort(np.abs(ev[ev.imag > 0]))
+    if 2 * om.size != A.shape[0]:
+        raise InputError("structure", "full-order placement needs an open loop made of oscillatory modes only")
+    def pair(z, f=1.0):
+        r = f * om * (-z + 1j * np.sqrt(1 - z * z))
+        return np.concatenate([r, np.conj(r)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        try:
+            K = place_poles(A, Bu, pair(target)).gain_matrix
+            L = place_poles(A.T, Cy.T, pair(observer_damping, observer_factor)).gain_matrix.T
+        except ValueError as exc:
+            raise InputError("actuators", f"pole placement impossible (uncontrollable/unobservable mode?): {exc}") from None
+    return A - Bu @ K - L @ Cy, L, -K
+
+
+def design(plant, structure="decentralised", objective="min-damping", order=None, min_damping=0.02,
+           max_force=None, loads=None, robust=(), gain_bounds=(1e-4, 1e4),
+           max_iter=300, target=0.15) -> Design:
+    r"""Design a controller for ``plant`` with CasADi/IPOPT.
+
+    Parameters
+    ----------
+    plant : Plant
+        From :func:`controllers.plant.plant` with collocated rate sensors.
+    structure : {"decentralised", "static", "dynamic"}
+    objective : {"min-damping", "h2"}
+    order : int, optional
+        Order of the dynamic controller (default: number of actuators).
+    min_damping : float
+        For ``"h2"``: the damping ratio every closed-loop mode must keep (stability margin).
+    max_force : float, optional
+        Limit (N) on every actuator's steady-state peak force under ``loads``.
+    loads : HarmonicLoads, optional
+        Default: the paper's eq. (29) loads.
+    robust : sequence of Plant
+        Extra plants (same signals) the controller must also stabilise with the same certificate.
+    gain_bounds : (float, float)
+        Bounds on each decentralised gain relative to its reference (``H_ii/ω_ref``, or
+        ``m ω_ref`` for point actuators) — dimensionless factors.
+    target : float
+        Damping ratio of the pole-placement initial guess of a full-order dynamic controller.
+
+    Returns
+    -------
+    Design
+
+    Raises
+    ------
+    InputError
+        Unknown structure/objective, missing sensors, or an infeasible problem (e.g. a force limit
+        no controller of this structure can meet), with a one-line reason.
+    """
+    t0 = time.perf_counter()
+    if structure not in STRUCTURES:
+        raise InputError("structure", f"must be one of {list(STRUCTURES)}, got {structure!r}")
+    if objective not in OBJECTIVES:
+        raise InputError("objective", f"must be one of {list(OBJECTIVES)}, got {objective!r}")
+    if max_force is not None and (not np.isfinite(max_force) or max_force <= 0):
+        raise InputError("max_force", f"must be > 0 N, got {max_force}")
+    if not (0 <= min_damping < 0.9):
+        raise InputError("min_damping", f"must be in [0, 0.9), got {min_damping}")
+    lo, hi = gain_bounds
+    if not (0 < lo < hi):
+        raise InputError("gain_bounds", f"must satisfy 0 < low < high, got {gain_bounds}")
+    loads = loads or paper_loads()
+    meas = collocated_measurements(plant)
+    plants = [plant] + list(robust)
+    Ps = [split(p, meas) for p in plants]
+    for i, p in enumerate(plants[1:]):
+        if p.controls != plant.controls or p.disturbances != plant.disturbances:
+            raise InputError(f"robust[{i}]", "must have the same controls and disturbances as the plant")
+    ev0 = np.linalg.eigvals(Ps[0]["A"])
+    omega_ref = float(np.exp(np.mean(np.log(np.abs(ev0[np.abs(ev0) > 1e-9]))))) if np.any(np.abs(ev0) > 1e-9) else 1.0
+    if structure == "dynamic":
+        order = int(order or len(plant.controls))
+        if order < 1:
+            raise InputError("order", f"must be >= 1, got {order}")
+    par = _Param("decentralised", plant, meas, order, omega_ref, gain_bounds)
+
+    # -- deterministic initial guess: coarse scan of the decentralised gains ----------------
+    def zeta_of(P, mats):
+        return min_damping_ratio(closed_loop_matrices(P, *mats)[0])
+
+    def score(theta):
+        mats = par.matrices(theta)
+        return min(zeta_of(P, mats) for P in Ps)
+
+    grid = np.log(np.logspace(np.log10(lo), np.log10(hi), 17))
+    common = max(grid, key=lambda v: score(np.full(par.nu, v)))
+    theta_d = np.full(par.nu, common)
+    for _ in range(2):  # coordinate sweeps
+        for i in range(par.nu):
+            def sc(v, i=i):
+                t = theta_d.copy(); t[i] = v
+                return score(t)
+            theta_d[i] = max(grid, key=sc)
+    z_init = score(theta_d)
+    if structure == "decentralised":
+        theta0 = theta_d
+    elif structure == "static":
+        par = _Param("static", plant, meas, order, omega_ref, gain_bounds)
+        # scan a common diagonal gain (u = −g y, relative to g_ref)
+        def sst(v):
+            return float(np.min([zeta_of(P, par.matrices(np.diag(np.full(par.nu, np.exp(v))).ravel("F")))
+                                 for P in Ps]))
+        v0 = max(grid, key=sst)
+        theta0 = np.diag(np.full(par.nu, np.exp(v0))).ravel("F")
+        z_init = sst(v0)
+    else:
+        if order == len(plant.controls) and any(par.joint):
+            Ac0, Bc0, Cc0, _ = par.matrices(theta_d)
+            if Ac0.shape[0] != order:
+                raise InputError("order", f"a low-order controller starts from the decentralised one: "
+                                 f"order must be {Ac0.shape[0]}")
+        elif order == Ps[0]["A"].shape[0]:
+            Ac0, Bc0, Cc0 = placement_controller(Ps[0], target)
+            z_init = min(zeta_of(P, (Ac0, Bc0, Cc0, np.zeros((par.nu, par.ny)))) for P in Ps)
+        else:
+            raise InputError("order", f"dynamic controllers of order {len(plant.controls)} (from the decentralised "
+                             f"design) or {Ps[0]['A'].shape[0]} (full order, from pole placement) are supported, got {order}")
+        par = _Param("dynamic", plant, meas, order, omega_ref, gain_bounds)
+        sA = np.sqrt(np.outer(np.abs(np.diag(Ac0)), np.abs(np.diag(Ac0)))) + 1e-3 * max(np.max(np.abs(Ac0)), 1.0)
+        sB = np.maximum(np.max(np.abs(Bc0), axis=1, keepdims=True), 1e-12) * np.ones_like(Bc0)
+        sC = np.maximum(np.max(np.abs(Cc0), axis=0, keepdims=True), 1e-12) * np.ones_like(Cc0)
+        par.init = (Ac0, Bc0, Cc0, sA, sB, sC)
+        theta0 = np.zeros(par.n)
+    if z_init <= 0:
+        raise InputError("actuators", "no gain of this structure stabilises every plant with positive damping: "
+                         "some mode is uncontrollable or unobservable from the collocated actuators")
+
+    # -- the NLP --------------------------------------------------------------------------------
+    opti = ca.Opti()
+    th = opti.variable(par.n)
+    opti.set_initial(th, theta0)
+    if structure == "decentralised":
+        opti.subject_to(opti.bounded(np.log(lo), th, np.log(hi)))
+    else:
+        opti.subject_to(opti.bounded(-1e3, th, 1e3))
+    mats = par.matrices(th, lib=ca)
+    t_var = opti.variable()
+    s_fixed = objective == "h2"
+    opti.set_initial(t_var, min_damping if s_fixed else z_init)
+    mats0 = par.matrices(theta0)
+    h2_terms = []
+    for P in Ps:
+        Acl, Bcl, Czcl, Cu, Du = _cl_casadi(P, *[m if isinstance(m, (ca.MX, ca.SX)) else ca.DM(m) for m in mats])
+        A0n = closed_loop_matrices(P, *mats0)[0]
+        _add_eigen_constraints(opti, Acl, A0n, omega_ref, t_var)
+        if max_force is not None:
+            opti.subject_to(_force_expr(Acl, Bcl, Cu, Du, plant.disturbances, loads) <= max_force)
+        if objective == "h2":
+            h2_terms.append(_h2_expr(opti, P, Acl, Bcl, Czcl, A0n, closed_loop_matrices(P, *mats0)))
+    if s_fixed:
+        opti.subject_to(t_var == min_damping)
+    if objective == "h2":
+        opti.minimize(sum(h2_terms))
+    else:
+        opti.minimize(-t_var)
+    opti.solver("ipopt", {"print_time": False, "error_on_fail": False},
+                {"print_level": 0, "sb": "yes", "max_iter": int(max_iter), "tol": 1e-8,
+                 "acceptable_tol": 1e-6, "mu_strategy": "adaptive"})
+    with _quiet():
+        try:
+            sol = opti.solve()
+            ok_call = True
+        except RuntimeError:
+            ok_call = False
+    stats = opti.stats()
+    status = str(stats.get("return_status", "unknown"))
+    iters = int(stats.get("iter_count", 0))
+    theta = np.asarray(opti.debug.value(th), dtype=float).ravel()
+    success = bool(stats.get("success", False)) or status in ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+    if not success:
+        if status in ("Infeasible_Problem_Detected", "Restoration_Failed", "Local_Infeasibility") or max_force is not None:
+            msg = f"no {structure} controller meets the constraints (IPOPT: {status})"
+            if max_force is not None:
+                mats_i = par.matrices(theta0)
+                Acl, Bcl, _, _, Cu, Du = closed_loop_matrices(Ps[0], *mats_i)
+                f_i = peak_force_bound(Acl, Bcl, Cu, Du, plant.disturbances, loads)
+                msg += f"; the force limit {max_force:g} N is too low (the initial design needs {np.max(f_i):.3g} N)"
+            raise InputError("max_force" if max_force is not None else "design", msg)
+        if status not in ("Maximum_Iterations_Exceeded", "Search_Direction_Becomes_Too_Small"):
+            raise InputError("design", f"the optimisation failed (IPOPT: {status})")
+    mats_f = par.matrices(theta)
+    if objective == "min-damping" and min(min_damping_ratio(closed_loop_matrices(P, *mats_f)[0]) for P in Ps) < z_init:
+        theta, status = np.asarray(theta0, dtype=float), status + " (kept the initial guess: better)"
+        mats_f = par.matrices(theta)
+    zetas, h2s = [], []
+    for P in Ps:
+        Acl, Bcl, Czcl, _, Cu, Du = closed_loop_matrices(P, *mats_f)
+        zetas.append(min_damping_ratio(Acl))
+        h2s.append(_h2(Acl, Bcl, Czcl) if np.max(np.linalg.eigvals(Acl).real) < 0 else float("inf"))
+    Acl, Bcl, _, _, Cu, Du = closed_loop_matrices(Ps[0], *mats_f)
+    fpk = peak_force_bound(Acl, Bcl, Cu, Du, plant.disturbances, loads)
+    if min(zetas) <= 0:
+        raise InputError("design", f"the optimised controller does not stabilise every plant (IPOPT: {status})")
+    Ac, Bc, Cc, Dc = mats_f
+    nc = Ac.shape[0]
+    K = control.ss(Ac, Bc, Cc, Dc, inputs=meas, outputs=list(plant.controls),
+                   states=[f"xc_{i}" for i in range(nc)], name="controller") if nc else \
+        control.ss(np.zeros((0, 0)), np.zeros((0, len(meas))), np.zeros((len(plant.controls), 0)), Dc,
+                   inputs=meas, outputs=list(plant.controls), name="controller")
+    return Design(K, structure, objective, par.gains(theta), float(min(zetas)), float(opti.debug.value(t_var)),
+                  tuple(h2s), tuple(float(v) for v in fpk), iters, time.perf_counter() - t0, status, float(z_init))
