@@ -64,15 +64,20 @@ def frf_matrix(ms: ModalSystem, omega, out_idx=None, in_idx=None) -> np.ndarray:
     i = slice(None) if in_idx is None else list(in_idx)
     Aq, Av, Bm, D = Aq[o], Av[o], Bm[:, i], ms.D[o][:, i]
     ny, nu, n = Aq.shape[0], Bm.shape[1], ms.n
+    a = ms.p[:, None] ** 2 - w[None, :] ** 2                  # (n, nw): 1/(a + ib) = (a − ib)/(a² + b²)
+    b = ms.c[:, None] * w[None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
-        R = 1.0 / (ms.p[:, None] ** 2 - w[None, :] ** 2 + 1j * ms.c[:, None] * w[None, :])   # (n, nw)
-    # residues (n, ny·nu) → H (ny·nu, nw) by one matrix product, contiguous in frequency
-    res_q = (Aq[:, :, None] * Bm[None, :, :]).transpose(1, 0, 2).reshape(n, ny * nu)
+        den = a * a + b * b
+        Rr, Ri = a / den, -b / den
+    # residues (n, ny·nu) → H (ny·nu, nw) by real matrix products, contiguous in frequency
+    res_q = (Aq[:, :, None] * Bm[None, :, :]).transpose(1, 0, 2).reshape(n, ny * nu).T.copy()
+    H = np.empty((ny * nu, w.size), dtype=complex)
     with np.errstate(invalid="ignore"):
-        H = res_q.T.astype(complex) @ R
+        H.real = res_q @ Rr
+        H.imag = res_q @ Ri
         if np.any(Av):
-            res_v = (Av[:, :, None] * Bm[None, :, :]).transpose(1, 0, 2).reshape(n, ny * nu)
-            H += (res_v.T.astype(complex) @ R) * (1j * w[None, :])
+            res_v = (Av[:, :, None] * Bm[None, :, :]).transpose(1, 0, 2).reshape(n, ny * nu).T.copy()
+            H += (res_v @ Rr + 1j * (res_v @ Ri)) * (1j * w[None, :])
     H = H.reshape(ny, nu, w.size)
     if np.any(D):
         H = H + D[:, :, None]

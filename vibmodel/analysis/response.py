@@ -250,8 +250,10 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
     s, A = _forcing_phasors(ms, loads)
     eta0 = np.zeros(n) if eta0 is None else np.asarray(eta0, dtype=float)
     deta0 = np.zeros(n) if deta0 is None else np.asarray(deta0, dtype=float)
-    Z = np.zeros((n, nt), dtype=complex)            # η = Im Z
-    Zd = np.zeros((n, nt), dtype=complex) if rates else None
+    Z = _LazyRows(n, nt)                            # η = Im Z (near-resonant / repeated terms only)
+    Zd = _LazyRows(n, nt) if rates else None
+    Zi = np.zeros((n, nt))                          # Im Z of the e^{λt} terms, accumulated in reals
+    Zdi = np.zeros((n, nt)) if rates else None
     Es = np.exp(np.outer(s, t)) if s.size else np.zeros((0, nt), dtype=complex)
     P = np.zeros((n, s.size), dtype=complex)        # coefficients of e^{s t} (steady parts)
     Pd = np.zeros((n, s.size), dtype=complex)
@@ -305,14 +307,39 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
                 Z[k] += 1j * (x0 * (hd + ck * h) + v0 * h)
                 if rates:
                     Zd[k] += 1j * (-kk * x0 * h + v0 * hd)
-        Z[k] += q1 * e1 + q2 * e2
+        # only Im Z is needed: Im(q e) = Re q · Im e + Im q · Re e (real arithmetic)
+        Zi[k] += q1.real * e1.imag + q1.imag * e1.real + q2.real * e2.imag + q2.imag * e2.real
         if rates:
-            Zd[k] += qd1 * e1 + qd2 * e2
+            Zdi[k] += qd1.real * e1.imag + qd1.imag * e1.real + qd2.real * e2.imag + qd2.imag * e2.real
+    eta = Z.add_imag_to(Zi)
+    deta = Zd.add_imag_to(Zdi) if rates else None
     if s.size:
-        Z += P @ Es
+        Er, Ei = Es.real.copy(), Es.imag.copy()
+        eta += P.real @ Ei + P.imag @ Er
         if rates:
-            Zd += Pd @ Es
-    return Z.imag, (Zd.imag if rates else None)
+            deta += Pd.real @ Ei + Pd.imag @ Er
+    return eta, deta
+
+
+class _LazyRows:
+    """Complex rows allocated on first use (most modes never need them)."""
+
+    def __init__(self, n, nt):
+        self.nt = nt
+        self.rows = {}
+
+    def __getitem__(self, k):
+        if k not in self.rows:
+            self.rows[k] = np.zeros(self.nt, dtype=complex)
+        return self.rows[k]
+
+    def __setitem__(self, k, value):
+        self.rows[k] = value
+
+    def add_imag_to(self, out):
+        for k, row in self.rows.items():
+            out[k] += row.imag
+        return out
 
 
 def _repeated_mode(k, lam, s, a_row, t, tmax, Es, Z, Zd, x0, v0, ck):
