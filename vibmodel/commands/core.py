@@ -19,26 +19,39 @@ def _floats(text: str, name: str, n=None) -> tuple:
     return vals
 
 
-def load_platform(spec: str):
-    """A platform from a file path, or ``paper:<case>[:<reading>][:rigid<k>]`` for the paper presets
-    (e.g. ``paper:iv``, ``paper:i:published:rigid1``)."""
+def load_platform(spec: str, reading=None):
+    """A platform from a file path, or a paper preset ``paper:<case>[:<reading>][:rigid[<k>]]``.
+
+    ``<case>`` is a Section 6 case ``i``–``iv`` or a load case ``1``–``7`` (its geometry);
+    ``<reading>`` is ``consistent`` (default, or ``reading``) or ``published``; ``rigid<k>`` makes
+    chain ``k`` rigid (``rigid`` alone: chain 1). Examples: ``paper:iv``, ``paper:1:published:rigid``.
+    """
     from .. import config
     from ..presets.paper import PUBLISHED, paper_platform
-    if spec.startswith("paper:"):
-        parts = spec.split(":")[1:]
-        case = parts[0] if parts else "i"
-        if case not in PUBLISHED:
-            raise InputError("FILE", f"unknown paper case {case!r}; expected one of {list(PUBLISHED)}")
-        reading, rigid = "consistent", None
-        for p in parts[1:]:
-            if p in ("consistent", "published"):
-                reading = p
-            elif p.startswith("rigid") and p[5:] in ("1", "2", "3"):
-                rigid = int(p[5:])
-            else:
-                raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}")
-        return paper_platform(PUBLISHED[case]["l"], PUBLISHED[case]["d"], rigid_chain=rigid, reading=reading)
-    return config.load(spec)
+    if not spec.startswith("paper:"):
+        return config.load(spec)
+    parts = spec.split(":")[1:]
+    case = parts[0] if parts and parts[0] else "i"
+    if case in PUBLISHED:
+        l, d = PUBLISHED[case]["l"], PUBLISHED[case]["d"]
+    elif case.isdigit():
+        from ..loads import paper_case
+        pc = paper_case(case)
+        l, d = pc.l, pc.d
+    else:
+        raise InputError("FILE", f"unknown paper case {case!r} in {spec!r}; expected one of "
+                                 f"{list(PUBLISHED)} or a load case 1..7")
+    rd, rigid = reading or "consistent", None
+    for p in parts[1:]:
+        if p in ("consistent", "published"):
+            rd = p
+        elif p == "rigid":
+            rigid = 1
+        elif p.startswith("rigid") and p[5:] in ("1", "2", "3"):
+            rigid = int(p[5:])
+        else:
+            raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}")
+    return paper_platform(l, d, rigid_chain=rigid, reading=rd)
 
 
 def _write_or_print(text: str, output) -> None:
@@ -138,7 +151,7 @@ def register(sub) -> None:
     p.set_defaults(func=_cmd_hexapod_config)
 
     p = sub.add_parser("modes", help="eigenpulsations, frequencies, shapes, decoupled blocks")
-    p.add_argument("file", help="platform file (or paper:<case>[:published][:rigid<k>])")
+    p.add_argument("file", help="platform file, or paper:<case>[:published][:rigid<k>] (case i-iv or 1-7)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_modes)
 

@@ -13,7 +13,7 @@ from .response import _damping, load_platform
 
 def register(sub) -> None:
     p = sub.add_parser("report", help="self-contained HTML report: modes, resonances, Bode, responses, beating")
-    p.add_argument("file", help="platform file (TOML) or paper:N[:rigid]")
+    p.add_argument("file", help="platform file (TOML), or paper:<case>[:published][:rigid<k>] (case i-iv or load case 1-7)")
     p.add_argument("--loads", default="paper:1", help="load case paper:N, N in 1..7 (default paper:1)")
     p.add_argument("-o", "--output", default="report.html", help="HTML file to write (default report.html)")
     p.add_argument("--t-end", type=float, default=1.0, help="time-history length, s (default 1)")

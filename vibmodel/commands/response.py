@@ -11,19 +11,9 @@ from ..errors import InputError
 
 
 def load_platform(spec: str, reading=None):
-    """A platform from a TOML file (``vibmodel.config.load``) or the pseudo-file ``paper:N[:rigid]``.
-
-    ``paper:N`` is the paper's platform of load case ``N`` (all elastic); ``paper:N:rigid`` has chain 1 rigid.
-    """
-    if spec.startswith("paper:"):
-        from ..loads import paper_case
-        bits = spec.split(":")
-        if len(bits) > 3 or (len(bits) == 3 and bits[2] != "rigid"):
-            raise InputError("FILE", f"expected 'paper:N' or 'paper:N:rigid', got {spec!r}")
-        return paper_case(bits[1]).platform(rigid_chain=1 if len(bits) == 3 else None,
-                                            reading=reading or "consistent")
-    from ..config import load
-    return load(spec)
+    """A platform from a TOML file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
+    from .core import load_platform as _load
+    return _load(spec, reading=reading)
 
 
 def _damping(value):
@@ -40,7 +30,7 @@ def _damping(value):
 
 def register(sub) -> None:
     p = sub.add_parser("response", help="closed-form forced response to the paper's loads (eq. 29)")
-    p.add_argument("file", help="platform file (TOML) or paper:N[:rigid]")
+    p.add_argument("file", help="platform file (TOML), or paper:<case>[:published][:rigid<k>] (case i-iv or load case 1-7)")
     p.add_argument("--loads", default="paper:1", help="load case, paper:N with N in 1..7 (default paper:1)")
     p.add_argument("--t-end", type=float, default=1.0, help="end time, s (default 1)")
     p.add_argument("--points", type=int, default=2001, help="number of time points (default 2001)")
