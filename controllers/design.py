@@ -514,12 +514,17 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
 
     def score(theta):
         mats = par.matrices(theta)
+        if max_force is not None:
+            Acl, Bcl, _, _, Cu, Du = closed_loop_matrices(Ps[0], *mats)
+            if np.max(np.linalg.eigvals(Acl).real) >= 0 or \
+                    np.max(peak_force_bound(Acl, Bcl, Cu, Du, plant.disturbances, loads)) > max_force:
+                return -1.0
         return min(zeta_of(P, mats) for P in Ps)
 
-    grid = np.log(np.logspace(np.log10(lo), np.log10(hi), 17))
+    grid = np.log(np.logspace(np.log10(lo), np.log10(hi), 8 * int(round(np.log10(hi / lo))) + 1))
     common = max(grid, key=lambda v: score(np.full(par.nu, v)))
     theta_d = np.full(par.nu, common)
-    for _ in range(2):  # coordinate sweeps
+    for _ in range(3):  # coordinate sweeps
         for i in range(par.nu):
             def sc(v, i=i):
                 t = theta_d.copy(); t[i] = v
@@ -555,6 +560,9 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
         sC = np.maximum(np.max(np.abs(Cc0), axis=0, keepdims=True), 1e-12) * np.ones_like(Cc0)
         par.init = (Ac0, Bc0, Cc0, sA, sB, sC)
         theta0 = np.zeros(par.n)
+    if z_init <= 0 and max_force is not None:
+        raise InputError("max_force", f"no {structure} controller of the initial scan keeps every actuator force "
+                         f"below {max_force:g} N under the loads while stabilising every plant: the limit is too low")
     if z_init <= 0:
         raise InputError("actuators", "no gain of this structure stabilises every plant with positive damping: "
                          "some mode is uncontrollable or unobservable from the collocated actuators")

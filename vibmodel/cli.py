@@ -19,6 +19,7 @@ COMMAND_MODULES = (
     "vibmodel.commands.sweep",
     "vibmodel.commands.response",
     "vibmodel.commands.report",
+    "vibmodel.commands.damp",
     "vibmodel.commands.demo",
 )
 

@@ -43,7 +43,7 @@ from .fmu_cmd import step_fmu  # noqa: E402
 from .sweep import step_sweeps  # noqa: E402
 from .report import step_report  # noqa: E402
 
-STEPS = [step_paper_tables, step_fmu, step_sweeps, step_report]
+STEPS = [step_paper_tables, step_fmu, step_sweeps, step_report, __import__('vibmodel.commands.damp', fromlist=['step_damping']).step_damping]
 
 
 def run_demo(out: Path, log=None) -> dict:
