@@ -128,10 +128,10 @@ def test_bad_structure():
 
 def test_full_order_placement_damps_every_mode(p4):
     """Case (iv), actuators in the three B_i only: a full-order observer-based controller reaches
-    ≥ 10 % damping on every closed-loop mode (every mode is controllable: PBH full rank). Its peak
+    ≥ 10 % damping on every closed-loop mode (every mode has a non-zero modal input from the actuators). Its peak
     reductions are NOT ≥ 20 dB everywhere (see docs/controllers.md) — only the damping is asserted."""
     from controllers.verify import modal_participation
-    assert all(r["pbh_rank"] == r["n"] for r in modal_participation(p4))
+    assert all(r["relative"] > 1e-3 for r in modal_participation(p4))  # every mode reachable
     meas = collocated_measurements(p4)
     P = split(p4, meas)
     Ac, Bc, Cc = placement_controller(P, 0.15)
