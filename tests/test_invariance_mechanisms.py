@@ -63,7 +63,7 @@ GEOMETRIES = {
 
 @pytest.mark.parametrize("name", list(GEOMETRIES))
 @given(rotvec=st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
-       shift=st.lists(st.floats(-1.0, 1.0), min_size=3, max_size=3))
+       shift=st.lists(st.floats(-30.0, 30.0), min_size=3, max_size=3))
 @settings(max_examples=15, deadline=None)
 def test_rotation_translation_invariance(name, rotvec, shift):
     doc = _with_explicit_y(GEOMETRIES[name]())
@@ -145,7 +145,7 @@ def test_rigid_chain_statics_is_the_stiff_limit():
     rigid = vibmodel.paper_platform(rigid_chain=1).model().static(F)
     stiff = _scaled_chain1(1e8, d=(0.01, 0.01, 0.01)).model().static(F)
     assert np.allclose(stiff.delta, rigid.delta, rtol=1e-6, atol=1e-9 * np.abs(rigid.delta).max())
-    assert np.allclose(stiff.chain_wrenches["A1B1C1"], rigid.chain_wrenches["rigid"], rtol=1e-5, atol=1e-8)
+    assert np.allclose(stiff.chain_wrenches["A1B1C1"], rigid.rigid_reaction, rtol=1e-5, atol=1e-8)
 
 
 def test_locked_solid_is_reported():

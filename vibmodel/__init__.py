@@ -18,12 +18,14 @@ from .mechanics.platform import Model, Platform
 from .presets.hexapod import hexapod_platform
 from .presets.paper import paper_platform
 
-_LAZY = {"statespace": "statespace", "PointLoad": "statespace", "PointOutput": "statespace",
-         "sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
+# Bound eagerly: importing the submodule ``vibmodel.statespace`` would otherwise shadow the function
+# (statespace.py imports python-control only when a system is built).
+from .statespace import PointLoad, PointOutput, statespace  # noqa: E402
+
+_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
 
 
 def __getattr__(name):
-    # python-control takes ~1 s to import: load it only when the state space is asked for.
     if name in _LAZY:
         import importlib
         return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)

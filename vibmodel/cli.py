@@ -8,7 +8,10 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
+
+import numpy as np
 
 from .errors import InputError, LockedError, MechanismError, VibmodelError
 
@@ -53,8 +56,22 @@ def main(argv=None) -> int:
     except FileNotFoundError as exc:
         print(f"vibmodel {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"vibmodel {args.command}: error: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         return 130
+    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
+        # numbers that pass validation but break the arithmetic (e.g. 1e300 moduli): still one line
+        print(f"vibmodel {args.command}: error: numerically invalid input ({type(exc).__name__}: {exc})",
+              file=sys.stderr)
+        return 2
+    except Exception as exc:  # noqa: BLE001 — the CLI contract: one line, never a traceback
+        if os.environ.get("VIBMODEL_DEBUG"):
+            raise
+        print(f"vibmodel {args.command}: internal error: {type(exc).__name__}: {exc} "
+              f"(set VIBMODEL_DEBUG=1 for a traceback)", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -16,7 +16,7 @@ from .errors import InputError
 from .io import atomic_write_text
 from .mechanics.bars import Bar, Material, Section
 from .mechanics.body import Body
-from .mechanics.chains import Chain
+from .mechanics.chains import Chain, signal_name
 from .mechanics.joints import JOINT_TYPES, Joint
 from .mechanics.platform import Platform
 
@@ -79,12 +79,19 @@ def _section(d, path: str, bar_axis) -> Section:
     if "y" in d:
         y = _vector(d["y"], f"{path}.y", nonzero=True)
         ax = np.asarray(bar_axis) / np.linalg.norm(bar_axis)
-        if np.linalg.norm(np.asarray(y) - np.dot(y, ax) * ax) < 1e-9 * np.linalg.norm(y):
+        if np.linalg.norm(np.asarray(y) - np.dot(y, ax) * ax) < 1e-12 * np.linalg.norm(y):
             raise InputError(f"{path}.y", f"is parallel to the bar axis, got {list(d['y'])!r}")
     kinds = [k for k in ("circle", "tube", "rectangle", "A") if k in d]
     if len(kinds) != 1:
         raise InputError(path, f"must give exactly one of circle, tube, rectangle or A/Ix/Iy/Iz, got {sorted(d)}")
     kind = kinds[0]
+    try:
+        return _section_of_kind(d, kind, path, y)
+    except OverflowError:
+        raise InputError(path, f"section size overflows, got {d!r}") from None
+
+
+def _section_of_kind(d: dict, kind: str, path: str, y) -> Section:
     if kind == "circle":
         _no_unknown(d, {"circle", "y"}, path)
         return Section.circle(_number(d["circle"], f"{path}.circle", positive=True))
@@ -155,7 +162,12 @@ def _body(d, path: str = "body") -> Body:
     if ev[2] > ev[0] + ev[1] + 1e-12 * ev[2]:
         raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {J!r}")
     c = _vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
-    return Body(m, tuple(map(tuple, 0.5 * (Jm + Jm.T))), c)
+    body = Body(m, tuple(map(tuple, 0.5 * (Jm + Jm.T))), c)
+    with np.errstate(all="ignore"):
+        ok = np.all(np.isfinite(body.mass_matrix()))
+    if not ok:
+        raise InputError(f"{path}.centre", f"gives a non-finite mass matrix, got {list(d.get('centre'))!r}")
+    return body
 
 
 # -- chains -------------------------------------------------------------------------------------
@@ -163,7 +175,7 @@ def _joint(d, path: str) -> Joint:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {d!r}")
     jt = _require(d, "type", path)
-    if jt not in JOINT_TYPES:
+    if not isinstance(jt, str) or jt not in JOINT_TYPES:
         raise InputError(f"{path}.type", f"unknown joint type {jt!r}; expected one of {sorted(JOINT_TYPES)}")
     key = _AXES_KEY[jt]
     _no_unknown(d, {"type", "at", "name"} | ({key} if key else set()), path)
@@ -185,6 +197,21 @@ def _joint(d, path: str) -> Joint:
         axes = (_vector(_require(d, key, path), f"{path}.{key}", nonzero=True),)
     name = _string(d["name"], f"{path}.name") if "name" in d else None
     return Joint(jt, at, axes, name)
+
+
+def _check_bar_numbers(bar: Bar, path: str) -> None:
+    """The bar's section and compliance must be finite and positive (catches under/overflow)."""
+    s = bar.section
+    for name in ("A", "Ix", "Iy", "Iz"):
+        v = getattr(s, name)
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(f"{path}.section", f"gives {name} = {v!r}: not a finite positive number")
+    with np.errstate(all="ignore"):
+        c = bar.local_compliance()
+    d = np.diag(c)
+    if not (np.all(np.isfinite(c)) and np.all(d > 0) and np.all(np.isfinite(1.0 / d))):
+        raise InputError(path, "material, section and length give a non-finite or zero compliance "
+                               f"(E·A = {bar.material.E * s.A!r}, length = {bar.effective_length!r})")
 
 
 def _points_match(a, b, scale: float) -> bool:
@@ -230,7 +257,10 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
                 raise InputError(f"{p}.material", f"unknown material {mname!r}; defined: {sorted(materials)}")
             mat = materials[mname]
             sec = _section(_require(b, "section", p), f"{p}.section", np.subtract(end, start))
-        bars.append(Bar(start, end, mat, sec, stiffness_length=Ls))
+        bar = Bar(start, end, mat, sec, stiffness_length=Ls)
+        if not rigid:
+            _check_bar_numbers(bar, p)
+        bars.append(bar)
     joints = tuple(_joint(j, f"{path}.joints[{i}]") for i, j in enumerate(joints_d))
     return Chain(name, tuple(bars), joints, rigid)
 
@@ -254,9 +284,18 @@ def from_dict(doc: dict) -> Platform:
         raise InputError("chains", "must list at least one chain")
     chains = tuple(_chain(c, f"chains[{i}]", materials, i) for i, c in enumerate(chains_d))
     names = [c.name for c in chains]
+    signal = [signal_name(n) for n in names]
     for i, n in enumerate(names):
         if names.index(n) != i:
             raise InputError(f"chains[{i}].name", f"duplicate chain name {n!r}")
+        if signal.index(signal[i]) != i:
+            raise InputError(f"chains[{i}].name", f"{n!r} and {names[signal.index(signal[i])]!r} give the same "
+                                                  f"signal name {signal[i]!r}; rename one")
+    for i, c in enumerate(chains):
+        labels = c.coordinate_labels()
+        if len(set(labels)) != len(labels):
+            raise InputError(f"chains[{i}].joints", f"joint names give duplicate coordinate names {labels}; "
+                                                    "name the joints distinctly (letters, digits, _)")
     return Platform(body, chains, name, reading)
 
 
@@ -273,9 +312,13 @@ def load(path) -> Platform:
     """Load and validate a platform file (``vibmodel.load``)."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        text = p.read_text(encoding="utf-8-sig")      # a UTF-8 byte-order mark is tolerated
     except FileNotFoundError:
         raise InputError(str(p), "file not found") from None
+    except IsADirectoryError:
+        raise InputError(str(p), "is a directory, not a platform file") from None
+    except PermissionError:
+        raise InputError(str(p), "permission denied") from None
     except UnicodeDecodeError:
         raise InputError(str(p), "not a UTF-8 text file") from None
     return loads(text)
@@ -360,7 +403,8 @@ def _toml_value(v) -> str:
         x = float(v)
         return repr(x) if math.isfinite(x) else ("nan" if x != x else ("inf" if x > 0 else "-inf"))
     if isinstance(v, str):
-        return json.dumps(v, ensure_ascii=False)  # JSON string escapes are valid TOML basic strings
+        # JSON string escapes are valid TOML basic strings; TOML also forbids a raw DEL (U+007F)
+        return json.dumps(v, ensure_ascii=False).replace("\x7f", "\\u007f")
     if isinstance(v, (list, tuple)):
         return "[" + ", ".join(_toml_value(x) for x in v) + "]"
     if isinstance(v, dict):

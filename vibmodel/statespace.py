@@ -12,7 +12,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Optional, Sequence
 
-import control
 import numpy as np
 import scipy.linalg as sla
 
@@ -250,6 +249,7 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
     if len(set(names)) != len(names):
         raise InputError("outputs", "duplicate output names; check point names")
     states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates]
+    import control  # deferred: python-control takes ~1 s to import
     return control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=in_names, outputs=names,
                       states=states, name=signal_name(model.platform.name))
 

@@ -178,13 +178,14 @@ def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float 
     M, K = model.mass, model.stiffness
     n = model.dof
     k = model.mechanism_dof
-    # K = G Gᵀ and M = L Lᵀ: p_j are the singular values of L⁻¹ G, shapes φ = L⁻ᵀ u_j.
-    L = np.linalg.cholesky(M)
-    W = np.linalg.solve(L, model.stiffness_factor)
+    # In the well-conditioned coordinates q̃ (about the centre of mass): K̃ = G Gᵀ, M̃ = L Lᵀ;
+    # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
+    L = np.linalg.cholesky(model.ref_mass)
+    W = np.linalg.solve(L, model.ref_factor)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
-    phi = np.linalg.solve(L.T, left)
+    phi = model.ref_to_coordinates @ np.linalg.solve(L.T, left)
     order = np.argsort(-sigma, kind="stable")
     sigma, phi = sigma[order], phi[:, order]
     # Deterministic sign: largest component positive.

@@ -2,6 +2,7 @@ r"""Statics (eqs. 20–22): ``K_r q = U_rᵀ η F``, ``Δ = U_r q``; chain wrenc
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
 
 import numpy as np
 import scipy.linalg as sla
@@ -22,8 +23,10 @@ class StaticResult:
     coordinates : ndarray (n,)
         Generalised coordinates ``q`` (eq. 20).
     chain_wrenches : dict
-        Chain name → wrench ``[F; M]`` at O carried by each elastic chain (N, N·m); with rigid
-        chains, ``"rigid"`` → their total reaction ``F − Σ F_elastic`` (eq. 16).
+        Chain name → wrench ``[F; M]`` at O carried by each elastic chain (N, N·m).
+    rigid_reaction : ndarray (6,) or None
+        With rigid chains, the wrench they carry together, ``F − Σ F_elastic`` (eq. 16); with one
+        rigid chain it is that chain's wrench ``F_D``.
     joint_motions : dict
         Chain name → joint coordinates ``ξ`` (eq. 24), in the chain's coordinate order.
     """
@@ -32,6 +35,7 @@ class StaticResult:
     coordinates: np.ndarray
     chain_wrenches: dict
     joint_motions: dict
+    rigid_reaction: Optional[np.ndarray] = None
 
     def to_dict(self) -> dict:
         """JSON-ready dictionary."""
@@ -40,6 +44,7 @@ class StaticResult:
             "coordinates": [float(v) for v in self.coordinates],
             "chain_wrenches": {k: [float(x) for x in v] for k, v in self.chain_wrenches.items()},
             "joint_motions": {k: [float(x) for x in v] for k, v in self.joint_motions.items()},
+            "rigid_reaction": None if self.rigid_reaction is None else [float(x) for x in self.rigid_reaction],
         }
 
 
@@ -62,14 +67,15 @@ def static(model: Model, wrench) -> StaticResult:
             for z in model.mechanism.T)
         raise MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
                              free_motions=np.array(model.mechanism))
-    q = sla.cho_solve(sla.cho_factor(model.stiffness), model.generalized_load(F))
+    Q = model.ref_to_coordinates                 # solve about the centre of mass, then map back
+    Kt = model.ref_factor @ model.ref_factor.T
+    q = Q @ sla.cho_solve(sla.cho_factor(Kt), Q.T @ model.generalized_load(F))
     delta = model.U @ q
     wrenches, total = {}, np.zeros(6)
     for chain, S in zip(model.platform.chains, model.chain_stiffness):
         if S is not None:
             wrenches[chain.name] = ETA @ (S @ delta)
             total += wrenches[chain.name]
-    if model.platform.rigid_chains():
-        wrenches["rigid"] = F - total
+    reaction = F - total if model.platform.rigid_chains() else None
     joints = {c.name: c.joint_motions(delta) for c in model.platform.chains}
-    return StaticResult(delta, q, wrenches, joints)
+    return StaticResult(delta, q, wrenches, joints, reaction)

@@ -40,11 +40,20 @@ def scaling(length: float) -> np.ndarray:
 
 
 def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
-    """Orthonormal bases ``(range, complement)`` of the columns of ``V`` (6 × n), by SVD."""
+    """Orthonormal bases ``(range, complement)`` of the columns of ``V`` (6 × n), by SVD.
+
+    Columns are normalised first, so the rank decision depends only on the angles between the
+    (scaled) screws, not on their lengths: ``σ_min ≈ angle/√2`` for two nearly parallel screws, and
+    screws closer than ``tol`` are treated as dependent (redundant).
+    """
+    if V.shape[1] == 0:
+        return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
+    norms = np.sqrt(np.sum(V * V, axis=0))
+    V = V[:, norms > 0] / norms[norms > 0]
     if V.shape[1] == 0:
         return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
     Uu, s, _ = np.linalg.svd(V, full_matrices=True)
-    r = int(np.sum(s > tol * max(1.0, s[0])))
+    r = int(np.sum(s > tol * s[0]))
     return Uu[:, :r], Uu[:, r:]
 
 

@@ -7,7 +7,7 @@ those coordinates to the platform displacement ``Δ``, and the chain stiffnesses
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 from typing import Optional
 
 import numpy as np
@@ -15,7 +15,7 @@ import numpy as np
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, span_basis
-from .screws import ETA
+from .screws import ETA, screw_transform, screw_transform_inverse
 
 DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
 DELTA_UNITS = ("rad", "rad", "rad", "m", "m", "m")
@@ -85,6 +85,12 @@ class Model:
         Basis (in Δ) of the zero-stiffness motions left free by all chains together.
     stiffness_factor : ndarray (n, r)
         ``G_r = U_rᵀ [G_1 G_2 …]`` with ``stiffness = G_r G_rᵀ`` (the chains' factors side by side).
+    reference_point : ndarray (3,)
+        The point about which the model was assembled (the centre of mass), m.
+    ref_mass, ref_factor, ref_to_coordinates : ndarray
+        The same model in well-conditioned coordinates ``q̃`` (``q = ref_to_coordinates q̃``):
+        mass and stiffness factor assembled about the centre of mass, so that analyses keep their
+        digits however far the platform is from O. All elastic: ``q̃ = Δ`` at the centre of mass.
     """
 
     platform: Platform
@@ -98,6 +104,10 @@ class Model:
     chain_stiffness: tuple
     mechanism: np.ndarray
     stiffness_factor: np.ndarray
+    reference_point: np.ndarray
+    ref_mass: np.ndarray
+    ref_factor: np.ndarray
+    ref_to_coordinates: np.ndarray
 
     @property
     def dof(self) -> int:
@@ -176,26 +186,62 @@ def _rigid_coordinates(platform: Platform, length: float):
     return U, labels, units
 
 
+def translated(platform: Platform, shift) -> Platform:
+    """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
+    t = np.asarray(shift, dtype=float)
+    mv = lambda p: tuple(float(v) for v in np.asarray(p, dtype=float) + t)  # noqa: E731
+    chains = tuple(
+        replace(c, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in c.bars),
+                joints=tuple(replace(j, at=mv(j.at)) for j in c.joints))
+        for c in platform.chains)
+    body = replace(platform.body, centre=mv(platform.body.centre))
+    return replace(platform, chains=chains, body=body)
+
+
 def assemble(platform: Platform) -> Model:
     """Build the :class:`Model` of ``platform`` (eqs. 15, 22–25).
+
+    Everything is assembled about the centre of mass ``c`` (where ``ηM`` is block-diagonal and the
+    lever arms are those of the platform itself), then carried to O with the screw transform
+    ``T = T(I, c)``: ``Δ_O = T Δ_c``, ``ηK_O = T⁻ᵀ ηK_c T⁻¹``. Results therefore do not depend on
+    where the file puts O.
 
     Raises
     ------
     LockedError
         If the rigid chains leave no admissible motion.
     """
-    length = platform.characteristic_length()
-    eta_M = platform.body.mass_matrix()
-    factors = tuple(None if c.rigid else c.stiffness_factor() for c in platform.chains)
-    chain_K = tuple(None if g is None else g @ g.T for g in factors)
-    G = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
-    eta_K = G @ G.T
-    U, labels, units = _rigid_coordinates(platform, length)
-    mechanism = intersect_motion_spaces(platform.chains, length) if platform.chains else np.eye(6)
-    U = np.array(U, dtype=float)
-    Gr = U.T @ G
-    Mr = U.T @ eta_M @ U
-    Mr, Kr = 0.5 * (Mr + Mr.T), Gr @ Gr.T
-    for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr):
+    c = np.asarray(platform.body.centre, dtype=float)
+    local = translated(platform, -c) if np.any(c) else platform
+    length = local.characteristic_length()
+    M_c = local.body.mass_matrix()
+    factors = tuple(None if ch.rigid else ch.stiffness_factor() for ch in local.chains)
+    G_c = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
+    U_c, labels, units = _rigid_coordinates(local, length)
+    U_c = np.array(U_c, dtype=float)
+    mech_c = intersect_motion_spaces(local.chains, length) if local.chains else np.eye(6)
+    T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
+    wrench_to_O = Tinv.T                                  # w_O = T⁻ᵀ w_c
+    chain_K = tuple(None if g is None else (wrench_to_O @ g) @ (wrench_to_O @ g).T for g in factors)
+    G_O = wrench_to_O @ G_c
+    eta_M = Tinv.T @ M_c @ Tinv
+    eta_M = 0.5 * (eta_M + eta_M.T)
+    eta_K = G_O @ G_O.T
+    if platform.rigid_chains():
+        U = T @ U_c                                       # q → Δ at O
+        ref_mass, ref_factor, Q = U_c.T @ M_c @ U_c, U_c.T @ G_c, np.eye(U_c.shape[1])
+        Mr, Gr = ref_mass, ref_factor
+    else:
+        U = np.eye(6)                                     # q = Δ at O; q̃ = Δ at c
+        ref_mass, ref_factor, Q = M_c, G_c, T
+        Mr, Gr = eta_M, G_O
+    Mr, ref_mass = 0.5 * (Mr + Mr.T), 0.5 * (ref_mass + ref_mass.T)
+    Kr = Gr @ Gr.T
+    mechanism = T @ mech_c
+    arrays = (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q)
+    arrays = tuple(np.array(a, dtype=float) for a in arrays)
+    for a in arrays:
         a.setflags(write=False)
-    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr)
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = arrays
+    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
+                 ref_mass, ref_factor, Q)

@@ -108,11 +108,11 @@ def frame_from_x(x, y_hint=None) -> np.ndarray:
     x = unit(x, "bar axis")
     if y_hint is None:
         y = np.array([-x[1], x[0], 0.0])          # e_Z × x
-        if np.sqrt(y @ y) < 1e-9:
+        if np.sqrt(y @ y) < 1e-12:
             y = np.array([0.0, 1.0, 0.0]) - x[1] * x
     else:
         y = np.asarray(y_hint, dtype=float) - np.dot(y_hint, x) * x
-        if np.linalg.norm(y) < 1e-9 * max(1.0, float(np.linalg.norm(y_hint))):
+        if np.linalg.norm(y) < 1e-12 * float(np.linalg.norm(y_hint)):
             raise ValueError(f"local y axis {list(map(float, y_hint))} is parallel to the bar axis {x.tolist()}")
     y = y / np.sqrt(y @ y)
     z = cross3(x, y)

@@ -93,7 +93,10 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
         A, B, C = (np.array([float(v) for v in P]) for P in (A, B, C))
         same = len(set(Es)) == 1 and len(set(Gs)) == 1
         mat = Material(Es[i], Gs[i], name="steel" if same else f"steel{i + 1}")
-        sec = Section.circle(ds[i])
+        try:
+            sec = Section.circle(ds[i])
+        except OverflowError:
+            raise InputError(f"d[{i}]", f"is too large, got {ds[i]}") from None
         RA = frame_from_x(B - A)
         bars = (
             Bar(_t(A), _t(B), mat, sec, stiffness_length=l if published else None),
@@ -103,6 +106,9 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
             Joint("spherical", _t(A), tuple(_t(a) for a in RA.T), name=f"A{i + 1}"),
             Joint("prismatic", _t(B), (_t((C - B) / np.linalg.norm(C - B)),), name=f"B{i + 1}"),
         )
+        from ..config import _check_bar_numbers
+        for j, bar in enumerate(bars):
+            _check_bar_numbers(bar, f"chains[{i}].bars[{j}]")
         chains.append(Chain(f"A{i + 1}B{i + 1}C{i + 1}", bars, joints, rigid=(rigid_chain == i + 1)))
     body = Body.from_principal(m, paper_inertia(m, l))
     ds_txt = ", ".join(f"{v:g}" for v in ds)
