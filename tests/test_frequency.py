@@ -32,6 +32,13 @@ def fresp(sys, w):
         return np.asarray(control.frequency_response(sys, w).fresp)
 
 
+def ss_frf_direct(sys, w):
+    """C (iωI − A)⁻¹ B + D of the StateSpace's own matrices, by one LU solve per frequency."""
+    A, B, C, D = (np.asarray(x) for x in (sys.A, sys.B, sys.C, sys.D))
+    n = A.shape[0]
+    return np.stack([C @ np.linalg.solve(1j * wk * np.eye(n) - A, B) + D for wk in w], axis=-1)
+
+
 def rel(a, b):
     """Per input/output pair: max over ω of |a − b| / s_pair, with s_pair = max over ω of
     max(|b_pair(ω)|, 1e-3·max_pairs |b(ω)|): pairs far below the largest one (decoupled blocks, whose
@@ -58,6 +65,8 @@ def test_frf_equals_dynamic_stiffness_all_elastic(case, reading):
     # python-control evaluates the 12-state realisation; its round-off grows like the condition of
     # (iωI − A) near the poles, so it is held to 1e-8 at 1 % or more from every eigenpulsation (the modal form: everywhere)
     sys = statespace(model, outputs=("displacement",))
+    # the StateSpace itself, evaluated exactly, meets 1e-8 everywhere (1e-4 from the poles included)
+    assert rel(ss_frf_direct(sys, w), truth) < 1e-8
     far = off_poles(w, p)
     assert rel(fresp(sys, w)[:, :, far], truth[:, :, far]) < 1e-8
 
@@ -72,6 +81,7 @@ def test_frf_equals_dynamic_stiffness_rigid_chain(case):
     w = grid_spanning(model.modes().eigenpulsations)
     truth = np.stack([Ur @ np.linalg.solve(Ur.T @ (model.eta_K - wk**2 * model.eta_M) @ Ur, Ur.T @ ETA) for wk in w], axis=-1)
     assert rel(frequency_response(model, w).H, truth) < 1e-8
+    assert rel(ss_frf_direct(statespace(model, outputs=("displacement",)), w), truth) < 1e-8
     far = off_poles(w, model.modes().eigenpulsations)
     assert rel(fresp(statespace(model, outputs=("displacement",)), w)[:, :, far], truth[:, :, far]) < 1e-8
 
