@@ -32,10 +32,10 @@ def median_time(fn, repeat=400):
 
 
 def main():
-    import tomllib
+    import rtoml
     from reference import frame_fe
     text = config.dumps(vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02)))
-    doc = tomllib.loads(text)
+    doc = rtoml.loads(text)
     model = config.loads(text).model()
     rows = [
         ("load + assemble + modes (vibmodel)", lambda: config.loads(text).model().modes()),
@@ -44,8 +44,7 @@ def main():
         ("baseline: frame FE reference, same file", lambda: frame_fe.eigenpulsations(doc)),
         ("baseline: bare scipy eigh of assembled K, M", lambda: sla.eigh(model.stiffness, model.mass)),
     ]
-    plat = config.loads(text)
-    rows[2] = ("  assemble + modes of a loaded Platform", lambda: config.from_dict(doc).model().modes())
+    rows[2] = ("  validate parsed dict + assemble + modes", lambda: config.from_dict(doc).model().modes())
     times = [(name, median_time(fn)) for name, fn in rows]
     ref = times[0][1]
     print(f"{'measurement':45s} {'median':>10s} {'ratio to vibmodel':>18s}")
