@@ -56,6 +56,9 @@ def main(argv=None) -> int:
     except FileNotFoundError as exc:
         print(f"vibmodel {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
         return 2
+    except BrokenPipeError:  # output piped into e.g. `head`: not an error
+        sys.stdout = open(os.devnull, "w")
+        return 0
     except OSError as exc:
         print(f"vibmodel {args.command}: error: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
         return 2
