@@ -38,12 +38,31 @@ def step_paper_tables(out: Path, log) -> dict:
     return {"paper_tables": "paper_tables.md", "published_max_rel_dev": worst}
 
 
+def step_rigid_limit(out: Path, log) -> dict:
+    """method.md §8: scaling chain 1's moduli by s, the four lowest eigenpulsations tend to the
+    rigid-chain ones with an error ∝ 1/s (the paper claims they do not)."""
+    from ..presets.paper import paper_platform
+    l, d = 0.2, (0.03, 0.01, 0.02)
+    rigid = paper_platform(l, d, rigid_chain=1).model().modes().eigenpulsations
+    rows = []
+    for s in 10.0 ** np.arange(0, 15, 2):
+        p = paper_platform(l, d, E=(2.1e11 * s, 2.1e11, 2.1e11), G=(8e10 * s, 8e10, 8e10)).model().modes().eigenpulsations
+        rows.append({"scale": float(s), "max_rel_gap_low4": float(np.max(np.abs(p[2:] / rigid - 1))),
+                     "p_high_over_sqrt_s": [float(v) for v in p[:2] / np.sqrt(s)]})
+    lines = ["| s | max rel. gap of the 4 lowest to the rigid chain | p1/√s, p2/√s |", "|---|---|---|"]
+    lines += [f"| {r['scale']:.0e} | {r['max_rel_gap_low4']:.3e} | "
+              f"{r['p_high_over_sqrt_s'][0]:.4f}, {r['p_high_over_sqrt_s'][1]:.4f} |" for r in rows]
+    atomic_write_text(out / "rigid_limit.md", "\n".join(lines) + "\n")
+    log(f"rigid limit: gap {rows[1]['max_rel_gap_low4']:.1e} at s=1e2 → {rows[-1]['max_rel_gap_low4']:.1e} at s=1e14 (∝ 1/s)")
+    return {"rigid_limit": "rigid_limit.md", "rigid_eigenpulsations": rigid.tolist(), "rows": rows}
+
+
 #: the stages of the main job, in order
 from .fmu_cmd import step_fmu  # noqa: E402
 from .sweep import step_sweeps  # noqa: E402
 from .report import step_report  # noqa: E402
 
-STEPS = [step_paper_tables, step_fmu, step_sweeps, step_report, __import__('vibmodel.commands.damp', fromlist=['step_damping']).step_damping]
+STEPS = [step_paper_tables, step_rigid_limit, step_fmu, step_sweeps, step_report, __import__('vibmodel.commands.damp', fromlist=['step_damping']).step_damping]
 
 
 def run_demo(out: Path, log=None) -> dict:
