@@ -30,7 +30,9 @@ Sensors: ``xi_<a>`` joint motion (eq. 24 extended by the actuator term, m), ``xi
 (for a statically condensed actuator the rate *at frozen actuator force*, i.e. the rate of eq. 24's
 ``ξ`` — the true rate also contains ``H⁻¹ u̇``), ``f_<a>`` the joint force ``U_aᵀ w`` (N),
 ``x_<p>``/``v_<p>``/``a_<p>`` displacement/velocity/acceleration of a point actuator's point along
-its direction; performance outputs are the platform displacement ``theta_X … delta_Z`` (rad, m),
+its direction, ``s_<P>_dX … s_<P>_vZ`` the displacement (m) / velocity (m/s) of the named platform
+points ``points`` (kinds ``platform_point`` / ``platform_point_rate``; three non-collinear points give
+``Δ`` and ``Δ̇`` exactly, so a static gain on them is a full state feedback); performance outputs are the platform displacement ``theta_X … delta_Z`` (rad, m),
 optionally its rate, and displacements ``<P>_dX …`` of named points.
 """
 from __future__ import annotations
@@ -50,7 +52,8 @@ from vibmodel.statespace import PointLoad, PointOutput, damping_matrix, input_ma
 
 from .actuators import JointActuator, PointActuator, joint_column, paper_point_actuators, prismatic_actuators
 
-SENSOR_KINDS = ("joint", "joint_rate", "force", "point", "point_rate", "point_acceleration")
+SENSOR_KINDS = ("joint", "joint_rate", "force", "point", "point_rate", "point_acceleration",
+                "platform_point", "platform_point_rate")
 PERFORMANCE_KINDS = ("displacement", "rate", "points")
 
 
@@ -334,6 +337,16 @@ def plant(model: Model, actuators="joints", sensors=("joint_rate",), disturbance
             elif s == "force":
                 e = np.zeros(nd + nu); e[nd + i] = 1.0
                 add(np.zeros(nx), e, [f"f_{a.label}"])
+    for s in sensors:
+        if s in ("platform_point", "platform_point_rate"):
+            if not points:
+                raise InputError("points", f"sensor {s!r} needs at least one PointOutput in points")
+            for p in points:
+                T = np.hstack([-skew(np.asarray(p.point, dtype=float)), np.eye(3)]) @ Ur
+                if s == "platform_point":
+                    add(T @ Cq, T @ Dq, [f"s_{p.name}_d{ax}" for ax in "XYZ"])
+                else:
+                    add(T @ Cv, T @ Dv, [f"s_{p.name}_v{ax}" for ax in "XYZ"])
     meas = list(names)
     if not meas:
         raise InputError("sensors", "the sensors give no measured output for these actuators")

@@ -127,40 +127,64 @@ class CosimResult:
 
 
 def discrete_reference(plant_sys, controller, h, D, n_steps):
-    r"""The FMU master loop's exact counterpart: both systems ZOH-discretised (``control.c2d``),
-    outputs exchanged once per step (no feedthrough ⇒ no algebraic loop, one-step exchange)."""
+    r"""The FMU master loop's exact counterpart (sample-and-hold exchange every ``h`` s).
+
+    Plant (inputs: disturbances then controls; outputs beginning with the controller's inputs,
+    no feedthrough) and controller are ZOH-discretised with ``control.c2d``; at each ``t_k``:
+    ``y_k = C_p x_k``, ``u_k = C_c ξ_k + D_c y_k``, then
+    ``x_{k+1} = Φ_p x_k + Γ_p [d_k; u_k]``, ``ξ_{k+1} = Φ_c ξ_k + Γ_c y_k``.
+    Returns rows ``[all plant outputs, u]`` at ``t_0 … t_{n−1}``.
+    """
     Pd = control.c2d(plant_sys, h, "zoh")
-    Kd = control.c2d(controller, h, "zoh")
-    nd = D.shape[0]
-    Ap, Bp, Cp = (np.asarray(x) for x in (Pd.A, Pd.B, Pd.C))
-    Ak, Bk, Ck = (np.asarray(x) for x in (Kd.A, Kd.B, Kd.C))
-    xp, xk = np.zeros(Ap.shape[0]), np.zeros(Ak.shape[0])
-    ny = Bk.shape[1]
+    Ap, Bp, Cp, Dp = (np.asarray(x, dtype=float) for x in (Pd.A, Pd.B, Pd.C, Pd.D))
+    if np.any(Dp):
+        raise InputError("plant", "the co-simulated plant outputs must have no feedthrough")
+    nk = controller.nstates
+    Dc = np.asarray(controller.D, dtype=float).reshape(controller.noutputs, controller.ninputs)
+    if nk:
+        Kd = control.c2d(controller, h, "zoh")
+        Ak, Bk, Ck = (np.asarray(x, dtype=float) for x in (Kd.A, Kd.B, Kd.C))
+    ny = controller.ninputs
+    xp, xk = np.zeros(Ap.shape[0]), np.zeros(nk)
     out = []
     for k in range(n_steps):
-        y = Cp @ xp                      # plant outputs at t_k (no feedthrough)
-        u = Ck @ xk if Ak.size else np.zeros(Bp.shape[1] - nd)
+        y = Cp @ xp
+        u = Dc @ y[:ny] + (Ck @ xk if nk else 0.0)
         out.append(np.concatenate([y, u]))
         xp = Ap @ xp + Bp @ np.concatenate([D[:, k], u])
-        if Ak.size:
+        if nk:
             xk = Ak @ xk + Bk @ y[:ny]
     return np.array(out)
+
+
+def sampled_loop(plant_sys, controller, loads: HarmonicLoads, h, t_end):
+    """:func:`discrete_reference` under ``loads`` sampled at ``t_k = k h``: returns ``(t, rows)``."""
+    n = int(round(t_end / h))
+    t = np.arange(n) * h
+    din = [x for x in plant_sys.input_labels if x not in controller.output_labels]
+    return t, discrete_reference(plant_sys, controller, h, load_signal(loads, din, t), n)
 
 
 def cosimulate(plant_fmu, controller_fmu, plant_sys, controller, loads: HarmonicLoads, h=1e-3, t_end=0.5):
     """Master loop over two ``fmpy.fmi2.FMU2Slave`` objects exchanging signals each step.
 
-    ``plant_sys`` inputs: disturbances then controls; its outputs must begin with the
-    controller's inputs. Returns :class:`CosimResult` against :func:`discrete_reference`.
+    At each ``t_k``: read the plant outputs ``y``, set them on the controller, read its outputs
+    ``u`` (a static gain has feedthrough: ``u = D_c y`` at once), set ``d_k`` and ``u`` on the
+    plant, ``doStep`` both. ``plant_sys`` inputs: disturbances then controls; its outputs must
+    begin with the controller's inputs. Returns :class:`CosimResult` against
+    :func:`discrete_reference` (relative error per signal, scaled by its largest reference value).
     """
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
-    if np.any(np.asarray(controller.D)):
-        raise InputError("controller", "co-simulation needs a controller without feedthrough (D = 0)")
     n = int(round(t_end / h))
     t = np.arange(n) * h
     din = [x for x in plant_sys.input_labels if x not in controller.output_labels]
     D = load_signal(loads, din, t)
+    y_names = list(plant_sys.output_labels)
+    c_in = list(controller.input_labels)
+    if y_names[:len(c_in)] != c_in:
+        raise InputError("plant_sys", "its outputs must begin with the controller's inputs")
+    u_names = list(controller.output_labels)
     slaves = []
     try:
         for path in (plant_fmu, controller_fmu):
@@ -175,16 +199,19 @@ def cosimulate(plant_fmu, controller_fmu, plant_sys, controller, loads: Harmonic
             vr = {v.name: v.valueReference for v in md.modelVariables}
             slaves.append((s, vr))
         (ps, pvr), (ks, kvr) = slaves
-        y_names = list(controller.input_labels)
-        u_names = list(controller.output_labels)
+        vy = [pvr[m] for m in y_names]
+        vcy = [kvr[m] for m in c_in]
+        vu = [kvr[m] for m in u_names]
+        vpd = [pvr[m] for m in din]
+        vpu = [pvr[m] for m in u_names]
         rec = []
         for k in range(n):
-            y = ps.getReal([pvr[m] for m in y_names])
-            u = ks.getReal([kvr[m] for m in u_names])
+            y = ps.getReal(vy)
+            ks.setReal(vcy, list(y[:len(c_in)]))
+            u = ks.getReal(vu)
             rec.append(np.concatenate([y, u]))
-            ps.setReal([pvr[m] for m in din], list(D[:, k]))
-            ps.setReal([pvr[m] for m in u_names], list(u))
-            ks.setReal([kvr[m] for m in y_names], list(y))
+            ps.setReal(vpd, list(D[:, k]))
+            ps.setReal(vpu, list(u))
             ps.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
             ks.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
         out = np.array(rec)
@@ -192,9 +219,7 @@ def cosimulate(plant_fmu, controller_fmu, plant_sys, controller, loads: Harmonic
         for s, _ in slaves:
             s.terminate()
             s.freeInstance()
-    order = [list(plant_sys.output_labels).index(m) for m in controller.input_labels]
-    sys_y = plant_sys[[plant_sys.output_labels[i] for i in order], list(plant_sys.input_labels)]
-    ref = discrete_reference(sys_y, controller, h, D, n)
+    ref = discrete_reference(plant_sys, controller, h, D, n)
     scale = np.max(np.abs(ref), axis=0)
     scale[scale == 0] = 1.0
     err = float(np.max(np.abs(out - ref) / scale))
