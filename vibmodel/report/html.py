@@ -13,6 +13,8 @@ from typing import Callable, Optional
 
 import numpy as np
 
+#: resonance rows with a smaller modal participation are left out of the HTML table (kept in JSON)
+MIN_PARTICIPATION = 0.01
 SECTIONS = ("summary", "reading", "modes", "resonances", "bode", "time-histories", "beating")
 
 READING_NOTES = {
@@ -148,13 +150,16 @@ def render_html(report: dict) -> str:
                  + "<p>Decoupled blocks: " + e("; ".join("{" + ", ".join(b) + "}" for b in md["blocks"]))
                  + f"</p><p>Mechanism (zero-frequency) motions: {md['mechanism_dof']}</p></section>")
     rr = d["resonances"]
+    shown = [r for r in rr["rows"] if r["participation"] >= MIN_PARTICIPATION]
     rows = [[r["input"], r["output"], ",".join(str(m + 1) for m in r["modes"]), f"{r['eigenpulsation']:.5g}",
              "" if r["peak_frequency"] is None else f"{r['peak_frequency']:.5g}",
              "∞ (undamped)" if r["infinite"] else ("masked" if r["peak_gain"] is None else f"{r['peak_gain']:.4g}"),
-             f"{r['participation']:.3f}", "" if r["bandwidth"] is None else f"{r['bandwidth']:.3g}"] for r in rr["rows"]]
+             f"{r['participation']:.3f}", "" if r["bandwidth"] is None else f"{r['bandwidth']:.3g}"] for r in shown]
     mrows = [[f"{m['omega']:.5g}", f"{m['nearest_eigenpulsation']:.5g}", m["mode"] + 1, f"{m['gap']:+.4g}",
               f"{m['relative_gap']:+.2%}"] for m in rr["forcing_margins"]]
-    parts.append("<section id='resonances'><h2>Resonances</h2>" + _table(
+    parts.append("<section id='resonances'><h2>Resonances</h2>"
+                 f"<p>{len(shown)} of {len(rr['rows'])} input/output/mode rows, those with a modal participation "
+                 f"≥ {MIN_PARTICIPATION:.0%} (all rows are in the JSON output).</p>" + _table(
         ["input", "output", "mode(s)", "p (1/s)", "peak ω (1/s)", "peak gain", "participation", "half-power bandwidth (1/s)"], rows)
         + "<h3>Forcing margins</h3>" + _table(["forcing ω (1/s)", "nearest p (1/s)", "mode", "gap (1/s)", "relative gap"], mrows)
         + "</section>")
