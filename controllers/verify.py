@@ -49,6 +49,58 @@ def peak_reductions(open_loop, closed, omega_peaks) -> list:
     return rows
 
 
+def pair_peak_reductions(open_loop, closed, omega_peaks, floor=1e-2) -> list:
+    """Per SISO pair (output i, input j) at each resonance: the reduction (dB) of the band peak of
+    ``|T_ij|`` (±3 %); pairs whose open-loop band peak is below ``floor`` × the largest pair peak at
+    that resonance (the mode hardly shows in that pair) are left out."""
+    outs, ins = list(open_loop.output_labels), list(open_loop.input_labels)
+    Ao, Bo, Co = (np.asarray(x, dtype=float) for x in (open_loop.A, open_loop.B, open_loop.C))
+    Ac, Bc, Cc = (np.asarray(x, dtype=float) for x in (closed.A, closed.B, closed.C))
+    rows = []
+    for wk in omega_peaks:
+        band = np.linspace(0.97 * wk, 1.03 * wk, 301)
+        Go = np.array([np.abs(Co @ np.linalg.solve(1j * w * np.eye(Ao.shape[0]) - Ao, Bo)) for w in band]).max(axis=0)
+        Gc = np.array([np.abs(Cc @ np.linalg.solve(1j * w * np.eye(Ac.shape[0]) - Ac, Bc)) for w in band]).max(axis=0)
+        for i, j in zip(*np.nonzero(Go >= floor * Go.max())):
+            rows.append(dict(omega=float(wk), output=outs[i], input=ins[j], open_peak=float(Go[i, j]),
+                             closed_peak=float(Gc[i, j]), reduction_db=float(20 * np.log10(Go[i, j] / Gc[i, j]))))
+    return rows
+
+
+def best_achievable_reduction(plant, omega_peaks=None, band=0.03, n=301) -> list:
+    r"""Upper bound on the peak reduction any linear controller on ``plant.controls`` can reach.
+
+    Whatever the controller (feedback of any measurement, dynamic, even non-causal with full
+    knowledge of the disturbances), the closed loop from ``d`` to ``z`` is
+    ``T(jω) = G_zd(jω) + G_zu(jω) Q(jω)`` for some ``Q`` (``u = Q d``). Hence
+    ``σ_max(T) ≥ min_Q σ_max(G_zd + G_zu Q) = σ_max((I − Π) G_zd)`` with ``Π`` the orthogonal projector
+    on the range of ``G_zu(jω)``. For each open-loop resonance ``ω_k`` the reduction of the band
+    peak (``ω_k(1 ± band)``; default ``ω_k``: the open-loop eigenpulsations, ascending) is therefore at most
+    ``20 log10(max_band σ_max(G_zd) / max_band σ_max((I − Π)G_zd))`` dB (returned as ``bound_db``).
+    """
+    s = plant.sys
+    A = np.asarray(s.A, dtype=float)
+    ins, outs = list(s.input_labels), list(s.output_labels)
+    B = np.asarray(s.B, dtype=float)
+    C = np.asarray(s.C, dtype=float)[[outs.index(z) for z in plant.performance]]
+    Bd = B[:, [ins.index(d) for d in plant.disturbances]]
+    Bu = B[:, [ins.index(u) for u in plant.controls]]
+    ev = np.linalg.eigvals(A)
+    rows = []
+    I = np.eye(A.shape[0])
+    for wk in (np.sort(np.abs(ev[ev.imag > 0])) if omega_peaks is None else np.atleast_1d(omega_peaks)):
+        op, res = 0.0, 0.0
+        for w in np.linspace((1 - band) * wk, (1 + band) * wk, n):
+            X = np.linalg.solve(1j * w * I - A, np.hstack([Bd, Bu]))
+            Gd, Gu = C @ X[:, :Bd.shape[1]], C @ X[:, Bd.shape[1]:]
+            Qm, _ = np.linalg.qr(Gu)
+            R = Gd - Qm @ (Qm.conj().T @ Gd)
+            op = max(op, np.linalg.svd(Gd, compute_uv=False)[0])
+            res = max(res, np.linalg.svd(R, compute_uv=False)[0])
+        rows.append(dict(omega=float(wk), open_peak=float(op), floor=float(res), bound_db=float(20 * np.log10(op / res))))
+    return rows
+
+
 def harmonic_loads_case(case: int) -> HarmonicLoads:
     """Eq. (29) loads with the ω set of paper load case ``case`` (1 … 7)."""
     if case not in SEVEN_CASES:
