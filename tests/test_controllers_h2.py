@@ -1,0 +1,201 @@
+"""Robust H2 static feedback on platform-point sensors (case iv): the issue's must-show, checked
+with python-control / slycot, an any-controller bound, FMU co-simulation and the CLI."""
+import json
+
+import control
+import numpy as np
+import pytest
+
+from controllers import closed_loop, h2_design, lqr_gain, paper_performance_points, plant
+from controllers.closedloop import split
+from controllers.h2 import platform_measurements
+from controllers.verify import (best_achievable_reduction, cosimulate, harmonic_loads_case, load_signal,
+                                pair_peak_reductions, peak_reductions, sampled_loop, sigma_max)
+from vibmodel import paper_platform
+from vibmodel.errors import InputError
+
+CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
+PTS = paper_performance_points(0.2)
+SENS = ("platform_point", "platform_point_rate")
+MASSES = (5.0, 10.0, 20.0)
+
+
+def mk(m=10.0, sensors=SENS, points=PTS):
+    return plant(paper_platform(**CASE_IV, m=m).model(), sensors=sensors, performance=("points",),
+                 points=points, damping=0.005)
+
+
+@pytest.fixture(scope="module")
+def plants():
+    return {m: mk(m) for m in MASSES}
+
+
+@pytest.fixture(scope="module")
+def cli_run(tmp_path_factory):
+    """``vibmodel damp paper:iv -o DIR --json`` once; its controller is the design under test."""
+    from vibmodel.cli import main
+    out = tmp_path_factory.mktemp("damp")
+    rc = main(["damp", "paper:iv", "-o", str(out), "--json"])
+    assert rc == 0
+    return out
+
+
+@pytest.fixture(scope="module")
+def K(cli_run):
+    z = np.load(cli_run / "controller.npz")
+    assert z["A"].shape == (0, 0)                     # a static gain: u = D y
+    return control.ss(z["A"], z["B"], z["C"], z["D"], inputs=list(z["inputs"]), outputs=list(z["outputs"]))
+
+
+def test_sensors_give_the_state_exactly(plants):
+    """Three non-collinear points: C_y = [[T,0],[0,T]] with T (9×6) of full rank, so y determines x."""
+    p = plants[10.0]
+    Cy = split(p, platform_measurements(p))["Cy"]
+    assert Cy.shape == (18, 12) and np.linalg.matrix_rank(Cy) == 12
+    with pytest.raises(InputError, match="determine only"):
+        platform_measurements(mk(points=PTS[:1]))
+    with pytest.raises(InputError, match="platform-point sensors"):
+        h2_design(mk(sensors=("joint_rate",)))
+
+
+@pytest.mark.timeout(60)
+def test_unconstrained_optimum_is_lqr_and_beats_lqr_family(plants):
+    """With no active constraint the CasADi optimum of the Lyapunov-constrained H2 cost equals
+    slycot's CARE solution (``control.lqr``); its cost, by ``control.norm`` (slycot ab13bd), is not
+    above any member of the α-shifted LQR family."""
+    p = plants[10.0]
+    rho = 1e-8
+    d = h2_design(p, min_damping=0.0, control_weight=rho, max_iter=50)
+    P = split(p, platform_measurements(p))
+    K0 = lqr_gain(P, rho)
+    Kx = np.array(d.gains["K_state"])
+    assert np.allclose(Kx, K0, rtol=1e-5, atol=1e-6 * np.abs(K0).max())
+
+    def J(Kx):
+        Acl = P["A"] - P["Bu"] @ Kx
+        aug = control.ss(Acl, P["Bd"], np.vstack([P["Cz"], np.sqrt(rho) * Kx]), 0)
+        return control.norm(aug, 2) ** 2
+    Jd = J(Kx)
+    for alpha in (5.0, 15.0, 30.0):
+        assert Jd <= J(lqr_gain(P, rho, alpha)) * (1 + 1e-9)
+    # the static gain on the sensors reproduces the state feedback: -D C_y = K_x
+    assert np.allclose(-np.asarray(d.controller.D) @ P["Cy"], Kx, rtol=1e-9, atol=1e-9 * np.abs(Kx).max())
+
+
+def test_damping_robust_set(plants, K):
+    """Every closed-loop mode ≥ 10 % damping for shell masses 5, 10, 20 kg (``control.damp``)."""
+    for m, p in plants.items():
+        wn, zeta, poles = control.damp(closed_loop(p, K), doprint=False)
+        assert np.all(np.real(poles) < 0)
+        assert np.min(zeta) >= 0.10 - 1e-6, m
+
+
+def test_peaks_and_the_any_controller_bound(plants, K):
+    """Every resonance peak of σ_max(F → A-point motion) is ≥ 18 dB lower for every mass, ≥ 20 dB
+    except at ≈256 1/s, where no linear controller on the three B_i can reach 20 dB (the
+    projection bound); the design never beats the bound (checked at every band frequency)."""
+    for m, p in plants.items():
+        ol = p.sys[list(p.performance), list(p.disturbances)]
+        cl = closed_loop(p, K)[list(p.performance), list(p.disturbances)]
+        om = p.model.modes().eigenpulsations
+        red = peak_reductions(ol, cl, om)
+        bnd = best_achievable_reduction(p, om)
+        for r, b in zip(red, bnd):
+            assert r["reduction_db"] >= 18.0, (m, r)
+            assert r["reduction_db"] <= b["bound_db"] + 1e-6
+            if b["bound_db"] >= 21.0:
+                assert r["reduction_db"] >= 20.0, (m, r)
+        weak = [b for b in bnd if b["bound_db"] < 20.0]
+        assert len(weak) == 1 and abs(weak[0]["omega"] - om[1]) < 1e-6 * om[1]
+        # the floor is a true lower bound: the closed loop and random Q never go below it
+        w = weak[0]["omega"]
+        band = np.linspace(0.97 * w, 1.03 * w, 61)
+        assert sigma_max(cl, band).max() >= weak[0]["floor"] * (1 - 1e-9)
+    p = plants[10.0]
+    s = p.sys
+    w = p.model.modes().eigenpulsations[1]
+    G = np.asarray(s[list(p.performance), list(p.disturbances) + list(p.controls)](1j * w))
+    Gd, Gu = G[:, :3], G[:, 3:]
+    floor = np.linalg.svd(Gd - Gu @ np.linalg.lstsq(Gu, Gd, rcond=None)[0], compute_uv=False)[0]
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        Q = np.linalg.lstsq(Gu, Gd, rcond=None)[0] + rng.normal(scale=1e-1, size=(3, 3)) * np.abs(Gd).max() / np.abs(Gu).max()
+        assert np.linalg.svd(Gd + Gu @ Q, compute_uv=False)[0] >= floor * (1 - 1e-12)
+
+
+def test_pair_peaks(plants, K):
+    p = plants[10.0]
+    ol = p.sys[list(p.performance), list(p.disturbances)]
+    cl = closed_loop(p, K)[list(p.performance), list(p.disturbances)]
+    om = p.model.modes().eigenpulsations
+    # the pairs in which a resonance shows strongly (≥ 30 % of its largest pair): all ≥ 20 dB lower
+    strong = pair_peak_reductions(ol, cl, om, floor=0.3)
+    assert {round(r["omega"], 6) for r in strong} == {round(w, 6) for w in om}
+    assert min(r["reduction_db"] for r in strong) >= 20.0
+    # minor pairs can rise (docs/controllers.md): the floor really filters by open-loop size
+    allp = pair_peak_reductions(ol, cl, om, floor=1e-2)
+    assert len(allp) > len(strong)
+    for r in allp:
+        top = max(q["open_peak"] for q in allp if q["omega"] == r["omega"])
+        assert r["open_peak"] >= 1e-2 * top
+
+
+def test_cli_outputs(cli_run, plants, K):
+    s = json.loads((cli_run / "damp.json").read_text())
+    assert {"min_damping_ratio", "closed_loop_poles", "peak_reduction_db"} <= set(s)
+    assert s["min_damping_ratio"] >= 0.10 - 1e-6 and len(s["peak_reduction_db"]) == 6
+    z = np.load(cli_run / "closed_loop.npz")
+    cl = closed_loop(plants[10.0], K)
+    assert np.allclose(z["A"], np.asarray(cl.A)) and list(z["inputs"]) == ["F1", "F2", "F3"]
+    html = (cli_run / "damp_report.html").read_text()
+    assert "data:image/png;base64," in html and "<table>" in html and "src='http" not in html
+    assert (cli_run / "controller.fmu").stat().st_size > 0
+
+
+@pytest.mark.timeout(60)
+def test_fmu_cosimulation_matches_python_control(cli_run, plants, K, tmp_path):
+    """Plant FMU + controller FMU (static gain, no states) in an fmpy master loop equal the
+    ZOH-discretised python-control closed loop (``control.c2d``) to 1e-9; the sampled loop tends
+    to the continuous closed loop at first order in h."""
+    import fmu
+    p = plants[10.0]
+    psys = p.sys[list(K.input_labels) + list(p.performance), list(p.disturbances) + list(p.controls)]
+    fmu.export(psys, tmp_path / "plant.fmu", fmi_version=2, model_name="plant")
+    loads = harmonic_loads_case(1)
+    r = cosimulate(tmp_path / "plant.fmu", cli_run / "controller.fmu", psys, K, loads, h=1e-4, t_end=0.1)
+    assert r.max_rel_error < 1e-9
+    assert np.max(np.abs(r.reference_outputs)) > 0
+    # h → 0: against the continuous closed loop (python-control, fine grid)
+    cl = closed_loop(p, K)
+    dt = 1e-6
+    t = np.arange(0, 0.1 + dt / 2, dt)
+    y = control.forced_response(cl, t, load_signal(loads, p.disturbances, t)).outputs
+    iz = [list(cl.output_labels).index(z) for z in p.performance]
+    errs = []
+    for h in (2e-4, 1e-4, 5e-5):
+        tk, rows = sampled_loop(psys, K, loads, h, 0.1)
+        z = rows[:, K.ninputs:K.ninputs + len(p.performance)]
+        errs.append(np.max(np.abs(z - y[iz][:, np.round(tk / dt).astype(int)].T)) / np.max(np.abs(y[iz])))
+    assert errs[2] < 5e-3
+    assert 1.8 < errs[0] / errs[1] < 2.2 and 1.8 < errs[1] / errs[2] < 2.2
+
+
+@pytest.mark.timeout(60)
+def test_infeasible_and_bad_inputs_clear_message(plants):
+    p = plants[10.0]
+    with pytest.raises(InputError) as e:
+        h2_design(p, max_force=1e-3, max_iter=20)
+    assert e.value.path == "max_force" and "1e-03 N" not in str(e.value) and "EXIT" not in str(e.value)
+    assert "0.001 N" in str(e.value)
+    with pytest.raises(InputError, match="min_damping"):
+        h2_design(p, min_damping=0.95)
+    with pytest.raises(InputError, match="control_weight"):
+        h2_design(p, control_weight=-1.0)
+
+
+@pytest.mark.timeout(60)
+def test_reproducible_and_equal_to_cli(plants, K):
+    """The design is deterministic: the API run equals the CLI's controller bit for bit."""
+    d = h2_design(plants[10.0], robust=[plants[5.0], plants[20.0]], min_damping=0.10, peak_reduction_db=18.0)
+    assert np.array_equal(np.asarray(d.controller.D), np.asarray(K.D))
+    assert d.min_damping_ratio >= 0.10 - 1e-6
