@@ -199,3 +199,19 @@ def test_reproducible_and_equal_to_cli(plants, K):
     d = h2_design(plants[10.0], robust=[plants[5.0], plants[20.0]], min_damping=0.10, peak_reduction_db=18.0)
     assert np.array_equal(np.asarray(d.controller.D), np.asarray(K.D))
     assert d.min_damping_ratio >= 0.10 - 1e-6
+
+
+@pytest.mark.timeout(60)
+def test_must_show_with_02_percent_reference():
+    """With 0.2 % structural reference damping the bound allows 20 dB everywhere, and the robust
+    design reaches it: ζ ≥ 0.10 and every resonance peak ≥ 20 dB lower for 5, 10 and 20 kg."""
+    ps = {m: plant(paper_platform(**CASE_IV, m=m).model(), sensors=SENS, performance=("points",),
+                   points=PTS, damping=0.002) for m in MASSES}
+    d = h2_design(ps[10.0], robust=[ps[5.0], ps[20.0]], min_damping=0.10, peak_reduction_db=20.0)
+    for m, p in ps.items():
+        cl = closed_loop(p, d.controller)
+        wn, zeta, poles = control.damp(cl, doprint=False)
+        assert np.min(zeta) >= 0.10 - 1e-6 and np.all(np.real(poles) < 0)
+        red = peak_reductions(p.sys[list(p.performance), list(p.disturbances)],
+                              cl[list(p.performance), list(p.disturbances)], p.model.modes().eigenpulsations)
+        assert min(r["reduction_db"] for r in red) >= 20.0, m

@@ -61,7 +61,7 @@ def bode_png(ol, cl, peaks) -> bytes:
     om = np.unique(np.concatenate([np.logspace(np.log10(w0 / 3), np.log10(3 * w1), 1500)] +
                                   [np.linspace(0.97 * r["omega"], 1.03 * r["omega"], 61) for r in peaks]))
     fig, ax = plt.subplots(figsize=(7, 4))
-    ax.loglog(om, sigma_max(ol, om), label="open loop (0.5 % structural damping)")
+    ax.loglog(om, sigma_max(ol, om), label="open loop")
     ax.loglog(om, sigma_max(cl, om), label="closed loop")
     for r in peaks:
         ax.axvline(r["omega"], color="0.8", lw=0.6, zorder=0)
@@ -172,6 +172,8 @@ def register(sub) -> None:
     p.add_argument("--max-force", type=float, default=None, help="actuator force limit, N")
     p.add_argument("--peak-reduction-db", type=float, default=18.0,
                    help="required reduction of every resonance peak (h2 design), dB")
+    p.add_argument("--structural-damping", type=float, default=STRUCTURAL_DAMPING,
+                   help="modal structural damping ratio of the plant (open-loop reference), default 0.005")
     p.add_argument("-o", "--output", required=True, help="output folder")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd)
@@ -179,8 +181,10 @@ def register(sub) -> None:
 
 def _cmd(args) -> int:
     out = Path(args.output)
+    if not (0 <= args.structural_damping < 1):
+        raise InputError("--structural-damping", f"must be in [0, 1), got {args.structural_damping}")
     s = run_damp(load_platform(args.file), out, args.actuators, args.objective, args.max_force,
-                 peak_reduction_db=args.peak_reduction_db)
+                 structural_damping=args.structural_damping, peak_reduction_db=args.peak_reduction_db)
     print(json.dumps(s, indent=2) if args.json else
           f"min damping ratio {s['min_damping_ratio']:.4f}, smallest peak reduction "
           f"{min(s['peak_reduction_db']):.1f} dB; wrote {out}")
