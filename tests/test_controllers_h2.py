@@ -215,3 +215,22 @@ def test_must_show_with_02_percent_reference():
         red = peak_reductions(p.sys[list(p.performance), list(p.disturbances)],
                               cl[list(p.performance), list(p.disturbances)], p.model.modes().eigenpulsations)
         assert min(r["reduction_db"] for r in red) >= 20.0, m
+
+
+@pytest.mark.timeout(60)
+def test_force_limit_respected_and_checked_by_simulation(plants):
+    """A force-limited design keeps every actuator's steady-state harmonic bound below the limit,
+    and a long python-control simulation under the paper's loads stays below that bound."""
+    p = plants[10.0]
+    free = h2_design(p, min_damping=0.10, max_iter=40)
+    lim = 0.8 * max(free.peak_force)
+    d = h2_design(p, min_damping=0.10, max_force=lim, max_iter=60)
+    assert max(d.peak_force) <= lim * (1 + 1e-9) and d.min_damping_ratio >= 0.10 - 1e-6
+    from controllers.design import paper_loads
+    t = np.arange(0.0, 4.0, 2e-4)
+    cl = closed_loop(p, d.controller)
+    y = control.forced_response(cl, t, load_signal(paper_loads(), p.disturbances, t)).outputs
+    iu = [list(cl.output_labels).index(u) for u in p.controls]
+    f = np.max(np.abs(y[iu][:, t > 3.0]), axis=1)
+    assert np.all(f <= np.array(d.peak_force) * (1 + 1e-3))
+    assert np.max(f) > 0.5 * lim
