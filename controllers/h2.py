@@ -33,6 +33,7 @@ import time
 import casadi as ca
 import control
 import numpy as np
+import scipy.linalg as sla
 
 from vibmodel.errors import InputError
 
@@ -93,7 +94,6 @@ def _state_scaling(P, omega_ref):
 
 def _lyap_cost(opti, Acl, Bd, Cw, A0, B0, C0):
     """``trace(C W Cᵀ)/J₀`` with ``A W + W Aᵀ + B Bᵀ = 0`` as equalities on the lower triangle of ``W``."""
-    import scipy.linalg as sla
     N = A0.shape[0]
     W0 = sla.solve_continuous_lyapunov(A0, -B0 @ B0.T)
     J0 = max(float(np.trace(C0 @ W0 @ C0.T)), 1e-300)
@@ -221,7 +221,6 @@ def h2_design(plant, robust=(), min_damping=0.10, control_weight=DEFAULT_CONTROL
         if max_force is not None and np.max(f) > max_force * (1 + 1e-9):
             return False, zs, f, np.inf
         J = 0.0
-        import scipy.linalg as sla
         for P in Ps:
             Acl = P["A"] - P["Bu"] @ Kx
             W = sla.solve_continuous_lyapunov(Acl, -P["Bd"] @ P["Bd"].T)
@@ -261,7 +260,7 @@ def h2_design(plant, robust=(), min_damping=0.10, control_weight=DEFAULT_CONTROL
                             <= max_force)
     opti.minimize(cost)
     best = {}
-    ok0, zs0, f0, J0 = check(K0)
+    ok0, _, _, J0 = check(K0)
     if ok0:
         best.update(K=K0, J=J0, it=0)
 
