@@ -57,12 +57,13 @@ def step_rigid_limit(out: Path, log) -> dict:
     return {"rigid_limit": "rigid_limit.md", "rigid_eigenpulsations": rigid.tolist(), "rows": rows}
 
 
-#: the stages of the main job, in order
+from .damp import step_damping  # noqa: E402  (the later stages live beside their commands)
 from .fmu_cmd import step_fmu  # noqa: E402
-from .sweep import step_sweeps  # noqa: E402
 from .report import step_report  # noqa: E402
+from .sweep import step_sweeps  # noqa: E402
 
-STEPS = [step_paper_tables, step_rigid_limit, step_fmu, step_sweeps, step_report, __import__('vibmodel.commands.damp', fromlist=['step_damping']).step_damping]
+#: the stages of the main job, in order
+STEPS = [step_paper_tables, step_rigid_limit, step_fmu, step_report, step_damping, step_sweeps]
 
 
 def run_demo(out: Path, log=None) -> dict:
