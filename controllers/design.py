@@ -417,6 +417,261 @@ def _h2_expr(opti, P, Acl, Bcl, Czcl, A0n, cl0):
     return ca.trace(Cb @ Wm @ Cb.T)
 
 
+
+# ---------------------------------------------------------------------------------------------
+# Trust-region rounds: static matrix, dynamic controller, decentralised H2
+# ---------------------------------------------------------------------------------------------
+def _balanced_eigen_constraints(opti, Acl, A0, omega_ref, t_var):
+    """:func:`_add_eigen_constraints` on the diagonally balanced closed loop ``T⁻¹ A T``.
+
+    States of very different units (m, m/s, N) give badly scaled eigenvectors; the balancing
+    similarity (``scipy.linalg.matrix_balance`` of the start, fixed during a round) leaves the
+    eigenvalues unchanged.
+    """
+    _, (sc, _) = sla.matrix_balance(A0, permute=False, separate=True)
+    Ab0 = (A0 * sc[None, :]) / sc[:, None]
+    Ab = ca.DM(np.diag(1.0 / sc)) @ Acl @ ca.DM(np.diag(sc))
+    _add_eigen_constraints(opti, Ab, Ab0, omega_ref, t_var)
+
+
+def _evaluate(Ps, mats, objective, min_damping, max_force, loads, disturbances):
+    """Numpy check of a controller: ``(feasible, score, ζ_min)``; score is minimised
+    (``−ζ_min`` for min-damping, ``Σ_p ‖T_zd‖²_H2`` for h2, both over every plant)."""
+    zs, J = [], 0.0
+    for i, P in enumerate(Ps):
+        Acl, Bcl, Czcl, _, Cu, Du = closed_loop_matrices(P, *mats)
+        if not np.all(np.isfinite(Acl)):
+            return False, np.inf, -np.inf
+        ev = np.linalg.eigvals(Acl)
+        if np.max(ev.real) >= 0:
+            return False, np.inf, min_damping_ratio(Acl)
+        zs.append(min_damping_ratio(Acl))
+        if i == 0 and max_force is not None and \
+                np.max(peak_force_bound(Acl, Bcl, Cu, Du, disturbances, loads)) > max_force * (1 + 1e-9):
+            return False, np.inf, min(zs)
+        if objective == "h2":
+            J += _h2(Acl, Bcl, Czcl) ** 2
+    z = min(zs)
+    if objective == "h2":
+        return z >= min_damping - 1e-9, (J if z >= min_damping - 1e-9 else np.inf), z
+    return True, -z, z
+
+
+def _refine(Ps, matrices, theta0, lo, hi, objective, min_damping, max_force, loads, disturbances,
+            omega_ref, radius=3.0, rounds=8, max_iter=60, tol=1e-4, hessian="exact", ipopt_tol=1e-8,
+            acceptable_tol=1e-5):
+    r"""Improve ``θ`` by trust-region rounds of the eigenpair NLP (CasADi/IPOPT).
+
+    Each round re-initialises the eigenpairs at the current best controller (so no eigenpair can
+    drift onto another across rounds), bounds ``|θ − θ_c| ≤ r`` (elementwise, ``θ`` scaled so that
+    ``r = 1`` is a change of the order of the start's own gains), solves, and keeps the best
+    iterate checked with numpy (:func:`_evaluate`); ``r`` shrinks by 4 after a round without
+    progress. Returns ``(θ, score, ζ_min, iterations, status)``; never worse than ``θ₀``.
+    """
+    theta0 = np.asarray(theta0, dtype=float).ravel()
+    lo = np.broadcast_to(np.asarray(lo, dtype=float), theta0.shape)
+    hi = np.broadcast_to(np.asarray(hi, dtype=float), theta0.shape)
+    ok, s0, z0 = _evaluate(Ps, matrices(theta0), objective, min_damping, max_force, loads, disturbances)
+    if not ok:
+        raise InputError("design", "internal: the start of the refinement is infeasible")
+    best = dict(theta=theta0, score=s0, z=z0)
+    iters, status, r = 0, "start", float(radius)
+    for _ in range(int(rounds)):
+        centre = best["theta"]
+        opti = ca.Opti()
+        th = opti.variable(theta0.size)
+        opti.set_initial(th, centre)
+        opti.subject_to(opti.bounded(np.maximum(lo, centre - r), th, np.minimum(hi, centre + r)))
+        mats = matrices(th, ca)
+        mats_c = matrices(centre)
+        t_var = opti.variable()
+        if objective == "h2":
+            opti.subject_to(t_var == min_damping)
+        else:
+            opti.set_initial(t_var, best["z"])
+        cost = 0
+        for ip, P in enumerate(Ps):
+            Acl, Bcl, Czcl, Cu, Du = _cl_casadi(P, *[m if isinstance(m, (ca.MX, ca.SX)) else ca.DM(m) for m in mats])
+            cl0 = closed_loop_matrices(P, *mats_c)
+            _balanced_eigen_constraints(opti, Acl, cl0[0], omega_ref, t_var)
+            if max_force is not None and ip == 0:
+                opti.subject_to(_force_expr(Acl, Bcl, Cu, Du, disturbances, loads) <= max_force)
+            if objective == "h2":
+                cost = cost + _h2_expr(opti, P, Acl, Bcl, Czcl, cl0[0], cl0)
+        opti.minimize(cost if objective == "h2" else -t_var)
+        round_best = dict(best)
+
+        def keep(_i, th=th, opti=opti, rb=round_best):
+            x = np.asarray(opti.debug.value(th), dtype=float).ravel()
+            okx, sx, zx = _evaluate(Ps, matrices(x), objective, min_damping, max_force, loads, disturbances)
+            if okx and sx < rb["score"]:
+                rb.update(theta=x, score=sx, z=zx)
+
+        opti.callback(keep)
+        opti.solver("ipopt", {"print_time": False, "error_on_fail": False, "expand": True},
+                    {"print_level": 0, "sb": "yes", "max_iter": int(max_iter), "tol": float(ipopt_tol),
+                     "acceptable_tol": float(acceptable_tol), "acceptable_iter": 5, "mu_strategy": "adaptive",
+                     "hessian_approximation": hessian})
+        with _quiet():
+            try:
+                opti.solve()
+            except RuntimeError:
+                pass
+        try:
+            st = opti.stats()
+            keep(0)
+        except RuntimeError:   # the solver stopped before its first iterate (e.g. a NaN at the start)
+            st = {"return_status": "solver_error"}
+        iters += int(st.get("iter_count", 0))
+        status = str(st.get("return_status", "unknown"))
+        gain = best["score"] - round_best["score"]
+        if gain > tol * max(abs(best["score"]), 1e-12):
+            best = round_best
+        else:
+            best = round_best if gain > 0 else best
+            r /= 4.0
+            if r < 1e-3:
+                break
+    return best["theta"], best["score"], best["z"], iters, status
+
+
+class _Affine:
+    """``θ → (A_c, B_c, C_c, D_c) = M_ref + S ⊙ θ`` (blocks in that order, column-major)."""
+
+    def __init__(self, refs, scales):
+        self.refs = [np.asarray(m, dtype=float) for m in refs]
+        self.scales = [np.broadcast_to(np.asarray(s, dtype=float), m.shape).copy() for m, s in zip(self.refs, scales)]
+        self.sizes = [m.size for m in self.refs]
+        self.n = int(sum(self.sizes))
+
+    def __call__(self, theta, lib=np):
+        out, k = [], 0
+        for m, s, sz in zip(self.refs, self.scales, self.sizes):
+            r, c = m.shape
+            if lib is np:
+                v = np.reshape(np.asarray(theta, dtype=float).ravel()[k:k + sz], (r, c), order="F")
+                out.append(m + s * v)
+            elif sz == 0:
+                out.append(ca.DM(r, c))
+            else:
+                out.append(ca.DM(m) + ca.DM(s) * ca.reshape(theta[k:k + sz], r, c))
+            k += sz
+        return tuple(out)
+
+    def theta(self, mats):
+        """Inverse map (where the scale is non-zero)."""
+        return np.concatenate([np.divide(np.asarray(M, float) - m, s, out=np.zeros_like(m), where=s != 0).ravel("F")
+                               for M, m, s in zip(mats, self.refs, self.scales)])
+
+
+def _static_mats(K, nu, ny):
+    return np.zeros((0, 0)), np.zeros((0, ny)), np.zeros((nu, 0)), -np.asarray(K, dtype=float)
+
+
+def _refine_static(Ps, K0, objective, min_damping, max_force, loads, dist, omega_ref, **kw):
+    """:func:`_refine` of ``u = −K y`` around ``K0``, scaled by its row × column magnitudes: ``(K, score, ζ, it, status)``."""
+    nu, ny = K0.shape
+    A0 = np.abs(K0)
+    Sk = np.sqrt(np.outer(np.max(A0, axis=1), np.max(A0, axis=0)))
+    Sk = np.maximum(Sk, 1e-6 * np.max(Sk))
+    par = _Affine(_static_mats(np.zeros((nu, ny)), nu, ny), [1, 1, 1, -Sk])
+    th, sc, z, it, st = _refine(Ps, par, par.theta(_static_mats(K0, nu, ny)), -1e6, 1e6, objective, min_damping,
+                                max_force, loads, dist, omega_ref, **kw)
+    return -par(th)[3], sc, z, it, st
+
+
+def _static_design(Ps, nu, ny, objective, min_damping, max_force, loads, dist, omega_ref, grid, max_iter,
+                   n_random=200, n_starts=3, seed=0, spread=(-3.0, 0.0), gref=None):
+    """Full static output feedback ``u = −K y``: ``(K, score, ζ, iterations, status, ζ_start)``.
+
+    Starts (deterministic): the best diagonal gain of a coordinate-sweep scan, and the best
+    ``n_starts`` of ``n_random`` random matrices (fixed seed) scaled by it, screened with numpy;
+    each is refined by :func:`_refine`; the best result is returned.
+    """
+    def ev(K):
+        return _evaluate(Ps, _static_mats(K, nu, ny), objective, min_damping, max_force, loads, dist)
+
+    g = np.full(nu, np.exp(grid[len(grid) // 2]))
+    sq = lambda gg: (ev(np.diag(gg))[1])  # noqa: E731  (minimised)
+    g = np.full(nu, np.exp(min(grid, key=lambda v: sq(np.full(nu, np.exp(v))))))
+    for _ in range(3):
+        for i in range(nu):
+            def f(v, i=i):
+                gg = g.copy(); gg[i] = np.exp(v)
+                return sq(gg)
+            g[i] = np.exp(min(grid, key=f))
+    K_diag = np.diag(g) if nu == ny else np.eye(nu, ny) * g[:, None]
+    S = np.sqrt(np.outer(g, g[:ny] if ny == nu else np.full(ny, np.exp(np.mean(np.log(g))))))
+    gr = S if gref is None else np.sqrt(np.outer(gref, gref[:ny] if ny == nu else np.full(ny, np.exp(np.mean(np.log(gref))))))
+    rng = np.random.default_rng(seed)
+    cands = [K_diag]
+    for _ in range(int(n_random)):
+        cands.append(gr * rng.standard_normal((nu, ny)) * 10 ** rng.uniform(*spread))
+    scored = sorted(((ev(K)[1], i) for i, K in enumerate(cands[1:], 1)))
+    n_keep = int(n_starts) if objective == "min-damping" else min(int(n_starts), 1)
+    starts = [K_diag] + [cands[i] for s, i in scored[:n_keep] if np.isfinite(s)]
+    z_start = ev(K_diag)[2]
+    best = None
+    iters = 0
+    for K0 in starts:
+        if not ev(K0)[0]:
+            continue
+        K, sc, z, it, st = _refine_static(Ps, K0, objective, min_damping, max_force, loads, dist, omega_ref,
+                                          max_iter=max_iter)
+        iters += it
+        if best is None or sc < best[1]:
+            best = (K, sc, z, st)
+    if best is None:
+        raise InputError("min_damping" if max_force is None else "max_force",
+                         "no static gain of the initial scan meets the damping/force constraints on every plant")
+    return best[0], best[1], best[2], iters, best[3], z_start
+
+
+def _balanced_realisation(Ac, Bc, Cc):
+    """Diagonal similarity making each state's row of ``B_c`` and column of ``C_c`` equally large."""
+    rb = np.max(np.abs(Bc), axis=1) if Bc.size else np.ones(Ac.shape[0])
+    cc = np.max(np.abs(Cc), axis=0) if Cc.size else np.ones(Ac.shape[0])
+    d = np.where((rb > 0) & (cc > 0), np.sqrt(np.divide(cc, rb, out=np.ones_like(rb), where=rb > 0)), 1.0)
+    return (Ac * d[:, None]) / d[None, :], Bc * d[:, None], Cc / d[None, :]
+
+
+def _dynamic_design(Ps, starts, objective, min_damping, max_force, loads, dist, omega_ref, max_iter):
+    """Refine the best of ``starts`` (controller matrix tuples of the same order) — see :func:`design`."""
+    scored = []
+    for mats in starts:
+        ok, sc, z = _evaluate(Ps, mats, objective, min_damping, max_force, loads, dist)
+        if ok:
+            scored.append((sc, z, mats))
+    if not scored:
+        raise InputError("min_damping" if max_force is None else "max_force",
+                         "no starting controller (decentralised / static realised) meets the constraints")
+    z0 = min(scored, key=lambda s_: s_[0])[1]
+    best, iters = None, 0
+    for _, _, mats in scored:
+        out = _refine_dynamic(Ps, mats, objective, min_damping, max_force, loads, dist, omega_ref, max_iter)
+        iters += out[3]
+        if best is None or out[1] < best[1]:
+            best = out
+    return best[0], best[1], best[2], iters, best[4], z0
+
+
+def _refine_dynamic(Ps, mats, objective, min_damping, max_force, loads, dist, omega_ref, max_iter):
+    """:func:`_refine` of ``(A_c, B_c, C_c, D_c)`` around ``mats`` (balanced, scaled by its own magnitudes)."""
+    Ac, Bc, Cc, Dc = (np.asarray(m, dtype=float) for m in mats)
+    Ac, Bc, Cc = _balanced_realisation(Ac, Bc, Cc)
+    a = np.maximum(np.abs(np.diag(Ac)), 1e-3 * max(np.max(np.abs(Ac)), omega_ref))
+    sA = np.sqrt(np.outer(a, a))
+    m = np.maximum(np.max(np.abs(Bc), axis=1), np.max(np.abs(Cc), axis=0))
+    m = np.where(m > 0, m, np.sqrt(a * max(np.max(np.abs(Dc)), 1e-12)))
+    sB = np.repeat(m[:, None], Bc.shape[1], axis=1)
+    sC = np.repeat(m[None, :], Cc.shape[0], axis=0)
+    dmag = np.max(np.abs(Dc)) if np.any(Dc) else np.max(m * m / a)
+    par = _Affine((Ac, Bc, Cc, Dc), (sA, sB, sC, np.full(Dc.shape, dmag)))
+    th, sc, z, it, st = _refine(Ps, par, np.zeros(par.n), -1e3, 1e3, objective, min_damping, max_force, loads,
+                                dist, omega_ref, max_iter=max_iter)
+    return par(th), sc, z, it, st
+
+
 def placement_controller(P: dict, target: float, observer_factor: float = 1.5, observer_damping: float = 0.3):
     r"""Full-order observer-based controller (deterministic initial guess of the full-order design).
 
@@ -446,7 +701,7 @@ def placement_controller(P: dict, target: float, observer_factor: float = 1.5, o
 
 def design(plant, structure="decentralised", objective="min-damping", order=None, min_damping=0.02,
            max_force=None, loads=None, robust=(), gain_bounds=(1e-4, 1e4),
-           max_iter=300, target=0.15) -> Design:
+           max_iter=300, target=0.15, warm_start=()) -> Design:
     r"""Design a controller for ``plant`` with CasADi/IPOPT.
 
     Parameters
@@ -470,6 +725,10 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
         ``m ω_ref`` for point actuators) — dimensionless factors.
     target : float
         Damping ratio of the pole-placement initial guess of a full-order dynamic controller.
+    warm_start : sequence of Design
+        ``"dynamic"`` only: designs (any structure, same measurements and controls) whose
+        controllers are realised at ``order`` and used as the starts instead of the default ones
+        (the decentralised and the static design of the same objective, computed here).
 
     Returns
     -------
@@ -482,6 +741,12 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
         no controller of this structure can meet), with a one-line reason.
     """
     t0 = time.perf_counter()
+    warm_start = tuple(warm_start)
+    if warm_start and structure != "dynamic":
+        raise InputError("warm_start", f"is used by the dynamic structure only, got structure={structure!r}")
+    for i, w in enumerate(warm_start):
+        if not isinstance(w, Design):
+            raise InputError(f"warm_start[{i}]", f"must be a Design, got {type(w).__name__}")
     if structure not in STRUCTURES:
         raise InputError("structure", f"must be one of {list(STRUCTURES)}, got {structure!r}")
     if objective not in OBJECTIVES:
@@ -503,7 +768,7 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
     ev0 = np.linalg.eigvals(Ps[0]["A"])
     omega_ref = float(np.exp(np.mean(np.log(np.abs(ev0[np.abs(ev0) > 1e-9]))))) if np.any(np.abs(ev0) > 1e-9) else 1.0
     if structure == "dynamic":
-        order = int(order or len(plant.controls))
+        order = len(plant.controls) if order is None else int(order)
         if order < 1:
             raise InputError("order", f"must be >= 1, got {order}")
     par = _Param("decentralised", plant, meas, order, omega_ref, gain_bounds)
@@ -531,35 +796,11 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
                 return score(t)
             theta_d[i] = max(grid, key=sc)
     z_init = score(theta_d)
-    if structure == "decentralised":
-        theta0 = theta_d
-    elif structure == "static":
-        par = _Param("static", plant, meas, order, omega_ref, gain_bounds)
-        # scan a common diagonal gain (u = −g y, relative to g_ref)
-        def sst(v):
-            return float(np.min([zeta_of(P, par.matrices(np.diag(np.full(par.nu, np.exp(v))).ravel("F")))
-                                 for P in Ps]))
-        v0 = max(grid, key=sst)
-        theta0 = np.diag(np.full(par.nu, np.exp(v0))).ravel("F")
-        z_init = sst(v0)
-    else:
-        if order == len(plant.controls) and any(par.joint):
-            Ac0, Bc0, Cc0, _ = par.matrices(theta_d)
-            if Ac0.shape[0] != order:
-                raise InputError("order", f"a low-order controller starts from the decentralised one: "
-                                 f"order must be {Ac0.shape[0]}")
-        elif order == Ps[0]["A"].shape[0]:
-            Ac0, Bc0, Cc0 = placement_controller(Ps[0], target)
-            z_init = min(zeta_of(P, (Ac0, Bc0, Cc0, np.zeros((par.nu, par.ny)))) for P in Ps)
-        else:
-            raise InputError("order", f"dynamic controllers of order {len(plant.controls)} (from the decentralised "
-                             f"design) or {Ps[0]['A'].shape[0]} (full order, from pole placement) are supported, got {order}")
-        par = _Param("dynamic", plant, meas, order, omega_ref, gain_bounds)
-        sA = np.sqrt(np.outer(np.abs(np.diag(Ac0)), np.abs(np.diag(Ac0)))) + 1e-3 * max(np.max(np.abs(Ac0)), 1.0)
-        sB = np.maximum(np.max(np.abs(Bc0), axis=1, keepdims=True), 1e-12) * np.ones_like(Bc0)
-        sC = np.maximum(np.max(np.abs(Cc0), axis=0, keepdims=True), 1e-12) * np.ones_like(Cc0)
-        par.init = (Ac0, Bc0, Cc0, sA, sB, sC)
-        theta0 = np.zeros(par.n)
+    theta0 = theta_d
+    if structure != "decentralised":
+        return _design_static_dynamic(plant, Ps, meas, par, theta_d, structure, objective, order, min_damping,
+                                      max_force, loads, robust, gain_bounds, omega_ref, grid, max_iter, target, t0,
+                                      warm_start)
     if z_init <= 0 and max_force is not None:
         raise InputError("max_force", f"no {structure} controller of the initial scan keeps every actuator force "
                          f"below {max_force:g} N under the loads while stabilising every plant: the limit is too low")
@@ -567,6 +808,27 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
         raise InputError("actuators", "no gain of this structure stabilises every plant with positive damping: "
                          "some mode is uncontrollable or unobservable from the collocated actuators")
 
+    if objective == "h2":
+        if z_init < min_damping:
+            raise InputError("min_damping", f"no decentralised gain of the scan reaches damping {min_damping:g} on "
+                             f"every plant (best {z_init:.4g})")
+        def h2score(t):
+            return _evaluate(Ps, par.matrices(t), "h2", min_damping, max_force, loads, plant.disturbances)[1]
+        theta_h = theta_d.copy()
+        for _ in range(3):  # coordinate sweeps of the H2 over the same grid (feasible points only)
+            for i in range(par.nu):
+                def sch(v, i=i):
+                    t = theta_h.copy(); t[i] = v
+                    return h2score(t)
+                v = min(grid, key=sch)
+                if np.isfinite(sch(v)) and sch(v) < h2score(theta_h):
+                    theta_h[i] = v
+        theta, _, _, iters, status, = _refine(Ps, par.matrices, theta_h, np.log(lo), np.log(hi), "h2", min_damping,
+                                              max_force, loads, plant.disturbances, omega_ref,
+                                              max_iter=min(int(max_iter), 60), rounds=12, tol=1e-8,
+                                              ipopt_tol=1e-10, acceptable_tol=1e-7)
+        return _finish(plant, Ps, meas, par.matrices(theta), structure, objective, par.gains(theta), min_damping,
+                       loads, iters, status, z_init, t0)
     # -- the NLP --------------------------------------------------------------------------------
     opti = ca.Opti()
     th = opti.variable(par.n)
@@ -641,3 +903,85 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
                    inputs=meas, outputs=list(plant.controls), name="controller")
     return Design(K, structure, objective, par.gains(theta), float(min(zetas)), float(opti.debug.value(t_var)),
                   tuple(h2s), tuple(float(v) for v in fpk), iters, time.perf_counter() - t0, status, float(z_init))
+
+
+def _finish(plant, Ps, meas, mats_f, structure, objective, gains, certificate, loads, iters, status, z_init, t0):
+    """Check the final controller with numpy and wrap it in a :class:`Design`."""
+    zetas, h2s = [], []
+    for P in Ps:
+        Acl, Bcl, Czcl, _, Cu, Du = closed_loop_matrices(P, *mats_f)
+        zetas.append(min_damping_ratio(Acl))
+        h2s.append(_h2(Acl, Bcl, Czcl) if np.max(np.linalg.eigvals(Acl).real) < 0 else float("inf"))
+    if min(zetas) <= 0:
+        raise InputError("design", f"the optimised controller does not stabilise every plant (IPOPT: {status})")
+    Acl, Bcl, _, _, Cu, Du = closed_loop_matrices(Ps[0], *mats_f)
+    fpk = peak_force_bound(Acl, Bcl, Cu, Du, plant.disturbances, loads)
+    Ac, Bc, Cc, Dc = (np.asarray(m, dtype=float) for m in mats_f)
+    nc = Ac.shape[0]
+    K = control.ss(Ac, Bc, Cc, Dc, inputs=meas, outputs=list(plant.controls),
+                   states=[f"xc_{i}" for i in range(nc)], name="controller") if nc else \
+        control.ss(np.zeros((0, 0)), np.zeros((0, len(meas))), np.zeros((len(plant.controls), 0)), Dc,
+                   inputs=meas, outputs=list(plant.controls), name="controller")
+    cert = float(min(zetas)) if objective == "min-damping" else float(certificate)
+    return Design(K, structure, objective, gains, float(min(zetas)), cert, tuple(h2s),
+                  tuple(float(v) for v in fpk), int(iters), time.perf_counter() - t0, status, float(z_init))
+
+
+def _design_static_dynamic(plant, Ps, meas, par, theta_d, structure, objective, order, min_damping, max_force,
+                           loads, robust, gain_bounds, omega_ref, grid, max_iter, target, t0, warm_start=()):
+    """The full static matrix and the dynamic controller (see :func:`design`)."""
+    nu, ny = len(plant.controls), len(meas)
+    dist = plant.disturbances
+    it_cap = min(int(max_iter), 60)
+    if structure == "static":
+        K, _, _, iters, status, z0 = _static_design(Ps, nu, ny, objective, min_damping, max_force, loads, dist,
+                                                    omega_ref, grid, it_cap, gref=par.gref)
+        return _finish(plant, Ps, meas, _static_mats(K, nu, ny), "static", objective,
+                       {"K": K.tolist(), "unit": "N.s/m"}, min_damping, loads, iters, status, z0, t0)
+    # dynamic: start from the decentralised and the static optimum (same objective), realised at this order
+    kw = dict(min_damping=min_damping, max_force=max_force, loads=loads, robust=robust, gain_bounds=gain_bounds,
+              max_iter=max_iter)
+    nx = Ps[0]["A"].shape[0]
+    p_fast = 3.0 * float(np.max(np.abs(np.linalg.eigvals(Ps[0]["A"]))))
+    starts, iters = [], 0
+    if warm_start:
+        given = list(warm_start)
+    else:
+        given = []
+        for stc in ("static", "decentralised"):
+            try:
+                given.append(design(plant, stc, objective, **kw))
+            except InputError:
+                pass
+        iters += sum(g.iterations for g in given)
+    for i, g in enumerate(given):
+        c = g.controller
+        if list(c.input_labels) != list(meas) or list(c.output_labels) != list(plant.controls):
+            raise InputError(f"warm_start[{i}]", f"controller signals must be {meas} -> {list(plant.controls)}")
+        nc = c.nstates
+        Ac0, Bc0, Cc0, Dc0 = (np.asarray(m, dtype=float).reshape(sh) for m, sh in (
+            (c.A, (nc, nc)), (c.B, (nc, ny)), (c.C, (nu, nc)), (c.D, (nu, ny))))
+        if nc > order:
+            continue
+        k = order - nc      # extra fast, unobservable states: the same controller at this order
+        scale = np.max(np.abs(Bc0)) if nc else np.max(np.abs(Dc0))
+        b = np.sqrt(p_fast * max(scale, 1e-12))
+        E = np.array([[1.0 if j == r % ny else 0.0 for j in range(ny)] for r in range(k)]).reshape(k, ny)
+        starts.append((sla.block_diag(Ac0, -p_fast * np.eye(k)), np.vstack([Bc0, b * E]),
+                       np.hstack([Cc0, np.zeros((nu, k))]), Dc0))
+    stat = [m for m in starts if not np.any(m[2])]
+    dyn = [m for m in starts if np.any(m[2])]
+    for ms in stat:
+        for md in dyn:   # the static gain with in-band controller poles ready to be used (C_c = 0: same loop)
+            starts.append((md[0], md[1], np.zeros_like(md[2]), ms[3]))
+    if order == nx:
+        try:
+            Ac0, Bc0, Cc0 = placement_controller(Ps[0], target)
+            starts.append((Ac0, Bc0, Cc0, np.zeros((nu, ny))))
+        except InputError:
+            pass
+    mats, _, _, it, status, z0 = _dynamic_design(Ps, starts, objective, min_damping, max_force, loads, dist,
+                                                 omega_ref, it_cap)
+    Ac, Bc, Cc, Dc = mats
+    gains = {"Ac": Ac.tolist(), "Bc": Bc.tolist(), "Cc": Cc.tolist(), "Dc": Dc.tolist()}
+    return _finish(plant, Ps, meas, mats, "dynamic", objective, gains, min_damping, loads, iters + it, status, z0, t0)
