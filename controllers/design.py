@@ -49,6 +49,8 @@ from .closedloop import closed_loop_matrices, split
 STRUCTURES = ("decentralised", "static", "dynamic")
 OBJECTIVES = ("min-damping", "h2")
 PAPER_OMEGA = (20 * np.pi, 30 * np.pi, 40 * np.pi, 50 * np.pi)
+#: padding poles of a controller realised at a higher order: this factor × the fastest plant pole (1/s)
+FAST_POLE_FACTOR = 3.0
 
 
 @dataclass(frozen=True)
@@ -636,7 +638,7 @@ def _balanced_realisation(Ac, Bc, Cc):
 
 
 def _dynamic_design(Ps, starts, objective, min_damping, max_force, loads, dist, omega_ref, max_iter):
-    """Refine the best of ``starts`` (controller matrix tuples of the same order) — see :func:`design`."""
+    """Refine the two best feasible ``starts`` (controller matrix tuples of the same order), keep the better."""
     scored = []
     for mats in starts:
         ok, sc, z = _evaluate(Ps, mats, objective, min_damping, max_force, loads, dist)
@@ -647,7 +649,7 @@ def _dynamic_design(Ps, starts, objective, min_damping, max_force, loads, dist, 
                          "no starting controller (decentralised / static realised) meets the constraints")
     z0 = min(scored, key=lambda s_: s_[0])[1]
     best, iters = None, 0
-    for _, _, mats in scored:
+    for _, _, mats in sorted(scored, key=lambda s_: s_[0])[:2]:      # the two best starts
         out = _refine_dynamic(Ps, mats, objective, min_damping, max_force, loads, dist, omega_ref, max_iter)
         iters += out[3]
         if best is None or out[1] < best[1]:
@@ -942,7 +944,7 @@ def _design_static_dynamic(plant, Ps, meas, par, theta_d, structure, objective, 
     kw = dict(min_damping=min_damping, max_force=max_force, loads=loads, robust=robust, gain_bounds=gain_bounds,
               max_iter=max_iter)
     nx = Ps[0]["A"].shape[0]
-    p_fast = 3.0 * float(np.max(np.abs(np.linalg.eigvals(Ps[0]["A"]))))
+    p_fast = FAST_POLE_FACTOR * float(np.max(np.abs(np.linalg.eigvals(Ps[0]["A"]))))
     starts, iters = [], 0
     if warm_start:
         given = list(warm_start)

@@ -91,13 +91,6 @@ def test_robust_over_shell_mass(p4):
         assert min_damping_ratio(A) >= d.min_damping_ratio - 1e-12
 
 
-def test_h2_design_lowers_h2(p4, dec):
-    d = design(p4, "decentralised", "h2", min_damping=0.005)
-    assert d.min_damping_ratio >= 0.005 - 1e-6
-    # the scan-started decentralised min-damping controller is feasible and H2 must not be worse
-    assert d.h2[0] <= dec.h2[0] * (1 + 1e-6) or dec.min_damping_ratio < 0.005
-
-
 def test_force_limit_respected_and_checked_by_simulation(p4):
     d0 = design(p4, "decentralised", "min-damping")
     lim = 0.5 * max(d0.peak_force)

@@ -159,9 +159,10 @@ def test_static_h2(p4, P, dec_h2, static_h2):
 
 
 def test_dynamic_min_damping_contains_static_and_decentralised(p4, dec, static_md):
-    """Order-3 controller warm-started from the static and decentralised optima (realised at order 3
-    with fast unobservable poles): verified poles, at least as damped as both."""
-    d = design(p4, "dynamic", "min-damping", order=3, warm_start=[static_md, dec])
+    """Order-3 controller warm-started from the static optimum (realised at order 3 with fast
+    unobservable poles, so the start is the same loop): verified poles, at least as damped as the
+    static design and hence as the decentralised one."""
+    d = design(p4, "dynamic", "min-damping", order=3, warm_start=[static_md])
     assert d.controller.nstates == 3
     assert list(d.controller.input_labels) == list(p4.measurements)
     z = zeta_min(loop(p4, d.controller))
