@@ -38,8 +38,15 @@ def main():
         ("decentralised, min-damping, robust 5-20 kg",
          lambda: design(jr[10.0], "decentralised", "min-damping", robust=[jr[5.0], jr[20.0]]), jr[10.0]),
         ("decentralised, h2 (zeta >= 0.5 %)", lambda: design(jr[10.0], "decentralised", "h2", min_damping=0.005), jr[10.0]),
+        ("decentralised, h2 (zeta >= 0.5 %), gains <= 1e2 H/w_ref",
+         lambda: design(jr[10.0], "decentralised", "h2", min_damping=0.005, gain_bounds=(1e-3, 1e2)), jr[10.0]),
         ("static 3x3 on joint rates, min-damping", lambda: design(jr[10.0], "static", "min-damping"), jr[10.0]),
-        ("dynamic order 3, min-damping", lambda: design(jr[10.0], "dynamic", "min-damping"), jr[10.0]),
+        ("static 3x3 on joint rates, h2 (zeta >= 0.5 %)",
+         lambda: design(jr[10.0], "static", "h2", min_damping=0.005), jr[10.0]),
+        ("dynamic order 3, min-damping (starts: static + decentralised)",
+         lambda: design(jr[10.0], "dynamic", "min-damping", order=3), jr[10.0]),
+        ("dynamic order 3, h2 (zeta >= 0.5 %)",
+         lambda: design(jr[10.0], "dynamic", "h2", order=3, min_damping=0.005), jr[10.0]),
         ("H2 static on A-points, nominal, zeta >= 10 %", lambda: h2_design(pp[10.0], min_damping=0.10), pp[10.0]),
         ("H2 static on A-points, robust, zeta >= 10 %, peaks 18 dB (default)",
          lambda: h2_design(pp[10.0], robust=[pp[5.0], pp[20.0]], min_damping=0.10, peak_reduction_db=18.0), pp[10.0]),
@@ -50,18 +57,19 @@ def main():
         try:
             d = fn()
         except Exception as exc:  # noqa: BLE001 - a benchmark reports and goes on
-            rows.append((name, time.perf_counter() - t0, None, f"failed: {exc}", None, None))
+            rows.append((name, time.perf_counter() - t0, None, f"failed: {exc}", None, None, None))
             continue
         dt = time.perf_counter() - t0
         base = base or dt
-        rows.append((name, dt, d.iterations, d.status, d.min_damping_ratio, min_peak(p, d.controller)))
+        rows.append((name, dt, d.iterations, d.status, d.min_damping_ratio, min_peak(p, d.controller), d.h2[0]))
         default = d
-    print(f"{'design':70s} {'time s':>7s} {'ratio':>6s} {'iter':>5s} {'min zeta':>9s} {'min peak dB':>11s}  status")
-    for name, dt, it, st, z, pk in rows:
+    print(f"{'design':70s} {'time s':>7s} {'ratio':>6s} {'iter':>5s} {'min zeta':>9s} {'H2':>10s} {'min peak dB':>11s}  status")
+    for name, dt, it, st, z, pk, h in rows:
         its = "-" if it is None else str(it)
         zs = "-" if z is None else f"{z:.4f}"
         pks = "-" if pk is None else f"{pk:.1f}"
-        print(f"{name:70s} {dt:7.2f} {dt / base:6.2f} {its:>5s} {zs:>9s} {pks:>11s}  {st}")
+        hs = "-" if h is None else f"{h:.4e}"
+        print(f"{name:70s} {dt:7.2f} {dt / base:6.2f} {its:>5s} {zs:>9s} {hs:>10s} {pks:>11s}  {st}")
     print("\nseven paper load cases, default design (0.5 s from rest, A-point motion):")
     print(f"{'case':>4s} {'peak red. dB':>12s} {'RMS red. dB':>11s}  force peaks (N)")
     for r in time_responses(pp[10.0], pp[10.0], default.controller, t_end=0.5, dt=2e-4):

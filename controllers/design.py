@@ -8,9 +8,23 @@ Structures (``u`` actuator forces, ``y`` the collocated measurements ``xi_<a>_do
   frozen force, i.e. the strictly proper controller ``ẋ_c = −H Γ⁻¹ x_c − H ẏ₀``, ``u = x_c`` — exactly
   a viscous damper ``c_a = g_i`` in the joint (Preumont's integral-force-feedback root locus, poles
   from the free-joint to the locked-joint frequencies). For a point actuator ``u_i = −g_i v_i``.
-* ``"static"`` — a full output-feedback matrix, ``u = −K y``.
-* ``"dynamic"`` — a strictly proper controller of order ``n_c`` (default: one state per actuator),
-  all of ``A_c, B_c, C_c`` free, initialised with the decentralised design.
+* ``"static"`` — a full output-feedback matrix, ``u = −K y`` on the measured (frozen-force) joint
+  rates. Its diagonal special case is velocity feedback ``u_i = −g_i ẏ_i``; the joint damper of
+  ``"decentralised"`` is *not* a static gain (it is first order), so "static ≥ decentralised" is a
+  measured fact here, not implied by the structure. Starts: the best diagonal gain of a coordinate
+  scan and the best 3 of 200 random matrices (fixed seed, scale ``√(g_i g_j)``, ``g_i = H_ii/ω_ref``).
+* ``"dynamic"`` — a proper controller of order ``n_c`` (default: one state per actuator),
+  ``ẋ_c = A_c x_c + B_c y``, ``u = C_c x_c + D_c y``, all four matrices free. It contains both other
+  structures exactly: the static gain is realised as ``D_c = −K`` with ``C_c = 0`` (the controller
+  states, at ``−3·|λ|_max`` or at the decentralised controller's poles, are then unobservable), the
+  joint dampers as themselves (padded with such states). Starts: those realisations of the static
+  and decentralised designs of the same objective (or ``warm_start``), so it is never worse.
+
+Static, dynamic and decentralised-H2 designs are solved by trust-region rounds (:func:`_refine`):
+each round re-initialises every eigenpair at the current best controller (balanced by a diagonal
+similarity), bounds the scaled variables to ``|θ − θ_c| ≤ r`` (``r = 3``, shrunk by 4 after a round
+without progress), runs IPOPT (exact Hessian, ``expand=True``, adaptive μ, ≤ 60 iterations), and
+keeps the best iterate checked with numpy (eigenvalues, force bound, Lyapunov H2).
 
 Objectives:
 
@@ -27,8 +41,9 @@ Objectives:
 Constraints: gain bounds, a force limit ``û_i ≤ F_max`` with ``û_i = Σ_k |T_{u_i d}(jω_k) F_k| +
 |T_{u_i d}(0) F_0|`` (the peak of the steady-state response to the loads, a sum of harmonic
 amplitudes), and robustness: several plants (same signals) share the controller and every one must
-satisfy the damping constraints. Initial guesses are deterministic (a coarse gain scan, or pole
-placement for a full-order controller); a design never returns a result worse than its start.
+satisfy the damping constraints. Initial guesses are deterministic (a coarse gain scan, fixed-seed
+random matrices, realisations of the simpler designs, or pole placement for a full-order
+controller); a design never returns a result worse than its start.
 """
 from __future__ import annotations
 
@@ -478,7 +493,9 @@ def _refine(Ps, matrices, theta0, lo, hi, objective, min_damping, max_force, loa
         raise InputError("design", "internal: the start of the refinement is infeasible")
     best = dict(theta=theta0, score=s0, z=z0)
     iters, status, r = 0, "start", float(radius)
+    n_rounds = 0
     for _ in range(int(rounds)):
+        n_rounds += 1
         centre = best["theta"]
         opti = ca.Opti()
         th = opti.variable(theta0.size)
@@ -532,9 +549,9 @@ def _refine(Ps, matrices, theta0, lo, hi, objective, min_damping, max_force, loa
         else:
             best = round_best if gain > 0 else best
             r /= 4.0
-            if r < 1e-3:
+            if r < radius / 20.0:
                 break
-    return best["theta"], best["score"], best["z"], iters, status
+    return best["theta"], best["score"], best["z"], iters, f"{status} (last of {n_rounds} rounds; best checked iterate)"
 
 
 class _Affine:
