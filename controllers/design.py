@@ -844,7 +844,7 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
                     theta_h[i] = v
         theta, _, _, iters, status, = _refine(Ps, par.matrices, theta_h, np.log(lo), np.log(hi), "h2", min_damping,
                                               max_force, loads, plant.disturbances, omega_ref,
-                                              max_iter=min(int(max_iter), 60), rounds=12, tol=1e-8,
+                                              max_iter=min(int(max_iter), 40), rounds=12, tol=1e-8,
                                               ipopt_tol=1e-10, acceptable_tol=1e-7)
         return _finish(plant, Ps, meas, par.matrices(theta), structure, objective, par.gains(theta), min_damping,
                        loads, iters, status, z_init, t0)
@@ -951,7 +951,7 @@ def _design_static_dynamic(plant, Ps, meas, par, theta_d, structure, objective, 
     """The full static matrix and the dynamic controller (see :func:`design`)."""
     nu, ny = len(plant.controls), len(meas)
     dist = plant.disturbances
-    it_cap = min(int(max_iter), 60)
+    it_cap = min(int(max_iter), 40)
     if structure == "static":
         K, _, _, iters, status, z0 = _static_design(Ps, nu, ny, objective, min_damping, max_force, loads, dist,
                                                     omega_ref, grid, it_cap, gref=par.gref)
