@@ -641,8 +641,13 @@ def _static_design(Ps, nu, ny, objective, min_damping, max_force, loads, dist, o
         if best is None or sc < best[1]:
             best = (K, sc, z, st)
     if best is None:
+        z_best = max(ev(K)[2] for K in cands)
+        what = f"damping >= {min_damping:g}" if objective == "h2" else "stability"
+        if max_force is not None:
+            what += f" and forces <= {max_force:g} N"
         raise InputError("min_damping" if max_force is None else "max_force",
-                         "no static gain of the initial scan meets the damping/force constraints on every plant")
+                         f"no static gain of the {len(cands)} scanned/random starts gives {what} on every plant "
+                         f"(best damping among them {z_best:.4g}); relax the limit")
     return best[0], best[1], best[2], iters, best[3], z_start
 
 

@@ -185,3 +185,6 @@ def test_structure_bad_inputs(p4, dec):
         design(p4, "static", warm_start=[dec])
     with pytest.raises(InputError, match="order"):
         design(p4, "dynamic", order=0)
+    with pytest.raises(InputError) as e:                 # 50 % damping: no start reaches it
+        design(p4, "static", "h2", min_damping=0.5)
+    assert e.value.path == "min_damping" and "0.5" in str(e.value) and "EXIT" not in str(e.value)
