@@ -175,7 +175,7 @@ def collocated_measurements(plant) -> list:
 
 
 class _Param:
-    """Parametrisation ``θ → (A_c, B_c, C_c, D_c)`` of one controller structure."""
+    """Decentralised parametrisation ``θ = log(g/g_ref) → (A_c, B_c, C_c, D_c)`` (joint dampers, point velocity feedback)."""
 
     def __init__(self, structure, plant, meas, order, omega_ref, bounds):
         from .actuators import JointActuator
@@ -195,13 +195,7 @@ class _Param:
         lo, hi = bounds
         self.lo, self.hi = lo, hi
         self.order = order
-        if structure == "decentralised":
-            self.n = self.nu
-        elif structure == "static":
-            self.n = self.nu * self.ny
-        else:
-            self.n = order * order + order * self.ny + self.nu * order
-        self.init = None
+        self.n = self.nu      # one gain per actuator (static / dynamic: see _Affine)
 
     # decentralised ---------------------------------------------------------------------------
     def decentralised(self, g, lib=np):
@@ -236,33 +230,13 @@ class _Param:
         if self.structure == "decentralised":
             g = (np.exp(theta) if lib is np else ca.exp(theta)) * self.gref
             return self.decentralised(g, lib)
-        if self.structure == "static":
-            S = np.sqrt(np.outer(self.gref, self.gref[:self.ny] if self.ny == self.nu else np.ones(self.ny)))
-            K = (np.reshape(theta, (self.nu, self.ny), order="F") if lib is np
-                 else ca.reshape(theta, self.nu, self.ny)) * S
-            Z = lambda r, c: np.zeros((r, c))  # noqa: E731
-            return Z(0, 0), Z(0, self.ny), Z(self.nu, 0), -K
-        o, ny, nu = self.order, self.ny, self.nu
-        A0, B0, C0, sA, sB, sC = self.init
-        if lib is np:
-            th = np.asarray(theta, dtype=float)
-            rs = lambda v, r, c: np.reshape(v, (r, c), order="F")  # noqa: E731
-        else:
-            th = theta
-            rs = lambda v, r, c: ca.reshape(v, r, c)  # noqa: E731
-        a = rs(th[:o * o], o, o)
-        b = rs(th[o * o:o * o + o * ny], o, ny)
-        c = rs(th[o * o + o * ny:], nu, o)
-        return A0 + sA * a, B0 + sB * b, C0 + sC * c, np.zeros((nu, ny))
+        raise ValueError(f"_Param parametrises the decentralised structure only, got {self.structure!r}")
 
     def gains(self, theta) -> dict:
         th = np.asarray(theta, dtype=float).ravel()
         if self.structure == "decentralised":
             return {"g": (np.exp(th) * self.gref).tolist(), "unit": "N.s/m"}
-        Ac, Bc, Cc, Dc = self.matrices(th)
-        if self.structure == "static":
-            return {"K": (-Dc).tolist(), "unit": "N.s/m"}
-        return {"Ac": Ac.tolist(), "Bc": Bc.tolist(), "Cc": Cc.tolist()}
+        raise ValueError(f"_Param parametrises the decentralised structure only, got {self.structure!r}")
 
 
 def _cl_casadi(P, Ac, Bc, Cc, Dc):
