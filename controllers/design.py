@@ -707,9 +707,11 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
     plant : Plant
         From :func:`controllers.plant.plant` with collocated rate sensors.
     structure : {"decentralised", "static", "dynamic"}
+        Joint dampers / full static matrix on the joint rates / proper dynamic controller
+        (module docstring). Every structure works with both objectives.
     objective : {"min-damping", "h2"}
     order : int, optional
-        Order of the dynamic controller (default: number of actuators).
+        Order of the dynamic controller (default: number of actuators), any ``>= 1``.
     min_damping : float
         For ``"h2"``: the damping ratio every closed-loop mode must keep (stability margin).
     max_force : float, optional
@@ -723,6 +725,9 @@ def design(plant, structure="decentralised", objective="min-damping", order=None
         ``m ω_ref`` for point actuators) — dimensionless factors.
     target : float
         Damping ratio of the pole-placement initial guess of a full-order dynamic controller.
+    max_iter : int
+        IPOPT iterations: of the single solve (decentralised min-damping), or per trust-region
+        round, capped at 40 (the other designs, up to 8 rounds — 12 for decentralised H2).
     warm_start : sequence of Design
         ``"dynamic"`` only: designs (any structure, same measurements and controls) whose
         controllers are realised at ``order`` and used as the starts instead of the default ones

@@ -179,6 +179,13 @@ def test_dynamic_h2_not_worse_than_static(p4, static_h2):
     assert h <= static_h2.h2[0] * (1 + 1e-9)
 
 
+def test_refinement_reproducible(p4, static_md):
+    """Same inputs, same controller bit for bit (fixed seed, deterministic IPOPT)."""
+    a = design(p4, "dynamic", "min-damping", order=3, warm_start=[static_md], max_iter=5)
+    b = design(p4, "dynamic", "min-damping", order=3, warm_start=[static_md], max_iter=5)
+    assert a.gains == b.gains and a.min_damping_ratio == b.min_damping_ratio
+
+
 def test_structure_bad_inputs(p4, dec):
     from vibmodel.errors import InputError
     with pytest.raises(InputError, match="warm_start"):
