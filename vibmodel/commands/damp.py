@@ -25,15 +25,9 @@ STRUCTURAL_DAMPING = 0.005
 
 
 def load_platform(spec: str):
-    """A platform from a TOML file or a ``paper:iv`` pseudo-file (consistent reading)."""
-    if spec.startswith("paper:"):
-        from ..presets.paper import PUBLISHED, paper_platform
-        case = spec.split(":", 1)[1]
-        if case not in PUBLISHED:
-            raise InputError("FILE", f"unknown paper case {case!r}; expected one of {list(PUBLISHED)}")
-        return paper_platform(PUBLISHED[case]["l"], PUBLISHED[case]["d"])
-    from .. import config
-    return config.load(spec)
+    """A platform file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
+    from .core import load_platform as _load
+    return _load(spec)
 
 
 def scaled_mass(platform, factor: float):
@@ -166,7 +160,7 @@ def run_damp(platform, out: Path, actuators="joints", objective="h2", max_force=
 
 def register(sub) -> None:
     p = sub.add_parser("damp", help="design an active-damping controller (CasADi) and verify it")
-    p.add_argument("file", help="platform TOML file, or paper:i … paper:iv")
+    p.add_argument("file", help="platform file, or paper:<case>[:published][:rigid<k>] (case i-iv or 1-7)")
     p.add_argument("--actuators", choices=("joints", "points"), default="joints")
     p.add_argument("--objective", choices=("h2", "min-damping"), default="h2")
     p.add_argument("--max-force", type=float, default=None, help="actuator force limit, N")
