@@ -68,19 +68,6 @@ static int check_type(const Instance *in, const char *fn, fmi2Type t) {
     return 1;
 }
 
-static void format_token(const unsigned char *t, char *out) {
-    static const char hex[] = "0123456789abcdef";
-    size_t i, j = 0;
-    out[j++] = '{';
-    for (i = 0; i < 16; i++) {
-        if (i == 4 || i == 6 || i == 8 || i == 10) out[j++] = '-';
-        out[j++] = hex[t[i] >> 4];
-        out[j++] = hex[t[i] & 15];
-    }
-    out[j++] = '}';
-    out[j] = '\0';
-}
-
 /* ---- common functions -------------------------------------------------- */
 
 const char *fmi2GetTypesPlatform(void) { return fmi2TypesPlatform; }
@@ -128,7 +115,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
         log_msg(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: unknown fmuType %d", (int)fmuType);
         return NULL;
     }
-    format_token(LTI_MODEL.token, token);
+    lti_format_token(LTI_MODEL.token, token);
     if (!fmuGUID || strcmp(fmuGUID, token) != 0) {
         log_msg(&tmp, fmi2Error, "logStatusError", "fmi2Instantiate: GUID does not match this binary (expected %s)", token);
         return NULL;

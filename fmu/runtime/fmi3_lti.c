@@ -67,19 +67,6 @@ static int check_type(const Instance *in, const char *fn, int t) {
     return 1;
 }
 
-static void format_token(const unsigned char *t, char *out) {
-    static const char hex[] = "0123456789abcdef";
-    size_t i, j = 0;
-    out[j++] = '{';
-    for (i = 0; i < 16; i++) {
-        if (i == 4 || i == 6 || i == 8 || i == 10) out[j++] = '-';
-        out[j++] = hex[t[i] >> 4];
-        out[j++] = hex[t[i] & 15];
-    }
-    out[j++] = '}';
-    out[j] = '\0';
-}
-
 /* ---- common functions -------------------------------------------------- */
 
 const char *fmi3GetVersion(void) { return fmi3Version; }
@@ -114,7 +101,7 @@ static Instance *instantiate(fmi3String instanceName, fmi3String token_in, fmi3B
         log_msg(&tmp, fmi3Error, "logStatusError", "fmi3Instantiate: missing instance name");
         return NULL;
     }
-    format_token(LTI_MODEL.token, token);
+    lti_format_token(LTI_MODEL.token, token);
     if (!token_in || strcmp(token_in, token) != 0) {
         log_msg(&tmp, fmi3Error, "logStatusError", "fmi3Instantiate: instantiationToken does not match this binary (expected %s)", token);
         return NULL;

@@ -427,3 +427,16 @@ int lti_snapshot_deserialize(const lti_core *c, const unsigned char *buf, size_t
     s->mode = (int)mode;
     return LTI_OK;
 }
+
+void lti_format_token(const unsigned char *t, char *out) {
+    static const char hex[] = "0123456789abcdef";
+    size_t i, j = 0;
+    out[j++] = '{';
+    for (i = 0; i < 16; i++) {
+        if (i == 4 || i == 6 || i == 8 || i == 10) out[j++] = '-';
+        out[j++] = hex[t[i] >> 4];
+        out[j++] = hex[t[i] & 15];
+    }
+    out[j++] = '}';
+    out[j] = '\0';
+}

@@ -63,6 +63,8 @@ typedef struct {
 #define LTI_VR_INVALID -1
 
 int  lti_isfinite(double v);
+/* The 16 token bytes as "{xxxxxxxx-xxxx-xxxx-xxxx-xxxxxxxxxxxx}" (out: 39 chars). */
+void lti_format_token(const unsigned char *t, char *out);
 int  lti_expm(size_t n, const double *M, double *E, double *work, int *piv);
 int  lti_core_init(lti_core *c, const lti_model *m, lti_alloc_fn a, lti_free_fn f);
 void lti_core_free(lti_core *c);
