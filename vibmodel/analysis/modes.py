@@ -105,18 +105,18 @@ def coupling_blocks(matrices, labels, rtol: float = COUPLING_RTOL) -> tuple:
         scale = np.outer(d, d)
         scale[scale == 0] = np.max(np.abs(X)) if np.any(X) else 1.0
         adj |= np.abs(X) > rtol * scale
-    seen, blocks = np.zeros(n, dtype=bool), []
+    neighbours = [set(np.flatnonzero(row).tolist()) for row in adj]
+    seen, blocks = set(), []
     for i in range(n):
-        if seen[i]:
+        if i in seen:
             continue
-        stack, comp = [i], []
-        seen[i] = True
+        stack, comp = [i], set()
         while stack:
             k = stack.pop()
-            comp.append(k)
-            for j in np.flatnonzero(adj[k] & ~seen):
-                seen[j] = True
-                stack.append(j)
+            if k not in comp:
+                comp.add(k)
+                stack.extend(neighbours[k] - comp)
+        seen |= comp
         blocks.append(tuple(labels[k] for k in sorted(comp)))
     return tuple(blocks)
 

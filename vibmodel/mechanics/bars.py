@@ -13,6 +13,8 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Optional
 
+import math
+
 import numpy as np
 
 from .screws import frame_from_x, screw_transform
@@ -174,7 +176,7 @@ class Bar:
     @property
     def length(self) -> float:
         """Geometric length ``|end − start|``, m."""
-        return float(np.linalg.norm(np.subtract(self.end, self.start)))
+        return math.dist(self.end, self.start)
 
     @property
     def effective_length(self) -> float:

@@ -14,6 +14,7 @@ for any ``ℓ``.
 """
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass
 from functools import cached_property
@@ -85,7 +86,7 @@ class Chain:
     @cached_property
     def _length(self) -> float:
         pts = [b.start for b in self.bars] + [b.end for b in self.bars] + [j.at for j in self.joints]
-        return max(1e-3, float(np.max(np.linalg.norm(np.asarray(pts, dtype=float), axis=1)))) if pts else 1.0
+        return max([1e-3] + [math.hypot(*(float(v) for v in p)) for p in pts]) if pts else 1.0
 
     def joint_screws(self) -> np.ndarray:
         """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""

@@ -10,7 +10,7 @@ from typing import Optional
 
 import numpy as np
 
-from .screws import cross3, frame_from_x, unit
+from .screws import _unit_floats, frame_from_x
 
 #: joint type -> (rotations, translations) it releases
 JOINT_TYPES = {
@@ -52,10 +52,10 @@ class Joint:
 
     def screws(self) -> np.ndarray:
         """Released unit screws at O, shape ``(6, n)`` (eq. 11's ``U_J = T_J u_J``)."""
-        P = np.asarray(self.at, dtype=float)
+        p0, p1, p2 = (float(v) for v in self.at)
         rot, tra = self._directions()
-        cols = [np.concatenate([a, cross3(P, a)]) for a in rot]
-        cols += [np.concatenate([np.zeros(3), t]) for t in tra]
+        cols = [(a0, a1, a2, p1 * a2 - p2 * a1, p2 * a0 - p0 * a2, p0 * a1 - p1 * a0) for a0, a1, a2 in rot]
+        cols += [(0.0, 0.0, 0.0, t0, t1, t2) for t0, t1, t2 in tra]
         return np.array(cols, dtype=float).T.reshape(6, len(cols))
 
     def coordinate_labels(self) -> list[str]:
@@ -75,9 +75,9 @@ class Joint:
         return ["rad" if lab.startswith("theta") else "m" for lab in self.coordinate_labels()]
 
     def _directions(self):
-        axes = [unit(a, f"{self.type} joint axis") for a in self.axes]
+        axes = [_unit_floats(a, f"{self.type} joint axis") for a in self.axes]
         if self.type == "spherical":
-            return (axes if axes else list(np.eye(3))), []
+            return (axes if axes else [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]), []
         if self.type == "revolute":
             return axes[:1], []
         if self.type == "prismatic":
@@ -88,7 +88,7 @@ class Joint:
             return axes[:2], []
         if self.type == "planar":
             R = frame_from_x(axes[0])
-            return [R[:, 0]], [R[:, 1], R[:, 2]]
+            return [tuple(R[:, 0])], [tuple(R[:, 1]), tuple(R[:, 2])]
         return [], []
 
     @staticmethod

@@ -10,6 +10,8 @@ Conventions (stated once, asserted in the tests):
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
@@ -90,13 +92,21 @@ def point_wrench(force, point, moment=None) -> np.ndarray:
     return np.concatenate([f, m])
 
 
+def _unit_floats(v, name: str) -> tuple:
+    """``v`` normalised, as three Python floats (the assembly's hot path avoids tiny numpy calls)."""
+    try:
+        a, b, c = (float(t) for t in v)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v!r}") from None
+    n = math.sqrt(a * a + b * b + c * c)
+    if not math.isfinite(n) or n == 0.0:
+        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {[a, b, c]}")
+    return a / n, b / n, c / n
+
+
 def unit(v, name: str = "vector") -> np.ndarray:
     """Normalise ``v``; raise ``ValueError`` naming ``name`` if it is zero or not finite."""
-    v = np.asarray(v, dtype=float).reshape(3)
-    n = float(np.sqrt(v @ v))
-    if not np.isfinite(n) or n == 0.0:
-        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v.tolist()}")
-    return v / n
+    return np.array(_unit_floats(np.asarray(v, dtype=float).reshape(3), name))
 
 
 def frame_from_x(x, y_hint=None) -> np.ndarray:
@@ -105,15 +115,18 @@ def frame_from_x(x, y_hint=None) -> np.ndarray:
     ``y`` is ``y_hint`` projected orthogonal to ``x``; without a hint it is ``e_Z × x`` (horizontal,
     so a sloping bar gets a horizontal local y), or ``e_Y`` projected when ``x ∥ e_Z``.
     """
-    x = unit(x, "bar axis")
+    x0, x1, x2 = _unit_floats(x, "bar axis")
     if y_hint is None:
-        y = np.array([-x[1], x[0], 0.0])          # e_Z × x
-        if np.sqrt(y @ y) < 1e-12:
-            y = np.array([0.0, 1.0, 0.0]) - x[1] * x
+        y0, y1, y2 = -x1, x0, 0.0                 # e_Z × x
+        if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
+            y0, y1, y2 = -x1 * x0, 1.0 - x1 * x1, -x1 * x2
     else:
-        y = np.asarray(y_hint, dtype=float) - np.dot(y_hint, x) * x
-        if np.linalg.norm(y) < 1e-12 * float(np.linalg.norm(y_hint)):
-            raise ValueError(f"local y axis {list(map(float, y_hint))} is parallel to the bar axis {x.tolist()}")
-    y = y / np.sqrt(y @ y)
-    z = cross3(x, y)
-    return np.column_stack([x, y, z])
+        h0, h1, h2 = (float(t) for t in y_hint)
+        d = h0 * x0 + h1 * x1 + h2 * x2
+        y0, y1, y2 = h0 - d * x0, h1 - d * x1, h2 - d * x2
+        if math.sqrt(y0 * y0 + y1 * y1 + y2 * y2) < 1e-12 * math.sqrt(h0 * h0 + h1 * h1 + h2 * h2):
+            raise ValueError(f"local y axis {[h0, h1, h2]} is parallel to the bar axis {[x0, x1, x2]}")
+    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    y0, y1, y2 = y0 / n, y1 / n, y2 / n
+    z0, z1, z2 = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
+    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
