@@ -59,7 +59,12 @@ def _number(v, path: str, positive: bool = False, nonneg: bool = False) -> float
 def _vector(v, path: str, nonzero: bool = False) -> tuple:
     if not isinstance(v, (list, tuple)) or len(v) != 3:
         raise InputError(path, f"must be a list of 3 numbers, got {v!r}")
-    out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
+    if all(type(x) is float or type(x) is int for x in v):      # fast path: plain finite numbers
+        out = (float(v[0]), float(v[1]), float(v[2]))
+        if not all(map(math.isfinite, out)):
+            out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))  # raises, naming the item
+    else:
+        out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
     if nonzero and not any(out):
         raise InputError(path, f"must be a non-zero vector, got {list(v)!r}")
     return out
