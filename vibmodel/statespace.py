@@ -158,13 +158,6 @@ def input_matrix(model: Model, inputs) -> tuple[np.ndarray, list[str], list[str]
     return np.column_stack(cols), names, units
 
 
-def joint_motion_matrix(model: Model, chain_index: int) -> np.ndarray:
-    """Linear map ``Δ → ξ`` of a chain's joint coordinates (eq. 24), shape (n_joint, 6)."""
-    chain = model.platform.chains[chain_index]
-    return np.column_stack([chain.joint_motions(e) for e in np.eye(6)]) if chain.joint_screws().shape[1] \
-        else np.zeros((0, 6))
-
-
 def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), damping=None,
                points: Sequence[PointOutput] = ()) -> control.StateSpace:
     r"""Continuous-time state space of the hung solid with named signals.
@@ -226,8 +219,8 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
         elif g == "coordinates":
             add(np.eye(n), np.zeros((n, n)), np.zeros((n, ni)), list(model.coordinates))
         elif g == "joints":
-            for ci, chain in enumerate(model.platform.chains):
-                J = joint_motion_matrix(model, ci)
+            for chain in model.platform.chains:
+                J = chain.joint_motion_matrix()
                 if J.shape[0]:
                     add(J @ U, np.zeros((J.shape[0], n)), np.zeros((J.shape[0], ni)),
                         [f"joint_{lab}" for lab in chain.coordinate_labels()])

@@ -177,20 +177,20 @@ class Chain:
         from .screws import ETA
         return ETA @ (self.stiffness() @ np.asarray(delta, dtype=float))
 
-    def joint_motions(self, delta) -> np.ndarray:
-        """Joint coordinates ``ξ`` for a platform displacement ``Δ`` (eq. 24).
+    def joint_motion_matrix(self) -> np.ndarray:
+        """Linear map ``Δ → ξ`` of the joint coordinates (eq. 24), shape ``(n_released, 6)``.
 
-        Solves ``U ξ = Δ − C ηF`` in least squares (minimum norm if joints are redundant); for a
+        ``ξ = U⁺ (Δ − C ηK_chain Δ)`` in least squares (minimum norm if joints are redundant); for a
         rigid chain ``ξ = U⁺ Δ``. Units: rad / m per :meth:`coordinate_labels`.
         """
-        delta = np.asarray(delta, dtype=float)
         U = self.joint_screws()
         if U.shape[1] == 0:
-            return np.zeros(0)
-        if self.rigid:
-            rhs = delta
-        else:
-            rhs = delta - self.compliance() @ (self.stiffness() @ delta)
+            return np.zeros((0, 6))
+        rhs = np.eye(6) if self.rigid else np.eye(6) - self.compliance() @ self.stiffness()
         D = scaling(self.characteristic_length())
-        xi, *_ = np.linalg.lstsq(D[:, None] * U, D * rhs, rcond=RANK_TOL)
+        xi, *_ = np.linalg.lstsq(D[:, None] * U, D[:, None] * rhs, rcond=RANK_TOL)
         return xi
+
+    def joint_motions(self, delta) -> np.ndarray:
+        """Joint coordinates ``ξ`` for a platform displacement ``Δ`` (eq. 24); see :meth:`joint_motion_matrix`."""
+        return self.joint_motion_matrix() @ np.asarray(delta, dtype=float)
