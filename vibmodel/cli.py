@@ -13,7 +13,7 @@ import sys
 
 import numpy as np
 
-from .errors import InputError, LockedError, MechanismError, VibmodelError
+from .errors import VibmodelError
 
 #: modules that register sub-commands, in help order
 COMMAND_MODULES = (
@@ -47,10 +47,7 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (InputError, MechanismError, LockedError) as exc:
-        print(f"vibmodel {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except VibmodelError as exc:
+    except VibmodelError as exc:  # InputError, MechanismError, LockedError, …
         print(f"vibmodel {args.command}: error: {exc}", file=sys.stderr)
         return 2
     except FileNotFoundError as exc:

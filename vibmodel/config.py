@@ -14,7 +14,7 @@ import json
 
 from .errors import InputError
 from .io import atomic_write_text
-from .mechanics.bars import Bar, Material, Section
+from .mechanics.bars import Bar, Material, Section, check_bar_numbers
 from .mechanics.body import Body
 from .mechanics.chains import Chain, signal_name
 from .mechanics.joints import JOINT_TYPES, Joint
@@ -206,24 +206,6 @@ def _joint(d, path: str) -> Joint:
     return Joint(jt, at, axes, name)
 
 
-def _check_bar_numbers(bar: Bar, path: str) -> None:
-    """The bar's section and compliance must be finite and positive (catches under/overflow)."""
-    s = bar.section
-    for name in ("A", "Ix", "Iy", "Iz"):
-        v = getattr(s, name)
-        if not (math.isfinite(v) and v > 0):
-            raise InputError(f"{path}.section", f"gives {name} = {v!r}: not a finite positive number")
-    E, G, L = bar.material.E, bar.material.G, bar.effective_length
-    try:
-        d = (L / (G * s.Ix), L / (E * s.Iy), L / (E * s.Iz), L / (E * s.A), L**3 / (3 * E * s.Iz),
-             L**3 / (3 * E * s.Iy), L**2 / (2 * E * s.Iy), L**2 / (2 * E * s.Iz))
-    except (ZeroDivisionError, OverflowError):
-        d = (math.inf,)
-    if not all(math.isfinite(v) and v > 0 and math.isfinite(1.0 / v) for v in d):
-        raise InputError(path, "material, section and length give a non-finite or zero compliance "
-                               f"(E·A = {bar.material.E * s.A!r}, length = {bar.effective_length!r})")
-
-
 def _points_match(a, b, scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
@@ -269,7 +251,7 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
             sec = _section(_require(b, "section", p), f"{p}.section", np.subtract(end, start))
         bar = Bar(start, end, mat, sec, stiffness_length=Ls)
         if not rigid:
-            _check_bar_numbers(bar, p)
+            check_bar_numbers(bar, p)
         bars.append(bar)
     joints = tuple(_joint(j, f"{path}.joints[{i}]") for i, j in enumerate(joints_d))
     return Chain(name, tuple(bars), joints, rigid)

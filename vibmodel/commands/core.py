@@ -114,7 +114,7 @@ def _cmd_modes(args) -> int:
 
 def _cmd_static(args) -> int:
     model = load_platform(args.file).model()
-    F = _floats(args.wrench, "--wrench", 6)
+    F = _floats(args.wrench, "--wrench")
     if len(F) != 6:
         raise InputError("--wrench", f"needs 6 values FX,FY,FZ,MX,MY,MZ, got {len(F)}")
     res = model.static(np.array(F))

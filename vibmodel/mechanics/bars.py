@@ -10,13 +10,14 @@ form of eq. (9) ``K⁻¹ = T h T⁻¹``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Optional
 
 import math
 
 import numpy as np
 
+from ..errors import InputError
 from .screws import frame_from_x, screw_transform
 
 
@@ -203,3 +204,22 @@ class Bar:
         """Symmetric global compliance ``K⁻¹ η = T (h η) Tᵀ`` at O (eq. 9)."""
         T = self.transform()
         return T @ self.local_compliance() @ T.T
+
+
+def check_bar_numbers(bar: "Bar", path: str) -> None:
+    """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
+    properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
+    s = bar.section
+    for name in ("A", "Ix", "Iy", "Iz"):
+        v = getattr(s, name)
+        if not (math.isfinite(v) and v > 0):
+            raise InputError(f"{path}.section", f"gives {name} = {v!r}: not a finite positive number")
+    E, G, L = bar.material.E, bar.material.G, bar.effective_length
+    try:
+        d = (L / (G * s.Ix), L / (E * s.Iy), L / (E * s.Iz), L / (E * s.A), L**3 / (3 * E * s.Iz),
+             L**3 / (3 * E * s.Iy), L**2 / (2 * E * s.Iy), L**2 / (2 * E * s.Iz))
+    except (ZeroDivisionError, OverflowError):
+        d = (math.inf,)
+    if not all(math.isfinite(v) and v > 0 and math.isfinite(1.0 / v) for v in d):
+        raise InputError(path, "material, section and length give a non-finite or zero compliance "
+                               f"(E·A = {bar.material.E * s.A!r}, length = {bar.effective_length!r})")

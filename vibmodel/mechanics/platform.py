@@ -219,7 +219,7 @@ def assemble(platform: Platform) -> Model:
     G_c = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
     U_c, labels, units = _rigid_coordinates(local, length)
     U_c = np.array(U_c, dtype=float)
-    mech_c = intersect_motion_spaces(local.chains, length) if local.chains else np.eye(6)
+    mech_c = intersect_motion_spaces(local.chains, length)
     T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
     wrench_to_O = Tinv.T                                  # w_O = T⁻ᵀ w_c
     chain_K = tuple(None if g is None else (wrench_to_O @ g) @ (wrench_to_O @ g).T for g in factors)

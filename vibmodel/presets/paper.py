@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..mechanics.bars import Bar, Material, Section
+from ..errors import InputError
+from ..mechanics.bars import Bar, Material, Section, check_bar_numbers
 from ..mechanics.body import Body
 from ..mechanics.chains import Chain
 from ..mechanics.joints import Joint
@@ -51,8 +52,10 @@ def _t(v) -> tuple:
 
 
 def _per_chain(value, name: str) -> tuple:
-    arr = np.broadcast_to(np.asarray(value, dtype=float), (3,))
-    return tuple(float(v) for v in arr)
+    arr = np.atleast_1d(np.asarray(value, dtype=float))
+    if arr.shape not in ((1,), (3,)):
+        raise InputError(name, f"needs 1 value or one per chain (3), got {arr.tolist()}")
+    return tuple(float(v) for v in np.broadcast_to(arr, (3,)))
 
 
 def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, reading: str = "consistent",
@@ -74,7 +77,6 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
     E, G : float or 3 floats
         Young's and shear moduli per chain, Pa.
     """
-    from ..errors import InputError
     if reading not in READINGS:
         raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
     if rigid_chain is not None and rigid_chain not in (1, 2, 3):
@@ -106,9 +108,8 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
             Joint("spherical", _t(A), tuple(_t(a) for a in RA.T), name=f"A{i + 1}"),
             Joint("prismatic", _t(B), (_t((C - B) / np.linalg.norm(C - B)),), name=f"B{i + 1}"),
         )
-        from ..config import _check_bar_numbers
         for j, bar in enumerate(bars):
-            _check_bar_numbers(bar, f"chains[{i}].bars[{j}]")
+            check_bar_numbers(bar, f"chains[{i}].bars[{j}]")
         chains.append(Chain(f"A{i + 1}B{i + 1}C{i + 1}", bars, joints, rigid=(rigid_chain == i + 1)))
     body = Body.from_principal(m, paper_inertia(m, l))
     ds_txt = ", ".join(f"{v:g}" for v in ds)
