@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import secrets
 import shlex
 import shutil
 import subprocess
@@ -110,8 +111,14 @@ def package(spec: ModelSpec, fmi_version: int, path: Path) -> Path:
     with tempfile.TemporaryDirectory(prefix="fmu-build-") as tmp:
         root = Path(tmp) / "fmu"
         write_tree(spec, fmi_version, root)
-        fd, partial = tempfile.mkstemp(dir=parent, prefix=f".{path.name}.", suffix=".part")
-        os.close(fd)
+        # O_EXCL with mode 0666 so the umask applies (mkstemp would leave the FMU at 0600)
+        while True:
+            partial = parent / f".{path.name}.{secrets.token_hex(6)}.part"
+            try:
+                os.close(os.open(partial, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
+                break
+            except FileExistsError:  # pragma: no cover - 48 random bits
+                continue
         try:
             with zipfile.ZipFile(partial, "w", zipfile.ZIP_DEFLATED) as zf:
                 for file in sorted(root.rglob("*")):
