@@ -8,19 +8,15 @@ from pathlib import Path
 import numpy as np
 
 from ..report.html import step_report  # noqa: F401  (the demo stage)
-from .response import _damping, load_platform
+from .response import _damping, add_platform_load_arguments, load_platform
 
 
 def register(sub) -> None:
     p = sub.add_parser("report", help="self-contained HTML report: modes, resonances, Bode, responses, beating")
-    p.add_argument("file", help="platform file (TOML), or paper:<case>[:published][:rigid<k>] (case i-iv or load case 1-7)")
-    p.add_argument("--loads", default="paper:1", help="load case paper:N, N in 1..7 (default paper:1)")
+    add_platform_load_arguments(p)
     p.add_argument("-o", "--output", default="report.html", help="HTML file to write (default report.html)")
     p.add_argument("--t-end", type=float, default=1.0, help="time-history length, s (default 1)")
     p.add_argument("--beat-window", type=float, default=60.0, help="record length for beating, s (default 60)")
-    p.add_argument("--damping", default=None, help="modal damping ratio ζ (default: undamped)")
-    p.add_argument("--reading", choices=("consistent", "published"), default=None,
-                   help="reading for paper:N pseudo-files (default consistent)")
     p.add_argument("--json", action="store_true", help="print the report's data as JSON on stdout")
     p.set_defaults(func=_cmd)
 

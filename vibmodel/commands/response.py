@@ -28,15 +28,20 @@ def _damping(value):
     return z
 
 
-def register(sub) -> None:
-    p = sub.add_parser("response", help="closed-form forced response to the paper's loads (eq. 29)")
+def add_platform_load_arguments(p) -> None:
+    """The arguments ``response`` and ``report`` share: FILE, --loads, --damping, --reading."""
     p.add_argument("file", help="platform file (TOML), or paper:<case>[:published][:rigid<k>] (case i-iv or load case 1-7)")
     p.add_argument("--loads", default="paper:1", help="load case, paper:N with N in 1..7 (default paper:1)")
-    p.add_argument("--t-end", type=float, default=1.0, help="end time, s (default 1)")
-    p.add_argument("--points", type=int, default=2001, help="number of time points (default 2001)")
     p.add_argument("--damping", default=None, help="modal damping ratio ζ (default: undamped, as the paper)")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,
-                   help="reading for paper:N pseudo-files (default consistent)")
+                   help="reading for paper: pseudo-files (default consistent)")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("response", help="closed-form forced response to the paper's loads (eq. 29)")
+    add_platform_load_arguments(p)
+    p.add_argument("--t-end", type=float, default=1.0, help="end time, s (default 1)")
+    p.add_argument("--points", type=int, default=2001, help="number of time points (default 2001)")
     p.add_argument("--json", action="store_true", help="print the response as JSON")
     p.add_argument("-o", "--output", default=None, help="write a PNG figure of the time histories")
     p.set_defaults(func=_cmd)
