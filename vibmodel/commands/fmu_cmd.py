@@ -178,7 +178,7 @@ def register(sub) -> None:
 
 def step_fmu(out: Path, log) -> dict:
     """Demo stage: build the paper platform's FMUs (FMI 2 and 3), co-simulate load case 1 in fmpy,
-    and compare with the exact closed-form-free ZOH reference computed from the state space."""
+    and compare with the exact ZOH recursion of the same state space with the same sampled inputs."""
     from scipy.linalg import expm
     from ..loads import paper_case
     from ..presets.paper import paper_platform
