@@ -267,3 +267,22 @@ def test_paper_loads_eq29():
     l = 0.2
     assert np.allclose(Bw @ [F1, F2, F3], [F1, F2, F3, -F3 * l * np.sqrt(3) / 4, F3 * l / 4, -F2 * l / 4])
     assert paper_case(7).l == 0.5 and paper_case(7).d == (0.03, 0.01, 0.02)
+
+
+def test_million_point_response_bounded_memory_and_exact():
+    """1e6 points of load case 4: traced peak ≤ 150 MB, the temporaries O(chunk) beside the result."""
+    import tracemalloc
+    pc = paper_case(4)
+    model = pc.platform().model()
+    ms = modal_system(model, pc.loads.system_inputs(), ("displacement",), None)
+    t = np.linspace(0.0, 1.0, 1_000_001)
+    tracemalloc.start()
+    try:
+        r = closed_form(model, pc.loads, t, modal=ms)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak <= 150e6
+    assert peak - r.outputs.nbytes <= 16e6          # temporaries do not grow with len(t)
+    sub = slice(0, None, 1000)                      # the grid's every 1000th point: 0, 1 ms, ..., 1 s
+    assert rel_err(r.outputs[:, sub], ivp_truth(model, pc.loads, t[sub], ("displacement",))) < 1e-8

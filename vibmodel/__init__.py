@@ -22,7 +22,8 @@ from .presets.paper import paper_platform
 # (statespace.py imports python-control only when a system is built).
 from .statespace import PointLoad, PointOutput, statespace  # noqa: E402
 
-_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
+_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo", "closed_form": "analysis.response",
+         "paper_loads": "loads"}
 
 
 def __getattr__(name):

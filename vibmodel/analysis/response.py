@@ -14,13 +14,18 @@ to ``e^{s t}`` is the divided difference
 with ``φ₁(z) = (e^z − 1)/z``. Written with ``φ₁`` the formula has no cancellation when ``s`` is close
 to (or equal to) a root — the exact undamped resonance ``ω = p_k`` gives the secular ``t·cos`` term
 ``E = t e^{iωt}`` — and far from the roots it is split into a steady part ``∝ e^{st}`` and a
-transient ``∝ e^{λt}``, evaluated for all modes at once by matrix products (fast on 10⁶ points).
+transient ``∝ e^{λt}``. So every output is ``Im(Y e^{st})`` over one set of exponents (forcing
+``0, iω_j`` and the modes' roots), plus rare pointwise terms: :func:`modal_plan` builds ``Y`` for all
+modes and harmonics at once, :func:`evaluate_plan` streams it over the time grid in chunks of
+:data:`CHUNK` points (temporaries independent of the grid's length; on equally spaced chunks one
+table of ``e^{s k h}`` is reused, so a chunk costs one real matrix product).
 Repeated roots (undamped mechanism modes ``p = 0``: ``q̈ = g``, a polynomial in ``t``; critical
 damping) use ``R = t² e^{λt} φ₂((s−λ)t)``, ``φ₂(z) = (e^z − 1 − z)/z²``.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import partial
 from typing import Optional, Sequence
 
 import numpy as np
@@ -202,27 +207,249 @@ def phi2(z):
 
 
 # ----------------------------------------------------------------------------------------------
-# closed form
+# closed form: a plan of exponentials, evaluated in bounded chunks
 # ----------------------------------------------------------------------------------------------
-def _forcing_phasors(ms: ModalSystem, loads):
-    """Distinct exponents ``s`` and modal phasors ``a[k, j]`` with ``η_k ⊃ Im(a_kj R(s_j, t))``."""
+#: time points evaluated per chunk: temporaries are O(CHUNK · terms), independent of ``len(t)``
+CHUNK = 4096
+#: a chunk counts as equally spaced when no time deviates from ``t_c + k h`` by more than this many
+#: ulps of the largest time (the evaluation time then differs from ``t`` by round-off only)
+UNIFORM_ULPS = 8.0
+
+
+def _input_phasors(ms: ModalSystem, loads) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct exponents ``s`` and input phasors ``V`` (n_in, len(s)) with ``u(t) = Im(V e^{st})``."""
     c, terms = loads.matrix(ms.input_names)
-    Phi_G = ms.shapes.T @ ms.G                      # (n, n_in) modal load per unit input
+    n_in = len(ms.input_names)
     s_list, cols = [], []
     if np.any(c != 0):
         s_list.append(0j)
-        cols.append(1j * (Phi_G @ c))               # Re(b R) = Im(i b R)
-    by_omega = {}
+        cols.append(1j * c)                         # Re(b) = Im(i b)
+    by_omega: dict = {}
     for j, a, w, ph in terms:
-        v = np.zeros(len(ms.input_names), dtype=complex)
-        v[j] = a * np.exp(1j * ph)                  # A sin(ωt+φ) = Im(A e^{iφ} e^{iωt})
-        by_omega[w] = by_omega.get(w, 0) + v
+        v = by_omega.setdefault(w, np.zeros(n_in, dtype=complex))
+        v[j] += a * np.exp(1j * ph)                 # A sin(ωt+φ) = Im(A e^{iφ} e^{iωt})
     for w in sorted(by_omega):
         s_list.append(1j * w)
-        cols.append(Phi_G @ by_omega[w])
+        cols.append(by_omega[w])
     if not s_list:
-        return np.zeros(0, dtype=complex), np.zeros((ms.n, 0), dtype=complex)
+        return np.zeros(0, dtype=complex), np.zeros((n_in, 0), dtype=complex)
     return np.asarray(s_list, dtype=complex), np.column_stack(cols)
+
+
+def _forcing_phasors(ms: ModalSystem, loads) -> tuple[np.ndarray, np.ndarray]:
+    """Distinct exponents ``s`` and modal phasors ``a[k, j]`` with ``η_k ⊃ Im(a_kj R(s_j, t))``."""
+    s, V = _input_phasors(ms, loads)
+    return s, (ms.shapes.T @ ms.G) @ V
+
+
+@dataclass(frozen=True)
+class ModalPlan:
+    r"""The exact modal response as a sum of exponentials plus a few pointwise terms.
+
+    ``η(t) = Im(A e^{s t}) + Im Σ z_i(t) e_{k_i}``, ``η̇(t) = Im(A_d e^{s t}) + Im Σ ż_i(t) e_{k_i}``.
+
+    Attributes
+    ----------
+    s : ndarray (m,) complex
+        Exponents (1/s): the forcing ``0, iω_j`` first, then the roots ``λ`` of the excited modes
+        (one of each complex-conjugate pair).
+    A, Ad : ndarray (n, m) complex
+        Coefficients of ``e^{s t}`` in ``η`` and ``η̇``.
+    n_forcing : int
+        Number of leading exponents that are forcing exponents (shared with the inputs ``u``).
+    special : tuple of (int, callable)
+        ``(k, f)`` with ``f(t) → (z, ż)``: near-resonant, near-repeated and repeated-root terms of
+        mode ``k`` (cancellation-free φ-function forms, evaluated pointwise).
+    """
+
+    s: np.ndarray
+    A: np.ndarray
+    Ad: np.ndarray
+    n_forcing: int
+    special: tuple = ()
+
+
+def _near_forced(c: complex, lam: complex, D: complex, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``c E`` and ``c λ E`` with ``E = t e^{λt} φ₁(D t)`` (no cancellation for small ``|D| t``)."""
+    E = t * np.exp(lam * t) * phi1(D * t)
+    return c * E, (c * lam) * E
+
+
+def _near_free(x0: float, v0: float, ck: float, kk: float, l1: complex, l2: complex,
+               t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Free response of a mode with close roots: ``h = t e^{λ2 t} φ₁((λ1−λ2) t)``, ``g = ḣ + c h``."""
+    e2 = np.exp(l2 * t)
+    f1 = phi1((l1 - l2) * t)
+    h = t * e2 * f1
+    hd = e2 * (1 + l1 * t * f1)
+    return 1j * (x0 * (hd + ck * h) + v0 * h), 1j * (-kk * x0 * h + v0 * hd)
+
+
+def _repeated(lam: complex, s: np.ndarray, a_row: np.ndarray, tmax: float, x0: float, v0: float, ck: float,
+              t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Mode with a double root ``λ`` (``p = 0`` undamped, or critical damping): ``R = t² e^{λt} φ₂``."""
+    el = np.exp(lam * t)
+    Z = np.zeros(t.shape, dtype=complex)
+    Zd = np.zeros(t.shape, dtype=complex)
+    for sj, a in zip(s, a_row):
+        if a == 0:
+            continue
+        D = sj - lam
+        if abs(D) * tmax >= NEAR_RESONANCE:
+            es = np.exp(sj * t)
+            Z += a * (es - el * (1 + D * t)) / D**2
+            Zd += a * (sj * es - lam * el * (1 + D * t) - D * el) / D**2
+        else:
+            w = D * t
+            Z += a * (t**2 * el * phi2(w))
+            Zd += a * (el * (t * phi1(w) + lam * t**2 * phi2(w)))
+    if x0 != 0 or v0 != 0:
+        h = t * el
+        hd = el * (1 + lam * t)
+        Z += 1j * (x0 * (hd + ck * h) + v0 * h)
+        Zd += 1j * (-(lam.real ** 2) * x0 * h + v0 * hd)
+    return Z, Zd
+
+
+def modal_plan(ms: ModalSystem, loads, tmax: float, eta0=None, deta0=None) -> ModalPlan:
+    r"""Decompose the exact modal response (module docstring) into exponentials, all modes at once.
+
+    Far from resonance (``|s − λ| t_max ≥ 1``) the divided difference splits into a steady part
+    ``a/((s−λ1)(s−λ2)) e^{st}`` and transients ``∝ e^{λ t}``; the other pairs, near-equal roots and
+    repeated roots become pointwise φ-function terms (:attr:`ModalPlan.special`).
+
+    Parameters
+    ----------
+    ms : ModalSystem
+    loads : vibmodel.loads.Loads
+    tmax : float
+        Largest time of the grid, s (decides which pairs are near-resonant).
+    eta0, deta0 : array_like, optional
+        Initial modal coordinates and rates (default: rest).
+    """
+    n = ms.n
+    lam1, lam2, rep = ms.roots()
+    s, Af = _forcing_phasors(ms, loads)
+    x0 = np.zeros(n) if eta0 is None else np.asarray(eta0, dtype=float)
+    v0 = np.zeros(n) if deta0 is None else np.asarray(deta0, dtype=float)
+    c, kk = ms.c, ms.p**2
+    reg = ~rep
+    dl = np.where(reg, lam1 - lam2, 1.0)
+    P = np.zeros((n, s.size), dtype=complex)       # coefficients of e^{s t}
+    Pd = np.zeros((n, s.size), dtype=complex)
+    Q = np.zeros((2, n), dtype=complex)             # coefficients of e^{λ1 t}, e^{λ2 t}
+    Qd = np.zeros((2, n), dtype=complex)
+    special = []
+    for r, (lam, sig) in enumerate(((lam1, 1.0 / dl), (lam2, -1.0 / dl))):
+        D = s[None, :] - lam[:, None]
+        active = reg[:, None] & (Af != 0)
+        far = active & (np.abs(D) * tmax >= NEAR_RESONANCE)
+        f = np.where(far, Af * sig[:, None] / np.where(far, D, 1.0), 0.0)
+        P += f
+        Pd += f * lam[:, None]
+        Q[r] = -f.sum(axis=1)
+        Qd[r] = -(f * lam[:, None]).sum(axis=1)
+        for k, j in zip(*np.nonzero(active & ~far)):
+            special.append((int(k), partial(_near_forced, complex(Af[k, j] * sig[k]), complex(lam[k]), complex(D[k, j]))))
+    # free response: η = η0 g + v0 h, η̇ = −p² η0 h + v0 ḣ with h = (e1 − e2)/dl (Im(i x) = Re x)
+    free = reg & ((x0 != 0) | (v0 != 0))
+    far_free = free & (np.abs(dl) * tmax >= NEAR_RESONANCE)
+    ch = (1.0 / dl, -1.0 / dl)
+    chd = (lam1 / dl, -lam2 / dl)
+    for r in range(2):
+        Q[r] += np.where(far_free, 1j * (x0 * (chd[r] + c * ch[r]) + v0 * ch[r]), 0.0)
+        Qd[r] += np.where(far_free, 1j * (-kk * x0 * ch[r] + v0 * chd[r]), 0.0)
+    for k in np.flatnonzero(free & ~far_free):
+        special.append((int(k), partial(_near_free, float(x0[k]), float(v0[k]), float(c[k]), float(kk[k]),
+                                        complex(lam1[k]), complex(lam2[k]))))
+    for k in np.flatnonzero(rep):
+        if np.any(Af[k] != 0) or x0[k] != 0 or v0[k] != 0:
+            special.append((int(k), partial(_repeated, complex(lam1[k]), s, Af[k].copy(), tmax, float(x0[k]),
+                                            float(v0[k]), float(c[k]))))
+    # a conjugate pair needs one exponent: Im(q2 e^{λ̄1 t}) = −Im(q̄2 e^{λ1 t})
+    pair = reg & (lam1.imag != 0) & (lam2 == np.conj(lam1))
+    Q[0] = np.where(pair, Q[0] - np.conj(Q[1]), Q[0])
+    Qd[0] = np.where(pair, Qd[0] - np.conj(Qd[1]), Qd[0])
+    Q[1] = np.where(pair, 0.0, Q[1])
+    Qd[1] = np.where(pair, 0.0, Qd[1])
+    exps, colsA, colsAd = list(s), list(P.T), list(Pd.T)
+    index: dict = {}
+    for r, lam in enumerate((lam1, lam2)):
+        for k in np.flatnonzero((Q[r] != 0) | (Qd[r] != 0)):
+            key = complex(lam[k])
+            if key not in index:                    # equal roots (degenerate modes) share a column
+                index[key] = len(exps)
+                exps.append(key)
+                colsA.append(np.zeros(n, dtype=complex))
+                colsAd.append(np.zeros(n, dtype=complex))
+            colsA[index[key]][k] += Q[r, k]
+            colsAd[index[key]][k] += Qd[r, k]
+    A = np.column_stack(colsA) if colsA else np.zeros((n, 0), dtype=complex)
+    Ad = np.column_stack(colsAd) if colsAd else np.zeros((n, 0), dtype=complex)
+    return ModalPlan(np.asarray(exps, dtype=complex), A, Ad, s.size, tuple(special))
+
+
+def _times(t) -> np.ndarray:
+    t = np.asarray(t, dtype=float).ravel()
+    if t.size == 0:
+        raise InputError("t", "must contain at least one time")
+    if not np.all(np.isfinite(t)) or np.any(t < 0):
+        raise InputError("t", f"times must be finite and >= 0, got min {np.nanmin(t)}")
+    return t
+
+
+def evaluate_plan(s: np.ndarray, Y: np.ndarray, t: np.ndarray, special=(), chunk: int = CHUNK) -> np.ndarray:
+    r"""``Im(Y e^{s t})`` plus special terms, on the grid ``t``, in chunks of ``chunk`` points.
+
+    On an equally spaced chunk ``t = t_c + k h`` the exponentials are ``e^{s t_c} · e^{s k h}``: the
+    table ``e^{s k h}`` is computed once and every chunk is one real matrix product; other chunks
+    evaluate ``e^{s t}`` directly. Memory besides the result: O(``chunk`` · len(s)).
+
+    Parameters
+    ----------
+    s : ndarray (m,) complex
+        Exponents, 1/s.
+    Y : ndarray (R, m) complex
+        Coefficients per output row.
+    t : ndarray (N,)
+        Times, s (any order).
+    special : sequence of (ndarray (R,), ndarray (R,) or None, callable)
+        ``(a, b, f)`` with ``f(t) → (z, ż)``: adds ``Im(a z + b ż)``.
+    chunk : int
+        Points per chunk.
+
+    Returns
+    -------
+    ndarray (R, N)
+    """
+    N, m = t.size, s.size
+    out = np.empty((Y.shape[0], N))
+    h = (t[-1] - t[0]) / (N - 1) if N > 1 else 0.0
+    tol = UNIFORM_ULPS * np.finfo(float).eps * max(float(t.max()), 1e-300)      # t ≥ 0 (validated)
+    ramp = h * np.arange(min(chunk, N))
+    table = None
+    Yr, Yi = Y.real, Y.imag
+    for a in range(0, N, chunk):
+        tc = t[a:a + chunk]
+        nc = tc.size
+        if m == 0:
+            out[:, a:a + nc] = 0.0
+        elif h > 0 and np.max(np.abs(tc - (tc[0] + ramp[:nc]))) <= tol:
+            if table is None:
+                E = np.exp(np.outer(s, ramp))
+                table = np.vstack([E.imag, E.real])            # Im(c E) = Re c · Im E + Im c · Re E
+            Yc = Y * np.exp(s * tc[0])
+            out[:, a:a + nc] = np.hstack([Yc.real, Yc.imag]) @ table[:, :nc]
+        else:
+            E = np.exp(np.outer(s, tc))
+            out[:, a:a + nc] = Yr @ E.imag + Yi @ E.real
+        for ca, cb, f in special:
+            z, zd = f(tc)
+            acc = np.multiply.outer(ca, z)
+            if cb is not None:
+                acc += np.multiply.outer(cb, zd)
+            out[:, a:a + nc] += acc.imag
+    return out
 
 
 def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool = True):
@@ -239,133 +466,15 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
     rates : bool
         Also compute ``η̇``.
     """
-    t = np.asarray(t, dtype=float).ravel()
-    if t.size == 0:
-        raise InputError("t", "must contain at least one time")
-    if not np.all(np.isfinite(t)) or np.any(t < 0):
-        raise InputError("t", f"times must be finite and >= 0, got min {np.nanmin(t)}")
-    n, nt = ms.n, t.size
-    tmax = float(t.max()) if nt else 0.0
-    lam1, lam2, rep = ms.roots()
-    s, A = _forcing_phasors(ms, loads)
-    eta0 = np.zeros(n) if eta0 is None else np.asarray(eta0, dtype=float)
-    deta0 = np.zeros(n) if deta0 is None else np.asarray(deta0, dtype=float)
-    Z = _LazyRows(n, nt)                            # η = Im Z (near-resonant / repeated terms only)
-    Zd = _LazyRows(n, nt) if rates else None
-    Zi = np.zeros((n, nt))                          # Im Z of the e^{λt} terms, accumulated in reals
-    Zdi = np.zeros((n, nt)) if rates else None
-    Es = np.exp(np.outer(s, t)) if s.size else np.zeros((0, nt), dtype=complex)
-    P = np.zeros((n, s.size), dtype=complex)        # coefficients of e^{s t} (steady parts)
-    Pd = np.zeros((n, s.size), dtype=complex)
-    k_mode = ms.p**2
-    for k in range(n):
-        l1, l2 = lam1[k], lam2[k]
-        if rep[k]:
-            _repeated_mode(k, l1, s, A[k], t, tmax, Es, Z, Zd, eta0[k], deta0[k], ms.c[k])
-            continue
-        dl = l1 - l2
-        e1 = np.exp(l1 * t)
-        e2 = np.conj(e1) if (l1.imag != 0 and l2 == np.conj(l1)) else np.exp(l2 * t)
-        q1 = q2 = 0j                                 # coefficients of e^{λ1 t}, e^{λ2 t} in Z
-        qd1 = qd2 = 0j
-        for j, sj in enumerate(s):
-            a = A[k, j]
-            if a == 0:
-                continue
-            for r, (lam, e, sig) in enumerate(((l1, e1, 1.0 / dl), (l2, e2, -1.0 / dl))):
-                D = sj - lam
-                if abs(D) * tmax >= NEAR_RESONANCE:
-                    f = a * sig / D
-                    P[k, j] += f
-                    Pd[k, j] += f * lam
-                    if r == 0:
-                        q1 -= f
-                        qd1 -= f * lam
-                    else:
-                        q2 -= f
-                        qd2 -= f * lam
-                else:                                # cancellation-free: E = t e^{λt} φ₁((s−λ)t)
-                    E = t * e * phi1(D * t)
-                    Z[k] += (a * sig) * E
-                    if rates:
-                        Zd[k] += (a * sig * lam) * E
-        # free response: η = η0 g + v0 h, η̇ = −p² η0 h + v0 ḣ, g = ḣ + c h  (Im(i x) = Re x)
-        x0, v0, ck, kk = eta0[k], deta0[k], ms.c[k], k_mode[k]
-        if x0 != 0 or v0 != 0:
-            if abs(dl) * tmax >= NEAR_RESONANCE:
-                # h = (e1 − e2)/dl, ḣ = (λ1 e1 − λ2 e2)/dl
-                ch1, ch2 = 1 / dl, -1 / dl
-                chd1, chd2 = l1 / dl, -l2 / dl
-                q1 += 1j * (x0 * (chd1 + ck * ch1) + v0 * ch1)
-                q2 += 1j * (x0 * (chd2 + ck * ch2) + v0 * ch2)
-                qd1 += 1j * (-kk * x0 * ch1 + v0 * chd1)
-                qd2 += 1j * (-kk * x0 * ch2 + v0 * chd2)
-            else:
-                f1 = phi1(dl * t)
-                h = t * e2 * f1
-                hd = e2 * (1 + l1 * t * f1)
-                Z[k] += 1j * (x0 * (hd + ck * h) + v0 * h)
-                if rates:
-                    Zd[k] += 1j * (-kk * x0 * h + v0 * hd)
-        # only Im Z is needed: Im(q e) = Re q · Im e + Im q · Re e (real arithmetic)
-        Zi[k] += q1.real * e1.imag + q1.imag * e1.real + q2.real * e2.imag + q2.imag * e2.real
-        if rates:
-            Zdi[k] += qd1.real * e1.imag + qd1.imag * e1.real + qd2.real * e2.imag + qd2.imag * e2.real
-    eta = Z.add_imag_to(Zi)
-    deta = Zd.add_imag_to(Zdi) if rates else None
-    if s.size:
-        Er, Ei = Es.real.copy(), Es.imag.copy()
-        eta += P.real @ Ei + P.imag @ Er
-        if rates:
-            deta += Pd.real @ Ei + Pd.imag @ Er
-    return eta, deta
-
-
-class _LazyRows:
-    """Complex rows allocated on first use (most modes never need them)."""
-
-    def __init__(self, n, nt):
-        self.nt = nt
-        self.rows = {}
-
-    def __getitem__(self, k):
-        if k not in self.rows:
-            self.rows[k] = np.zeros(self.nt, dtype=complex)
-        return self.rows[k]
-
-    def __setitem__(self, k, value):
-        self.rows[k] = value
-
-    def add_imag_to(self, out):
-        for k, row in self.rows.items():
-            out[k] += row.imag
-        return out
-
-
-def _repeated_mode(k, lam, s, a_row, t, tmax, Es, Z, Zd, x0, v0, ck):
-    """Mode with a double root ``λ`` (``p = 0`` undamped, or critical damping)."""
-    el = np.exp(lam * t)
-    for j, sj in enumerate(s):
-        a = a_row[j]
-        if a == 0:
-            continue
-        D = sj - lam
-        if abs(D) * tmax >= NEAR_RESONANCE:
-            R = (Es[j] - el * (1 + D * t)) / D**2
-            Rd = (sj * Es[j] - lam * el * (1 + D * t) - D * el) / D**2
-        else:
-            w = D * t
-            R = t**2 * el * phi2(w)
-            Rd = el * (t * phi1(w) + lam * t**2 * phi2(w))
-        Z[k] += a * R
-        if Zd is not None:
-            Zd[k] += a * Rd
-    if x0 != 0 or v0 != 0:
-        h = t * el
-        hd = el * (1 + lam * t)
-        Z[k] += 1j * (x0 * (hd + ck * h) + v0 * h)
-        if Zd is not None:
-            Zd[k] += 1j * (-(lam.real ** 2) * x0 * h + v0 * hd)
+    t = _times(t)
+    n = ms.n
+    plan = modal_plan(ms, loads, float(t.max()), eta0, deta0)
+    eye, zero = np.eye(n), np.zeros((n, n))
+    Ceta = np.vstack([eye, zero]) if rates else eye
+    Cdeta = np.vstack([zero, eye]) if rates else zero
+    out = evaluate_plan(plan.s, Ceta @ plan.A + Cdeta @ plan.Ad, t,
+                        [(Ceta[:, k], Cdeta[:, k], f) for k, f in plan.special])
+    return (out[:n], out[n:]) if rates else (out, None)
 
 
 @dataclass(frozen=True)
@@ -476,19 +585,23 @@ def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=Non
     ms = modal if modal is not None else modal_system(
         model, inputs=loads.system_inputs() if inputs is None else inputs, outputs=outputs,
         damping=damping, points=points)
-    t = np.asarray(t, dtype=float).ravel()
+    t = _times(t)
     e0, de0 = _initial_modal(ms, x0)
-    eta, deta = modal_response(ms, loads, t, e0, de0, rates=bool(np.any(ms.Cv)))
-    q = ms.shapes @ eta
-    y = ms.Cq @ q
-    qd = None
-    if deta is not None:
-        qd = ms.shapes @ deta
-        y = y + ms.Cv @ qd
+    rates = bool(np.any(ms.Cv))
+    plan = modal_plan(ms, loads, float(t.max()), e0, de0)
+    n, n_out = ms.n, ms.Cq.shape[0]
+    # one row per output, then (with rates) the states q, q̇: all evaluated in the same pass
+    Ceta, Cdeta = ms.Cq @ ms.shapes, ms.Cv @ ms.shapes
+    if rates:
+        zero = np.zeros_like(ms.shapes)
+        Ceta, Cdeta = np.vstack([Ceta, ms.shapes, zero]), np.vstack([Cdeta, zero, ms.shapes])
+    Y = Ceta @ plan.A + Cdeta @ plan.Ad
     if np.any(ms.D):
-        y = y + ms.D @ loads.evaluate(t, ms.input_names)
-    states = np.vstack([q, qd]) if qd is not None else None
-    return Response(t, y, ms.output_names, _units_of(model, ms.sys), states, "closed form", loads,
+        _, V = _input_phasors(ms, loads)
+        Y[:n_out, :plan.n_forcing] += ms.D @ V
+    out = evaluate_plan(plan.s, Y, t, [(Ceta[:, k], Cdeta[:, k] if rates else None, f) for k, f in plan.special])
+    states = out[n_out:n_out + 2 * n] if rates else None
+    return Response(t, out[:n_out], ms.output_names, _units_of(model, ms.sys), states, "closed form", loads,
                     ms.situation, ms.reading)
 
 
