@@ -46,6 +46,27 @@ def test_diameter_sweep_equals_modes(reading, rigid):
     assert np.all(np.diff(sw.eigenpulsations, axis=1) <= 0)          # descending like modes()
 
 
+def test_auto_solver_keeps_accuracy_where_eigh_alone_does_not():
+    """Stiffness ratios up to ~1e7 between chains (p_max/p_min ~ 4e3): plain ``eigh`` of K̂ loses
+    digits in the lowest modes (error ~ ε (p_max/p_min)²); the default solver redoes those rows from
+    the stiffness factor's singular values and stays within 1e-10 of ``modes()`` at every point."""
+    import vibmodel.analysis.batched as bt
+    from vibmodel.analysis.sweep import apply_values_state, resolve
+    base = paper_platform(L0, D0)
+    path = "chains[0].bars[*].section.circle"
+    v = np.geomspace(3e-4, 0.3, 25)
+    sw = sweep(base, path, v)
+    refs = np.array([p_of(paper_platform(L0, (d, D0[1], D0[2]))) for d in v])
+    assert rel(sw.eigenpulsations, refs) < RTOL
+    kernel = bt.compile_kernel(base)
+    st = apply_values_state(bt.base_state(base), kernel, resolve(base, path), v)
+    p_eigh = bt.eigenpulsations(kernel, st, solver="eigh")
+    assert rel(p_eigh, refs) > RTOL                          # the fallback is needed here
+    flagged = bt.ill_conditioned(p_eigh, kernel.mechanism_dof)
+    assert 0 < flagged.sum() < v.size                        # decided per row: most rows stay on eigh
+    assert rel(p_eigh[~flagged], refs[~flagged]) < bt.EIGH_TOL
+
+
 @pytest.mark.parametrize("reading", ["consistent", "published"])
 def test_linked_moduli_mass_length_equal_modes(reading):
     # E of three chains linked (family E2 = E1/2, E3 = E1/5), G scaled alike (ν from the data)

@@ -39,6 +39,8 @@ from ..mechanics.screws import skew
 N_PATTERNS = 8
 #: powers of ``1/s`` applied to the patterns under geometric scaling
 _SCALE_POWERS = np.array([0, 0, 0, 2, 2, 2, 1, 1])
+#: relative accuracy the "auto" solver guarantees per row (10× below the sweep's 1e-10 contract)
+EIGH_TOL = 1e-11
 
 
 def _patterns() -> np.ndarray:
@@ -99,7 +101,7 @@ class State:
 
     def varies_mass(self) -> bool:
         """Whether the (scaled) mass matrix differs between configurations."""
-        return any(a.shape[0] > 1 and np.ptp(a, axis=0).any() for a in
+        return any(a.shape[0] > 1 and a.strides[0] != 0 and np.ptp(a, axis=0).any() for a in
                    (self.scale, self.mass, self.inertia, self.centre))
 
 
@@ -245,11 +247,22 @@ def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
     return U.T @ etaM @ U
 
 
-def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False):
-    r"""``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky
-    factor ``M̃ = L Lᵀ`` ((N|1, n, n); leading size 1 when the mass is the same for all configurations).
+def _constant(a: np.ndarray) -> bool:
+    """Whether every configuration (leading axis) holds the same values."""
+    return a.shape[0] == 1 or a.strides[0] == 0 or bool(np.all(a == a[:1]))
 
-    ``K̂ = F Fᵀ`` with ``F = [L⁻¹ W_c R_c⁻ᵀ]_c`` and ``Bᵀ C B = R_c R_cᵀ`` per chain (eqs. 10, 12, 15).
+
+def _chain_constant(state: State, cols: np.ndarray) -> bool:
+    """Whether a chain's bar data (and the geometric scale) are the same in every configuration."""
+    return _constant(state.scale) and all(
+        _constant(getattr(state, f)[:, cols]) for f in ("E", "G", "A", "Ix", "Iy", "Iz", "L"))
+
+
+def _factor_blocks(kernel: Kernel, state: State) -> tuple[list, np.ndarray]:
+    r"""``(blocks, L)``: per constraining chain the block ``R_c⁻¹ (L⁻¹ W_c)ᵀ`` of the whitened stiffness
+    factor ``F``, batch-last (r_c, n, N) — or (r_c, n, 1) when it is the same for every configuration;
+    ``K̂ = Fᵀ F = Σ_c F_cᵀ F_c``, ``Bᵀ C B = R_c R_cᵀ`` (eqs. 10, 12, 15); and the mass Cholesky factor
+    ``M̃ = L Lᵀ`` ((N|1, n, n)).
     """
     n_cfg = state.size
     varies = state.varies_mass()
@@ -261,30 +274,58 @@ def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False):
     else:
         Lc = np.linalg.cholesky(Mt)
     blocks = []
+    first = _first_all(state)
     for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W):
         r = W.shape[1]
-        f = _coefficients(state, cols)                                     # (8 n_b, N)
+        const = _chain_constant(state, cols)
+        f = _coefficients(first if const else state, cols)                 # (8 n_b, N|1)
         Qf = np.ascontiguousarray(np.swapaxes(Q, 0, 1)).reshape(-1, r * r)  # (8 n_b, r²)
         Cr = (Qf.T @ f).reshape(r, r, -1)                                  # Bᵀ C B, batch-last
         if varies:
             Wh = _forward_last(Lm_last, np.broadcast_to(W[:, :, None], W.shape + (n_cfg,)))  # L⁻¹ W (n, r, N)
         else:
             Wh = np.linalg.solve(Lc[0], W)[:, :, None]                     # (n, r, 1)
-        Rr = _chol_last(Cr)
-        blocks.append(_forward_last(Rr, np.swapaxes(Wh, 0, 1)))          # R⁻¹ (L⁻¹W)ᵀ  (r, n, N)
-    if blocks:
-        F = np.concatenate([np.broadcast_to(b, b.shape[:2] + (n_cfg,)) for b in blocks], axis=0)  # (R, n, N)
-        if factor:                                   # K̂ = Fᵀ F, F batch-first (N, R, n)
-            return np.ascontiguousarray(np.moveaxis(F, -1, 0)), Lc
-        n = kernel.dof
-        K_last = np.empty((n, n, n_cfg))
-        for a in range(n):
-            for b in range(a, n):
-                K_last[a, b] = K_last[b, a] = np.einsum("kn,kn->n", F[:, a], F[:, b])   # (F Fᵀ)_ab
-        K = np.ascontiguousarray(np.moveaxis(K_last, -1, 0))
-    else:
-        K = np.zeros((n_cfg, 0 if factor else kernel.dof, kernel.dof))
-    return K, Lc
+        blocks.append(_forward_last(_chol_last(Cr), np.swapaxes(Wh, 0, 1)))  # R⁻¹ (L⁻¹W)ᵀ  (r, n, N|1)
+    return blocks, Lc
+
+
+def _factor_rows(blocks: list, n: int, rows: np.ndarray) -> np.ndarray:
+    """The factor ``F`` of configurations ``rows``, batch-first (len(rows), R, n)."""
+    parts = [b[..., rows] if b.shape[-1] > 1 else np.broadcast_to(b, b.shape[:2] + (rows.size,)) for b in blocks]
+    if not parts:
+        return np.zeros((rows.size, 0, n))
+    return np.ascontiguousarray(np.moveaxis(np.concatenate(parts, axis=0), -1, 0))
+
+
+def _gram(blocks: list, n: int, n_cfg: int) -> np.ndarray:
+    """``K̂ = Σ_c F_cᵀ F_c`` batch-first (N, n, n); constant blocks are summed once."""
+    K_last = np.zeros((n, n, 1))
+    varying = []
+    for b in blocks:
+        if b.shape[-1] == 1:
+            K_last += (b[:, :, 0].T @ b[:, :, 0])[:, :, None]
+        else:
+            varying.append(b)
+    if not varying:
+        return np.ascontiguousarray(np.broadcast_to(K_last[:, :, 0], (n_cfg, n, n)))
+    F = np.concatenate(varying, axis=0) if len(varying) > 1 else varying[0]
+    Fb = np.ascontiguousarray(np.moveaxis(F, -1, 0))                      # (N, R_v, n)
+    K = np.matmul(np.swapaxes(Fb, 1, 2), Fb)
+    K += K_last[:, :, 0]
+    return K
+
+
+def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    r"""``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky
+    factor ``M̃ = L Lᵀ`` ((N|1, n, n); leading size 1 when the mass is the same for all configurations).
+
+    With ``factor=True`` the first item is instead the factor ``F`` (N, R, n), ``K̂ = Fᵀ F``.
+    """
+    blocks, Lc = _factor_blocks(kernel, state)
+    n_cfg, n = state.size, kernel.dof
+    if factor:
+        return _factor_rows(blocks, n, np.arange(n_cfg)), Lc
+    return _gram(blocks, n, n_cfg), Lc
 
 
 def _first(state: State) -> State:
@@ -292,7 +333,36 @@ def _first(state: State) -> State:
                    centre=state.centre[:1])
 
 
-def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver: str = "svd"):
+def _first_all(state: State) -> State:
+    """The first configuration of ``state`` (every array sliced to size 1)."""
+    return State(*(getattr(state, f)[:1] for f in state.__dataclass_fields__))
+
+
+def _singular_values(F: np.ndarray, n: int) -> np.ndarray:
+    """Singular values of a batch-first factor (N, R, n), padded with zeros to n, descending."""
+    sv = np.linalg.svd(F, compute_uv=False) if F.shape[1] else np.zeros((F.shape[0], 0))
+    p = np.zeros((F.shape[0], n))
+    m = min(n, sv.shape[1])
+    p[:, :m] = sv[:, :m]
+    return p
+
+
+def ill_conditioned(p: np.ndarray, mechanism_dof: int, tol: float = EIGH_TOL) -> np.ndarray:
+    r"""Rows whose ``eigh`` eigenpulsations may miss ``tol`` relative accuracy, shape (N,) bool.
+
+    A symmetric eigensolver errs by about ``ε ‖K̂‖ = ε p_max²`` in ``p²``, i.e. ``ε (p_max/p_min)²``
+    relative in the lowest ``p`` (measured: 0.1–0.4 of that bound); the mechanism modes (exact zeros)
+    do not count.
+    """
+    n = p.shape[1] - mechanism_dof
+    if n <= 0:
+        return np.zeros(p.shape[0], dtype=bool)
+    pmax, pmin = p[:, 0], p[:, n - 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return ~(np.finfo(float).eps * (pmax / pmin) ** 2 <= tol)
+
+
+def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver: str = "auto"):
     """Eigenpulsations (1/s) of every configuration of ``state``, descending per row, like ``modes()``.
 
     Parameters
@@ -303,11 +373,12 @@ def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver:
     vectors : bool
         Also return the mass-normalised mode shapes as platform displacements ``Δ`` (rad, m) and the
         screw mass matrices ``ηM``, for mode tracking.
-    solver : {"svd", "eigh"}
-        ``"svd"`` (default): the eigenpulsations are the singular values of the stiffness factor
-        ``F`` (``K̂ = Fᵀ F``), accurate to ``ε · p_max`` *absolutely in p* (not in p²), so the lowest
-        mode keeps ~13 digits for ``p_max/p_min`` up to 10³; ``"eigh"``: eigenvalues of ``K̂``
-        (about 1.5× faster, errors ``ε · p_max²`` in ``p²``). Shapes always come from ``eigh``.
+    solver : {"auto", "svd", "eigh"}
+        ``"eigh"``: eigenvalues of ``K̂`` (errors ``ε p_max²`` in ``p²``); ``"svd"``: singular values
+        of the factor ``F`` (``K̂ = Fᵀ F``), accurate to ``ε p_max`` absolutely in ``p``, about twice
+        the cost; ``"auto"`` (default): ``eigh``, then ``svd`` for the rows :func:`ill_conditioned`
+        flags, so every row keeps ``EIGH_TOL`` relative accuracy at nearly the cost of ``eigh``.
+        Shapes always come from ``eigh``.
 
     Returns
     -------
@@ -316,32 +387,30 @@ def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver:
     shapes : ndarray (N, 6, n), only if ``vectors``
     eta_M : ndarray (N, 6, 6), only if ``vectors``
     """
-    if solver not in ("svd", "eigh"):
-        raise ValueError(f"solver must be 'svd' or 'eigh', got {solver!r}")
+    if solver not in ("auto", "svd", "eigh"):
+        raise ValueError(f"solver must be 'auto', 'svd' or 'eigh', got {solver!r}")
     n, k = kernel.dof, kernel.mechanism_dof
+    n_cfg = state.size
+    blocks, Lc = _factor_blocks(kernel, state)
     if solver == "svd" and not vectors:
-        F, Lc = whitened_stiffness(kernel, state, factor=True)
-        sv = np.linalg.svd(F, compute_uv=False) if F.shape[1] else np.zeros((F.shape[0], 0))
-        p = np.zeros((F.shape[0], n))
-        m = min(n, sv.shape[1])
-        p[:, :m] = sv[:, :m]                                                # descending already
-        if k:
-            p[:, n - k:] = 0.0
-        return p
-    K, Lc = whitened_stiffness(kernel, state)
-    if vectors:
-        lam, psi = np.linalg.eigh(K)
+        p = _singular_values(_factor_rows(blocks, n, np.arange(n_cfg)), n)
     else:
-        lam = np.linalg.eigvalsh(K)
+        K = _gram(blocks, n, n_cfg)
+        lam = np.linalg.eigvalsh(K)             # the values of both paths: bit-identical with and without shapes
+        if vectors:
+            psi = np.linalg.eigh(K)[1]
+        if k:
+            lam[:, :k] = 0.0
+        p = np.sqrt(np.clip(lam, 0.0, None))[:, ::-1]
+        redo = np.ones(n_cfg, dtype=bool) if solver == "svd" else (
+            ill_conditioned(p, k) if solver == "auto" else np.zeros(n_cfg, dtype=bool))
+        if redo.any():
+            p[redo] = _singular_values(_factor_rows(blocks, n, np.flatnonzero(redo)), n)
     if k:
-        lam[:, :k] = 0.0
-    p = np.sqrt(np.clip(lam, 0.0, None))[:, ::-1]
+        p[:, n - k:] = 0.0
     if not vectors:
         return p
-    if solver == "svd":                             # values from the factor, shapes from eigh
-        p = eigenpulsations(kernel, state, solver="svd")
     phi = np.linalg.solve(np.swapaxes(Lc, -1, -2), psi)[:, :, ::-1]       # L⁻ᵀ ψ, descending
-    n_cfg = state.size
     s = np.broadcast_to(state.scale, (n_cfg,))
     delta = kernel.U @ phi                                                  # U q̃
     delta = np.concatenate([delta[:, :3], delta[:, 3:] * s[:, None, None]], axis=1)   # D_s U q̃
