@@ -1,56 +1,57 @@
-"""Benchmark: load + assemble + modes of the paper platform (issue 2 goal: median < 1 ms in-process).
+"""Core benchmark (run on demand: ``python benchmarks/bench_core.py``).
 
-Baselines measured in the same run: the independent frame-FE reference (tests/reference/frame_fe.py)
-on the same platform file, and a bare ``scipy.linalg.eigh`` of the already-assembled 6×6 matrices
-(the floor: what a solve alone costs).
-
-Run: python benchmarks/bench_core.py
+``vibmodel.load(file).model().modes()`` of a platform file (load, validate, assemble, eigensolve)
+against the floor measured in the same run: a bare ``scipy.linalg.eigh`` of the same assembled 6×6
+pencil ``(K, M)`` (what the solve alone costs). Goal: ≤ 15× the floor, for the paper platform
+(case iv, all elastic) and for the hexapod. Also reported: the independent frame-FE reference on the
+paper file (a second method, for scale). Interleaved rounds; best and median of each.
 """
-import os
-import statistics
-import sys
-import time
+from __future__ import annotations
 
-import numpy as np
+import argparse
+import os
+import sys
+import tempfile
+
 import scipy.linalg as sla
+from common import bench_line, interleaved, median
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 import vibmodel  # noqa: E402
-from vibmodel import config  # noqa: E402
+
+GOAL = 15.0
 
 
-def median_time(fn, repeat=400):
-    for _ in range(20):
-        fn()
-    ts = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        ts.append(time.perf_counter() - t0)
-    return statistics.median(ts)
+def measure(name: str, platform: vibmodel.Platform, directory: str, rounds: int) -> float:
+    path = os.path.join(directory, f"{name}.toml")
+    vibmodel.save(platform, path)
+    model = vibmodel.load(path).model()
+    K, M = model.stiffness, model.mass
+    tm = interleaved({"vibmodel": lambda: vibmodel.load(path).model().modes(),
+                      "eigh": lambda: sla.eigh(K, M)}, rounds, warmup=20, number={"vibmodel": 10, "eigh": 200})
+    a, b = min(tm["vibmodel"]), min(tm["eigh"])
+    med = median([x / y for x, y in zip(tm["vibmodel"], tm["eigh"])])
+    print(f"{name}: load + model + modes {a * 1e3:.3f} ms (median {median(tm['vibmodel']) * 1e3:.3f}), bare eigh "
+          f"{b * 1e6:.1f} us (median {median(tm['eigh']) * 1e6:.1f}); ratio best {a / b:.1f}, median of rounds {med:.1f}")
+    print(bench_line(f"core_{name}_vs_eigh", a, "s", b, a / b, f"load+model+modes <= {GOAL:g}x bare eigh of its pencil",
+                     a / b <= GOAL))
+    return a
 
 
-def main():
-    import rtoml
-    from reference import frame_fe
-    text = config.dumps(vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02)))
-    doc = rtoml.loads(text)
-    model = config.loads(text).model()
-    rows = [
-        ("load + assemble + modes (vibmodel)", lambda: config.loads(text).model().modes()),
-        ("  load + validate only", lambda: config.loads(text)),
-        ("  assemble + modes of a loaded Platform", lambda: config.loads(text).model().modes()),
-        ("baseline: frame FE reference, same file", lambda: frame_fe.eigenpulsations(doc)),
-        ("baseline: bare scipy eigh of assembled K, M", lambda: sla.eigh(model.stiffness, model.mass)),
-    ]
-    rows[2] = ("  validate parsed dict + assemble + modes", lambda: config.from_dict(doc).model().modes())
-    times = [(name, median_time(fn)) for name, fn in rows]
-    ref = times[0][1]
-    print(f"{'measurement':45s} {'median':>10s} {'ratio to vibmodel':>18s}")
-    for name, t in times:
-        print(f"{name:45s} {t * 1e3:8.3f} ms {t / ref:18.2f}")
-    print(f"goal: load + assemble + modes < 1 ms -> {'met' if ref < 1e-3 else 'NOT met'} ({ref * 1e3:.3f} ms)")
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--rounds", type=int, default=40)
+    args = ap.parse_args(argv)
+    with tempfile.TemporaryDirectory() as d:
+        t_paper = measure("paper", vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02)), d, args.rounds)
+        measure("hexapod", vibmodel.hexapod_platform(), d, args.rounds)
+        import rtoml
+        from reference import frame_fe
+        doc = rtoml.load(open(os.path.join(d, "paper.toml")))
+        tf = interleaved({"fe": lambda: frame_fe.eigenpulsations(doc)}, max(10, args.rounds // 4), warmup=2)
+        fe = min(tf["fe"])
+        print(f"frame-FE reference on the paper file: {fe * 1e3:.3f} ms ({fe / t_paper:.1f}x vibmodel)")
 
 
 if __name__ == "__main__":

@@ -1,11 +1,13 @@
-"""Benchmark of the batched sweep kernel (issue 6). Run on demand: ``python benchmarks/bench_sweep.py``.
+"""Sweep benchmarks (run on demand: ``python benchmarks/bench_sweep.py``).
 
-Measures, in one run on the paper platform (case iv, all elastic), diameter d1 swept:
-1. the per-configuration loop over ``Platform.model().modes()`` (baseline);
-2. the batched kernel, one thread, solver "svd" (default) and "eigh";
-3. the batched kernel on 2 threads (``ThreadPoolExecutor(2)``);
-4. peak memory of 10⁶ configurations streamed in chunks (subprocess, ``ru_maxrss``).
-Prints configurations/s and the ratios against the baseline.
+On the paper platform (case iv, all elastic), diameter d1 of chain 1 swept over 0.001–0.05 m:
+
+1. ``vibmodel.sweep`` of 20,000 values vs the floor: one batched ``numpy.linalg.eigvalsh`` of the
+   same 20,000 already-reduced (whitened) 6×6 matrices (goal: ≤ 2× the floor);
+2. accuracy of that sweep against ``Platform.model().modes()`` at 41 of its values (goal ≤ 1e-10);
+3. the sweep vs the per-configuration ``modes()`` loop, configurations per second (goal ≥ 50×);
+4. peak RSS of 10⁶ configurations streamed in chunks (subprocess, ``ru_maxrss``; goal < 2048 MiB).
+Timings are interleaved rounds; the best round of each is compared.
 """
 from __future__ import annotations
 
@@ -15,71 +17,81 @@ import resource
 import subprocess
 import sys
 import time
-from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
+from common import bench_line, interleaved, median
 
 import vibmodel
-from vibmodel.analysis.sweep import sweep
+import vibmodel.analysis.batched as bt
+from vibmodel.analysis.sweep import apply_values_state, resolve, sweep
 
 PATH = "chains[0].bars[*].section.circle"
-
-
-def rate(fn, n, repeat=3):
-    best = np.inf
-    for _ in range(repeat):
-        t = time.perf_counter()
-        fn()
-        best = min(best, time.perf_counter() - t)
-    return n / best
+D = (0.03, 0.01, 0.02)
 
 
 def memory_child(n: int) -> None:
-    base = vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02))
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    base = vibmodel.paper_platform(0.2, D)
     t = time.perf_counter()
     sw = sweep(base, PATH, np.linspace(0.001, 0.05, n), chunk_size=16384)
     el = time.perf_counter() - t
     peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    print(json.dumps({"n": n, "seconds": el, "peak_rss_mib": peak / 1024, "rss_before_mib": before / 1024,
+    print(json.dumps({"n": n, "seconds": el, "peak_rss_mib": peak / 1024,
                       "result_mib": sw.eigenpulsations.nbytes / 2**20}))
 
 
-def main(argv=None) -> dict:
+def reduced_matrices(base: vibmodel.Platform, v: np.ndarray) -> np.ndarray:
+    """The whitened reduced stiffness ``K̂`` (N, 6, 6) of every configuration: the floor's input."""
+    kernel = bt.compile_kernel(base)
+    st = apply_values_state(bt.base_state(base), kernel, resolve(base, PATH), v)
+    return np.ascontiguousarray(bt.whitened_stiffness(kernel, st)[0])
+
+
+def accuracy(base: vibmodel.Platform, v: np.ndarray) -> float:
+    sw = sweep(base, PATH, v)
+    err = 0.0
+    for i, d in enumerate(v):
+        ref = vibmodel.paper_platform(0.2, (d, D[1], D[2])).model().modes().eigenpulsations
+        err = max(err, float(np.max(np.abs(sw.eigenpulsations[i] / ref - 1))))
+    return err
+
+
+def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--n", type=int, default=200_000, help="configurations for the batched rate")
-    ap.add_argument("--n-loop", type=int, default=400, help="configurations for the modes() loop")
+    ap.add_argument("--n", type=int, default=20_000, help="configurations of the timed sweep")
+    ap.add_argument("--n-loop", type=int, default=400, help="configurations of the modes() loop")
     ap.add_argument("--n-memory", type=int, default=1_000_000)
+    ap.add_argument("--rounds", type=int, default=15)
     ap.add_argument("--memory-child", type=int, default=0, help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.memory_child:
         memory_child(args.memory_child)
-        return {}
-    base = vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02))
-    v_loop = np.linspace(0.001, 0.05, args.n_loop)
+        return
+    base = vibmodel.paper_platform(0.2, D)
     v = np.linspace(0.001, 0.05, args.n)
-    r_loop = rate(lambda: sweep(base, PATH, v_loop, method="loop"), args.n_loop, repeat=1)
-    r1 = rate(lambda: sweep(base, PATH, v), args.n)
-    import vibmodel.analysis.batched as bt
-    kernel, st = bt.compile_kernel(base), None
-    from vibmodel.analysis.sweep import apply_values_state, resolve
-    st = apply_values_state(bt.base_state(base), kernel, resolve(base, PATH), v)
-    r_eigh = rate(lambda: bt.eigenpulsations(kernel, st, solver="eigh"), args.n)
-    with ThreadPoolExecutor(2) as ex:
-        r2 = rate(lambda: sweep(base, PATH, v, executor=ex, chunk_size=8192), args.n)
+    K = reduced_matrices(base, v)
+    tm = interleaved({"sweep": lambda: sweep(base, PATH, v), "floor": lambda: np.linalg.eigvalsh(K)}, args.rounds)
+    s, f = min(tm["sweep"]), min(tm["floor"])
+    med = median([a / b for a, b in zip(tm["sweep"], tm["floor"])])
+    print(f"sweep of {args.n} values: {s * 1e3:.1f} ms (median {median(tm['sweep']) * 1e3:.1f}); floor (batched "
+          f"eigvalsh of the same reduced 6x6 matrices) {f * 1e3:.1f} ms (median {median(tm['floor']) * 1e3:.1f}); "
+          f"ratio best {s / f:.2f}, median of rounds {med:.2f}")
+    print(bench_line("sweep_20k_vs_floor", s, "s", f, s / f, "sweep <= 2x batched eigvalsh floor", s / f <= 2))
+    err = accuracy(base, np.linspace(0.001, 0.05, 41))
+    print(bench_line("sweep_accuracy_vs_modes", err, "rel", 1e-10, err / 1e-10, "max relative error vs modes() <= 1e-10",
+                     err <= 1e-10))
+    v_loop = np.linspace(0.001, 0.05, args.n_loop)
+    tl = interleaved({"loop": lambda: sweep(base, PATH, v_loop, method="loop")}, 1, warmup=0)
+    r_loop, r_sweep = args.n_loop / min(tl["loop"]), args.n / s
+    print(f"modes() loop {r_loop:,.0f} configurations/s, sweep {r_sweep:,.0f}/s")
+    print(bench_line("sweep_vs_modes_loop", r_sweep, "configs/s", r_loop, r_sweep / r_loop,
+                     "sweep >= 50x the per-configuration modes() loop", r_sweep / r_loop >= 50))
     child = subprocess.run([sys.executable, __file__, "--memory-child", str(args.n_memory)],
                            capture_output=True, text=True, check=True)
     mem = json.loads(child.stdout.strip().splitlines()[-1])
-    out = {"loop_modes_per_s": r_loop, "batched_1thread_per_s": r1, "batched_eigh_1thread_per_s": r_eigh,
-           "batched_2threads_per_s": r2, "speedup_1thread": r1 / r_loop, "speedup_2threads": r2 / r_loop,
-           "memory": mem}
-    print(f"per-configuration modes() loop : {r_loop:12,.0f} configurations/s (baseline)")
-    print(f"batched, 1 thread, svd         : {r1:12,.0f} configurations/s  ({r1 / r_loop:,.0f}x)")
-    print(f"batched, 1 thread, eigh        : {r_eigh:12,.0f} configurations/s  ({r_eigh / r_loop:,.0f}x, kernel only)")
-    print(f"batched, 2 threads, svd        : {r2:12,.0f} configurations/s  ({r2 / r_loop:,.0f}x)   goal >= 1e5/s, >= 50x")
-    print(f"1e6 streamed: {mem['seconds']:.1f} s, peak RSS {mem['peak_rss_mib']:.0f} MiB (goal < 2048 MiB; "
-          f"result array {mem['result_mib']:.0f} MiB)")
-    return out
+    print(f"1e6 streamed: {mem['seconds']:.1f} s, peak RSS {mem['peak_rss_mib']:.0f} MiB "
+          f"(result array {mem['result_mib']:.0f} MiB)")
+    print(bench_line("sweep_1e6_peak_rss", mem["peak_rss_mib"], "MiB", 2048, mem["peak_rss_mib"] / 2048,
+                     "peak RSS of 1e6 streamed configurations < 2048 MiB", mem["peak_rss_mib"] < 2048))
 
 
 if __name__ == "__main__":
