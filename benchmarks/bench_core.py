@@ -31,7 +31,7 @@ def measure(name: str, platform: vibmodel.Platform, directory: str, rounds: int)
     tm = interleaved({"vibmodel": lambda: vibmodel.load(path).model().modes(),
                       "eigh": lambda: sla.eigh(K, M)}, rounds, warmup=20, number={"vibmodel": 10, "eigh": 200})
     a, b = min(tm["vibmodel"]), min(tm["eigh"])
-    med = median([x / y for x, y in zip(tm["vibmodel"], tm["eigh"])])
+    med = median([x / y for x, y in zip(tm["vibmodel"], tm["eigh"], strict=True)])
     print(f"{name}: load + model + modes {a * 1e3:.3f} ms (median {median(tm['vibmodel']) * 1e3:.3f}), bare eigh "
           f"{b * 1e6:.1f} us (median {median(tm['eigh']) * 1e6:.1f}); ratio best {a / b:.1f}, median of rounds {med:.1f}")
     print(bench_line(f"core_{name}_vs_eigh", a, "s", b, a / b, f"load+model+modes <= {GOAL:g}x bare eigh of its pencil",

@@ -35,7 +35,7 @@ def main(argv: list[str] | None = None) -> None:
     tm = interleaved({"closed form": lambda: closed_form(model, pc.loads, t, modal=ms),
                       "forced_response": lambda: simulate(model, pc.loads, t)}, args.rounds, warmup=0)
     cf, fr = min(tm["closed form"]), min(tm["forced_response"])
-    med = median([b / a for a, b in zip(tm["closed form"], tm["forced_response"])])
+    med = median([b / a for a, b in zip(tm["closed form"], tm["forced_response"], strict=True)])
     print(f"response {args.points:.0e} points: closed form {cf:.3f} s (median {median(tm['closed form']):.3f}), "
           f"forced_response {fr:.3f} s (median {median(tm['forced_response']):.3f}); "
           f"speedup best {fr / cf:.1f}x, median of rounds {med:.1f}x")

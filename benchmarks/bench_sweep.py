@@ -71,7 +71,7 @@ def main(argv: list[str] | None = None) -> None:
     K = reduced_matrices(base, v)
     tm = interleaved({"sweep": lambda: sweep(base, PATH, v), "floor": lambda: np.linalg.eigvalsh(K)}, args.rounds)
     s, f = min(tm["sweep"]), min(tm["floor"])
-    med = median([a / b for a, b in zip(tm["sweep"], tm["floor"])])
+    med = median([a / b for a, b in zip(tm["sweep"], tm["floor"], strict=True)])
     print(f"sweep of {args.n} values: {s * 1e3:.1f} ms (median {median(tm['sweep']) * 1e3:.1f}); floor (batched "
           f"eigvalsh of the same reduced 6x6 matrices) {f * 1e3:.1f} ms (median {median(tm['floor']) * 1e3:.1f}); "
           f"ratio best {s / f:.2f}, median of rounds {med:.2f}")
