@@ -12,8 +12,8 @@ import numpy as np
 
 from vibmodel.analysis.frequency import frequency_response
 from vibmodel.analysis.response import closed_form, modal_system, simulate
-from vibmodel.loads import paper_case
-from vibmodel.statespace import statespace
+from vibmodel.presets.paper import paper_case
+from vibmodel.system import statespace
 
 
 def best(f, n=3):

@@ -48,7 +48,8 @@ from vibmodel.errors import InputError
 from vibmodel.mechanics.chains import scaling, span_basis
 from vibmodel.mechanics.platform import DELTA_LABELS, Model
 from vibmodel.mechanics.screws import ETA, skew
-from vibmodel.statespace import PointLoad, PointOutput, damping_matrix, input_matrix, paper_point_loads
+from vibmodel.system import PointLoad, PointOutput, damping_matrix, input_matrix
+from vibmodel.presets.paper import paper_point_loads
 
 from .actuators import JointActuator, PointActuator, joint_column, paper_point_actuators, prismatic_actuators
 

@@ -7,7 +7,7 @@ import sys
 from pathlib import Path
 
 from vibmodel.commands.fmu_cmd import build_platform_fmu, plot_result, simulate_fmu_loads, write_csv
-from vibmodel.loads import paper_case
+from vibmodel.presets.paper import paper_case
 
 
 def main(out="out/fmu_cases", t_end=1.0, step=1e-3):

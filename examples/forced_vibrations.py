@@ -16,7 +16,7 @@ import numpy as np  # noqa: E402
 
 from vibmodel.analysis.response import closed_form  # noqa: E402
 from vibmodel.io import atomic_write_bytes  # noqa: E402
-from vibmodel.loads import paper_case  # noqa: E402
+from vibmodel.presets.paper import paper_case  # noqa: E402
 
 
 def main(argv=None):

@@ -9,7 +9,7 @@ import numpy as np
 
 import vibmodel
 from vibmodel.analysis.montecarlo import LogNormal, Uniform, monte_carlo
-from vibmodel.analysis.sweep import paper_figure
+from vibmodel.presets.paper import paper_figure
 from vibmodel.commands.sweep import write_figure, write_sweep
 
 

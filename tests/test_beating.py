@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from vibmodel.errors import InputError
-from vibmodel.loads import InputLoad, Loads, Sinusoid, paper_case
+from vibmodel.system import InputLoad, Loads, Sinusoid
+from vibmodel.presets.paper import paper_case
 from vibmodel.analysis.beating import compare, detect_beats, predict_beats
 from vibmodel.analysis.response import closed_form
 

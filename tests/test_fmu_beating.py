@@ -8,7 +8,7 @@ import pytest
 
 from vibmodel.analysis.beating import compare, detect_beats, predict_beats
 from vibmodel.commands.fmu_cmd import build_platform_fmu, simulate_fmu_loads
-from vibmodel.loads import paper_case
+from vibmodel.presets.paper import paper_case
 
 
 @pytest.mark.timeout(300)

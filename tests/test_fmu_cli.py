@@ -9,8 +9,9 @@ import pytest
 from scipy.linalg import expm
 
 import vibmodel
-from vibmodel.loads import paper_case
-from vibmodel.statespace import paper_point_loads, statespace
+from vibmodel.presets.paper import paper_case
+from vibmodel.system import statespace
+from vibmodel.presets.paper import paper_point_loads
 
 
 def run(*args):

@@ -7,10 +7,11 @@ import pytest
 
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
-from vibmodel.loads import paper_case
+from vibmodel.presets.paper import paper_case
 from vibmodel.mechanics.screws import ETA
 from vibmodel.analysis.frequency import frequency_response, resonances
-from vibmodel.statespace import paper_point_loads, statespace
+from vibmodel.system import statespace
+from vibmodel.presets.paper import paper_point_loads
 
 
 def grid_spanning(p):

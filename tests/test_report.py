@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from vibmodel.cli import main
-from vibmodel.loads import paper_case
+from vibmodel.presets.paper import paper_case
 from vibmodel.report import build_report, render_html
 from vibmodel.report.html import SECTIONS
 

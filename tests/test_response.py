@@ -14,10 +14,11 @@ import scipy.integrate as si
 
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
-from vibmodel.loads import InputLoad, Loads, Sinusoid, paper_case, paper_loads
+from vibmodel.system import InputLoad, Loads, Sinusoid
+from vibmodel.presets.paper import paper_case, paper_loads
 from vibmodel.mechanics.platform import Platform
 from vibmodel.analysis.response import closed_form, modal_system, phi1, phi2, simulate
-from vibmodel.statespace import statespace
+from vibmodel.system import statespace
 
 
 def rel_err(a, b):
@@ -261,7 +262,7 @@ def test_paper_loads_eq29():
     assert np.allclose(u[1], 2 * (1 + np.sin(w * t)))
     assert np.allclose(u[2], 3 * (1 + 2 * np.sin(w * t)))
     # the wrench at O of the paper's eq. 27 for case 1 (l = 0.2)
-    from vibmodel.statespace import input_matrix
+    from vibmodel.system import input_matrix
     Bw, names, _ = input_matrix(None, list(paper_case(1).loads.point_loads))
     F1, F2, F3 = 1.0, 2.0, 3.0
     l = 0.2

@@ -16,9 +16,9 @@ import pytest
 import vibmodel
 from vibmodel import InputError, hexapod_platform, paper_platform
 from vibmodel.analysis.montecarlo import BLOCK, LogNormal, Normal, Uniform, monte_carlo
-from vibmodel.analysis.sweep import paper_figure, parse_range, sweep
+from vibmodel.analysis.sweep import parse_range, sweep
 from vibmodel.cli import main
-from vibmodel.presets.paper import PUBLISHED
+from vibmodel.presets.paper import PUBLISHED, paper_figure
 
 RTOL = 1e-10
 L0, D0 = 0.2, (0.03, 0.01, 0.02)

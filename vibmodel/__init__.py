@@ -16,11 +16,8 @@ from .mechanics.chains import Chain
 from .mechanics.joints import Joint
 from .mechanics.platform import Model, Platform
 from .presets.hexapod import hexapod_platform
-from .presets.paper import paper_platform
-
-# Bound eagerly: importing the submodule ``vibmodel.statespace`` would otherwise shadow the function
-# (statespace.py imports python-control only when a system is built).
-from .statespace import PointLoad, PointOutput, statespace  # noqa: E402
+from .presets.paper import paper_loads, paper_platform
+from .system import Loads, PointLoad, PointOutput, statespace
 
 _LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
 
@@ -32,8 +29,8 @@ def __getattr__(name):
     raise AttributeError(f"module 'vibmodel' has no attribute {name!r}")
 
 __all__ = [
-    "load", "loads", "dumps", "save", "paper_platform", "hexapod_platform", "statespace", "PointLoad",
-    "PointOutput", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
+    "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "hexapod_platform", "statespace", "PointLoad",
+    "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
     "InputError", "MechanismError", "LockedError", "VibmodelError",
 ]
 __version__ = "0.1.0"

@@ -19,6 +19,7 @@ import numpy as np
 from scipy import optimize
 
 from ..errors import InputError
+from ..system import signal_units
 from .response import ModalSystem, modal_system
 
 #: participation below which a mode is not listed for an input/output pair
@@ -137,7 +138,7 @@ def frequency_response(model, omega=None, inputs="wrench", outputs=("displacemen
     model : Model
     omega : array_like, optional
         Pulsations (1/s); default :func:`default_grid`.
-    inputs, outputs, damping, points : see :func:`vibmodel.statespace.statespace`
+    inputs, outputs, damping, points : see :func:`vibmodel.system.statespace`
     modal : ModalSystem, optional
         Precomputed modal form.
 
@@ -147,9 +148,8 @@ def frequency_response(model, omega=None, inputs="wrench", outputs=("displacemen
     """
     ms = modal if modal is not None else modal_system(model, inputs, outputs, damping, points)
     w = default_grid(ms.p) if omega is None else check_grid(omega)
-    from .response import _units_of
     return FrequencyResponse(w, frf_matrix(ms, w), ms.input_names, ms.output_names, ms.p.copy(),
-                             _units_of(model, ms.sys) if model is not None else {})
+                             signal_units(model, ms.sys) if model is not None else {})
 
 
 def bode_plot(fr: FrequencyResponse, pairs=None, axes=None, title: Optional[str] = None):
@@ -323,7 +323,7 @@ def resonances(model, inputs="wrench", outputs=("displacement",), damping=None, 
     Parameters
     ----------
     model : Model
-    inputs, outputs, damping, points : see :func:`vibmodel.statespace.statespace`
+    inputs, outputs, damping, points : see :func:`vibmodel.system.statespace`
     loads : Loads, optional
         Forcing pulsations for the margin table (``inputs`` default to ``loads.system_inputs()``).
     pairs : sequence of (input, output), optional

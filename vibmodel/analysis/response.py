@@ -26,6 +26,8 @@ from typing import Optional, Sequence
 import numpy as np
 
 from ..errors import InputError
+from ..mechanics.screws import ETA
+from ..system import input_matrix, modal_damping, signal_units, statespace
 
 #: |s − λ|·t_max below which the cancellation-free φ₁ form is used for a (mode, frequency) pair
 NEAR_RESONANCE = 1.0
@@ -114,35 +116,16 @@ def _index(names, available, path) -> list:
     return out
 
 
-def modal_damping(model, damping, p) -> np.ndarray:
-    """Modal damping coefficients ``c_k`` (1/s) of a classical damping description (see statespace)."""
-    from ..statespace import parse_damping
-    d = parse_damping(damping)
-    n = p.size
-    if d.kind == "none":
-        return np.zeros(n)
-    if d.kind == "rayleigh":
-        return d.alpha + d.beta * p**2
-    z = np.asarray(d.zeta, dtype=float)
-    if z.size == 1:
-        z = np.full(n, z[0])
-    if z.size != n:
-        raise InputError("damping.zeta", f"needs 1 or {n} values (one per mode), got {z.size}")
-    return 2 * z * p
-
-
 def modal_system(model, inputs="wrench", outputs=("displacement",), damping=None, points=()) -> ModalSystem:
     """The :class:`ModalSystem` of ``statespace(model, inputs, outputs, damping, points)``.
 
-    Parameters are those of :func:`vibmodel.statespace.statespace`.
+    Parameters are those of :func:`vibmodel.system.statespace`.
     """
-    from ..mechanics.screws import ETA
-    from ..statespace import input_matrix, statespace
     sys = statespace(model, inputs=inputs, outputs=outputs, damping=damping, points=points)
     md = model.modes()
     n = model.dof
     p = np.asarray(md.eigenpulsations, dtype=float)
-    c = modal_damping(model, damping, p)
+    c = modal_damping(damping, p)
     Bw, _, _ = input_matrix(model, inputs)
     G = model.U.T @ ETA @ Bw
     C = np.asarray(sys.C)
@@ -231,7 +214,7 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
     Parameters
     ----------
     ms : ModalSystem
-    loads : vibmodel.loads.Loads
+    loads : vibmodel.system.Loads
     t : array_like
         Times ≥ 0, s (any grid, any order).
     eta0, deta0 : array_like, optional
@@ -435,11 +418,6 @@ class Response:
         return axes
 
 
-def _units_of(model, sys) -> dict:
-    from ..statespace import signal_units
-    return signal_units(model, sys)
-
-
 def _initial_modal(ms: ModalSystem, x0):
     if x0 is None:
         return None, None
@@ -457,11 +435,11 @@ def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=Non
     Parameters
     ----------
     model : Model
-    loads : vibmodel.loads.Loads
+    loads : vibmodel.system.Loads
         Constants and sinusoids per input (eq. 29).
     t : array_like
         Times ≥ 0 (s); any grid.
-    outputs, damping, points : see :func:`vibmodel.statespace.statespace`
+    outputs, damping, points : see :func:`vibmodel.system.statespace`
     x0 : array_like, optional
         Initial state ``[q; q̇]`` at ``t = 0`` (default: rest).
     inputs : "wrench" or sequence of PointLoad, optional
@@ -488,7 +466,7 @@ def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=Non
     if np.any(ms.D):
         y = y + ms.D @ loads.evaluate(t, ms.input_names)
     states = np.vstack([q, qd]) if qd is not None else None
-    return Response(t, y, ms.output_names, _units_of(model, ms.sys), states, "closed form", loads,
+    return Response(t, y, ms.output_names, signal_units(model, ms.sys), states, "closed form", loads,
                     ms.situation, ms.reading)
 
 
@@ -498,8 +476,7 @@ def simulate(model, loads, t, outputs=("displacement",), damping=None, x0=None, 
     ``t`` must be an equally spaced grid starting at 0; the error with respect to the exact response
     is that of the piecewise-linear interpolation of the inputs, ``O(ω² h²)``.
     """
-    import control
-    from ..statespace import statespace
+    import control  # deliberately lazy: python-control takes ~1 s to import (docs/architecture.md)
     sys = statespace(model, inputs=loads.system_inputs() if inputs is None else inputs, outputs=outputs,
                      damping=damping, points=points)
     t = np.asarray(t, dtype=float).ravel()
@@ -509,5 +486,5 @@ def simulate(model, loads, t, outputs=("displacement",), damping=None, x0=None, 
     u = loads.evaluate(t, sys.input_labels)
     res = control.forced_response(sys, T=t, U=u, X0=X0)
     return Response(np.asarray(res.time), np.asarray(res.outputs).reshape(sys.noutputs, -1),
-                    tuple(sys.output_labels), _units_of(model, sys), np.asarray(res.states), "forced_response",
+                    tuple(sys.output_labels), signal_units(model, sys), np.asarray(res.states), "forced_response",
                     loads, model.situation, model.platform.reading)

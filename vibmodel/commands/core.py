@@ -35,7 +35,7 @@ def load_platform(spec: str, reading=None):
     if case in PUBLISHED:
         l, d = PUBLISHED[case]["l"], PUBLISHED[case]["d"]
     elif case.isdigit():
-        from ..loads import paper_case
+        from ..presets.paper import paper_case
         pc = paper_case(case)
         l, d = pc.l, pc.d
     else:

@@ -11,16 +11,6 @@ from ..errors import InputError
 from ..mechanics.platform import DELTA_LABELS, WRENCH_LABELS
 
 
-def platform_point_loads(platform):
-    """The paper's point loads generalised to any platform with ≥ 3 chains (eq. 27):
-    ``F1`` along X at chain 1's body point, ``F2`` along Y at chain 2's, ``F3`` along Z at chain 3's."""
-    from ..statespace import PointLoad
-    if len(platform.chains) < 3:
-        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
-    dirs = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
-    return tuple(PointLoad(f"F{i + 1}", tuple(platform.chains[i].bars[0].start), dirs[i]) for i in range(3))
-
-
 def signal_descriptions(sys_) -> dict:
     """Human descriptions of the standard signals (they travel into the FMU's model description)."""
     words = {"theta": "rotation about", "delta": "displacement along"}
@@ -44,8 +34,9 @@ def build_platform_fmu(platform, path, fmi_version=2, damping=None, inputs="wren
     """Platform → state space → FMU at ``path`` (validated by fmpy); returns ``(path, sys)``."""
     import fmu
     from fmpy.validation import validate_fmu
-    from ..statespace import signal_units, statespace
+    from ..system import signal_units, statespace
     model = platform.model()
+    from ..presets.paper import platform_point_loads
     ins = platform_point_loads(platform) if inputs == "paper-points" else inputs
     sys_ = statespace(model, inputs=ins, outputs=outputs, damping=damping)
     path = fmu.export(sys_, path, fmi_version=fmi_version, model_name=f"vibmodel {platform.name}",
@@ -144,7 +135,7 @@ def _cmd_fmu(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from ..loads import parse_loads_spec
+    from ..presets.paper import parse_loads_spec
     if not Path(args.fmu).is_file():
         raise InputError("FMU", f"file not found: {args.fmu}")
     case = parse_loads_spec(args.loads)
@@ -180,7 +171,7 @@ def step_fmu(out: Path, log) -> dict:
     """Demo stage: build the paper platform's FMUs (FMI 2 and 3), co-simulate load case 1 in fmpy,
     and compare with the exact ZOH recursion of the same state space with the same sampled inputs."""
     from scipy.linalg import expm
-    from ..loads import paper_case
+    from ..presets.paper import paper_case
     from ..presets.paper import paper_platform
     case = paper_case(1)
     plat = paper_platform(case.l, case.d)

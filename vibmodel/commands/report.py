@@ -23,7 +23,7 @@ def register(sub) -> None:
 
 def _cmd(args) -> int:
     from ..errors import InputError
-    from ..loads import parse_loads_spec
+    from ..presets.paper import parse_loads_spec
     from ..report import build_report, write_report
     for name, v in (("--t-end", args.t_end), ("--beat-window", args.beat_window)):
         if not np.isfinite(v) or v <= 0:

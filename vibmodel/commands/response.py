@@ -49,7 +49,7 @@ def register(sub) -> None:
 
 def _cmd(args) -> int:
     from ..analysis.response import closed_form
-    from ..loads import parse_loads_spec
+    from ..presets.paper import parse_loads_spec
     if not np.isfinite(args.t_end) or args.t_end <= 0:
         raise InputError("--t-end", f"must be > 0, got {args.t_end}")
     if args.points < 2:

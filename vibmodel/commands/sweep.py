@@ -107,7 +107,8 @@ def _param_spec(items):
 
 
 def _cmd_sweep(args) -> int:
-    from ..analysis.sweep import FIGURES, paper_figure, parse_range, sweep
+    from ..analysis.sweep import parse_range, sweep
+    from ..presets.paper import FIGURES, paper_figure
     out = Path(args.output)
     if args.figure is not None:
         if args.file or args.param or args.values:
@@ -175,7 +176,7 @@ def register(sub) -> None:
 
 def step_sweeps(out: Path, log) -> dict:
     """Demo stage: the paper's Figure 7 (diameter sweep), consistent reading, into ``out/sweeps``."""
-    from ..analysis.sweep import paper_figure
+    from ..presets.paper import paper_figure
     t0 = time.perf_counter()
     study = paper_figure(7, "consistent", points=120)
     files = write_figure(study, Path(out) / "sweeps", "figure7_consistent")

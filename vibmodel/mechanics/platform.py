@@ -14,13 +14,13 @@ import numpy as np
 
 from ..errors import LockedError
 from .body import Body
-from .chains import RANK_TOL, Chain, scaling, span_basis
-from .screws import ETA, screw_transform, screw_transform_inverse
+from .chains import RANK_TOL, Chain, scaling
+from .modes import Modes, modes
+from .screws import DELTA_LABELS, DELTA_UNITS, ETA, WRENCH_LABELS, WRENCH_UNITS, screw_transform, screw_transform_inverse
+from .statics import StaticResult, static
 
-DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
-DELTA_UNITS = ("rad", "rad", "rad", "m", "m", "m")
-WRENCH_LABELS = ("F_X", "F_Y", "F_Z", "M_X", "M_Y", "M_Z")
-WRENCH_UNITS = ("N", "N", "N", "N.m", "N.m", "N.m")
+__all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
+           "WRENCH_LABELS", "WRENCH_UNITS"]
 
 
 @dataclass(frozen=True)
@@ -131,14 +131,12 @@ class Model:
         """``U_rᵀ η F`` for a wrench ``F = [F; M]`` at O (N, N·m) — eqs. (23), (25)."""
         return self.U.T @ (ETA @ np.asarray(wrench, dtype=float))
 
-    def modes(self, **kwargs):
-        """Eigenpulsations and mode shapes; see :func:`vibmodel.analysis.modes.modes`."""
-        from ..analysis.modes import modes
+    def modes(self, **kwargs) -> Modes:
+        """Eigenpulsations and mode shapes; see :func:`vibmodel.mechanics.modes.modes`."""
         return modes(self, **kwargs)
 
-    def static(self, wrench):
-        """Static response to a wrench at O; see :func:`vibmodel.analysis.statics.static`."""
-        from ..analysis.statics import static
+    def static(self, wrench) -> StaticResult:
+        """Static response to a wrench at O; see :func:`vibmodel.mechanics.statics.static`."""
         return static(self, wrench)
 
     def dynamic_matrix(self) -> np.ndarray:

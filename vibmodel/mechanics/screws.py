@@ -14,6 +14,12 @@ import math
 
 import numpy as np
 
+#: names and SI units of the components of a displacement screw (rotation first) and of a wrench (force first)
+DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
+DELTA_UNITS = ("rad", "rad", "rad", "m", "m", "m")
+WRENCH_LABELS = ("F_X", "F_Y", "F_Z", "M_X", "M_Y", "M_Z")
+WRENCH_UNITS = ("N", "N", "N", "N.m", "N.m", "N.m")
+
 ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
 ETA.setflags(write=False)
 

@@ -14,7 +14,7 @@ def beating_table(readings=("consistent", "published"), window: float = 60.0) ->
     """
     from ..analysis.beating import compare, detect_beats, predict_beats
     from ..analysis.response import closed_form
-    from ..loads import paper_case
+    from ..presets.paper import paper_case
     rows = []
     lines = ["| case | l (m) | d (m) | situation | reading | beats? | outputs | beat periods (s) | pairs ω₁/ω₂ (1/s) | detected agrees |",
              "|---|---|---|---|---|---|---|---|---|---|"]

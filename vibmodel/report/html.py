@@ -63,7 +63,8 @@ def build_report(platform, case=None, damping=None, t_end: float = 1.0, beat_win
     from ..analysis.beating import compare, detect_beats, predict_beats
     from ..analysis.frequency import frequency_response, resonances
     from ..analysis.response import closed_form, modal_system
-    from ..loads import Loads, paper_case
+    from ..system import Loads
+    from ..presets.paper import paper_case
     say = progress or (lambda msg: None)
     if case is None:
         case = paper_case(1)
@@ -197,7 +198,7 @@ def step_report(out, log) -> dict:
     published reading's report is written alongside) and the seven-case beating table."""
     from pathlib import Path
     from ..io import atomic_write_json, atomic_write_text
-    from ..loads import paper_case
+    from ..presets.paper import paper_case
     from .beating_table import beating_table
     out = Path(out)
     pc = paper_case(1)

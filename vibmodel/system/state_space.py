@@ -10,15 +10,19 @@ with ``M⁻¹`` applied by Cholesky solves. ``B_w`` maps the inputs to the wrenc
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional, Sequence
+from typing import TYPE_CHECKING, Optional, Sequence
 
 import numpy as np
 import scipy.linalg as sla
 
-from .errors import InputError
-from .mechanics.platform import DELTA_LABELS, DELTA_UNITS, WRENCH_LABELS, WRENCH_UNITS, Model
-from .mechanics.chains import signal_name
-from .mechanics.screws import ETA, point_wrench, skew, unit
+from ..errors import InputError
+from ..mechanics.chains import signal_name
+from ..mechanics.platform import Model
+from ..mechanics.screws import DELTA_LABELS, DELTA_UNITS, ETA, WRENCH_LABELS, WRENCH_UNITS, point_wrench, skew, unit
+from .damping import damping_matrix
+
+if TYPE_CHECKING:
+    import control
 
 OUTPUT_GROUPS = ("displacement", "rate", "acceleration", "coordinates", "joints", "chain_wrenches")
 
@@ -55,86 +59,6 @@ class PointOutput:
 
     name: str
     point: tuple
-
-
-@dataclass(frozen=True)
-class Damping:
-    """Viscous damping description.
-
-    Attributes
-    ----------
-    kind : {"none", "modal", "rayleigh"}
-    zeta : tuple
-        Modal damping ratios (one value for all modes, or one per mode, descending order).
-    alpha, beta : float
-        Rayleigh coefficients: ``C = α M + β K`` (1/s and s).
-    """
-
-    kind: str = "none"
-    zeta: tuple = ()
-    alpha: float = 0.0
-    beta: float = 0.0
-
-
-def paper_point_loads(l: float) -> tuple:
-    """The paper's three point loads (eq. 27): ``F1`` along X at A1, ``F2`` along Y at A2, ``F3`` along Z at A3."""
-    from .presets.paper import paper_points
-    pts = paper_points(l)
-    return (
-        PointLoad("F1", tuple(pts[0][0]), (1.0, 0.0, 0.0)),
-        PointLoad("F2", tuple(pts[1][0]), (0.0, 1.0, 0.0)),
-        PointLoad("F3", tuple(pts[2][0]), (0.0, 0.0, 1.0)),
-    )
-
-
-def parse_damping(damping) -> Damping:
-    """Normalise ``damping``: ``None``, a float ζ, a sequence of ζ, ``("rayleigh", α, β)``, a dict or a Damping."""
-    if damping is None:
-        return Damping()
-    if isinstance(damping, Damping):
-        d = damping
-    elif isinstance(damping, dict):
-        if "alpha" in damping or "beta" in damping:
-            d = Damping("rayleigh", (), float(damping.get("alpha", 0.0)), float(damping.get("beta", 0.0)))
-        else:
-            z = np.atleast_1d(np.asarray(damping.get("zeta", 0.0), dtype=float))
-            d = Damping("modal", tuple(z))
-    elif isinstance(damping, tuple) and len(damping) == 3 and damping[0] == "rayleigh":
-        d = Damping("rayleigh", (), float(damping[1]), float(damping[2]))
-    else:
-        z = np.atleast_1d(np.asarray(damping, dtype=float))
-        d = Damping("modal", tuple(float(v) for v in z))
-    for i, z in enumerate(d.zeta):
-        if not np.isfinite(z) or z < 0:
-            raise InputError(f"damping.zeta[{i}]", f"must be finite and >= 0, got {z}")
-    for name in ("alpha", "beta"):
-        v = getattr(d, name)
-        if not np.isfinite(v) or v < 0:
-            raise InputError(f"damping.{name}", f"must be finite and >= 0, got {v}")
-    return d
-
-
-def damping_matrix(model: Model, damping) -> np.ndarray:
-    r"""Symmetric damping matrix ``C`` in the generalised coordinates.
-
-    Modal: ``C = M Φ diag(2 ζ_k p_k) Φᵀ M`` with mass-normalised ``Φ`` (so mode k has ratio ζ_k);
-    Rayleigh: ``C = α M + β K``.
-    """
-    d = parse_damping(damping)
-    n = model.dof
-    if d.kind == "none":
-        return np.zeros((n, n))
-    if d.kind == "rayleigh":
-        return d.alpha * model.mass + d.beta * model.stiffness
-    md = model.modes()
-    z = np.asarray(d.zeta, dtype=float)
-    if z.size == 1:
-        z = np.full(n, z[0])
-    if z.size != n:
-        raise InputError("damping.zeta", f"needs 1 or {n} values (one per mode), got {z.size}")
-    MPhi = model.mass @ md.shapes
-    C = MPhi @ np.diag(2 * z * md.eigenpulsations) @ MPhi.T
-    return 0.5 * (C + C.T)
 
 
 def input_matrix(model: Model, inputs) -> tuple[np.ndarray, list[str], list[str]]:
@@ -242,7 +166,7 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
     if len(set(names)) != len(names):
         raise InputError("outputs", "duplicate output names; check point names")
     states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates]
-    import control  # deferred: python-control takes ~1 s to import
+    import control  # deliberately lazy: python-control takes ~1 s to import (docs/architecture.md)
     return control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=in_names, outputs=names,
                       states=states, name=signal_name(model.platform.name))
 

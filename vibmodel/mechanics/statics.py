@@ -2,14 +2,16 @@ r"""Statics (eqs. 20–22): ``K_r q = U_rᵀ η F``, ``Δ = U_r q``; chain wrenc
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import TYPE_CHECKING, Optional
 
 import numpy as np
 import scipy.linalg as sla
 
 from ..errors import InputError, MechanismError
-from ..mechanics.platform import DELTA_LABELS, Model
-from ..mechanics.screws import ETA
+from .screws import DELTA_LABELS, ETA
+
+if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
+    from .platform import Model
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,107 @@
+r"""Viscous damping of the model: modal ratios ζ_k or Rayleigh ``C = α M + β K``.
+
+Both are classical (they keep the undamped modes), so the modal coefficients ``c_k`` of
+:func:`modal_damping` and the matrix of :func:`damping_matrix` describe the same damping.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..errors import InputError
+from ..mechanics.platform import Model
+
+
+@dataclass(frozen=True)
+class Damping:
+    """Viscous damping description.
+
+    Attributes
+    ----------
+    kind : {"none", "modal", "rayleigh"}
+    zeta : tuple
+        Modal damping ratios (one value for all modes, or one per mode, descending order).
+    alpha, beta : float
+        Rayleigh coefficients: ``C = α M + β K`` (1/s and s).
+    """
+
+    kind: str = "none"
+    zeta: tuple = ()
+    alpha: float = 0.0
+    beta: float = 0.0
+
+
+def parse_damping(damping) -> Damping:
+    """Normalise ``damping``: ``None``, a float ζ, a sequence of ζ, ``("rayleigh", α, β)``, a dict or a Damping."""
+    if damping is None:
+        return Damping()
+    if isinstance(damping, Damping):
+        d = damping
+    elif isinstance(damping, dict):
+        if "alpha" in damping or "beta" in damping:
+            d = Damping("rayleigh", (), float(damping.get("alpha", 0.0)), float(damping.get("beta", 0.0)))
+        else:
+            z = np.atleast_1d(np.asarray(damping.get("zeta", 0.0), dtype=float))
+            d = Damping("modal", tuple(z))
+    elif isinstance(damping, tuple) and len(damping) == 3 and damping[0] == "rayleigh":
+        d = Damping("rayleigh", (), float(damping[1]), float(damping[2]))
+    else:
+        z = np.atleast_1d(np.asarray(damping, dtype=float))
+        d = Damping("modal", tuple(float(v) for v in z))
+    for i, z in enumerate(d.zeta):
+        if not np.isfinite(z) or z < 0:
+            raise InputError(f"damping.zeta[{i}]", f"must be finite and >= 0, got {z}")
+    for name in ("alpha", "beta"):
+        v = getattr(d, name)
+        if not np.isfinite(v) or v < 0:
+            raise InputError(f"damping.{name}", f"must be finite and >= 0, got {v}")
+    return d
+
+
+def damping_matrix(model: Model, damping) -> np.ndarray:
+    r"""Symmetric damping matrix ``C`` in the generalised coordinates.
+
+    Modal: ``C = M Φ diag(2 ζ_k p_k) Φᵀ M`` with mass-normalised ``Φ`` (so mode k has ratio ζ_k);
+    Rayleigh: ``C = α M + β K``.
+    """
+    d = parse_damping(damping)
+    n = model.dof
+    if d.kind == "none":
+        return np.zeros((n, n))
+    if d.kind == "rayleigh":
+        return d.alpha * model.mass + d.beta * model.stiffness
+    md = model.modes()
+    z = modal_ratios(d, n)
+    MPhi = model.mass @ md.shapes
+    C = MPhi @ np.diag(2 * z * md.eigenpulsations) @ MPhi.T
+    return 0.5 * (C + C.T)
+
+
+def modal_damping(damping, p: np.ndarray) -> np.ndarray:
+    """Modal damping coefficients ``c_k`` (1/s) of ``η̈_k + c_k η̇_k + p_k² η_k``: ``2 ζ_k p_k`` or ``α + β p_k²``.
+
+    Parameters
+    ----------
+    damping : None, float, sequence, dict or Damping
+        As :func:`parse_damping` accepts.
+    p : ndarray (n,)
+        Eigenpulsations, 1/s.
+    """
+    d = parse_damping(damping)
+    n = p.size
+    if d.kind == "none":
+        return np.zeros(n)
+    if d.kind == "rayleigh":
+        return d.alpha + d.beta * p**2
+    return 2 * modal_ratios(d, n) * p
+
+
+def modal_ratios(d: Damping, n: int) -> np.ndarray:
+    """The ``n`` modal ratios ζ_k of a modal :class:`Damping` (one value is shared by every mode)."""
+    z = np.asarray(d.zeta, dtype=float)
+    if z.size == 1:
+        z = np.full(n, z[0])
+    if z.size != n:
+        raise InputError("damping.zeta", f"needs 1 or {n} values (one per mode), got {z.size}")
+    return z
