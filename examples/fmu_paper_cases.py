@@ -6,7 +6,8 @@ Run: python examples/fmu_paper_cases.py [OUT_DIR]      (default: out/fmu_cases)
 import sys
 from pathlib import Path
 
-from vibmodel.commands.fmu_cmd import build_platform_fmu, plot_result, simulate_fmu_loads, write_csv
+from vibmodel.commands.fmu_cmd import plot_result, write_csv
+from vibmodel.exporting import build_platform_fmu, simulate_fmu_loads
 from vibmodel.presets.paper import paper_case
 
 
@@ -15,7 +16,8 @@ def main(out="out/fmu_cases", t_end=1.0, step=1e-3):
     out.mkdir(parents=True, exist_ok=True)
     for k in range(1, 8):
         case = paper_case(k)
-        path, _ = build_platform_fmu(case.platform(), out / f"case{k}.fmu", fmi_version=2, inputs="paper-points")
+        path, _ = build_platform_fmu(case.platform(), out / f"case{k}.fmu", fmi_version=2,
+                                     inputs=case.loads.point_loads)
         res = simulate_fmu_loads(path, case.loads, t_end, step)
         write_csv(out / f"case{k}.csv", res)
         plot_result(res, out / f"case{k}.png",

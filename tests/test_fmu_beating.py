@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from vibmodel.analysis.beating import compare, detect_beats, predict_beats
-from vibmodel.commands.fmu_cmd import build_platform_fmu, simulate_fmu_loads
+from vibmodel.exporting import build_platform_fmu, simulate_fmu_loads
 from vibmodel.presets.paper import paper_case
 
 
@@ -15,7 +15,8 @@ from vibmodel.presets.paper import paper_case
 def test_fmu_output_beats_as_predicted(tmp_path):
     case = paper_case(4)
     plat = case.platform()
-    path, sys_ = build_platform_fmu(plat, tmp_path / "case4.fmu", inputs="paper-points", outputs=("displacement",))
+    path, sys_ = build_platform_fmu(plat, tmp_path / "case4.fmu", inputs=case.loads.point_loads,
+                                    outputs=("displacement",))
     t_end, h = 20.0, 1e-3
     res = simulate_fmu_loads(path, case.loads, t_end, h)
     names = [n for n in res.dtype.names if n != "time"]

@@ -8,83 +8,8 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..mechanics.platform import DELTA_LABELS, WRENCH_LABELS
-
-
-def signal_descriptions(sys_) -> dict:
-    """Human descriptions of the standard signals (they travel into the FMU's model description)."""
-    words = {"theta": "rotation about", "delta": "displacement along"}
-    out = {}
-    for name in sys_.output_labels:
-        base = name.removesuffix("_ddot").removesuffix("_dot")
-        if base in DELTA_LABELS:
-            kind, axis = base.split("_")
-            suffix = " (rate)" if name.endswith("_dot") and not name.endswith("_ddot") else \
-                (" (acceleration)" if name.endswith("_ddot") else "")
-            out[name] = f"platform {words[kind]} {axis} at O{suffix}"
-    for name in sys_.input_labels:
-        if name in WRENCH_LABELS:
-            out[name] = f"{'force' if name.startswith('F') else 'moment'} {name[-1]} of the wrench at O"
-        else:
-            out[name] = f"point load {name}"
-    return out
-
-
-def build_platform_fmu(platform, path, fmi_version=2, damping=None, inputs="wrench", outputs=("displacement", "rate")):
-    """Platform → state space → FMU at ``path`` (validated by fmpy); returns ``(path, sys)``."""
-    import fmu
-    from fmpy.validation import validate_fmu
-    from ..system import signal_units, statespace
-    model = platform.model()
-    from ..presets.paper import platform_point_loads
-    ins = platform_point_loads(platform) if inputs == "paper-points" else inputs
-    sys_ = statespace(model, inputs=ins, outputs=outputs, damping=damping)
-    path = fmu.export(sys_, path, fmi_version=fmi_version, model_name=f"vibmodel {platform.name}",
-                      units=signal_units(model, sys_), descriptions=signal_descriptions(sys_),
-                      description=f"{platform.name}; {model.situation}; {platform.reading} reading")
-    problems = validate_fmu(str(path))
-    if problems:
-        Path(path).unlink(missing_ok=True)
-        raise InputError("fmu", "fmpy validation failed: " + "; ".join(problems))
-    return Path(path), sys_
-
-
-def fmu_input_table(fmu_inputs, loads, t):
-    """Input values for an FMU whose inputs are point loads (``F1 F2 F3``) or the wrench (``F_X … M_Z``)."""
-    names = list(fmu_inputs)
-    if set(loads.input_names) <= set(names):
-        return loads.evaluate(t, names)
-    if set(names) <= set(WRENCH_LABELS) and loads.point_loads:
-        u = loads.evaluate(t, [p.name for p in loads.point_loads])
-        Bw = np.column_stack([p.wrench() for p in loads.point_loads])
-        w = Bw @ u
-        return np.array([w[WRENCH_LABELS.index(n)] for n in names])
-    raise InputError("--loads", f"the loads act on {list(loads.input_names)}, the FMU's inputs are {names}")
-
-
-def simulate_fmu_loads(fmu_path, loads, t_end: float, step: float):
-    """Co-simulate the FMU in fmpy from rest under ``loads`` with communication step ``step`` (s).
-
-    Inputs are sampled at the step starts and held over each step (fmpy's behaviour; the FMU's
-    step is exact for such inputs). Returns fmpy's structured result array.
-    """
-    import fmpy
-    if not (np.isfinite(t_end) and t_end > 0):
-        raise InputError("--t-end", f"must be > 0, got {t_end}")
-    if not (np.isfinite(step) and 0 < step <= t_end):
-        raise InputError("--step", f"must be in (0, t-end], got {step}")
-    md = fmpy.read_model_description(str(fmu_path))
-    ins = [v.name for v in md.modelVariables if v.causality == "input"]
-    outs = [v.name for v in md.modelVariables if v.causality == "output"]
-    n = int(round(t_end / step))
-    t = np.arange(n + 1) * step
-    u = fmu_input_table(ins, loads, t)
-    table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in ins])
-    table["time"] = t
-    for name, row in zip(ins, u):
-        table[name] = row
-    return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
-                             input=table, output=outs, fmi_type="CoSimulation")
+from ..exporting import build_platform_fmu, simulate_fmu_loads
+from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
 
 
 def write_csv(path, result) -> Path:
@@ -126,8 +51,9 @@ def _cmd_fmu(args) -> int:
         if not np.isfinite(args.damping) or args.damping < 0:
             raise InputError("--damping", f"must be >= 0, got {args.damping}")
         damping = args.damping
-    path, sys_ = build_platform_fmu(load_platform(args.file), args.output, fmi_version=int(args.fmi),
-                                    damping=damping, inputs=args.inputs)
+    platform = load_platform(args.file)
+    inputs = platform_point_loads(platform) if args.inputs == "paper-points" else args.inputs
+    path, sys_ = build_platform_fmu(platform, args.output, fmi_version=int(args.fmi), damping=damping, inputs=inputs)
     info = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
             "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}
     print(json.dumps(info, indent=2) if args.json else f"wrote {path} (FMI {args.fmi}, {info['states']} states)")
@@ -135,7 +61,6 @@ def _cmd_fmu(args) -> int:
 
 
 def _cmd_simulate(args) -> int:
-    from ..presets.paper import parse_loads_spec
     if not Path(args.fmu).is_file():
         raise InputError("FMU", f"file not found: {args.fmu}")
     case = parse_loads_spec(args.loads)
@@ -171,14 +96,12 @@ def step_fmu(out: Path, log) -> dict:
     """Demo stage: build the paper platform's FMUs (FMI 2 and 3), co-simulate load case 1 in fmpy,
     and compare with the exact ZOH recursion of the same state space with the same sampled inputs."""
     from scipy.linalg import expm
-    from ..presets.paper import paper_case
-    from ..presets.paper import paper_platform
     case = paper_case(1)
     plat = paper_platform(case.l, case.d)
     summary = {}
     for version in (2, 3):
         path, sys_ = build_platform_fmu(plat, out / f"paper_case1_fmi{version}.fmu", fmi_version=version,
-                                        inputs="paper-points")
+                                        inputs=platform_point_loads(plat))
         h = 1e-3
         res = simulate_fmu_loads(path, case.loads, 1.0, h)
         write_csv(out / f"paper_case1_fmi{version}.csv", res)
