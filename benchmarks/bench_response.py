@@ -18,8 +18,8 @@ from common import bench_line, interleaved, median
 
 from vibmodel.analysis.frequency import frequency_response
 from vibmodel.analysis.response import closed_form, modal_system, simulate
-from vibmodel.loads import paper_case
-from vibmodel.statespace import statespace
+from vibmodel.presets.paper import paper_case
+from vibmodel.system import statespace
 
 
 def main(argv: list[str] | None = None) -> None:

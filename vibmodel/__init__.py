@@ -7,6 +7,7 @@ Stable public API::
     modes = model.modes()                                 # Modes: eigenpulsations, shapes, blocks
     result = model.static([FX, FY, FZ, MX, MY, MZ])       # statics, chain wrenches, joint motions
     sys = vibmodel.statespace(model, inputs="wrench")     # control.StateSpace with named signals
+    r = vibmodel.closed_form(model, vibmodel.paper_loads(4), t)   # exact response on the times t (s)
 """
 from .config import dumps, load, loads, save
 from .errors import InputError, LockedError, MechanismError, VibmodelError
@@ -16,14 +17,10 @@ from .mechanics.chains import Chain
 from .mechanics.joints import Joint
 from .mechanics.platform import Model, Platform
 from .presets.hexapod import hexapod_platform
-from .presets.paper import paper_platform
+from .presets.paper import paper_loads, paper_platform
+from .system import Loads, PointLoad, PointOutput, statespace
 
-# Bound eagerly: importing the submodule ``vibmodel.statespace`` would otherwise shadow the function
-# (statespace.py imports python-control only when a system is built).
-from .statespace import PointLoad, PointOutput, statespace  # noqa: E402
-
-_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo", "closed_form": "analysis.response",
-         "paper_loads": "loads"}
+_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo", "closed_form": "analysis.response"}
 
 
 def __getattr__(name):
@@ -33,8 +30,8 @@ def __getattr__(name):
     raise AttributeError(f"module 'vibmodel' has no attribute {name!r}")
 
 __all__ = [
-    "load", "loads", "dumps", "save", "paper_platform", "hexapod_platform", "statespace", "PointLoad",
-    "PointOutput", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
+    "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "closed_form", "hexapod_platform", "statespace", "PointLoad",
+    "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
     "InputError", "MechanismError", "LockedError", "VibmodelError",
 ]
 __version__ = "0.1.0"
