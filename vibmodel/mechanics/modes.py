@@ -100,23 +100,28 @@ def coupling_blocks(matrices, labels, rtol: float = COUPLING_RTOL) -> tuple:
     n = len(labels)
     adj = np.eye(n, dtype=bool)
     for X in matrices:
-        X = np.asarray(X, dtype=float)
-        d = np.sqrt(np.abs(np.diag(X)))
-        scale = np.outer(d, d)
-        scale[scale == 0] = np.max(np.abs(X)) if np.any(X) else 1.0
-        adj |= np.abs(X) > rtol * scale
-    neighbours = [set(np.flatnonzero(row).tolist()) for row in adj]
-    seen, blocks = set(), []
+        A = np.abs(np.asarray(X, dtype=float))
+        d = np.sqrt(A.diagonal())
+        scale = d[:, None] * d[None, :]
+        if not scale.all():
+            top = A.max()
+            scale[scale == 0] = top if top > 0 else 1.0
+        adj |= A > rtol * scale
+    rows = adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
+    seen = [False] * n
+    blocks = []
     for i in range(n):
-        if i in seen:
+        if seen[i]:
             continue
-        stack, comp = [i], set()
+        stack, comp = [i], []
+        seen[i] = True
         while stack:
             k = stack.pop()
-            if k not in comp:
-                comp.add(k)
-                stack.extend(neighbours[k] - comp)
-        seen |= comp
+            comp.append(k)
+            for j, linked in enumerate(rows[k]):
+                if linked and not seen[j]:
+                    seen[j] = True
+                    stack.append(j)
         blocks.append(tuple(labels[k] for k in sorted(comp)))
     return tuple(blocks)
 
