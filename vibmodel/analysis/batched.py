@@ -30,10 +30,14 @@ to worker processes (``concurrent.futures`` or Dask).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..mechanics.screws import skew
+
+if TYPE_CHECKING:
+    from ..mechanics.platform import Platform
 
 #: number of compliance patterns per bar (see the module docstring)
 N_PATTERNS = 8
@@ -93,9 +97,9 @@ class State:
         """Number of configurations ``N`` (1 for a broadcastable base state)."""
         return int(max(a.shape[0] for a in (self.E, self.scale, self.mass, self.inertia, self.centre)))
 
-    def broadcast(self, n: int) -> "State":
+    def broadcast(self, n: int) -> State:
         """The same state with every array broadcast (read-only views) to ``n`` configurations."""
-        def b(a):
+        def b(a: np.ndarray) -> np.ndarray:
             return np.broadcast_to(a, (n,) + a.shape[1:])
         return State(*(b(getattr(self, f)) for f in self.__dataclass_fields__))
 
@@ -136,15 +140,15 @@ class Kernel:
     bar_index: tuple
 
 
-def base_state(platform) -> State:
+def base_state(platform: Platform) -> State:
     """The :class:`State` (N = 1) of ``platform`` as it is."""
-    cols = {k: [] for k in ("E", "G", "A", "Ix", "Iy", "Iz", "L")}
+    cols: dict[str, list[float]] = {k: [] for k in ("E", "G", "A", "Ix", "Iy", "Iz", "L")}
     for chain in platform.chains:
         for bar in chain.bars:
             ok = not bar.rigid and bar.material is not None and bar.section is not None
             m, s = bar.material, bar.section
             vals = (m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, bar.effective_length) if ok else (np.nan,) * 6 + (bar.effective_length,)
-            for k, v in zip(cols, vals):
+            for k, v in zip(cols, vals, strict=True):
                 cols[k].append(float(v))
     row = {k: np.array(v, dtype=float).reshape(1, -1) for k, v in cols.items()}
     b = platform.body
@@ -153,7 +157,7 @@ def base_state(platform) -> State:
                  centre=np.asarray(b.centre, dtype=float).reshape(1, 3))
 
 
-def compile_kernel(platform) -> Kernel:
+def compile_kernel(platform: Platform) -> Kernel:
     """Precompute the fixed matrices of ``platform`` for :func:`eigenpulsations`.
 
     Raises :class:`vibmodel.errors.LockedError` if the rigid chains lock the solid.
@@ -275,7 +279,7 @@ def _factor_blocks(kernel: Kernel, state: State) -> tuple[list, np.ndarray]:
         Lc = np.linalg.cholesky(Mt)
     blocks = []
     first = _first_all(state)
-    for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W):
+    for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W, strict=True):
         r = W.shape[1]
         const = _chain_constant(state, cols)
         f = _coefficients(first if const else state, cols)                 # (8 n_b, N|1)
@@ -362,7 +366,8 @@ def ill_conditioned(p: np.ndarray, mechanism_dof: int, tol: float = EIGH_TOL) ->
         return ~(np.finfo(float).eps * (pmax / pmin) ** 2 <= tol)
 
 
-def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver: str = "auto"):
+def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False,
+                    solver: str = "auto") -> np.ndarray | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eigenpulsations (1/s) of every configuration of ``state``, descending per row, like ``modes()``.
 
     Parameters

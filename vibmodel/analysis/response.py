@@ -24,15 +24,23 @@ damping) use ``R = t² e^{λt} φ₂((s−λ)t)``, ``φ₂(z) = (e^z − 1 − z
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from functools import partial
-from typing import Optional, Sequence
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from ..errors import InputError
 from ..mechanics.screws import ETA
 from ..system import input_matrix, modal_damping, signal_units, statespace
+
+if TYPE_CHECKING:
+    from ..mechanics.platform import Model
+    from ..system import Loads
+
+#: a pointwise term ``t ↦ (z, ż)`` of the modal response (complex arrays shaped like ``t``)
+Term = Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]
 
 #: |s − λ|·t_max below which the cancellation-free φ₁ form is used for a (mode, frequency) pair
 NEAR_RESONANCE = 1.0
@@ -65,7 +73,7 @@ class ModalSystem:
         Groups of modes with equal eigenpulsations.
     """
 
-    sys: object
+    sys: Any
     p: np.ndarray
     c: np.ndarray
     shapes: np.ndarray
@@ -101,16 +109,16 @@ class ModalSystem:
         """``(λ₁, λ₂, repeated)``: roots of ``λ² + c_k λ + p_k² = 0`` per mode (complex arrays)."""
         return _roots(self.p, self.c)
 
-    def output_index(self, names) -> list:
+    def output_index(self, names: str | Sequence[str]) -> list:
         """Indices of output ``names``; raises :class:`InputError` for an unknown name."""
         return _index(names, self.output_names, "outputs")
 
-    def input_index(self, names) -> list:
+    def input_index(self, names: str | Sequence[str]) -> list:
         """Indices of input ``names``; raises :class:`InputError` for an unknown name."""
         return _index(names, self.input_names, "inputs")
 
 
-def _index(names, available, path) -> list:
+def _index(names: str | Sequence[str], available: Sequence[str], path: str) -> list:
     if isinstance(names, str):
         names = [names]
     out = []
@@ -121,7 +129,8 @@ def _index(names, available, path) -> list:
     return out
 
 
-def modal_system(model, inputs="wrench", outputs=("displacement",), damping=None, points=()) -> ModalSystem:
+def modal_system(model: Model, inputs: Any = "wrench", outputs: Sequence[str] = ("displacement",), damping: Any = None,
+                 points: Sequence = ()) -> ModalSystem:
     """The :class:`ModalSystem` of ``statespace(model, inputs, outputs, damping, points)``.
 
     Parameters are those of :func:`vibmodel.system.statespace`.
@@ -139,7 +148,7 @@ def modal_system(model, inputs="wrench", outputs=("displacement",), damping=None
                        situation=model.situation, reading=model.platform.reading)
 
 
-def _roots(p, c):
+def _roots(p: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p = np.asarray(p, dtype=float)
     c = np.asarray(c, dtype=float)
     k = p**2
@@ -167,7 +176,7 @@ def _roots(p, c):
 # ----------------------------------------------------------------------------------------------
 # scalar kernels
 # ----------------------------------------------------------------------------------------------
-def phi1(z):
+def phi1(z: Any) -> np.ndarray:
     """``φ₁(z) = (e^z − 1)/z`` (``φ₁(0) = 1``), accurate for small ``|z|`` (complex expm1)."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) < 1e-30
@@ -175,7 +184,7 @@ def phi1(z):
     return np.where(small, 1.0 + 0.5 * z, np.expm1(zz) / zz)
 
 
-def phi2(z):
+def phi2(z: Any) -> np.ndarray:
     """``φ₂(z) = (e^z − 1 − z)/z²`` (``φ₂(0) = 1/2``), by its Taylor series for ``|z| < 0.5``."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) < 0.5
@@ -199,7 +208,7 @@ CHUNK = 4096
 UNIFORM_ULPS = 8.0
 
 
-def _input_phasors(ms: ModalSystem, loads) -> tuple[np.ndarray, np.ndarray]:
+def _input_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarray]:
     """Distinct exponents ``s`` and input phasors ``V`` (n_in, len(s)) with ``u(t) = Im(V e^{st})``."""
     c, terms = loads.matrix(ms.input_names)
     n_in = len(ms.input_names)
@@ -219,7 +228,7 @@ def _input_phasors(ms: ModalSystem, loads) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(s_list, dtype=complex), np.column_stack(cols)
 
 
-def _forcing_phasors(ms: ModalSystem, loads) -> tuple[np.ndarray, np.ndarray]:
+def _forcing_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarray]:
     """Distinct exponents ``s`` and modal phasors ``a[k, j]`` with ``η_k ⊃ Im(a_kj R(s_j, t))``."""
     s, V = _input_phasors(ms, loads)
     return s, (ms.shapes.T @ ms.G) @ V
@@ -274,7 +283,7 @@ def _repeated(lam: complex, s: np.ndarray, a_row: np.ndarray, tmax: float, x0: f
     el = np.exp(lam * t)
     Z = np.zeros(t.shape, dtype=complex)
     Zd = np.zeros(t.shape, dtype=complex)
-    for sj, a in zip(s, a_row):
+    for sj, a in zip(s, a_row, strict=True):
         if a == 0:
             continue
         D = sj - lam
@@ -294,7 +303,7 @@ def _repeated(lam: complex, s: np.ndarray, a_row: np.ndarray, tmax: float, x0: f
     return Z, Zd
 
 
-def modal_plan(ms: ModalSystem, loads, tmax: float, eta0=None, deta0=None) -> ModalPlan:
+def modal_plan(ms: ModalSystem, loads: Loads, tmax: float, eta0: Any = None, deta0: Any = None) -> ModalPlan:
     r"""Decompose the exact modal response (module docstring) into exponentials, all modes at once.
 
     Far from resonance (``|s − λ| t_max ≥ 1``) the divided difference splits into a steady part
@@ -332,7 +341,7 @@ def modal_plan(ms: ModalSystem, loads, tmax: float, eta0=None, deta0=None) -> Mo
         Pd += f * lam[:, None]
         Q[r] = -f.sum(axis=1)
         Qd[r] = -(f * lam[:, None]).sum(axis=1)
-        for k, j in zip(*np.nonzero(active & ~far)):
+        for k, j in zip(*np.nonzero(active & ~far), strict=True):
             special.append((int(k), partial(_near_forced, complex(Af[k, j] * sig[k]), complex(lam[k]), complex(D[k, j]))))
     # free response: η = η0 g + v0 h, η̇ = −p² η0 h + v0 ḣ with h = (e1 − e2)/dl (Im(i x) = Re x)
     free = reg & ((x0 != 0) | (v0 != 0))
@@ -372,7 +381,7 @@ def modal_plan(ms: ModalSystem, loads, tmax: float, eta0=None, deta0=None) -> Mo
     return ModalPlan(np.asarray(exps, dtype=complex), A, Ad, s.size, tuple(special))
 
 
-def _times(t) -> np.ndarray:
+def _times(t: Any) -> np.ndarray:
     t = np.asarray(t, dtype=float).ravel()
     if t.size == 0:
         raise InputError("t", "must contain at least one time")
@@ -381,7 +390,8 @@ def _times(t) -> np.ndarray:
     return t
 
 
-def evaluate_plan(s: np.ndarray, Y: np.ndarray, t: np.ndarray, special=(), chunk: int = CHUNK) -> np.ndarray:
+def evaluate_plan(s: np.ndarray, Y: np.ndarray, t: np.ndarray, special: Sequence[tuple[np.ndarray, np.ndarray | None, Term]] = (),
+                  chunk: int = CHUNK) -> np.ndarray:
     r"""``Im(Y e^{s t})`` plus special terms, on the grid ``t``, in chunks of ``chunk`` points.
 
     On an equally spaced chunk ``t = t_c + k h`` the exponentials are ``e^{s t_c} · e^{s k h}``: the
@@ -435,7 +445,8 @@ def evaluate_plan(s: np.ndarray, Y: np.ndarray, t: np.ndarray, special=(), chunk
     return out
 
 
-def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool = True):
+def modal_response(ms: ModalSystem, loads: Loads, t: Any, eta0: Any = None, deta0: Any = None,
+                   rates: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
     """Modal coordinates ``η(t)`` and ``η̇(t)`` (exact), shape (n, len(t)).
 
     Parameters
@@ -485,16 +496,16 @@ class Response:
     outputs: np.ndarray
     output_names: tuple
     units: dict = field(default_factory=dict)
-    states: Optional[np.ndarray] = None
+    states: np.ndarray | None = None
     method: str = "closed form"
-    loads: object = None
+    loads: Any = None
     situation: str = ""
     reading: str = ""
 
     def __getitem__(self, name: str) -> np.ndarray:
         return self.outputs[_index(name, self.output_names, "outputs")[0]]
 
-    def to_dict(self, max_points: Optional[int] = None) -> dict:
+    def to_dict(self, max_points: int | None = None) -> dict:
         """JSON-ready dictionary (optionally decimated to at most ``max_points`` samples)."""
         step = 1 if not max_points or self.t.size <= max_points else int(np.ceil(self.t.size / max_points))
         return {
@@ -505,18 +516,18 @@ class Response:
             "loads": self.loads.to_dict() if self.loads is not None else None,
         }
 
-    def plot(self, signals=None, axes=None, title: Optional[str] = None):
+    def plot(self, signals: Sequence[str] | None = None, axes: Any = None, title: str | None = None) -> list:
         """Time histories grouped by unit (one Axes per unit); returns the list of Axes."""
         import matplotlib.pyplot as plt
         names = list(self.output_names) if signals is None else list(signals)
         idx = _index(names, self.output_names, "signals")
-        groups = {}
-        for nm, i in zip(names, idx):
+        groups: dict[str, list] = {}
+        for nm, i in zip(names, idx, strict=True):
             groups.setdefault(self.units.get(nm, ""), []).append((nm, i))
         if axes is None:
             fig, axes = plt.subplots(len(groups), 1, sharex=True, figsize=(8, 2.6 * len(groups)), squeeze=False)
             axes = list(axes[:, 0])
-        for ax, (unit, members) in zip(axes, groups.items()):
+        for ax, (unit, members) in zip(axes, groups.items(), strict=False):
             for nm, i in members:
                 ax.plot(self.t, self.outputs[i], label=nm, lw=0.8)
             ax.set_ylabel(unit)
@@ -527,7 +538,7 @@ class Response:
         return axes
 
 
-def _initial_modal(ms: ModalSystem, x0):
+def _initial_modal(ms: ModalSystem, x0: Any) -> tuple[np.ndarray | None, np.ndarray | None]:
     if x0 is None:
         return None, None
     x0 = np.asarray(x0, dtype=float).ravel()
@@ -537,8 +548,9 @@ def _initial_modal(ms: ModalSystem, x0):
     return PM @ x0[:ms.n], PM @ x0[ms.n:]
 
 
-def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=None, points=(),
-                inputs=None, modal: Optional[ModalSystem] = None) -> Response:
+def closed_form(model: Model, loads: Loads, t: Any, outputs: Sequence[str] = ("displacement",), damping: Any = None,
+                x0: Any = None, points: Sequence = (), inputs: Any = None,
+                modal: ModalSystem | None = None) -> Response:
     r"""Exact forced response by modal superposition (undamped or classically damped).
 
     Parameters
@@ -583,7 +595,8 @@ def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=Non
                     ms.situation, ms.reading)
 
 
-def simulate(model, loads, t, outputs=("displacement",), damping=None, x0=None, points=(), inputs=None) -> Response:
+def simulate(model: Model, loads: Loads, t: Any, outputs: Sequence[str] = ("displacement",), damping: Any = None,
+             x0: Any = None, points: Sequence = (), inputs: Any = None) -> Response:
     """Time simulation with ``control.forced_response`` (inputs linearly interpolated between samples).
 
     ``t`` must be an equally spaced grid starting at 0; the error with respect to the exact response
