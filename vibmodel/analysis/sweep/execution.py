@@ -1,0 +1,174 @@
+r"""Running a sweep: chunks of values through the batched kernel or one by one, on any executor.
+
+Numeric paths run through the batched kernel (:mod:`vibmodel.analysis.batched`, no Python loop per
+configuration); ``chains[i].rigid`` changes the structure and is solved configuration by
+configuration with ``Platform.model().modes()``. Work is cut into chunks that any
+:class:`concurrent.futures.Executor` (threads, processes, ``distributed.Client.get_executor()``)
+can run; results do not depend on the executor.
+"""
+from __future__ import annotations
+
+from concurrent.futures import as_completed
+from typing import Callable, Optional
+
+import numpy as np
+
+from ...errors import InputError
+from .. import batched
+from .paths import apply_value, apply_values_state, as_values, check_values, resolve_all
+from .result import Sweep
+from .tracking import TRACKINGS, mac_order
+
+DEFAULT_CHUNK = 16384
+
+
+def run_chunks(fn: Callable, tasks: list, executor=None, progress: Optional[Callable] = None) -> list:
+    """Run ``fn(*task)`` for every task, on ``executor`` if given; results in task order.
+
+    ``progress(done, total)`` is called in the calling process after each finished task.
+    """
+    total = len(tasks)
+    if executor is None:
+        out = []
+        for i, t in enumerate(tasks):
+            out.append(fn(*t))
+            if progress:
+                progress(i + 1, total)
+        return out
+    futures = [executor.submit(fn, *t) for t in tasks]
+    if progress:
+        for i, _ in enumerate(as_completed(futures)):
+            progress(i + 1, total)
+    return [f.result() for f in futures]
+
+
+def chunk_ranges(n: int, size: int) -> list[tuple[int, int]]:
+    """``[(start, stop), …]`` cutting ``range(n)`` into pieces of at most ``size``."""
+    size = max(1, int(size))
+    return [(a, min(a + size, n)) for a in range(0, n, size)]
+
+
+def batched_chunk(kernel, base, targets, values, keep_poisson, scale_inertia, vectors):
+    """Worker: eigenpulsations (and optionally shapes, ηM) of one chunk of sweep values."""
+    st = base
+    for t in targets:
+        st = apply_values_state(st, kernel, t, values, keep_poisson, scale_inertia)
+    if st.size != len(values):
+        st = st.broadcast(len(values))
+    return batched.eigenpulsations(kernel, st, vectors=vectors)
+
+
+def loop_chunk(platform, targets, values, keep_poisson, scale_inertia, vectors):
+    """Worker: one configuration at a time through ``Platform.model().modes()`` (the reference path)."""
+    ps, shapes, masses = [], [], []
+    for v in values:
+        p = platform
+        for t in targets:
+            p = apply_value(p, t, v, keep_poisson, scale_inertia)
+        model = p.model()
+        md = model.modes()
+        ps.append(md.eigenpulsations)
+        shapes.append(md.shapes_delta)
+        masses.append(model.eta_M)
+    return (ps, shapes, masses) if vectors else ps
+
+
+def sweep(platform, parameter, values, *, executor=None, chunk_size: int = DEFAULT_CHUNK,
+          tracking: str = "sorted", keep_poisson: bool = False, scale_inertia: bool = False,
+          method: str = "auto", progress: Optional[Callable] = None, label: str = "") -> Sweep:
+    r"""Eigenpulsations of ``platform`` as ``parameter`` runs through ``values`` (method.md §10).
+
+    Parameters
+    ----------
+    platform : Platform
+        The base configuration; fields not swept keep their values.
+    parameter : str or mapping
+        A parameter path (see the module docstring), e.g. ``"chains[0].bars[*].section.circle"``,
+        or ``{path: factor}`` for linked parameters (each path gets ``factor × value``; e.g. the
+        paper's diameter families ``d2 = d3 = d1/2``).
+    values : array_like
+        Parameter values (SI units).
+    executor : concurrent.futures.Executor, optional
+        Runs the chunks (threads, processes, ``distributed.Client(...).get_executor()``); the result
+        does not depend on it.
+    chunk_size : int
+        Configurations per chunk (memory per chunk ≈ ``chunk_size`` × 3 kB).
+    tracking : {"sorted", "mac"}
+        ``"sorted"``: column ``j`` is the ``j``-th largest eigenpulsation (the paper's plots);
+        ``"mac"``: additionally track modes by shape continuity (:func:`mac_order`) so crossings
+        are drawn right (:attr:`Sweep.tracked`).
+    keep_poisson : bool
+        Moduli paths scale the other modulus alike (``G = E/(2(1+ν))``, ``ν`` kept).
+    scale_inertia : bool
+        ``body.mass`` scales the inertia alike.
+    method : {"auto", "batched", "loop"}
+        ``"loop"`` solves each configuration with ``Platform.model().modes()`` (reference; used
+        automatically for structural paths).
+    progress : callable, optional
+        ``progress(done, total)`` after each chunk.
+    label : str
+        Axis label (default: the path).
+
+    Returns
+    -------
+    Sweep
+
+    Raises
+    ------
+    InputError
+        Unknown path, empty or non-finite values, values ≤ 0 where not allowed, unknown tracking.
+    """
+    if tracking not in TRACKINGS:
+        raise InputError("tracking", f"must be one of {list(TRACKINGS)}, got {tracking!r}")
+    if method not in ("auto", "batched", "loop"):
+        raise InputError("method", f"must be 'auto', 'batched' or 'loop', got {method!r}")
+    if int(chunk_size) < 1:
+        raise InputError("chunk_size", f"must be >= 1, got {chunk_size}")
+    v = as_values(values)
+    targets = resolve_all(platform, parameter)
+    for t in targets:
+        check_values(t, v)
+    structural = any(t.structural for t in targets)
+    if method == "batched" and structural:
+        raise InputError(targets[0].path, "structural parameter: use method='loop' (or 'auto')")
+    use_loop = structural or method == "loop"
+    vectors = tracking == "mac"
+    ranges = chunk_ranges(v.size, chunk_size)
+    if use_loop:
+        tasks = [(platform, targets, v[a:b], keep_poisson, scale_inertia, vectors) for a, b in ranges]
+        parts = run_chunks(loop_chunk, tasks, executor, progress)
+        rows = [r for part in parts for r in (part[0] if vectors else part)]
+        n = max(len(r) for r in rows)
+        p = np.full((v.size, n), np.nan)
+        for i, r in enumerate(rows):
+            p[i, :len(r)] = r
+        if vectors:
+            if any(len(r) != n for r in rows):
+                raise InputError("tracking", "mac tracking needs the same number of modes at every value")
+            shapes = np.array([s for part in parts for s in part[1]])
+            masses = np.array([m for part in parts for m in part[2]])
+        situation = platform.model().situation if not structural else "varies"
+    else:
+        kernel = batched.compile_kernel(platform)
+        base = batched.base_state(platform)
+        tasks = [(kernel, base, targets, v[a:b], keep_poisson, scale_inertia, vectors) for a, b in ranges]
+        parts = run_chunks(batched_chunk, tasks, executor, progress)
+        if vectors:
+            p = np.concatenate([x[0] for x in parts])
+            shapes = np.concatenate([x[1] for x in parts])
+            masses = np.concatenate([x[2] for x in parts])
+        else:
+            p = np.concatenate(parts)
+        situation = platform.model().situation
+    if vectors:
+        order, mac = mac_order(shapes, masses)
+    else:
+        order, mac = np.broadcast_to(np.arange(p.shape[1]), p.shape).copy(), None
+    for a in (v, p, order):
+        a.setflags(write=False)
+    return Sweep(parameter=targets[0].path, values=v, eigenpulsations=p, order=order, tracking=tracking,
+                 situation=situation, reading=platform.reading, platform_name=platform.name,
+                 factors={t.path: t.factor for t in targets}, label=label, mac=mac,
+                 method="loop" if use_loop else "batched")
+
+
