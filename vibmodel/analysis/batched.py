@@ -33,22 +33,13 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from ..mechanics.bars import COMPLIANCE_ENTRIES, compliance_coefficients, compliance_patterns
 from ..mechanics.screws import skew
 
 #: number of compliance patterns per bar (see the module docstring)
-N_PATTERNS = 8
+N_PATTERNS = len(COMPLIANCE_ENTRIES)
 #: powers of ``1/s`` applied to the patterns under geometric scaling
 _SCALE_POWERS = np.array([0, 0, 0, 2, 2, 2, 1, 1])
-
-
-def _patterns() -> np.ndarray:
-    """The eight fixed 6×6 patterns ``P_k`` of the local compliance (eqs. 6–7), shape (8, 6, 6)."""
-    P = np.zeros((N_PATTERNS, 6, 6))
-    for k in range(6):
-        P[k, k, k] = 1.0
-    P[6, 1, 5] = P[6, 5, 1] = 1.0        # x–z bending coupling  (+L²/(2 E Iy))
-    P[7, 2, 4] = P[7, 4, 2] = -1.0       # x–y bending coupling  (−L²/(2 E Iz))
-    return P
 
 
 @dataclass(frozen=True)
@@ -158,7 +149,7 @@ def compile_kernel(platform) -> Kernel:
     """
     model = platform.model()
     U = np.array(model.U, dtype=float)
-    P = _patterns()
+    P = compliance_patterns()
     chain_bars, Qs, Ws, bar_index = [], [], [], []
     col = 0
     for ci, chain in enumerate(platform.chains):
@@ -193,10 +184,7 @@ def _coefficients(state: State, cols: np.ndarray) -> np.ndarray:
     rescaled by ``s`` for geometric scaling); row ``k · n_b + b`` is pattern ``k`` of bar ``b``."""
     E, G, A = (np.ascontiguousarray(a[:, cols].T) for a in (state.E, state.G, state.A))
     Ix, Iy, Iz, L = (np.ascontiguousarray(a[:, cols].T) for a in (state.Ix, state.Iy, state.Iz, state.L))
-    EIy, EIz = E * Iy, E * Iz
-    L2, L3 = L * L, L * L * L
-    f = np.stack([L / (G * Ix), L / EIy, L / EIz, L / (E * A), L3 / (3 * EIz), L3 / (3 * EIy),
-                  L2 / (2 * EIy), L2 / (2 * EIz)])                       # (8, n_b, N|1)
+    f = np.stack(compliance_coefficients(E, G, A, Ix, Iy, Iz, L))            # (8, n_b, N|1)
     s = state.scale
     if np.any(s != 1.0):
         f = f * (1.0 / s)[None, None, :] ** _SCALE_POWERS[:, None, None]

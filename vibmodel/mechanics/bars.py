@@ -96,39 +96,58 @@ class Section:
                    shape=("rectangle", float(b), float(h)))
 
 
+#: where the eight compliance coefficients of :func:`compliance_coefficients` stand in the local
+#: compliance (eq. 7), and their signs: torsion, two bendings, axial, two deflections, two couplings
+COMPLIANCE_ENTRIES = ((0, 0), (1, 1), (2, 2), (3, 3), (4, 4), (5, 5), (1, 5), (2, 4))
+COMPLIANCE_SIGNS = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, -1.0)
+_SIGNS = np.array(COMPLIANCE_SIGNS)
+_FLAT_IJ = np.array([6 * i + j for i, j in COMPLIANCE_ENTRIES])
+_FLAT_JI = np.array([6 * j + i for i, j in COMPLIANCE_ENTRIES])
+
+
+def compliance_coefficients(E, G, A, Ix, Iy, Iz, L) -> tuple:
+    r"""The eight distinct entries of a bar's local compliance (eqs. 6–7), all positive.
+
+    ``L/(G Ix)``, ``L/(E Iy)``, ``L/(E Iz)``, ``L/(E A)``, ``L³/(3 E Iz)``, ``L³/(3 E Iy)``,
+    ``L²/(2 E Iy)``, ``L²/(2 E Iz)``: rad/(N·m), m/N, 1/N. Arguments are floats or broadcasting
+    arrays (SI units); written with plain products and quotients, so symbolic scalars pass through.
+
+    Examples
+    --------
+    >>> [round(v, 12) for v in compliance_coefficients(2.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0)]
+    [1.0, 0.5, 0.5, 0.5, 0.166666666667, 0.166666666667, 0.25, 0.25]
+    """
+    EIy, EIz = E * Iy, E * Iz
+    L2, L3 = L * L, L * L * L
+    return (L / (G * Ix), L / EIy, L / EIz, L / (E * A), L3 / (3 * EIz), L3 / (3 * EIy), L2 / (2 * EIy),
+            L2 / (2 * EIz))
+
+
+def compliance_patterns() -> np.ndarray:
+    """The eight 6×6 patterns ``P_k`` with ``c = Σ_k f_k P_k`` (``f_k`` of :func:`compliance_coefficients`), (8, 6, 6)."""
+    P = np.zeros((len(COMPLIANCE_ENTRIES), 6, 6))
+    for k, ((i, j), sign) in enumerate(zip(COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS)):
+        P[k, i, j] = P[k, j, i] = sign
+    return P
+
+
 def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     r"""Symmetric local compliance ``c = h η`` of a cantilever clamped at ``x = +L`` (eqs. 6–7).
 
-    Closed-form inverse of the stiffness of method.md §3, so no matrix is inverted. All arguments
+    The closed-form inverse of the stiffness of eq. 6, so no matrix is inverted. All arguments
     broadcast (SI units); returns shape ``(..., 6, 6)`` mapping ``[mx my mz fx fy fz]`` to
-    ``[θx θy θz δx δy δz]``.
+    ``[θx θy θz δx δy δz]``: ``x–z`` and ``x–y`` bending couple rotation and deflection.
     """
-    E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
-    c = np.zeros(E.shape + (6, 6))
-    EIy, EIz = E * Iy, E * Iz
-    c[..., 0, 0] = L / (G * Ix)                 # θx ← mx (torsion)
-    c[..., 1, 1] = L / EIy                      # θy ← my
-    c[..., 2, 2] = L / EIz                      # θz ← mz
-    c[..., 3, 3] = L / (E * A)                  # δx ← fx (axial)
-    c[..., 4, 4] = L**3 / (3 * EIz)             # δy ← fy
-    c[..., 5, 5] = L**3 / (3 * EIy)             # δz ← fz
-    c[..., 1, 5] = c[..., 5, 1] = L**2 / (2 * EIy)    # x–z bending coupling
-    c[..., 2, 4] = c[..., 4, 2] = -L**2 / (2 * EIz)   # x–y bending coupling
-    return c
-
-
-def _scalar_local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
-    """:func:`local_compliance` for one bar (same entries, built without broadcasting overhead)."""
-    EIy, EIz = E * Iy, E * Iz
-    by, bz = L**2 / (2 * EIy), -L**2 / (2 * EIz)
-    return np.array([
-        [L / (G * Ix), 0.0, 0.0, 0.0, 0.0, 0.0],
-        [0.0, L / EIy, 0.0, 0.0, 0.0, by],
-        [0.0, 0.0, L / EIz, 0.0, bz, 0.0],
-        [0.0, 0.0, 0.0, L / (E * A), 0.0, 0.0],
-        [0.0, 0.0, bz, 0.0, L**3 / (3 * EIz), 0.0],
-        [0.0, by, 0.0, 0.0, 0.0, L**3 / (3 * EIy)],
-    ])
+    args = (E, G, A, Ix, Iy, Iz, L)
+    if all(isinstance(v, (float, int)) for v in args):     # one bar (the assembly path): no array overhead
+        f = np.array(compliance_coefficients(*(float(v) for v in args)))
+    else:
+        f = np.stack(compliance_coefficients(*np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in args))), -1)
+    v = f * _SIGNS
+    c = np.zeros(v.shape[:-1] + (36,))
+    c[..., _FLAT_IJ] = v
+    c[..., _FLAT_JI] = v
+    return c.reshape(v.shape[:-1] + (6, 6))
 
 
 def local_stiffness(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
@@ -198,7 +217,7 @@ class Bar:
         if self.rigid:
             return np.zeros((6, 6))
         s, m = self.section, self.material
-        return _scalar_local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
+        return local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
 
     def compliance(self) -> np.ndarray:
         """Symmetric global compliance ``K⁻¹ η = T (h η) Tᵀ`` at O (eq. 9)."""
@@ -216,8 +235,7 @@ def check_bar_numbers(bar: "Bar", path: str) -> None:
             raise InputError(f"{path}.section", f"gives {name} = {v!r}: not a finite positive number")
     E, G, L = bar.material.E, bar.material.G, bar.effective_length
     try:
-        d = (L / (G * s.Ix), L / (E * s.Iy), L / (E * s.Iz), L / (E * s.A), L**3 / (3 * E * s.Iz),
-             L**3 / (3 * E * s.Iy), L**2 / (2 * E * s.Iy), L**2 / (2 * E * s.Iz))
+        d = compliance_coefficients(E, G, s.A, s.Ix, s.Iy, s.Iz, L)
     except (ZeroDivisionError, OverflowError):
         d = (math.inf,)
     if not all(math.isfinite(v) and v > 0 and math.isfinite(1.0 / v) for v in d):
