@@ -8,6 +8,8 @@ Stable public API::
     result = model.static([FX, FY, FZ, MX, MY, MZ])       # statics, chain wrenches, joint motions
     sys = vibmodel.statespace(model, inputs="wrench")     # control.StateSpace with named signals
 """
+from .analysis.montecarlo import monte_carlo
+from .analysis.sweep import sweep
 from .config import dumps, load, loads, save
 from .errors import InputError, LockedError, MechanismError, VibmodelError
 from .mechanics.bars import Bar, Material, Section
@@ -19,18 +21,9 @@ from .presets.hexapod import hexapod_platform
 from .presets.paper import paper_loads, paper_platform
 from .system import Loads, PointLoad, PointOutput, statespace
 
-_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
-
-
-def __getattr__(name):
-    if name in _LAZY:
-        import importlib
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module 'vibmodel' has no attribute {name!r}")
-
 __all__ = [
     "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "hexapod_platform", "statespace", "PointLoad",
     "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
-    "InputError", "MechanismError", "LockedError", "VibmodelError",
+    "InputError", "MechanismError", "LockedError", "VibmodelError", "sweep", "monte_carlo",
 ]
 __version__ = "0.1.0"
