@@ -58,12 +58,12 @@ import numpy as np
 import scipy.linalg as sla
 
 from vibmodel.errors import InputError
+from vibmodel.presets.paper import PAPER_OMEGA
 
 from .closedloop import closed_loop_matrices, split
 
 STRUCTURES = ("decentralised", "static", "dynamic")
 OBJECTIVES = ("min-damping", "h2")
-PAPER_OMEGA = (20 * np.pi, 30 * np.pi, 40 * np.pi, 50 * np.pi)
 #: padding poles of a controller realised at a higher order: this factor × the fastest plant pole (1/s)
 FAST_POLE_FACTOR = 3.0
 
