@@ -10,6 +10,7 @@ import argparse
 import importlib
 import os
 import sys
+from typing import NoReturn
 
 import numpy as np
 
@@ -27,17 +28,44 @@ COMMAND_MODULES = (
 )
 
 
+#: examples for sub-commands whose module does not give one itself (see commands.common.add_command)
+FALLBACK_EXAMPLES = {"damp": "vibmodel damp paper:iv -o damping_out"}
+
+
 class _Parser(argparse.ArgumentParser):
-    def error(self, message):  # one line, exit 2 (argparse's own convention)
+    def error(self, message: str) -> NoReturn:  # one line, exit 2 (argparse's own convention)
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _complete_help(sub: argparse._SubParsersAction) -> None:
+    """Give every sub-command a description, an example and listed defaults (for modules that
+    register their parser without :func:`vibmodel.commands.common.add_command`)."""
+    from .commands.common import HelpFormatter
+    helps = {a.dest: a.help for a in sub._choices_actions}
+    for name, p in sub.choices.items():
+        if not p.description:
+            p.description = helps.get(name)
+        if not p.epilog and name in FALLBACK_EXAMPLES:
+            p.epilog = f"example:\n  {FALLBACK_EXAMPLES[name]}"
+        p.formatter_class = HelpFormatter
 
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered sub-command."""
-    parser = _Parser(prog="vibmodel", description="Vibrations of a rigid solid hung by kinematic chains.")
-    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    from . import __version__
+    parser = _Parser(prog="vibmodel", description="Small vibrations of a rigid solid hung by kinematic chains, "
+                                                  "in screw coordinates: modes, statics, responses, FMUs, reports, "
+                                                  "active damping.",
+                     epilog="example:\n  vibmodel demo -o out        # the main job, then open out/report.html\n"
+                            "  vibmodel modes paper:iv\n\n'vibmodel COMMAND --help' describes each command.",
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--version", action="version", version=f"vibmodel {__version__}")
+    # no sub-command: print the usage and the command list (exit 0) instead of an argparse error
+    parser.set_defaults(func=lambda args: parser.print_help() or 0, command=None)
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for name in COMMAND_MODULES:
         importlib.import_module(name).register(sub)
+    _complete_help(sub)
     return parser
 
 

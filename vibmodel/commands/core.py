@@ -1,80 +1,115 @@
-"""Core sub-commands: ``paper-config``, ``modes``, ``static``, ``hexapod-config``."""
+"""Core sub-commands: ``paper-config``, ``hexapod-config``, ``modes``, ``static``; and the one parser
+of the platform argument (a TOML file or a ``paper:`` preset) that every command uses."""
 from __future__ import annotations
 
+import argparse
+import inspect
 import json
 import sys
+from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
+from .common import PLATFORM_HELP, add_command, floats, positive
+
+#: the readings of the paper's example
+READINGS = ("consistent", "published")
 
 
-def _floats(text: str, name: str, n=None) -> tuple:
-    try:
-        vals = tuple(float(x) for x in text.split(","))
-    except ValueError:
-        raise InputError(name, f"must be comma-separated numbers, got {text!r}") from None
-    if n is not None and len(vals) not in (1, n):
-        raise InputError(name, f"needs 1 or {n} values, got {len(vals)}")
-    return vals
+def _paper_options(spec: str, parts: list[str]) -> tuple[str | None, int | None]:
+    """``(reading, rigid chain)`` from the options after the case of a ``paper:`` spec."""
+    reading: str | None = None
+    rigid: int | None = None
+    for p in parts:
+        if p in READINGS:
+            if reading is not None and reading != p:
+                raise InputError("FILE", f"{spec!r} names two readings ({reading}, {p})")
+            reading = p
+        elif p == "rigid":
+            rigid = 1
+        elif p.startswith("rigid") and p[5:].isdigit():
+            if p[5:] not in ("1", "2", "3"):
+                raise InputError("FILE", f"{p!r} in {spec!r}: the rigid chain must be 1..3, got {p[5:]}")
+            rigid = int(p[5:])
+        else:
+            raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}; expected consistent, published, "
+                                     "rigid or rigid1..rigid3")
+    return reading, rigid
 
 
-def load_platform(spec: str, reading=None):
+def paper_geometry(case: str, spec: str) -> tuple[float, tuple[float, ...]]:
+    """``(l, (d1, d2, d3))`` in m of a Section 6 case ``i``..``iv`` or a load case ``1``..``7``."""
+    from ..presets.paper import PUBLISHED
+    if case in PUBLISHED:
+        return float(PUBLISHED[case]["l"]), tuple(PUBLISHED[case]["d"])
+    if case.isdigit() and 1 <= int(case) <= 7:
+        from ..loads import paper_case
+        pc = paper_case(case)
+        return float(pc.l), tuple(pc.d)
+    if not case:
+        raise InputError("FILE", f"{spec!r} names no case; expected paper:<case> with <case> one of "
+                                 f"{', '.join(PUBLISHED)} or a load case 1..7, e.g. paper:iv")
+    raise InputError("FILE", f"unknown paper case {case!r} in {spec!r}; expected one of "
+                             f"{', '.join(PUBLISHED)} or a load case 1..7")
+
+
+def load_platform(spec: str, reading: str | None = None) -> Any:
     """A platform from a file path, or a paper preset ``paper:<case>[:<reading>][:rigid[<k>]]``.
 
     ``<case>`` is a Section 6 case ``i``–``iv`` or a load case ``1``–``7`` (its geometry);
-    ``<reading>`` is ``consistent`` (default, or ``reading``) or ``published``; ``rigid<k>`` makes
-    chain ``k`` rigid (``rigid`` alone: chain 1). Examples: ``paper:iv``, ``paper:1:published:rigid``.
+    ``<reading>`` is ``consistent`` (default) or ``published``; ``rigid<k>`` makes chain ``k`` rigid
+    (``rigid`` alone: chain 1). ``reading`` (the ``--reading`` option) applies to a preset and must
+    not contradict a reading written in ``spec``. Examples: ``paper:iv``, ``paper:1:published:rigid``.
+    A problem in a platform file is reported with the file's name in front of the field path.
     """
     from .. import config
-    from ..presets.paper import PUBLISHED, paper_platform
+    from ..presets.paper import paper_platform
     if not spec.startswith("paper:"):
-        return config.load(spec)
+        try:
+            return config.load(spec)
+        except InputError as exc:
+            if exc.path == spec:  # already names the file (not found, not UTF-8, …)
+                raise
+            where = f"{spec}: {exc.path}" if exc.path else spec
+            raise InputError(where, " ".join(exc.message.split())) from None
     parts = spec.split(":")[1:]
-    case = parts[0] if parts and parts[0] else "i"
-    if case in PUBLISHED:
-        l, d = PUBLISHED[case]["l"], PUBLISHED[case]["d"]
-    elif case.isdigit():
-        from ..loads import paper_case
-        pc = paper_case(case)
-        l, d = pc.l, pc.d
-    else:
-        raise InputError("FILE", f"unknown paper case {case!r} in {spec!r}; expected one of "
-                                 f"{list(PUBLISHED)} or a load case 1..7")
-    rd, rigid = reading or "consistent", None
-    for p in parts[1:]:
-        if p in ("consistent", "published"):
-            rd = p
-        elif p == "rigid":
-            rigid = 1
-        elif p.startswith("rigid") and p[5:] in ("1", "2", "3"):
-            rigid = int(p[5:])
-        else:
-            raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}")
-    return paper_platform(l, d, rigid_chain=rigid, reading=rd)
+    l, d = paper_geometry(parts[0] if parts else "", spec)
+    rd, rigid = _paper_options(spec, parts[1:])
+    if reading is not None and rd is not None and reading != rd:
+        raise InputError("--reading", f"{reading!r} conflicts with the reading {rd!r} written in {spec!r}; give one")
+    return paper_platform(l, d, rigid_chain=rigid, reading=rd or reading or "consistent")
 
 
-def _write_or_print(text: str, output) -> None:
+def _write_or_print(text: str, output: str | None) -> None:
     from ..io import atomic_write_text
     if output:
         atomic_write_text(output, text)
+        print(f"wrote {output}")
     else:
         sys.stdout.write(text)
 
 
-def _cmd_paper_config(args) -> int:
+def _cmd_paper_config(args: argparse.Namespace) -> int:
     from .. import config
     from ..presets.paper import paper_platform
-    d = _floats(args.d, "--d", 3)
-    E = _floats(args.E, "--E", 3)
-    G = _floats(args.G, "--G", 3)
+    d = floats(args.d, "--d", 3)
+    E = floats(args.E, "--E", 3)
+    G = floats(args.G, "--G", 3)
     plat = paper_platform(args.l, d if len(d) == 3 else d * 3, rigid_chain=args.rigid_chain, reading=args.reading,
                           m=args.m, E=E if len(E) == 3 else E * 3, G=G if len(G) == 3 else G * 3)
     _write_or_print(config.dumps(plat), args.output)
     return 0
 
 
-def _cmd_hexapod_config(args) -> int:
+def hexapod_defaults() -> dict[str, Any]:
+    """The keyword defaults of :func:`vibmodel.presets.hexapod.hexapod_platform` (the CLI's defaults)."""
+    from ..presets.hexapod import hexapod_platform
+    return {k: v.default for k, v in inspect.signature(hexapod_platform).parameters.items()
+            if v.default is not inspect.Parameter.empty}
+
+
+def _cmd_hexapod_config(args: argparse.Namespace) -> int:
     from .. import config
     from ..presets.hexapod import hexapod_platform
     plat = hexapod_platform(base_radius=args.base_radius, platform_radius=args.platform_radius, height=args.height,
@@ -85,7 +120,7 @@ def _cmd_hexapod_config(args) -> int:
     return 0
 
 
-def _format_modes(md) -> str:
+def _format_modes(md: Any) -> str:
     lines = [f"situation: {md.situation}   reading: {md.reading}   dof: {md.dof}   mechanism_dof: {md.mechanism_dof}",
              f"{'mode':>4} {'p (1/s)':>14} {'f (Hz)':>12}"]
     for i, (p, f) in enumerate(zip(md.eigenpulsations, md.frequencies), 1):
@@ -96,7 +131,7 @@ def _format_modes(md) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _cmd_modes(args) -> int:
+def _cmd_modes(args: argparse.Namespace) -> int:
     model = load_platform(args.file).model()
     md = model.modes()
     if md.mechanism_dof:
@@ -112,51 +147,96 @@ def _cmd_modes(args) -> int:
     return 0
 
 
-def _cmd_static(args) -> int:
+#: wrench components and their units (force first)
+WRENCH_UNITS = (("F_X", "N"), ("F_Y", "N"), ("F_Z", "N"), ("M_X", "N·m"), ("M_Y", "N·m"), ("M_Z", "N·m"))
+
+
+def format_static(res: Any, model: Any) -> str:
+    """Text of a static result: displacement at O, each chain's wrench and joint motions, with units."""
+    from ..mechanics.platform import DELTA_LABELS
+    units = ("rad",) * 3 + ("m",) * 3
+    lines = ["platform displacement at O:"]
+    lines += [f"  {k:<8} = {v:+.6e} {u}" for k, v, u in zip(DELTA_LABELS, res.delta, units)]
+    lines.append("chain wrenches at O (carried by each chain):")
+    head = "".join(f"{n + ' (' + u + ')':>16}" for n, u in WRENCH_UNITS)
+    lines.append(f"  {'chain':<10}{head}")
+    for name, w in res.chain_wrenches.items():
+        lines.append(f"  {name:<10}" + "".join(f"{float(v):>+16.6e}" for v in w))
+    if res.rigid_reaction is not None:
+        lines.append(f"  {'rigid':<10}" + "".join(f"{float(v):>+16.6e}" for v in res.rigid_reaction))
+    lines.append("joint motions (eq. 24):")
+    for chain in model.platform.chains:
+        xi = res.joint_motions.get(chain.name)
+        if xi is None:
+            continue
+        for label, unit, v in zip(chain.coordinate_labels(), chain.coordinate_units(), xi):
+            lines.append(f"  {label:<24} = {float(v):+.6e} {unit}")
+    return "\n".join(lines) + "\n"
+
+
+def _cmd_static(args: argparse.Namespace) -> int:
     model = load_platform(args.file).model()
-    F = _floats(args.wrench, "--wrench")
+    F = floats(args.wrench, "--wrench")
     if len(F) != 6:
         raise InputError("--wrench", f"needs 6 values FX,FY,FZ,MX,MY,MZ, got {len(F)}")
     res = model.static(np.array(F))
     if args.json:
         print(json.dumps(res.to_dict(), indent=2))
     else:
-        for k, v in res.to_dict()["delta"].items():
-            print(f"{k:>8} = {v:+.6e}")
+        sys.stdout.write(format_static(res, model))
     return 0
 
 
-def register(sub) -> None:
-    p = sub.add_parser("paper-config", help="write the paper's platform as a platform file")
-    p.add_argument("--l", type=float, default=0.2, help="characteristic length l, m (default 0.2)")
-    p.add_argument("--d", default="0.01,0.01,0.01", help="bar diameters d1,d2,d3, m")
-    p.add_argument("--rigid-chain", type=int, choices=(1, 2, 3), default=None, help="1-based rigid chain")
-    p.add_argument("--reading", choices=("consistent", "published"), default="consistent")
-    p.add_argument("--m", type=float, default=10.0, help="shell mass, kg")
-    p.add_argument("--E", default="2.1e11", help="Young's modulus (or E1,E2,E3), Pa")
-    p.add_argument("--G", default="8e10", help="shear modulus (or G1,G2,G3), Pa")
+def _register_paper_config(sub: Any) -> None:
+    p = add_command(sub, "paper-config", "write the paper's platform (Section 6, Appendix B) as a platform file",
+                    "vibmodel paper-config --l 0.2 --d 0.03,0.01,0.02 --rigid-chain 1 -o case_iv_b.toml",
+                    _cmd_paper_config)
+    p.add_argument("--l", type=positive, default=0.2, help="characteristic length l, m")
+    p.add_argument("--d", default="0.01,0.01,0.01", help="bar diameters d1,d2,d3 (or one for all), m")
+    p.add_argument("--rigid-chain", type=int, choices=(1, 2, 3), default=None,
+                   help="make chain 1, 2 or 3 rigid (default: all elastic)")
+    p.add_argument("--reading", choices=READINGS, default="consistent",
+                   help="consistent: geometric bar lengths; published: the paper's swapped stiffness lengths")
+    p.add_argument("--m", type=positive, default=10.0, help="shell mass, kg")
+    p.add_argument("--E", default="2.1e11", help="Young's modulus (or E1,E2,E3 per chain), Pa")
+    p.add_argument("--G", default="8e10", help="shear modulus (or G1,G2,G3 per chain), Pa")
     p.add_argument("-o", "--output", help="output file (default: stdout)")
-    p.set_defaults(func=_cmd_paper_config)
 
-    p = sub.add_parser("hexapod-config", help="write a 6-6 Gough–Stewart hexapod as a platform file")
-    p.add_argument("--base-radius", type=float, default=0.5)
-    p.add_argument("--platform-radius", type=float, default=0.3)
-    p.add_argument("--height", type=float, default=0.6)
-    p.add_argument("--base-half-angle", type=float, default=10.0, help="degrees")
-    p.add_argument("--platform-half-angle", type=float, default=50.0, help="degrees")
-    p.add_argument("--legs", choices=("UPS", "SPS"), default="UPS")
-    p.add_argument("--strut-diameter", type=float, default=0.02)
-    p.add_argument("--mass", type=float, default=20.0)
-    p.add_argument("-o", "--output")
-    p.set_defaults(func=_cmd_hexapod_config)
 
-    p = sub.add_parser("modes", help="eigenpulsations, frequencies, shapes, decoupled blocks")
-    p.add_argument("file", help="platform file, or paper:<case>[:published][:rigid<k>] (case i-iv or 1-7)")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=_cmd_modes)
+def _register_hexapod_config(sub: Any) -> None:
+    d = hexapod_defaults()
+    p = add_command(sub, "hexapod-config", "write a 6-6 Gough–Stewart hexapod (UPS or SPS legs) as a platform file",
+                    "vibmodel hexapod-config --height 0.5 --legs SPS -o hexapod.toml\nvibmodel modes hexapod.toml",
+                    _cmd_hexapod_config,
+                    details="The defaults are those of the Python API vibmodel.hexapod_platform(): "
+                            "a non-singular hexapod with six non-zero eigenpulsations.")
+    p.add_argument("--base-radius", type=positive, default=d["base_radius"], help="base joint circle radius, m")
+    p.add_argument("--platform-radius", type=positive, default=d["platform_radius"],
+                   help="platform joint circle radius, m")
+    p.add_argument("--height", type=positive, default=d["height"], help="platform height above the base, m")
+    p.add_argument("--base-half-angle", type=float, default=round(float(np.degrees(d["base_half_angle"])), 9),
+                   help="half-separation of each base joint pair, degrees")
+    p.add_argument("--platform-half-angle", type=float,
+                   default=round(float(np.degrees(d["platform_half_angle"])), 9),
+                   help="half-separation of each platform joint pair, degrees")
+    p.add_argument("--legs", choices=("UPS", "SPS"), default=d["legs"],
+                   help="base joint universal (UPS) or spherical (SPS)")
+    p.add_argument("--strut-diameter", type=positive, default=d["strut_diameter"], help="piston-rod diameter, m")
+    p.add_argument("--mass", type=positive, default=d["mass"], help="platform mass, kg")
+    p.add_argument("-o", "--output", help="output file (default: stdout)")
 
-    p = sub.add_parser("static", help="static displacement, chain wrenches and joint motions under a wrench at O")
-    p.add_argument("file")
-    p.add_argument("--wrench", required=True, help="FX,FY,FZ,MX,MY,MZ in N and N.m")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=_cmd_static)
+
+def register(sub: Any) -> None:
+    """Register ``paper-config``, ``hexapod-config``, ``modes`` and ``static``."""
+    _register_paper_config(sub)
+    _register_hexapod_config(sub)
+    p = add_command(sub, "modes", "eigenpulsations (1/s), frequencies (Hz), mode shapes and decoupled blocks",
+                    "vibmodel modes paper:iv\nvibmodel modes platform.toml --json", _cmd_modes)
+    p.add_argument("file", help=PLATFORM_HELP)
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
+    p = add_command(sub, "static", "static displacement, chain wrenches and joint motions under a wrench at O",
+                    "vibmodel static paper:i --wrench 0,0,-10,0,0,0", _cmd_static)
+    p.add_argument("file", help=PLATFORM_HELP)
+    p.add_argument("--wrench", required=True, metavar="FX,FY,FZ,MX,MY,MZ",
+                   help="the wrench at O: forces in N, moments in N·m")
+    p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")

@@ -1,9 +1,10 @@
 """``vibmodel fmu`` (platform → validated FMU) and ``vibmodel simulate`` (FMU under the paper's loads, in fmpy)."""
 from __future__ import annotations
 
+import argparse
 import json
-import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -128,52 +129,74 @@ def plot_result(result, path, title=""):
     return atomic_write_bytes(path, buf.getvalue())
 
 
-def _cmd_fmu(args) -> int:
+def _check_output_folder(path: str, option: str) -> None:
+    """Raise :class:`InputError` unless the folder that is to hold ``path`` exists."""
+    folder = Path(path).resolve().parent
+    if not folder.is_dir():
+        raise InputError(option, f"folder {str(folder)!r} of {path!r} does not exist; create it first")
+
+
+def _cmd_fmu(args: argparse.Namespace) -> int:
     from .core import load_platform
-    damping = None
-    if args.damping is not None:
-        if not np.isfinite(args.damping) or args.damping < 0:
-            raise InputError("--damping", f"must be >= 0, got {args.damping}")
-        damping = args.damping
+    _check_output_folder(args.output, "-o/--output")
+    if not args.output.endswith(".fmu"):
+        raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
     path, sys_ = build_platform_fmu(load_platform(args.file), args.output, fmi_version=int(args.fmi),
-                                    damping=damping, inputs=args.inputs)
+                                    damping=args.damping, inputs=args.inputs)
     info = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
             "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}
     print(json.dumps(info, indent=2) if args.json else f"wrote {path} (FMI {args.fmi}, {info['states']} states)")
     return 0
 
 
-def _cmd_simulate(args) -> int:
+def _check_fmu_file(path: str) -> None:
+    """Raise :class:`InputError` unless ``path`` is an existing FMU (a zip archive)."""
+    import zipfile
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("FMU", f"file not found: {path}")
+    if not zipfile.is_zipfile(p):
+        hint = " (a platform file? build the FMU first: vibmodel fmu FILE -o OUT.fmu)" if p.suffix == ".toml" else ""
+        raise InputError("FMU", f"{path} is not an FMU (not a zip archive){hint}")
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
     from ..loads import parse_loads_spec
-    if not Path(args.fmu).is_file():
-        raise InputError("FMU", f"file not found: {args.fmu}")
+    _check_fmu_file(args.fmu)
+    _check_output_folder(args.output, "-o/--output")
+    if args.plot:
+        _check_output_folder(args.plot, "--plot")
     case = parse_loads_spec(args.loads)
     res = simulate_fmu_loads(args.fmu, case.loads, args.t_end, args.step)
     write_csv(args.output, res)
     if args.plot:
         plot_result(res, args.plot, title=f"{Path(args.fmu).name}: paper load case {case.case}")
-    print(f"wrote {args.output} ({len(res)} rows)")
+    print(f"wrote {args.output} ({len(res)} rows)" + (f" and {args.plot}" if args.plot else ""))
     return 0
 
 
-def register(sub) -> None:
-    p = sub.add_parser("fmu", help="export the platform as a validated FMU (co-simulation + model exchange)")
-    p.add_argument("file", help="platform file (or paper:<case>[:published][:rigid<k>])")
-    p.add_argument("-o", "--output", required=True, help="output .fmu")
-    p.add_argument("--fmi", choices=("2", "3"), default="2")
-    p.add_argument("--damping", type=float, default=None, help="modal damping ratio ζ for every mode")
-    p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench")
-    p.add_argument("--json", action="store_true")
-    p.set_defaults(func=_cmd_fmu)
+def register(sub: Any) -> None:
+    """Register ``fmu`` and ``simulate``."""
+    from .common import INPUTS_HELP, PLATFORM_HELP, add_command, nonnegative, positive
+    p = add_command(sub, "fmu", "export the platform as a validated FMU (co-simulation + model exchange, FMI 2 or 3)",
+                    "vibmodel fmu paper:i -o platform.fmu --inputs paper-points --damping 0.01", _cmd_fmu)
+    p.add_argument("file", help=PLATFORM_HELP)
+    p.add_argument("-o", "--output", required=True, help="the .fmu to write (its folder must exist)")
+    p.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version")
+    p.add_argument("--damping", type=nonnegative, default=None,
+                   help="modal damping ratio ζ of every mode, dimensionless (default: undamped)")
+    p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench", help=INPUTS_HELP)
+    p.add_argument("--json", action="store_true", help="print the FMU's signals as JSON on stdout")
 
-    p = sub.add_parser("simulate", help="co-simulate an FMU in fmpy under the paper's harmonic loads")
-    p.add_argument("fmu")
-    p.add_argument("--loads", required=True, help="paper:N (N = 1..7)")
-    p.add_argument("--t-end", type=float, default=1.0, help="s")
-    p.add_argument("--step", type=float, default=1e-3, help="communication step, s (fmpy's output_interval)")
-    p.add_argument("-o", "--output", required=True, help="result CSV")
-    p.add_argument("--plot", help="PNG of θ and δ")
-    p.set_defaults(func=_cmd_simulate)
+    p = add_command(sub, "simulate", "co-simulate an FMU in fmpy under the paper's harmonic loads (eq. 29)",
+                    "vibmodel fmu paper:1 -o p.fmu --inputs paper-points\n"
+                    "vibmodel simulate p.fmu --loads paper:1 --t-end 2 -o p.csv --plot p.png", _cmd_simulate)
+    p.add_argument("fmu", help="an FMU written by 'vibmodel fmu'")
+    p.add_argument("--loads", required=True, metavar="paper:N", help="the paper's load case N = 1..7 (eq. 29)")
+    p.add_argument("--t-end", type=positive, default=1.0, help="end time, s")
+    p.add_argument("--step", type=positive, default=1e-3, help="communication step (fmpy's output_interval), s")
+    p.add_argument("-o", "--output", required=True, help="result CSV (time in s, signals in SI units)")
+    p.add_argument("--plot", help="also write a PNG of θ (rad) and δ (m)")
 
 
 def step_fmu(out: Path, log) -> dict:

@@ -1,22 +1,25 @@
 """``vibmodel response FILE --loads paper:N --t-end T [--json] [-o fig.png]``: closed-form forced response."""
 from __future__ import annotations
 
+import argparse
 import json
-import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
+from .common import PLATFORM_HELP, add_command, positive
 
 
-def load_platform(spec: str, reading=None):
+def load_platform(spec: str, reading: str | None = None) -> Any:
     """A platform from a TOML file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
     from .core import load_platform as _load
     return _load(spec, reading=reading)
 
 
-def _damping(value):
+def _damping(value: Any) -> float | None:
+    """The ``--damping`` value as a modal ratio ζ (``None``: undamped)."""
     if value is None:
         return None
     try:
@@ -28,30 +31,35 @@ def _damping(value):
     return z
 
 
-def add_platform_load_arguments(p) -> None:
+def add_platform_load_arguments(p: argparse.ArgumentParser, damping_default: float | None = None) -> None:
     """The arguments ``response`` and ``report`` share: FILE, --loads, --damping, --reading."""
-    p.add_argument("file", help="platform file (TOML), or paper:<case>[:published][:rigid<k>] (case i-iv or load case 1-7)")
-    p.add_argument("--loads", default="paper:1", help="load case, paper:N with N in 1..7 (default paper:1)")
-    p.add_argument("--damping", default=None, help="modal damping ratio ζ (default: undamped, as the paper)")
+    p.add_argument("file", help=PLATFORM_HELP)
+    p.add_argument("--loads", default="paper:1", metavar="paper:N",
+                   help="load case: the paper's eq. 29 loads of load case N = 1..7")
+    if damping_default is None:
+        p.add_argument("--damping", default=None,
+                       help="modal damping ratio ζ of every mode, dimensionless (default: undamped, as the paper)")
+    else:
+        p.add_argument("--damping", default=damping_default,
+                       help="modal damping ratio ζ of every mode, dimensionless; 0 = undamped")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,
-                   help="reading for paper: pseudo-files (default consistent)")
+                   help="reading of a paper: preset (default: the one in FILE, else consistent)")
 
 
-def register(sub) -> None:
-    p = sub.add_parser("response", help="closed-form forced response to the paper's loads (eq. 29)")
+def register(sub: Any) -> None:
+    """Register ``response``."""
+    p = add_command(sub, "response", "closed-form forced response to the paper's harmonic loads (eq. 29), from rest",
+                    "vibmodel response paper:iv --loads paper:4 --t-end 2 -o response.png", _cmd)
     add_platform_load_arguments(p)
-    p.add_argument("--t-end", type=float, default=1.0, help="end time, s (default 1)")
-    p.add_argument("--points", type=int, default=2001, help="number of time points (default 2001)")
-    p.add_argument("--json", action="store_true", help="print the response as JSON")
-    p.add_argument("-o", "--output", default=None, help="write a PNG figure of the time histories")
-    p.set_defaults(func=_cmd)
+    p.add_argument("--t-end", type=positive, default=1.0, help="end time, s")
+    p.add_argument("--points", type=int, default=2001, help="number of time points (>= 2), count")
+    p.add_argument("--json", action="store_true", help="print the response as JSON on stdout")
+    p.add_argument("-o", "--output", default=None, help="also write a PNG figure of the time histories")
 
 
-def _cmd(args) -> int:
+def _cmd(args: argparse.Namespace) -> int:
     from ..analysis.response import closed_form
     from ..loads import parse_loads_spec
-    if not np.isfinite(args.t_end) or args.t_end <= 0:
-        raise InputError("--t-end", f"must be > 0, got {args.t_end}")
     if args.points < 2:
         raise InputError("--points", f"must be >= 2, got {args.points}")
     platform = load_platform(args.file, args.reading)
@@ -61,10 +69,11 @@ def _cmd(args) -> int:
     t = np.linspace(0.0, args.t_end, args.points)
     r = closed_form(model, case.loads, t, outputs=outs, damping=_damping(args.damping))
     if args.output:
+        import io
+
         import matplotlib
         matplotlib.use("Agg")
         from ..io import atomic_write_bytes
-        import io
         axes = r.plot(title=f"{case.loads.name} — {model.situation} ({platform.reading} reading)")
         buf = io.BytesIO()
         axes[0].figure.savefig(buf, format="png", dpi=100, bbox_inches="tight")
@@ -75,5 +84,5 @@ def _cmd(args) -> int:
         for i, name in enumerate(r.output_names):
             print(f"{name:>24s}  max |.| = {np.max(np.abs(r.outputs[i])):.6e} {r.units.get(name, '')}")
         if args.output:
-            print(f"wrote {args.output}", file=sys.stderr)
+            print(f"wrote {args.output}")
     return 0

@@ -1,4 +1,4 @@
-"""``vibmodel sweep``: parameter studies (method.md §10) and the paper's Figures 7–10.
+"""``vibmodel sweep``: parameter studies (docs/sweeps.md) and the paper's Figures 7–10.
 
 * ``vibmodel sweep FILE --param PATH --values START:STOP:N [--log] -o DIR`` — one sweep of a platform
   file (or ``paper:<case>[:<reading>][:rigid<k>]``); writes ``sweep.csv``, ``sweep.json``, ``sweep.png``.
@@ -17,6 +17,7 @@ import sys
 import time
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
@@ -150,27 +151,32 @@ def _report(args, summary: dict) -> None:
         print(f"wrote {summary['output']}")
 
 
-def register(sub) -> None:
-    p = sub.add_parser("sweep", help="eigenpulsations against a parameter; the paper's Figures 7-10")
-    p.add_argument("file", nargs="?", help="platform file (or paper:<case>[:<reading>][:rigid<k>])")
+def register(sub: Any) -> None:
+    """Register ``sweep``."""
+    from .common import PLATFORM_HELP, add_command
+    p = add_command(sub, "sweep", "eigenpulsations against a parameter; regenerate the paper's Figures 7-10",
+                    "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
+                    "--log -o sweep_out\nvibmodel sweep --figure 7 --reading published -o figures", _cmd_sweep)
+    p.add_argument("file", nargs="?", help=PLATFORM_HELP)
     p.add_argument("--param", action="append", default=[], metavar="PATH[=FACTOR]",
                    help="parameter path, e.g. chains[0].bars[*].section.circle, body.mass, materials.steel.E; "
-                        "repeat with PATH=FACTOR to link paths")
-    p.add_argument("--values", metavar="START:STOP:N", help="the swept values")
+                        "repeat with PATH=FACTOR to link paths (default: none; required with FILE)")
+    p.add_argument("--values", metavar="START:STOP:N",
+                   help="the swept values, in the parameter's SI unit (m, kg, Pa, …), N points")
     p.add_argument("--log", action="store_true", help="geometric spacing of --values")
-    p.add_argument("--figure", type=int, help="regenerate the paper's Figure 7, 8, 9 or 10")
+    p.add_argument("--figure", type=int, choices=(7, 8, 9, 10),
+                   help="regenerate the paper's Figure 7 (d), 8 (l), 9 (m) or 10 (E), number (default: none)")
     p.add_argument("--reading", choices=("published", "consistent"), help="with --figure (default: both)")
-    p.add_argument("--points", type=int, default=200, help="values per curve with --figure (default 200)")
+    p.add_argument("--points", type=int, default=200, help="values per curve with --figure, count")
     p.add_argument("--tracking", choices=("sorted", "mac"), default="sorted",
                    help="sorted by value (the paper) or tracked by mode-shape continuity (MAC)")
     p.add_argument("--keep-poisson", action="store_true", help="scale G with E (and E with G)")
     p.add_argument("--scale-inertia", action="store_true", help="scale the inertia with body.mass")
-    p.add_argument("--chunk-size", type=int, default=16384, help="configurations per chunk")
-    p.add_argument("--workers", type=int, default=0, help="local worker processes")
-    p.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786)")
+    p.add_argument("--chunk-size", type=int, default=16384, help="configurations per chunk, count")
+    p.add_argument("--workers", type=int, default=0, help="local worker processes, count (0: in this process)")
+    p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: none)")
     p.add_argument("-o", "--output", default="sweep_out", help="output folder")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
-    p.set_defaults(func=_cmd_sweep)
 
 
 def step_sweeps(out: Path, log) -> dict:
