@@ -1,42 +1,57 @@
-"""``vibmodel report FILE [--loads paper:N] -o report.html [--json]``: the self-contained HTML report."""
+"""``vibmodel report FILE [--loads paper:N] [--damping ZETA] -o report.html [--json]``: the self-contained HTML report."""
 from __future__ import annotations
 
+import argparse
 import json
 import sys
 from pathlib import Path
+from typing import Any
 
-import numpy as np
-
-from ..report.html import step_report  # noqa: F401  (the demo stage)
-from .response import _damping, add_platform_load_arguments, load_platform
-
-
-def register(sub) -> None:
-    p = sub.add_parser("report", help="self-contained HTML report: modes, resonances, Bode, responses, beating")
-    add_platform_load_arguments(p)
-    p.add_argument("-o", "--output", default="report.html", help="HTML file to write (default report.html)")
-    p.add_argument("--t-end", type=float, default=1.0, help="time-history length, s (default 1)")
-    p.add_argument("--beat-window", type=float, default=60.0, help="record length for beating, s (default 60)")
-    p.add_argument("--json", action="store_true", help="print the report's data as JSON on stdout")
-    p.set_defaults(func=_cmd)
+from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
+from .common import PLATFORM_HELP, add_command, positive
+from .response import _damping, load_platform
 
 
-def _cmd(args) -> int:
+def register(sub: Any) -> None:
+    """Register ``report``."""
+    p = add_command(sub, "report", "self-contained HTML report: modes, mode shapes, resonances, Bode, responses, beating",
+                    "vibmodel report paper:iv --loads paper:4 -o report_iv.html\n"
+                    "vibmodel report platform.toml --damping 0.02 -o report.html --json > report.json",
+                    _cmd,
+                    details=f"Bode diagrams and resonances use {100 * DEFAULT_DAMPING:g} % modal damping unless "
+                            "--damping is given (an undamped model has infinite peaks); the responses\n"
+                            "(time histories, beating) are undamped, as in the paper, unless --damping is given.")
+    p.add_argument("file", help=PLATFORM_HELP)
+    p.add_argument("--loads", default="paper:1", metavar="paper:N",
+                   help="load case of the responses: the paper's eq. 29 loads of load case N = 1..7")
+    p.add_argument("--damping", default=None,
+                   help=f"modal damping ratio ζ of every mode, dimensionless; 0 = undamped (default: "
+                        f"{DEFAULT_DAMPING:g} for Bode and resonances, responses undamped)")
+    p.add_argument("--reading", choices=("consistent", "published"), default=None,
+                   help="reading of a paper: preset (default: the one in FILE, else consistent)")
+    p.add_argument("-o", "--output", default="report.html", help="HTML file to write (its folder must exist)")
+    p.add_argument("--t-end", type=positive, default=1.0,
+                   help="shortest time-history length, s (extended to 3 beat periods when a beat is predicted)")
+    p.add_argument("--beat-window", type=positive, default=60.0, help="record length for the beating analysis, s")
+    p.add_argument("--json", action="store_true", help="also print the report's numbers as JSON on stdout")
+
+
+def _cmd(args: argparse.Namespace) -> int:
     from ..errors import InputError
     from ..loads import parse_loads_spec
     from ..report import build_report, write_report
-    for name, v in (("--t-end", args.t_end), ("--beat-window", args.beat_window)):
-        if not np.isfinite(v) or v <= 0:
-            raise InputError(name, f"must be > 0, got {v}")
+    folder = Path(args.output).resolve().parent
+    if not folder.is_dir():
+        raise InputError("-o/--output", f"folder {str(folder)!r} of {args.output!r} does not exist; create it first")
     tty = sys.stderr.isatty()
     progress = (lambda m: print(f"report: {m} ...", file=sys.stderr, flush=True)) if tty else None
     platform = load_platform(args.file, args.reading)
     case = parse_loads_spec(args.loads)
-    rep = build_report(platform, case, damping=_damping(args.damping), t_end=args.t_end,
-                       beat_window=args.beat_window, progress=progress)
+    given = _damping(args.damping)
+    rep = build_report(platform, case, damping=DEFAULT_DAMPING if given is None else given,
+                       response_damping=given, t_end=args.t_end, beat_window=args.beat_window, progress=progress)
     write_report(Path(args.output), rep)
     if args.json:
-        print(json.dumps(rep["data"], indent=1, default=float))
-    else:
-        print(f"wrote {args.output}")
+        print(json.dumps(rep["data"], indent=1))
+    print(f"wrote {args.output}", file=sys.stderr if args.json else sys.stdout)
     return 0

@@ -1,11 +1,17 @@
 """The paper's seven load cases: does the response beat, in which outputs, with which period."""
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
+
 import numpy as np
 
 
-def beating_table(readings=("consistent", "published"), window: float = 60.0) -> tuple:
+def beating_table(readings: Sequence[str] = ("consistent", "published"), window: float = 60.0,
+                  progress: Callable[[int], None] | None = None) -> tuple:
     """Predicted and detected beats of the seven load cases, both situations (a) and (b).
+
+    ``window`` is the record length (s); ``progress(k)`` is called after the ``k``-th run (of
+    ``7 × 2 × len(readings)``).
 
     Returns
     -------
@@ -39,6 +45,8 @@ def beating_table(readings=("consistent", "published"), window: float = 60.0) ->
                        "agree": not c["missed"] and not c["spurious"],
                        "detected_periods": sorted({round(b.period, 4) for b in det.beats})}
                 rows.append(row)
+                if progress:
+                    progress(len(rows))
                 lines.append(f"| {case} | {pc.l:g} | {', '.join(f'{v:g}' for v in pc.d)} | "
                              f"{'(a) all elastic' if rigid is None else '(b) chain 1 rigid'} | {reading} | "
                              f"{'yes' if beats else 'no'} | {', '.join(pred.outputs()) or '—'} | "

@@ -1,32 +1,49 @@
-r"""One self-contained HTML file (figures embedded as base64 PNG, no external resources).
+r"""The platform report: one self-contained HTML file a vibration or control engineer can trust.
 
-:func:`build_report` computes everything (a JSON-ready dict plus the figures); :func:`render_html`
-turns it into HTML; :func:`write_report` writes it atomically. Sections (ids): ``summary``, ``reading``,
-``modes``, ``resonances``, ``bode``, ``time-histories``, ``beating``.
+:func:`build_report` computes everything (JSON-ready numbers, inline SVG figures, PNG time
+histories); :func:`render_html` lays it out with :mod:`vibmodel.report.style`; :func:`write_report`
+writes it atomically. Sections (ids): ``summary``, ``reading``, ``modes``, ``mode-shapes``,
+``resonances``, ``bode``, ``time-histories``, ``beating``.
+
+The report is computed with a small modal damping, :data:`DEFAULT_DAMPING` (0.5 % of critical in
+every mode), because an undamped model has infinite resonance peaks and 0/180° phase steps; the
+undamped eigenpulsations are listed beside the damped peaks, and ``damping=0`` gives the undamped
+model.
 """
 from __future__ import annotations
 
 import base64
-import html
 import io
-from typing import Callable, Optional
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-#: resonance rows with a smaller modal participation are left out of the HTML table (kept in JSON)
-MIN_PARTICIPATION = 0.01
-SECTIONS = ("summary", "reading", "modes", "resonances", "bode", "time-histories", "beating")
+from . import modeshape
+from .style import esc, figure, page, png_img, section, table
+from .svgplot import PALETTE, Curve, Marker, bode_svg
+
+#: modal damping ratio of every mode used by the report unless told otherwise (0.5 % of critical)
+DEFAULT_DAMPING = 0.005
+SECTIONS = ("summary", "reading", "modes", "mode-shapes", "resonances", "bode", "time-histories", "beating")
+#: resonances with a smaller share of a channel's static compliance are not marked on its diagram
+MARKED_PARTICIPATION = 0.01
+#: log-spaced points of the Bode grid (plus dense points around each resonance)
+BODE_POINTS = 360
 
 READING_NOTES = {
-    "consistent": "Consistent reading (default): every bar's stiffness uses its geometric length "
-                  "(method.md §7); cross-checked against an independent frame FE model.",
-    "published": "Published reading: bar stiffness lengths swapped (A_iB_i uses l, B_iC_i uses 2l), which "
-                 "reproduces the paper's printed eigenpulsations (method.md §7).",
-    "custom": "Custom platform (not one of the paper's readings).",
+    "consistent": "Consistent reading (default): every bar's stiffness uses its geometric length (A_iB_i: 2l, "
+                  "B_iC_i: l). This is the physical model; the test suite checks it against an independent "
+                  "3-D frame finite-element model (docs/model.md).",
+    "published": "Published reading: the bar stiffness lengths are swapped (A_iB_i uses l, B_iC_i uses 2l), as the "
+                 "paper's Appendix B matrices are; it reproduces the paper's printed eigenpulsations (docs/model.md).",
+    "custom": "Custom platform (not one of the paper's two readings).",
 }
 
 
-def _png(fig) -> str:
+def _png(fig: Any) -> str:
     import matplotlib.pyplot as plt
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
@@ -34,19 +51,243 @@ def _png(fig) -> str:
     return base64.b64encode(buf.getvalue()).decode("ascii")
 
 
-def build_report(platform, case=None, damping=None, t_end: float = 1.0, beat_window: float = 60.0,
-                 progress: Optional[Callable[[str], None]] = None) -> dict:
+# ----------------------------------------------------------------------------------------------
+# channels: units and the default view
+# ----------------------------------------------------------------------------------------------
+def input_unit(name: str) -> str:
+    """SI unit of an input signal: ``N`` for forces (``F_*``, point loads), ``N·m`` for moments (``M_*``)."""
+    return "N·m" if name.startswith("M_") else "N"
+
+
+def channel_unit(out_unit: str, in_unit: str) -> str:
+    """``out/in`` with the denominator bracketed when compound: ``m/N``, ``rad/(N·m)``."""
+    den = f"({in_unit})" if ("·" in in_unit or "/" in in_unit) else in_unit
+    return f"{out_unit}/{den}"
+
+
+def _driving_point(inp: str, out: str) -> bool:
+    """True for a force and the displacement along it, or a moment and the rotation about it."""
+    return len(inp) == 3 and len(out) > 6 and inp[-1] == out[-1] and (inp[0] == "F") == out.startswith("delta")
+
+
+def per_mode_rows(res: Any, groups: list[tuple[int, ...]]) -> list[Any]:
+    """For each mode group, the resonance row of the channel where that mode dominates.
+
+    Dominance is the mode's participation in the pair's quasi-static compliance (1 = the pair
+    sees only this mode); ties go to driving-point pairs, then to the larger residue.
+    """
+    chosen = []
+    for g in groups:
+        rows = [r for r in res.rows if tuple(r.modes) == tuple(g)]
+        if rows:
+            chosen.append(max(rows, key=lambda r: (round(r.participation, 6), _driving_point(r.input, r.output),
+                                                   r.residue)))
+    return chosen
+
+
+def bode_grid(p: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """Pulsations (1/s): a log grid a decade around the eigenpulsations, dense across every resonance."""
+    from ..analysis.frequency import default_grid
+    w = [default_grid(p, BODE_POINTS)]
+    for pk, z in zip(p, zeta):
+        if pk > 0:
+            half = max(6 * (z if np.isfinite(z) else 0.0), 0.01)
+            w.append(pk * (1 + half * np.linspace(-1, 1, 31)))
+    return np.unique(np.concatenate(w))
+
+
+# ----------------------------------------------------------------------------------------------
+# building blocks of build_report
+# ----------------------------------------------------------------------------------------------
+def _mode_groups(md: Any) -> list[tuple[int, ...]]:
+    from ..analysis.frequency import _groups
+    return [g for g in _groups(md.eigenpulsations, md.degenerate) if md.eigenpulsations[g[0]] > 0]
+
+
+def _block_of(dominant: list[tuple[str, float]], blocks: tuple) -> list[str] | None:
+    names = {n for n, _ in dominant}
+    for b in blocks:
+        if names and names <= set(b):
+            return list(b)
+    return None
+
+
+def _mode_shapes(platform: Any, model: Any, md: Any) -> dict:
+    """Per mode: scaled drawing, dominant coordinates, its block; one drawing scale for all modes."""
+    all_segs = [modeshape.mode_segments(platform, md.shapes_delta[:, k]) for k in range(md.dof)]
+    size = modeshape.structure_size(all_segs[0]) if all_segs else 1.0
+    all_segs = [modeshape.scaled(s, size) for s in all_segs]
+    box = modeshape.drawing_box(all_segs)
+    modes = []
+    for k, segs in enumerate(all_segs):
+        dom = modeshape.dominant_coordinates(md.shapes[:, k], np.asarray(model.mass), md.coordinates)
+        modes.append({"mode": k + 1, "eigenpulsation": float(md.eigenpulsations[k]),
+                      "dominant": [[n, s] for n, s in dom], "block": _block_of(dom, md.blocks),
+                      "svg": modeshape.shape_svg(segs, box, k + 1), "anim": modeshape.animation_data(segs)})
+    return {"size": size, "drawn_fraction": modeshape.DRAWN_FRACTION, "modes": modes}
+
+
+def _bode(model: Any, damping: float | None, md: Any) -> dict:
+    """FRFs of every wrench → displacement pair, the resonance rows and the default view's rows.
+
+    The participations of every pair come from the undamped modal residues (cheap and damping-free);
+    the damped peak, half-power bandwidth and Q are searched only on the channels the table shows.
+    """
+    import dataclasses
+
+    from ..analysis.frequency import frf_matrix, resonances
+    from ..analysis.response import modal_system
+    ms = modal_system(model, "wrench", ("displacement",), damping)
+    grid = bode_grid(ms.p, ms.zeta)
+    every = resonances(model, modal=dataclasses.replace(ms, c=np.zeros_like(ms.c)), omega=grid[:2])
+    units = dict(zip(DISPLACEMENT_NAMES, ("rad",) * 3 + ("m",) * 3))
+    groups = _mode_groups(md)
+    pairs = list(dict.fromkeys((r.input, r.output) for r in per_mode_rows(every, groups)))
+    res = resonances(model, modal=ms, pairs=pairs, omega=grid[:2])
+    chosen = per_mode_rows(res, groups)
+    H = frf_matrix(ms, grid)
+    return {"ms": ms, "grid": grid, "H": H, "every": every, "res": res, "units": units, "groups": groups,
+            "chosen": chosen}
+
+
+def grid_peak(omega: np.ndarray, h: np.ndarray, p: float, zeta: float) -> float | None:
+    """Largest ``|h|`` on the grid within ``p (1 ± 3ζ)`` (1/s); ``None`` when undamped."""
+    if not zeta or not np.isfinite(zeta):
+        return None
+    band = np.abs(omega - p) <= 3 * zeta * p
+    return float(np.abs(h[band]).max()) if band.any() else None
+
+
+DISPLACEMENT_NAMES = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
+
+
+def _q(r: Any) -> float | None:
+    """Quality factor ``ω_peak / Δω`` (half-power) of a resonance row; ``None`` if unbounded or unknown."""
+    if r.infinite or r.bandwidth is None or not np.isfinite(r.bandwidth) or r.bandwidth <= 0:
+        return None
+    return float(r.peak_frequency / r.bandwidth)
+
+
+def _row_dict(r: Any, units: dict) -> dict:
+    d = r.to_dict()
+    d["unit"] = channel_unit(units.get(r.output, ""), input_unit(r.input))
+    d["peak_gain_db"] = None if d["peak_gain"] is None else 20 * math.log10(d["peak_gain"])
+    d["Q"] = _q(r)
+    return d
+
+
+def _bode_svgs(b: dict) -> dict:
+    """Inline SVG Bode diagrams: the default view (one diagram per unit) and one per channel."""
+    ms, grid, H, units = b["ms"], b["grid"], b["H"], b["units"]
+    label = {g: "mode " + ",".join(str(k + 1) for k in g) for g in b["groups"]}
+    ins, outs = list(ms.input_names), list(ms.output_names)
+
+    def h(i: str, o: str) -> np.ndarray:
+        return H[outs.index(o), ins.index(i)]
+
+    def markers(rows: list[Any]) -> list[Marker]:
+        out, seen = [], set()
+        for r in rows:
+            g = tuple(r.modes)
+            z = float(ms.zeta[g[0]])
+            gain = grid_peak(grid, h(r.input, r.output), r.eigenpulsation, z)
+            w = r.eigenpulsation * math.sqrt(max(1 - 2 * z * z, 0.0))
+            out.append(Marker(w, "" if g in seen else label[g], gain))
+            seen.add(g)
+        return out
+
+    def marked(i: str, o: str) -> list[Any]:
+        return [r for r in b["every"].rows if r.input == i and r.output == o and r.participation >= MARKED_PARTICIPATION]
+
+    by_unit: dict[str, list[Any]] = {}
+    for r in b["chosen"]:
+        by_unit.setdefault(channel_unit(units[r.output], input_unit(r.input)), []).append(r)
+    default = []
+    for unit, chosen in by_unit.items():
+        pairs = list(dict.fromkeys((r.input, r.output) for r in chosen))
+        curves = [Curve(f"{i} → {o}", h(i, o), PALETTE[k % len(PALETTE)]) for k, (i, o) in enumerate(pairs)]
+        rows = [r for i, o in pairs for r in marked(i, o)]
+        default.append(bode_svg(grid, curves, unit, markers(rows), title=f"default view, channels in {unit}"))
+    per_pair = {}
+    for i in ins:
+        for o in outs:
+            unit = channel_unit(units[o], input_unit(i))
+            per_pair[f"{i}|{o}"] = (f"{i} → {o} ({unit})",
+                                    bode_svg(grid, [Curve(f"{i} → {o}", h(i, o))], unit, markers(marked(i, o)),
+                                             title=f"{i} → {o}"))
+    return {"default": default, "pairs": per_pair}
+
+
+def _beat_window(pred: Any, t_end: float, beat_window: float) -> float:
+    """Time-history length (s): ``t_end``, or at least 3.2 of the longest observable beat period."""
+    periods = [b.period for b in pred.beats if b.observable and np.isfinite(b.period)]
+    return float(min(max(t_end, 3.2 * max(periods)), beat_window)) if periods else float(t_end)
+
+
+def pair_component(t: np.ndarray, y: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
+    """``(component, envelope)``: the part of ``y`` in the band ``lo < ω < hi`` (1/s) and its Hilbert envelope.
+
+    The analytic signal is formed by an FFT mask over the uniform record ``t`` (s).
+    """
+    x = np.asarray(y, dtype=float) - float(np.mean(y))
+    X = np.fft.fft(x)
+    w = np.abs(np.fft.fftfreq(x.size, float(t[1] - t[0])) * 2 * np.pi)
+    f = np.fft.fftfreq(x.size)
+    z = np.fft.ifft(np.where((w > lo) & (w < hi) & (f > 0), 2 * X, 0))
+    return z.real, np.abs(z)
+
+
+def _beat_figure(resp: Any, pred: Any) -> str | None:
+    """PNG (base64) of the beating outputs: signal, the beating pair's component and its envelope;
+    ``None`` when no beat is observable."""
+    import matplotlib.pyplot as plt
+    best: dict[str, Any] = {}
+    for bt in pred.beats:
+        if bt.observable and (bt.output not in best or bt.depth > best[bt.output].depth):
+            best[bt.output] = bt
+    if not best:
+        return None
+    shown = list(best.values())[:4]
+    fig, axes = plt.subplots(len(shown), 1, figsize=(8.5, 2.4 * len(shown)), sharex=True, squeeze=False)
+    for ax, bt in zip(axes[:, 0], shown):
+        y = resp[bt.output]
+        gap = max(bt.omega2 - bt.omega1, 1e-9)
+        comp, env = pair_component(resp.t, y, bt.omega1 - gap, bt.omega2 + gap)
+        ax.plot(resp.t, y - np.mean(y), lw=0.5, color="0.7", label=f"{bt.output} (mean removed)")
+        ax.plot(resp.t, comp, lw=0.7, color="#0072b2", label=f"its ω = {bt.omega1:.4g}/{bt.omega2:.4g} 1/s pair")
+        ax.plot(resp.t, env, color="#d55e00", lw=1.3, label=f"envelope, beat period {bt.period:.3g} s")
+        ax.plot(resp.t, -env, color="#d55e00", lw=1.3)
+        for k in range(1, int(resp.t[-1] / bt.period) + 1):
+            ax.axvline(k * bt.period, color="0.5", ls=":", lw=0.8)
+        ax.set_ylabel(resp.units.get(bt.output, ""))
+        ax.legend(loc="upper right", fontsize="small", ncol=3)
+        ax.grid(True, alpha=0.3)
+    axes[-1, 0].set_xlabel("t (s)   (dotted: multiples of the beat period)")
+    return _png(fig)
+
+
+# ----------------------------------------------------------------------------------------------
+# the report
+# ----------------------------------------------------------------------------------------------
+def build_report(platform: Any, case: Any = None, damping: float | None = DEFAULT_DAMPING, t_end: float = 1.0,
+                 beat_window: float = 60.0, progress: Callable[[str], None] | None = None,
+                 response_damping: float | None = None) -> dict:
     """Compute the report's content.
 
     Parameters
     ----------
     platform : Platform
     case : vibmodel.loads.PaperLoadCase or Loads, optional
-        Loads for the time histories and the beating analysis (default: the paper's case 1 loads,
-        eq. 29, placed with the platform's own ``l`` if it is a paper platform, else ``l = 0.2``).
-    damping : see :func:`vibmodel.statespace.statespace`
+        Loads for the time histories and the beating analysis (default: the paper's load case 1, eq. 29).
+    damping : float or None
+        Modal damping ratio ζ of every mode (dimensionless) for the frequency-domain results (Bode,
+        resonances); default :data:`DEFAULT_DAMPING` (0.5 %); ``0`` or ``None``: undamped.
+    response_damping : float or None
+        Modal damping ratio of the time histories and the beating analysis; default ``None``:
+        undamped, as the paper's Section 6.9 (damping makes the free components, and so their beats,
+        die out).
     t_end : float
-        Length of the plotted time histories, s.
+        Shortest length of the plotted time histories, s (extended to 3.2 beat periods when a beat is predicted).
     beat_window : float
         Record length for the beating analysis (predicted and detected), s.
     progress : callable, optional
@@ -55,159 +296,291 @@ def build_report(platform, case=None, damping=None, t_end: float = 1.0, beat_win
     Returns
     -------
     dict
-        ``data`` (JSON-ready) and ``figures`` (name → base64 PNG).
+        ``data`` (JSON-ready numbers), ``figures`` (name → base64 PNG), ``svg`` (inline figures),
+        ``objects`` (result objects).
     """
     import matplotlib
     matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
     from ..analysis.beating import compare, detect_beats, predict_beats
-    from ..analysis.frequency import frequency_response, resonances
     from ..analysis.response import closed_form, modal_system
     from ..loads import Loads, paper_case
     say = progress or (lambda msg: None)
+    zeta = float(damping) if damping else 0.0
     if case is None:
         case = paper_case(1)
     loads = case if isinstance(case, Loads) else case.loads
     say("model and modes")
     model = platform.model()
     md = model.modes()
-    rigid = bool(platform.rigid_chains())
-    outs = ("coordinates",) if rigid else ("displacement",)
-    ms = modal_system(model, loads.system_inputs(), outs, damping)
-    figs = {}
-    say("resonances")
-    res = resonances(model, damping=damping, loads=loads, modal=ms)
-    say("Bode plots")
-    pairs = []
-    for r in sorted(res.rows, key=lambda r: -r.participation):
-        if (r.input, r.output) not in pairs:
-            pairs.append((r.input, r.output))
-        if len(pairs) == 4:
-            break
-    fr = frequency_response(model, modal=ms)
-    if pairs:
-        fig, axes = plt.subplots(2, 1, sharex=True, figsize=(8, 6))
-        fr.plot(pairs, axes=axes, title=f"Bode — {model.situation}")
-        figs["bode"] = _png(fig)
-    say("time histories")
-    pmax = max(float(md.eigenpulsations.max()), float(loads.frequencies.max()) if loads.frequencies.size else 0.0)
-    h = np.pi / (8 * max(pmax, 1.0))
-    t = np.arange(0.0, t_end + h / 2, h)
-    resp = closed_form(model, loads, t, modal=ms)
-    axes = resp.plot(title=f"{loads.name} — {model.situation} ({platform.reading} reading)")
-    figs["time_histories"] = _png(axes[0].figure)
+    outs = ("coordinates",) if platform.rigid_chains() else ("displacement",)
+    zr = float(response_damping) if response_damping else 0.0
+    ms = modal_system(model, loads.system_inputs(), outs, zr or None)
+    say("mode shapes")
+    shapes = _mode_shapes(platform, model, md)
+    say("resonances and Bode diagrams")
+    b = _bode(model, zeta or None, md)
+    svgs = _bode_svgs(b)
     say("beating")
+    pmax = max(float(md.eigenpulsations.max()), float(loads.frequencies.max()) if loads.frequencies.size else 0.0)
     pred = predict_beats(model, loads, window=beat_window, modal=ms)
     tb = np.arange(0.0, beat_window, np.pi / (4 * max(pmax, 1.0)))
     long = closed_form(model, loads, tb, modal=ms)
     det = detect_beats(tb, long.outputs, long.output_names)
     cmp_ = compare(pred, det)
+    say("time histories")
+    t_win = _beat_window(pred, t_end, beat_window)
+    h = min(np.pi / (8 * max(pmax, 1.0)), t_win / 2000)
+    t = np.arange(0.0, t_win + h / 2, h)
+    resp = closed_form(model, loads, t, modal=ms)
+    axes = resp.plot(title=f"{loads.name}, {model.situation} ({platform.reading} reading), ζ = {100 * zr:g} %")
+    figs = {"time_histories": _png(axes[0].figure)}
+    beat_png = _beat_figure(resp, pred)
+    if beat_png:
+        figs["beating"] = beat_png
+    res, units = b["res"], b["units"]
+    H, ins, outs = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
     data = {
         "summary": {"name": platform.name, "situation": model.situation, "dof": model.dof,
                     "coordinates": list(model.coordinates), "units": list(model.units),
                     "mass": float(platform.body.mass),
                     "chains": [{"name": c.name, "rigid": bool(c.rigid)} for c in platform.chains],
-                    "damping": damping if damping is None or isinstance(damping, (int, float, list, dict)) else str(damping),
-                    "loads": loads.to_dict()},
+                    "damping": zeta, "damping_is_default": damping == DEFAULT_DAMPING, "loads": loads.to_dict()},
         "reading": {"reading": platform.reading, "note": READING_NOTES.get(platform.reading, "")},
         "modes": md.to_dict(),
-        "resonances": res.to_dict(),
-        "bode": {"pairs": [list(p) for p in pairs]},
-        "time_histories": {"t_end": t_end, "outputs": list(resp.output_names),
+        "mode_shapes": {"size_m": shapes["size"], "drawn_fraction": shapes["drawn_fraction"],
+                        "modes": [{k: v for k, v in m.items() if k != "svg"} for m in shapes["modes"]]},
+        "resonances": {"damping": zeta, "rows": [_row_dict(r, units) for r in res.rows],
+                       "participation": [{"input": r.input, "output": r.output, "modes": list(r.modes),
+                                          "participation": float(r.participation)} for r in b["every"].rows],
+                       "per_mode": [_row_dict(r, units) for r in b["chosen"]],
+                       "forcing_margins": [m.to_dict() for m in _margins(md, loads)]},
+        "bode": {"default_pairs": [[r.input, r.output] for r in b["chosen"]],
+                 "omega": [float(f"{w:.6g}") for w in b["grid"]],
+                 "channels": {f"{i}|{o}": {"unit": channel_unit(units[o], input_unit(i)),
+                                           "magnitude_db": _rounded(20 * np.log10(np.abs(H[outs.index(o), ins.index(i)])
+                                                                                  + 1e-300)),
+                                           "phase_deg": _rounded(np.degrees(np.angle(H[outs.index(o), ins.index(i)])))}
+                              for i in ins for o in outs}},
+        "time_histories": {"t_end": float(t[-1]), "damping": zr, "outputs": list(resp.output_names),
+                           "units": {n: resp.units.get(n, "") for n in resp.output_names},
                            "max_abs": {n: float(np.max(np.abs(resp.outputs[i]))) for i, n in enumerate(resp.output_names)}},
         "beating": {"predicted": pred.to_dict(), "detected": det.to_dict(),
                     "agree": not cmp_["missed"] and not cmp_["spurious"],
-                    "missed": len(cmp_["missed"]), "spurious": len(cmp_["spurious"])},
+                    "missed": len(cmp_["missed"]), "spurious": len(cmp_["spurious"]), "window_shown_s": float(t[-1])},
     }
-    return {"data": data, "figures": figs, "objects": {"resonances": res, "predicted": pred, "detected": det}}
+    return {"data": _finite(data), "figures": figs, "svg": {"bode": svgs, "shapes": [m["svg"] for m in shapes["modes"]]},
+            "objects": {"resonances": res, "predicted": pred, "detected": det}}
 
 
-def _table(header, rows) -> str:
-    e = html.escape
-    head = "".join(f"<th>{e(str(h))}</th>" for h in header)
-    body = "".join("<tr>" + "".join(f"<td>{e(str(c))}</td>" for c in r) + "</tr>" for r in rows)
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+def _rounded(v: np.ndarray) -> list[float | None]:
+    return [float(f"{x:.5g}") if np.isfinite(x) else None for x in v]
+
+
+def _finite(obj: Any) -> Any:
+    """``obj`` with every non-finite float replaced by ``None`` (strict JSON)."""
+    if isinstance(obj, dict):
+        return {k: _finite(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_finite(v) for v in obj]
+    if isinstance(obj, (float, np.floating)):
+        return float(obj) if np.isfinite(obj) else None
+    if isinstance(obj, np.integer):
+        return int(obj)
+    return obj
+
+
+def _margins(md: Any, loads: Any) -> list[Any]:
+    from ..analysis.frequency import ForcingMargin
+    p = md.eigenpulsations
+    pos = np.flatnonzero(p > 0)
+    out = []
+    for w in loads.frequencies if pos.size else ():
+        j = int(pos[np.argmin(np.abs(p[pos] - w))])
+        out.append(ForcingMargin(float(w), float(p[j]), j, float(w - p[j]), float((w - p[j]) / p[j])))
+    return out
+
+
+# ----------------------------------------------------------------------------------------------
+# HTML
+# ----------------------------------------------------------------------------------------------
+def _fmt(v: Any, spec: str = ".4g", none: str = "—") -> str:
+    return none if v is None else format(v, spec)
+
+
+def _summary_html(d: dict) -> str:
+    s = d["summary"]
+    z = s["damping"]
+    damp = ("none (undamped, as the paper)" if not z else
+            f"{100 * z:g} % of critical in every mode" + (" (report default; --damping overrides)"
+                                                          if s["damping_is_default"] else ""))
+    rows = [["name", s["name"]], ["situation", s["situation"]], ["degrees of freedom", s["dof"]],
+            ["coordinates", ", ".join(f"{c} ({u})" for c, u in zip(s["coordinates"], s["units"]))],
+            ["shell mass (kg)", s["mass"]],
+            ["chains", ", ".join(f"{c['name']}{' (rigid)' if c['rigid'] else ''}" for c in s["chains"])],
+            ["structural damping", damp], ["loads", s["loads"]["name"]]]
+    return section("summary", "Model summary", table(["field", "value"], rows, left=2))
+
+
+def _modes_html(d: dict) -> str:
+    md, z, shapes = d["modes"], d["summary"]["damping"], d["mode_shapes"]["modes"]
+    deg = {i: g for g in md["degenerate"] for i in g}
+    rows = []
+    for i, (p, f) in enumerate(zip(md["eigenpulsations"], md["frequencies_hz"])):
+        dom = ", ".join(f"{n} ({100 * s:.0f} %)" for n, s in shapes[i]["dominant"])
+        rows.append([i + 1, f"{p:.6g}", f"{f:.5g}", f"{p * math.sqrt(max(1 - z * z, 0)):.6g}",
+                     ("with " + ", ".join(str(j + 1) for j in deg[i] if j != i)) if i in deg else "no", dom])
+    blocks = "; ".join("{" + ", ".join(b) + "}" for b in md["blocks"])
+    mech = (f"<p>Mechanism (zero-frequency) motions: {md['mechanism_dof']}.</p>" if md["mechanism_dof"] else
+            "<p>No mechanism: every eigenpulsation is non-zero.</p>")
+    body = (table(["mode", "p, undamped (1/s)", "f, undamped (Hz)", f"p√(1−ζ²), ζ = {100 * z:g} % (1/s)",
+                   "degenerate", "dominant coordinates (share of kinetic energy)"], rows, left=1)
+            + f"<p>Decoupled blocks (coordinates that no mass or stiffness term couples): {esc(blocks)}.</p>" + mech)
+    return section("modes", "Modes", body)
+
+
+def _shapes_html(d: dict, svgs: list[str]) -> str:
+    ms = d["mode_shapes"]
+    figs = [figure(svg, modeshape.mode_caption(m["mode"], m["eigenpulsation"],
+                                               [(n, s) for n, s in m["dominant"]], m["block"]), cls="mode-shape")
+            for m, svg in zip(ms["modes"], svgs)]
+    intro = ("<p>Each picture shows the platform (blue) and its chains (orange; rigid chains dark grey) displaced "
+             "in the mode, over the undeformed structure (grey, dashed). Every mode is drawn at one scale rule: "
+             f"its largest point displacement is {100 * ms['drawn_fraction']:g} % of the structure's size "
+             f"({ms['size_m']:.3g} m). Bars are drawn straight between their displaced ends. The pictures "
+             "oscillate; drag one to turn the view. <button id='mode-play' type='button'>pause</button></p>")
+    return section("mode-shapes", "Mode shapes", intro + "<div class='grid'>" + "".join(figs) + "</div>")
+
+
+def _resonances_html(d: dict) -> str:
+    r = d["resonances"]
+    z = r["damping"]
+    rows = []
+    for x in r["per_mode"]:
+        inf = x["peak_gain"] is None
+        rows.append([",".join(str(m + 1) for m in x["modes"]), f"{x['eigenpulsation']:.5g}",
+                     f"{x['eigenpulsation'] / (2 * math.pi):.4g}", f"{x['input']} → {x['output']}",
+                     _fmt(x["peak_frequency"], ".5g"),
+                     "∞ (undamped)" if inf else f"{x['peak_gain']:.4g} {x['unit']}",
+                     "∞" if inf else f"{x['peak_gain_db']:.1f}", _fmt(x["bandwidth"], ".3g", "0" if inf else "—"),
+                     _fmt(x["Q"], ".1f", "∞" if inf else "—"), "∞" if not z else f"{1 / (2 * z):.1f}"])
+    body = (f"<p>One row per mode, on the channel where that mode dominates (the largest share of the channel's "
+            f"static compliance). Damping ζ = {100 * z:g} % in every mode. Every channel's rows are in the JSON "
+            f"({len(r['participation'])} channel/mode participations).</p>")
+    body += (table(["mode(s)", "p, undamped (1/s)", "f (Hz)", "channel", "peak ω (1/s)", "peak gain",
+                    "peak (dB re 1 unit)", "half-power bandwidth Δω (1/s)", "Q = ω/Δω", "1/(2ζ)"], rows, left=0,
+                   cls="resonance-table")
+             if rows else "<p>No resonance: the platform has no non-zero eigenpulsation.</p>")
+    m = r["forcing_margins"]
+    if m:
+        body += "<h3>Forcing margins</h3>" + table(
+            ["forcing ω (1/s)", "nearest p (1/s)", "mode", "gap (1/s)", "relative gap"],
+            [[f"{x['omega']:.5g}", f"{x['nearest_eigenpulsation']:.5g}", x["mode"] + 1, f"{x['gap']:+.4g}",
+              f"{x['relative_gap']:+.2%}"] for x in m])
+    return section("resonances", "Resonances", body)
+
+
+def _bode_html(d: dict, svgs: dict) -> str:
+    chosen = d["bode"]["default_pairs"]
+    opts = "<option value='default' selected>default view</option>" + "".join(
+        f"<option value='{esc(k)}'>{esc(lbl)}</option>" for k, (lbl, _) in svgs["pairs"].items())
+    explain = ("<p class='note'>Default view: for each mode, the channel where it dominates (the same channels as "
+               "the resonance table: " + esc(", ".join(f"{i} → {o}" for i, o in dict.fromkeys(map(tuple, chosen))))
+               + "), so every resonance appears once at its clearest; one diagram per unit. Choose any of the "
+               f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below. Magnitude in dB "
+               "re 1 channel unit, phase in degrees; bottom axis pulsation ω (1/s), top axis frequency (Hz); "
+               "triangles mark the damped peaks, dotted lines the resonances.</p>")
+    sel = f"<p><label>channel: <select id='bode-select'>{opts}</select></label></p>"
+    default = "<div class='bode-view' data-pair='default'>" + "".join(figure(s) for s in svgs["default"]) + "</div>"
+    pairs = "".join(f"<div class='bode-view' data-pair='{esc(k)}' hidden>{figure(s)}</div>"
+                    for k, (_, s) in svgs["pairs"].items())
+    return section("bode", "Bode diagrams", explain + sel + default + pairs)
+
+
+BODE_JS = """
+(function(){var s=document.getElementById('bode-select');if(!s)return;
+s.addEventListener('change',function(){document.querySelectorAll('.bode-view').forEach(function(v){
+ v.hidden=(v.dataset.pair!==s.value);});});})();
+"""
+
+
+def _time_html(d: dict, figs: dict) -> str:
+    th = d["time_histories"]
+    zr = ("undamped, as the paper's Section 6.9 (give --damping to damp the responses too)" if not th["damping"]
+          else f"ζ = {100 * th['damping']:g} % in every mode")
+    return section("time-histories", "Time histories",
+                   f"<p>Closed-form response (modal superposition) to the loads from rest, {zr}, "
+                   f"0 ≤ t ≤ {th['t_end']:.4g} s"
+                   + (" (long enough for 3 beat periods)" if d["beating"]["predicted"]["beating"] else "") + ".</p>"
+                   + png_img(figs["time_histories"], "time histories"))
+
+
+def _beating_html(d: dict, figs: dict) -> str:
+    b = d["beating"]
+    pb = [x for x in b["predicted"]["beats"] if x["observable"]]
+    body = (f"<p>Beating predicted: <b>{'yes' if pb else 'no'}</b>. A linear model beats only when two close "
+            "frequencies (forcing pulsations or eigenpulsations) reach one output with comparable amplitudes; "
+            f"predicted and detected beats {'agree' if b['agree'] else 'DISAGREE'} over a "
+            f"{b['predicted']['window']:g} s record.</p>")
+    if pb:
+        body += "<h3>Predicted</h3>" + table(
+            ["output", "ω₁ (1/s)", "ω₂ (1/s)", "sources", "beat period (s)", "depth"],
+            [[x["output"], f"{x['omega1']:.5g}", f"{x['omega2']:.5g}", " + ".join(x["sources"]), f"{x['period']:.4g}",
+              f"{x['depth']:.3f}"] for x in pb])
+    det = b["detected"]["beats"]
+    if det:
+        body += "<h3>Detected (spectral pairs + Hilbert envelope)</h3>" + table(
+            ["output", "beat period (s)", "envelope period (s)", "depth"],
+            [[x["output"], f"{x['period']:.4g}", _fmt(x["envelope_period"]), f"{x['depth']:.3f}"] for x in det])
+    elif pb:
+        body += "<p>No beat was detected in the sampled response.</p>"
+    if "beating" in figs:
+        body += figure(png_img(figs["beating"], "beating outputs with envelopes"),
+                       "Beating outputs over ≥ 3 beat periods; red: the envelope of the beating pair.")
+    return section("beating", "Beating", body)
 
 
 def render_html(report: dict) -> str:
-    """The report as one HTML document (inline CSS, base64 images, no external references)."""
-    d, figs, e = report["data"], report["figures"], html.escape
-    s, md = d["summary"], d["modes"]
-    parts = []
-    parts.append(f"<section id='summary'><h2>Model summary</h2>" + _table(
-        ["field", "value"],
-        [["name", s["name"]], ["situation", s["situation"]], ["degrees of freedom", s["dof"]],
-         ["coordinates", ", ".join(f"{c} ({u})" for c, u in zip(s["coordinates"], s["units"]))],
-         ["mass (kg)", s["mass"]], ["chains", ", ".join(f"{c['name']}{' (rigid)' if c['rigid'] else ''}" for c in s["chains"])],
-         ["damping", "none (as in the paper)" if s["damping"] is None else s["damping"]],
-         ["loads", d["summary"]["loads"]["name"]]]) + "</section>")
-    parts.append(f"<section id='reading'><h2>Reading</h2><p><b>{e(d['reading']['reading'])}</b>: "
-                 f"{e(d['reading']['note'])}</p></section>")
-    deg = {i: g for g in md["degenerate"] for i in g}
-    rows = [[i + 1, f"{p:.6g}", f"{f:.6g}", ("with " + ",".join(str(j + 1) for j in deg[i] if j != i)) if i in deg else ""]
-            for i, (p, f) in enumerate(zip(md["eigenpulsations"], md["frequencies_hz"]))]
-    parts.append("<section id='modes'><h2>Modes</h2>" + _table(["mode", "p (1/s)", "f (Hz)", "degenerate"], rows)
-                 + "<p>Decoupled blocks: " + e("; ".join("{" + ", ".join(b) + "}" for b in md["blocks"]))
-                 + f"</p><p>Mechanism (zero-frequency) motions: {md['mechanism_dof']}</p></section>")
-    rr = d["resonances"]
-    shown = [r for r in rr["rows"] if r["participation"] >= MIN_PARTICIPATION]
-    rows = [[r["input"], r["output"], ",".join(str(m + 1) for m in r["modes"]), f"{r['eigenpulsation']:.5g}",
-             "" if r["peak_frequency"] is None else f"{r['peak_frequency']:.5g}",
-             "∞ (undamped)" if r["infinite"] else ("masked" if r["peak_gain"] is None else f"{r['peak_gain']:.4g}"),
-             f"{r['participation']:.3f}", "" if r["bandwidth"] is None else f"{r['bandwidth']:.3g}"] for r in shown]
-    mrows = [[f"{m['omega']:.5g}", f"{m['nearest_eigenpulsation']:.5g}", m["mode"] + 1, f"{m['gap']:+.4g}",
-              f"{m['relative_gap']:+.2%}"] for m in rr["forcing_margins"]]
-    parts.append("<section id='resonances'><h2>Resonances</h2>"
-                 f"<p>{len(shown)} of {len(rr['rows'])} input/output/mode rows, those with a modal participation "
-                 f"≥ {MIN_PARTICIPATION:.0%} (all rows are in the JSON output).</p>" + _table(
-        ["input", "output", "mode(s)", "p (1/s)", "peak ω (1/s)", "peak gain", "participation", "half-power bandwidth (1/s)"], rows)
-        + "<h3>Forcing margins</h3>" + _table(["forcing ω (1/s)", "nearest p (1/s)", "mode", "gap (1/s)", "relative gap"], mrows)
-        + "</section>")
-    img = lambda k: f"<img alt='{k}' src='data:image/png;base64,{figs[k]}'/>" if k in figs else "<p>(no figure)</p>"  # noqa: E731
-    parts.append("<section id='bode'><h2>Bode plots</h2>" + img("bode") + "</section>")
-    parts.append("<section id='time-histories'><h2>Time histories</h2><p>Closed-form response (modal "
-                 f"superposition), 0 ≤ t ≤ {d['time_histories']['t_end']:g} s, from rest.</p>" + img("time_histories") + "</section>")
-    b = d["beating"]
-    brow = [[x["output"], f"{x['omega1']:.5g}", f"{x['omega2']:.5g}", " + ".join(x["sources"]), f"{x['period']:.4g}",
-             f"{x['depth']:.3f}", "yes" if x["observable"] else "no"] for x in b["predicted"]["beats"]]
-    drow = [[x["output"], f"{x['period']:.4g}", "" if x["envelope_period"] is None else f"{x['envelope_period']:.4g}",
-             f"{x['depth']:.3f}"] for x in b["detected"]["beats"]]
-    parts.append("<section id='beating'><h2>Beating</h2>"
-                 f"<p>Beating: <b>{'yes' if b['predicted']['beating'] else 'no'}</b>. Predicted and detected "
-                 f"{'agree' if b['agree'] else 'DISAGREE'} (window {b['predicted']['window']} s).</p>"
-                 "<h3>Predicted</h3>" + _table(["output", "ω₁ (1/s)", "ω₂ (1/s)", "sources", "beat period (s)", "depth", "observable"], brow)
-                 + "<h3>Detected (spectral pairs + Hilbert envelope)</h3>"
-                 + _table(["output", "beat period (s)", "envelope period (s)", "depth"], drow) + "</section>")
-    css = ("body{font-family:sans-serif;margin:2em;max-width:1100px;color:#222}table{border-collapse:collapse;margin:.5em 0}"
-           "td,th{border:1px solid #bbb;padding:2px 6px;font-size:13px}th{background:#eee}img{max-width:100%}"
-           "section{margin-bottom:2em}h1{color:#234}")
-    title = e(f"vibmodel report — {s['name']}")
-    return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'><title>{title}</title><style>{css}</style>"
-            f"</head><body><h1>{title}</h1>" + "".join(parts) + "</body></html>\n")
+    """The report as one HTML document (inline CSS/SVG/JS, data: images, embedded JSON; no external references)."""
+    d, figs, svg = report["data"], report["figures"], report["svg"]
+    s = d["summary"]
+    reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
+    parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
+             _bode_html(d, svg["bode"]), _time_html(d, figs), _beating_html(d, figs)]
+    mode_data = {"modes": {str(m["mode"]): m["anim"] for m in d["mode_shapes"]["modes"]}}
+    from .style import json_data
+    anim = json_data(mode_data, "mode-data")
+    return page(f"vibmodel report — {s['name']}", parts + [anim],
+                subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",
+                scripts=(BODE_JS, modeshape.ANIMATION_JS), data=d)
 
 
-def write_report(path, report: dict):
+def write_report(path: Any, report: dict) -> Path:
     """Write the HTML atomically; returns the path."""
     from ..io import atomic_write_text
     return atomic_write_text(path, render_html(report))
 
 
-def step_report(out, log) -> dict:
+def step_report(out: Any, log: Callable[[str], None], progress: Callable[[int, int], None] | None = None) -> dict:
     """Demo stage: the report of the paper's load case 1 (consistent reading, the default; the
-    published reading's report is written alongside) and the seven-case beating table."""
-    from pathlib import Path
+    published reading's report is written alongside) and the seven-case beating table.
+
+    ``progress(done, total)`` is called after each of its 2 reports and 28 beating-table runs.
+    """
     from ..io import atomic_write_json, atomic_write_text
     from ..loads import paper_case
     from .beating_table import beating_table
     out = Path(out)
     pc = paper_case(1)
     summary = {}
-    for reading in ("consistent", "published"):
+    total = 2 + 28
+    for k, reading in enumerate(("consistent", "published")):
         rep = build_report(pc.platform(reading=reading), pc)
         name = "report.html" if reading == "consistent" else "report_published.html"
         write_report(out / name, rep)
         summary[reading] = name
-    rows, md = beating_table()
+        if progress:
+            progress(k + 1, total)
+    rows, md = beating_table(progress=(lambda k: progress(2 + k, total)) if progress else None)
     atomic_write_json(out / "beating_table.json", rows)
     atomic_write_text(out / "beating_table.md", md)
     agree = all(r["agree"] for r in rows)
