@@ -48,6 +48,9 @@ def _complete_help(sub: argparse._SubParsersAction) -> None:
         if not p.epilog and name in FALLBACK_EXAMPLES:
             p.epilog = f"example:\n  {FALLBACK_EXAMPLES[name]}"
         p.formatter_class = HelpFormatter
+        for a in p._actions:  # an option listed without help still shows its choices and default
+            if a.help is None and a.option_strings and a.choices:
+                a.help = "one of: " + ", ".join(map(str, a.choices))
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -4,6 +4,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -199,9 +200,10 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", help="also write a PNG of θ (rad) and δ (m)")
 
 
-def step_fmu(out: Path, log) -> dict:
+def step_fmu(out: Path, log: Callable[[str], None], progress: Callable[[int, int], None] | None = None) -> dict:
     """Demo stage: build the paper platform's FMUs (FMI 2 and 3), co-simulate load case 1 in fmpy,
-    and compare with the exact ZOH recursion of the same state space with the same sampled inputs."""
+    and compare with the exact ZOH recursion of the same state space with the same sampled inputs.
+    ``progress(done, 4)`` follows the two builds and the two simulations."""
     from scipy.linalg import expm
     from ..loads import paper_case
     from ..presets.paper import paper_platform
@@ -211,8 +213,12 @@ def step_fmu(out: Path, log) -> dict:
     for version in (2, 3):
         path, sys_ = build_platform_fmu(plat, out / f"paper_case1_fmi{version}.fmu", fmi_version=version,
                                         inputs="paper-points")
+        if progress:
+            progress(2 * version - 3, 4)
         h = 1e-3
         res = simulate_fmu_loads(path, case.loads, 1.0, h)
+        if progress:
+            progress(2 * version - 2, 4)
         write_csv(out / f"paper_case1_fmi{version}.csv", res)
         # independent check: exact ZOH recursion with the same sampled inputs
         n, m = sys_.A.shape[0], sys_.B.shape[1]
