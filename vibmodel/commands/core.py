@@ -123,7 +123,7 @@ def _cmd_hexapod_config(args: argparse.Namespace) -> int:
 def _format_modes(md: Any) -> str:
     lines = [f"situation: {md.situation}   reading: {md.reading}   dof: {md.dof}   mechanism_dof: {md.mechanism_dof}",
              f"{'mode':>4} {'p (1/s)':>14} {'f (Hz)':>12}"]
-    for i, (p, f) in enumerate(zip(md.eigenpulsations, md.frequencies), 1):
+    for i, (p, f) in enumerate(zip(md.eigenpulsations, md.frequencies, strict=True), 1):
         lines.append(f"{i:>4} {p:>14.6g} {f:>12.6g}")
     lines.append("decoupled blocks: " + "  ".join("{" + ", ".join(b) + "}" for b in md.blocks))
     if md.degenerate:
@@ -156,7 +156,7 @@ def format_static(res: Any, model: Any) -> str:
     from ..mechanics.platform import DELTA_LABELS
     units = ("rad",) * 3 + ("m",) * 3
     lines = ["platform displacement at O:"]
-    lines += [f"  {k:<8} = {v:+.6e} {u}" for k, v, u in zip(DELTA_LABELS, res.delta, units)]
+    lines += [f"  {k:<8} = {v:+.6e} {u}" for k, v, u in zip(DELTA_LABELS, res.delta, units, strict=True)]
     lines.append("chain wrenches at O (carried by each chain):")
     head = "".join(f"{n + ' (' + u + ')':>16}" for n, u in WRENCH_UNITS)
     lines.append(f"  {'chain':<10}{head}")
@@ -169,7 +169,7 @@ def format_static(res: Any, model: Any) -> str:
         xi = res.joint_motions.get(chain.name)
         if xi is None:
             continue
-        for label, unit, v in zip(chain.coordinate_labels(), chain.coordinate_units(), xi):
+        for label, unit, v in zip(chain.coordinate_labels(), chain.coordinate_units(), xi, strict=True):
             lines.append(f"  {label:<24} = {float(v):+.6e} {unit}")
     return "\n".join(lines) + "\n"
 

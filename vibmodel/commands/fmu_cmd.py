@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import argparse
 import json
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -44,8 +44,10 @@ def signal_descriptions(sys_) -> dict:
 
 def build_platform_fmu(platform, path, fmi_version=2, damping=None, inputs="wrench", outputs=("displacement", "rate")):
     """Platform → state space → FMU at ``path`` (validated by fmpy); returns ``(path, sys)``."""
-    import fmu
     from fmpy.validation import validate_fmu
+
+    import fmu
+
     from ..statespace import signal_units, statespace
     model = platform.model()
     ins = platform_point_loads(platform) if inputs == "paper-points" else inputs
@@ -92,7 +94,7 @@ def simulate_fmu_loads(fmu_path, loads, t_end: float, step: float):
     u = fmu_input_table(ins, loads, t)
     table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in ins])
     table["time"] = t
-    for name, row in zip(ins, u):
+    for name, row in zip(ins, u, strict=True):
         table[name] = row
     return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
                              input=table, output=outs, fmi_type="CoSimulation")
@@ -113,6 +115,7 @@ def plot_result(result, path, title=""):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
     from ..io import atomic_write_bytes
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for ax, prefix, unit in ((axes[0], "theta_", "rad"), (axes[1], "delta_", "m")):
@@ -205,6 +208,7 @@ def step_fmu(out: Path, log: Callable[[str], None], progress: Callable[[int, int
     and compare with the exact ZOH recursion of the same state space with the same sampled inputs.
     ``progress(done, 4)`` follows the two builds and the two simulations."""
     from scipy.linalg import expm
+
     from ..loads import paper_case
     from ..presets.paper import paper_platform
     case = paper_case(1)

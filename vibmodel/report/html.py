@@ -89,7 +89,7 @@ def bode_grid(p: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """Pulsations (1/s): a log grid a decade around the eigenpulsations, dense across every resonance."""
     from ..analysis.frequency import default_grid
     w = [default_grid(p, BODE_POINTS)]
-    for pk, z in zip(p, zeta):
+    for pk, z in zip(p, zeta, strict=True):
         if pk > 0:
             half = max(6 * (z if np.isfinite(z) else 0.0), 0.01)
             w.append(pk * (1 + half * np.linspace(-1, 1, 31)))
@@ -140,7 +140,7 @@ def _bode(model: Any, damping: float | None, md: Any) -> dict:
     ms = modal_system(model, "wrench", ("displacement",), damping)
     grid = bode_grid(ms.p, ms.zeta)
     every = resonances(model, modal=dataclasses.replace(ms, c=np.zeros_like(ms.c)), omega=grid[:2])
-    units = dict(zip(DISPLACEMENT_NAMES, ("rad",) * 3 + ("m",) * 3))
+    units = dict(zip(DISPLACEMENT_NAMES, ("rad",) * 3 + ("m",) * 3, strict=True))
     groups = _mode_groups(md)
     pairs = list(dict.fromkeys((r.input, r.output) for r in per_mode_rows(every, groups)))
     res = resonances(model, modal=ms, pairs=pairs, omega=grid[:2])
@@ -249,7 +249,7 @@ def _beat_figure(resp: Any, pred: Any) -> str | None:
         return None
     shown = list(best.values())[:4]
     fig, axes = plt.subplots(len(shown), 1, figsize=(8.5, 2.4 * len(shown)), sharex=True, squeeze=False)
-    for ax, bt in zip(axes[:, 0], shown):
+    for ax, bt in zip(axes[:, 0], shown, strict=True):
         y = resp[bt.output]
         gap = max(bt.omega2 - bt.omega1, 1e-9)
         comp, env = pair_component(resp.t, y, bt.omega1 - gap, bt.omega2 + gap)
@@ -414,7 +414,7 @@ def _summary_html(d: dict) -> str:
             f"{100 * z:g} % of critical in every mode" + (" (report default; --damping overrides)"
                                                           if s["damping_is_default"] else ""))
     rows = [["name", s["name"]], ["situation", s["situation"]], ["degrees of freedom", s["dof"]],
-            ["coordinates", ", ".join(f"{c} ({u})" for c, u in zip(s["coordinates"], s["units"]))],
+            ["coordinates", ", ".join(f"{c} ({u})" for c, u in zip(s["coordinates"], s["units"], strict=True))],
             ["shell mass (kg)", s["mass"]],
             ["chains", ", ".join(f"{c['name']}{' (rigid)' if c['rigid'] else ''}" for c in s["chains"])],
             ["structural damping", damp], ["loads", s["loads"]["name"]]]
@@ -425,7 +425,7 @@ def _modes_html(d: dict) -> str:
     md, z, shapes = d["modes"], d["summary"]["damping"], d["mode_shapes"]["modes"]
     deg = {i: g for g in md["degenerate"] for i in g}
     rows = []
-    for i, (p, f) in enumerate(zip(md["eigenpulsations"], md["frequencies_hz"])):
+    for i, (p, f) in enumerate(zip(md["eigenpulsations"], md["frequencies_hz"], strict=True)):
         dom = ", ".join(f"{n} ({100 * s:.0f} %)" for n, s in shapes[i]["dominant"])
         rows.append([i + 1, f"{p:.6g}", f"{f:.5g}", f"{p * math.sqrt(max(1 - z * z, 0)):.6g}",
                      ("with " + ", ".join(str(j + 1) for j in deg[i] if j != i)) if i in deg else "no", dom])
@@ -442,7 +442,7 @@ def _shapes_html(d: dict, svgs: list[str]) -> str:
     ms = d["mode_shapes"]
     figs = [figure(svg, modeshape.mode_caption(m["mode"], m["eigenpulsation"],
                                                [(n, s) for n, s in m["dominant"]], m["block"]), cls="mode-shape")
-            for m, svg in zip(ms["modes"], svgs)]
+            for m, svg in zip(ms["modes"], svgs, strict=True)]
     intro = ("<p>Each picture shows the platform (blue) and its chains (orange; rigid chains dark grey) displaced "
              "in the mode, over the undeformed structure (grey, dashed). Every mode is drawn at one scale rule: "
              f"its largest point displacement is {100 * ms['drawn_fraction']:g} % of the structure's size "

@@ -63,7 +63,7 @@ def chain_segments(chain: Any, delta: np.ndarray) -> list[Segment]:
     xi = chain.joint_motion_matrix() @ delta if chain.joints else np.zeros(0)
     contrib = [np.zeros(6) for _ in range(n_bars + 1)]    # joint motion screw sitting at each node
     col = 0
-    for joint, node in zip(chain.joints, _joint_nodes(chain)):
+    for joint, node in zip(chain.joints, _joint_nodes(chain), strict=True):
         U = joint.screws()
         contrib[node] = contrib[node] + U @ xi[col:col + U.shape[1]]
         col += U.shape[1]
