@@ -44,7 +44,7 @@ def paper_geometry(case: str, spec: str) -> tuple[float, tuple[float, ...]]:
     if case in PUBLISHED:
         return float(PUBLISHED[case]["l"]), tuple(PUBLISHED[case]["d"])
     if case.isdigit() and 1 <= int(case) <= 7:
-        from ..loads import paper_case
+        from ..presets.paper import paper_case
         pc = paper_case(case)
         return float(pc.l), tuple(pc.d)
     if not case:

@@ -38,7 +38,7 @@ def register(sub: Any) -> None:
 
 def _cmd(args: argparse.Namespace) -> int:
     from ..errors import InputError
-    from ..loads import parse_loads_spec
+    from ..presets.paper import parse_loads_spec
     from ..report import build_report, write_report
     folder = Path(args.output).resolve().parent
     if not folder.is_dir():

@@ -59,7 +59,7 @@ def register(sub: Any) -> None:
 
 def _cmd(args: argparse.Namespace) -> int:
     from ..analysis.response import closed_form
-    from ..loads import parse_loads_spec
+    from ..presets.paper import parse_loads_spec
     if args.points < 2:
         raise InputError("--points", f"must be >= 2, got {args.points}")
     platform = load_platform(args.file, args.reading)

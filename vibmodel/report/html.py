@@ -303,7 +303,8 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     matplotlib.use("Agg")
     from ..analysis.beating import compare, detect_beats, predict_beats
     from ..analysis.response import closed_form, modal_system
-    from ..loads import Loads, paper_case
+    from ..presets.paper import paper_case
+    from ..system import Loads
     say = progress or (lambda msg: None)
     zeta = float(damping) if damping else 0.0
     if case is None:
@@ -567,7 +568,7 @@ def step_report(out: Any, log: Callable[[str], None], progress: Callable[[int, i
     ``progress(done, total)`` is called after each of its 2 reports and 28 beating-table runs.
     """
     from ..io import atomic_write_json, atomic_write_text
-    from ..loads import paper_case
+    from ..presets.paper import paper_case
     from .beating_table import beating_table
     out = Path(out)
     pc = paper_case(1)
