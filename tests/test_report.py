@@ -232,7 +232,7 @@ def test_mode_shapes_are_consistent_with_the_chains():
                 top = point_displacement(delta, np.asarray(chain.bars[0].start))
                 assert np.allclose(segs[0].ua, top, rtol=1e-8, atol=1e-12 * np.abs(top).max())
                 assert np.allclose(segs[-1].ub, 0, atol=1e-9 * np.abs(top).max())
-                for a, b in zip(segs, segs[1:]):    # a bar without a joint between keeps contact
+                for a, b in zip(segs, segs[1:], strict=False):    # a bar without a joint between keeps contact
                     if not any(np.allclose(j.at, b.a) for j in chain.joints):
                         assert np.allclose(a.ub, b.ua, atol=1e-9 * np.abs(top).max())
 

@@ -277,7 +277,7 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     Parameters
     ----------
     platform : Platform
-    case : vibmodel.loads.PaperLoadCase or Loads, optional
+    case : vibmodel.presets.paper.PaperLoadCase or vibmodel.system.Loads, optional
         Loads for the time histories and the beating analysis (default: the paper's load case 1, eq. 29).
     damping : float or None
         Modal damping ratio ζ of every mode (dimensionless) for the frequency-domain results (Bode,
