@@ -11,13 +11,17 @@ Main entry point: :func:`export`.
 """
 from __future__ import annotations
 
+import os
+
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Mapping, Sequence
 
-from ._build import FMUBuildError, fmi_headers_dir, find_compiler, package
-from ._spec import ModelSpec, Variable, build_spec
+from ._build import package
+from ._runtime import FMUBuildError, fmi_headers_dir
+from ._spec import ModelSpec, Variable, build_spec, signal_info
 
-__all__ = ["export", "FMUBuildError", "ModelSpec", "Variable", "value_references"]
+__all__ = ["export", "FMUBuildError", "ModelSpec", "Variable", "value_references", "signal_info",
+           "fmi_headers_dir"]
 
 
 def _version(fmi_version: object) -> int:
@@ -27,8 +31,10 @@ def _version(fmi_version: object) -> int:
     return table[fmi_version]
 
 
-def export(sys, path, fmi_version=2, model_name=None, start_state=None, units=None,
-           descriptions=None, description=None) -> Path:
+def export(sys: object, path: str | os.PathLike[str], fmi_version: int | str = 2, model_name: str | None = None,
+           start_state: object = None, units: Mapping[str, str] | None = None,
+           descriptions: Mapping[str, str] | None = None, description: str | None = None,
+           version: str = "1.0") -> Path:
     """Write ``sys`` as an FMU (co-simulation and model exchange).
 
     Parameters
@@ -50,11 +56,14 @@ def export(sys, path, fmi_version=2, model_name=None, start_state=None, units=No
         ``x0_<state>``, settable before initialisation ends.
     units : mapping, optional
         Signal name (input, output or state label) to unit string, e.g. ``"N"``,
-        ``"N.m"``, ``"rad"``, ``"m/s2"``, ``"1"``.
+        ``"N.m"``, ``"rad"``, ``"m/s2"``, ``"1"``.  Added to (and overriding) the
+        units ``sys`` carries itself in an optional ``signal_units`` attribute.
     descriptions : mapping, optional
-        Signal name to description text.
+        Signal name to description text; likewise added to ``sys.signal_descriptions``.
     description : str, optional
         Description of the model.
+    version : str, optional
+        The model's ``version`` attribute (default ``"1.0"``).
 
     Returns
     -------
@@ -66,17 +75,18 @@ def export(sys, path, fmi_version=2, model_name=None, start_state=None, units=No
     ValueError
         For invalid arguments (the message names the field).
     FMUBuildError
-        If no C compiler is found or the compilation fails; nothing is written.
+        If the runtime binaries are missing and cannot be built, or the file cannot be
+        written; nothing is written then.
     """
-    version = _version(fmi_version)
-    path = Path(path)
+    fmi = _version(fmi_version)
+    target = Path(path)
     if model_name is None:
-        model_name = path.stem or "LTI"
-    spec = build_spec(sys, version, model_name, start_state, units, descriptions, description)
-    return package(spec, version, path)
+        model_name = target.stem or "LTI"
+    spec = build_spec(sys, fmi, model_name, start_state, units, descriptions, description, version)
+    return package(spec, fmi, target)
 
 
-def value_references(sys) -> dict[str, int]:
+def value_references(sys: object) -> dict[str, int]:
     """Value references that :func:`export` assigns to the variables of ``sys``.
 
     Layout: 0 time, then inputs, outputs, states, ``der(<state>)``, ``x0_<state>``.

@@ -4,7 +4,7 @@ from __future__ import annotations
 import hashlib
 import uuid
 from dataclasses import dataclass
-from typing import Mapping, Sequence
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -45,6 +45,7 @@ class ModelSpec:
     x0: np.ndarray
     variables: tuple[Variable, ...]
     token: bytes
+    version: str = "1.0"
 
     @property
     def nx(self) -> int:
@@ -103,10 +104,32 @@ def _matrix(field: str, value: object, shape: tuple[int, int]) -> np.ndarray:
     return arr
 
 
+def signal_info(sys: object) -> tuple[dict[str, str], dict[str, str]]:
+    """Units and descriptions a system carries itself (the metadata protocol of :func:`fmu.export`).
+
+    Any object may offer the optional attributes ``signal_units`` and ``signal_descriptions``:
+    mappings from signal name (input, output or state label) to a unit string / a description.
+    Missing attributes mean no metadata.
+    """
+    out = []
+    for attr in ("signal_units", "signal_descriptions"):
+        value = getattr(sys, attr, None)
+        if value is None:
+            out.append({})
+        elif isinstance(value, Mapping):
+            out.append({str(k): v for k, v in value.items()})
+        else:
+            raise ValueError(f"sys.{attr}: expected a mapping of signal names, got {type(value).__name__}")
+    return out[0], out[1]
+
+
 def build_spec(sys: object, fmi_version: int, model_name: str, start_state: object,
                units: Mapping[str, str] | None, descriptions: Mapping[str, str] | None,
-               description: str | None) -> ModelSpec:
+               description: str | None, version: str = "1.0") -> ModelSpec:
     """Validate the public arguments of :func:`fmu.export` into a :class:`ModelSpec`.
+
+    Units and descriptions come from ``sys`` (see :func:`signal_info`), overridden per signal by
+    ``units`` and ``descriptions``.  Signals without a description get a generic one.
 
     Raises
     ------
@@ -133,6 +156,7 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
         raise ValueError("model_name: must not be empty")
     if description is not None:
         _check_text("description", description)
+    version = _check_text("version", version)
 
     if start_state is None:
         x0 = np.zeros(nx)
@@ -150,8 +174,10 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
     x0.setflags(write=False)
 
     signals = inputs + outputs + states
-    units = dict(units or {})
-    descriptions = dict(descriptions or {})
+    own_units, own_descriptions = signal_info(sys)
+    known = set(signals)
+    units = {k: v for k, v in own_units.items() if k in known} | dict(units or {})
+    descriptions = {k: v for k, v in own_descriptions.items() if k in known} | dict(descriptions or {})
     for field, mapping in (("units", units), ("descriptions", descriptions)):
         unknown = sorted(set(mapping) - set(signals), key=str)
         if unknown:
@@ -171,9 +197,10 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
     state_names = [f"x.{s}" if s in io_names else s for s in states]
     for kind, names, labels in (("input", inputs, inputs), ("output", outputs, outputs),
                                 ("state", state_names, states)):
-        for i, (name, label) in enumerate(zip(names, labels)):
+        for i, (name, label) in enumerate(zip(names, labels, strict=True)):
             start = 0.0 if kind == "input" else None
-            variables.append(Variable(name, kind, i, vr, units.get(label), descriptions.get(label), start))
+            text = descriptions.get(label) or (f"state {label}" if kind == "state" else f"{kind} {label}")
+            variables.append(Variable(name, kind, i, vr, units.get(label), text, start))
             vr += 1
     for i, name in enumerate(states):
         u = units.get(name)
@@ -193,7 +220,7 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
         seen[v.name] = v.kind
 
     digest = hashlib.sha256()
-    for part in (str(fmi_version), model_name, description or "", repr(signals), repr(sorted(units.items())),
+    for part in (str(fmi_version), model_name, description or "", version, repr(signals), repr(sorted(units.items())),
                  repr(sorted(descriptions.items()))):
         digest.update(part.encode("utf-8") + b"\0")
     for arr in (A, B, C, D, x0):
@@ -202,4 +229,4 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
 
     return ModelSpec(model_name=model_name, model_identifier=model_identifier_from(model_name),
                      description=description, A=A, B=B, C=C, D=D, x0=x0,
-                     variables=tuple(variables), token=token)
+                     variables=tuple(variables), token=token, version=version)

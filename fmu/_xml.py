@@ -4,20 +4,65 @@ Every string is escaped; numbers are written with ``repr`` (round-trip exact).
 """
 from __future__ import annotations
 
-from typing import Iterable
+import math
+from collections.abc import Iterable
+from importlib import metadata
 
 import numpy as np
 
+from ._realize import KIND_DENSE, KIND_PAIR, Realisation
+from ._runtime import source_files
 from ._spec import ModelSpec, Variable
 from ._units import QUANTITIES, parse_unit
 
-GENERATION_TOOL = "vibmodel fmu exporter"
 LOG_CATEGORIES = (
     ("logStatusWarning", "Warnings (discarded steps, ignored input derivatives)"),
     ("logStatusError", "Errors (misuse of the FMI interface)"),
     ("logCalls", "Every FMI call"),
 )
-RUNTIME_SOURCES = ("lti_core.c", "model_data.c")
+
+
+def generation_tool(runtime: str) -> str:
+    """``generationTool``: the exporter, its distribution version and the runtime's source hash."""
+    try:
+        version = metadata.version("vibmodel")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a source tree only
+        version = "unknown"
+    return f"vibmodel fmu exporter {version} (runtime {runtime})"
+
+
+def _round2(x: float) -> float:
+    """``x`` rounded to two significant digits (readable experiment settings)."""
+    if x <= 0 or not math.isfinite(x):
+        return x
+    e = math.floor(math.log10(x)) - 1
+    return float(round(x / 10.0 ** e) * 10.0 ** e)
+
+
+def default_experiment(real: Realisation) -> tuple[float, float]:
+    """``(stopTime, stepSize)`` in s from the model's time scales.
+
+    Each eigenvalue λ ≠ 0 has the time scale ``2π/|λ|`` (a period for oscillatory modes); the stop
+    time is five of the slowest, the step a twentieth of the fastest.  Without dynamics: 1 s, 1 ms.
+    """
+    rates = []
+    for b in real.blocks:
+        if b.kind == KIND_DENSE:
+            lam = np.linalg.eigvals(np.reshape(b.params, (b.size, b.size)))
+            rates += [abs(complex(v)) for v in lam]
+        elif b.kind == KIND_PAIR:
+            rates.append(math.hypot(b.params[0], b.params[2]))
+        else:
+            rates.append(abs(b.params[0]))
+    rates = [r for r in rates if r > 0 and math.isfinite(r)]
+    if not rates:
+        return 1.0, 1e-3
+    return _round2(5 * 2 * math.pi / min(rates)), _round2(2 * math.pi / max(rates) / 20)
+
+
+def _default_experiment_line(real: Realisation) -> str:
+    stop, step = default_experiment(real)
+    return _element("DefaultExperiment", [("startTime", 0.0), ("stopTime", stop), ("stepSize", step)], 2)
 
 
 def escape(text: str) -> str:
@@ -48,10 +93,6 @@ def _element(tag: str, pairs: Iterable[tuple[str, object]], indent: int, close: 
 def type_name(unit: str) -> str:
     """Name of the declared type used for variables in ``unit``."""
     return QUANTITIES.get(unit, unit)
-
-
-def source_files(fmi_version: int) -> tuple[str, ...]:
-    return RUNTIME_SOURCES + (f"fmi{fmi_version}_lti.c",)
 
 
 def _dependencies(spec: ModelSpec, var: Variable, initial: bool) -> list[Variable]:
@@ -97,7 +138,7 @@ def _causality(var: Variable) -> dict[str, object]:
     return {"causality": "parameter", "variability": "fixed", "initial": "exact"}
 
 
-def model_description_fmi2(spec: ModelSpec) -> str:
+def model_description_fmi2(spec: ModelSpec, real: Realisation, runtime: str) -> str:
     """The FMI 2.0 modelDescription.xml of ``spec`` (ME and CS in one FMU)."""
     index = {v.vr: v.vr + 1 for v in spec.variables}   # 1-based position in ModelVariables
     common = [("modelIdentifier", spec.model_identifier), ("needsExecutionTool", False),
@@ -108,7 +149,8 @@ def model_description_fmi2(spec: ModelSpec) -> str:
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              _element("fmiModelDescription", [
                  ("fmiVersion", "2.0"), ("modelName", spec.model_name), ("guid", spec.guid),
-                 ("description", spec.description), ("generationTool", GENERATION_TOOL),
+                 ("description", spec.description), ("version", spec.version),
+                 ("generationTool", generation_tool(runtime)),
                  ("variableNamingConvention", "flat"), ("numberOfEventIndicators", 0)], 0, close=False),
              _element("ModelExchange", common + [("completedIntegratorStepNotNeeded", True)], 2, close=False),
              "    <SourceFiles>", *files, "    </SourceFiles>", "  </ModelExchange>",
@@ -128,6 +170,7 @@ def model_description_fmi2(spec: ModelSpec) -> str:
     lines.append("  <LogCategories>")
     lines += [_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES]
     lines.append("  </LogCategories>")
+    lines.append(_default_experiment_line(real))
     lines.append("  <ModelVariables>")
     for v in spec.variables:
         lines.append(f"    <!-- index {index[v.vr]} -->")
@@ -158,7 +201,7 @@ def model_description_fmi2(spec: ModelSpec) -> str:
     return "\n".join(lines)
 
 
-def model_description_fmi3(spec: ModelSpec) -> str:
+def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> str:
     """The FMI 3.0 modelDescription.xml of ``spec`` (ME and CS in one FMU)."""
     common = [("modelIdentifier", spec.model_identifier), ("needsExecutionTool", False),
               ("canBeInstantiatedOnlyOncePerProcess", False), ("canGetAndSetFMUState", True),
@@ -166,7 +209,8 @@ def model_description_fmi3(spec: ModelSpec) -> str:
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              _element("fmiModelDescription", [
                  ("fmiVersion", "3.0"), ("modelName", spec.model_name), ("instantiationToken", spec.guid),
-                 ("description", spec.description), ("generationTool", GENERATION_TOOL),
+                 ("description", spec.description), ("version", spec.version),
+                 ("generationTool", generation_tool(runtime)),
                  ("variableNamingConvention", "flat")], 0, close=False),
              _element("ModelExchange", common + [("needsCompletedIntegratorStep", False)], 2),
              _element("CoSimulation", common + [
@@ -182,6 +226,7 @@ def model_description_fmi3(spec: ModelSpec) -> str:
     lines.append("  <LogCategories>")
     lines += [_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES]
     lines.append("  </LogCategories>")
+    lines.append(_default_experiment_line(real))
     lines.append("  <ModelVariables>")
     states = spec.of_kind("state")
     for v in spec.variables:

@@ -1,23 +1,128 @@
 /*
  * lti_core.c -- generic kernel for linear time-invariant FMUs.
  *
- * Co-simulation steps are exact for inputs that are polynomial of degree <= 1
- * over the step: with the augmented matrix
- *
- *        | A  B  0 |                 | Phi G0 G1 |
+ * Co-simulation steps use the block-diagonal realisation A = V T W of the
+ * model file and the modal state z = W x.  Over a step of size h, for inputs
+ * u + (t - t0) du/dt,
+ *     z(t0+h) = e^{T h} z + Psi1 Bz u + Psi2 Bz du/dt,
+ *     Psi1 = int_0^h e^{T s} ds,   Psi2 = int_0^h e^{T s} (h - s) ds,
+ * evaluated block by block in closed form:
+ *   real block lambda:     e^{x}, h phi1(x), h^2 phi2(x),  x = lambda h,
+ *   complex pair:          the same with the complex x = (sigma - i omega) h,
+ *   phi1(x) = (e^x - 1)/x, phi2(x) = (e^x - 1 - x)/x^2 (Taylor series for |x| < 1,
+ *   so there is no cancellation for small steps).
+ * Eigenvalues are double-double numbers and x is formed with error-free
+ * products; the phase omega h is reduced modulo 2 pi in double-double, so the
+ * step is exact even when omega h is 1e10 rad.  Dense blocks (defective or
+ * ill-conditioned eigenvalues) use the augmented-matrix exponential
+ *        | T  Bz 0 |                 | Phi G0 G1 |
  *   M =  | 0  0  I | ,   expm(M h) = |  0   I hI |
  *        | 0  0  0 |                 |  0   0  I |
- *
- * x(t+h) = Phi x(t) + G0 u(t) + G1 du/dt(t).  The matrix exponential is the
- * scaling-and-squaring Pade algorithm of Higham (SIAM J. Matrix Anal. Appl.
- * 26(4), 2005), with an LU solve with partial pivoting.  No libm is needed.
+ * by scaling and squaring with Pade approximants, the scaling chosen from the
+ * exact norms of powers of M (Al-Mohy and Higham, SIAM J. Matrix Anal. Appl.
+ * 31(3), 2009), which avoids the over-scaling of very non-normal matrices.
+ * Build with -ffp-contract=off so results do not depend on FMA contraction.
  */
+#include <math.h>
 #include <string.h>
 #include "lti_core.h"
 
 int lti_isfinite(double v) { return (v - v) == 0.0; }
 
 static double dabs(double v) { return v < 0.0 ? -v : v; }
+
+/* ---- error-free transformations ------------------------------------------ */
+
+typedef struct { double hi, lo; } dd;
+
+static dd two_sum(double a, double b) {
+    dd r;
+    double bb;
+    r.hi = a + b;
+    bb = r.hi - a;
+    r.lo = (a - (r.hi - bb)) + (b - bb);
+    return r;
+}
+
+static void split(double a, double *hi, double *lo) {
+    const double t = 134217729.0 * a;   /* 2^27 + 1 (Dekker) */
+    *hi = t - (t - a);
+    *lo = a - *hi;
+}
+
+static dd two_prod(double a, double b) {
+    dd r;
+    double ah, al, bh, bl;
+    r.hi = a * b;
+    if (!lti_isfinite(r.hi) || dabs(a) > 1e150 || dabs(b) > 1e150) { r.lo = 0.0; return r; }
+    split(a, &ah, &al);
+    split(b, &bh, &bl);
+    r.lo = ((ah * bh - r.hi) + ah * bl + al * bh) + al * bl;
+    return r;
+}
+
+/* (hi + lo) * h as a double-double */
+static dd dd_mul(double hi, double lo, double h) {
+    dd p = two_prod(hi, h);
+    return two_sum(p.hi, p.lo + lo * h);
+}
+
+/* r = x - k 2 pi with |r| <= pi (k integral), for |x| < 2^45 */
+static dd reduce_2pi(dd x) {
+    static const double P1 = 6.283185307179586, P2 = 2.4492935982947064e-16, P3 = -5.989539619436679e-33;
+    const double k = floor(x.hi / P1 + 0.5);
+    dd a = two_prod(k, P1), b = two_prod(k, P2), r;
+    r = two_sum(x.hi - a.hi, ((x.lo - a.lo) - b.hi) - (b.lo + k * P3));
+    return r;
+}
+
+/* ---- phi functions --------------------------------------------------------- */
+
+/* phi1 = (e^x - 1)/x, phi2 = (e^x - 1 - x)/x^2 for complex x = (xr + i xi); e^x in (er, ei).
+   xr, xi carry their low parts for e^x; the Taylor branch needs only the high parts. */
+static void phi_complex(dd xr, dd xi, double *er, double *ei, double *p1r, double *p1i,
+                        double *p2r, double *p2i) {
+    const double a = xr.hi, b = xi.hi, r2 = a * a + b * b;
+    double ea, cb, sb, mr, mi, s2;
+    dd br;
+    if ((xi.hi == 0.0 && xi.lo == 0.0) || a < -800.0) { cb = 1.0; sb = 0.0; s2 = 0.0; }  /* e^a = 0: no phase */
+    else {
+        br = reduce_2pi(xi);
+        cb = cos(br.hi); sb = sin(br.hi);
+        /* first-order correction for the low part of the phase */
+        { const double c0 = cb; cb -= sb * br.lo; sb += c0 * br.lo; }
+        s2 = sin(0.5 * br.hi) + 0.5 * br.lo * cos(0.5 * br.hi);
+        s2 = 2.0 * s2 * s2;             /* 1 - cos b, without cancellation */
+    }
+    ea = exp(a) * (1.0 + xr.lo);
+    *er = ea * cb; *ei = ea * sb;
+    if (r2 < 1.0) {
+        /* Taylor: phi1 = sum x^k/(k+1)!, phi2 = sum x^k/(k+2)!, Horner from k = 20 */
+        double q1r = 0.0, q1i = 0.0, q2r = 0.0, q2i = 0.0, t;
+        int k;
+        for (k = 20; k >= 0; k--) {
+            t = q1r * a - q1i * b; q1i = q1r * b + q1i * a; q1r = t;
+            t = q2r * a - q2i * b; q2i = q2r * b + q2i * a; q2r = t;
+            q1r += 1.0; q2r += 1.0;
+            if (k > 0) { q1r /= (double)(k + 1); q1i /= (double)(k + 1); }
+            q2r /= (double)(k + 2); q2i /= (double)(k + 2);
+        }
+        /* the loop's last division for phi1 (by 1!) is the identity */
+        *p1r = q1r; *p1i = q1i; *p2r = q2r; *p2i = q2i;
+        return;
+    }
+    /* e^x - 1 = expm1(a) cos b - (1 - cos b) + i e^a sin b */
+    mr = (expm1(a) + exp(a) * xr.lo) * cb - s2;
+    mi = ea * sb;
+    /* phi1 = m / x, phi2 = (phi1 - 1) / x */
+    *p1r = (mr * a + mi * b) / r2;
+    *p1i = (mi * a - mr * b) / r2;
+    {
+        const double tr = *p1r - 1.0, ti = *p1i;
+        *p2r = (tr * a + ti * b) / r2;
+        *p2i = (ti * a - tr * b) / r2;
+    }
+}
 
 /* ---- dense linear algebra on n x n row-major matrices ------------------ */
 
@@ -42,6 +147,11 @@ static double norm1(size_t n, const double *A) {
         if (!(s <= best)) best = s; /* also propagates NaN */
     }
     return best;
+}
+
+static void scale(size_t nn, double *A, double f) {
+    size_t i;
+    for (i = 0; i < nn; i++) A[i] *= f;
 }
 
 /* Solve P X = Q in place (Q <- X); P is overwritten by its LU factors. */
@@ -90,35 +200,62 @@ static const double PADE13[] = {64764752532480000.0, 32382376266240000.0,
                                 7771770303897600.0, 1187353796428800.0, 129060195264000.0,
                                 10559470521600.0, 670442572800.0, 33522128640.0,
                                 1323241920.0, 40840800.0, 960960.0, 16380.0, 182.0, 1.0};
+static const double THETA[5] = {1.495585217958292e-2, 2.539398330063230e-1, 9.504178996162932e-1,
+                                2.097847961257068e0, 5.371920351148152e0};
 
-/* E = expm(M); work holds 8 n*n doubles, piv n ints. */
+/* ||A^k|| <= theta^k, i.e. ||A^k||^(1/k) <= theta, without pow() */
+static int below(double normk, int k, double theta) {
+    double t = 1.0;
+    int i;
+    for (i = 0; i < k; i++) t *= theta;
+    return normk <= t;
+}
+
+/* E = expm(M); work holds 12 n*n doubles, piv n ints. */
 int lti_expm(size_t n, const double *M, double *E, double *work, int *piv) {
     const size_t nn = n * n;
     double *As = work, *A2 = work + nn, *A4 = work + 2 * nn, *A6 = work + 3 * nn;
     double *A8 = work + 4 * nn, *U = work + 5 * nn, *V = work + 6 * nn, *T = work + 7 * nn;
+    double *A10 = work + 8 * nn;
     const double *pw[5];
     const double *b;
-    double nrm;
-    int m, s = 0, k;
+    double nrm, n4, n6, n8, n10, f;
+    int m, s = 0, s0 = 0, k;
     size_t i;
 
     if (n == 0) return LTI_OK;
     nrm = norm1(n, M);
     if (!lti_isfinite(nrm)) return LTI_NONFINITE;
     memcpy(As, M, nn * sizeof(double));
-    if (nrm <= 1.495585217958292e-2) { m = 3; b = PADE3; }
-    else if (nrm <= 2.539398330063230e-1) { m = 5; b = PADE5; }
-    else if (nrm <= 9.504178996162932e-1) { m = 7; b = PADE7; }
-    else if (nrm <= 2.097847961257068e0) { m = 9; b = PADE9; }
-    else {
-        double scale = 1.0;
-        m = 13; b = PADE13;
-        while (nrm > 5.371920351148152e0 && s < 1100) { nrm *= 0.5; scale *= 0.5; s++; }
-        for (i = 0; i < nn; i++) As[i] *= scale;   /* exact: power of two */
-    }
+    /* pre-scale so that the powers below cannot overflow (exact: powers of two) */
+    f = 1.0;
+    while (nrm > 1024.0 && s0 < 1100) { nrm *= 0.5; f *= 0.5; s0++; }
+    if (s0 > 0) scale(nn, As, f);
     mat_mul(n, As, As, A2);
     mat_mul(n, A2, A2, A4);
     mat_mul(n, A2, A4, A6);
+    mat_mul(n, A4, A4, A8);
+    n4 = norm1(n, A4); n6 = norm1(n, A6); n8 = norm1(n, A8);
+    if (s0 == 0 && below(n4, 4, THETA[0]) && below(n6, 6, THETA[0])) { m = 3; b = PADE3; }
+    else if (s0 == 0 && below(n4, 4, THETA[1]) && below(n6, 6, THETA[1])) { m = 5; b = PADE5; }
+    else if (s0 == 0 && below(n6, 6, THETA[2]) && below(n8, 8, THETA[2])) { m = 7; b = PADE7; }
+    else if (s0 == 0 && below(n6, 6, THETA[3]) && below(n8, 8, THETA[3])) { m = 9; b = PADE9; }
+    else {
+        m = 13; b = PADE13;
+        mat_mul(n, A4, A6, A10);
+        n10 = norm1(n, A10);
+        /* smallest s with min(max(d6, d8), max(d8, d10)) <= theta13 2^s */
+        while (s < 1100 && !((below(n6, 6, THETA[4]) || below(n10, 10, THETA[4])) && below(n8, 8, THETA[4]))) {
+            n6 /= 64.0; n8 /= 256.0; n10 /= 1024.0; s++;
+        }
+        if (s > 0) {
+            f = 1.0;
+            for (k = 0; k < s; k++) f *= 0.5;
+            scale(nn, As, f); scale(nn, A2, f * f); scale(nn, A4, f * f * f * f);
+            scale(nn, A6, f * f * f * f * f * f);
+        }
+        s += s0;
+    }
     if (m == 13) {
         for (i = 0; i < nn; i++) T[i] = b[13] * A6[i] + b[11] * A4[i] + b[9] * A2[i];
         mat_mul(n, A6, T, U);
@@ -131,7 +268,6 @@ int lti_expm(size_t n, const double *M, double *E, double *work, int *piv) {
         for (i = 0; i < nn; i++) V[i] += b[6] * A6[i] + b[4] * A4[i] + b[2] * A2[i];
         for (i = 0; i < n; i++) V[i * n + i] += b[0];
     } else {
-        if (m == 9) mat_mul(n, A4, A4, A8);
         pw[0] = NULL; pw[1] = A2; pw[2] = A4; pw[3] = A6; pw[4] = A8;
         for (i = 0; i < nn; i++) { T[i] = 0.0; V[i] = 0.0; }
         for (i = 0; i < n; i++) { T[i * n + i] = b[1]; V[i * n + i] = b[0]; }
@@ -155,26 +291,36 @@ int lti_expm(size_t n, const double *M, double *E, double *work, int *piv) {
 
 /* ---- instance --------------------------------------------------------- */
 
+static size_t packed_size(const lti_model *m) {
+    size_t i, n = 0;
+    for (i = 0; i < m->nblocks; i++) {
+        const lti_block *b = &m->blocks[i];
+        n += b->kind == LTI_KIND_REAL ? 1 : b->kind == LTI_KIND_PAIR ? 2 : b->size * b->size;
+    }
+    return n;
+}
+
 int lti_core_init(lti_core *c, const lti_model *m, lti_alloc_fn a, lti_free_fn f) {
-    const size_t nx = m->nx, nu = m->nu, N = m->nx + 2 * m->nu;
-    const size_t entry = nx * nx + 2 * nx * nu;
-    size_t i;
+    const size_t nx = m->nx, nu = m->nu, N = m->maxdense + 2 * m->nu;
+    size_t i, entry;
     double *block;
     memset(c, 0, sizeof(*c));
-    c->m = m; c->alloc = a; c->release = f; c->N = N;
-    /* limit cache memory to about 8 MB, keep at least 4 entries */
+    c->m = m; c->alloc = a; c->release = f;
+    c->nphi = packed_size(m);
+    entry = c->nphi + 2 * nx * nu;
+    /* limit cache memory to about 8 MB, keep at least 2 entries */
     c->ncache = LTI_CACHE_SIZE;
-    while (c->ncache > 4 && c->ncache * entry * sizeof(double) > (size_t)8 << 20) c->ncache /= 2;
-    c->x = (double *)a(4 * nx + 2 * nu + 1, sizeof(double));
-    c->work = (double *)a(10 * N * N + 1, sizeof(double));
+    while (c->ncache > 2 && c->ncache * entry * sizeof(double) > (size_t)8 << 20) c->ncache /= 2;
+    c->x = (double *)a(5 * nx + 2 * nu + m->ny + 1, sizeof(double));
+    c->work = (double *)a(m->maxdense ? 14 * N * N + 1 : 1, sizeof(double));
     c->piv = (int *)a(N + 1, sizeof(int));
     c->cache_block = (double *)a(c->ncache * entry + 1, sizeof(double));
     if (!c->x || !c->work || !c->piv || !c->cache_block) { lti_core_free(c); return LTI_NOMEM; }
-    c->x0 = c->x + nx; c->xnew = c->x0 + nx; c->aux = c->xnew + nx;
-    c->u = c->aux + nx; c->udot = c->u + nu;
+    c->z = c->x + nx; c->x0 = c->z + nx; c->tmp = c->x0 + nx;
+    c->u = c->tmp + 2 * nx + m->ny; c->udot = c->u + nu;
     block = c->cache_block;
     for (i = 0; i < c->ncache; i++) {
-        c->cache[i].Phi = block; block += nx * nx;
+        c->cache[i].Phi = block; block += c->nphi;
         c->cache[i].G0 = block; block += nx * nu;
         c->cache[i].G1 = block; block += nx * nu;
     }
@@ -197,98 +343,188 @@ void lti_core_reset(lti_core *c) {
     c->time = 0.0;
     for (i = 0; i < m->nx; i++) { c->x0[i] = m->x0[i]; c->x[i] = m->x0[i]; }
     for (i = 0; i < m->nu; i++) { c->u[i] = 0.0; c->udot[i] = 0.0; }
+    c->xvalid = 1; c->zvalid = 0;
 }
 
-/* Fill cache entry e with the exact discretisation for step h. */
-static int discretise(lti_core *c, double h, lti_cache_entry *e) {
+void lti_core_set_states(lti_core *c, const double *x) {
+    memcpy(c->x, x, c->m->nx * sizeof(double));
+    c->xvalid = 1; c->zvalid = 0;
+}
+
+void lti_core_set_start(lti_core *c, size_t k, double v) {
+    (void)lti_core_states(c);
+    c->x0[k] = v; c->x[k] = v;
+    c->xvalid = 1; c->zvalid = 0;
+}
+
+static void mat_vec(size_t r, size_t k, const double *M, const double *v, double *out) {
+    size_t i, j;
+    for (i = 0; i < r; i++) {
+        double s = 0.0;
+        for (j = 0; j < k; j++) s += M[i * k + j] * v[j];
+        out[i] = s;
+    }
+}
+
+const double *lti_core_states(lti_core *c) {
+    if (!c->xvalid) { mat_vec(c->m->nx, c->m->nx, c->m->V, c->z, c->x); c->xvalid = 1; }
+    return c->x;
+}
+
+/* Transition and input matrices of a dense block for step h (augmented expm). */
+static int dense_block(lti_core *c, const lti_block *bl, double h, lti_cache_entry *e, double *phi) {
     const lti_model *m = c->m;
-    const size_t nx = m->nx, nu = m->nu, N = c->N, NN = N * N;
-    double *M = c->work + 8 * NN, *E = c->work + 9 * NN;
+    const size_t k = bl->size, nu = m->nu, N = k + 2 * nu, NN = N * N;
+    double *M = c->work + 12 * NN, *E = c->work + 13 * NN;
     size_t i, j;
     int rc;
     for (i = 0; i < NN; i++) M[i] = 0.0;
-    for (i = 0; i < nx; i++) {
-        for (j = 0; j < nx; j++) M[i * N + j] = m->A[i * nx + j] * h;
-        for (j = 0; j < nu; j++) M[i * N + nx + j] = m->B[i * nu + j] * h;
+    for (i = 0; i < k; i++) {
+        for (j = 0; j < k; j++) M[i * N + j] = bl->p[i * k + j] * h;
+        for (j = 0; j < nu; j++) M[i * N + k + j] = m->Bz[(bl->offset + i) * nu + j] * h;
     }
-    for (j = 0; j < nu; j++) M[(nx + j) * N + nx + nu + j] = h;
+    for (j = 0; j < nu; j++) M[(k + j) * N + k + nu + j] = h;
     rc = lti_expm(N, M, E, c->work, c->piv);
     if (rc != LTI_OK) return rc;
-    for (i = 0; i < nx; i++) {
-        for (j = 0; j < nx; j++) e->Phi[i * nx + j] = E[i * N + j];
+    for (i = 0; i < k; i++) {
+        for (j = 0; j < k; j++) phi[i * k + j] = E[i * N + j];
         for (j = 0; j < nu; j++) {
-            e->G0[i * nu + j] = E[i * N + nx + j];
-            e->G1[i * nu + j] = E[i * N + nx + nu + j];
+            e->G0[(bl->offset + i) * nu + j] = E[i * N + k + j];
+            e->G1[(bl->offset + i) * nu + j] = E[i * N + k + nu + j];
         }
     }
     return LTI_OK;
 }
 
+/* Fill cache entry e with the exact discretisation for step h. */
+static int discretise(lti_core *c, double h, lti_cache_entry *e) {
+    const lti_model *m = c->m;
+    const size_t nu = m->nu;
+    double *phi = e->Phi;
+    size_t bi, j;
+    for (bi = 0; bi < m->nblocks; bi++) {
+        const lti_block *bl = &m->blocks[bi];
+        const double *bz = m->Bz + bl->offset * nu;
+        double *g0 = e->G0 + bl->offset * nu, *g1 = e->G1 + bl->offset * nu;
+        double er, ei, p1r, p1i, p2r, p2i;
+        if (bl->kind == LTI_KIND_DENSE) {
+            int rc = dense_block(c, bl, h, e, phi);
+            if (rc != LTI_OK) return rc;
+            phi += bl->size * bl->size;
+            continue;
+        }
+        if (bl->kind == LTI_KIND_REAL) {
+            dd x = dd_mul(bl->p[0], bl->p[1], h), zero = {0.0, 0.0};
+            phi_complex(x, zero, &er, &ei, &p1r, &p1i, &p2r, &p2i);
+            phi[0] = er;
+            for (j = 0; j < nu; j++) { g0[j] = h * p1r * bz[j]; g1[j] = h * h * p2r * bz[j]; }
+            phi += 1;
+        } else {
+            /* z_a + i z_b evolves with mu = sigma - i omega */
+            dd xr = dd_mul(bl->p[0], bl->p[1], h), xi = dd_mul(-bl->p[2], -bl->p[3], h);
+            const double h2 = h * h;
+            /* beyond 2^45 rad the phase is not resolved; it does not matter once e^{sigma h} = 0 */
+            if (dabs(xi.hi) > 3.5e13 && xr.hi >= -800.0) return LTI_PRECISION;
+            phi_complex(xr, xi, &er, &ei, &p1r, &p1i, &p2r, &p2i);
+            phi[0] = er; phi[1] = ei;
+            for (j = 0; j < nu; j++) {
+                const double a = bz[j], b = bz[nu + j];
+                g0[j] = h * (p1r * a - p1i * b); g0[nu + j] = h * (p1i * a + p1r * b);
+                g1[j] = h2 * (p2r * a - p2i * b); g1[nu + j] = h2 * (p2i * a + p2r * b);
+            }
+            phi += 2;
+        }
+    }
+    for (j = 0; j < c->nphi; j++) if (!lti_isfinite(e->Phi[j])) return LTI_NONFINITE;
+    for (j = 0; j < m->nx * nu; j++) if (!lti_isfinite(e->G0[j]) || !lti_isfinite(e->G1[j])) return LTI_NONFINITE;
+    return LTI_OK;
+}
+
 static lti_cache_entry *lookup(lti_core *c, double h, int *rc) {
     size_t i, victim = 0;
-    lti_cache_entry *e;
+    lti_cache_entry *e = &c->cache[c->last];
     *rc = LTI_OK;
+    if (e->used && e->h == h) return e;   /* the common case: the same step again */
     for (i = 0; i < c->ncache; i++) {
         e = &c->cache[i];
-        if (e->used && e->h == h) { e->used = ++c->clock; c->hits++; return e; }
+        if (e->used && e->h == h) { e->used = ++c->clock; c->last = i; return e; }
     }
     for (i = 1; i < c->ncache; i++)
         if (c->cache[i].used < c->cache[victim].used) victim = i;
     e = &c->cache[victim];
     e->used = 0;
-    c->misses++;
     *rc = discretise(c, h, e);
     if (*rc != LTI_OK) return NULL;
     e->h = h;
     e->used = ++c->clock;
+    c->last = victim;
     return e;
 }
 
 int lti_core_step(lti_core *c, double h) {
     const lti_model *m = c->m;
     const size_t nx = m->nx, nu = m->nu;
-    size_t i, j;
+    double *zn = c->tmp;
+    const double *phi;
+    size_t i, j, bi;
     int rc, slope = 0;
     lti_cache_entry *e;
     if (!(h > 0.0) || !lti_isfinite(h)) return LTI_NONFINITE;
     if (nx == 0) { c->time += h; return LTI_OK; }
     e = lookup(c, h, &rc);
     if (!e) return rc;
+    if (!c->zvalid) { mat_vec(nx, nx, m->W, c->x, c->z); c->zvalid = 1; }
     for (j = 0; j < nu; j++) if (c->udot[j] != 0.0) { slope = 1; break; }
-    for (i = 0; i < nx; i++) {
-        const double *p = e->Phi + i * nx, *g = e->G0 + i * nu, *g1 = e->G1 + i * nu;
-        double s = 0.0;
-        for (j = 0; j < nx; j++) s += p[j] * c->x[j];
-        for (j = 0; j < nu; j++) s += g[j] * c->u[j];
-        if (slope) for (j = 0; j < nu; j++) s += g1[j] * c->udot[j];
-        c->xnew[i] = s;
+    phi = e->Phi;
+    for (bi = 0; bi < m->nblocks; bi++) {
+        const lti_block *bl = &m->blocks[bi];
+        const double *z = c->z + bl->offset;
+        double *o = zn + bl->offset;
+        if (bl->kind == LTI_KIND_REAL) { o[0] = phi[0] * z[0]; phi += 1; }
+        else if (bl->kind == LTI_KIND_PAIR) {
+            o[0] = phi[0] * z[0] - phi[1] * z[1];
+            o[1] = phi[1] * z[0] + phi[0] * z[1];
+            phi += 2;
+        } else {
+            mat_vec(bl->size, bl->size, phi, z, o);
+            phi += bl->size * bl->size;
+        }
     }
-    for (i = 0; i < nx; i++) if (!lti_isfinite(c->xnew[i])) return LTI_NONFINITE;
-    memcpy(c->x, c->xnew, nx * sizeof(double));
+    for (i = 0; i < nx; i++) {
+        const double *g = e->G0 + i * nu;
+        double s = zn[i];
+        for (j = 0; j < nu; j++) s += g[j] * c->u[j];
+        if (slope) {
+            const double *g1 = e->G1 + i * nu;
+            for (j = 0; j < nu; j++) s += g1[j] * c->udot[j];
+        }
+        zn[i] = s;
+    }
+    for (i = 0; i < nx; i++) if (!lti_isfinite(zn[i])) return LTI_NONFINITE;
+    memcpy(c->z, zn, nx * sizeof(double));
+    c->xvalid = 0;
     c->time += h;
     return LTI_OK;
 }
 
-void lti_core_outputs(const lti_core *c, double *y) {
+void lti_core_outputs(lti_core *c, double *y) {
     const lti_model *m = c->m;
-    size_t i, j;
-    for (i = 0; i < m->ny; i++) {
-        double s = 0.0;
-        for (j = 0; j < m->nx; j++) s += m->C[i * m->nx + j] * c->x[j];
-        for (j = 0; j < m->nu; j++) s += m->D[i * m->nu + j] * c->u[j];
-        y[i] = s;
-    }
+    size_t i;
+    double *d = c->tmp + m->nx;
+    if (c->xvalid) mat_vec(m->ny, m->nx, m->C, c->x, y);
+    else mat_vec(m->ny, m->nx, m->Cz, c->z, y);
+    mat_vec(m->ny, m->nu, m->D, c->u, d);
+    for (i = 0; i < m->ny; i++) y[i] += d[i];
 }
 
-void lti_core_derivatives(const lti_core *c, double *dx) {
+void lti_core_derivatives(lti_core *c, double *dx) {
     const lti_model *m = c->m;
-    size_t i, j;
-    for (i = 0; i < m->nx; i++) {
-        double s = 0.0;
-        for (j = 0; j < m->nx; j++) s += m->A[i * m->nx + j] * c->x[j];
-        for (j = 0; j < m->nu; j++) s += m->B[i * m->nu + j] * c->u[j];
-        dx[i] = s;
-    }
+    const double *x = lti_core_states(c);
+    double *d = c->tmp;
+    size_t i;
+    mat_vec(m->nx, m->nx, m->A, x, dx);
+    mat_vec(m->nx, m->nu, m->B, c->u, d);
+    for (i = 0; i < m->nx; i++) dx[i] += d[i];
 }
 
 /* ---- value references ------------------------------------------------- */
@@ -309,22 +545,27 @@ int lti_vr_kind(const lti_model *m, unsigned int vr, size_t *index) {
     return LTI_VR_INVALID;
 }
 
-int lti_core_get(const lti_core *c, unsigned int vr, double *value) {
-    const lti_model *m = c->m;
-    size_t k, j;
+static double row_dot(const double *row, const double *v, size_t n) {
     double s = 0.0;
+    size_t j;
+    for (j = 0; j < n; j++) s += row[j] * v[j];
+    return s;
+}
+
+int lti_core_get(lti_core *c, unsigned int vr, double *value) {
+    const lti_model *m = c->m;
+    size_t k;
     switch (lti_vr_kind(m, vr, &k)) {
     case LTI_VR_TIME: *value = c->time; return LTI_OK;
     case LTI_VR_INPUT: *value = c->u[k]; return LTI_OK;
     case LTI_VR_OUTPUT:
-        for (j = 0; j < m->nx; j++) s += m->C[k * m->nx + j] * c->x[j];
-        for (j = 0; j < m->nu; j++) s += m->D[k * m->nu + j] * c->u[j];
-        *value = s; return LTI_OK;
-    case LTI_VR_STATE: *value = c->x[k]; return LTI_OK;
+        *value = (c->xvalid ? row_dot(m->C + k * m->nx, c->x, m->nx) : row_dot(m->Cz + k * m->nx, c->z, m->nx))
+                 + row_dot(m->D + k * m->nu, c->u, m->nu);
+        return LTI_OK;
+    case LTI_VR_STATE: *value = lti_core_states(c)[k]; return LTI_OK;
     case LTI_VR_DERIVATIVE:
-        for (j = 0; j < m->nx; j++) s += m->A[k * m->nx + j] * c->x[j];
-        for (j = 0; j < m->nu; j++) s += m->B[k * m->nu + j] * c->u[j];
-        *value = s; return LTI_OK;
+        *value = row_dot(m->A + k * m->nx, lti_core_states(c), m->nx) + row_dot(m->B + k * m->nu, c->u, m->nu);
+        return LTI_OK;
     case LTI_VR_START: *value = c->x0[k]; return LTI_OK;
     default: return LTI_VR_INVALID;
     }
@@ -347,96 +588,4 @@ int lti_core_partial(const lti_core *c, unsigned int unknown, unsigned int known
         *value = (kk == LTI_VR_STATE && k == r) ? 1.0 : 0.0; return LTI_OK;
     default: return LTI_VR_INVALID;
     }
-}
-
-/* ---- FMU state snapshots ---------------------------------------------- */
-
-#define SNAP_MAGIC 0x4c544953u /* "LTIS" */
-#define SNAP_VERSION 1u
-
-lti_snapshot *lti_snapshot_new(const lti_core *c) {
-    const size_t nx = c->m->nx, nu = c->m->nu;
-    lti_snapshot *s = (lti_snapshot *)c->alloc(1, sizeof(lti_snapshot));
-    if (!s) return NULL;
-    s->data = (double *)c->alloc(2 * nx + 2 * nu + 1, sizeof(double));
-    if (!s->data) { c->release(s); return NULL; }
-    s->magic = SNAP_MAGIC; s->nx = nx; s->nu = nu;
-    return s;
-}
-
-void lti_snapshot_free(const lti_core *c, lti_snapshot *s) {
-    if (!s) return;
-    if (s->data) c->release(s->data);
-    s->magic = 0;
-    c->release(s);
-}
-
-int lti_snapshot_valid(const lti_core *c, const lti_snapshot *s) {
-    return s && s->magic == SNAP_MAGIC && s->nx == c->m->nx && s->nu == c->m->nu && s->data;
-}
-
-void lti_snapshot_store(const lti_core *c, lti_snapshot *s, int mode) {
-    const size_t nx = c->m->nx, nu = c->m->nu;
-    s->time = c->time; s->mode = mode;
-    memcpy(s->data, c->x, nx * sizeof(double));
-    memcpy(s->data + nx, c->x0, nx * sizeof(double));
-    memcpy(s->data + 2 * nx, c->u, nu * sizeof(double));
-    memcpy(s->data + 2 * nx + nu, c->udot, nu * sizeof(double));
-}
-
-void lti_snapshot_restore(lti_core *c, const lti_snapshot *s) {
-    const size_t nx = c->m->nx, nu = c->m->nu;
-    c->time = s->time;
-    memcpy(c->x, s->data, nx * sizeof(double));
-    memcpy(c->x0, s->data + nx, nx * sizeof(double));
-    memcpy(c->u, s->data + 2 * nx, nu * sizeof(double));
-    memcpy(c->udot, s->data + 2 * nx + nu, nu * sizeof(double));
-}
-
-/* layout: u32 magic, u32 version, u64 nx, u64 nu, i64 mode, f64 time, data */
-size_t lti_snapshot_size(const lti_core *c) {
-    return 4 + 4 + 8 + 8 + 8 + 8 + (2 * c->m->nx + 2 * c->m->nu) * sizeof(double);
-}
-
-void lti_snapshot_serialize(const lti_core *c, const lti_snapshot *s, unsigned char *buf) {
-    unsigned int magic = SNAP_MAGIC, version = SNAP_VERSION;
-    unsigned long long nx = s->nx, nu = s->nu;
-    long long mode = s->mode;
-    memcpy(buf, &magic, 4); memcpy(buf + 4, &version, 4);
-    memcpy(buf + 8, &nx, 8); memcpy(buf + 16, &nu, 8);
-    memcpy(buf + 24, &mode, 8); memcpy(buf + 32, &s->time, 8);
-    memcpy(buf + 40, s->data, (2 * c->m->nx + 2 * c->m->nu) * sizeof(double));
-}
-
-int lti_snapshot_deserialize(const lti_core *c, const unsigned char *buf, size_t size, lti_snapshot *s) {
-    unsigned int magic, version;
-    unsigned long long nx, nu;
-    long long mode;
-    size_t i, nd = 2 * c->m->nx + 2 * c->m->nu;
-    if (size != lti_snapshot_size(c)) return LTI_BADSTATE;
-    memcpy(&magic, buf, 4); memcpy(&version, buf + 4, 4);
-    memcpy(&nx, buf + 8, 8); memcpy(&nu, buf + 16, 8);
-    memcpy(&mode, buf + 24, 8);
-    if (magic != SNAP_MAGIC || version != SNAP_VERSION || nx != c->m->nx || nu != c->m->nu)
-        return LTI_BADSTATE;
-    if (mode < 0 || mode > 1000) return LTI_BADSTATE;
-    memcpy(&s->time, buf + 32, 8);
-    memcpy(s->data, buf + 40, nd * sizeof(double));
-    if (!lti_isfinite(s->time)) return LTI_BADSTATE;
-    for (i = 0; i < nd; i++) if (!lti_isfinite(s->data[i])) return LTI_BADSTATE;
-    s->mode = (int)mode;
-    return LTI_OK;
-}
-
-void lti_format_token(const unsigned char *t, char *out) {
-    static const char hex[] = "0123456789abcdef";
-    size_t i, j = 0;
-    out[j++] = '{';
-    for (i = 0; i < 16; i++) {
-        if (i == 4 || i == 6 || i == 8 || i == 10) out[j++] = '-';
-        out[j++] = hex[t[i] >> 4];
-        out[j++] = hex[t[i] & 15];
-    }
-    out[j++] = '}';
-    out[j] = '\0';
 }

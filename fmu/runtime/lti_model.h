@@ -1,9 +1,18 @@
 /*
- * lti_model.h -- the data interface between the generic LTI runtime and the
- * numbers that the exporter generates (model_data.c).
+ * lti_model.h -- the model data of a linear time-invariant FMU, read at
+ * instantiation from resources/lti_model.bin (written by the exporter).
  *
- * The model is   dx/dt = A x + B u,   y = C x + D u   (continuous time).
- * Matrices are stored row-major.  The generated file holds numbers only.
+ * The model is   dx/dt = A x + B u,   y = C x + D u   (continuous time),
+ * with a block-diagonal realisation A = V T W (W = V^-1) used for exact steps:
+ *   kind 1  real eigenvalue         params: lambda_hi, lambda_lo
+ *   kind 2  pair sigma +- i omega   params: sigma_hi, sigma_lo, omega_hi, omega_lo
+ *           (block [[sigma, omega], [-omega, sigma]])
+ *   kind 3  dense block of size k   params: k*k entries, row-major
+ * Matrices are row-major.  File layout (little-endian, every field 8 bytes):
+ *   "LTIMODEL", u64 format version, u64 nx, nu, ny, nblocks, 16 token bytes,
+ *   u64 kind[nblocks], u64 size[nblocks],
+ *   f64 A, B, C, D, x0, V, W, Bz = W B, Cz = C V, params,
+ *   u64 CRC-32 (zlib's) of all preceding bytes.
  *
  * Value references (FMI 2 and FMI 3 alike):
  *   0                         time (independent variable)
@@ -18,16 +27,29 @@
 
 #include <stddef.h>
 
+#define LTI_FORMAT_VERSION 1u
+#define LTI_KIND_REAL 1u
+#define LTI_KIND_PAIR 2u
+#define LTI_KIND_DENSE 3u
+
+typedef void *(*lti_alloc_fn)(size_t nobj, size_t size);
+typedef void (*lti_free_fn)(void *obj);
+
 typedef struct {
-    size_t nx, nu, ny;
-    const double *A;      /* nx*nx */
-    const double *B;      /* nx*nu */
-    const double *C;      /* ny*nx */
-    const double *D;      /* ny*nu */
-    const double *x0;     /* nx    */
-    unsigned char token[16]; /* GUID / instantiation token bytes */
+    size_t kind, size, offset;   /* offset: first state index of the block */
+    const double *p;             /* parameters (see above) */
+} lti_block;
+
+typedef struct {
+    size_t nx, nu, ny, nblocks, maxdense;
+    unsigned char token[16];
+    lti_block *blocks;
+    const double *A, *B, *C, *D, *x0, *V, *W, *Bz, *Cz;
+    double *store;               /* one allocation holding every array */
 } lti_model;
 
-extern const lti_model LTI_MODEL;
+/* Load and validate the model file; on failure *msg says why (static string). */
+int  lti_model_load(lti_model *m, const char *path, lti_alloc_fn a, lti_free_fn f, const char **msg);
+void lti_model_free(lti_model *m, lti_free_fn f);
 
 #endif
