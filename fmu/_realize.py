@@ -115,12 +115,23 @@ def _residual(A: np.ndarray, lam: complex, v: np.ndarray) -> np.ndarray:
     return (rh + rl) + 1j * (ih + il)
 
 
-def refine_eigenvalue(A: np.ndarray, lam: complex, v: np.ndarray) -> tuple[complex, complex]:
-    """One Newton step on ``(A − λI) v = 0, eᵀv = 1``; returns ``(λ_hi, λ_lo)`` (1/s).
+def refine_eigenpair(A: np.ndarray, lam: complex, v: np.ndarray) -> tuple[complex, complex, np.ndarray]:
+    """Newton steps on ``(A − λI) v = 0, eᵀv = 1``; returns ``(λ_hi, λ_lo, v)`` (1/s).
 
-    The residual is computed in doubled precision, so the correction is accurate to about
-    ``ε²κ²|λ|``; ``λ_hi + λ_lo`` represents the eigenvalue of the stored ``A`` far beyond double.
+    The residual is computed in doubled precision, so the corrections are accurate to about
+    ``ε²κ²|λ|``; ``λ_hi + λ_lo`` represents the eigenvalue of the stored ``A`` far beyond double,
+    and ``v`` is accurate to the working precision even for eigenvalues far smaller than ``‖A‖``
+    (where the eigensolver's backward error ``ε‖A‖`` would spoil it).
     """
+    v = np.asarray(v, dtype=complex)
+    lo = 0j
+    for _ in range(2):
+        hi, lo, v = _newton(A, complex(lam), v)
+        lam = hi
+    return complex(lam), lo, v
+
+
+def _newton(A: np.ndarray, lam: complex, v: np.ndarray) -> tuple[complex, complex, np.ndarray]:
     n = A.shape[0]
     k = int(np.argmax(np.abs(v)))
     v = v / v[k]
@@ -132,13 +143,13 @@ def refine_eigenvalue(A: np.ndarray, lam: complex, v: np.ndarray) -> tuple[compl
     try:
         d = np.linalg.solve(M, np.concatenate([-r, [0.0]]))
     except np.linalg.LinAlgError:
-        return complex(lam), 0j
+        return complex(lam), 0j, v
     dl = complex(d[n])
-    if not np.isfinite(dl) or abs(dl) > 1e-8 * max(abs(lam), 1e-300) + 1e-300:
-        return complex(lam), 0j   # not a simple eigenvalue: keep the double value
+    if not np.isfinite(dl) or abs(dl) > 1e-8 * max(abs(lam), 1e-300) + 1e-300 or not np.all(np.isfinite(d)):
+        return complex(lam), 0j, v   # not a simple eigenvalue: keep the double values
     hr, lr_ = _two_sum(np.array(lam.real), np.array(dl.real))
     hi_, li_ = _two_sum(np.array(lam.imag), np.array(dl.imag))
-    return complex(float(hr), float(hi_)), complex(float(lr_), float(li_))
+    return complex(float(hr), float(hi_)), complex(float(lr_), float(li_)), v + d[:n]
 
 
 def _eig_conditions(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -176,13 +187,13 @@ def _modal(A: np.ndarray) -> tuple[np.ndarray, list[Block]]:
     blocks: list[Block] = []
     for i, j in _pairs(lam):
         if j is None:
-            v = np.real(VR[:, i])
-            hi, lo = refine_eigenvalue(A, complex(lam[i].real, 0.0), VR[:, i].astype(complex))
+            hi, lo, vc = refine_eigenpair(A, complex(lam[i].real, 0.0), np.real(VR[:, i]).astype(complex))
+            v = np.real(vc)
             blocks.append(Block(KIND_REAL, 1, (hi.real, lo.real)))
             cols.append(v / np.linalg.norm(v))
         else:
-            v = VR[:, i] / np.linalg.norm(VR[:, i])
-            hi, lo = refine_eigenvalue(A, complex(lam[i]), VR[:, i])
+            hi, lo, vc = refine_eigenpair(A, complex(lam[i]), VR[:, i])
+            v = vc / np.linalg.norm(vc)
             # A a = σ a − ω b, A b = ω a + σ b for v = a + i b, λ = σ + i ω
             blocks.append(Block(KIND_PAIR, 2, (hi.real, lo.real, hi.imag, lo.imag)))
             cols += [np.real(v), np.imag(v)]
@@ -212,6 +223,9 @@ def realise(A: np.ndarray) -> Realisation:
         real = None
     if real is not None:
         V, W, blocks = real
+        r, V = _equilibrate(V, blocks)
+        W = np.linalg.solve(V, np.eye(n))
+        S = S * r
         V = S[:, None] * V
         W = W * (1.0 / S)[None, :]
         cond = float(np.linalg.cond(V))
@@ -219,6 +233,29 @@ def realise(A: np.ndarray) -> Realisation:
             return Realisation(V, W, tuple(blocks), cond)
     return Realisation(np.diag(S), np.diag(1.0 / S), (Block(KIND_DENSE, n, tuple(As.ravel())),),
                        float(np.max(S) / np.min(S)))
+
+
+def _pow2(x: np.ndarray) -> np.ndarray:
+    return 2.0 ** np.round(np.log2(np.where(x > 0, x, 1.0)))
+
+
+def _equilibrate(V: np.ndarray, blocks: list[Block], sweeps: int = 6) -> tuple[np.ndarray, np.ndarray]:
+    """Row scaling ``r`` (powers of two) and the rescaled ``V`` with rows and blocks of columns of
+    unit size: the conditioning that the runtime's round-off actually sees.
+
+    Rows are the states; scaling them is an exact change of units.  Columns are scaled per block
+    (one factor for a pair or a dense block), which keeps ``T`` unchanged.
+    """
+    r = np.ones(V.shape[0])
+    V = V.copy()
+    starts = np.cumsum([0] + [b.size for b in blocks])
+    for _ in range(sweeps):
+        f = _pow2(np.linalg.norm(V, axis=1))
+        V /= f[:, None]
+        r *= f
+        for k0, k1 in zip(starts[:-1], starts[1:], strict=True):
+            V[:, k0:k1] /= _pow2(np.array([np.linalg.norm(V[:, k0:k1]) / np.sqrt(k1 - k0)]))[0]
+    return r, V
 
 
 def _try_blocks(As: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[Block]] | None:
