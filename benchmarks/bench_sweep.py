@@ -5,8 +5,9 @@ On the paper platform (case iv, all elastic), diameter d1 of chain 1 swept over 
 1. ``vibmodel.sweep`` of 20,000 values vs the floor: one batched ``numpy.linalg.eigvalsh`` of the
    same 20,000 already-reduced (whitened) 6×6 matrices (goal: ≤ 2× the floor);
 2. accuracy of that sweep against ``Platform.model().modes()`` at 41 of its values (goal ≤ 1e-10);
-3. the sweep vs the per-configuration ``modes()`` loop, configurations per second (goal ≥ 50×);
-4. peak RSS of 10⁶ configurations streamed in chunks (subprocess, ``ru_maxrss``; goal < 2048 MiB).
+3. the sweep on 2 threads, configurations per second (goal ≥ 10⁵/s);
+4. the sweep vs the per-configuration ``modes()`` loop, configurations per second (goal ≥ 50×);
+5. peak RSS of 10⁶ configurations streamed in chunks (subprocess, ``ru_maxrss``; goal < 2048 MiB).
 Timings are interleaved rounds; the best round of each is compared.
 """
 from __future__ import annotations
@@ -17,6 +18,7 @@ import resource
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 from common import bench_line, interleaved, median
@@ -79,6 +81,12 @@ def main(argv: list[str] | None = None) -> None:
     err = accuracy(base, np.linspace(0.001, 0.05, 41))
     print(bench_line("sweep_accuracy_vs_modes", err, "rel", 1e-10, err / 1e-10, "max relative error vs modes() <= 1e-10",
                      err <= 1e-10))
+    with ThreadPoolExecutor(2) as ex:
+        t2 = interleaved({"2 threads": lambda: sweep(base, PATH, v, executor=ex, chunk_size=8192)}, 5)
+    r2 = args.n / min(t2["2 threads"])
+    print(f"sweep on 2 threads (ThreadPoolExecutor(2), chunks of 8192): {r2:,.0f} configurations/s")
+    print(bench_line("sweep_2threads_rate", r2, "configs/s", 1e5, r2 / 1e5, "sweep on 2 threads >= 1e5 configurations/s",
+                     r2 >= 1e5))
     v_loop = np.linspace(0.001, 0.05, args.n_loop)
     tl = interleaved({"loop": lambda: sweep(base, PATH, v_loop, method="loop")}, 1, warmup=0)
     r_loop, r_sweep = args.n_loop / min(tl["loop"]), args.n / s

@@ -59,9 +59,11 @@ def _number(v, path: str, positive: bool = False, nonneg: bool = False) -> float
 def _vector(v, path: str, nonzero: bool = False) -> tuple:
     if not isinstance(v, (list, tuple)) or len(v) != 3:
         raise InputError(path, f"must be a list of 3 numbers, got {v!r}")
-    if all(type(x) is float or type(x) is int for x in v):      # fast path: plain finite numbers
-        out = (float(v[0]), float(v[1]), float(v[2]))
-        if not all(map(math.isfinite, out)):
+    a, b, c = v
+    ta, tb, tc = type(a), type(b), type(c)
+    if (ta is float or ta is int) and (tb is float or tb is int) and (tc is float or tc is int):   # fast path
+        out = (float(a), float(b), float(c))
+        if not (math.isfinite(out[0]) and math.isfinite(out[1]) and math.isfinite(out[2])):
             out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))  # raises, naming the item
     else:
         out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
@@ -155,22 +157,29 @@ def _body(d, path: str = "body") -> Body:
     m = _number(_require(d, "mass", path), f"{path}.mass", positive=True)
     J = _require(d, "inertia", path)
     if isinstance(J, list) and len(J) == 3 and all(isinstance(r, list) for r in J):
-        Jm = np.array([[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
-                       for i, r in enumerate(J)])
-        if not np.allclose(Jm, Jm.T, rtol=1e-12, atol=1e-15 * np.max(np.abs(Jm))):
+        Jm = [[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
+              for i, r in enumerate(J)]
+        atol = 1e-15 * max(abs(x) for row in Jm for x in row)
+        if any(abs(Jm[i][j] - Jm[j][i]) > atol + 1e-12 * abs(Jm[j][i]) for i in range(3) for j in range(3)):
             raise InputError(f"{path}.inertia", f"must be symmetric, got {J!r}")
+        Jm = [[0.5 * (Jm[i][j] + Jm[j][i]) for j in range(3)] for i in range(3)]
     else:
-        Jm = np.diag(_vector(J, f"{path}.inertia"))
-    ev = np.linalg.eigvalsh(0.5 * (Jm + Jm.T))
+        diag = _vector(J, f"{path}.inertia")
+        Jm = [[diag[i] if i == j else 0.0 for j in range(3)] for i in range(3)]
+    if Jm[0][1] == Jm[0][2] == Jm[1][2] == 0.0:        # principal axes given: the moments themselves
+        ev = sorted((Jm[0][0], Jm[1][1], Jm[2][2]))
+    else:
+        ev = [float(v) for v in np.linalg.eigvalsh(np.array(Jm))]
     if ev[0] <= 0:
         raise InputError(f"{path}.inertia", f"must be positive definite, got {J!r}")
     if ev[2] > ev[0] + ev[1] + 1e-12 * ev[2]:
         raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {J!r}")
     c = _vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
-    body = Body(m, tuple(map(tuple, 0.5 * (Jm + Jm.T))), c)
-    with np.errstate(all="ignore"):
-        ok = np.all(np.isfinite(body.mass_matrix()))
-    if not ok:
+    body = Body(m, tuple(map(tuple, Jm)), c)
+    # the entries of ηM = [[J + m(|c|² I − c cᵀ), m S], [−m S, m I]], checked without building it
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    entries = [Jm[i][j] + m * ((cc if i == j else 0.0) - c[i] * c[j]) for i in range(3) for j in range(3)]
+    if not all(map(math.isfinite, entries + [m * v for v in c])):
         raise InputError(f"{path}.centre", f"gives a non-finite mass matrix, got {list(d.get('centre'))!r}")
     return body
 
@@ -195,9 +204,10 @@ def _joint(d, path: str) -> Joint:
             if not isinstance(v, list) or len(v) != n:
                 raise InputError(f"{path}.axes", f"must be a list of {n} axes, got {v!r}")
             axes = tuple(_vector(a, f"{path}.axes[{i}]", nonzero=True) for i, a in enumerate(v))
-            A = np.array([np.asarray(a) / math.sqrt(np.dot(a, a)) for a in axes])
-            # volume (3 axes) or area (2 axes) spanned by the unit axes: zero when dependent
-            size = abs(np.linalg.det(A)) if n == 3 else math.sqrt(float(np.sum(np.cross(A[0], A[1]) ** 2)))
+            a, b, *rest = [tuple(x / math.hypot(*ax) for x in ax) for ax in axes]
+            ab = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+            # volume (3 axes: triple product) or area (2 axes) spanned by the unit axes: zero when dependent
+            size = abs(sum(x * y for x, y in zip(ab, rest[0], strict=True))) if n == 3 else math.hypot(*ab)
             if size < 1e-9:
                 raise InputError(f"{path}.axes", f"must be linearly independent, got {v!r}")
     elif key is not None:
@@ -232,7 +242,8 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
         _no_unknown(b, {"from", "to", "material", "section", "stiffness_length"}, p)
         start = _vector(_require(b, "from", p), f"{p}.from")
         end = _vector(_require(b, "to", p), f"{p}.to")
-        L = math.dist(end, start)
+        axis = (end[0] - start[0], end[1] - start[1], end[2] - start[2])
+        L = math.hypot(*axis)
         scale = max(math.hypot(*start), math.hypot(*end), L)
         if L <= 1e-12 * max(scale, 1e-300):
             raise InputError(f"{p}.to", f"coincides with 'from' (zero-length bar), got {list(end)!r}")
@@ -242,13 +253,13 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
         Ls = _number(b["stiffness_length"], f"{p}.stiffness_length", positive=True) if "stiffness_length" in b else None
         if rigid:
             mat = materials.get(b["material"]) if "material" in b else None
-            sec = _section(b["section"], f"{p}.section", np.subtract(end, start)) if "section" in b else None
+            sec = _section(b["section"], f"{p}.section", axis) if "section" in b else None
         else:
             mname = _require(b, "material", p)
             if not isinstance(mname, str) or mname not in materials:
                 raise InputError(f"{p}.material", f"unknown material {mname!r}; defined: {sorted(materials)}")
             mat = materials[mname]
-            sec = _section(_require(b, "section", p), f"{p}.section", np.subtract(end, start))
+            sec = _section(_require(b, "section", p), f"{p}.section", axis)
         bar = Bar(start, end, mat, sec, stiffness_length=Ls)
         if not rigid:
             check_bar_numbers(bar, p)

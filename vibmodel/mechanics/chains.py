@@ -31,6 +31,8 @@ RANK_TOL = 1e-9
 
 def signal_name(text: str) -> str:
     """``text`` with every character outside ``[A-Za-z0-9_]`` replaced by ``_`` (a valid signal name)."""
+    if text.isascii() and text.isidentifier():      # already valid (the usual case): no regex
+        return text
     out = re.sub(r"[^A-Za-z0-9_]", "_", text)
     return out if out and not out[0].isdigit() else f"_{out}"
 
