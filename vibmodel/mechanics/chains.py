@@ -22,9 +22,11 @@ from typing import Optional
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
-from .bars import Bar
+from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
 from .joints import Joint
+from .screws import frame_axes
 
 RANK_TOL = 1e-9
 
@@ -42,6 +44,45 @@ def scaling(length: float) -> np.ndarray:
     return np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
 
 
+def svd_full(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(U, s)`` of the full SVD of a small matrix, by LAPACK ``dgesdd`` called directly (the
+    ``numpy.linalg`` wrappers cost more than the factorisation at this size)."""
+    u, s, _, info = lapack.dgesdd(V, compute_uv=1, full_matrices=1)
+    if info != 0:  # pragma: no cover - LAPACK failure: the slower driver
+        u, s, _ = np.linalg.svd(V, full_matrices=True)
+    return u, s
+
+
+def cholesky_lower(A: np.ndarray) -> np.ndarray:
+    """Lower Cholesky factor of a small symmetric positive definite matrix (LAPACK ``dpotrf``);
+    raises ``numpy.linalg.LinAlgError`` if ``A`` is not positive definite."""
+    c, info = lapack.dpotrf(A, lower=1, clean=1)
+    if info != 0:
+        raise np.linalg.LinAlgError("matrix is not positive definite")
+    return c
+
+
+def _screw_columns(bar: Bar) -> list:
+    """The six columns of the bar's screw transform ``T`` (its local unit screws at O), as float tuples:
+    ``[a; r × a]`` for the rotations and ``[0; a]`` for the translations along the axes ``a`` of its
+    frame (method.md §2), ``r`` its start."""
+    s, e = bar.start, bar.end
+    axes = frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if bar.section is None else bar.section.y)
+    r0, r1, r2 = (float(v) for v in bar.start)
+    out = [(a0, a1, a2, r1 * a2 - r2 * a1, r2 * a0 - r0 * a2, r0 * a1 - r1 * a0) for a0, a1, a2 in axes]
+    return out + [(0.0, 0.0, 0.0, a0, a1, a2) for a0, a1, a2 in axes]
+
+
+_ENTRY_ROWS = np.array([p for p, _ in COMPLIANCE_ENTRIES])
+_ENTRY_COLS = np.array([q for _, q in COMPLIANCE_ENTRIES])
+
+
+def _block_entries(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
+    """Row and column indices of the compliance entries of ``n_bars`` bars in a block-diagonal matrix."""
+    off = 6 * np.arange(n_bars)[:, None]
+    return (off + _ENTRY_ROWS).ravel(), (off + _ENTRY_COLS).ravel()
+
+
 def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
     """Orthonormal bases ``(range, complement)`` of the columns of ``V`` (6 × n), by SVD.
 
@@ -55,7 +96,7 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
     V = V[:, norms > 0] / norms[norms > 0]
     if V.shape[1] == 0:
         return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
-    Uu, s, _ = np.linalg.svd(V, full_matrices=True)
+    Uu, s = svd_full(V)
     r = int(np.sum(s > tol * s[0]))
     return Uu[:, :r], Uu[:, r:]
 
@@ -144,7 +185,24 @@ class Chain:
         """Symmetric bent-bar compliance ``C = Σ K_bar⁻¹ η`` at O (eq. 10), zero if rigid."""
         if self.rigid:
             return np.zeros((6, 6))
-        return sum((b.compliance() for b in self.bars), np.zeros((6, 6)))
+        bars = [b for b in self.bars if not b.rigid]
+        if not bars:
+            return np.zeros((6, 6))
+        # Σ_b T_b c_b T_bᵀ (eq. 9) as one product [T_1 T_2 …] diag(c_1, c_2, …) [T_1 T_2 …]ᵀ, the
+        # transforms' columns and the compliances' eight entries (eqs. 6–7) computed in floats
+        cols: list = []
+        vals: list = []
+        for b in bars:
+            cols += _screw_columns(b)
+            s, m = b.section, b.material
+            f = compliance_coefficients(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, b.effective_length)
+            vals += [fk * sk for fk, sk in zip(f, COMPLIANCE_SIGNS, strict=True)]
+        i, j = _block_entries(len(bars))
+        c = np.zeros((6 * len(bars), 6 * len(bars)))
+        c[i, j] = vals
+        c[j, i] = vals
+        T = np.array(cols).T
+        return T @ c @ T.T
 
     def stiffness_factor(self) -> np.ndarray:
         """Factor ``G`` (6 × (6 − mobility)) with ``ηK_chain = G Gᵀ``: ``G = B R⁻¹``, ``BᵀCB = RᵀR``.
@@ -162,7 +220,7 @@ class Chain:
         B = D[:, None] * N
         Cr = B.T @ self.compliance() @ B
         # numpy's LAPACK calls: scipy's threaded trsm costs milliseconds on tiny matrices under load
-        Lc = np.linalg.cholesky(0.5 * (Cr + Cr.T))          # Cr = Lc Lcᵀ
+        Lc = cholesky_lower(0.5 * (Cr + Cr.T))              # Cr = Lc Lcᵀ
         return np.linalg.solve(Lc, B.T).T                    # G = B Lc⁻ᵀ, so G Gᵀ = B Cr⁻¹ Bᵀ
 
     def stiffness(self) -> np.ndarray:

@@ -15,6 +15,8 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
+from .chains import cholesky_lower
+
 DEGENERACY_RTOL = 1e-6
 COUPLING_RTOL = 1e-9
 
@@ -185,7 +187,7 @@ def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float 
     k = model.mechanism_dof
     # In the well-conditioned coordinates q̃ (about the centre of mass): K̃ = G Gᵀ, M̃ = L Lᵀ;
     # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
-    L = np.linalg.cholesky(model.ref_mass)
+    L = cholesky_lower(model.ref_mass)
     W = np.linalg.solve(L, model.ref_factor)
     sigma, left = _left_singular(W)
     if k:

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import LockedError
 from .body import Body
-from .chains import RANK_TOL, Chain, scaling
+from .chains import RANK_TOL, Chain, scaling, svd_full
 from .modes import Modes, modes
 from .screws import DELTA_LABELS, DELTA_UNITS, ETA, WRENCH_LABELS, WRENCH_UNITS, screw_transform, screw_transform_inverse
 from .statics import StaticResult, static
@@ -160,7 +160,8 @@ def intersect_motion_spaces(chains, length: float) -> np.ndarray:
     A = np.vstack(rows)
     if A.shape[0] == 0:
         return np.eye(6)
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    Vt, s = svd_full(A.T)                                 # right singular vectors of A: left ones of Aᵀ
+    Vt = Vt.T
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
     basis = Vt[r:].T
     return basis / D[:, None]

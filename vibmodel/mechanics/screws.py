@@ -121,6 +121,13 @@ def frame_from_x(x, y_hint=None) -> np.ndarray:
     ``y`` is ``y_hint`` projected orthogonal to ``x``; without a hint it is ``e_Z × x`` (horizontal,
     so a sloping bar gets a horizontal local y), or ``e_Y`` projected when ``x ∥ e_Z``.
     """
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = frame_axes(x, y_hint)
+    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
+
+
+def frame_axes(x, y_hint=None) -> tuple:
+    """The unit axes ``(x, y, z)`` of :func:`frame_from_x` as three 3-tuples of floats (no arrays:
+    the assembly's hot path)."""
     x0, x1, x2 = _unit_floats(x, "bar axis")
     if y_hint is None:
         y0, y1, y2 = -x1, x0, 0.0                 # e_Z × x
@@ -135,4 +142,4 @@ def frame_from_x(x, y_hint=None) -> np.ndarray:
     n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
     y0, y1, y2 = y0 / n, y1 / n, y2 / n
     z0, z1, z2 = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
-    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
+    return (x0, x1, x2), (y0, y1, y2), (z0, z1, z2)
