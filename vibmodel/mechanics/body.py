@@ -5,7 +5,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .screws import skew
 
 
 @dataclass(frozen=True)
@@ -38,7 +37,16 @@ class Body:
         ``ηM = [[J_c − m S², m S], [−m S, m I3]]`` with ``S = skew(c)``, from the kinetic energy with
         ``v_c = δ̇ − S θ̇``; it reduces to the paper's ``diag(J, m I3)`` when ``c = 0``.
         """
-        m = self.mass
-        S = skew(self.centre)
-        J = np.asarray(self.inertia, dtype=float)
-        return np.block([[J - m * S @ S, m * S], [-m * S, m * np.eye(3)]])
+        m = float(self.mass)
+        c0, c1, c2 = (float(v) for v in self.centre)
+        (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = self.inertia
+        cc = c0 * c0 + c1 * c1 + c2 * c2
+        # J − m S² = J + m (|c|² I − c cᵀ); m S with S v = c × v; in floats, one array built
+        return np.array([
+            [j00 + m * (cc - c0 * c0), j01 - m * c0 * c1, j02 - m * c0 * c2, 0.0, -m * c2, m * c1],
+            [j10 - m * c1 * c0, j11 + m * (cc - c1 * c1), j12 - m * c1 * c2, m * c2, 0.0, -m * c0],
+            [j20 - m * c2 * c0, j21 - m * c2 * c1, j22 + m * (cc - c2 * c2), -m * c1, m * c0, 0.0],
+            [0.0, m * c2, -m * c1, m, 0.0, 0.0],
+            [-m * c2, 0.0, m * c0, 0.0, m, 0.0],
+            [m * c1, -m * c0, 0.0, 0.0, 0.0, m],
+        ], dtype=float)

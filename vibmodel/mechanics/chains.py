@@ -92,12 +92,13 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
     """
     if V.shape[1] == 0:
         return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
-    norms = np.sqrt(np.sum(V * V, axis=0))
-    V = V[:, norms > 0] / norms[norms > 0]
-    if V.shape[1] == 0:
-        return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
-    Uu, s = svd_full(V)
-    r = int(np.sum(s > tol * s[0]))
+    norms = np.sqrt(np.einsum("ij,ij->j", V, V))
+    if not norms.all():
+        V, norms = V[:, norms > 0], norms[norms > 0]
+        if V.shape[1] == 0:
+            return np.zeros((V.shape[0], 0)), np.eye(V.shape[0])
+    Uu, s = svd_full(V / norms)
+    r = int(np.count_nonzero(s > tol * s[0]))
     return Uu[:, :r], Uu[:, r:]
 
 
