@@ -8,8 +8,9 @@ The command line (``vibmodel fmu``, ``vibmodel simulate``), the examples and the
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Sequence
+from typing import TYPE_CHECKING, Any
 
 import fmpy
 import numpy as np
@@ -107,7 +108,7 @@ def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, 
     u = fmu_input_table(ins, loads, t)
     table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in ins])
     table["time"] = t
-    for name, row in zip(ins, u):
+    for name, row in zip(ins, u, strict=True):
         table[name] = row
     return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
                              input=table, output=outs, fmi_type="CoSimulation")

@@ -21,13 +21,14 @@ two peaks to be resolved.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
-from typing import Optional, Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from ..errors import InputError
-from .response import ModalSystem, _forcing_phasors, _index, modal_system
+from ..system import Loads
+from .frequency import frf_matrix
+from .response import ModalSystem, forcing_phasors, modal_system, signal_index
 
 REL_GAP = 0.10
 MIN_RATIO = 0.10
@@ -151,7 +152,7 @@ class BeatingReport:
             lines.append("| (none) | | | | | | | |")
         return "\n".join(lines) + "\n"
 
-    def plot(self, output: Optional[str] = None, ax=None):
+    def plot(self, output: str | None = None, ax=None):
         """Stem plot of the components of ``output`` (default: the first beating output) with the pairs marked."""
         import matplotlib.pyplot as plt
         if ax is None:
@@ -161,7 +162,7 @@ class BeatingReport:
             output = self.outputs()[0] if self.outputs() else (names[0] if names else None)
         if output is None:
             return ax
-        _index(output, names, "output")
+        signal_index(output, names, "output")
         comps = self.components[output]
         if comps:
             ax.stem([c.omega for c in comps], [c.amplitude for c in comps])
@@ -210,26 +211,13 @@ def _pairs(output, comps, rel_gap, min_ratio, significance, window, envelope=Non
 # ----------------------------------------------------------------------------------------------
 # predicted
 # ----------------------------------------------------------------------------------------------
-def output_components(ms: ModalSystem, loads, x0=None, merge_rtol: float = 1e-9) -> tuple:
-    """Exact frequency components of every output of ``ms`` under ``loads`` (from rest or ``x0``).
-
-    Returns
-    -------
-    components : dict
-        Output name → list of :class:`Component` (forced at each ω; free at each damped
-        eigenpulsation ``ω_d = p√(1−ζ²)``, degenerate modes merged).
-    resonant : list of str
-        Outputs with an exact undamped resonance (``ω = p_k`` excited): secular growth.
-    """
-    from .frequency import frf_matrix
-    lam1, lam2, rep = ms.roots()
-    s, A = _forcing_phasors(ms, loads)
+def _steady_start(ms: ModalSystem, s: np.ndarray, A: np.ndarray, lam1: np.ndarray,
+                  lam2: np.ndarray) -> tuple[np.ndarray, np.ndarray, set[int]]:
+    """Modal steady state ``η_p(0), η̇_p(0)`` (``η_p = Im Σ a e^{st}/((s−λ1)(s−λ2))``) and the modes
+    forced exactly at an undamped resonance (no steady state: secular growth)."""
     n = ms.n
-    Aq, Av = ms.Cq @ ms.shapes, ms.Cv @ ms.shapes
-    # particular solution at t = 0 (steady state), modal: η_p = Im Σ a e^{st}/((s−λ1)(s−λ2))
-    eta_p0 = np.zeros(n)
-    deta_p0 = np.zeros(n)
-    resonant_modes = set()
+    eta_p0, deta_p0 = np.zeros(n), np.zeros(n)
+    resonant_modes: set[int] = set()
     for k in range(n):
         for j, sj in enumerate(s):
             den = (sj - lam1[k]) * (sj - lam2[k])
@@ -240,63 +228,92 @@ def output_components(ms: ModalSystem, loads, x0=None, merge_rtol: float = 1e-9)
                 continue
             eta_p0[k] += (A[k, j] / den).imag
             deta_p0[k] += (A[k, j] * sj / den).imag
+    return eta_p0, deta_p0, resonant_modes
+
+
+def _free_phasors(ms: ModalSystem, eh: np.ndarray, vh: np.ndarray, lam1: np.ndarray, rep: np.ndarray,
+                  skip: set[int]) -> list[tuple[int, float, float, np.ndarray]]:
+    """``(mode, ω_d, σ, output phasors)`` of the free vibration of every underdamped mode:
+    ``e^{−σt}(A cos ω_d t + B sin ω_d t) = Im((B + iA) e^{iω_d t})``."""
+    Aq, Av = ms.Cq @ ms.shapes, ms.Cv @ ms.shapes
+    free = []
+    for k in range(ms.n):
+        if rep[k] or lam1[k].imag <= 0 or k in skip:
+            continue
+        wd, sig = lam1[k].imag, -lam1[k].real
+        Z = (vh[k] + sig * eh[k]) / wd + 1j * eh[k]
+        free.append((k, wd, sig, (Aq[:, k] + lam1[k] * Av[:, k]) * Z))
+    return free
+
+
+def _forced_phasors(ms: ModalSystem, loads: Loads, s: np.ndarray) -> list[tuple[float, np.ndarray]]:
+    """``(ω, output phasors)`` of the steady response at every forcing pulsation."""
+    omegas = [sj.imag for sj in s if sj.imag > 0]
+    if not omegas:
+        return []
+    H = frf_matrix(ms, np.array(omegas))            # (ny, nu, nw)
+    _, terms = loads.matrix(ms.input_names)
+    forced = []
+    for wi, w in enumerate(omegas):
+        u = np.zeros(len(ms.input_names), dtype=complex)
+        for jj, a, om, ph in terms:
+            if om == w:
+                u[jj] += a * np.exp(1j * ph)
+        forced.append((w, H[:, :, wi] @ u))
+    return forced
+
+
+def _components_of(o: int, forced: list, free: list, merge_rtol: float) -> list[Component]:
+    """Components of output ``o``, ascending in ω; free components with equal ω_d (degenerate modes) merged."""
+    lst = [Component(float(w), float(abs(Y[o])), "forcing") for w, Y in forced if np.isfinite(Y[o])]
+    groups: list[list] = []
+    for k, wd, sig, Y in free:
+        for g in groups:
+            if abs(g[0] - wd) <= merge_rtol * wd:
+                g[2].append(k)
+                g[3] += Y[o]
+                break
+        else:
+            groups.append([wd, sig, [k], complex(Y[o])])
+    for wd, sig, ks, Y in groups:
+        src = (f"mode {ks[0] + 1}" if len(ks) == 1 else "modes " + ",".join(str(k + 1) for k in ks))
+        lst.append(Component(float(wd), float(abs(Y)), src, float(sig)))
+    lst.sort(key=lambda cc: cc.omega)
+    return lst
+
+
+def output_components(ms: ModalSystem, loads: Loads, x0: np.ndarray | None = None,
+                      merge_rtol: float = 1e-9) -> tuple[dict[str, list[Component]], list[str]]:
+    """Exact frequency components of every output of ``ms`` under ``loads`` (from rest or ``x0``).
+
+    Returns
+    -------
+    components : dict
+        Output name → list of :class:`Component` (forced at each ω; free at each damped
+        eigenpulsation ``ω_d = p√(1−ζ²)``, degenerate modes merged).
+    resonant : list of str
+        Outputs with an exact undamped resonance (``ω = p_k`` excited): secular growth.
+    """
+    lam1, lam2, rep = ms.roots()
+    s, A = forcing_phasors(ms, loads)
+    n = ms.n
+    Aq, Av = ms.Cq @ ms.shapes, ms.Cv @ ms.shapes
+    eta_p0, deta_p0, resonant_modes = _steady_start(ms, s, A, lam1, lam2)
     if x0 is not None:
         x0 = np.asarray(x0, dtype=float)
         PM = ms.shapes.T @ ms.mass
         e0, v0 = PM @ x0[:n], PM @ x0[n:]
     else:
         e0, v0 = np.zeros(n), np.zeros(n)
-    eh, vh = e0 - eta_p0, v0 - deta_p0
-    # free phasors (underdamped modes): e^{−ζpt}(A cos ω_d t + B sin ω_d t) = Im((B + iA) e^{iω_d t})
-    free = []
-    for k in range(n):
-        if rep[k] or lam1[k].imag <= 0 or k in resonant_modes:
-            continue
-        wd, sig = lam1[k].imag, -lam1[k].real
-        Z = (vh[k] + sig * eh[k]) / wd + 1j * eh[k]
-        free.append((k, wd, sig, (Aq[:, k] + lam1[k] * Av[:, k]) * Z))
-    # forced phasors per output at each ω
-    forced = []
-    omegas = [sj.imag for sj in s if sj.imag > 0]
-    if omegas:
-        H = frf_matrix(ms, np.array(omegas))            # (ny, nu, nw)
-        c, terms = loads.matrix(ms.input_names)
-        for wi, w in enumerate(omegas):
-            u = np.zeros(len(ms.input_names), dtype=complex)
-            for jj, a, om, ph in terms:
-                if om == w:
-                    u[jj] += a * np.exp(1j * ph)
-            forced.append((w, H[:, :, wi] @ u))
-    comps, resonant = {}, []
-    ny = len(ms.output_names)
-    scale_out = np.zeros(ny)
-    for o, name in enumerate(ms.output_names):
-        lst = []
-        for w, Y in forced:
-            if np.isfinite(Y[o]):
-                lst.append(Component(float(w), float(abs(Y[o])), "forcing"))
-        # merge free components with equal ω_d (degenerate modes)
-        groups = []
-        for k, wd, sig, Y in free:
-            for g in groups:
-                if abs(g[0] - wd) <= merge_rtol * wd:
-                    g[2].append(k)
-                    g[3] += Y[o]
-                    break
-            else:
-                groups.append([wd, sig, [k], complex(Y[o])])
-        for wd, sig, ks, Y in groups:
-            src = (f"mode {ks[0] + 1}" if len(ks) == 1 else "modes " + ",".join(str(k + 1) for k in ks))
-            lst.append(Component(float(wd), float(abs(Y)), src, float(sig)))
-        # merge a forcing component that coincides with a free one (damped resonance of exactly p_d)
-        lst.sort(key=lambda cc: cc.omega)
-        comps[name] = lst
-        scale_out[o] = max([cc.amplitude for cc in lst] + [0.0])
-        if any(abs(Aq[o, k]) + abs(Av[o, k]) > 0 for k in resonant_modes):
-            resonant.append(name)
+    free = _free_phasors(ms, e0 - eta_p0, v0 - deta_p0, lam1, rep, resonant_modes)
+    forced = _forced_phasors(ms, loads, s)
+    comps = {name: _components_of(o, forced, free, merge_rtol) for o, name in enumerate(ms.output_names)}
+    scale_out = np.array([max([cc.amplitude for cc in comps[name]] + [0.0]) for name in ms.output_names])
+    resonant = [name for o, name in enumerate(ms.output_names)
+                if any(abs(Aq[o, k]) + abs(Av[o, k]) > 0 for k in resonant_modes)]
     # drop round-off (decoupled outputs): outputs whose largest component is below 1e-9 of the largest
     # of all outputs (the rule of detect_beats), and components below 1e-9 of their output's largest
-    ref = float(scale_out.max()) if ny else 0.0
+    ref = float(scale_out.max()) if scale_out.size else 0.0
     for o, name in enumerate(ms.output_names):
         if scale_out[o] <= 1e-9 * ref:
             comps[name] = []
@@ -307,7 +324,7 @@ def output_components(ms: ModalSystem, loads, x0=None, merge_rtol: float = 1e-9)
 
 def predict_beats(model, loads, outputs=("displacement",), damping=None, x0=None, window: float = np.inf,
                   rel_gap: float = REL_GAP, min_ratio: float = MIN_RATIO, significance: float = SIGNIFICANCE,
-                  modal: Optional[ModalSystem] = None, label: str = "") -> BeatingReport:
+                  modal: ModalSystem | None = None, label: str = "") -> BeatingReport:
     """Beats predicted from the exact frequency components of the response (method.md §8).
 
     Parameters
@@ -450,7 +467,7 @@ def detect_beats(t, y, names=None, rel_gap: float = REL_GAP, min_ratio: float = 
     all_peaks = [spectral_peaks(t, row) for row in Y]
     tops = [max([c.amplitude for c in pk] + [0.0]) for pk in all_peaks]
     floor = max(atol, batch_rtol * max(tops + [0.0]))
-    for name, row, peaks, top in zip(names, Y, all_peaks, tops):
+    for name, row, peaks, top in zip(names, Y, all_peaks, tops, strict=True):
         if top <= floor:                           # round-off signal (decoupled output)
             peaks = []
         comps[name] = peaks

@@ -13,14 +13,13 @@ inputs and displacement outputs this equals ``(ηK − ω² ηM)⁻¹ η`` (all 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 from scipy import optimize
 
 from ..errors import InputError
 from ..system import signal_units
-from .response import ModalSystem, modal_system
+from .response import ModalSystem, modal_system, signal_index
 
 #: participation below which a mode is not listed for an input/output pair
 PARTICIPATION_FLOOR = 1e-9
@@ -116,21 +115,20 @@ class FrequencyResponse:
 
     def pair(self, inp: str, out: str) -> np.ndarray:
         """``H`` of one input/output pair."""
-        from .response import _index
-        return self.H[_index(out, self.output_names, "outputs")[0], _index(inp, self.input_names, "inputs")[0]]
+        return self.H[signal_index(out, self.output_names, "outputs")[0], signal_index(inp, self.input_names, "inputs")[0]]
 
     def to_dict(self) -> dict:
         return {"omega": self.omega.tolist(), "inputs": list(self.input_names), "outputs": list(self.output_names),
                 "magnitude": np.abs(self.H).tolist(), "phase_deg": np.degrees(self.phase).tolist(),
                 "eigenpulsations": [float(v) for v in self.eigenpulsations]}
 
-    def plot(self, pairs=None, axes=None, title: Optional[str] = None):
+    def plot(self, pairs=None, axes=None, title: str | None = None):
         """Bode plot (magnitude and phase vs pulsation, python-control style) of ``pairs`` ((input, output) tuples)."""
         return bode_plot(self, pairs, axes=axes, title=title)
 
 
 def frequency_response(model, omega=None, inputs="wrench", outputs=("displacement",), damping=None, points=(),
-                       modal: Optional[ModalSystem] = None) -> FrequencyResponse:
+                       modal: ModalSystem | None = None) -> FrequencyResponse:
     """Exact FRF of ``statespace(model, inputs, outputs, damping)`` by modal superposition.
 
     Parameters
@@ -152,7 +150,7 @@ def frequency_response(model, omega=None, inputs="wrench", outputs=("displacemen
                              signal_units(model, ms.sys) if model is not None else {})
 
 
-def bode_plot(fr: FrequencyResponse, pairs=None, axes=None, title: Optional[str] = None):
+def bode_plot(fr: FrequencyResponse, pairs=None, axes=None, title: str | None = None):
     """Magnitude (log-log) and phase (deg, semilog) of chosen pairs; eigenpulsations dotted. Returns the two Axes."""
     import matplotlib.pyplot as plt
     if pairs is None:
@@ -262,14 +260,14 @@ class Resonances:
     damped: bool
     situation: str = ""
     reading: str = ""
-    frf: Optional[FrequencyResponse] = None
+    frf: FrequencyResponse | None = None
 
     def to_dict(self) -> dict:
         return {"situation": self.situation, "reading": self.reading, "damped": self.damped,
                 "eigenpulsations": [float(v) for v in self.eigenpulsations],
                 "rows": [r.to_dict() for r in self.rows], "forcing_margins": [m.to_dict() for m in self.margins]}
 
-    def to_markdown(self, max_rows: Optional[int] = None) -> str:
+    def to_markdown(self, max_rows: int | None = None) -> str:
         """The table as Markdown."""
         lines = ["| input | output | mode(s) | p (1/s) | peak ω (1/s) | peak gain | participation | half-power bandwidth (1/s) |",
                  "|---|---|---|---|---|---|---|---|"]
@@ -317,7 +315,7 @@ def _pair_mag(ms, o, i):
 
 
 def resonances(model, inputs="wrench", outputs=("displacement",), damping=None, loads=None, pairs=None,
-               points=(), modal: Optional[ModalSystem] = None, omega=None) -> Resonances:
+               points=(), modal: ModalSystem | None = None, omega=None) -> Resonances:
     """Resonance table per input/output pair, and margins of forcing pulsations.
 
     Parameters
@@ -347,8 +345,8 @@ def resonances(model, inputs="wrench", outputs=("displacement",), damping=None, 
     pg = np.array([p[g[0]] for g in groups])
     rows = []
     for inp, out in pairs:
-        i = ms.input_index([inp])[0]
-        o = ms.output_index([out])[0]
+        i = ms.inputsignal_index([inp])[0]
+        o = ms.outputsignal_index([out])[0]
         res = np.array([abs(sum((Aq[o, k] + 1j * p[k] * Av[o, k]) * Bm[k, i] for k in g)) for g in groups])
         # round-off floor: a residue below 1e-9 of the largest possible product is a decoupled pair
         floor = RESIDUE_RTOL * np.max(np.abs(Aq[o] + 1j * p * Av[o])) * np.max(np.abs(Bm[:, i]))

@@ -10,8 +10,8 @@ of each configuration come from the same batched kernel.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
-from typing import Callable, Mapping, Optional
 
 import numpy as np
 
@@ -105,7 +105,7 @@ def montecarlo_chunk(kernel, base, targets, dists, seed, blocks, n_total, keep_p
         size = min(BLOCK, n_total - b * BLOCK)
         samples = draw_block(targets, dists, seed, b, size)
         st = base
-        for t, v in zip(targets, samples):
+        for t, v in zip(targets, samples, strict=True):
             if t.positive and np.any(v <= 0):
                 raise InputError(t.path, f"distribution produced a value <= 0 ({v.min():g}); "
                                  "use a positive distribution (LogNormal, Uniform with low > 0)")
@@ -210,7 +210,7 @@ class MonteCarlo:
 def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, executor=None,
                 chunk_size: int = 16 * BLOCK, forcing=PAPER_FORCING, band: float = 0.05,
                 percentiles=(5.0, 50.0, 95.0), keep_poisson: bool = False, scale_inertia: bool = False,
-                progress: Optional[Callable] = None) -> MonteCarlo:
+                progress: Callable | None = None) -> MonteCarlo:
     r"""Eigenpulsation statistics of ``platform`` under random parameters.
 
     Parameters
@@ -258,7 +258,7 @@ def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, exec
         if t.structural:
             raise InputError(t.path, "structural parameter: not available in Monte Carlo")
     dists = tuple(distributions.values())
-    for t, d in zip(targets, dists):
+    for t, d in zip(targets, dists, strict=True):
         if not (hasattr(d, "sample") or hasattr(d, "rvs")):
             raise InputError(t.path, f"not a distribution (needs .sample or .rvs): {d!r}")
     kernel = batched.compile_kernel(platform)
@@ -277,5 +277,5 @@ def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, exec
         samples=p, mean=p.mean(axis=0), std=p.std(axis=0, ddof=1) if n > 1 else np.zeros(p.shape[1]),
         percentiles={float(q): np.percentile(p, q, axis=0) for q in percentiles},
         forcing=forcing, band=float(band), resonance=resonance, resonance_any=any_f.mean(axis=0),
-        risk=float(any_f.any(axis=1).mean()), parameters={t.path: _describe(d) for t, d in zip(targets, dists)},
+        risk=float(any_f.any(axis=1).mean()), parameters={t.path: _describe(d) for t, d in zip(targets, dists, strict=True)},
         seed=int(seed), situation=platform.model().situation, reading=platform.reading)

@@ -96,16 +96,17 @@ class ModalSystem:
         """``(λ₁, λ₂, repeated)``: roots of ``λ² + c_k λ + p_k² = 0`` per mode (complex arrays)."""
         return _roots(self.p, self.c)
 
-    def output_index(self, names) -> list:
+    def outputsignal_index(self, names) -> list:
         """Indices of output ``names``; raises :class:`InputError` for an unknown name."""
-        return _index(names, self.output_names, "outputs")
+        return signal_index(names, self.output_names, "outputs")
 
-    def input_index(self, names) -> list:
+    def inputsignal_index(self, names) -> list:
         """Indices of input ``names``; raises :class:`InputError` for an unknown name."""
-        return _index(names, self.input_names, "inputs")
+        return signal_index(names, self.input_names, "inputs")
 
 
-def _index(names, available, path) -> list:
+def signal_index(names: str | Sequence[str], available: Sequence[str], path: str) -> list[int]:
+    """Indices of signal ``names`` in ``available``; an unknown name is an :class:`InputError` at ``path[i]``."""
     if isinstance(names, str):
         names = [names]
     out = []
@@ -187,7 +188,7 @@ def phi2(z):
 # ----------------------------------------------------------------------------------------------
 # closed form
 # ----------------------------------------------------------------------------------------------
-def _forcing_phasors(ms: ModalSystem, loads):
+def forcing_phasors(ms: ModalSystem, loads):
     """Distinct exponents ``s`` and modal phasors ``a[k, j]`` with ``η_k ⊃ Im(a_kj R(s_j, t))``."""
     c, terms = loads.matrix(ms.input_names)
     Phi_G = ms.shapes.T @ ms.G                      # (n, n_in) modal load per unit input
@@ -230,7 +231,7 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
     n, nt = ms.n, t.size
     tmax = float(t.max()) if nt else 0.0
     lam1, lam2, rep = ms.roots()
-    s, A = _forcing_phasors(ms, loads)
+    s, A = forcing_phasors(ms, loads)
     eta0 = np.zeros(n) if eta0 is None else np.asarray(eta0, dtype=float)
     deta0 = np.zeros(n) if deta0 is None else np.asarray(deta0, dtype=float)
     Z = _LazyRows(n, nt)                            # η = Im Z (near-resonant / repeated terms only)
@@ -383,7 +384,7 @@ class Response:
     reading: str = ""
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.outputs[_index(name, self.output_names, "outputs")[0]]
+        return self.outputs[signal_index(name, self.output_names, "outputs")[0]]
 
     def to_dict(self, max_points: Optional[int] = None) -> dict:
         """JSON-ready dictionary (optionally decimated to at most ``max_points`` samples)."""
@@ -400,7 +401,7 @@ class Response:
         """Time histories grouped by unit (one Axes per unit); returns the list of Axes."""
         import matplotlib.pyplot as plt
         names = list(self.output_names) if signals is None else list(signals)
-        idx = _index(names, self.output_names, "signals")
+        idx = signal_index(names, self.output_names, "signals")
         groups = {}
         for nm, i in zip(names, idx):
             groups.setdefault(self.units.get(nm, ""), []).append((nm, i))

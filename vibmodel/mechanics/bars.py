@@ -10,10 +10,8 @@ form of eq. (9) ``K⁻¹ = T h T⁻¹``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
-
 import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -40,7 +38,7 @@ class Material:
     name: str = "material"
 
     @classmethod
-    def from_poisson(cls, E: float, nu: float, name: str = "material") -> "Material":
+    def from_poisson(cls, E: float, nu: float, name: str = "material") -> Material:
         """Material with ``G = E / (2 (1 + ν))`` (method.md §10)."""
         return cls(E=E, G=E / (2.0 * (1.0 + nu)), name=name)
 
@@ -68,23 +66,23 @@ class Section:
     Ix: float
     Iy: float
     Iz: float
-    y: Optional[tuple] = None
+    y: tuple | None = None
     shape: tuple = ("explicit",)
 
     @classmethod
-    def circle(cls, d: float) -> "Section":
+    def circle(cls, d: float) -> Section:
         """Solid circle of diameter ``d``: ``A = πd²/4``, ``Iy = Iz = πd⁴/64``, ``Ix = πd⁴/32``."""
         return cls(np.pi * d**2 / 4, np.pi * d**4 / 32, np.pi * d**4 / 64, np.pi * d**4 / 64,
                    shape=("circle", float(d)))
 
     @classmethod
-    def tube(cls, d_out: float, d_in: float) -> "Section":
+    def tube(cls, d_out: float, d_in: float) -> Section:
         """Circular tube: ``A = π(D²−d²)/4``, ``I = π(D⁴−d⁴)/64``, ``Ix = 2I``."""
         i = np.pi * (d_out**4 - d_in**4) / 64
         return cls(np.pi * (d_out**2 - d_in**2) / 4, 2 * i, i, i, shape=("tube", float(d_out), float(d_in)))
 
     @classmethod
-    def rectangle(cls, b: float, h: float, y=None) -> "Section":
+    def rectangle(cls, b: float, h: float, y=None) -> Section:
         """Rectangle, ``b`` along local y and ``h`` along local z.
 
         ``Iz = h b³/12``, ``Iy = b h³/12``; torsion constant by the Saint-Venant/Roark
@@ -126,7 +124,7 @@ def compliance_coefficients(E, G, A, Ix, Iy, Iz, L) -> tuple:
 def compliance_patterns() -> np.ndarray:
     """The eight 6×6 patterns ``P_k`` with ``c = Σ_k f_k P_k`` (``f_k`` of :func:`compliance_coefficients`), (8, 6, 6)."""
     P = np.zeros((len(COMPLIANCE_ENTRIES), 6, 6))
-    for k, ((i, j), sign) in enumerate(zip(COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS)):
+    for k, ((i, j), sign) in enumerate(zip(COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, strict=True)):
         P[k, i, j] = P[k, j, i] = sign
     return P
 
@@ -188,9 +186,9 @@ class Bar:
 
     start: tuple
     end: tuple
-    material: Optional[Material] = None
-    section: Optional[Section] = None
-    stiffness_length: Optional[float] = None
+    material: Material | None = None
+    section: Section | None = None
+    stiffness_length: float | None = None
     rigid: bool = False
 
     @property
@@ -225,7 +223,7 @@ class Bar:
         return T @ self.local_compliance() @ T.T
 
 
-def check_bar_numbers(bar: "Bar", path: str) -> None:
+def check_bar_numbers(bar: Bar, path: str) -> None:
     """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
     properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
     s = bar.section

@@ -27,7 +27,7 @@ class Body:
     centre: tuple = (0.0, 0.0, 0.0)
 
     @classmethod
-    def from_principal(cls, mass: float, moments, centre=(0.0, 0.0, 0.0)) -> "Body":
+    def from_principal(cls, mass: float, moments, centre=(0.0, 0.0, 0.0)) -> Body:
         """Body with a diagonal central inertia ``diag(moments)``."""
         J = np.diag(np.asarray(moments, dtype=float))
         return cls(float(mass), tuple(map(tuple, J)), tuple(map(float, centre)))

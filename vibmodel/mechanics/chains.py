@@ -18,13 +18,8 @@ import math
 import re
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Optional
 
 import numpy as np
-import scipy.linalg as sla
-
-from .bars import Bar
-from .joints import Joint
 
 RANK_TOL = 1e-9
 

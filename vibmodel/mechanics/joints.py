@@ -6,7 +6,6 @@ screw ``[a; P × a]`` at O; a translation along ``a`` contributes ``[0; a]``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
@@ -44,7 +43,7 @@ class Joint:
     type: str
     at: tuple
     axes: tuple = ()
-    name: Optional[str] = None
+    name: str | None = None
 
     def __post_init__(self):
         if self.type not in JOINT_TYPES:

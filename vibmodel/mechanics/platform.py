@@ -8,15 +8,22 @@ those coordinates to the platform displacement ``Δ``, and the chain stiffnesses
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Optional
 
 import numpy as np
 
 from ..errors import LockedError
 from .body import Body
-from .chains import RANK_TOL, Chain, scaling
+from .chains import RANK_TOL, scaling
 from .modes import Modes, modes
-from .screws import DELTA_LABELS, DELTA_UNITS, ETA, WRENCH_LABELS, WRENCH_UNITS, screw_transform, screw_transform_inverse
+from .screws import (
+    DELTA_LABELS,
+    DELTA_UNITS,
+    ETA,
+    WRENCH_LABELS,
+    WRENCH_UNITS,
+    screw_transform,
+    screw_transform_inverse,
+)
 from .statics import StaticResult, static
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
@@ -54,7 +61,7 @@ class Platform:
         """The elastic chains."""
         return tuple(c for c in self.chains if not c.rigid)
 
-    def model(self) -> "Model":
+    def model(self) -> Model:
         """Assemble the :class:`Model` (eqs. 15, 22–25)."""
         return assemble(self)
 

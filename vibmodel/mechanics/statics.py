@@ -2,7 +2,7 @@ r"""Statics (eqs. 20–22): ``K_r q = U_rᵀ η F``, ``Δ = U_r q``; chain wrenc
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
@@ -37,12 +37,12 @@ class StaticResult:
     coordinates: np.ndarray
     chain_wrenches: dict
     joint_motions: dict
-    rigid_reaction: Optional[np.ndarray] = None
+    rigid_reaction: np.ndarray | None = None
 
     def to_dict(self) -> dict:
         """JSON-ready dictionary."""
         return {
-            "delta": dict(zip(DELTA_LABELS, map(float, self.delta))),
+            "delta": dict(zip(DELTA_LABELS, map(float, self.delta), strict=True)),
             "coordinates": [float(v) for v in self.coordinates],
             "chain_wrenches": {k: [float(x) for x in v] for k, v in self.chain_wrenches.items()},
             "joint_motions": {k: [float(x) for x in v] for k, v in self.joint_motions.items()},
@@ -65,7 +65,7 @@ def static(model: Model, wrench) -> StaticResult:
         raise InputError("wrench", f"must be 6 finite numbers [FX FY FZ MX MY MZ], got {np.ravel(F).tolist()}")
     if model.mechanism_dof:
         free = "; ".join(
-            "[" + ", ".join(f"{lab}={v:+.3g}" for lab, v in zip(DELTA_LABELS, z / np.max(np.abs(z))) if abs(v) > 1e-9) + "]"
+            "[" + ", ".join(f"{lab}={v:+.3g}" for lab, v in zip(DELTA_LABELS, z / np.max(np.abs(z)), strict=True) if abs(v) > 1e-9) + "]"
             for z in model.mechanism.T)
         raise MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
                              free_motions=np.array(model.mechanism))
@@ -74,7 +74,7 @@ def static(model: Model, wrench) -> StaticResult:
     q = Q @ sla.cho_solve(sla.cho_factor(Kt), Q.T @ model.generalized_load(F))
     delta = model.U @ q
     wrenches, total = {}, np.zeros(6)
-    for chain, S in zip(model.platform.chains, model.chain_stiffness):
+    for chain, S in zip(model.platform.chains, model.chain_stiffness, strict=True):
         if S is not None:
             wrenches[chain.name] = ETA @ (S @ delta)
             total += wrenches[chain.name]

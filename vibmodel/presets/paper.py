@@ -18,7 +18,7 @@ joint at ``B_i`` sliding along ``B_i C_i``, ``C_i`` clamped to the base.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -322,7 +322,7 @@ FIGURES = {
 SITUATIONS = (("a", None, "(a) all chains elastic"), ("b", 1, "(b) chain A1B1C1 rigid"))
 
 
-def figure_case(figure: int, family, rigid_chain: Optional[int], reading: str) -> tuple[Platform, Any, dict]:
+def figure_case(figure: int, family, rigid_chain: int | None, reading: str) -> tuple[Platform, Any, dict]:
     """Base platform, parameter spec and options of one panel of the paper's Figure ``figure``."""
     fam = family[1]
     if figure == 7:
@@ -380,12 +380,12 @@ class FigureStudy:
         n = max(sw.n_modes for sw in self.sweeps.values())
         lines = [",".join(["family", "situation", "value"] + [f"p{j + 1}" for j in range(n)])]
         for (f, s), sw in self.sweeps.items():
-            for x, row in zip(sw.values, sw.eigenpulsations):
+            for x, row in zip(sw.values, sw.eigenpulsations, strict=True):
                 cells = [repr(float(v)) for v in row] + [""] * (n - len(row))
                 lines.append(",".join([f'"{f}"', s, repr(float(x))] + cells))
         return "\n".join(lines) + "\n"
 
-    def plot(self, tracked: Optional[bool] = None):
+    def plot(self, tracked: bool | None = None):
         """2 × 4 panels (situations × families), curves coloured by mode index; returns the Figure."""
         from matplotlib.figure import Figure
         fig = Figure(figsize=(16, 7.5), layout="constrained")

@@ -18,6 +18,7 @@ from ..errors import InputError
 from ..mechanics.screws import WRENCH_LABELS
 from .state_space import PointLoad
 
+
 def finite_number(value, path: str) -> float:
     try:
         v = float(value)
@@ -46,7 +47,7 @@ class Sinusoid:
     omega: float
     phase: float = 0.0
 
-    def validated(self, path: str) -> "Sinusoid":
+    def validated(self, path: str) -> Sinusoid:
         """A copy with floats; raises :class:`InputError` naming ``path`` on a bad field."""
         a = finite_number(self.amplitude, f"{path}.amplitude")
         w = finite_number(self.omega, f"{path}.omega")
@@ -188,7 +189,7 @@ class Loads:
         if ax is None:
             _, ax = plt.subplots()
         u = self.evaluate(t)
-        for name, row in zip(self.input_names, u):
+        for name, row in zip(self.input_names, u, strict=True):
             ax.plot(t, row, label=name)
         ax.set_xlabel("t (s)")
         ax.set_ylabel("input (N, N·m)")

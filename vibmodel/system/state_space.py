@@ -9,8 +9,9 @@ with ``M⁻¹`` applied by Cholesky solves. ``B_w`` maps the inputs to the wrenc
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Optional, Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
@@ -46,7 +47,7 @@ class PointLoad:
     name: str
     point: tuple
     direction: tuple
-    moment: Optional[tuple] = None
+    moment: tuple | None = None
 
     def wrench(self) -> np.ndarray:
         """Wrench at O per unit input (eq. 27)."""
@@ -80,6 +81,52 @@ def input_matrix(model: Model, inputs) -> tuple[np.ndarray, list[str], list[str]
     if len(set(names)) != len(names):
         raise InputError("inputs", f"input names must be unique, got {names}")
     return np.column_stack(cols), names, units
+
+
+#: output rows ``y = Cq q + Cv q̇ + D u`` of one group: ``(Cq, Cv, D, names)``
+OutputRows = tuple[np.ndarray, np.ndarray, np.ndarray, list[str]]
+
+
+def _rows(Cq: np.ndarray, labels: Sequence[str], ni: int, Cv: np.ndarray | None = None,
+          D: np.ndarray | None = None) -> OutputRows:
+    k, n = Cq.shape
+    return (Cq, np.zeros((k, n)) if Cv is None else Cv, np.zeros((k, ni)) if D is None else D, list(labels))
+
+
+def output_rows(model: Model, group: str, A: np.ndarray, B: np.ndarray) -> list[OutputRows]:
+    """The output rows of ``group`` (see :func:`statespace`) for the state matrices ``A``, ``B``.
+
+    Accelerations use the second block row of ``A`` and ``B`` (``q̈ = A₂₁ q + A₂₂ q̇ + B₂ u``);
+    joint motions are eq. 24 (``ξ = J Δ``); chain wrenches ``η K_chain Δ`` (force first).
+    """
+    n, ni = model.dof, B.shape[1]
+    U = np.asarray(model.U)
+    if group == "displacement":
+        return [_rows(U, DELTA_LABELS, ni)]
+    if group == "rate":
+        return [_rows(np.zeros((6, n)), [f"{s}_dot" for s in DELTA_LABELS], ni, Cv=U)]
+    if group == "acceleration":
+        return [_rows(U @ A[n:, :n], [f"{s}_ddot" for s in DELTA_LABELS], ni, Cv=U @ A[n:, n:], D=U @ B[n:])]
+    if group == "coordinates":
+        return [_rows(np.eye(n), model.coordinates, ni)]
+    if group == "joints":
+        mats = [(chain, chain.joint_motion_matrix()) for chain in model.platform.chains]
+        return [_rows(J @ U, [f"joint_{lab}" for lab in chain.coordinate_labels()], ni)
+                for chain, J in mats if J.shape[0]]
+    return [_rows(ETA @ Sk @ U, [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS], ni)
+            for chain, Sk in zip(model.platform.chains, model.chain_stiffness, strict=True) if Sk is not None]
+
+
+def point_rows(model: Model, points: Sequence[PointOutput], rate: bool, ni: int) -> list[OutputRows]:
+    """Displacement (m) and, with ``rate``, velocity (m/s) rows of named points of the solid:
+    ``δ_P = δ_O + θ × P = δ_O − skew(P) θ``."""
+    out = []
+    for p in points:
+        Tp = np.hstack([-skew(np.asarray(p.point, dtype=float)), np.eye(3)]) @ np.asarray(model.U)
+        out.append(_rows(Tp, [f"{p.name}_d{a}" for a in "XYZ"], ni))
+        if rate:
+            out.append(_rows(np.zeros_like(Tp), [f"{p.name}_v{a}" for a in "XYZ"], ni, Cv=Tp))
+    return out
 
 
 def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), damping=None,
@@ -123,44 +170,11 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
     G = model.U.T @ ETA @ Bw                 # generalised load per input, eq. (25)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv(K), -Minv(C)]])
     B = np.vstack([np.zeros((n, Bw.shape[1])), Minv(G)])
-    U = np.asarray(model.U)
-    Z = np.zeros((6, n))
-    rows_C, rows_D, names = [], [], []
-    ni = Bw.shape[1]
-
-    def add(Cq, Cv, Dm, labels):
-        rows_C.append(np.hstack([Cq, Cv]))
-        rows_D.append(Dm)
-        names.extend(labels)
-
-    for g in outputs:
-        if g == "displacement":
-            add(U, Z, np.zeros((6, ni)), DELTA_LABELS)
-        elif g == "rate":
-            add(Z, U, np.zeros((6, ni)), [f"{s}_dot" for s in DELTA_LABELS])
-        elif g == "acceleration":
-            add(U @ A[n:, :n], U @ A[n:, n:], U @ B[n:], [f"{s}_ddot" for s in DELTA_LABELS])
-        elif g == "coordinates":
-            add(np.eye(n), np.zeros((n, n)), np.zeros((n, ni)), list(model.coordinates))
-        elif g == "joints":
-            for chain in model.platform.chains:
-                J = chain.joint_motion_matrix()
-                if J.shape[0]:
-                    add(J @ U, np.zeros((J.shape[0], n)), np.zeros((J.shape[0], ni)),
-                        [f"joint_{lab}" for lab in chain.coordinate_labels()])
-        elif g == "chain_wrenches":
-            for chain, Sk in zip(model.platform.chains, model.chain_stiffness):
-                if Sk is None:
-                    continue
-                W = ETA @ Sk @ U
-                add(W, np.zeros((6, n)), np.zeros((6, ni)), [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS])
-    for p in points:
-        P = np.asarray(p.point, dtype=float)
-        # δ_P = δ_O + θ × P = δ_O − skew(P) θ
-        Tp = np.hstack([-skew(P), np.eye(3)]) @ U
-        add(Tp, np.zeros((3, n)), np.zeros((3, ni)), [f"{p.name}_d{a}" for a in "XYZ"])
-        if "rate" in outputs:
-            add(np.zeros((3, n)), Tp, np.zeros((3, ni)), [f"{p.name}_v{a}" for a in "XYZ"])
+    blocks = [r for g in outputs for r in output_rows(model, g, A, B)]
+    blocks += point_rows(model, points, "rate" in outputs, Bw.shape[1])
+    rows_C = [np.hstack([Cq, Cv]) for Cq, Cv, _, _ in blocks]
+    rows_D = [Dm for _, _, Dm, _ in blocks]
+    names = [name for _, _, _, labels in blocks for name in labels]
     if not rows_C:
         raise InputError("outputs", "must request at least one output")
     if len(set(names)) != len(names):
@@ -173,18 +187,18 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
 
 def signal_units(model: Model, sys: control.StateSpace) -> dict:
     """Units of every input, output and state of a system built by :func:`statespace` (for FMUs)."""
-    units = dict(zip(WRENCH_LABELS, WRENCH_UNITS))
-    units.update(dict(zip(DELTA_LABELS, DELTA_UNITS)))
-    for s, u in zip(DELTA_LABELS, DELTA_UNITS):
+    units = dict(zip(WRENCH_LABELS, WRENCH_UNITS, strict=True))
+    units.update(dict(zip(DELTA_LABELS, DELTA_UNITS, strict=True)))
+    for s, u in zip(DELTA_LABELS, DELTA_UNITS, strict=True):
         units[f"{s}_dot"] = f"{u}/s"
         units[f"{s}_ddot"] = f"{u}/s2"
-    for c, u in zip(model.coordinates, model.units):
+    for c, u in zip(model.coordinates, model.units, strict=True):
         units[c] = u
         units[f"{c}_dot"] = "1/s" if u == "1" else f"{u}/s"
     for chain in model.platform.chains:
-        for lab, u in zip(chain.coordinate_labels(), chain.coordinate_units()):
+        for lab, u in zip(chain.coordinate_labels(), chain.coordinate_units(), strict=True):
             units[f"joint_{lab}"] = u
-        for s, u in zip(WRENCH_LABELS, WRENCH_UNITS):
+        for s, u in zip(WRENCH_LABELS, WRENCH_UNITS, strict=True):
             units[signal_name(f"{chain.name}_{s}")] = u
     out = {}
     for name in list(sys.input_labels) + list(sys.output_labels) + list(sys.state_labels):

@@ -4,8 +4,18 @@ r"""Parameter sweeps: eigenpulsations against one (or several linked) parameters
 :mod:`.tracking` (modes followed by shape continuity) and :mod:`.result` (:class:`Sweep`).
 """
 from .execution import DEFAULT_CHUNK, batched_chunk, chunk_ranges, loop_chunk, run_chunks, sweep
-from .paths import (KNOWN_PATHS, Target, apply_value, apply_values_state, as_values, check_values, parse_range,
-                    path_unit, resolve, resolve_all)
+from .paths import (
+                    KNOWN_PATHS,
+                    Target,
+                    apply_value,
+                    apply_values_state,
+                    as_values,
+                    check_values,
+                    parse_range,
+                    path_unit,
+                    resolve,
+                    resolve_all,
+)
 from .result import Sweep
 from .tracking import TRACKINGS, mac_order
 

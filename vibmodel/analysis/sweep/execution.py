@@ -8,8 +8,8 @@ can run; results do not depend on the executor.
 """
 from __future__ import annotations
 
+from collections.abc import Callable
 from concurrent.futures import as_completed
-from typing import Callable, Optional
 
 import numpy as np
 
@@ -22,7 +22,7 @@ from .tracking import TRACKINGS, mac_order
 DEFAULT_CHUNK = 16384
 
 
-def run_chunks(fn: Callable, tasks: list, executor=None, progress: Optional[Callable] = None) -> list:
+def run_chunks(fn: Callable, tasks: list, executor=None, progress: Callable | None = None) -> list:
     """Run ``fn(*task)`` for every task, on ``executor`` if given; results in task order.
 
     ``progress(done, total)`` is called in the calling process after each finished task.
@@ -75,7 +75,7 @@ def loop_chunk(platform, targets, values, keep_poisson, scale_inertia, vectors):
 
 def sweep(platform, parameter, values, *, executor=None, chunk_size: int = DEFAULT_CHUNK,
           tracking: str = "sorted", keep_poisson: bool = False, scale_inertia: bool = False,
-          method: str = "auto", progress: Optional[Callable] = None, label: str = "") -> Sweep:
+          method: str = "auto", progress: Callable | None = None, label: str = "") -> Sweep:
     r"""Eigenpulsations of ``platform`` as ``parameter`` runs through ``values`` (method.md §10).
 
     Parameters

@@ -3,7 +3,6 @@ from __future__ import annotations
 
 import io
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
@@ -51,7 +50,7 @@ class Sweep:
     platform_name: str = ""
     factors: dict = field(default_factory=dict)
     label: str = ""
-    mac: Optional[np.ndarray] = None
+    mac: np.ndarray | None = None
     method: str = "batched"
 
     @property
@@ -98,12 +97,12 @@ class Sweep:
         buf = io.StringIO()
         head = [self.parameter] + [f"p{j + 1}" for j in range(self.n_modes)]
         buf.write(",".join(head) + "\n")
-        for x, row in zip(self.values, y):
+        for x, row in zip(self.values, y, strict=True):
             buf.write(",".join([repr(float(x))] + ["" if not np.isfinite(v) else repr(float(v)) for v in row]) + "\n")
         return buf.getvalue()
 
-    def plot(self, ax=None, tracked: Optional[bool] = None, logx: Optional[bool] = None,
-             logy: Optional[bool] = None, legend: bool = True):
+    def plot(self, ax=None, tracked: bool | None = None, logx: bool | None = None,
+             logy: bool | None = None, legend: bool = True):
         """Curves coloured by mode index (C0, C1, …), distinct line styles and staggered markers
         so that degenerate (overlapping) curves stay visible; returns the matplotlib Axes."""
         import matplotlib.pyplot as plt
