@@ -1,5 +1,36 @@
-"""Shared test setup: make ``tests/reference`` (the independent FE models) importable as ``reference``."""
+"""Shared test setup.
+
+* ``tests/reference`` (the independent FE models) is importable as ``reference``.
+* ``require_tool``: a fixture returning a function that gives the path of an external command; when it is
+  missing the test is skipped on a developer's machine but FAILS in CI (``CI=true``), so a test whose tool
+  is absent can never pass there without running.
+"""
+from __future__ import annotations
+
 import os
+import shutil
 import sys
+from collections.abc import Callable
+
+import pytest
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+
+
+def in_ci() -> bool:
+    """True when the ``CI`` environment variable is set to a true value (as CI services do)."""
+    return os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
+
+
+@pytest.fixture
+def require_tool() -> Callable[[str], str]:
+    """``require_tool(name)`` → absolute path of the command ``name``; skip (fail in CI) when absent."""
+    def find(name: str) -> str:
+        path = shutil.which(name)
+        if path is None:
+            message = f"required tool {name!r} is not on PATH"
+            if in_ci():
+                pytest.fail(message + " (CI=true: a missing tool is a failure)")
+            pytest.skip(message)
+        return path
+    return find

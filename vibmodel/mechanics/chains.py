@@ -21,6 +21,8 @@ from functools import cached_property
 
 import numpy as np
 
+from .screws import ETA
+
 RANK_TOL = 1e-9
 
 
@@ -169,7 +171,6 @@ class Chain:
     def wrench(self, delta) -> np.ndarray:
         """Wrench ``F = K_chain Δ`` carried by the chain (applied to it by the solid at O; the chain
         exerts ``−F`` on the solid), force first, N and N·m."""
-        from .screws import ETA
         return ETA @ (self.stiffness() @ np.asarray(delta, dtype=float))
 
     def joint_motion_matrix(self) -> np.ndarray:
