@@ -1,6 +1,8 @@
 """Shared test setup.
 
 * ``tests/reference`` (the independent FE models) is importable as ``reference``.
+* Hypothesis runs without its per-example deadline: speed is measured in benchmarks/, never asserted by
+  tests (a loaded machine made the 200 ms default fail correct code).
 * ``require_tool``: a fixture returning a function that gives the path of an external command; when it is
   missing the test is skipped on a developer's machine but FAILS in CI (``CI=true``), so a test whose tool
   is absent can never pass there without running.
@@ -13,7 +15,10 @@ import sys
 from collections.abc import Callable
 
 import pytest
+from hypothesis import settings
 
+settings.register_profile("vibmodel", deadline=None)
+settings.load_profile("vibmodel")
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 
