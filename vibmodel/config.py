@@ -296,6 +296,20 @@ def loads(text: str) -> Platform:
 
     Parsing uses ``rtoml`` (a TOML 1.0 parser in Rust, ~8× faster than the standard library's
     ``tomllib`` on a platform file, which dominates the load time).
+
+    Examples
+    --------
+    >>> import vibmodel
+    >>> text = vibmodel.dumps(vibmodel.paper_platform(0.2))
+    >>> text.splitlines()[0]
+    'schema = "vibmodel/1"'
+    >>> platform = vibmodel.loads(text)
+    >>> [c.name for c in platform.chains]
+    ['A1B1C1', 'A2B2C2', 'A3B3C3']
+    >>> vibmodel.loads("name = 3")
+    Traceback (most recent call last):
+    ...
+    vibmodel.errors.InputError: schema: ...
     """
     try:
         doc = rtoml.loads(text)
@@ -305,7 +319,16 @@ def loads(text: str) -> Platform:
 
 
 def load(path) -> Platform:
-    """Load and validate a platform file (``vibmodel.load``)."""
+    """Load and validate a platform file (``vibmodel.load``).
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, vibmodel
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "paper.toml"
+    >>> _ = vibmodel.save(vibmodel.paper_platform(0.2), path)
+    >>> vibmodel.load(path).model().dof
+    6
+    """
     p = Path(path)
     try:
         text = p.read_text(encoding="utf-8-sig")      # a UTF-8 byte-order mark is tolerated

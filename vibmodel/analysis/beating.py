@@ -1,4 +1,4 @@
-r"""Beating: predicted from the closed-form response, and detected in sampled signals (method.md §8).
+r"""Beating: predicted from the closed-form response, and detected in sampled signals.
 
 In a linear model beats come only from pairs of close frequency components: the forcing pulsations
 and the (damped) eigenpulsations, whose free components persist in the undamped response from rest.
@@ -325,7 +325,7 @@ def output_components(ms: ModalSystem, loads: Loads, x0: np.ndarray | None = Non
 def predict_beats(model, loads, outputs=("displacement",), damping=None, x0=None, window: float = np.inf,
                   rel_gap: float = REL_GAP, min_ratio: float = MIN_RATIO, significance: float = SIGNIFICANCE,
                   modal: ModalSystem | None = None, label: str = "") -> BeatingReport:
-    """Beats predicted from the exact frequency components of the response (method.md §8).
+    """Beats predicted from the exact frequency components of the response.
 
     Parameters
     ----------

@@ -1,5 +1,5 @@
 r"""Monte Carlo on the eigenpulsations: random diameters, moduli, mass, lengths → statistics and
-resonance risk for the paper's loads (method.md §9–10).
+resonance risk for the paper's loads.
 
 Reproducibility. Samples are drawn in fixed blocks of :data:`BLOCK` configurations; block ``b``
 uses its own generator ``numpy.random.default_rng(SeedSequence(seed, spawn_key=(b,)))`` (the

@@ -2,7 +2,7 @@ r"""Bars: materials, cross-sections and the cantilever stiffness/flexibility of 
 
 A bar's local frame has its origin at the bar's loaded (body-side) end ``start``, ``x`` along the
 bar towards ``end``; the cantilever is clamped at ``x = +L``. ``L`` is the distance between the ends
-unless ``stiffness_length`` overrides it (the paper's *published reading*, method.md §7).
+unless ``stiffness_length`` overrides it (the paper's *published reading*).
 
 Everything here works on the *symmetric* forms: the bar compliance ``c = h η`` maps ``η F = [m; f]``
 to ``Δ = [θ; δ]``; in global coordinates ``C = T c Tᵀ`` (because ``T⁻¹ = η Tᵀ η``), the congruent
@@ -39,7 +39,7 @@ class Material:
 
     @classmethod
     def from_poisson(cls, E: float, nu: float, name: str = "material") -> Material:
-        """Material with ``G = E / (2 (1 + ν))`` (method.md §10)."""
+        """Material with ``G = E / (2 (1 + ν))``."""
         return cls(E=E, G=E / (2.0 * (1.0 + nu)), name=name)
 
 
@@ -149,7 +149,7 @@ def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
 
 
 def local_stiffness(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
-    """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in method.md §3."""
+    """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in the paper."""
     E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
     k = np.zeros(E.shape + (6, 6))
     EIy, EIz = E * Iy, E * Iz
@@ -207,7 +207,7 @@ class Bar:
         return frame_from_x(np.subtract(self.end, self.start), hint)
 
     def transform(self) -> np.ndarray:
-        """Screw transform ``T`` of the bar's local frame (origin ``start``), method.md §2."""
+        """Screw transform ``T`` of the bar's local frame (origin ``start``; eq. 9)."""
         return screw_transform(self.rotation(), self.start)
 
     def local_compliance(self) -> np.ndarray:

@@ -1,4 +1,4 @@
-r"""The rigid solid (the platform, "shell"): mass, inertia tensor, centre of mass (method.md §5)."""
+r"""The rigid solid (the platform, "shell"): mass, inertia tensor, centre of mass."""
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -33,7 +33,7 @@ class Body:
         return cls(float(mass), tuple(map(tuple, J)), tuple(map(float, centre)))
 
     def mass_matrix(self) -> np.ndarray:
-        r"""Symmetric screw mass matrix ``ηM`` at O (method.md §5).
+        r"""Symmetric screw mass matrix ``ηM`` at O.
 
         ``ηM = [[J_c − m S², m S], [−m S, m I3]]`` with ``S = skew(c)``, from the kinetic energy with
         ``v_c = δ̇ − S θ̇``; it reduces to the paper's ``diag(J, m I3)`` when ``c = 0``.

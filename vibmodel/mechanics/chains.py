@@ -1,6 +1,6 @@
 r"""Kinematic chains: bent-bar compliance (eq. 10), joint release (eq. 12), joint motions (eq. 24).
 
-Numerics (method.md §4). With ``C = Σ C_bar`` the chain's symmetric compliance (``Δ = C ηF`` with
+Numerics. With ``C = Σ C_bar`` the chain's symmetric compliance (``Δ = C ηF`` with
 all joints locked) and ``U`` its released screws, joint equilibrium ``Uᵀ η F = 0`` says that
 ``w = ηF`` lies in the orthogonal complement of ``span U``. With ``N`` an orthonormal basis of that
 complement (from an SVD, so redundant joints are handled), eq. (12) becomes the congruent form
@@ -146,7 +146,7 @@ class Chain:
 
         ``B = D N`` spans the wrenches the chain can carry; ``R`` is the Cholesky factor of the
         compliance it shows to them. Keeping the stiffness factored lets the eigen-solver keep
-        relative accuracy when chains differ in stiffness by many orders of magnitude (method.md §4).
+        relative accuracy when chains differ in stiffness by many orders of magnitude.
         Raises ``ValueError`` for a rigid chain (it has no finite stiffness).
         """
         if self.rigid:

@@ -1,4 +1,4 @@
-r"""Kinematic joints and the unit screws of the motions they release (method.md §1, eq. 11).
+r"""Kinematic joints and the unit screws of the motions they release (eq. 11).
 
 A joint at point ``P`` releasing a rotation about the unit axis ``a`` contributes the displacement
 screw ``[a; P × a]`` at O; a translation along ``a`` contributes ``[0; a]``.

@@ -4,7 +4,7 @@ The symmetric generalised eigenproblem ``K_r φ = p² M_r φ`` (eqs. 17–19, 25
 factored form: with ``K_r = G Gᵀ`` (each chain's factor, see ``Chain.stiffness_factor``) and
 ``M_r = L Lᵀ``, the eigenpulsations are the singular values of ``L⁻¹ G`` — computed by a Jacobi
 SVD, which keeps every eigenpulsation to high *relative* accuracy even when one chain is 10¹⁰
-times stiffer than the others (method.md §4, §8). Zero-stiffness motions (mechanisms) are found
+times stiffer than the others. Zero-stiffness motions (mechanisms) are found
 geometrically, as the intersection of all chains' motion spaces, and come out as exact zeros.
 """
 from __future__ import annotations
@@ -92,7 +92,7 @@ class Modes:
 
 
 def coupling_blocks(matrices, labels, rtol: float = COUPLING_RTOL) -> tuple:
-    """Connected components of the coupling pattern of symmetric ``matrices`` (method.md §7).
+    """Connected components of the coupling pattern of symmetric ``matrices``.
 
     Entry ``(i, j)`` couples ``i`` and ``j`` when ``|X_ij| > rtol · sqrt(|X_ii X_jj|)`` (or, for a
     zero diagonal, ``rtol · max|X|``) in any of the matrices.

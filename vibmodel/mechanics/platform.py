@@ -7,6 +7,7 @@ those coordinates to the platform displacement ``Δ``, and the chain stiffnesses
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -41,7 +42,7 @@ class Platform:
     name : str
     reading : str
         ``"consistent"``, ``"published"`` or ``"custom"`` — which reading of the paper built it
-        (method.md §7); informational.
+        (informational).
     """
 
     body: Body
@@ -62,7 +63,17 @@ class Platform:
         return tuple(c for c in self.chains if not c.rigid)
 
     def model(self) -> Model:
-        """Assemble the :class:`Model` (eqs. 15, 22–25)."""
+        """Assemble the :class:`Model` (eqs. 15, 22–25).
+
+        Examples
+        --------
+        >>> import vibmodel
+        >>> model = vibmodel.paper_platform(0.2).model()
+        >>> model.dof, model.coordinates[:3]
+        (6, ('theta_X', 'theta_Y', 'theta_Z'))
+        >>> vibmodel.paper_platform(0.2, rigid_chain=1).model().dof      # one rigid chain: its joint motions
+        4
+        """
         return assemble(self)
 
 
@@ -138,12 +149,38 @@ class Model:
         """``U_rᵀ η F`` for a wrench ``F = [F; M]`` at O (N, N·m) — eqs. (23), (25)."""
         return self.U.T @ (ETA @ np.asarray(wrench, dtype=float))
 
-    def modes(self, **kwargs) -> Modes:
-        """Eigenpulsations and mode shapes; see :func:`vibmodel.mechanics.modes.modes`."""
+    def modes(self, **kwargs: float) -> Modes:
+        """Eigenpulsations and mode shapes (eqs. 17–19); see :func:`vibmodel.mechanics.modes.modes`.
+
+        Examples
+        --------
+        The paper's case (i) in the published reading (Section 6, 1/s, descending) and its decoupled
+        coordinate groups:
+
+        >>> import vibmodel
+        >>> modes = vibmodel.paper_platform(0.2, reading="published").model().modes()
+        >>> [round(float(p), 2) for p in modes.eigenpulsations]
+        [30.27, 25.36, 25.36, 10.51, 8.87, 8.87]
+        >>> modes.blocks
+        (('theta_X', 'delta_Y'), ('theta_Y', 'delta_X'), ('theta_Z',), ('delta_Z',))
+        """
         return modes(self, **kwargs)
 
-    def static(self, wrench) -> StaticResult:
-        """Static response to a wrench at O; see :func:`vibmodel.mechanics.statics.static`."""
+    def static(self, wrench: Sequence[float] | np.ndarray) -> StaticResult:
+        """Static response to a wrench ``[FX FY FZ MX MY MZ]`` at O (N, N·m; eqs. 20–22); see
+        :func:`vibmodel.mechanics.statics.static`.
+
+        Examples
+        --------
+        10 N downwards at O: the solid sinks, the three chains share the load equally.
+
+        >>> import vibmodel
+        >>> result = vibmodel.paper_platform(0.2).model().static([0.0, 0.0, -10.0, 0.0, 0.0, 0.0])
+        >>> bool(result.delta[5] < 0)
+        True
+        >>> [round(float(w[2]), 6) for w in result.chain_wrenches.values()]
+        [-3.333333, -3.333333, -3.333333]
+        """
         return static(self, wrench)
 
     def dynamic_matrix(self) -> np.ndarray:
@@ -152,7 +189,7 @@ class Model:
 
 
 def intersect_motion_spaces(chains, length: float) -> np.ndarray:
-    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains`` (method.md §5).
+    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains``.
 
     ``Δ ∈ span U_i`` ⇔ ``(D_i N_i)ᵀ Δ = 0`` with each chain's own scaled constraint basis; in the
     platform's scaled coordinates ``Δ̂ = D Δ`` these rows are ``(D_i N_i)ᵀ D⁻¹`` (all O(1)).

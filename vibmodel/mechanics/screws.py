@@ -4,7 +4,7 @@ Conventions (stated once, asserted in the tests):
 
 * a small **displacement screw** at a point is ``Δ = [θX θY θZ δX δY δZ]`` — rotation first (rad, m);
 * a **wrench** at a point is ``F = [FX FY FZ MX MY MZ]`` — force first (N, N·m);
-* the work of ``F`` on ``Δ`` is ``Fᵀ η Δ`` with ``η = [[0, I3], [I3, 0]]`` (method.md §2);
+* the work of ``F`` on ``Δ`` is ``Fᵀ η Δ`` with ``η = [[0, I3], [I3, 0]]``;
 * a local frame with origin ``r`` and axes the columns of ``R`` maps local screws (either kind)
   to global ones at ``O`` by ``T = [[R, 0], [skew(r) R, R]]``.
 """
@@ -32,7 +32,13 @@ def cross3(a, b) -> np.ndarray:
 
 
 def skew(r) -> np.ndarray:
-    """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``."""
+    """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``.
+
+    Examples
+    --------
+    >>> skew([1.0, 2.0, 3.0]) @ [0.0, 0.0, 1.0]        # r × e_z
+    array([ 2., -1.,  0.])
+    """
     r = np.asarray(r, dtype=float)
     if r.shape == (3,):
         x, y, z = r
@@ -49,10 +55,18 @@ def skew(r) -> np.ndarray:
 
 
 def screw_transform(R, r) -> np.ndarray:
-    """Screw transform ``T = [[R, 0], [skew(r) R, R]]`` of a frame at ``r`` with axes ``R`` (method.md §2).
+    """Screw transform ``T = [[R, 0], [skew(r) R, R]]`` of a frame at ``r`` with axes ``R``.
 
     Maps a screw written in the local frame (rotation/force first) to the same screw at the global
     origin ``O``. Works on stacks: ``R`` of shape ``(..., 3, 3)``, ``r`` of shape ``(..., 3)``.
+
+    Examples
+    --------
+    A unit force along Z applied at ``(1, 0, 0)`` (local frame translated there) is, at O, the same
+    force plus the moment ``r × f = (0, −1, 0)`` N·m:
+
+    >>> screw_transform(np.eye(3), [1.0, 0.0, 0.0]) @ [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    array([ 0.,  0.,  1.,  0., -1.,  0.])
     """
     R = np.asarray(R, dtype=float)
     r = np.asarray(r, dtype=float)
@@ -90,7 +104,13 @@ def translate_displacement(delta, point) -> np.ndarray:
 
 
 def point_wrench(force, point, moment=None) -> np.ndarray:
-    """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27)."""
+    """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27).
+
+    Examples
+    --------
+    >>> point_wrench([0.0, 0.0, 1.0], [1.0, 0.0, 0.0])    # 1 N along Z at (1, 0, 0) m
+    array([ 0.,  0.,  1.,  0., -1.,  0.])
+    """
     f = np.asarray(force, dtype=float)
     m = cross3(np.asarray(point, dtype=float), f)
     if moment is not None:

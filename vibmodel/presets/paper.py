@@ -89,6 +89,16 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
         Shell mass, kg.
     E, G : float or 3 floats
         Young's and shear moduli per chain, Pa.
+
+    Examples
+    --------
+    >>> p = paper_platform(0.2, d=(0.03, 0.01, 0.02), rigid_chain=1, reading="published")
+    >>> p.name, [c.rigid for c in p.chains]
+    ('paper l=0.2 d=(0.03, 0.01, 0.02) chain 1 rigid', [True, False, False])
+    >>> [round(float(w), 2) for w in p.model().modes().eigenpulsations]      # case (iv)(b), 1/s
+    [80.87, 48.64, 14.69, 10.85]
+
+    (the paper prints 80.86, 48.64, 14.69, 10.86: agreement to its last printed digit).
     """
     if reading not in READINGS:
         raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
@@ -291,7 +301,17 @@ def paper_case(case) -> PaperLoadCase:
 
 
 def paper_loads(case) -> Loads:
-    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3."""
+    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> loads = paper_loads(1)
+    >>> loads.input_names, [round(float(w / np.pi)) for w in loads.frequencies]      # ω in units of π/s
+    (('F1', 'F2', 'F3'), [20, 30, 40, 50])
+    >>> loads.evaluate([0.0]).ravel().tolist()                                        # N at t = 0
+    [0.0, 2.0, 3.0]
+    """
     return paper_case(case).loads
 
 

@@ -154,6 +154,20 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
     -------
     control.StateSpace
         States ``q`` then ``q̇`` (names ``<coordinate>`` and ``<coordinate>_dot``).
+
+    Examples
+    --------
+    The paper's case (i) under its point loads ``F1 F2 F3`` (eq. 27), 1 % modal damping; the poles'
+    magnitudes are the undamped eigenpulsations (1/s):
+
+    >>> import control, numpy as np, vibmodel
+    >>> from vibmodel.presets.paper import paper_point_loads
+    >>> model = vibmodel.paper_platform(0.2, reading="published").model()
+    >>> sys = vibmodel.statespace(model, inputs=paper_point_loads(0.2), damping=0.01)
+    >>> sys.input_labels, sys.nstates, sys.output_labels[:2]
+    (['F1', 'F2', 'F3'], 12, ['theta_X', 'theta_Y'])
+    >>> [round(float(w), 2) for w in np.sort(np.abs(control.poles(sys)))[::-2]]
+    [30.27, 25.36, 25.36, 10.51, 8.87, 8.87]
     """
     if not isinstance(model, Model):
         raise InputError("model", f"must be a vibmodel Model, got {type(model).__name__}")

@@ -76,7 +76,7 @@ def loop_chunk(platform, targets, values, keep_poisson, scale_inertia, vectors):
 def sweep(platform, parameter, values, *, executor=None, chunk_size: int = DEFAULT_CHUNK,
           tracking: str = "sorted", keep_poisson: bool = False, scale_inertia: bool = False,
           method: str = "auto", progress: Callable | None = None, label: str = "") -> Sweep:
-    r"""Eigenpulsations of ``platform`` as ``parameter`` runs through ``values`` (method.md §10).
+    r"""Eigenpulsations of ``platform`` as ``parameter`` runs through ``values``.
 
     Parameters
     ----------
@@ -112,6 +112,16 @@ def sweep(platform, parameter, values, *, executor=None, chunk_size: int = DEFAU
     Returns
     -------
     Sweep
+
+    Examples
+    --------
+    The shell mass with the inertia scaled alike: every eigenpulsation goes as ``m^(-1/2)``.
+
+    >>> import vibmodel
+    >>> base = vibmodel.paper_platform(0.2, reading="published")
+    >>> sw = vibmodel.sweep(base, "body.mass", [5.0, 10.0, 20.0], scale_inertia=True)
+    >>> sw.method, [round(float(p), 2) for p in sw.eigenpulsations[:, 0]]
+    ('batched', [42.81, 30.27, 21.4])
 
     Raises
     ------
