@@ -37,6 +37,8 @@ def test_top_level_functions_stay_functions_after_every_submodule_is_imported():
     for name in ("load", "loads", "dumps", "save", "statespace", "paper_platform", "paper_loads", "sweep",
                  "monte_carlo", "hexapod_platform"):
         assert inspect.isfunction(getattr(vibmodel, name)), name
+    model = vibmodel.paper_platform().model()
+    assert vibmodel.statespace(model).nstates == vibmodel.statespace(model).nstates == 12   # callable twice
     from vibmodel import loads
     assert not hasattr(loads, "paper_case")
     text = vibmodel.dumps(vibmodel.paper_platform())

@@ -9,7 +9,7 @@ import pytest
 import vibmodel
 from reference import frame_fe as fe
 from reference import opensees_platform as ose
-from test_reference_fe import _doc, _random_chain, hexapod_doc, mixed_doc
+from reference.platform_docs import hexapod_doc, mixed_doc, platform_doc, random_chain
 
 TOL = 1e-6
 PAPER_CASES = {"i": (0.2, (0.01, 0.01, 0.01)), "ii": (0.5, (0.01, 0.01, 0.01)),
@@ -71,7 +71,7 @@ def test_mixed_joint_types_offset_centre():
 @pytest.mark.parametrize("seed", range(8))
 def test_random_platforms(seed):
     rng = np.random.default_rng(100 + seed)
-    doc = _doc([_random_chain(rng) for _ in range(int(rng.integers(3, 6)))],
+    doc = platform_doc([random_chain(rng) for _ in range(int(rng.integers(3, 6)))],
                body={"mass": float(rng.uniform(1, 30)), "inertia": list(rng.uniform(0.05, 0.1, 3)),
                      "centre": list(rng.uniform(-0.05, 0.05, 3))})
     if rng.random() < 0.5:

@@ -11,7 +11,7 @@ from scipy.spatial.transform import Rotation
 
 import vibmodel
 from vibmodel import config
-from test_reference_fe import hexapod_doc, mixed_doc
+from reference.platform_docs import hexapod_doc, mixed_doc
 
 
 def _transform_doc(doc, R, t):

@@ -13,6 +13,7 @@ import pytest
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 
 from reference import frame_fe as fe  # noqa: E402
+from reference.platform_docs import hexapod_doc, mixed_doc, platform_doc, random_chain, unit  # noqa: E402
 
 PAPER_CASES = {
     "i": (0.2, (0.01, 0.01, 0.01)),
@@ -39,103 +40,6 @@ def rel_diff_p(p1, p2):
     p1, p2 = np.asarray(p1), np.asarray(p2)
     assert p1.shape == p2.shape
     return float(np.max(np.abs(p1 - p2) / np.maximum(np.abs(p1), 1e-300 + np.max(np.abs(p1)) * 1e-12)))
-
-
-def _unit(v):
-    v = np.asarray(v, float)
-    return v / np.linalg.norm(v)
-
-
-def _doc(chains, body=None, materials=None):
-    return {
-        "schema": "vibmodel/1",
-        "name": "test",
-        "body": body or {"mass": 10.0, "inertia": [0.1, 0.12, 0.2]},
-        "materials": materials or {"steel": {"E": 2.1e11, "G": 8.0e10},
-                                   "alu": {"E": 7.0e10, "G": 2.6e10}},
-        "chains": chains,
-    }
-
-
-def hexapod_doc():
-    """6-leg platform: spherical at the platform, universal at the base (5 axial struts),
-    plus one two-bar leg clamped at the middle and at the base."""
-    rp, rb, h = 0.25, 0.4, 0.5
-    chains = []
-    for i in range(6):
-        k = i // 2
-        sgn = 1 if i % 2 == 0 else -1
-        ap = math.radians(120 * k + sgn * 15)
-        ab = math.radians(120 * k + sgn * 45)
-        P = np.array([rp * math.cos(ap), rp * math.sin(ap), 0.02 * i])
-        B = np.array([rb * math.cos(ab), rb * math.sin(ab), -h])
-        if i < 5:
-            leg = _unit(B - P)
-            a1 = _unit(np.cross([0.0, 0.0, 1.0], leg))
-            a2 = np.cross(leg, a1)
-            sec = {"circle": 0.01 + 0.001 * i} if i < 4 else {"tube": [0.02, 0.016]}
-            chains.append({
-                "name": f"leg{i}",
-                "joints": [{"type": "spherical", "at": P.tolist()},
-                           {"type": "universal", "at": B.tolist(),
-                            "axes": [a1.tolist(), a2.tolist()]}],
-                "bars": [{"from": P.tolist(), "to": B.tolist(), "material": "steel",
-                          "section": sec}],
-            })
-        else:
-            M = 0.5 * (P + B) + np.array([0.03, -0.02, 0.0])
-            chains.append({
-                "name": "leg5-bent",
-                "joints": [{"type": "spherical", "at": P.tolist()},
-                           {"type": "clamped", "at": B.tolist()}],
-                "bars": [{"from": P.tolist(), "to": M.tolist(), "material": "alu",
-                          "section": {"tube": [0.03, 0.025]}},
-                         {"from": M.tolist(), "to": B.tolist(), "material": "steel",
-                          "section": {"rectangle": [0.02, 0.008], "y": [0.3, 1.0, 0.2]}}],
-            })
-    body = {"mass": 25.0, "inertia": [[0.5, 0.01, 0.0], [0.01, 0.55, 0.02], [0.0, 0.02, 0.9]],
-            "centre": [0.01, -0.02, 0.05]}
-    return _doc(chains, body)
-
-
-def mixed_doc():
-    """Revolute + cylindrical chain, a clamped cantilever, and a planar/universal chain."""
-    a = _unit([1.0, 1.0, 0.0])
-    b = _unit([-1.0, 1.0, 0.3])
-    b = _unit(b - (b @ a) * a)  # cylindrical axis orthogonal to the revolute axis
-    P0 = [0.2, 0.0, 0.0]
-    P1 = [0.35, 0.1, -0.3]
-    P2 = [0.3, 0.25, -0.55]
-    P3 = [0.2, 0.3, -0.8]
-    ch1 = {
-        "name": "rev-cyl",
-        "joints": [{"type": "revolute", "at": P0, "axis": a.tolist()},
-                   {"type": "cylindrical", "at": P1, "axis": b.tolist()}],
-        "bars": [
-            {"from": P0, "to": P1, "material": "steel",
-             "section": {"rectangle": [0.015, 0.03], "y": [0.0, 0.0, 1.0]}},
-            {"from": P1, "to": P2, "material": "steel", "section": {"circle": 0.012}},
-            {"from": P2, "to": P3, "material": "alu",
-             "section": {"A": 2e-4, "Ix": 3e-9, "Iy": 2e-9, "Iz": 4e-9}},
-        ],
-    }
-    ch2 = {
-        "name": "cantilever",
-        "bars": [{"from": [-0.1, 0.2, 0.0], "to": [-0.15, 0.3, -0.6], "material": "steel",
-                  "section": {"rectangle": [0.02, 0.01], "y": [1.0, 0.0, 0.0]}}],
-    }
-    n = _unit([0.0, 0.0, 1.0])
-    u1, u2 = [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]
-    Q0, Q1, Q2 = [-0.1, -0.25, 0.0], [-0.2, -0.3, -0.4], [-0.25, -0.35, -0.7]
-    ch3 = {
-        "name": "universal-planar",
-        "joints": [{"type": "universal", "at": Q0, "axes": [u1, u2]},
-                   {"type": "planar", "at": Q2, "normal": n.tolist()}],
-        "bars": [{"from": Q0, "to": Q1, "material": "steel", "section": {"circle": 0.02}},
-                 {"from": Q1, "to": Q2, "material": "steel", "section": {"circle": 0.015}}],
-    }
-    body = {"mass": 5.0, "inertia": [0.05, 0.06, 0.08], "centre": [0.0, 0.05, -0.02]}
-    return _doc([ch1, ch2, ch3], body)
 
 
 # ----------------------------------------------------------------------------- FE vs OpenSees
@@ -224,12 +128,12 @@ def test_cantilever_closed_form():
     P, Q = np.array([0.3, 0.1, -0.05]), np.array([0.5, -0.2, -0.6])
     b, h = 0.02, 0.01
     yh = np.array([0.2, 1.0, 0.4])
-    doc = _doc([{"bars": [{"from": P.tolist(), "to": Q.tolist(), "material": "steel",
+    doc = platform_doc([{"bars": [{"from": P.tolist(), "to": Q.tolist(), "material": "steel",
                            "section": {"rectangle": [b, h], "y": yh.tolist()}}]}])
     K = fe.platform_stiffness(doc)["chains"][0]["K"]
     L = np.linalg.norm(Q - P)
     x = (Q - P) / L
-    y = _unit(yh - (yh @ x) * x)
+    y = unit(yh - (yh @ x) * x)
     z = np.cross(x, y)
     lam = np.vstack([x, y, z])
     aa, cc = max(b, h), min(b, h)
@@ -245,7 +149,7 @@ def test_cantilever_closed_form():
 
 def test_spherical_at_platform_no_moment_stiffness():
     A, B, C = [0.2, 0.1, 0.0], [0.4, 0.0, -0.4], [0.2, -0.1, -0.6]
-    doc = _doc([{"joints": [{"type": "spherical", "at": A}],
+    doc = platform_doc([{"joints": [{"type": "spherical", "at": A}],
                  "bars": [{"from": A, "to": B, "material": "steel", "section": {"circle": 0.01}},
                           {"from": B, "to": C, "material": "steel",
                            "section": {"tube": [0.012, 0.008]}}]}])
@@ -259,7 +163,7 @@ def test_spherical_at_platform_no_moment_stiffness():
 def test_axial_strut_rank_one():
     E, d = 2.1e11, 0.01
     A, B = np.array([0.1, -0.2, 0.05]), np.array([0.3, 0.1, -0.5])
-    doc = _doc([{"joints": [{"type": "spherical", "at": A.tolist()},
+    doc = platform_doc([{"joints": [{"type": "spherical", "at": A.tolist()},
                             {"type": "spherical", "at": B.tolist()}],
                  "bars": [{"from": A.tolist(), "to": B.tolist(), "material": "steel",
                            "section": {"circle": d}}]}])
@@ -351,7 +255,7 @@ def test_strut_in_series_with_cantilever_internal_spin():
     is an axial strut in series with the cantilever's force-only compliance at B."""
     E, G, d1, d2 = 2.1e11, 8e10, 0.004, 0.02
     A, B, C = np.array([0.1, 0.0, 0.0]), np.array([0.3, 0.05, -0.35]), np.array([0.2, 0.1, -0.6])
-    doc = _doc([{"joints": [{"type": "spherical", "at": A.tolist()},
+    doc = platform_doc([{"joints": [{"type": "spherical", "at": A.tolist()},
                             {"type": "spherical", "at": B.tolist()}],
                  "bars": [{"from": A.tolist(), "to": B.tolist(), "material": "steel",
                            "section": {"circle": d1}},
@@ -361,7 +265,7 @@ def test_strut_in_series_with_cantilever_internal_spin():
     L1, L2 = np.linalg.norm(B - A), np.linalg.norm(C - B)
     n = (B - A) / L1
     x = (C - B) / L2
-    y = _unit(np.cross([0.0, 0.0, 1.0], x))
+    y = unit(np.cross([0.0, 0.0, 1.0], x))
     lam = np.vstack([x, y, np.cross(x, y)])
     I2 = math.pi * d2**4 / 64
     k = _tip_stiffness_local(L2, E, G, math.pi * d2**2 / 4, 2 * I2, I2, I2)
@@ -375,7 +279,7 @@ def test_strut_in_series_with_cantilever_internal_spin():
 
 
 def test_joint_releases_add_up():
-    a = _unit([0.3, -0.2, 1.0])
+    a = unit([0.3, -0.2, 1.0])
     A, B, C = [0.2, 0.0, 0.0], [0.3, 0.1, -0.4], [0.1, 0.0, -0.7]
 
     def chain(joints):
@@ -384,14 +288,14 @@ def test_joint_releases_add_up():
                          {"from": B, "to": C, "material": "steel", "section": {"circle": 0.01}}]}
 
     k_cyl = fe.chain_stiffness(chain([{"type": "cylindrical", "at": B, "axis": a.tolist()}]),
-                               _doc([])["materials"])
+                               platform_doc([])["materials"])
     k_sum = fe.chain_stiffness(chain([{"type": "revolute", "at": B, "axis": a.tolist()},
                                       {"type": "prismatic", "at": B, "axis": (-a).tolist()}]),
-                               _doc([])["materials"])
+                               platform_doc([])["materials"])
     assert rel_diff_K(k_cyl, k_sum, 1.0) < 1e-12
     with pytest.raises(ValueError):
         fe.chain_stiffness(chain([{"type": "spherical", "at": [9.0, 9.0, 9.0]}]),
-                           _doc([])["materials"])
+                           platform_doc([])["materials"])
 
 
 def test_paper_doc_geometry():
@@ -410,38 +314,8 @@ def test_paper_doc_geometry():
     assert np.allclose(doc["body"]["inertia"], [10 * l**2 / 32, 10 * l**2 / 32, 10 * l**2 / 16])
 
 
-def _random_chain(rng):
-    """A random 1-3-bar chain without internal zero-energy modes (OpenSees-solvable):
-    spherical or universal or revolute at the platform, clamped in between, and a
-    clamped / prismatic / cylindrical base; joint axes orthogonal (one frame)."""
-    nb = int(rng.integers(1, 4))
-    pts = [rng.uniform(-0.3, 0.3, 3) * [1, 1, 0.1]]
-    for _ in range(nb):
-        pts.append(pts[-1] + rng.uniform(-0.3, 0.3, 3) + [0, 0, -0.3])
-    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
-    top = rng.choice(["spherical", "universal", "revolute", "clamped"])
-    base = rng.choice(["clamped", "prismatic", "cylindrical"])
-    joints = []
-    if top == "spherical":
-        joints.append({"type": "spherical", "at": pts[0].tolist()})
-    elif top == "universal":
-        joints.append({"type": "universal", "at": pts[0].tolist(),
-                       "axes": [q[:, 0].tolist(), q[:, 1].tolist()]})
-    elif top == "revolute":
-        joints.append({"type": "revolute", "at": pts[0].tolist(), "axis": q[:, 2].tolist()})
-    if base != "clamped":
-        joints.append({"type": base, "at": pts[-1].tolist(), "axis": q[:, 1].tolist()})
-    secs = [{"circle": 0.01}, {"tube": [0.02, 0.015]},
-            {"rectangle": [0.02, 0.01], "y": rng.normal(size=3).tolist()},
-            {"A": 1e-4, "Ix": 2e-9, "Iy": 1e-9, "Iz": 3e-9}]
-    bars = [{"from": pts[i].tolist(), "to": pts[i + 1].tolist(),
-             "material": str(rng.choice(["steel", "alu"])),
-             "section": secs[int(rng.integers(len(secs)))]} for i in range(nb)]
-    return {"joints": joints, "bars": bars}
-
-
 @pytest.mark.parametrize("seed", range(6))
 def test_random_chains_fe_vs_opensees(seed):
     rng = np.random.default_rng(seed)
-    doc = _doc([_random_chain(rng) for _ in range(4)])
+    doc = platform_doc([random_chain(rng) for _ in range(4)])
     _compare(doc)
