@@ -6,6 +6,11 @@ so that the CLI can print one line and exit with status 2.
 """
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    import numpy as np
+
 
 class VibmodelError(Exception):
     """Base class of all errors raised by vibmodel."""
@@ -31,7 +36,7 @@ class InputError(VibmodelError, ValueError):
 class MechanismError(VibmodelError):
     """A static problem has zero-stiffness (free) motions, so it has no unique solution."""
 
-    def __init__(self, message: str, free_motions=None):
+    def __init__(self, message: str, free_motions: np.ndarray | None = None):
         self.free_motions = free_motions
         super().__init__(message)
 

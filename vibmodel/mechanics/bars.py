@@ -12,11 +12,13 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
-from .screws import frame_from_x, screw_transform
+from .screws import Vector, frame_from_x, screw_transform
 
 
 @dataclass(frozen=True)
@@ -82,7 +84,7 @@ class Section:
         return cls(np.pi * (d_out**2 - d_in**2) / 4, 2 * i, i, i, shape=("tube", float(d_out), float(d_in)))
 
     @classmethod
-    def rectangle(cls, b: float, h: float, y=None) -> Section:
+    def rectangle(cls, b: float, h: float, y: Vector | None = None) -> Section:
         """Rectangle, ``b`` along local y and ``h`` along local z.
 
         ``Iz = h b³/12``, ``Iy = b h³/12``; torsion constant by the Saint-Venant/Roark
@@ -103,7 +105,7 @@ _FLAT_IJ = np.array([6 * i + j for i, j in COMPLIANCE_ENTRIES])
 _FLAT_JI = np.array([6 * j + i for i, j in COMPLIANCE_ENTRIES])
 
 
-def compliance_coefficients(E, G, A, Ix, Iy, Iz, L) -> tuple:
+def compliance_coefficients(E: Any, G: Any, A: Any, Ix: Any, Iy: Any, Iz: Any, L: Any) -> tuple[Any, ...]:
     r"""The eight distinct entries of a bar's local compliance (eqs. 6–7), all positive.
 
     ``L/(G Ix)``, ``L/(E Iy)``, ``L/(E Iz)``, ``L/(E A)``, ``L³/(3 E Iz)``, ``L³/(3 E Iy)``,
@@ -129,7 +131,8 @@ def compliance_patterns() -> np.ndarray:
     return P
 
 
-def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
+def local_compliance(E: ArrayLike, G: ArrayLike, A: ArrayLike, Ix: ArrayLike, Iy: ArrayLike, Iz: ArrayLike,
+                     L: ArrayLike) -> np.ndarray:
     r"""Symmetric local compliance ``c = h η`` of a cantilever clamped at ``x = +L`` (eqs. 6–7).
 
     The closed-form inverse of the stiffness of eq. 6, so no matrix is inverted. All arguments
@@ -137,8 +140,9 @@ def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     ``[θx θy θz δx δy δz]``: ``x–z`` and ``x–y`` bending couple rotation and deflection.
     """
     args = (E, G, A, Ix, Iy, Iz, L)
-    if all(isinstance(v, (float, int)) for v in args):     # one bar (the assembly path): no array overhead
-        f = np.array(compliance_coefficients(*(float(v) for v in args)))
+    scalars = [float(v) for v in args if isinstance(v, (float, int))]
+    if len(scalars) == len(args):                          # one bar (the assembly path): no array overhead
+        f = np.array(compliance_coefficients(*scalars))
     else:
         f = np.stack(compliance_coefficients(*np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in args))), -1)
     v = f * _SIGNS
@@ -148,7 +152,8 @@ def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     return c.reshape(v.shape[:-1] + (6, 6))
 
 
-def local_stiffness(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
+def local_stiffness(E: ArrayLike, G: ArrayLike, A: ArrayLike, Ix: ArrayLike, Iy: ArrayLike, Iz: ArrayLike,
+                    L: ArrayLike) -> np.ndarray:
     """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in the paper."""
     E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
     k = np.zeros(E.shape + (6, 6))
@@ -214,8 +219,15 @@ class Bar:
         """Symmetric local compliance ``h η`` (eq. 7), zero for a rigid bar."""
         if self.rigid:
             return np.zeros((6, 6))
-        s, m = self.section, self.material
-        return local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
+        return local_compliance(*self.stiffness_properties())
+
+    def stiffness_properties(self) -> tuple[float, float, float, float, float, float, float]:
+        """``(E, G, A, Ix, Iy, Iz, L)`` of an elastic bar (Pa, Pa, m², m⁴, m⁴, m⁴, m), the arguments of
+        :func:`compliance_coefficients`; ``L`` is the effective (stiffness) length."""
+        m, s = self.material, self.section
+        if m is None or s is None:
+            raise InputError("bar", "a bar without material or section has no stiffness (mark it rigid)")
+        return m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length
 
     def compliance(self) -> np.ndarray:
         """Symmetric global compliance ``K⁻¹ η = T (h η) Tᵀ`` at O (eq. 9)."""
@@ -226,16 +238,14 @@ class Bar:
 def check_bar_numbers(bar: Bar, path: str) -> None:
     """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
     properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
-    s = bar.section
-    for name in ("A", "Ix", "Iy", "Iz"):
-        v = getattr(s, name)
+    E, G, A, Ix, Iy, Iz, L = bar.stiffness_properties()
+    for name, v in (("A", A), ("Ix", Ix), ("Iy", Iy), ("Iz", Iz)):
         if not (math.isfinite(v) and v > 0):
             raise InputError(f"{path}.section", f"gives {name} = {v!r}: not a finite positive number")
-    E, G, L = bar.material.E, bar.material.G, bar.effective_length
     try:
-        d = compliance_coefficients(E, G, s.A, s.Ix, s.Iy, s.Iz, L)
+        d = compliance_coefficients(E, G, A, Ix, Iy, Iz, L)
     except (ZeroDivisionError, OverflowError):
         d = (math.inf,)
     if not all(math.isfinite(v) and v > 0 and math.isfinite(1.0 / v) for v in d):
         raise InputError(path, "material, section and length give a non-finite or zero compliance "
-                               f"(E·A = {bar.material.E * s.A!r}, length = {bar.effective_length!r})")
+                               f"(E·A = {E * A!r}, length = {L!r})")

@@ -5,7 +5,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .screws import skew
+from .screws import Vector, skew
 
 
 @dataclass(frozen=True)
@@ -27,7 +27,7 @@ class Body:
     centre: tuple = (0.0, 0.0, 0.0)
 
     @classmethod
-    def from_principal(cls, mass: float, moments, centre=(0.0, 0.0, 0.0)) -> Body:
+    def from_principal(cls, mass: float, moments: Vector, centre: Vector = (0.0, 0.0, 0.0)) -> Body:
         """Body with a diagonal central inertia ``diag(moments)``."""
         J = np.diag(np.asarray(moments, dtype=float))
         return cls(float(mass), tuple(map(tuple, J)), tuple(map(float, centre)))

@@ -21,7 +21,7 @@ from functools import cached_property
 
 import numpy as np
 
-from .screws import ETA
+from .screws import ETA, Vector
 
 RANK_TOL = 1e-9
 
@@ -129,7 +129,7 @@ class Chain:
         return D, N.copy()
 
     @cached_property
-    def _bases(self):
+    def _bases(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         D = scaling(self.characteristic_length())
         rng, N = span_basis(D[:, None] * self._screws)
         return D, rng, N
@@ -168,7 +168,7 @@ class Chain:
         G = self.stiffness_factor()
         return G @ G.T
 
-    def wrench(self, delta) -> np.ndarray:
+    def wrench(self, delta: Vector) -> np.ndarray:
         """Wrench ``F = K_chain Δ`` carried by the chain (applied to it by the solid at O; the chain
         exerts ``−F`` on the solid), force first, N and N·m."""
         return ETA @ (self.stiffness() @ np.asarray(delta, dtype=float))
@@ -187,6 +187,6 @@ class Chain:
         xi, *_ = np.linalg.lstsq(D[:, None] * U, D[:, None] * rhs, rcond=RANK_TOL)
         return xi
 
-    def joint_motions(self, delta) -> np.ndarray:
+    def joint_motions(self, delta: Vector) -> np.ndarray:
         """Joint coordinates ``ξ`` for a platform displacement ``Δ`` (eq. 24); see :meth:`joint_motion_matrix`."""
         return self.joint_motion_matrix() @ np.asarray(delta, dtype=float)

@@ -9,7 +9,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .screws import _unit_floats, frame_from_x
+from .screws import frame_from_x, unit_floats
 
 #: joint type -> (rotations, translations) it releases
 JOINT_TYPES = {
@@ -45,7 +45,7 @@ class Joint:
     axes: tuple = ()
     name: str | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
             raise ValueError(f"unknown joint type {self.type!r}; expected one of {sorted(JOINT_TYPES)}")
 
@@ -73,8 +73,8 @@ class Joint:
         """SI units of :meth:`coordinate_labels`."""
         return ["rad" if lab.startswith("theta") else "m" for lab in self.coordinate_labels()]
 
-    def _directions(self):
-        axes = [_unit_floats(a, f"{self.type} joint axis") for a in self.axes]
+    def _directions(self) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float]]]:
+        axes = [unit_floats(a, f"{self.type} joint axis") for a in self.axes]
         if self.type == "spherical":
             return (axes if axes else [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]), []
         if self.type == "revolute":

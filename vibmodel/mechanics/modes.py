@@ -9,11 +9,18 @@ geometrically, as the intersection of all chains' motion spaces, and come out as
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
+
+if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
+    from matplotlib.axes import Axes
+
+    from .platform import Model
 
 DEGENERACY_RTOL = 1e-6
 COUPLING_RTOL = 1e-9
@@ -78,7 +85,7 @@ class Modes:
             "reading": self.reading,
         }
 
-    def plot(self, ax=None):
+    def plot(self, ax: Axes | None = None) -> Axes:
         """Stem plot of the eigenpulsations (1/s) by mode index; returns the matplotlib Axes."""
         import matplotlib.pyplot as plt
         if ax is None:
@@ -91,7 +98,8 @@ class Modes:
         return ax
 
 
-def coupling_blocks(matrices, labels, rtol: float = COUPLING_RTOL) -> tuple:
+def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
+                    rtol: float = COUPLING_RTOL) -> tuple[tuple[str, ...], ...]:
     """Connected components of the coupling pattern of symmetric ``matrices``.
 
     Entry ``(i, j)`` couples ``i`` and ``j`` when ``|X_ij| > rtol · sqrt(|X_ii X_jj|)`` (or, for a
@@ -121,7 +129,7 @@ def coupling_blocks(matrices, labels, rtol: float = COUPLING_RTOL) -> tuple:
     return tuple(blocks)
 
 
-def degenerate_groups(values, rtol: float = DEGENERACY_RTOL) -> tuple:
+def degenerate_groups(values: Sequence[float] | np.ndarray, rtol: float = DEGENERACY_RTOL) -> tuple[tuple[int, ...], ...]:
     """Groups (size ≥ 2) of indices of a descending array whose consecutive values agree to ``rtol``."""
     groups, current = [], [0] if len(values) else []
     for i in range(1, len(values)):
@@ -160,7 +168,7 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return sigma, left
 
 
-def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
+def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
     """Eigenpulsations and mass-normalised mode shapes of ``model`` (eqs. 17–19; 25 with a rigid chain).
 
     Parameters

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..errors import LockedError
 from .body import Body
-from .chains import RANK_TOL, scaling
+from .chains import RANK_TOL, Chain, scaling
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -22,6 +22,7 @@ from .screws import (
     ETA,
     WRENCH_LABELS,
     WRENCH_UNITS,
+    Vector,
     screw_transform,
     screw_transform_inverse,
 )
@@ -145,7 +146,7 @@ class Model:
         """Number of independent zero-stiffness motions."""
         return self.mechanism.shape[1]
 
-    def generalized_load(self, wrench) -> np.ndarray:
+    def generalized_load(self, wrench: Vector) -> np.ndarray:
         """``U_rᵀ η F`` for a wrench ``F = [F; M]`` at O (N, N·m) — eqs. (23), (25)."""
         return self.U.T @ (ETA @ np.asarray(wrench, dtype=float))
 
@@ -166,7 +167,7 @@ class Model:
         """
         return modes(self, **kwargs)
 
-    def static(self, wrench: Sequence[float] | np.ndarray) -> StaticResult:
+    def static(self, wrench: Vector) -> StaticResult:
         """Static response to a wrench ``[FX FY FZ MX MY MZ]`` at O (N, N·m; eqs. 20–22); see
         :func:`vibmodel.mechanics.statics.static`.
 
@@ -188,7 +189,7 @@ class Model:
         return np.linalg.solve(self.mass, self.stiffness)
 
 
-def intersect_motion_spaces(chains, length: float) -> np.ndarray:
+def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarray:
     """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains``.
 
     ``Δ ∈ span U_i`` ⇔ ``(D_i N_i)ᵀ Δ = 0`` with each chain's own scaled constraint basis; in the
@@ -210,7 +211,7 @@ def intersect_motion_spaces(chains, length: float) -> np.ndarray:
     return basis / D[:, None]
 
 
-def _rigid_coordinates(platform: Platform, length: float):
+def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, tuple[str, ...], tuple[str, ...]]:
     rigid = platform.rigid_chains()
     if not rigid:
         return np.eye(6), DELTA_LABELS, DELTA_UNITS
@@ -228,7 +229,7 @@ def _rigid_coordinates(platform: Platform, length: float):
     return U, labels, units
 
 
-def translated(platform: Platform, shift) -> Platform:
+def translated(platform: Platform, shift: Vector) -> Platform:
     """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
     t = np.asarray(shift, dtype=float)
     mv = lambda p: tuple(float(v) for v in np.asarray(p, dtype=float) + t)  # noqa: E731
@@ -280,10 +281,14 @@ def assemble(platform: Platform) -> Model:
     Mr, ref_mass = 0.5 * (Mr + Mr.T), 0.5 * (ref_mass + ref_mass.T)
     Kr = Gr @ Gr.T
     mechanism = T @ mech_c
-    arrays = (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q)
-    arrays = tuple(np.array(a, dtype=float) for a in arrays)
-    for a in arrays:
-        a.setflags(write=False)
-    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = arrays
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
+        _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
                  ref_mass, ref_factor, Q)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only float copy (a Model's arrays cannot be changed behind its back)."""
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out

@@ -11,8 +11,12 @@ Conventions (stated once, asserted in the tests):
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
+
+#: a vector (3 or 6 components, or a stack of them) as a sequence of floats or an array, SI units
+Vector = Sequence[float] | np.ndarray
 
 #: names and SI units of the components of a displacement screw (rotation first) and of a wrench (force first)
 DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
@@ -24,14 +28,14 @@ ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
 ETA.setflags(write=False)
 
 
-def cross3(a, b) -> np.ndarray:
+def cross3(a: Vector, b: Vector) -> np.ndarray:
     """``a × b`` for two 3-vectors (a lean ``np.cross`` for the hot assembly path)."""
     a0, a1, a2 = a
     b0, b1, b2 = b
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], dtype=float)
 
 
-def skew(r) -> np.ndarray:
+def skew(r: Vector) -> np.ndarray:
     """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``.
 
     Examples
@@ -54,7 +58,7 @@ def skew(r) -> np.ndarray:
     )
 
 
-def screw_transform(R, r) -> np.ndarray:
+def screw_transform(R: Vector, r: Vector) -> np.ndarray:
     """Screw transform ``T = [[R, 0], [skew(r) R, R]]`` of a frame at ``r`` with axes ``R``.
 
     Maps a screw written in the local frame (rotation/force first) to the same screw at the global
@@ -83,7 +87,7 @@ def screw_transform(R, r) -> np.ndarray:
     return np.concatenate([top, bottom], axis=-2)
 
 
-def screw_transform_inverse(R, r) -> np.ndarray:
+def screw_transform_inverse(R: Vector, r: Vector) -> np.ndarray:
     """Inverse of :func:`screw_transform`, ``T⁻¹ = [[Rᵀ, 0], [-Rᵀ skew(r), Rᵀ]]`` (closed form, no solve)."""
     R = np.asarray(R, dtype=float)
     Rt = np.swapaxes(R, -1, -2)
@@ -93,7 +97,7 @@ def screw_transform_inverse(R, r) -> np.ndarray:
     return np.concatenate([top, bottom], axis=-2)
 
 
-def translate_displacement(delta, point) -> np.ndarray:
+def translate_displacement(delta: Vector, point: Vector) -> np.ndarray:
     """Displacement ``[θ; δ_P]`` of the point ``P = point`` from the screw ``Δ = [θ; δ_O]`` at O.
 
     ``δ_P = δ_O + θ × P`` (the rigid-body field). Returns a 6-vector (rotation first).
@@ -103,7 +107,7 @@ def translate_displacement(delta, point) -> np.ndarray:
     return np.concatenate([th, d + np.cross(th, np.asarray(point, dtype=float))], axis=-1)
 
 
-def point_wrench(force, point, moment=None) -> np.ndarray:
+def point_wrench(force: Vector, point: Vector, moment: Vector | None = None) -> np.ndarray:
     """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27).
 
     Examples
@@ -118,7 +122,7 @@ def point_wrench(force, point, moment=None) -> np.ndarray:
     return np.concatenate([f, m])
 
 
-def _unit_floats(v, name: str) -> tuple:
+def unit_floats(v: Vector, name: str) -> tuple[float, float, float]:
     """``v`` normalised, as three Python floats (the assembly's hot path avoids tiny numpy calls)."""
     try:
         a, b, c = (float(t) for t in v)
@@ -130,18 +134,18 @@ def _unit_floats(v, name: str) -> tuple:
     return a / n, b / n, c / n
 
 
-def unit(v, name: str = "vector") -> np.ndarray:
+def unit(v: Vector, name: str = "vector") -> np.ndarray:
     """Normalise ``v``; raise ``ValueError`` naming ``name`` if it is zero or not finite."""
-    return np.array(_unit_floats(np.asarray(v, dtype=float).reshape(3), name))
+    return np.array(unit_floats(np.asarray(v, dtype=float).reshape(3), name))
 
 
-def frame_from_x(x, y_hint=None) -> np.ndarray:
+def frame_from_x(x: Vector, y_hint: Vector | None = None) -> np.ndarray:
     """Right-handed rotation ``R = [x y z]`` with first axis along ``x``.
 
     ``y`` is ``y_hint`` projected orthogonal to ``x``; without a hint it is ``e_Z × x`` (horizontal,
     so a sloping bar gets a horizontal local y), or ``e_Y`` projected when ``x ∥ e_Z``.
     """
-    x0, x1, x2 = _unit_floats(x, "bar axis")
+    x0, x1, x2 = unit_floats(x, "bar axis")
     if y_hint is None:
         y0, y1, y2 = -x1, x0, 0.0                 # e_Z × x
         if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:

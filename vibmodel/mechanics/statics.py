@@ -8,7 +8,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import InputError, MechanismError
-from .screws import DELTA_LABELS, ETA
+from .screws import DELTA_LABELS, ETA, Vector
 
 if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
     from .platform import Model
@@ -50,7 +50,7 @@ class StaticResult:
         }
 
 
-def static(model: Model, wrench) -> StaticResult:
+def static(model: Model, wrench: Vector) -> StaticResult:
     """Static displacement under the wrench ``F = [FX FY FZ MX MY MZ]`` at O (eqs. 20–22).
 
     Raises
