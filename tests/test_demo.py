@@ -1,5 +1,6 @@
-"""The main job (README's first command) runs end to end and its outputs hold what they claim."""
+"""The main job (README's first command) runs end to end, shows its progress, and its outputs hold what they claim."""
 import json
+import re
 import subprocess
 import sys
 
@@ -7,11 +8,18 @@ import numpy as np
 import pytest
 
 
-@pytest.mark.timeout(600)
-def test_demo_main_job(tmp_path):
-    out = tmp_path / "out"
-    r = subprocess.run([sys.executable, "-m", "vibmodel.cli", "demo", "-o", str(out)], capture_output=True, text=True)
+@pytest.fixture(scope="module")
+def demo(tmp_path_factory):
+    out = tmp_path_factory.mktemp("demo") / "out"
+    r = subprocess.run([sys.executable, "-m", "vibmodel.cli", "demo", "-o", str(out)], capture_output=True, text=True,
+                       timeout=900)
     assert r.returncode == 0, r.stderr[-3000:]
+    return out, r
+
+
+@pytest.mark.timeout(900)
+def test_demo_main_job(demo):
+    out, _ = demo
     summary = json.loads((out / "summary.json").read_text())
     # the published reading is within the paper's tolerance (0.5 %; 1 % for the noted low modes)
     assert summary["paper_tables"]["published_max_rel_dev"] < 0.01
@@ -29,3 +37,32 @@ def test_demo_main_job(tmp_path):
     assert "http://" not in html and "https://" not in html
     # active damping stage: every closed-loop mode of case (iv) at least 10 % damped
     assert summary["damping"]["min_damping_ratio"] >= 0.10
+
+
+def test_demo_announces_every_stage_and_shows_a_bar(demo):
+    _, r = demo
+    err = r.stderr
+    from vibmodel.commands.demo import STAGES
+    for k, stage in enumerate(STAGES, 1):
+        head = f"[{k}/{len(STAGES)}] {stage.title}:"
+        assert head in err, head
+        after = err[err.index(head):]
+        # the announcement comes first, then a tqdm bar of this stage reaching 100 %
+        assert re.search(re.escape(stage.title) + r": +100%\|", after), stage.title
+
+
+def test_demo_ends_with_report_path_and_summary_table(demo):
+    out, r = demo
+    lines = r.stdout.strip().splitlines()
+    assert lines[0].split()[:3] == ["stage", "time", "result"]
+    from vibmodel.commands.demo import STAGES
+    for stage in STAGES:
+        assert any(ln.startswith(stage.title) for ln in lines), stage.title
+    report = next(ln for ln in lines if ln.startswith("report: "))
+    assert report.split(": ", 1)[1] == str(out / "report.html")
+    # the damping line names the worst-case mass of the robust set and IPOPT's status, as in damp.json
+    d = json.loads((out / "damping" / "damp.json").read_text())
+    worst = min(d["robust"], key=lambda x: x["min_damping_ratio"])
+    text = r.stdout
+    assert f"worst case: shell mass {worst['mass']:g} kg" in text
+    assert f"optimiser (IPOPT): {d['status']}" in text

@@ -42,7 +42,8 @@ def paper_geometry(case: str, spec: str) -> tuple[float, tuple[float, ...]]:
     """``(l, (d1, d2, d3))`` in m of a Section 6 case ``i``..``iv`` or a load case ``1``..``7``."""
     from ..presets.paper import PUBLISHED
     if case in PUBLISHED:
-        return float(PUBLISHED[case]["l"]), tuple(PUBLISHED[case]["d"])
+        spec_: dict[str, Any] = PUBLISHED[case]
+        return float(spec_["l"]), tuple(spec_["d"])
     if case.isdigit() and 1 <= int(case) <= 7:
         from ..presets.paper import paper_case
         pc = paper_case(case)

@@ -28,7 +28,8 @@ def step_paper_tables(out: Path, log: Callable[[str], None]) -> dict:
     from ..presets.paper import PUBLISHED, paper_platform
     rows, lines = [], ["| case | situation | reading | eigenpulsations (1/s) | published | max rel. dev. |",
                        "|---|---|---|---|---|---|"]
-    for case, spec in PUBLISHED.items():
+    published: dict[str, dict[str, Any]] = PUBLISHED
+    for case, spec in published.items():
         for situ, rc in (("a", None), ("b", 1)):
             for reading in ("published", "consistent"):
                 p = paper_platform(spec["l"], spec["d"], rigid_chain=rc, reading=reading).model().modes().eigenpulsations
@@ -51,7 +52,7 @@ def step_rigid_limit(out: Path, log: Callable[[str], None]) -> dict:
     from ..presets.paper import paper_platform
     l, d = 0.2, (0.03, 0.01, 0.02)
     rigid = paper_platform(l, d, rigid_chain=1).model().modes().eigenpulsations
-    rows = []
+    rows: list[dict[str, Any]] = []
     for s in 10.0 ** np.arange(0, 15, 2):
         p = paper_platform(l, d, E=(2.1e11 * s, 2.1e11, 2.1e11), G=(8e10 * s, 8e10, 8e10)).model().modes().eigenpulsations
         rows.append({"scale": float(s), "max_rel_gap_low4": float(np.max(np.abs(p[2:] / rigid - 1))),
@@ -83,7 +84,7 @@ class Stage:
     what : str
         One line announced before the stage starts.
     typical_s : float
-        Typical duration on the project's 2-core CI machine, s (sizes the time-based bar).
+        Typical duration, s (measured on the project's 2-core machine, 2026-12-16; sizes the time-based bar).
     counted : bool
         The stage reports its own progress (units of work); otherwise the bar follows the clock.
     """
@@ -100,9 +101,9 @@ STAGES = (
     Stage(step_paper_tables, "paper tables", "eigenpulsations of the four Section 6 cases, both situations and readings",
           1.0),
     Stage(step_rigid_limit, "rigid limit", "chain 1 stiffened by 1e0..1e14: the rigid chain is the limit", 1.0),
-    Stage(step_fmu, "FMU", "build FMI 2 and 3 FMUs (C compiler), co-simulate load case 1 in fmpy", 8.0, counted=True),
-    Stage(step_report, "report", "HTML reports of load case 1 and the seven-case beating table", 40.0, counted=True),
-    Stage(step_damping, "active damping", "robust H2 design for case (iv) with CasADi/IPOPT, verified", 60.0),
+    Stage(step_fmu, "FMU", "build FMI 2 and 3 FMUs (C compiler), co-simulate load case 1 in fmpy", 5.0, counted=True),
+    Stage(step_report, "report", "HTML reports of load case 1 and the seven-case beating table", 5.0, counted=True),
+    Stage(step_damping, "active damping", "robust H2 design for case (iv) with CasADi/IPOPT, verified", 40.0),
     Stage(step_sweeps, "sweeps", "the paper's Figure 7 (diameter sweep), consistent reading", 10.0),
 )
 #: the stage functions in order (kept for callers of the former list)

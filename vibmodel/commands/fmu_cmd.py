@@ -14,7 +14,7 @@ from ..exporting import build_platform_fmu, simulate_fmu_loads
 from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
 
 
-def write_csv(path, result) -> Path:
+def write_csv(path: str | Path, result: Any) -> Path:
     """Write a structured result array as CSV (header = field names), atomically."""
     from ..io import atomic_write_text
     names = result.dtype.names
@@ -22,7 +22,7 @@ def write_csv(path, result) -> Path:
     return atomic_write_text(path, "\n".join(lines) + "\n")
 
 
-def plot_result(result, path, title=""):
+def plot_result(result: Any, path: str | Path, title: str = "") -> Path:
     """θ and δ time histories of a simulation result → PNG (atomic)."""
     import io as _io
 

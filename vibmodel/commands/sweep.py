@@ -11,10 +11,12 @@ terminal. Every file is written atomically.
 """
 from __future__ import annotations
 
+import argparse
 import io
 import json
 import sys
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -26,7 +28,7 @@ from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 class ProgressBar:
     """A one-line progress bar on ``stream`` (drawn only if it is a terminal)."""
 
-    def __init__(self, label: str, stream=None):
+    def __init__(self, label: str, stream: Any = None):
         self.stream = stream or sys.stderr
         self.label = label
         self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
@@ -46,7 +48,7 @@ class ProgressBar:
 
 
 @contextmanager
-def executor_from_args(args):
+def executor_from_args(args: argparse.Namespace) -> Iterator[Any]:
     """A ``concurrent.futures.Executor`` from ``--workers`` / ``--scheduler`` (or ``None``)."""
     if getattr(args, "scheduler", None):
         try:
@@ -66,13 +68,13 @@ def executor_from_args(args):
         yield None
 
 
-def _png(fig) -> bytes:
+def _png(fig: Any) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90)
     return buf.getvalue()
 
 
-def write_figure(study, out: Path, stem: str) -> dict:
+def write_figure(study: Any, out: Path, stem: str) -> dict:
     """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`FigureStudy` (atomically)."""
     out = Path(out)
     atomic_write_text(out / f"{stem}.csv", study.to_csv())
@@ -81,7 +83,7 @@ def write_figure(study, out: Path, stem: str) -> dict:
     return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
 
 
-def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
+def write_sweep(sw: Any, out: Path, stem: str = "sweep") -> dict:
     """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`Sweep` (atomically)."""
     from matplotlib.figure import Figure
     out = Path(out)
@@ -95,7 +97,7 @@ def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
     return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
 
 
-def _param_spec(items):
+def _param_spec(items: list[str]) -> dict[str, float]:
     """``--param PATH`` (repeatable; ``PATH=FACTOR`` links a path to the swept value times FACTOR)."""
     spec = {}
     for it in items:
@@ -107,7 +109,7 @@ def _param_spec(items):
     return spec
 
 
-def _cmd_sweep(args) -> int:
+def _cmd_sweep(args: argparse.Namespace) -> int:
     from ..analysis.sweep import parse_range, sweep
     from ..presets.paper import FIGURES, paper_figure
     out = Path(args.output)
@@ -145,7 +147,7 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
-def _report(args, summary: dict) -> None:
+def _report(args: argparse.Namespace, summary: dict) -> None:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -180,7 +182,7 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
 
 
-def step_sweeps(out: Path, log) -> dict:
+def step_sweeps(out: Path, log: Callable[[str], None]) -> dict:
     """Demo stage: the paper's Figure 7 (diameter sweep), consistent reading, into ``out/sweeps``."""
     from ..presets.paper import paper_figure
     t0 = time.perf_counter()

@@ -339,7 +339,7 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     if beat_png:
         figs["beating"] = beat_png
     res, units = b["res"], b["units"]
-    H, ins, outs = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
+    H, ins, out_names = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
     data = {
         "summary": {"name": platform.name, "situation": model.situation, "dof": model.dof,
                     "coordinates": list(model.coordinates), "units": list(model.units),
@@ -358,10 +358,10 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         "bode": {"default_pairs": [[r.input, r.output] for r in b["chosen"]],
                  "omega": [float(f"{w:.6g}") for w in b["grid"]],
                  "channels": {f"{i}|{o}": {"unit": channel_unit(units[o], input_unit(i)),
-                                           "magnitude_db": _rounded(20 * np.log10(np.abs(H[outs.index(o), ins.index(i)])
+                                           "magnitude_db": _rounded(20 * np.log10(np.abs(H[out_names.index(o), ins.index(i)])
                                                                                   + 1e-300)),
-                                           "phase_deg": _rounded(np.degrees(np.angle(H[outs.index(o), ins.index(i)])))}
-                              for i in ins for o in outs}},
+                                           "phase_deg": _rounded(np.degrees(np.angle(H[out_names.index(o), ins.index(i)])))}
+                              for i in ins for o in out_names}},
         "time_histories": {"t_end": float(t[-1]), "damping": zr, "outputs": list(resp.output_names),
                            "units": {n: resp.units.get(n, "") for n in resp.output_names},
                            "max_abs": {n: float(np.max(np.abs(resp.outputs[i]))) for i, n in enumerate(resp.output_names)}},

@@ -71,7 +71,8 @@ def db_range(curves: Sequence[Curve], floor_span: float = 140.0) -> tuple[float,
 
 def _polyline(xs: np.ndarray, ys: np.ndarray, color: str, jump: float | None = None) -> str:
     """SVG polylines through finite points; a new polyline wherever ``|Δy| > jump`` (phase wraps)."""
-    out, pts = [], []
+    out: list[list[str]] = []
+    pts: list[str] = []
     last = None
     for x, y in zip(xs, ys, strict=True):
         if not (math.isfinite(x) and math.isfinite(y)):
