@@ -31,17 +31,13 @@ def _damping(value: Any) -> float | None:
     return z
 
 
-def add_platform_load_arguments(p: argparse.ArgumentParser, damping_default: float | None = None) -> None:
-    """The arguments ``response`` and ``report`` share: FILE, --loads, --damping, --reading."""
+def add_platform_load_arguments(p: argparse.ArgumentParser) -> None:
+    """The platform and load arguments of ``response``: FILE, --loads, --damping, --reading."""
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--loads", default="paper:1", metavar="paper:N",
                    help="load case: the paper's eq. 29 loads of load case N = 1..7")
-    if damping_default is None:
-        p.add_argument("--damping", default=None,
-                       help="modal damping ratio ζ of every mode, dimensionless (default: undamped, as the paper)")
-    else:
-        p.add_argument("--damping", default=damping_default,
-                       help="modal damping ratio ζ of every mode, dimensionless; 0 = undamped")
+    p.add_argument("--damping", default=None,
+                   help="modal damping ratio ζ of every mode, dimensionless (default: undamped, as the paper)")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,
                    help="reading of a paper: preset (default: the one in FILE, else consistent)")
 
