@@ -101,10 +101,14 @@ def doms(reports):
     require_chromium()
     out = {}
     for name, path in reports.items():
-        r = chromium("--dump-dom", "--virtual-time-budget=3000", path.resolve().as_uri())
+        r = chromium("--dump-dom", "--virtual-time-budget=3000", "--enable-logging=stderr", "--v=0",
+                     path.resolve().as_uri())
         assert "<svg" in r.stdout, r.stderr[-2000:]
+        # the page's scripts ran without an error (Chromium logs uncaught exceptions as CONSOLE lines)
+        assert "Uncaught" not in r.stderr, [ln for ln in r.stderr.splitlines() if "CONSOLE" in ln]
         dom = _Dom()
         dom.feed(r.stdout)
+        dom.raw = r.stdout
         out[name] = dom
     return out
 
@@ -149,6 +153,9 @@ def test_dom_has_the_promised_figures_and_tables(doms, reports, name):
     assert len(dom.find("svg", cls="mode-svg")) == dof
     assert len(dom.find("g", cls="ghost")) == dof and len(dom.find("g", cls="live")) == dof
     assert all("dominant:" in text(f) for f in figs)
+    # the animation script redrew the pictures (its coordinates are unrounded; the static SVG's have 1 decimal)
+    live = re.findall(r'<g class="live">(.*?)</g>', dom.raw)
+    assert len(live) == dof and all(re.search(r'x1="\d+\.\d{4,}"', g) for g in live)
     # the resonance table has units in its header and in its gains
     tab = dom.find("table", cls="resonance-table")[0]
     head = text(tab)
@@ -157,6 +164,17 @@ def test_dom_has_the_promised_figures_and_tables(doms, reports, name):
     # no empty table anywhere
     for t in dom.find("tbody"):
         assert text(t), "empty table"
+
+
+def test_channel_selector_shows_any_pair(reports):
+    """Opening the page at #channel=F_X|delta_Z shows that channel's diagram and hides the default view."""
+    require_chromium()
+    r = chromium("--dump-dom", "--virtual-time-budget=2000", reports["case1"].resolve().as_uri() + "#channel=F_X%7Cdelta_Z")
+    dom = _Dom()
+    dom.feed(r.stdout)
+    views = {e["attrs"]["data-pair"]: "hidden" in e["attrs"] for e in dom.find("div", cls="bode-view")}
+    assert views["F_X|delta_Z"] is False and views["default"] is True
+    assert sum(not h for h in views.values()) == 1
 
 
 @pytest.mark.parametrize("name", list(REPORTS))

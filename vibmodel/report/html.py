@@ -487,7 +487,8 @@ def _bode_html(d: dict, svgs: dict) -> str:
     explain = ("<p class='note'>Default view: for each mode, the channel where it dominates (the same channels as "
                "the resonance table: " + esc(", ".join(f"{i} → {o}" for i, o in dict.fromkeys(map(tuple, chosen))))
                + "), so every resonance appears once at its clearest; one diagram per unit. Choose any of the "
-               f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below. Magnitude in dB "
+               f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below (or open the "
+               "page with #channel=F_X|delta_X). Magnitude in dB "
                "re 1 channel unit, phase in degrees; bottom axis pulsation ω (1/s), top axis frequency (Hz); "
                "triangles mark the damped peaks, dotted lines the resonances.</p>")
     sel = f"<p><label>channel: <select id='bode-select'>{opts}</select></label></p>"
@@ -497,10 +498,13 @@ def _bode_html(d: dict, svgs: dict) -> str:
     return section("bode", "Bode diagrams", explain + sel + default + pairs)
 
 
+#: page script of the channel selector; ``#channel=<input>|<output>`` in the address opens that channel
 BODE_JS = """
 (function(){var s=document.getElementById('bode-select');if(!s)return;
-s.addEventListener('change',function(){document.querySelectorAll('.bode-view').forEach(function(v){
- v.hidden=(v.dataset.pair!==s.value);});});})();
+function show(){document.querySelectorAll('.bode-view').forEach(function(v){v.hidden=(v.dataset.pair!==s.value);});}
+s.addEventListener('change',show);
+var h=decodeURIComponent(location.hash||'');
+if(h.indexOf('#channel=')===0){var k=h.slice(9);if(s.querySelector('option[value="'+k+'"]')){s.value=k;show();}}})();
 """
 
 
