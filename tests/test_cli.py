@@ -160,3 +160,13 @@ def test_hexapod_defaults_six_nonzero_modes_and_cli_equals_api(tmp_path):
     import json
     d = json.loads(r.stdout)
     assert d["mechanism_dof"] == 0 and min(d["eigenpulsations"]) > 0
+
+
+def test_radial_legs_are_the_singular_hexapod_the_defaults_avoid():
+    """Legs in radial planes (platform_half_angle = 60° − base_half_angle) leave three zero-frequency
+    motions (the issue's report of the former CLI defaults); the defaults have none."""
+    for a in (10.0, 30.0):
+        plat = vibmodel.hexapod_platform(base_half_angle=np.radians(a), platform_half_angle=np.radians(60 - a))
+        p = _pencil_eigenpulsations(plat)
+        assert np.sum(p < 1e-6 * p.max()) == 3
+    assert plat.model().modes().mechanism_dof == 3

@@ -52,6 +52,13 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
                      inertia=None, centre=(0.0, 0.0, 0.0), rigid_leg=None) -> Platform:
     """A 6-6 Gough–Stewart platform.
 
+    The defaults (also those of ``vibmodel hexapod-config``) give a non-singular hexapod: base and
+    platform joints 15° either side of their pair's centre line, 60° apart between the circles, so
+    no leg lies in a radial plane and the six legs constrain all six motions (six non-zero
+    eigenpulsations). Pairing both half-angles so that platform and base joints sit on the same
+    radii (``platform_half_angle = 60° − base_half_angle``) makes every leg radial and the platform a
+    mechanism with three zero-frequency motions.
+
     Parameters
     ----------
     base_radius, platform_radius, height : float
