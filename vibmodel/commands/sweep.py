@@ -6,8 +6,7 @@
   situations (a) and (b), both readings unless one is chosen; writes ``figure<N>_<reading>.{csv,json,png}``.
 
 ``--workers N`` runs the chunks on N local processes; ``--scheduler ADDRESS`` on a Dask cluster
-(``distributed.Client(ADDRESS).get_executor()``). A progress bar is drawn on stderr when it is a
-terminal. Every file is written atomically.
+(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr. Every file is written atomically.
 """
 from __future__ import annotations
 
@@ -26,25 +25,21 @@ from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 
 
 class ProgressBar:
-    """A one-line progress bar on ``stream`` (drawn only if it is a terminal)."""
+    """A tqdm progress bar on ``stream`` (stderr), driven as ``bar(done, total)`` by the sweep's chunks."""
 
     def __init__(self, label: str, stream: Any = None):
         self.stream = stream or sys.stderr
         self.label = label
-        self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.t0 = time.perf_counter()
+        self.bar: Any = None
 
     def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        frac = done / max(total, 1)
-        bar = "#" * int(30 * frac)
-        el = time.perf_counter() - self.t0
-        eta = el / frac - el if frac > 0 else 0.0
-        self.stream.write(f"\r{self.label} [{bar:<30}] {done}/{total} chunks, {el:.1f} s, eta {eta:.1f} s")
+        from tqdm import tqdm
+        if self.bar is None:
+            self.bar = tqdm(total=total, desc=self.label, unit="chunk", file=self.stream, mininterval=0.2)
+        self.bar.n = done
+        self.bar.refresh()
         if done >= total:
-            self.stream.write("\n")
-        self.stream.flush()
+            self.bar.close()
 
 
 @contextmanager

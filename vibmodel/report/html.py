@@ -551,10 +551,7 @@ def render_html(report: dict) -> str:
     reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
     parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
              _bode_html(d, svg["bode"]), _time_html(d, figs), _beating_html(d, figs)]
-    mode_data = {"modes": {str(m["mode"]): m["anim"] for m in d["mode_shapes"]["modes"]}}
-    from .style import json_data
-    anim = json_data(mode_data, "mode-data")
-    return page(f"vibmodel report — {s['name']}", parts + [anim],
+    return page(f"vibmodel report — {s['name']}", parts,
                 subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",
                 scripts=(BODE_JS, modeshape.ANIMATION_JS), data=d)
 

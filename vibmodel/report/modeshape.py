@@ -188,10 +188,12 @@ def animation_data(segments: list[Segment]) -> dict:
             "kind": [s.kind for s in segments]}
 
 
-#: page script: animates every ``svg.mode-svg`` (oscillating amplitude) and rotates the view on drag
+#: page script: animates every ``svg.mode-svg`` (oscillating amplitude) and rotates the view on drag;
+#: it reads the segments from the embedded report data (``mode_shapes.modes[k].anim``)
 ANIMATION_JS = """
 (function(){
-var data=JSON.parse(document.getElementById('mode-data').textContent);
+var rd=JSON.parse(document.getElementById('report-data').textContent),data={modes:{}};
+rd.mode_shapes.modes.forEach(function(m){data.modes[m.mode]=m.anim;});
 var view={az:%AZ%,el:%EL%},t0=performance.now(),playing=true;
 var style={platform:['#1f5fa8',2.6],bar:['#d55e00',2],'rigid-bar':['#444',3]};
 function proj(p){var a=view.az*Math.PI/180,e=view.el*Math.PI/180;
