@@ -102,7 +102,7 @@ def register(sub: Any) -> None:
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("-o", "--output", required=True, help="the .fmu to write (its folder must exist)")
     p.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version")
-    p.add_argument("--damping", type=nonnegative, default=None,
+    p.add_argument("--damping", type=nonnegative, default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped)")
     p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench", help=INPUTS_HELP)
     p.add_argument("--json", action="store_true", help="print the FMU's signals as JSON on stdout")

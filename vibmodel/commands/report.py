@@ -24,7 +24,7 @@ def register(sub: Any) -> None:
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--loads", default="paper:1", metavar="paper:N",
                    help="load case of the responses: the paper's eq. 29 loads of load case N = 1..7")
-    p.add_argument("--damping", default=None,
+    p.add_argument("--damping", default=None, metavar="ZETA",
                    help=f"modal damping ratio ζ of every mode, dimensionless; 0 = undamped (default: "
                         f"{DEFAULT_DAMPING:g} for Bode and resonances, responses undamped)")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,

@@ -36,7 +36,7 @@ def add_platform_load_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--loads", default="paper:1", metavar="paper:N",
                    help="load case: the paper's eq. 29 loads of load case N = 1..7")
-    p.add_argument("--damping", default=None,
+    p.add_argument("--damping", default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped, as the paper)")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,
                    help="reading of a paper: preset (default: the one in FILE, else consistent)")
