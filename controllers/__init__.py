@@ -1,15 +1,20 @@
-"""controllers — actuators in the chains, CasADi-designed active damping, closed-loop checks (issue 5).
+"""controllers — actuators in the chains, CasADi-designed active damping, closed-loop checks.
 
 Public API::
 
     from controllers import JointActuator, PointActuator, plant, design, h2_design, closed_loop
-"""
-from .actuators import JointActuator, PointActuator, paper_point_actuators, prismatic_actuators
-from .closedloop import closed_loop
-from .design import Design, HarmonicLoads, design, min_damping_ratio, paper_loads, placement_controller
-from .h2 import h2_design, lqr_gain
-from .plant import Plant, locked_stiffness, paper_performance_points, plant
 
-__all__ = ["JointActuator", "PointActuator", "paper_point_actuators", "prismatic_actuators", "closed_loop",
-           "Design", "HarmonicLoads", "design", "min_damping_ratio", "paper_loads", "placement_controller",
-           "h2_design", "lqr_gain", "Plant", "locked_stiffness", "paper_performance_points", "plant"]
+Generic code: the platform's loads, actuator sites and output points come in as explicit objects
+(``PointLoad``, ``PointActuator``, ``PointOutput``, ``Loads``); nothing here knows the paper's data.
+"""
+from .actuators import JointActuator, PointActuator, prismatic_actuators
+from .closedloop import closed_loop
+from .design import design
+from .dynamic import placement_controller
+from .h2 import h2_design, lqr_gain
+from .nlp import min_damping_ratio
+from .plant import Plant, locked_stiffness, plant
+from .result import Design
+
+__all__ = ["JointActuator", "PointActuator", "prismatic_actuators", "closed_loop", "Design", "design",
+           "min_damping_ratio", "placement_controller", "h2_design", "lqr_gain", "Plant", "locked_stiffness", "plant"]

@@ -16,7 +16,7 @@ force first), so a free joint (``k_a = c_a = 0``) carries exactly ``f = −u`` �
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
+from typing import Any
 
 import numpy as np
 
@@ -46,12 +46,12 @@ class JointActuator:
         Actuator name (default: the joint name); signals are ``u_<name>``, ``xi_<name>`` …
     """
 
-    chain: object
+    chain: Any
     joint: str
     component: int = 0
     stiffness: float = 0.0
     damping: float = 0.0
-    name: Optional[str] = None
+    name: str | None = None
 
     @property
     def label(self) -> str:
@@ -64,8 +64,8 @@ class PointActuator:
     """Force actuator on the solid at ``point`` (m, in OXYZ) along ``direction`` (normalised)."""
 
     name: str
-    point: tuple
-    direction: tuple
+    point: tuple[float, float, float]
+    direction: tuple[float, float, float]
 
     @property
     def label(self) -> str:
@@ -90,7 +90,7 @@ class PointActuator:
         return self.unit_direction() @ np.hstack([-skew(P), np.eye(3)])
 
 
-def resolve_chain(platform, chain) -> int:
+def resolve_chain(platform: Any, chain: Any) -> int:
     """0-based index of ``chain`` (name or 1-based index) in ``platform.chains``; InputError if absent."""
     names = [c.name for c in platform.chains]
     if isinstance(chain, (int, np.integer)) and not isinstance(chain, bool):
@@ -102,7 +102,7 @@ def resolve_chain(platform, chain) -> int:
     raise InputError("actuators.chain", f"unknown chain {chain!r}; the platform has {names}")
 
 
-def joint_column(platform, act: JointActuator) -> tuple[int, int]:
+def joint_column(platform: Any, act: JointActuator) -> tuple[int, int]:
     """``(chain index, column of the chain's U)`` actuated by ``act``; InputError on unknown names."""
     ci = resolve_chain(platform, act.chain)
     chain = platform.chains[ci]
@@ -120,7 +120,7 @@ def joint_column(platform, act: JointActuator) -> tuple[int, int]:
                      f"unknown joint {act.joint!r} in chain {chain.name!r}; its joints are {known}")
 
 
-def prismatic_actuators(platform, stiffness: float = 0.0, damping: float = 0.0) -> tuple:
+def prismatic_actuators(platform: Any, stiffness: float = 0.0, damping: float = 0.0) -> tuple:
     """One :class:`JointActuator` on every prismatic joint of the elastic chains (the paper's ``B_i``)."""
     acts = []
     for c in platform.chains:
@@ -131,16 +131,4 @@ def prismatic_actuators(platform, stiffness: float = 0.0, damping: float = 0.0) 
                 acts.append(JointActuator(c.name, j.name, 0, stiffness, damping))
     if not acts:
         raise InputError("actuators", "the platform has no prismatic joint in an elastic chain")
-    return tuple(acts)
-
-
-def paper_point_actuators(l: float) -> tuple:
-    """Six point forces for the paper's platform: at each ``A_i`` one vertical (Z) and one
-    tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
-    from vibmodel.presets.paper import paper_points
-    acts = []
-    for i, (A, _, _) in enumerate(paper_points(l)):
-        t = np.cross([0.0, 0.0, 1.0], A)
-        acts.append(PointActuator(f"P{i + 1}Z", tuple(A), (0.0, 0.0, 1.0)))
-        acts.append(PointActuator(f"P{i + 1}T", tuple(A), tuple(t / np.linalg.norm(t))))
     return tuple(acts)

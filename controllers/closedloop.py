@@ -8,13 +8,16 @@ With the plant ``ẋ = A x + B_d d + B_u u``, ``y = C_y x + D_yd d`` (measured, 
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import control
 import numpy as np
 
 from vibmodel.errors import InputError
 
 
-def split(plant, measurements=None):
+def split(plant: Any, measurements: Sequence[str] | None = None) -> dict:
     """Plant matrices for the chosen ``measurements`` (default all): returns a dict of arrays."""
     s = plant.sys
     outs = list(s.output_labels)
@@ -36,7 +39,7 @@ def split(plant, measurements=None):
     return out
 
 
-def closed_loop_matrices(P: dict, Ac, Bc, Cc, Dc):
+def closed_loop_matrices(P: dict, Ac: np.ndarray, Bc: np.ndarray, Cc: np.ndarray, Dc: np.ndarray) -> tuple:
     """``(A_cl, B_cl, C_zcl, D_zcl, C_ucl, D_ucl)`` for plant dict ``P`` (see :func:`split`)."""
     A, Bd, Bu, Cy, Cz = P["A"], P["Bd"], P["Bu"], P["Cy"], P["Cz"]
     Dyd, Dzd, Dzu = P["Dyd"], P["Dzd"], P["Dzu"]
@@ -49,7 +52,7 @@ def closed_loop_matrices(P: dict, Ac, Bc, Cc, Dc):
     return Acl, Bcl, Czcl, Dzcl, Cu, Du
 
 
-def closed_loop(plant, controller: control.StateSpace) -> control.StateSpace:
+def closed_loop(plant: Any, controller: control.StateSpace) -> control.StateSpace:
     """Named closed loop: inputs the disturbances, outputs the performance outputs, then the
     actuator forces ``u_*`` and the measurements; states the plant's then ``xc_*``."""
     meas = list(controller.input_labels)

@@ -37,8 +37,9 @@ optionally its rate, and displacements ``<P>_dX …`` of named points.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Any
 
 import control
 import numpy as np
@@ -48,13 +49,14 @@ from vibmodel.errors import InputError
 from vibmodel.mechanics.chains import scaling, span_basis
 from vibmodel.mechanics.platform import DELTA_LABELS, Model
 from vibmodel.mechanics.screws import ETA, skew
-from vibmodel.statespace import PointLoad, PointOutput, damping_matrix, input_matrix, paper_point_loads
+from vibmodel.statespace import PointOutput, damping_matrix, input_matrix
 
-from .actuators import JointActuator, PointActuator, joint_column, paper_point_actuators, prismatic_actuators
+from .actuators import JointActuator, PointActuator, joint_column, prismatic_actuators
 
 SENSOR_KINDS = ("joint", "joint_rate", "force", "point", "point_rate", "point_acceleration",
                 "platform_point", "platform_point_rate")
 PERFORMANCE_KINDS = ("displacement", "rate", "points")
+DELTA_UNITS = ("rad", "rad", "rad", "m", "m", "m")
 
 
 @dataclass(frozen=True)
@@ -72,6 +74,8 @@ class Plant:
         For joint actuators without damping, the matrix ``H`` (per chain blocks, N/m) seen by the
         actuators with the solid fixed; ``ξ_a = H⁻¹(U_aᵀ K_f Δ + u)``. Zero rows/cols otherwise.
     model : Model
+    units : dict
+        SI unit of every input and output signal (``"m"``, ``"m/s"``, ``"N"``, ``"rad"`` …).
     """
 
     sys: control.StateSpace
@@ -82,8 +86,9 @@ class Plant:
     actuators: tuple
     actuator_stiffness: np.ndarray
     model: Model = field(repr=False)
+    units: dict = field(default_factory=dict, repr=False)
 
-    def subsystem(self, inputs, outputs) -> control.StateSpace:
+    def subsystem(self, inputs: Sequence[str], outputs: Sequence[str]) -> control.StateSpace:
         """The sub-system from the named ``inputs`` to the named ``outputs``."""
         return self.sys[list(outputs), list(inputs)]
 
@@ -92,7 +97,7 @@ class Plant:
         """Number of disturbance inputs."""
         return len(self.disturbances)
 
-    def matrices(self):
+    def matrices(self) -> tuple:
         """``(A, B_d, B_u, C_y, C_z, D_yd, D_yu, D_zd, D_zu)`` as numpy arrays."""
         s = self.sys
         nd, nu, ny = len(self.disturbances), len(self.controls), len(self.measurements)
@@ -101,12 +106,13 @@ class Plant:
                 D[ny:, :nd], D[ny:, nd:nd + nu])
 
     def to_dict(self) -> dict:
+        """Signal names (JSON-ready)."""
         return dict(states=list(self.sys.state_labels), disturbances=list(self.disturbances),
                     controls=list(self.controls), measurements=list(self.measurements),
                     performance=list(self.performance))
 
 
-def locked_stiffness(chain, locked_columns) -> np.ndarray:
+def locked_stiffness(chain: Any, locked_columns: Sequence[int]) -> np.ndarray:
     """Symmetric stiffness ``K_f`` of ``chain`` with the columns ``locked_columns`` of its ``U`` locked.
 
     Same congruent form as eq. (12) in :meth:`Chain.stiffness`: ``K_f = N_f (N_fᵀ C N_f)⁻¹ N_fᵀ``
@@ -124,16 +130,14 @@ def locked_stiffness(chain, locked_columns) -> np.ndarray:
     return 0.5 * (K + K.T)
 
 
-def _parse_actuators(model: Model, actuators):
+# ------------------------------------------------------------------------------- input builder
+def parse_actuators(model: Model, actuators: Any) -> tuple:
+    """``"joints"`` (a free force actuator in every prismatic joint of the elastic chains) or a
+    sequence of :class:`JointActuator` / :class:`PointActuator` with unique names."""
     if isinstance(actuators, str):
         if actuators == "joints":
             return prismatic_actuators(model.platform)
-        if actuators == "points":
-            from vibmodel.presets.paper import paper_points
-            A1 = paper_points(1.0)[0][0]
-            l = float(np.linalg.norm(model.platform.chains[0].joints[0].at)) / float(np.linalg.norm(A1))
-            return paper_point_actuators(l)
-        raise InputError("actuators", f"must be 'joints', 'points' or a list of actuators, got {actuators!r}")
+        raise InputError("actuators", f"must be 'joints' or a list of actuators, got {actuators!r}")
     acts = tuple(actuators)
     if not acts:
         raise InputError("actuators", "must not be empty")
@@ -146,85 +150,77 @@ def _parse_actuators(model: Model, actuators):
     return acts
 
 
-def _disturbances(model: Model, disturbances):
-    if isinstance(disturbances, str) and disturbances == "paper-points":
-        from vibmodel.presets.paper import paper_points
-        l = 2 * float(model.platform.chains[0].joints[0].at[0]) if model.platform.chains else 0.2
-        return input_matrix(model, paper_point_loads(l))
-    return input_matrix(model, disturbances)
+def _kinds(values: Any, allowed: tuple, path: str) -> list:
+    out = [values] if isinstance(values, str) else list(values)
+    for i, s in enumerate(out):
+        if s not in allowed:
+            raise InputError(f"{path}[{i}]", f"unknown {path[:-1] if path.endswith('s') else path} {s!r}; "
+                             f"expected one of {list(allowed)}")
+    return out
 
 
-def plant(model: Model, actuators="joints", sensors=("joint_rate",), disturbances="paper-points",
-          performance=("displacement",), damping=None, points: Sequence[PointOutput] = ()) -> Plant:
-    r"""Build the controlled plant (see the module docstring for the equations).
+# ---------------------------------------------------------------------------- actuator builder
+@dataclass(frozen=True)
+class JointTerms:
+    """Joint actuators' terms in the solid's equations (see the module docstring).
 
-    Parameters
+    Attributes
     ----------
-    model : Model
-        From ``Platform.model()``. Actuated chains must be elastic.
-    actuators : "joints", "points" or sequence of JointActuator / PointActuator
-        ``"joints"``: a free force actuator in every prismatic joint of the elastic chains;
-        ``"points"``: the six point forces of :func:`paper_point_actuators`.
-    sensors : sequence of str
-        Among :data:`SENSOR_KINDS`; each gives one measured output per actuator of matching kind.
-    disturbances : "paper-points", "wrench" or sequence of PointLoad
-        ``"paper-points"``: the paper's ``F1 F2 F3`` (eq. 27), N.
-    performance : sequence of str
-        Among :data:`PERFORMANCE_KINDS`; ``"points"`` uses ``points``.
-    damping : None, float, …
-        Structural damping of the open loop (as in :func:`vibmodel.statespace.statespace`; modal
-        damping refers to the modes with every actuator force zero).
-
-    Returns
-    -------
-    Plant
+    index : tuple of int
+        Position of each joint actuator in the plant's ``controls``.
+    K_total : ndarray
+        ``K_other + Σ K_f`` (6×6, N/m …).
+    P : ndarray
+        Rows ``U_aᵀ K_f`` (na × 6).
+    H : ndarray
+        ``U_aᵀ K_f U_a + diag(k_a)`` (na × na), block diagonal per chain.
+    Fk : ndarray
+        Columns ``K_f U_a`` (6 × na).
+    stiffness, damping : ndarray
+        ``k_a``, ``c_a`` per joint actuator.
+    units : tuple of str
+        Unit of each actuated coordinate (``"m"`` or ``"rad"``).
     """
-    if not isinstance(model, Model):
-        raise InputError("model", f"must be a vibmodel Model, got {type(model).__name__}")
-    acts = _parse_actuators(model, actuators)
-    sensors = [sensors] if isinstance(sensors, str) else list(sensors)
-    for i, s in enumerate(sensors):
-        if s not in SENSOR_KINDS:
-            raise InputError(f"sensors[{i}]", f"unknown sensor {s!r}; expected one of {list(SENSOR_KINDS)}")
-    performance = [performance] if isinstance(performance, str) else list(performance)
-    for i, s in enumerate(performance):
-        if s not in PERFORMANCE_KINDS:
-            raise InputError(f"performance[{i}]", f"unknown performance output {s!r}; expected one of {list(PERFORMANCE_KINDS)}")
-    plat = model.platform
-    n = model.dof
-    Ur = np.asarray(model.U)
-    M = model.mass
-    Cs = damping_matrix(model, damping)
-    Bw, dnames, _ = _disturbances(model, disturbances)
-    nd = Bw.shape[1]
 
-    # --- joint actuators, grouped by chain --------------------------------------------------
-    jacts = [(i, a) for i, a in enumerate(acts) if isinstance(a, JointActuator)]
-    pacts = [(i, a) for i, a in enumerate(acts) if isinstance(a, PointActuator)]
-    nu = len(acts)
-    cols = {}
+    index: tuple
+    K_total: np.ndarray
+    P: np.ndarray
+    H: np.ndarray
+    Fk: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    units: tuple
+
+
+def _joint_columns(plat: Any, jacts: Sequence[tuple[int, JointActuator]]) -> dict:
+    cols: dict[int, tuple[int, int]] = {}
     for i, a in jacts:
         for name, v in (("stiffness", a.stiffness), ("damping", a.damping)):
             if not np.isfinite(v) or v < 0:
                 raise InputError(f"actuators.{a.label}.{name}", f"must be finite and >= 0, got {v}")
         ci, col = joint_column(plat, a)
         if plat.chains[ci].rigid:
-            raise InputError(f"actuators.{a.label}.chain", f"chain {plat.chains[ci].name!r} is rigid: an actuator needs an elastic chain")
+            raise InputError(f"actuators.{a.label}.chain",
+                             f"chain {plat.chains[ci].name!r} is rigid: an actuator needs an elastic chain")
         if (ci, col) in cols.values():
             raise InputError(f"actuators.{a.label}", "another actuator already drives this joint coordinate")
         cols[i] = (ci, col)
+    return cols
+
+
+def joint_terms(model: Model, acts: Sequence[Any]) -> JointTerms:
+    """Condense each chain with joint actuators to ``K_f`` and its actuator couplings (module docstring)."""
+    plat = model.platform
+    jacts = [(i, a) for i, a in enumerate(acts) if isinstance(a, JointActuator)]
+    cols = _joint_columns(plat, jacts)
     na = len(jacts)
-    # global index of each joint actuator among ξ_a
-    K_total = np.zeros((6, 6))
-    P = np.zeros((na, 6))          # rows U_aᵀ K_f
-    Hm = np.zeros((na, na))        # U_aᵀ K_f U_a + diag(k_a), block diagonal per chain
-    Fk = np.zeros((6, na))         # columns K_f U_a (wrench w per unit ξ_a, with sign −)
-    kdiag = np.zeros(na)
-    cdiag = np.zeros(na)
-    by_chain = {}
-    for k, (i, a) in enumerate(jacts):
+    K_total, P, Hm, Fk = np.zeros((6, 6)), np.zeros((na, 6)), np.zeros((na, na)), np.zeros((6, na))
+    kdiag = np.array([a.stiffness for _, a in jacts], dtype=float)
+    cdiag = np.array([a.damping for _, a in jacts], dtype=float)
+    by_chain: dict[int, list[tuple[int, int]]] = {}
+    for k, (i, _) in enumerate(jacts):
         by_chain.setdefault(cols[i][0], []).append((k, cols[i][1]))
-        kdiag[k], cdiag[k] = a.stiffness, a.damping
+    units = [""] * na
     for ci, chain in enumerate(plat.chains):
         if chain.rigid:
             continue
@@ -238,28 +234,51 @@ def plant(model: Model, actuators="joints", sensors=("joint_rate",), disturbance
         P[ks] = Ua.T @ Kf
         Fk[:, ks] = Kf @ Ua
         Hm[np.ix_(ks, ks)] = Ua.T @ Kf @ Ua + np.diag(kdiag[ks])
-    Hm = 0.5 * (Hm + Hm.T)
+        for k, col in zip(ks, range(Ua.shape[1]), strict=True):
+            units[k] = "rad" if np.any(Ua[:3, col]) else "m"
+    return JointTerms(tuple(i for i, _ in jacts), K_total, P, 0.5 * (Hm + Hm.T), Fk, kdiag, cdiag, tuple(units))
 
-    # --- descriptor form  E ż = A z + B [d; u],  z = [q, v, ξ_a] ----------------------------
-    Kq = Ur.T @ K_total @ Ur
+
+# ---------------------------------------------------------------------- state-space assembly
+@dataclass(frozen=True)
+class Reduced:
+    """``ẋ = A x + B w`` (``w = [d; u]``, ``x = [q, v, ξ_dyn]``) and the static coordinates
+    ``ξ_s = X x + Y w`` eliminated from the descriptor form."""
+
+    A: np.ndarray
+    B: np.ndarray
+    X: np.ndarray
+    Y: np.ndarray
+    dyn: tuple           # descriptor indices of the states
+    sta: tuple           # descriptor indices of the static (undamped) actuator coordinates
+
+
+def _descriptor(model: Model, jt: JointTerms, Bw: np.ndarray, acts: Sequence[Any], Cs: np.ndarray) -> tuple:
+    n, na, nd, nu = model.dof, jt.P.shape[0], Bw.shape[1], len(acts)
+    Ur = np.asarray(model.U)
+    Kq = Ur.T @ jt.K_total @ Ur
     Kq = 0.5 * (Kq + Kq.T)
-    Bd_q = Ur.T @ ETA @ Bw
-    Bu_q = np.zeros((n, nu))
-    Bu_xi = np.zeros((na, nu))
-    for k, (i, a) in enumerate(jacts):
+    Bu_q, Bu_xi = np.zeros((n, nu)), np.zeros((na, nu))
+    for k, i in enumerate(jt.index):
         Bu_xi[k, i] = 1.0
-    for i, a in pacts:
-        Bu_q[:, i] = Ur.T @ ETA @ a.wrench()
+    for i, a in enumerate(acts):
+        if isinstance(a, PointActuator):
+            Bu_q[:, i] = Ur.T @ ETA @ a.wrench()
     Z = np.zeros
     Az = np.block([[Z((n, n)), np.eye(n), Z((n, na))],
-                   [-Kq, -Cs, Ur.T @ Fk],
-                   [P @ Ur, Z((na, n)), -Hm]])
-    Bz = np.block([[Z((n, nd)), Z((n, nu))], [Bd_q, Bu_q], [Z((na, nd)), Bu_xi]])
-    dyn = [2 * n + k for k in range(na) if cdiag[k] > 0]
-    sta = [2 * n + k for k in range(na) if cdiag[k] == 0]
+                   [-Kq, -Cs, Ur.T @ jt.Fk],
+                   [jt.P @ Ur, Z((na, n)), -jt.H]])
+    Bz = np.block([[Z((n, nd)), Z((n, nu))], [Ur.T @ ETA @ Bw, Bu_q], [Z((na, nd)), Bu_xi]])
+    return Az, Bz
+
+
+def reduce_descriptor(model: Model, jt: JointTerms, Az: np.ndarray, Bz: np.ndarray) -> Reduced:
+    """Eliminate the undamped actuator coordinates (a solve) and the descriptor matrix ``E``."""
+    n, na = model.dof, jt.P.shape[0]
+    dyn = [2 * n + k for k in range(na) if jt.damping[k] > 0]
+    sta = [2 * n + k for k in range(na) if jt.damping[k] == 0]
     di = list(range(2 * n)) + dyn
-    Edyn = sla.block_diag(np.eye(n), M, np.diag(cdiag[[k - 2 * n for k in dyn]]))
-    # eliminate the static coordinates: ξ_s = X z_d + Y w  (w = [d; u])
+    Edyn = sla.block_diag(np.eye(n), model.mass, np.diag(jt.damping[[k - 2 * n for k in dyn]]))
     if sta:
         Ass = Az[np.ix_(sta, sta)]
         try:
@@ -272,112 +291,225 @@ def plant(model: Model, actuators="joints", sensors=("joint_rate",), disturbance
         X = sla.lu_solve(lu, Az[np.ix_(sta, di)])
         Y = sla.lu_solve(lu, Bz[sta])
     else:
-        X, Y = np.zeros((0, len(di))), np.zeros((0, nd + nu))
+        X, Y = np.zeros((0, len(di))), np.zeros((0, Bz.shape[1]))
     Ared = Az[np.ix_(di, di)] + Az[np.ix_(di, sta)] @ X
     Bred = Bz[di] + Az[np.ix_(di, sta)] @ Y
-    cho_rows = np.linalg.solve(Edyn, np.hstack([Ared, Bred]))
-    A = cho_rows[:, :len(di)]
-    B = cho_rows[:, len(di):]
-    nx = len(di)
-    # helpers: each quantity as (C row on x, D row on [d; u])
-    def z_rows(idx):
-        """Rows of z (state or static ξ) as affine maps of (x, w)."""
-        Cr, Dr = [], []
-        for j in idx:
-            if j in di:
-                e = np.zeros(nx); e[di.index(j)] = 1.0
-                Cr.append(e); Dr.append(np.zeros(nd + nu))
-            else:
-                s = sta.index(j)
-                Cr.append(X[s]); Dr.append(Y[s])
-        return np.array(Cr).reshape(-1, nx), np.array(Dr).reshape(-1, nd + nu)
+    rows = np.linalg.solve(Edyn, np.hstack([Ared, Bred]))
+    return Reduced(rows[:, :len(di)], rows[:, len(di):], X, Y, tuple(di), tuple(sta))
 
-    def zdot_rows(idx):
-        """Time derivative of z rows at frozen inputs (ż_d = A x + B w; ξ̇_s = X ż_d)."""
-        Cr, Dr = [], []
-        for j in idx:
-            if j in di:
-                r = di.index(j)
-                Cr.append(A[r]); Dr.append(B[r])
-            else:
-                s = sta.index(j)
-                Cr.append(X[s] @ A); Dr.append(X[s] @ B)
-        return np.array(Cr).reshape(-1, nx), np.array(Dr).reshape(-1, nd + nu)
 
-    Cq, Dq = z_rows(range(n))
-    Cv, Dv = z_rows(range(n, 2 * n))
-    Ca, Da = zdot_rows(range(n, 2 * n))
-    rows_C, rows_D, names = [], [], []
+def z_rows(red: Reduced, idx: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Descriptor coordinates ``idx`` (states or static ξ) as ``(C, D)`` rows on ``(x, w)``."""
+    nx, nw = red.A.shape[0], red.B.shape[1]
+    Cr, Dr = [], []
+    for j in idx:
+        if j in red.dyn:
+            e = np.zeros(nx)
+            e[red.dyn.index(j)] = 1.0
+            Cr.append(e)
+            Dr.append(np.zeros(nw))
+        else:
+            s = red.sta.index(j)
+            Cr.append(red.X[s])
+            Dr.append(red.Y[s])
+    return np.array(Cr).reshape(-1, nx), np.array(Dr).reshape(-1, nw)
 
-    def add(Cm, Dm, labels):
-        rows_C.append(np.atleast_2d(Cm)); rows_D.append(np.atleast_2d(Dm)); names.extend(labels)
 
-    meas = []
+def zdot_rows(red: Reduced, idx: Sequence[int]) -> tuple[np.ndarray, np.ndarray]:
+    """Time derivative of descriptor coordinates at frozen inputs (``ż = A x + B w``; ``ξ̇_s = X ż``)."""
+    nx, nw = red.A.shape[0], red.B.shape[1]
+    Cr, Dr = [], []
+    for j in idx:
+        if j in red.dyn:
+            r = red.dyn.index(j)
+            Cr.append(red.A[r])
+            Dr.append(red.B[r])
+        else:
+            s = red.sta.index(j)
+            Cr.append(red.X[s] @ red.A)
+            Dr.append(red.X[s] @ red.B)
+    return np.array(Cr).reshape(-1, nx), np.array(Dr).reshape(-1, nw)
+
+
+# --------------------------------------------------------------------- sensor / performance rows
+@dataclass
+class Rows:
+    """Output rows being collected: ``C``, ``D`` blocks, names and units."""
+
+    C: list = field(default_factory=list)
+    D: list = field(default_factory=list)
+    names: list = field(default_factory=list)
+    units: list = field(default_factory=list)
+
+    def add(self, Cm: np.ndarray, Dm: np.ndarray, labels: Sequence[str], unit: str) -> None:
+        """Append rows ``Cm``, ``Dm`` named ``labels``, all in ``unit``."""
+        self.C.append(np.atleast_2d(Cm))
+        self.D.append(np.atleast_2d(Dm))
+        self.names.extend(labels)
+        self.units.extend([unit] * len(labels))
+
+
+@dataclass(frozen=True)
+class Motion:
+    """Generalised displacement, velocity and acceleration ``(C, D)`` rows, and ``U_r``."""
+
+    q: tuple
+    v: tuple
+    a: tuple
+    Ur: np.ndarray
+    nd: int
+
+
+def _motion(model: Model, red: Reduced, nd: int) -> Motion:
+    n = model.dof
+    return Motion(z_rows(red, range(n)), z_rows(red, range(n, 2 * n)), zdot_rows(red, range(n, 2 * n)),
+                  np.asarray(model.U), nd)
+
+
+def _point_transform(p: PointOutput, Ur: np.ndarray) -> np.ndarray:
+    return np.hstack([-skew(np.asarray(p.point, dtype=float)), np.eye(3)]) @ Ur
+
+
+def joint_sensor_rows(rows: Rows, kind: str, acts: Sequence[Any], jt: JointTerms, red: Reduced, mo: Motion,
+                      n: int) -> None:
+    """Rows of a joint sensor kind (``joint``, ``joint_rate``, ``force``) for every joint actuator."""
+    na = jt.P.shape[0]
+    for k, i in enumerate(jt.index):
+        a, u, j = acts[i], jt.units[k], 2 * n + k
+        if kind == "joint":
+            rows.add(*z_rows(red, [j]), [f"xi_{a.label}"], u)
+        elif kind == "joint_rate":
+            rows.add(*zdot_rows(red, [j]), [f"xi_{a.label}_dot"], f"{u}/s")
+        elif kind == "force":
+            # f = U_aᵀ w = P Δ − (H − k) ξ_a   (from w = K_f (Δ − U_a ξ_a))
+            Hk = jt.H[k] - np.eye(na)[k] * jt.stiffness[k]
+            cxi, dxi = z_rows(red, range(2 * n, 2 * n + na))
+            rows.add(jt.P[k] @ mo.Ur @ mo.q[0] - Hk @ cxi, jt.P[k] @ mo.Ur @ mo.q[1] - Hk @ dxi,
+                     [f"f_{a.label}"], "N" if u == "m" else "N.m")
+
+
+def point_sensor_rows(rows: Rows, kind: str, acts: Sequence[Any], mo: Motion) -> None:
+    """Rows of a point-actuator sensor kind (motion along the force, or the force itself)."""
+    nw = mo.q[1].shape[1]
+    for i, a in enumerate(acts):
+        if not isinstance(a, PointActuator):
+            continue
+        r = a.point_map() @ mo.Ur
+        if kind == "point":
+            rows.add(r @ mo.q[0], r @ mo.q[1], [f"x_{a.label}"], "m")
+        elif kind == "point_rate":
+            rows.add(r @ mo.v[0], r @ mo.v[1], [f"v_{a.label}"], "m/s")
+        elif kind == "point_acceleration":
+            rows.add(r @ mo.a[0], r @ mo.a[1], [f"a_{a.label}"], "m/s^2")
+        elif kind == "force":
+            e = np.zeros(nw)
+            e[mo.nd + i] = 1.0
+            rows.add(np.zeros(mo.q[0].shape[1]), e, [f"f_{a.label}"], "N")
+
+
+def platform_point_rows(rows: Rows, kind: str, points: Sequence[PointOutput], mo: Motion) -> None:
+    """Rows ``s_<P>_dX … s_<P>_vZ``: displacement (m) or velocity (m/s) of the named platform points."""
+    if not points:
+        raise InputError("points", f"sensor {kind!r} needs at least one PointOutput in points")
+    for p in points:
+        T = _point_transform(p, mo.Ur)
+        if kind == "platform_point":
+            rows.add(T @ mo.q[0], T @ mo.q[1], [f"s_{p.name}_d{ax}" for ax in "XYZ"], "m")
+        else:
+            rows.add(T @ mo.v[0], T @ mo.v[1], [f"s_{p.name}_v{ax}" for ax in "XYZ"], "m/s")
+
+
+def sensor_rows(rows: Rows, sensors: Sequence[str], acts: Sequence[Any], jt: JointTerms, red: Reduced, mo: Motion,
+                points: Sequence[PointOutput], n: int) -> None:
+    """Every measured output, sensor kind by kind (joint and point-actuator kinds, then platform points)."""
     for s in sensors:
-        for k, (i, a) in enumerate(jacts):
-            j = 2 * n + k
-            if s == "joint":
-                c, d = z_rows([j]); add(c, d, [f"xi_{a.label}"])
-            elif s == "joint_rate":
-                c, d = zdot_rows([j]); add(c, d, [f"xi_{a.label}_dot"])
-            elif s == "force":
-                # f = U_aᵀ w = P Δ − (H − k) ξ_a   (from w = K_f (Δ − U_a ξ_a))
-                Hk = Hm[k] - np.eye(na)[k] * kdiag[k]
-                cx = P[k] @ Ur @ Cq - Hk @ z_rows(range(2 * n, 2 * n + na))[0]
-                dx = P[k] @ Ur @ Dq - Hk @ z_rows(range(2 * n, 2 * n + na))[1]
-                add(cx, dx, [f"f_{a.label}"])
-        for i, a in pacts:
-            r = a.point_map() @ Ur
-            if s == "point":
-                add(r @ Cq, r @ Dq, [f"x_{a.label}"])
-            elif s == "point_rate":
-                add(r @ Cv, r @ Dv, [f"v_{a.label}"])
-            elif s == "point_acceleration":
-                add(r @ Ca, r @ Da, [f"a_{a.label}"])
-            elif s == "force":
-                e = np.zeros(nd + nu); e[nd + i] = 1.0
-                add(np.zeros(nx), e, [f"f_{a.label}"])
+        joint_sensor_rows(rows, s, acts, jt, red, mo, n)
+        point_sensor_rows(rows, s, acts, mo)
     for s in sensors:
         if s in ("platform_point", "platform_point_rate"):
-            if not points:
-                raise InputError("points", f"sensor {s!r} needs at least one PointOutput in points")
-            for p in points:
-                T = np.hstack([-skew(np.asarray(p.point, dtype=float)), np.eye(3)]) @ Ur
-                if s == "platform_point":
-                    add(T @ Cq, T @ Dq, [f"s_{p.name}_d{ax}" for ax in "XYZ"])
-                else:
-                    add(T @ Cv, T @ Dv, [f"s_{p.name}_v{ax}" for ax in "XYZ"])
-    meas = list(names)
-    if not meas:
+            platform_point_rows(rows, s, points, mo)
+    if not rows.names:
         raise InputError("sensors", "the sensors give no measured output for these actuators")
+
+
+def performance_rows(rows: Rows, performance: Sequence[str], points: Sequence[PointOutput], mo: Motion) -> None:
+    """Performance outputs: platform displacement ``theta_X … delta_Z``, its rate, or point displacements."""
     for s in performance:
         if s == "displacement":
-            add(Ur @ Cq, Ur @ Dq, list(DELTA_LABELS))
+            rows.add(mo.Ur @ mo.q[0], mo.Ur @ mo.q[1], list(DELTA_LABELS), "")
+            rows.units[-6:] = list(DELTA_UNITS)
         elif s == "rate":
-            add(Ur @ Cv, Ur @ Dv, [f"{x}_dot" for x in DELTA_LABELS])
+            rows.add(mo.Ur @ mo.v[0], mo.Ur @ mo.v[1], [f"{x}_dot" for x in DELTA_LABELS], "")
+            rows.units[-6:] = [f"{u}/s" for u in DELTA_UNITS]
         elif s == "points":
             if not points:
                 raise InputError("points", "performance 'points' needs at least one PointOutput")
             for p in points:
-                T = np.hstack([-skew(np.asarray(p.point, dtype=float)), np.eye(3)]) @ Ur
-                add(T @ Cq, T @ Dq, [f"{p.name}_d{ax}" for ax in "XYZ"])
-    perf = names[len(meas):]
-    if len(set(names)) != len(names):
-        raise InputError("sensors", f"duplicate output names {names}")
-    states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates] + \
-        [f"xi_{jacts[k - 2 * n][1].label}" for k in dyn]
-    controls = [f"u_{a.label}" for a in acts]
-    sys = control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=list(dnames) + controls,
-                     outputs=names, states=states, name="plant")
+                T = _point_transform(p, mo.Ur)
+                rows.add(T @ mo.q[0], T @ mo.q[1], [f"{p.name}_d{ax}" for ax in "XYZ"], "m")
+
+
+def _actuator_h(acts: Sequence[Any], jt: JointTerms) -> np.ndarray:
+    nu = len(acts)
     Hout = np.zeros((nu, nu))
-    for k, (i, a) in enumerate(jacts):
-        for k2, (i2, a2) in enumerate(jacts):
-            if cdiag[k] == 0 and cdiag[k2] == 0:
-                Hout[i, i2] = Hm[k, k2]
-    return Plant(sys, tuple(dnames), tuple(controls), tuple(meas), tuple(perf), acts, Hout, model)
+    for k, i in enumerate(jt.index):
+        for k2, i2 in enumerate(jt.index):
+            if jt.damping[k] == 0 and jt.damping[k2] == 0:
+                Hout[i, i2] = jt.H[k, k2]
+    return Hout
 
 
-def paper_performance_points(l: float) -> tuple:
-    """``PointOutput`` at the three attachment points ``A1 A2 A3`` (m) — platform motion in metres."""
-    from vibmodel.presets.paper import paper_points
-    return tuple(PointOutput(f"A{i + 1}", tuple(p[0])) for i, p in enumerate(paper_points(l)))
+def plant(model: Model, actuators: Any = "joints", sensors: Any = ("joint_rate",), disturbances: Any = "wrench",
+          performance: Any = ("displacement",), damping: Any = None, points: Sequence[PointOutput] = ()) -> Plant:
+    r"""Build the controlled plant (see the module docstring for the equations).
+
+    Parameters
+    ----------
+    model : Model
+        From ``Platform.model()``. Actuated chains must be elastic.
+    actuators : "joints" or sequence of JointActuator / PointActuator
+        ``"joints"``: a free force actuator in every prismatic joint of the elastic chains.
+    sensors : sequence of str
+        Among :data:`SENSOR_KINDS`; each gives one measured output per actuator of matching kind.
+    disturbances : "wrench" or sequence of PointLoad
+        The disturbance inputs (as ``inputs`` of :func:`vibmodel.statespace`): the wrench at O
+        (N, N·m) or point loads (eq. 27, N).
+    performance : sequence of str
+        Among :data:`PERFORMANCE_KINDS`; ``"points"`` uses ``points``.
+    damping : None, float, …
+        Structural damping of the open loop (as in :func:`vibmodel.statespace`; modal
+        damping refers to the modes with every actuator force zero).
+    points : sequence of PointOutput
+        Platform points (m) of the ``platform_point*`` sensors and the ``"points"`` performance.
+
+    Returns
+    -------
+    Plant
+    """
+    if not isinstance(model, Model):
+        raise InputError("model", f"must be a vibmodel Model, got {type(model).__name__}")
+    acts = parse_actuators(model, actuators)
+    sensors = _kinds(sensors, SENSOR_KINDS, "sensors")
+    performance = _kinds(performance, PERFORMANCE_KINDS, "performance")
+    Bw, dnames, dunits = input_matrix(model, disturbances)
+    jt = joint_terms(model, acts)
+    Az, Bz = _descriptor(model, jt, Bw, acts, damping_matrix(model, damping))
+    red = reduce_descriptor(model, jt, Az, Bz)
+    mo = _motion(model, red, Bw.shape[1])
+    rows = Rows()
+    sensor_rows(rows, sensors, acts, jt, red, mo, points, model.dof)
+    meas = list(rows.names)
+    performance_rows(rows, performance, points, mo)
+    if len(set(rows.names)) != len(rows.names):
+        raise InputError("sensors", f"duplicate output names {rows.names}")
+    n = model.dof
+    states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates] + \
+        [f"xi_{acts[jt.index[k - 2 * n]].label}" for k in red.dyn[2 * n:]]
+    controls = [f"u_{a.label}" for a in acts]
+    sys = control.ss(red.A, red.B, np.vstack(rows.C), np.vstack(rows.D), inputs=list(dnames) + controls,
+                     outputs=rows.names, states=states, name="plant")
+    cunits = ["N" if not isinstance(a, JointActuator) or
+              jt.units[jt.index.index(i)] == "m" else "N.m" for i, a in enumerate(acts)]
+    units = dict(zip(list(dnames) + controls + rows.names, list(dunits) + cunits + rows.units, strict=True))
+    return Plant(sys, tuple(dnames), tuple(controls), tuple(meas), tuple(rows.names[len(meas):]), acts,
+                 _actuator_h(acts, jt), model, units)

@@ -2,7 +2,9 @@ r"""Verification of a designed controller: poles and damping, Bode peaks, load-c
 modal controllability, FMU co-simulation (issue 5)."""
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import control
 import numpy as np
@@ -10,23 +12,20 @@ import numpy as np
 from vibmodel.errors import InputError
 
 from .closedloop import closed_loop
-from .design import PAPER_OMEGA, HarmonicLoads, paper_loads
-
-#: forcing of the paper's seven load cases (method.md §9): ω sets (1/s); case 6 has all ω = 20π
-SEVEN_CASES = {k: (PAPER_OMEGA if k != 6 else (20 * np.pi,) * 4) for k in range(1, 8)}
+from .nlp import load_terms
 
 
-def damping_table(sys) -> list:
+def damping_table(sys: control.StateSpace) -> list:
     """Rows ``{wn (1/s), zeta, pole (re, im)}`` of ``control.damp`` (one row per pole, upper half)."""
     wn, zeta, poles = control.damp(sys, doprint=False)
     rows = []
-    for w, z, p in zip(wn, zeta, poles):
+    for w, z, p in zip(wn, zeta, poles, strict=True):
         if p.imag >= 0:
             rows.append(dict(wn=float(w), zeta=float(z), pole=[float(p.real), float(p.imag)]))
     return sorted(rows, key=lambda r: r["wn"])
 
 
-def sigma_max(sys, omega) -> np.ndarray:
+def sigma_max(sys: control.StateSpace, omega: Any) -> np.ndarray:
     """Largest singular value of ``sys(jω)`` at each ``ω`` (1/s)."""
     A, B, C, D = (np.asarray(x, dtype=float) for x in (sys.A, sys.B, sys.C, sys.D))
     out = []
@@ -37,7 +36,7 @@ def sigma_max(sys, omega) -> np.ndarray:
     return np.asarray(out)
 
 
-def peak_reductions(open_loop, closed, omega_peaks) -> list:
+def peak_reductions(open_loop: control.StateSpace, closed: control.StateSpace, omega_peaks: Any) -> list:
     """At each open-loop resonance ``ω_k`` (1/s): the open-loop peak of σ_max (searched in ±3 %),
     the closed-loop σ_max maximum over the same band, and the reduction in dB."""
     rows = []
@@ -49,7 +48,8 @@ def peak_reductions(open_loop, closed, omega_peaks) -> list:
     return rows
 
 
-def pair_peak_reductions(open_loop, closed, omega_peaks, floor=1e-2) -> list:
+def pair_peak_reductions(open_loop: control.StateSpace, closed: control.StateSpace, omega_peaks: Any,
+                         floor: float = 1e-2) -> list:
     """Per SISO pair (output i, input j) at each resonance: the reduction (dB) of the band peak of
     ``|T_ij|`` (±3 %); pairs whose open-loop band peak is below ``floor`` × the largest pair peak at
     that resonance (the mode hardly shows in that pair) are left out."""
@@ -61,13 +61,13 @@ def pair_peak_reductions(open_loop, closed, omega_peaks, floor=1e-2) -> list:
         band = np.linspace(0.97 * wk, 1.03 * wk, 301)
         Go = np.array([np.abs(Co @ np.linalg.solve(1j * w * np.eye(Ao.shape[0]) - Ao, Bo)) for w in band]).max(axis=0)
         Gc = np.array([np.abs(Cc @ np.linalg.solve(1j * w * np.eye(Ac.shape[0]) - Ac, Bc)) for w in band]).max(axis=0)
-        for i, j in zip(*np.nonzero(Go >= floor * Go.max())):
+        for i, j in zip(*np.nonzero(Go >= floor * Go.max()), strict=True):
             rows.append(dict(omega=float(wk), output=outs[i], input=ins[j], open_peak=float(Go[i, j]),
                              closed_peak=float(Gc[i, j]), reduction_db=float(20 * np.log10(Go[i, j] / Gc[i, j]))))
     return rows
 
 
-def best_achievable_reduction(plant, omega_peaks=None, band=0.03, n=301) -> list:
+def best_achievable_reduction(plant: Any, omega_peaks: Any = None, band: float = 0.03, n: int = 301) -> list:
     r"""Upper bound on the peak reduction any linear controller on ``plant.controls`` can reach.
 
     Whatever the controller (feedback of any measurement, dynamic, even non-causal with full
@@ -101,34 +101,28 @@ def best_achievable_reduction(plant, omega_peaks=None, band=0.03, n=301) -> list
     return rows
 
 
-def harmonic_loads_case(case: int) -> HarmonicLoads:
-    """Eq. (29) loads with the ω set of paper load case ``case`` (1 … 7)."""
-    if case not in SEVEN_CASES:
-        raise InputError("case", f"must be 1 … 7, got {case}")
-    return paper_loads(SEVEN_CASES[case])
-
-
-def load_signal(loads: HarmonicLoads, names, t) -> np.ndarray:
-    """Input array (len(names) × len(t)) of the loads."""
+def load_signal(loads: Any, names: Sequence[str], t: np.ndarray) -> np.ndarray:
+    """Input array (len(names) × len(t)) of the loads (N) on the named inputs; phases are taken as zero
+    (the loads of eq. 29 are sines)."""
     t = np.asarray(t, dtype=float)
-    U = np.zeros((len(names), t.size))
-    for i, n in enumerate(names):
-        U[i] += loads.constant.get(n, 0.0)
-    for n, a, w in loads.sinusoids:
-        U[list(names).index(n)] += a * np.sin(w * t)
+    terms = load_terms(loads, names)
+    U = np.repeat(terms.constant[:, None], t.size, axis=1)
+    for k, a, w in terms.sinusoids:
+        U[k] += a * np.sin(w * t)
     return U
 
 
-def time_responses(plant_open, plant, controller, t_end=2.0, dt=5e-4, cases=range(1, 8)) -> list:
-    """For each load case: peak and RMS of every performance output, open vs closed loop, and the
-    actuator-force peaks (``control.forced_response`` from rest)."""
+def time_responses(plant_open: Any, plant: Any, controller: control.StateSpace, cases: dict,
+                   t_end: float = 2.0, dt: float = 5e-4) -> list:
+    """For each load case ``{name: loads}``: peak and RMS of every performance output, open vs
+    closed loop, and the actuator-force peaks (N) (``control.forced_response`` from rest)."""
     t = np.arange(0.0, t_end + dt / 2, dt)
     cl = closed_loop(plant, controller)
     ol = plant_open.sys[list(plant.performance), list(plant.disturbances)]
     nz = len(plant.performance)
     rows = []
-    for case in cases:
-        U = load_signal(harmonic_loads_case(case), plant.disturbances, t)
+    for case, loads in cases.items():
+        U = load_signal(loads, plant.disturbances, t)
         yo = np.atleast_2d(control.forced_response(ol, t, U).outputs)
         yc = np.atleast_2d(control.forced_response(cl, t, U).outputs)
         po, pc = np.max(np.abs(yo), axis=1), np.max(np.abs(yc[:nz]), axis=1)
@@ -142,7 +136,7 @@ def time_responses(plant_open, plant, controller, t_end=2.0, dt=5e-4, cases=rang
     return rows
 
 
-def modal_participation(plant, measurements=None) -> list:
+def modal_participation(plant: Any) -> list:
     r"""Modal controllability of the open loop from the actuators: for each mode ``k`` (ω_k, 1/s)
     the norm ``‖φ_kᵀ b‖`` of its modal input from the controls (mass-normalised shapes; units
     1/(kg^½)) relative to the largest over modes, and the PBH rank test ``rank [λI − A, B_u]``."""
@@ -178,7 +172,8 @@ class CosimResult:
         return dict(steps=int(self.t.size), max_rel_error=self.max_rel_error)
 
 
-def discrete_reference(plant_sys, controller, h, D, n_steps):
+def discrete_reference(plant_sys: control.StateSpace, controller: control.StateSpace, h: float, D: np.ndarray,
+                       n_steps: int) -> np.ndarray:
     r"""The FMU master loop's exact counterpart (sample-and-hold exchange every ``h`` s).
 
     Plant (inputs: disturbances then controls; outputs beginning with the controller's inputs,
@@ -209,7 +204,8 @@ def discrete_reference(plant_sys, controller, h, D, n_steps):
     return np.array(out)
 
 
-def sampled_loop(plant_sys, controller, loads: HarmonicLoads, h, t_end):
+def sampled_loop(plant_sys: control.StateSpace, controller: control.StateSpace, loads: Any, h: float,
+                 t_end: float) -> tuple[np.ndarray, np.ndarray]:
     """:func:`discrete_reference` under ``loads`` sampled at ``t_k = k h``: returns ``(t, rows)``."""
     n = int(round(t_end / h))
     t = np.arange(n) * h
@@ -217,7 +213,8 @@ def sampled_loop(plant_sys, controller, loads: HarmonicLoads, h, t_end):
     return t, discrete_reference(plant_sys, controller, h, load_signal(loads, din, t), n)
 
 
-def cosimulate(plant_fmu, controller_fmu, plant_sys, controller, loads: HarmonicLoads, h=1e-3, t_end=0.5):
+def cosimulate(plant_fmu: Any, controller_fmu: Any, plant_sys: control.StateSpace, controller: control.StateSpace,
+               loads: Any, h: float = 1e-3, t_end: float = 0.5) -> CosimResult:
     """Master loop over two ``fmpy.fmi2.FMU2Slave`` objects exchanging signals each step.
 
     At each ``t_k``: read the plant outputs ``y``, set them on the controller, read its outputs

@@ -5,14 +5,20 @@ import control
 import numpy as np
 import pytest
 
-from controllers import Plant, closed_loop, design, min_damping_ratio, plant
+from controllers import Plant, closed_loop, design, min_damping_ratio, placement_controller, plant
 from controllers.closedloop import closed_loop_matrices, split
-from controllers.design import _Param, collocated_measurements, peak_force_bound, paper_loads, placement_controller
-from controllers.verify import peak_reductions, time_responses
+from controllers.decentralised import DecentralisedParam
+from controllers.design import collocated_measurements
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
+# the paper's data (eq. 27 point loads, eq. 29 loads) come from the presets, as the CLI passes them
+from vibmodel.loads import eq29_loads
+from vibmodel.statespace import paper_point_loads
+
+F123 = paper_point_loads(0.2)
+LOADS = eq29_loads(0.2)
 
 
 def sdof_plant(m=2.0, k1=1.0e4, k2=4.4e3):
@@ -35,15 +41,14 @@ def test_preumont_closed_form_single_mode():
     Structures* (IFF, §7.x): ζ_max = (Ω − ω)/(2ω) at k2/g = Ω√(Ω/ω)."""
     m, k1, k2 = 2.0, 1.0e4, 4.4e3
     w, W = np.sqrt(k1 / m), np.sqrt((k1 + k2) / m)
-    from controllers import HarmonicLoads
-    d = design(sdof_plant(m, k1, k2), "decentralised", "min-damping", loads=HarmonicLoads({}, (("d", 1.0, 50.0),)))
+    d = design(sdof_plant(m, k1, k2), "decentralised", "min-damping")
     assert d.min_damping_ratio == pytest.approx((W - w) / (2 * w), rel=1e-5)
     assert d.gains["g"][0] == pytest.approx(k2 / (W * np.sqrt(W / w)), rel=1e-3)
 
 
 @pytest.fixture(scope="module")
 def p4():
-    return plant(paper_platform(**CASE_IV).model(), sensors=("joint_rate",), damping=0.005)
+    return plant(paper_platform(**CASE_IV).model(), sensors=("joint_rate",), disturbances=F123, damping=0.005)
 
 
 @pytest.fixture(scope="module")
@@ -55,12 +60,12 @@ def test_decentralised_beats_dense_scan(p4, dec):
     meas = collocated_measurements(p4)
     P = split(p4, meas)
     ev = np.linalg.eigvals(P["A"])
-    par = _Param("decentralised", p4, meas, None, 80.0, (1e-4, 1e4))
+    par = DecentralisedParam(p4, len(meas), 80.0)
     g_ref = np.array(dec.gains["g"])  # scan around in absolute gains over 4 decades each
     grid = np.logspace(-1.5, 3.5, 19)
     best = 0.0
     for gs in itertools.product(grid, repeat=3):
-        best = max(best, min_damping_ratio(closed_loop_matrices(P, *par.decentralised(np.array(gs)))[0]))
+        best = max(best, min_damping_ratio(closed_loop_matrices(P, *par.controller(np.array(gs)))[0]))
     assert dec.min_damping_ratio >= best
     assert dec.status.startswith("Solve_Succeeded") or dec.status.startswith("Solved_To_Acceptable")
 
@@ -83,7 +88,8 @@ def test_decentralised_limit_is_structural(p4, dec):
 
 
 def test_robust_over_shell_mass(p4):
-    ps = [plant(paper_platform(**CASE_IV, m=mm).model(), sensors=("joint_rate",), damping=0.005) for mm in (5.0, 20.0)]
+    ps = [plant(paper_platform(**CASE_IV, m=mm).model(), sensors=("joint_rate",), disturbances=F123, damping=0.005)
+          for mm in (5.0, 20.0)]
     d = design(p4, "decentralised", "min-damping", robust=ps)
     for p in [p4] + ps:
         A = np.asarray(closed_loop(p, d.controller).A)
@@ -92,14 +98,14 @@ def test_robust_over_shell_mass(p4):
 
 
 def test_force_limit_respected_and_checked_by_simulation(p4):
-    d0 = design(p4, "decentralised", "min-damping")
+    d0 = design(p4, "decentralised", "min-damping", loads=LOADS)
     lim = 0.5 * max(d0.peak_force)
-    d = design(p4, "decentralised", "min-damping", max_force=lim)
+    d = design(p4, "decentralised", "min-damping", max_force=lim, loads=LOADS)
     assert max(d.peak_force) <= lim * (1 + 1e-6)
     # steady-state peak from a long simulation stays below the harmonic-amplitude bound
     t = np.arange(0, 6.0, 2e-4)
     from controllers.verify import load_signal
-    U = load_signal(paper_loads(), p4.disturbances, t)
+    U = load_signal(LOADS, p4.disturbances, t)
     cl = closed_loop(p4, d.controller)
     y = control.forced_response(cl, t, U).outputs
     f = y[len(p4.performance):len(p4.performance) + 3, t > 4.0]
@@ -108,7 +114,7 @@ def test_force_limit_respected_and_checked_by_simulation(p4):
 
 def test_infeasible_force_limit_clear_message(p4):
     with pytest.raises(InputError) as e:
-        design(p4, "decentralised", "h2", min_damping=0.01, max_force=1e-6)
+        design(p4, "decentralised", "h2", min_damping=0.01, max_force=1e-6, loads=LOADS)
     assert e.value.path == "max_force" and "N" in str(e.value) and "EXIT" not in str(e.value)
 
 

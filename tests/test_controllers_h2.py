@@ -6,23 +6,30 @@ import control
 import numpy as np
 import pytest
 
-from controllers import closed_loop, h2_design, lqr_gain, paper_performance_points, plant
+from controllers import closed_loop, h2_design, lqr_gain, plant
 from controllers.closedloop import split
 from controllers.h2 import platform_measurements
-from controllers.verify import (best_achievable_reduction, cosimulate, harmonic_loads_case, load_signal,
+from controllers.verify import (best_achievable_reduction, cosimulate, load_signal,
                                 pair_peak_reductions, peak_reductions, sampled_loop, sigma_max)
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
-PTS = paper_performance_points(0.2)
+# the paper's data (eq. 27 point loads at A1..A3, eq. 29 loads, output points) come from the presets
+from vibmodel.loads import eq29_loads  # noqa: E402
+from vibmodel.presets.paper import paper_points  # noqa: E402
+from vibmodel.statespace import PointOutput, paper_point_loads  # noqa: E402
+
+PTS = tuple(PointOutput(f"A{i + 1}", tuple(A)) for i, (A, _, _) in enumerate(paper_points(0.2)))
+F123 = paper_point_loads(0.2)
+LOADS = eq29_loads(0.2)
 SENS = ("platform_point", "platform_point_rate")
 MASSES = (5.0, 10.0, 20.0)
 
 
 def mk(m=10.0, sensors=SENS, points=PTS):
     return plant(paper_platform(**CASE_IV, m=m).model(), sensors=sensors, performance=("points",),
-                 points=points, damping=0.005)
+                 points=points, damping=0.005, disturbances=F123)
 
 
 @pytest.fixture(scope="module")
@@ -161,7 +168,7 @@ def test_fmu_cosimulation_matches_python_control(cli_run, plants, K, tmp_path):
     p = plants[10.0]
     psys = p.sys[list(K.input_labels) + list(p.performance), list(p.disturbances) + list(p.controls)]
     fmu.export(psys, tmp_path / "plant.fmu", fmi_version=2, model_name="plant")
-    loads = harmonic_loads_case(1)
+    loads = LOADS
     r = cosimulate(tmp_path / "plant.fmu", cli_run / "controller.fmu", psys, K, loads, h=1e-4, t_end=0.1)
     assert r.max_rel_error < 1e-9
     assert np.max(np.abs(r.reference_outputs)) > 0
@@ -184,7 +191,7 @@ def test_fmu_cosimulation_matches_python_control(cli_run, plants, K, tmp_path):
 def test_infeasible_and_bad_inputs_clear_message(plants):
     p = plants[10.0]
     with pytest.raises(InputError) as e:
-        h2_design(p, max_force=1e-3, max_iter=20)
+        h2_design(p, max_force=1e-3, loads=LOADS, max_iter=20)
     assert e.value.path == "max_force" and "1e-03 N" not in str(e.value) and "EXIT" not in str(e.value)
     assert "0.001 N" in str(e.value)
     with pytest.raises(InputError, match="min_damping"):
@@ -208,7 +215,7 @@ def test_must_show_with_02_percent_reference():
     """With 0.2 % structural reference damping the bound allows 20 dB everywhere, and the robust
     design reaches it: ζ ≥ 0.10 and every resonance peak ≥ 20 dB lower for 5, 10 and 20 kg."""
     ps = {m: plant(paper_platform(**CASE_IV, m=m).model(), sensors=SENS, performance=("points",),
-                   points=PTS, damping=0.002) for m in MASSES}
+                   points=PTS, damping=0.002, disturbances=F123) for m in MASSES}
     d = h2_design(ps[10.0], robust=[ps[5.0], ps[20.0]], min_damping=0.10, peak_reduction_db=20.0)
     for m, p in ps.items():
         cl = closed_loop(p, d.controller)
@@ -224,14 +231,13 @@ def test_force_limit_respected_and_checked_by_simulation(plants):
     """A force-limited design keeps every actuator's steady-state harmonic bound below the limit,
     and a long python-control simulation under the paper's loads stays below that bound."""
     p = plants[10.0]
-    free = h2_design(p, min_damping=0.10, max_iter=40)
+    free = h2_design(p, min_damping=0.10, loads=LOADS, max_iter=40)
     lim = 0.8 * max(free.peak_force)
-    d = h2_design(p, min_damping=0.10, max_force=lim, max_iter=60)
+    d = h2_design(p, min_damping=0.10, max_force=lim, loads=LOADS, max_iter=60)
     assert max(d.peak_force) <= lim * (1 + 1e-9) and d.min_damping_ratio >= 0.10 - 1e-6
-    from controllers.design import paper_loads
     t = np.arange(0.0, 4.0, 2e-4)
     cl = closed_loop(p, d.controller)
-    y = control.forced_response(cl, t, load_signal(paper_loads(), p.disturbances, t)).outputs
+    y = control.forced_response(cl, t, load_signal(LOADS, p.disturbances, t)).outputs
     iu = [list(cl.output_labels).index(u) for u in p.controls]
     f = np.max(np.abs(y[iu][:, t > 3.0]), axis=1)
     assert np.all(f <= np.array(d.peak_force) * (1 + 1e-3))

@@ -3,7 +3,8 @@ import numpy as np
 import pytest
 
 from controllers import JointActuator, PointActuator, closed_loop, plant, prismatic_actuators
-from controllers.design import _Param, collocated_measurements
+from controllers.decentralised import DecentralisedParam
+from controllers.design import collocated_measurements
 from controllers.plant import locked_stiffness
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
@@ -81,9 +82,9 @@ def test_velocity_feedback_equals_joint_dampers(model):
     p = plant(model, sensors=("joint_rate",))
     meas = collocated_measurements(p)
     g = np.array([50.0, 700.0, 3.0])
-    par = _Param("decentralised", p, meas, None, 80.0, (1e-4, 1e4))
+    par = DecentralisedParam(p, len(meas), 80.0)
     import control
-    Ac, Bc, Cc, Dc = par.decentralised(g)
+    Ac, Bc, Cc, Dc = par.controller(g)
     K = control.ss(Ac, Bc, Cc, Dc, inputs=meas, outputs=list(p.controls))
     cl = closed_loop(p, K)
     acts = [JointActuator(a.chain, a.joint, 0, 0.0, float(gi)) for a, gi in zip(p.actuators, g)]

@@ -16,13 +16,17 @@ from controllers.closedloop import split
 from vibmodel import paper_platform
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
+# the paper's data (eq. 27 point loads, eq. 29 loads) come from the presets, as the CLI passes them
+from vibmodel.statespace import paper_point_loads
+
+F123 = paper_point_loads(0.2)
 ZMIN = 0.005          # damping ratio kept by the H2 designs
 BOUNDS = (1e-3, 1e2)  # decentralised H2: gains within [1e-3, 1e2]·H_ii/ω_ref (H2 falls as B1 locks)
 
 
 @pytest.fixture(scope="module")
 def p4():
-    return plant(paper_platform(**CASE_IV).model(), sensors=("joint_rate",), damping=0.005)
+    return plant(paper_platform(**CASE_IV).model(), sensors=("joint_rate",), disturbances=F123, damping=0.005)
 
 
 @pytest.fixture(scope="module")
@@ -112,19 +116,21 @@ def test_static_min_damping(p4, P, dec, static_md):
 def test_decentralised_h2_beats_dense_scan(p4, P, dec_h2):
     """Decentralised joint dampers, H2: verified H2 (scipy Lyapunov and control.norm) and not worse
     than a dense scan of the three gains (every scanned point with damping ≥ ZMIN)."""
-    from controllers.design import _Param, closed_loop_matrices, collocated_measurements
+    from controllers.closedloop import closed_loop_matrices
+    from controllers.decentralised import DecentralisedParam
+    from controllers.design import collocated_measurements
     d = dec_h2
     cl = loop(p4, d.controller)
     assert zeta_min(cl) >= ZMIN - 1e-9
     h = h2_lyap(cl)
     assert h == pytest.approx(d.h2[0], rel=1e-6)
     assert control.norm(cl, 2) == pytest.approx(h, rel=1e-6)
-    par = _Param("decentralised", p4, collocated_measurements(p4), None, 80.0, BOUNDS)
+    par = DecentralisedParam(p4, len(collocated_measurements(p4)), 80.0)
     ev0 = np.abs(np.linalg.eigvals(P["A"]))
     g_ref = np.diag(p4.actuator_stiffness) / np.exp(np.mean(np.log(ev0)))      # H_ii/ω_ref, as in design
     best = np.inf
     for e in itertools.product(np.linspace(np.log10(BOUNDS[0]), np.log10(BOUNDS[1]), 16), repeat=3):
-        Acl, Bcl, Czcl, *_ = closed_loop_matrices(P, *par.decentralised(g_ref * 10 ** np.array(e)))
+        Acl, Bcl, Czcl, *_ = closed_loop_matrices(P, *par.controller(g_ref * 10 ** np.array(e)))
         ev = np.linalg.eigvals(Acl)
         if np.min(-ev.real / np.abs(ev)) < ZMIN:
             continue
