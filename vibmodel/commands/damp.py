@@ -1,18 +1,22 @@
-"""``vibmodel damp FILE [--actuators joints|points] [--objective h2|min-damping] [--max-force N] -o DIR [--json]``.
+"""``vibmodel damp``: design an active-damping controller (CasADi/IPOPT), verify it, write its report.
 
-Default design (``--objective h2``): robust H2 static feedback on the displacement and velocity of
-the platform points ``A1 A2 A3`` (:func:`controllers.h2_design`), every closed-loop mode ≥ 10 %
+Default design: robust H2 static feedback on the displacement and velocity of the three platform
+points where the loads act (``A1 A2 A3`` for the paper's platform), every closed-loop mode ≥ 10 %
 damping and every resonance peak lowered by ``--peak-reduction-db`` (default 18 dB) for the shell
-mass scaled by 0.5, 1 and 2 (5–20 kg for the paper's 10 kg). ``--objective min-damping``: the
-decentralised collocated joint-rate feedback (:func:`controllers.design`).
+mass scaled by 0.5, 1 and 2 (5–20 kg for the paper's 10 kg). ``--structure``, ``--sensors`` and
+``--order`` choose the other designs of :func:`controllers.design` (collocated rate sensors).
 """
 from __future__ import annotations
 
-import base64
+import argparse
 import dataclasses
 import io
 import json
+import math
+import os
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,98 +26,211 @@ from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 #: mass factors of the robust set (shell mass × 0.5, 1, 2)
 MASS_FACTORS = (0.5, 1.0, 2.0)
 STRUCTURAL_DAMPING = 0.005
+STRUCTURES = ("static", "decentralised", "dynamic")
+OBJECTIVES = ("h2", "min-damping")
+SENSORS = ("platform-points", "rates")
 
 
-def load_platform(spec: str):
+@dataclasses.dataclass(frozen=True)
+class DampOptions:
+    """What ``vibmodel damp`` designs (defaults = the CLI's).
+
+    Attributes
+    ----------
+    actuators : str
+        ``"joints"`` (a force in every prismatic joint) or ``"points"`` (vertical and tangential
+        forces at the three load points).
+    structure, objective : str
+        See :data:`STRUCTURES`, :data:`OBJECTIVES`.
+    sensors : str or None
+        ``"platform-points"`` (displacement and velocity of the three load points) or ``"rates"``
+        (collocated joint / point rates); None: platform points for the static H2 design, rates otherwise.
+    order : int or None
+        Order of a dynamic controller (default: number of actuators).
+    max_force : float or None
+        Actuator force limit (N) under the paper's loads (eq. 29).
+    structural_damping : float
+        Modal damping ratio of the open loop.
+    peak_reduction_db : float
+        Required reduction of every resonance peak, dB (static H2 design).
+    min_damping : float
+        Damping ratio every closed-loop mode keeps (H2 designs).
+    """
+
+    actuators: str = "joints"
+    structure: str = "static"
+    objective: str = "h2"
+    sensors: str | None = None
+    order: int | None = None
+    max_force: float | None = None
+    structural_damping: float = STRUCTURAL_DAMPING
+    peak_reduction_db: float = 18.0
+    min_damping: float = 0.10
+
+    def resolved_sensors(self) -> str:
+        """The sensors actually used (see :attr:`sensors`)."""
+        if self.sensors is not None:
+            return self.sensors
+        return "platform-points" if (self.structure, self.objective) == ("static", "h2") else "rates"
+
+    def validated(self) -> DampOptions:
+        """Self, or InputError naming the option (checked before any long computation)."""
+        _choice("--actuators", self.actuators, ("joints", "points"))
+        _choice("--structure", self.structure, STRUCTURES)
+        _choice("--objective", self.objective, OBJECTIVES)
+        if self.sensors is not None:
+            _choice("--sensors", self.sensors, SENSORS)
+        if self.resolved_sensors() == "platform-points" and (self.structure, self.objective) != ("static", "h2"):
+            raise InputError("--sensors", f"platform-points feed the static H2 design only, got --structure "
+                             f"{self.structure} --objective {self.objective}; use --sensors rates")
+        if self.order is not None and (self.structure != "dynamic" or self.order < 1):
+            raise InputError("--order", f"is an integer >= 1 for --structure dynamic, got {self.order} "
+                             f"with --structure {self.structure}")
+        _number("--max-force", self.max_force, 0.0, math.inf, optional=True, open_low=True, open_high=True)
+        _number("--structural-damping", self.structural_damping, 0.0, 1.0, open_high=True)
+        _number("--peak-reduction-db", self.peak_reduction_db, 0.0, 200.0)
+        _number("--min-damping", self.min_damping, 0.0, 0.9, open_high=True)
+        return self
+
+
+def _choice(field: str, value: Any, allowed: tuple) -> None:
+    if value not in allowed:
+        raise InputError(field, f"must be one of {', '.join(allowed)}, got {value!r}")
+
+
+def _number(field: str, value: Any, lo: float, hi: float, optional: bool = False, open_low: bool = False,
+            open_high: bool = False) -> None:
+    if value is None and optional:
+        return
+    ok = isinstance(value, (int, float)) and math.isfinite(value) and \
+        (value > lo if open_low else value >= lo) and (value < hi if open_high else value <= hi)
+    if not ok:
+        lo_s, hi_s = ("(" if open_low else "[") + f"{lo:g}", f"{hi:g}" + (")" if open_high else "]")
+        raise InputError(field, f"must be a finite number in {lo_s}, {hi_s}, got {value!r}")
+
+
+def preflight_folder(path: Path) -> Path:
+    """Check, before the design, that ``path`` is (or can be created as) a writable folder."""
+    p = Path(os.path.abspath(path))
+    if p.exists() and not p.is_dir():
+        raise InputError("--output", f"is not a folder: {str(path)[:80]}")
+    anc = p
+    while not anc.exists() and anc != anc.parent:
+        anc = anc.parent
+    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
+        raise InputError("--output", f"cannot create or write the folder {str(path)[:80]} "
+                         f"({str(anc)[:80]} is not a writable folder)")
+    return p
+
+
+def load_platform(spec: str) -> Any:
     """A platform file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
     from .core import load_platform as _load
     return _load(spec)
 
 
-def scaled_mass(platform, factor: float):
+def scaled_mass(platform: Any, factor: float) -> Any:
     """The platform with its body's mass and inertia multiplied by ``factor``."""
     b = platform.body
-    body = dataclasses.replace(b, mass=b.mass * factor, inertia=tuple(np.asarray(b.inertia, dtype=float) * factor)
-                               if not np.isscalar(b.inertia) else b.inertia * factor)
-    return dataclasses.replace(platform, body=body)
+    inertia: Any = tuple(np.asarray(b.inertia, dtype=float) * factor) if not np.isscalar(b.inertia) else \
+        float(np.asarray(b.inertia, dtype=float)) * factor
+    return dataclasses.replace(platform, body=dataclasses.replace(b, mass=b.mass * factor, inertia=inertia))
 
 
-def _npz(**arrays) -> bytes:
+# --------------------------------------------------------------- the paper's sites on any platform
+def load_points(platform: Any) -> list[np.ndarray]:
+    """The platform points (m) of the paper's loads F1 F2 F3 (eq. 27): each of the first three chains' body point."""
+    if len(platform.chains) < 3:
+        raise InputError("file", f"the damping design needs at least 3 chains, the platform has {len(platform.chains)}")
+    return [np.asarray(c.bars[0].start, dtype=float) for c in platform.chains[:3]]
+
+
+def point_actuators(points: list[np.ndarray]) -> tuple:
+    """At each load point one vertical (Z) and one tangential (horizontal, ⟂ OA_i) force: six
+    forces spanning every wrench."""
+    from controllers import PointActuator
+    acts = []
+    for i, A in enumerate(points):
+        t = np.cross([0.0, 0.0, 1.0], A)
+        acts.append(PointActuator(f"P{i + 1}Z", tuple(A), (0.0, 0.0, 1.0)))
+        acts.append(PointActuator(f"P{i + 1}T", tuple(A), tuple(t / np.linalg.norm(t))))
+    return tuple(acts)
+
+
+def paper_signals(platform: Any) -> tuple[tuple, tuple, Any]:
+    """``(point loads F1 F2 F3, output points A1 A2 A3, eq. 29 loads)`` at the platform's load points."""
+    from ..loads import PAPER_F0, PAPER_OMEGA, InputLoad, Loads, Sinusoid
+    from ..statespace import PointLoad, PointOutput
+    pts = load_points(platform)
+    axes = np.eye(3)
+    forces = tuple(PointLoad(f"F{i + 1}", tuple(A), tuple(axes[i])) for i, A in enumerate(pts))
+    outputs = tuple(PointOutput(f"A{i + 1}", tuple(A)) for i, A in enumerate(pts))
+    F0, w = PAPER_F0, PAPER_OMEGA
+    loads = Loads((InputLoad("F1", 0.0, (Sinusoid(F0[0], w[0]),)), InputLoad("F2", F0[1], (Sinusoid(F0[1], w[1]),)),
+                   InputLoad("F3", F0[2], (Sinusoid(F0[2], w[2]), Sinusoid(F0[2], w[3])))),
+                  name="eq. 29", point_loads=forces)
+    return forces, outputs, loads
+
+
+# ------------------------------------------------------------------------------------ design
+def design_plants(platform: Any, opts: DampOptions) -> tuple[list, Any]:
+    """The plants of the robust set (shell mass × :data:`MASS_FACTORS`) and the loads."""
+    from controllers import plant
+    forces, outputs, loads = paper_signals(platform)
+    acts = "joints" if opts.actuators == "joints" else point_actuators(load_points(platform))
+    if opts.resolved_sensors() == "platform-points":
+        sensors: tuple = ("platform_point", "platform_point_rate")
+    else:
+        sensors = ("joint_rate",) if opts.actuators == "joints" else ("point_rate",)
+    kw: dict[str, Any] = dict(actuators=acts, sensors=sensors, disturbances=forces, performance=("points",), points=outputs,
+              damping=opts.structural_damping)
+    return [plant(scaled_mass(platform, f).model(), **kw) for f in MASS_FACTORS], loads
+
+
+def run_design(plants: list, loads: Any, opts: DampOptions) -> Any:
+    """The controller of ``opts`` for the nominal plant, robust over the others."""
+    from controllers import design, h2_design
+    i = MASS_FACTORS.index(1.0)
+    p, robust = plants[i], [q for k, q in enumerate(plants) if k != i]
+    if opts.resolved_sensors() == "platform-points":
+        return h2_design(p, robust=robust, min_damping=opts.min_damping, max_force=opts.max_force, loads=loads,
+                         peak_reduction_db=opts.peak_reduction_db)
+    return design(p, opts.structure, opts.objective, order=opts.order, max_force=opts.max_force, loads=loads,
+                  robust=robust, min_damping=opts.min_damping if opts.objective == "h2" else 0.02)
+
+
+def _npz(**arrays: Any) -> bytes:
     buf = io.BytesIO()
     np.savez(buf, **arrays)
     return buf.getvalue()
 
 
-def bode_png(ol, cl, peaks) -> bytes:
-    """PNG of σ_max(disturbance → platform motion), open vs closed loop, resonances marked."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    from controllers.verify import sigma_max
-    w0 = min(r["omega"] for r in peaks)
-    w1 = max(r["omega"] for r in peaks)
-    om = np.unique(np.concatenate([np.logspace(np.log10(w0 / 3), np.log10(3 * w1), 1500)] +
-                                  [np.linspace(0.97 * r["omega"], 1.03 * r["omega"], 61) for r in peaks]))
-    fig, ax = plt.subplots(figsize=(7, 4))
-    ax.loglog(om, sigma_max(ol, om), label="open loop")
-    ax.loglog(om, sigma_max(cl, om), label="closed loop")
-    for r in peaks:
-        ax.axvline(r["omega"], color="0.8", lw=0.6, zorder=0)
-    ax.set_xlabel("ω (1/s)")
-    ax.set_ylabel("σ_max, platform point motion per N (m/N)")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend()
-    buf = io.BytesIO()
-    fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=110)
-    plt.close(fig)
-    return buf.getvalue()
+def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
+    """The controller as an FMI 2 FMU, every variable with its unit and a description."""
+    import fmu
+    units, desc = {}, {}
+    for y in K.input_labels:
+        units[y] = plant.units.get(y, "")
+        desc[y] = f"measurement {y} ({units[y]}): input of the controller"
+    for u in K.output_labels:
+        units[u] = plant.units.get(u, "N")
+        desc[u] = f"actuator force {u} ({units[u]}; > 0 extends its joint / pushes along its direction)"
+    for s in K.state_labels:
+        units[s] = ""
+        desc[s] = "controller state"
+    gains = "; ".join(f"{u} = " + " + ".join(f"{v:.6g}*{y}" for v, y in zip(row, K.input_labels, strict=True) if v)
+                      for u, row in zip(K.output_labels, np.asarray(K.D).reshape(K.noutputs, K.ninputs),
+                                        strict=True)) if not K.nstates else "see controller.npz"
+    fmu.export(K, path, fmi_version=2, model_name="controller", units=units, descriptions=desc,
+               description=f"vibmodel active damping controller ({d.structure}, {d.objective}); u = D y: {gains}"[:4000])
 
 
-def run_damp(platform, out: Path, actuators="joints", objective="h2", max_force=None,
-             structural_damping=STRUCTURAL_DAMPING, peak_reduction_db=18.0, min_damping=0.10) -> dict:
-    """Design, verify and write the outputs; returns the JSON summary."""
-    import control
-    from controllers import closed_loop, design, h2_design, paper_performance_points, plant
-    from controllers.verify import best_achievable_reduction, damping_table, peak_reductions
-    out = Path(out)
-    if actuators not in ("joints", "points"):
-        raise InputError("actuators", f"must be 'joints' or 'points', got {actuators!r}")
-    if objective not in ("h2", "min-damping"):
-        raise InputError("objective", f"must be 'h2' or 'min-damping', got {objective!r}")
-    model = platform.model()
-    pts = paper_performance_points(2 * float(platform.chains[0].joints[0].at[0]) if platform.chains else 0.2)
-    kw = dict(actuators=actuators, performance=("points",), points=pts, damping=structural_damping)
-    if objective == "h2":
-        kw["sensors"] = ("platform_point", "platform_point_rate")
-        plants = [plant(scaled_mass(platform, f).model() if f != 1.0 else model, **kw) for f in MASS_FACTORS]
-        p = plants[MASS_FACTORS.index(1.0)]
-        robust = [q for q, f in zip(plants, MASS_FACTORS) if f != 1.0]
-        d = h2_design(p, robust=robust, min_damping=min_damping, max_force=max_force,
-                      peak_reduction_db=peak_reduction_db)
-    else:
-        kw["sensors"] = ("joint_rate",) if actuators == "joints" else ("point_rate",)
-        plants = [plant(scaled_mass(platform, f).model() if f != 1.0 else model, **kw) for f in MASS_FACTORS]
-        p = plants[MASS_FACTORS.index(1.0)]
-        robust = [q for q, f in zip(plants, MASS_FACTORS) if f != 1.0]
-        d = design(p, "decentralised", "min-damping", max_force=max_force, robust=robust)
-    cl = closed_loop(p, d.controller)
-    ol = p.sys[list(p.performance), list(p.disturbances)]
-    clz = cl[list(p.performance), list(p.disturbances)]
-    omegas = model.modes().eigenpulsations
-    peaks = peak_reductions(ol, clz, omegas)
-    bound = best_achievable_reduction(p, omegas)
-    table = damping_table(cl)
-    robust_rows = []
-    for q, f in zip(plants, MASS_FACTORS):
-        c = closed_loop(q, d.controller)
-        pr = peak_reductions(q.sys[list(q.performance), list(q.disturbances)], c[list(q.performance), list(q.disturbances)],
-                             q.model.modes().eigenpulsations)
-        wn, z, poles = control.damp(c, doprint=False)
-        robust_rows.append(dict(mass=float(platform.body.mass * f), min_damping_ratio=float(np.min(z)),
-                                max_real_pole=float(np.max(np.real(poles))),
-                                min_peak_reduction_db=float(min(r["reduction_db"] for r in pr))))
+def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) -> None:
+    """controller.npz, closed_loop.npz, controller.fmu, damp_report.html, damp.json (atomic writes)."""
+    from controllers import closed_loop
+    p = plants[MASS_FACTORS.index(1.0)]
     K = d.controller
+    cl = closed_loop(p, K)
     out.mkdir(parents=True, exist_ok=True)
     atomic_write_bytes(out / "controller.npz", _npz(A=np.asarray(K.A).reshape(K.nstates, K.nstates),
                                                     B=np.asarray(K.B).reshape(K.nstates, K.ninputs),
@@ -124,72 +241,95 @@ def run_damp(platform, out: Path, actuators="joints", objective="h2", max_force=
                                                      D=np.asarray(cl.D), inputs=np.array(cl.input_labels),
                                                      outputs=np.array(cl.output_labels),
                                                      states=np.array(cl.state_labels)))
-    import fmu
-    fmu.export(K, out / "controller.fmu", fmi_version=2, model_name="controller",
-               description=f"vibmodel active damping controller ({d.structure}, {d.objective})")
-    png = base64.b64encode(bode_png(ol, clz, peaks)).decode("ascii")
-    rows = "".join(f"<tr><td>{r['wn']:.2f}</td><td>{r['zeta']:.4f}</td></tr>" for r in table)
-    prow = "".join(f"<tr><td>{r['omega']:.2f}</td><td>{r['reduction_db']:.1f}</td><td>{b['bound_db']:.1f}</td></tr>"
-                   for r, b in zip(peaks, bound))
-    rrow = "".join(f"<tr><td>{r['mass']:.2f}</td><td>{r['min_damping_ratio']:.4f}</td>"
-                   f"<td>{r['min_peak_reduction_db']:.1f}</td></tr>" for r in robust_rows)
-    html = ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>vibmodel damp</title></head><body>"
-            f"<section id='damp'><h2>Active damping ({d.structure}, {d.objective}, actuators: {actuators})</h2>"
-            f"<p>Smallest closed-loop damping ratio {d.min_damping_ratio:.4f} (robust set); IPOPT {d.iterations} "
-            f"iterations, design {d.solve_time:.2f} s, status {d.status}. Open-loop reference: "
-            f"{100 * structural_damping:g} % modal structural damping.</p>"
-            f"<img alt='open- vs closed-loop Bode' src='data:image/png;base64,{png}'/>"
-            f"<h3>Closed-loop poles (nominal)</h3><table><tr><th>ω_n (1/s)</th><th>ζ</th></tr>{rows}</table>"
-            "<h3>Resonance peaks of σ_max(F → A-point motion)</h3><table><tr><th>resonance (1/s)</th>"
-            f"<th>reduction (dB)</th><th>bound, any controller (dB)</th></tr>{prow}</table>"
-            "<h3>Robust set</h3><table><tr><th>shell mass (kg)</th><th>min ζ</th><th>min peak reduction (dB)</th>"
-            f"</tr>{rrow}</table></section></body></html>\n")
+    controller_fmu(K, p, out / "controller.fmu", d)
     atomic_write_text(out / "damp_report.html", html)
-    summary = dict(min_damping_ratio=d.min_damping_ratio,
-                   closed_loop_poles=[r["pole"] for r in table],
-                   peak_reduction_db=[r["reduction_db"] for r in peaks],
-                   peak_reduction_bound_db=[b["bound_db"] for b in bound],
-                   resonances=[r["omega"] for r in peaks],
-                   robust=robust_rows, structure=d.structure, objective=d.objective,
-                   iterations=d.iterations, design_time_s=d.solve_time, status=d.status,
-                   peak_force=list(d.peak_force), controller_fmu="controller.fmu",
-                   structural_damping=structural_damping)
-    atomic_write_json(out / "damp.json", summary)
-    return summary
+    atomic_write_json(out / "damp.json", analysis)
 
 
-def register(sub) -> None:
-    p = sub.add_parser("damp", help="design an active-damping controller (CasADi) and verify it")
-    p.add_argument("file", help="platform file, or paper:<case>[:published][:rigid<k>] (case i-iv or 1-7)")
-    p.add_argument("--actuators", choices=("joints", "points"), default="joints")
-    p.add_argument("--objective", choices=("h2", "min-damping"), default="h2")
-    p.add_argument("--max-force", type=float, default=None, help="actuator force limit, N")
+def run_damp(platform: Any, out: Path, opts: DampOptions | None = None) -> dict:
+    """Design, verify and write the outputs into the folder ``out``; returns the JSON summary."""
+    from ..report.damping import analyse, render
+    opts = (opts or DampOptions()).validated()
+    out = preflight_folder(Path(out))
+    plants, loads = design_plants(platform, opts)
+    d = run_design(plants, loads, opts)
+    masses = [platform.body.mass * f for f in MASS_FACTORS]
+    a = analyse(plants, masses, MASS_FACTORS.index(1.0), d, loads)
+    a.update(structure=d.structure, objective=d.objective, sensors=opts.resolved_sensors(), actuators=opts.actuators,
+             order=int(d.controller.nstates), iterations=d.iterations, status=d.status, ipopt_success=d.success,
+             design_time_s=d.solve_time, structural_damping=opts.structural_damping, controller_fmu="controller.fmu")
+    html = render(a, d, plants[MASS_FACTORS.index(1.0)], f"Active damping: {d.structure} {d.objective}, "
+                  f"{opts.actuators} actuators, {opts.resolved_sensors()} sensors", opts.structural_damping)
+    write_outputs(out, plants, d, a, html)
+    return a
+
+
+# ------------------------------------------------------------------------------------ CLI
+EXAMPLE = """example:
+  vibmodel damp paper:iv -o damp_out            # robust H2 static feedback on A1..A3 (the default)
+  vibmodel damp paper:iv --structure dynamic --objective min-damping --order 3 -o damp_dyn
+  vibmodel damp platform.toml --actuators points --max-force 5 -o damp_pts --json"""
+
+
+def register(sub: Any) -> None:
+    """Add the ``damp`` sub-command."""
+    p = sub.add_parser("damp", help="design an active-damping controller (CasADi/IPOPT), verify it, write a report",
+                       description="Design an active-damping controller for the platform (CasADi/IPOPT), verify it "
+                       "(poles, peaks, margins, forces) and write controller.npz/.fmu, closed_loop.npz, "
+                       "damp_report.html and damp.json into the output folder.",
+                       epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("file", help="platform file (TOML), or a preset paper:<case>[:published][:rigid<k>] "
+                   "(case i-iv or 1-7); needs at least 3 chains (the loads F1 F2 F3 act on the first three)")
+    p.add_argument("--actuators", choices=("joints", "points"), default="joints",
+                   help="joints: a force in every prismatic joint of the elastic chains (N); points: a vertical "
+                   "and a tangential force at each load point (6 forces, N) (default: joints)")
+    p.add_argument("--structure", choices=STRUCTURES, default="static",
+                   help="controller structure: static gain u = -K y, decentralised joint dampers, or dynamic "
+                   "of order --order (default: static)")
+    p.add_argument("--objective", choices=OBJECTIVES, default="h2",
+                   help="h2: smallest H2 norm from the loads to the platform motion with every mode damped "
+                   ">= --min-damping; min-damping: largest smallest damping ratio (default: h2)")
+    p.add_argument("--sensors", choices=SENSORS, default=None,
+                   help="platform-points: displacement (m) and velocity (m/s) of the three load points (static "
+                   "H2 only); rates: the collocated joint rates (m/s) or point velocities (m/s) "
+                   "(default: platform-points for static h2, rates otherwise)")
+    p.add_argument("--order", type=int, default=None,
+                   help="number of states of a dynamic controller, >= 1 (default: number of actuators)")
+    p.add_argument("--max-force", type=float, default=None,
+                   help="limit on every actuator's steady-state peak force under the paper's loads (eq. 29), N "
+                   "(default: no limit)")
     p.add_argument("--peak-reduction-db", type=float, default=18.0,
-                   help="required reduction of every resonance peak (h2 design), dB")
+                   help="required reduction of every resonance peak, dB, 0..200 (static h2 design) (default: 18)")
+    p.add_argument("--min-damping", type=float, default=0.10,
+                   help="damping ratio every closed-loop mode keeps in the h2 designs, 0..0.9 (default: 0.10)")
     p.add_argument("--structural-damping", type=float, default=STRUCTURAL_DAMPING,
-                   help="modal structural damping ratio of the plant (open-loop reference), default 0.005")
-    p.add_argument("-o", "--output", required=True, help="output folder")
-    p.add_argument("--json", action="store_true")
+                   help="modal structural damping ratio of the plant (open-loop reference), 0..1 (default: 0.005)")
+    p.add_argument("-o", "--output", required=True, help="output folder (created if missing; must not be a file)")
+    p.add_argument("--json", action="store_true", help="print the JSON summary instead of one line (default: off)")
     p.set_defaults(func=_cmd)
 
 
-def _cmd(args) -> int:
-    out = Path(args.output)
-    if not (0 <= args.structural_damping < 1):
-        raise InputError("--structural-damping", f"must be in [0, 1), got {args.structural_damping}")
-    s = run_damp(load_platform(args.file), out, args.actuators, args.objective, args.max_force,
-                 structural_damping=args.structural_damping, peak_reduction_db=args.peak_reduction_db)
+def _cmd(args: argparse.Namespace) -> int:
+    opts = DampOptions(args.actuators, args.structure, args.objective, args.sensors, args.order, args.max_force,
+                       args.structural_damping, args.peak_reduction_db, args.min_damping).validated()
+    out = preflight_folder(Path(args.output))
+    s = run_damp(load_platform(args.file), out, opts)
     print(json.dumps(s, indent=2) if args.json else
-          f"min damping ratio {s['min_damping_ratio']:.4f}, smallest peak reduction "
-          f"{min(s['peak_reduction_db']):.1f} dB; wrote {out}")
+          f"worst-case min damping ratio {s['worst_case_min_damping_ratio']:.4f} "
+          f"(shell mass {s['worst_case_mass']:g} kg; nominal {s['nominal_min_damping_ratio']:.4f}), smallest peak "
+          f"reduction {min(s['peak_reduction_db']):.1f} dB; IPOPT {s['status']}, {s['iterations']} iterations; "
+          f"wrote {args.output}")
     return 0
 
 
-def step_damping(out: Path, log) -> dict:
+def step_damping(out: Path, log: Callable[[str], None]) -> dict:
     """Demo stage: case (iv), robust H2 design on the B_i joints; outputs in ``out/damping``."""
     from ..presets.paper import paper_platform
     s = run_damp(paper_platform(0.2, (0.03, 0.01, 0.02)), Path(out) / "damping")
-    log(f"damping: case (iv) min closed-loop damping {s['min_damping_ratio']:.4f}, "
-        f"smallest peak reduction {min(s['peak_reduction_db']):.1f} dB")
-    return dict(min_damping_ratio=s["min_damping_ratio"], min_peak_reduction_db=min(s["peak_reduction_db"]),
-                design_time_s=s["design_time_s"], folder="damping")
+    log(f"damping: case (iv) worst-case min closed-loop damping {s['worst_case_min_damping_ratio']:.4f} "
+        f"({s['worst_case_mass']:g} kg), smallest peak reduction {min(s['peak_reduction_db']):.1f} dB, "
+        f"IPOPT {s['status']}")
+    return dict(worst_case_min_damping_ratio=s["worst_case_min_damping_ratio"],
+                nominal_min_damping_ratio=s["nominal_min_damping_ratio"],
+                min_peak_reduction_db=min(s["peak_reduction_db"]), design_time_s=s["design_time_s"],
+                ipopt_status=s["status"], folder="damping")
