@@ -49,7 +49,7 @@ from vibmodel.errors import InputError
 from vibmodel.mechanics.chains import scaling, span_basis
 from vibmodel.mechanics.platform import DELTA_LABELS, Model
 from vibmodel.mechanics.screws import ETA, skew
-from vibmodel.statespace import PointOutput, damping_matrix, input_matrix
+from vibmodel.system import PointOutput, damping_matrix, input_matrix
 
 from .actuators import JointActuator, PointActuator, joint_column, prismatic_actuators
 

@@ -14,8 +14,7 @@ from vibmodel.errors import InputError
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
 # the paper's data (eq. 27 point loads, eq. 29 loads) come from the presets, as the CLI passes them
-from vibmodel.loads import eq29_loads
-from vibmodel.statespace import paper_point_loads
+from vibmodel.presets.paper import eq29_loads, paper_point_loads
 
 F123 = paper_point_loads(0.2)
 LOADS = eq29_loads(0.2)
@@ -59,9 +58,7 @@ def dec(p4):
 def test_decentralised_beats_dense_scan(p4, dec):
     meas = collocated_measurements(p4)
     P = split(p4, meas)
-    ev = np.linalg.eigvals(P["A"])
     par = DecentralisedParam(p4, len(meas), 80.0)
-    g_ref = np.array(dec.gains["g"])  # scan around in absolute gains over 4 decades each
     grid = np.logspace(-1.5, 3.5, 19)
     best = 0.0
     for gs in itertools.product(grid, repeat=3):

@@ -1,6 +1,7 @@
 """Robust H2 static feedback on platform-point sensors (case iv): the issue's must-show, checked
 with python-control / slycot, an any-controller bound, FMU co-simulation and the CLI."""
 import json
+from pathlib import Path
 
 import control
 import numpy as np
@@ -9,18 +10,22 @@ import pytest
 from controllers import closed_loop, h2_design, lqr_gain, plant
 from controllers.closedloop import split
 from controllers.h2 import platform_measurements
-from controllers.verify import (best_achievable_reduction, cosimulate, load_signal,
-                                pair_peak_reductions, peak_reductions, sampled_loop, sigma_max)
+from controllers.verify import (
+    best_achievable_reduction,
+    cosimulate,
+    load_signal,
+    pair_peak_reductions,
+    peak_reductions,
+    sampled_loop,
+    sigma_max,
+)
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
+from vibmodel.presets.paper import eq29_loads, paper_output_points, paper_point_loads
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
 # the paper's data (eq. 27 point loads at A1..A3, eq. 29 loads, output points) come from the presets
-from vibmodel.loads import eq29_loads  # noqa: E402
-from vibmodel.presets.paper import paper_points  # noqa: E402
-from vibmodel.statespace import PointOutput, paper_point_loads  # noqa: E402
-
-PTS = tuple(PointOutput(f"A{i + 1}", tuple(A)) for i, (A, _, _) in enumerate(paper_points(0.2)))
+PTS = paper_output_points(0.2)
 F123 = paper_point_loads(0.2)
 LOADS = eq29_loads(0.2)
 SENS = ("platform_point", "platform_point_rate")
@@ -107,7 +112,7 @@ def test_peaks_and_the_any_controller_bound(plants, K):
         om = p.model.modes().eigenpulsations
         red = peak_reductions(ol, cl, om)
         bnd = best_achievable_reduction(p, om)
-        for r, b in zip(red, bnd):
+        for r, b in zip(red, bnd, strict=True):
             assert r["reduction_db"] >= 18.0, (m, r)
             assert r["reduction_db"] <= b["bound_db"] + 1e-6
             if b["bound_db"] >= 21.0:
@@ -148,15 +153,46 @@ def test_pair_peaks(plants, K):
 
 
 def test_cli_outputs(cli_run, plants, K):
+    """The JSON's headline figures are the worst case over the robust set and the nominal value,
+    each equal to ``control.damp`` of the closed loops rebuilt here; IPOPT reports success."""
     s = json.loads((cli_run / "damp.json").read_text())
-    assert {"min_damping_ratio", "closed_loop_poles", "peak_reduction_db"} <= set(s)
-    assert s["min_damping_ratio"] >= 0.10 - 1e-6 and len(s["peak_reduction_db"]) == 6
+    zs = {m: float(np.min(control.damp(closed_loop(p, K), doprint=False)[1])) for m, p in plants.items()}
+    assert s["worst_case_min_damping_ratio"] == pytest.approx(min(zs.values()), rel=1e-9)
+    assert s["nominal_min_damping_ratio"] == pytest.approx(zs[10.0], rel=1e-9)
+    assert s["worst_case_mass"] == min(zs, key=zs.get)
+    assert "min_damping_ratio" not in s                      # no ambiguous headline
+    assert s["ipopt_success"] is True and s["status"] == "Solve_Succeeded" and 0 < s["iterations"] < 100
+    assert len(s["peak_reduction_db"]) == 6 and {r["mass"] for r in s["robust"]} == set(MASSES)
     z = np.load(cli_run / "closed_loop.npz")
     cl = closed_loop(plants[10.0], K)
     assert np.allclose(z["A"], np.asarray(cl.A)) and list(z["inputs"]) == ["F1", "F2", "F3"]
     html = (cli_run / "damp_report.html").read_text()
-    assert "data:image/png;base64," in html and "<table>" in html and "src='http" not in html
+    assert "<svg class='bode'" in html and "<table>" in html and "src='http" not in html
     assert (cli_run / "controller.fmu").stat().st_size > 0
+
+
+def test_pinned_default_design_is_not_worse(cli_run, plants, K):
+    """Against the default design of commit 468e1cf (gain pinned in tests/reference): the worst
+    damping ratio over 5/10/20 kg is not lower, every plant keeps ζ ≥ 10 %, and the design's own
+    objective — Σ_p H2² of [z; √ρ u] over the set, each relative to the α-LQR start — is lower
+    (H2 norms by ``control.norm``, i.e. slycot, not by the design code)."""
+    ref = json.loads((Path(__file__).parent / "reference" / "damping_468e1cf.json").read_text())
+    K_old = control.ss(np.zeros((0, 0)), np.zeros((0, 18)), np.zeros((3, 0)), np.array(ref["D"]),
+                       inputs=ref["inputs"], outputs=ref["outputs"])
+    rho = 1e-8
+
+    def cost(Kc, p):
+        P = split(p, platform_measurements(p))
+        Kx = -np.asarray(Kc.D) @ P["Cy"]
+        aug = control.ss(P["A"] - P["Bu"] @ Kx, P["Bd"], np.vstack([P["Cz"], np.sqrt(rho) * Kx]), 0)
+        return control.norm(aug, 2) ** 2
+
+    zeta = {m: float(np.min(control.damp(closed_loop(p, K), doprint=False)[1])) for m, p in plants.items()}
+    assert min(zeta.values()) >= min(ref["min_damping_ratio_by_mass"].values()) and min(zeta.values()) >= 0.10
+    for m, p in plants.items():     # the pinned gain still gives its recorded damping (the plants did not move)
+        z_old = float(np.min(control.damp(closed_loop(p, K_old), doprint=False)[1]))
+        assert z_old == pytest.approx(ref["min_damping_ratio_by_mass"][str(m)], rel=1e-9)
+    assert sum(cost(K, p) for p in plants.values()) < sum(cost(K_old, p) for p in plants.values())
 
 
 @pytest.mark.timeout(60)
@@ -242,3 +278,53 @@ def test_force_limit_respected_and_checked_by_simulation(plants):
     f = np.max(np.abs(y[iu][:, t > 3.0]), axis=1)
     assert np.all(f <= np.array(d.peak_force) * (1 + 1e-3))
     assert np.max(f) > 0.5 * lim
+
+
+def test_report_margins_are_true_margins(cli_run, plants, K):
+    """The reported balanced disk margin is a real guarantee: scaling every actuator's loop gain by
+    0.98 × the disk gain margin (and by its inverse) keeps every closed-loop pole stable (numpy
+    eigenvalues of the loop rebuilt by ``control.interconnect``); the input-sensitivity peak equals
+    σ_max((I + L)⁻¹) evaluated with python-control's own frequency response of ``−K G_yu``."""
+    s = json.loads((cli_run / "damp.json").read_text())
+    m = s["margins"]
+    p = plants[10.0]
+    assert 0 < m["disk_margin"] < 2 and m["disk_gain_margin"] > 1
+    for f in (0.98 * m["disk_gain_margin"], 1 / (0.98 * m["disk_gain_margin"])):
+        Kf = control.ss(np.zeros((0, 0)), np.zeros((0, K.ninputs)), np.zeros((K.noutputs, 0)), f * np.asarray(K.D),
+                        inputs=list(K.input_labels), outputs=list(K.output_labels))
+        loop = control.interconnect([p.sys, Kf], inplist=list(p.disturbances), outlist=list(p.performance))
+        assert np.max(np.linalg.eigvals(np.asarray(loop.A)).real) < 0, f
+    G = p.sys[list(K.input_labels), list(p.controls)]
+    L = -np.asarray(K.D) @ np.asarray(G(1j * m["sensitivity_peak_omega"]))
+    sv = np.linalg.svd(np.linalg.inv(np.eye(3) + L), compute_uv=False)[0]
+    assert sv == pytest.approx(m["sensitivity_peak"], rel=1e-9)
+
+
+def test_report_forces_and_page(cli_run, K):
+    """Time-domain force peaks from rest stay below the steady-state harmonic bound (a bound on
+    |Σ harmonics| that a transient can approach but the loads' sum cannot exceed in steady state,
+    here checked with a 5 % allowance for the start-up transient); the page carries the dB axis
+    with units, phase plots, the gains table and embedded JSON, and no NaN in damp.json."""
+    text = (cli_run / "damp.json").read_text()
+    assert "NaN" not in text and "Infinity" not in text
+    s = json.loads(text)
+    assert all(t <= 1.05 * h for t, h in zip(s["peak_force_time_domain"], s["peak_force_harmonic_bound"], strict=True))
+    html = (cli_run / "damp_report.html").read_text()
+    for needle in ("dB re 1 m/N", "(deg)", "(Hz)", "(m/s)", "N per m from displacements", "disk margin", "sensitivity",
+                   "bound, any controller", "id='report-data'"):
+        assert needle in html, needle
+    assert html.count("<svg class='bode'") == 3 + 2          # three channels, the controller from m and m/s sensors
+
+
+def test_controller_fmu_variables_have_units_and_descriptions(cli_run, K):
+    import xml.etree.ElementTree as ET
+    import zipfile
+    md = ET.fromstring(zipfile.ZipFile(cli_run / "controller.fmu").read("modelDescription.xml"))
+    seen = {}
+    for v in md.iter("ScalarVariable"):
+        real = v.find("Real")
+        seen[v.get("name")] = (v.get("description") or "", real.get("unit") if real is not None else None)
+    for y in K.input_labels:
+        assert seen[y][1] == ("m" if "_d" in y else "m/s") and y in seen[y][0]
+    for u in K.output_labels:
+        assert seen[u][1] == "N" and "force" in seen[u][0]

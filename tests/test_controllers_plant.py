@@ -87,7 +87,7 @@ def test_velocity_feedback_equals_joint_dampers(model):
     Ac, Bc, Cc, Dc = par.controller(g)
     K = control.ss(Ac, Bc, Cc, Dc, inputs=meas, outputs=list(p.controls))
     cl = closed_loop(p, K)
-    acts = [JointActuator(a.chain, a.joint, 0, 0.0, float(gi)) for a, gi in zip(p.actuators, g)]
+    acts = [JointActuator(a.chain, a.joint, 0, 0.0, float(gi)) for a, gi in zip(p.actuators, g, strict=True)]
     passive = plant(model, actuators=acts, sensors=("joint",))
     e1 = np.sort_complex(np.linalg.eigvals(np.asarray(cl.A)))
     e2 = np.sort_complex(np.linalg.eigvals(np.asarray(passive.sys.A)))

@@ -17,7 +17,7 @@ from vibmodel import paper_platform
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
 # the paper's data (eq. 27 point loads, eq. 29 loads) come from the presets, as the CLI passes them
-from vibmodel.statespace import paper_point_loads
+from vibmodel.presets.paper import paper_point_loads
 
 F123 = paper_point_loads(0.2)
 ZMIN = 0.005          # damping ratio kept by the H2 designs

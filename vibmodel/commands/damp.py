@@ -138,46 +138,25 @@ def scaled_mass(platform: Any, factor: float) -> Any:
 
 
 # --------------------------------------------------------------- the paper's sites on any platform
-def load_points(platform: Any) -> list[np.ndarray]:
-    """The platform points (m) of the paper's loads F1 F2 F3 (eq. 27): each of the first three chains' body point."""
-    if len(platform.chains) < 3:
-        raise InputError("file", f"the damping design needs at least 3 chains, the platform has {len(platform.chains)}")
-    return [np.asarray(c.bars[0].start, dtype=float) for c in platform.chains[:3]]
-
-
-def point_actuators(points: list[np.ndarray]) -> tuple:
-    """At each load point one vertical (Z) and one tangential (horizontal, ⟂ OA_i) force: six
-    forces spanning every wrench."""
+def paper_signals(platform: Any) -> tuple[tuple, tuple, Any, tuple]:
+    """``(point loads F1 F2 F3, output points A1 A2 A3, eq. 29 loads, six point actuators)`` at the
+    load points of ``platform`` (the body points of its first three chains; :mod:`vibmodel.presets.paper`)."""
     from controllers import PointActuator
-    acts = []
-    for i, A in enumerate(points):
-        t = np.cross([0.0, 0.0, 1.0], A)
-        acts.append(PointActuator(f"P{i + 1}Z", tuple(A), (0.0, 0.0, 1.0)))
-        acts.append(PointActuator(f"P{i + 1}T", tuple(A), tuple(t / np.linalg.norm(t))))
-    return tuple(acts)
 
-
-def paper_signals(platform: Any) -> tuple[tuple, tuple, Any]:
-    """``(point loads F1 F2 F3, output points A1 A2 A3, eq. 29 loads)`` at the platform's load points."""
-    from ..loads import PAPER_F0, PAPER_OMEGA, InputLoad, Loads, Sinusoid
-    from ..statespace import PointLoad, PointOutput
-    pts = load_points(platform)
-    axes = np.eye(3)
-    forces = tuple(PointLoad(f"F{i + 1}", tuple(A), tuple(axes[i])) for i, A in enumerate(pts))
-    outputs = tuple(PointOutput(f"A{i + 1}", tuple(A)) for i, A in enumerate(pts))
-    F0, w = PAPER_F0, PAPER_OMEGA
-    loads = Loads((InputLoad("F1", 0.0, (Sinusoid(F0[0], w[0]),)), InputLoad("F2", F0[1], (Sinusoid(F0[1], w[1]),)),
-                   InputLoad("F3", F0[2], (Sinusoid(F0[2], w[2]), Sinusoid(F0[2], w[3])))),
-                  name="eq. 29", point_loads=forces)
-    return forces, outputs, loads
+    from ..presets.paper import actuator_points_at, eq29_loads, output_points_at, platform_load_points, point_loads_at
+    pts = platform_load_points(platform)
+    forces = point_loads_at(pts)
+    loads = eq29_loads(0.0, point_loads=forces)      # l would only place the default point loads: given here
+    acts = tuple(PointActuator(n, P, d) for n, P, d in actuator_points_at(pts))
+    return forces, output_points_at(pts), loads, acts
 
 
 # ------------------------------------------------------------------------------------ design
 def design_plants(platform: Any, opts: DampOptions) -> tuple[list, Any]:
     """The plants of the robust set (shell mass × :data:`MASS_FACTORS`) and the loads."""
     from controllers import plant
-    forces, outputs, loads = paper_signals(platform)
-    acts = "joints" if opts.actuators == "joints" else point_actuators(load_points(platform))
+    forces, outputs, loads, points = paper_signals(platform)
+    acts = "joints" if opts.actuators == "joints" else points
     if opts.resolved_sensors() == "platform-points":
         sensors: tuple = ("platform_point", "platform_point_rate")
     else:
@@ -218,11 +197,9 @@ def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
     for s in K.state_labels:
         units[s] = ""
         desc[s] = "controller state"
-    gains = "; ".join(f"{u} = " + " + ".join(f"{v:.6g}*{y}" for v, y in zip(row, K.input_labels, strict=True) if v)
-                      for u, row in zip(K.output_labels, np.asarray(K.D).reshape(K.noutputs, K.ninputs),
-                                        strict=True)) if not K.nstates else "see controller.npz"
     fmu.export(K, path, fmi_version=2, model_name="controller", units=units, descriptions=desc,
-               description=f"vibmodel active damping controller ({d.structure}, {d.objective}); u = D y: {gains}"[:4000])
+               description=f"vibmodel active damping controller ({d.structure}, {d.objective}, {K.nstates} states): "
+               "u = C x_c + D y, the gains in controller.npz and in the table of damp_report.html")
 
 
 def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) -> None:
@@ -265,21 +242,19 @@ def run_damp(platform: Any, out: Path, opts: DampOptions | None = None) -> dict:
 
 
 # ------------------------------------------------------------------------------------ CLI
-EXAMPLE = """example:
-  vibmodel damp paper:iv -o damp_out            # robust H2 static feedback on A1..A3 (the default)
-  vibmodel damp paper:iv --structure dynamic --objective min-damping --order 3 -o damp_dyn
-  vibmodel damp platform.toml --actuators points --max-force 5 -o damp_pts --json"""
+EXAMPLE = """vibmodel damp paper:iv -o damp_out            # robust H2 static feedback on A1..A3 (the default)
+vibmodel damp paper:iv --structure dynamic --objective min-damping --order 3 -o damp_dyn
+vibmodel damp paper:iv --actuators points --max-force 5 -o damp_pts --json"""
 
 
 def register(sub: Any) -> None:
     """Add the ``damp`` sub-command."""
-    p = sub.add_parser("damp", help="design an active-damping controller (CasADi/IPOPT), verify it, write a report",
-                       description="Design an active-damping controller for the platform (CasADi/IPOPT), verify it "
-                       "(poles, peaks, margins, forces) and write controller.npz/.fmu, closed_loop.npz, "
-                       "damp_report.html and damp.json into the output folder.",
-                       epilog=EXAMPLE, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("file", help="platform file (TOML), or a preset paper:<case>[:published][:rigid<k>] "
-                   "(case i-iv or 1-7); needs at least 3 chains (the loads F1 F2 F3 act on the first three)")
+    from .common import PLATFORM_HELP, add_command
+    p = add_command(sub, "damp", "design an active-damping controller (CasADi/IPOPT), verify it and write its report",
+                    EXAMPLE, _cmd, details="Writes controller.npz, controller.fmu, closed_loop.npz, damp_report.html "
+                    "and damp.json into the output folder. The loads are the paper's F1 F2 F3 (eq. 27, 29) at the "
+                    "body points of the first three chains; the robust set scales the shell mass by 0.5, 1 and 2.")
+    p.add_argument("file", help=PLATFORM_HELP + "; needs at least 3 chains")
     p.add_argument("--actuators", choices=("joints", "points"), default="joints",
                    help="joints: a force in every prismatic joint of the elastic chains (N); points: a vertical "
                    "and a tangential force at each load point (6 forces, N) (default: joints)")
@@ -305,8 +280,7 @@ def register(sub: Any) -> None:
     p.add_argument("--structural-damping", type=float, default=STRUCTURAL_DAMPING,
                    help="modal structural damping ratio of the plant (open-loop reference), 0..1 (default: 0.005)")
     p.add_argument("-o", "--output", required=True, help="output folder (created if missing; must not be a file)")
-    p.add_argument("--json", action="store_true", help="print the JSON summary instead of one line (default: off)")
-    p.set_defaults(func=_cmd)
+    p.add_argument("--json", action="store_true", help="print the JSON summary instead of one line")
 
 
 def _cmd(args: argparse.Namespace) -> int:

@@ -2,7 +2,7 @@ r"""The damping report of ``vibmodel damp``: what a control engineer checks in a
 
 :func:`analyse` computes every number (SI units; pulsations ω in 1/s, frequencies f = ω/2π in Hz)
 from the design plants and the controller, :func:`render` writes the self-contained HTML page
-(figures as embedded PNG, the numbers also embedded as JSON). Sections:
+(the shared vibmodel style, inline SVG figures, the numbers also embedded as JSON). Sections:
 
 * headline — the worst damping ratio over the robust set next to the nominal one, IPOPT's status
   and iteration count;
@@ -21,10 +21,6 @@ from the design plants and the controller, :func:`render` writes the self-contai
 """
 from __future__ import annotations
 
-import base64
-import html
-import io
-import json
 from collections.abc import Sequence
 from typing import Any
 
@@ -34,23 +30,8 @@ import numpy as np
 from controllers import closed_loop
 from controllers.verify import best_achievable_reduction, damping_table, load_signal, peak_reductions
 
-_CSS = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:0 auto;padding:1em 2em;color:#1d2430}
-h1{font-size:1.5em}h2{font-size:1.2em;border-bottom:2px solid #d5dae1;margin-top:1.6em}
-table{border-collapse:collapse;margin:.5em 0 1em;font-size:13px}td,th{border:1px solid #d5dae1;padding:3px 8px;
-text-align:right}th{background:#f4f6f9}td.l,th.l{text-align:left}img{max-width:100%}
-.note{background:#f4f6f9;border-left:4px solid #1f5fa8;padding:.5em .9em}"""
-
-
-def _esc(v: Any) -> str:
-    return html.escape(str(v), quote=True)
-
-
-def _table(header: Sequence[str], rows: Sequence[Sequence[Any]], caption: str = "") -> str:
-    head = "".join(f"<th{' class=l' if i == 0 else ''}>{_esc(h)}</th>" for i, h in enumerate(header))
-    body = "".join("<tr>" + "".join(f"<td{' class=l' if i == 0 else ''}>{_esc(c)}</td>" for i, c in enumerate(r))
-                   + "</tr>" for r in rows)
-    cap = f"<caption>{_esc(caption)}</caption>" if caption else ""
-    return f"<table>{cap}<thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+from .style import esc, figure, page, section, table
+from .svgplot import PALETTE, Curve, Marker, bode_svg
 
 
 def _freq_response(sys: control.StateSpace, omega: np.ndarray) -> np.ndarray:
@@ -186,84 +167,52 @@ def analyse(plants: Sequence[Any], masses: Sequence[float], nominal: int, design
 
 
 # --------------------------------------------------------------------------------- figures
-def _png(fig: Any) -> str:
-    import matplotlib.pyplot as plt
-    buf = io.BytesIO()
-    fig.tight_layout()
-    fig.savefig(buf, format="png", dpi=100)
-    plt.close(fig)
-    return base64.b64encode(buf.getvalue()).decode("ascii")
-
-
-def _hz_axis(ax: Any) -> None:
-    sec = ax.secondary_xaxis("top", functions=(lambda w: w / (2 * np.pi), lambda f: 2 * np.pi * f))
-    sec.set_xlabel("f (Hz)")
-
-
 def bode_figure(plant: Any, closed: control.StateSpace, output: str, inp: str, omega: np.ndarray,
                 resonances: Sequence[float]) -> str:
-    """Base64 PNG: |G| in dB re 1 unit and phase in degrees of ``inp → output``, open vs closed loop."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    """Inline SVG Bode diagram of ``inp → output``, open vs closed loop (dB re 1 unit, degrees, 1/s and Hz)."""
     unit = f"{plant.units.get(output, '')}/{plant.units.get(inp, '')}"
     Go = _freq_response(plant.sys[[output], [inp]], omega)[:, 0, 0]
     Gc = _freq_response(closed[[output], [inp]], omega)[:, 0, 0]
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 4.6), sharex=True)
-    for G, lab in ((Go, "open loop"), (Gc, "closed loop")):
-        a1.semilogx(omega, 20 * np.log10(np.abs(G)), label=lab)
-        a2.semilogx(omega, np.degrees(np.unwrap(np.angle(G))), label=lab)
-    for w in resonances:
-        a1.axvline(w, color="0.85", lw=0.6, zorder=0)
-    a1.set_ylabel(f"|{output}/{inp}| (dB re 1 {unit})")
-    a2.set_ylabel("phase (deg)")
-    a2.set_xlabel("ω (1/s)")
-    _hz_axis(a1)
-    a1.legend(fontsize=8)
-    for a in (a1, a2):
-        a.grid(True, which="both", alpha=0.3)
-    return _png(fig)
+    marks = [Marker(float(w), f"{w:.1f}") for w in sorted(resonances)]
+    return bode_svg(omega, [Curve("open loop", Go, PALETTE[0]), Curve("closed loop", Gc, PALETTE[1])], unit, marks,
+                    title=f"{inp} → {output}")
 
 
-def controller_figure(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> str:
-    """Base64 PNG: the controller's own frequency response, |C_ij| in dB re 1 N per unit of each
-    measurement, for each actuator its largest-gain measurement of each unit."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def controller_figures(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> list[str]:
+    """The controller's own frequency response, one SVG diagram per measurement unit: for each
+    actuator the measurement of that unit with the largest gain (N per unit)."""
     Cw = _freq_response(controller, omega)
-    fig, ax = plt.subplots(figsize=(6.4, 3.4))
     ins = list(controller.input_labels)
-    for i, u in enumerate(controller.output_labels):
-        for unit in sorted({plant.units.get(y, "") for y in ins}):
-            cols = [j for j, y in enumerate(ins) if plant.units.get(y, "") == unit]
+    figs = []
+    for unit in sorted({plant.units.get(y, "") for y in ins}):
+        cols = [j for j, y in enumerate(ins) if plant.units.get(y, "") == unit]
+        curves = []
+        for i, u in enumerate(controller.output_labels):
             j = cols[int(np.argmax(np.abs(Cw[:, i, cols]).max(axis=0)))]
-            ax.semilogx(omega, 20 * np.log10(np.abs(Cw[:, i, j]) + 1e-300),
-                        label=f"{u} / {ins[j]} (dB re 1 {plant.units.get(u, 'N')}/{unit})")
-    ax.set_xlabel("ω (1/s)")
-    ax.set_ylabel("|C| (dB)")
-    _hz_axis(ax)
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=7)
-    return _png(fig)
+            curves.append(Curve(f"{u} / {ins[j]}", Cw[:, i, j], PALETTE[i % len(PALETTE)]))
+        per = f"({unit})" if "/" in unit else unit
+        figs.append(bode_svg(omega, curves, f"{plant.units.get(controller.output_labels[0], 'N')}/{per}",
+                             title=f"controller, from the {unit} sensors"))
+    return figs
 
 
 # ---------------------------------------------------------------------------------- page
-def _headline(a: dict, design: Any, title: str) -> str:
-    return (f"<h1>{_esc(title)}</h1><p class='note'>Worst damping ratio over the robust set "
+def _headline(a: dict, design: Any) -> str:
+    return (f"<p class='note'>Worst damping ratio over the robust set "
             f"<b>ζ_min = {a['worst_case_min_damping_ratio']:.4f}</b> (shell mass {a['worst_case_mass']:g} kg); nominal "
-            f"({a['nominal_mass']:g} kg) ζ_min = {a['nominal_min_damping_ratio']:.4f}. Controller: {_esc(design.structure)}, "
-            f"objective {_esc(design.objective)}, {a['controller']['states']} states. IPOPT: status "
-            f"<code>{_esc(design.status)}</code>, {design.iterations} iterations, design {design.solve_time:.2f} s.</p>")
+            f"({a['nominal_mass']:g} kg) ζ_min = {a['nominal_min_damping_ratio']:.4f}. Controller: {esc(design.structure)}, "
+            f"objective {esc(design.objective)}, {a['controller']['states']} states. IPOPT: status "
+            f"<code>{esc(design.status)}</code>, {design.iterations} iterations, design {design.solve_time:.2f} s.</p>")
 
 
-def _gains_section(a: dict) -> str:
+def _gains_table(a: dict) -> str:
     c = a["controller"]
     if c["states"]:
         return "<p>A dynamic controller: its matrices are in <code>controller.npz</code>; its response is below.</p>"
-    header = ["force \\ measurement"] + [f"{y} (N per {c['units'][y]})" for y in c["inputs"]]
-    rows = [[f"{u} ({c['units'][u]})"] + [f"{v:.4g}" for v in row] for u, row in zip(c["outputs"], c["D"], strict=True)]
-    return _table(header, rows, "static gain u = D y (D = −K)")
+    header = ["measurement y (unit)"] + [f"{u} per unit of y ({c['units'][u]}/unit)" for u in c["outputs"]]
+    D = np.asarray(c["D"], dtype=float)
+    rows = [[f"{y} ({c['units'][y]})"] + [f"{v:.4g}" for v in D[:, j]] for j, y in enumerate(c["inputs"])]
+    return table(header, rows, "static gain u = D y (D = −K): N per m from displacements, N per m/s from velocities")
 
 
 def _num(v: Any, fmt: str) -> str:
@@ -279,48 +228,43 @@ def _margin_section(a: dict) -> str:
             f"{_num(m['disk_gain_margin'], '.3f')}×, phase ±{_num(m['disk_phase_margin_deg'], '.1f')}° at every "
             "actuator; ∞: no crossover); peak of the input sensitivity "
             f"‖S‖∞ = {m['sensitivity_peak']:.3f} at ω = {m['sensitivity_peak_omega']:.1f} 1/s.</p>"
-            + _table(["loop (others closed)", "gain margin (×)", "phase margin (deg)", "gain crossover (1/s)"], rows,
-                     "per-loop margins (∞: no crossover)"))
+            + table(["loop (others closed)", "gain margin (×)", "phase margin (deg)", "gain crossover (1/s)"], rows,
+                    "per-loop margins (∞: no crossover)"))
 
 
-def _tables(a: dict) -> str:
-    poles = _table(["ω_n (1/s)", "f_n (Hz)", "ζ"], [[f"{r['wn']:.2f}", f"{r['wn'] / (2 * np.pi):.2f}",
-                                                      f"{r['zeta']:.4f}"] for r in a["closed_loop_poles"]])
-    peaks = _table(["resonance (1/s)", "reduction (dB)", "bound, any controller (dB)"],
-                   [[f"{w:.2f}", f"{r:.1f}", f"{b:.1f}"] for w, r, b in
-                    zip(a["resonances"], a["peak_reduction_db"], a["peak_reduction_bound_db"], strict=True)],
-                   "σ_max of disturbance → performance, band ±3 % around each open-loop resonance")
-    robust = _table(["shell mass (kg)", "min ζ", "largest Re λ (1/s)", "min peak reduction (dB)"],
-                    [[f"{r['mass']:g}", f"{r['min_damping_ratio']:.4f}", f"{r['max_real_pole']:.1f}",
-                      f"{r['min_peak_reduction_db']:.1f}"] for r in a["robust"]])
-    forces = _table(["actuator", "steady-state harmonic bound (N)", "peak from rest, 0.5 s (N)"],
-                    [[u, f"{h:.3g}", f"{t:.3g}"] for u, h, t in zip(a["controller"]["outputs"],
+def _table_sections(a: dict) -> list[str]:
+    poles = table(["ω_n (1/s)", "f_n (Hz)", "ζ"], [[f"{r['wn']:.2f}", f"{r['wn'] / (2 * np.pi):.2f}",
+                                                     f"{r['zeta']:.4f}"] for r in a["closed_loop_poles"]])
+    order = np.argsort(a["resonances"])
+    peaks = table(["resonance (1/s)", "reduction (dB)", "bound, any controller (dB)"],
+                  [[f"{a['resonances'][k]:.2f}", f"{a['peak_reduction_db'][k]:.1f}",
+                    f"{a['peak_reduction_bound_db'][k]:.1f}"] for k in order],
+                  "σ_max of disturbance → performance, band ±3 % around each open-loop resonance")
+    robust = table(["shell mass (kg)", "min ζ", "largest Re λ (1/s)", "min peak reduction (dB)"],
+                   [[f"{r['mass']:g}", f"{r['min_damping_ratio']:.4f}", f"{r['max_real_pole']:.1f}",
+                     f"{r['min_peak_reduction_db']:.1f}"] for r in a["robust"]])
+    forces = table(["actuator", "steady-state harmonic bound (N)", "peak from rest, 0.5 s (N)"],
+                   [[u, _num(h, ".3g"), f"{t:.3g}"] for u, h, t in zip(a["controller"]["outputs"],
                                                                      a["peak_force_harmonic_bound"],
                                                                      a["peak_force_time_domain"], strict=True)])
-    return (f"<h2>Closed-loop poles (nominal)</h2>{poles}<h2>Resonance peaks</h2>{peaks}"
-            f"<h2>Robust set</h2>{robust}<h2>Actuator forces under the loads</h2>{forces}")
+    return [section("poles", "Closed-loop poles (nominal)", poles), section("peaks", "Resonance peaks", peaks),
+            section("robust", "Robust set", robust), section("forces", "Actuator forces under the loads", forces)]
 
 
 def render(a: dict, design: Any, plant: Any, title: str, structural_damping: float) -> str:
     """The self-contained HTML page of the analysis ``a`` (:func:`analyse`) of ``design`` on ``plant``."""
     omega = frequency_grid(a["resonances"])
     cl = closed_loop(plant, design.controller)
-    bodes = "".join(f"<figure><img alt='Bode {_esc(c['input'])} to {_esc(c['output'])}' src='data:image/png;base64,"
-                    f"{bode_figure(plant, cl, c['output'], c['input'], omega, a['resonances'])}'/>"
-                    f"<figcaption>{_esc(c['input'])} → {_esc(c['output'])} ({_esc(c['unit'])})</figcaption></figure>"
+    bodes = "".join(figure(bode_figure(plant, cl, c["output"], c["input"], omega, a["resonances"]),
+                           f"{c['input']} → {c['output']} ({c['unit']}): magnitude in dB re 1 {c['unit']}, phase in degrees")
                     for c in a["channels"])
-    ctrl = controller_figure(plant, design.controller, omega)
-    data = json.dumps(a).replace("</", "<\\/")
-    return ("<!DOCTYPE html><html><head><meta charset='utf-8'>"
-            "<meta http-equiv='Content-Security-Policy' content=\"default-src 'none'; img-src data:; "
-            "style-src 'unsafe-inline'\"><title>" + _esc(title) + f"</title><style>{_CSS}</style></head><body>"
-            f"<section id='damp'>{_headline(a, design, title)}"
-            f"<p>Open-loop reference: {100 * structural_damping:g} % modal structural damping. Bode channels: for "
-            "each disturbance, the performance output in which it shows most (largest open-loop peak); every "
-            "other pair is in <code>closed_loop.npz</code>.</p>"
-            f"<h2>Bode, open vs closed loop</h2>{bodes}"
-            f"<h2>Controller</h2>{_gains_section(a)}<figure><img alt='controller frequency response' "
-            f"src='data:image/png;base64,{ctrl}'/></figure>"
-            f"<h2>Stability margins (loop broken at the actuators)</h2>{_margin_section(a)}"
-            f"{_tables(a)}</section><script type='application/json' id='report-data'>{data}</script>"
-            "</body></html>\n")
+    intro = (f"<p>Open-loop reference: {100 * structural_damping:g} % modal structural damping. Channels: for each "
+             "disturbance, the performance output in which it shows most (largest open-loop peak), a different "
+             "output for each; every other pair is in <code>closed_loop.npz</code>.</p>")
+    ctrl = "".join(figure(f) for f in controller_figures(plant, design.controller, omega))
+    sections = [section("summary", "Summary", _headline(a, design)),
+                section("bode", "Bode, open vs closed loop", intro + bodes),
+                section("controller", "Controller", _gains_table(a) + ctrl),
+                section("margins", "Stability margins (loop broken at the actuators)", _margin_section(a)),
+                *_table_sections(a)]
+    return page(title, sections, subtitle="vibmodel damp", data=a)
