@@ -1,8 +1,10 @@
 """Random FMI 2 / FMI 3 call sequences through ctypes (run in a subprocess by the tests).
 
-Usage: python fuzz_driver.py BINARY GUID VERSION NCALLS SEED NVARS NX
+Usage: python fuzz_driver.py BINARY GUID VERSION NCALLS SEED NVARS NX RESOURCE_DIR
 Only arguments the standard lets an FMU check are randomised (NULL pointers, value
-references, sizes, values, call order); live pointers are never forged.
+references, sizes, values, call order, corrupted serialized states); live pointers are never
+forged.  Exit status 1 if a call returns OK in the error state (other than the getters, Reset,
+FreeInstance, FreeFMUState, SetDebugLogging) or a corrupted serialized state is accepted.
 """
 from __future__ import annotations
 
@@ -54,7 +56,9 @@ def vrs(rng, n, nvars):
 
 
 def main() -> int:
-    binary, guid, version, ncalls, seed, nvars, nx = sys.argv[1:8]
+    binary, guid, version, ncalls, seed, nvars, nx, resources = sys.argv[1:9]
+    resource_dir = resources.encode()
+    resource_uri = ("file://" + resources).encode()
     version, ncalls, nvars, nx = int(version), int(ncalls), int(nvars), int(nx)
     rng = random.Random(int(seed))
     lib = C.CDLL(binary)
@@ -66,11 +70,45 @@ def main() -> int:
     p = "fmi2" if version == 2 else "fmi3"
     for name in dir(lib):
         pass
+    log: list[tuple[int | None, str, object]] = []
+
+    class Recorded:
+        """A library function whose calls are logged as (instance, name, status)."""
+
+        def __init__(self, name: str, restype) -> None:
+            object.__setattr__(self, "f", getattr(lib, name))
+            object.__setattr__(self, "name", name)
+            self.f.restype = restype
+
+        def __setattr__(self, key, value):
+            setattr(self.f, key, value)
+
+        def __call__(self, *args):
+            rc = self.f(*args)
+            first = args[0] if args else None
+            h = first.value if isinstance(first, C.c_void_p) else None
+            log.append((h, self.name, rc))
+            return rc
+
     def fn(name, restype=C.c_int):
-        f = getattr(lib, name)
-        f.restype = restype
-        return f
+        return Recorded(name, restype)
+
+    allowed_in_error = {f"{p}GetReal", "fmi3GetFloat64", f"{p}SetDebugLogging", f"{p}Reset",
+                        f"{p}FreeFMUstate", "fmi3FreeFMUState", f"{p}FreeInstance", "fmi2GetInteger", "fmi3GetInt32"}
+    errored: dict[int, bool] = {}
+    violations: list[str] = []
+    corrupted_ok = [0]
     for _ in range(ncalls):
+        for h, name, rc in log:
+            if h is None or h not in states:
+                continue
+            if errored.get(h) and rc == 0 and name not in allowed_in_error:
+                violations.append(f"{name} returned OK in the error state")
+            if rc == 3:
+                errored[h] = True
+            elif name == f"{p}Reset" and rc == 0:
+                errored[h] = False
+        log.clear()
         counts += 1
         r = rng.random()
         inst = C.c_void_p(rng.choice(insts)) if insts and rng.random() < 0.95 else C.c_void_p(None)
@@ -81,20 +119,21 @@ def main() -> int:
             if version == 2:
                 f = fn("fmi2Instantiate", C.c_void_p)
                 f.argtypes = [C.c_char_p, C.c_int, C.c_char_p, C.c_char_p, C.c_void_p, C.c_int, C.c_int]
-                h = f(nm, kind, g, b"file:///tmp", C.byref(cb) if rng.random() < 0.95 else None, 0, rng.randrange(2))
+                h = f(nm, kind, g, resource_uri, C.byref(cb) if rng.random() < 0.95 else None, 0, rng.randrange(2))
             else:
                 if kind == 0:
                     f = fn("fmi3InstantiateModelExchange", C.c_void_p)
                     f.argtypes = [C.c_char_p, C.c_char_p, C.c_char_p, C.c_bool, C.c_bool, C.c_void_p, LOG3]
-                    h = f(nm, g, None, False, bool(rng.randrange(2)), None, logger3)
+                    h = f(nm, g, resource_dir, False, bool(rng.randrange(2)), None, logger3)
                 else:
                     f = fn("fmi3InstantiateCoSimulation", C.c_void_p)
                     f.argtypes = [C.c_char_p, C.c_char_p, C.c_char_p, C.c_bool, C.c_bool, C.c_bool, C.c_bool,
                                   C.c_void_p, C.c_size_t, C.c_void_p, LOG3, C.c_void_p]
-                    h = f(nm, g, None, False, bool(rng.randrange(2)), False, False, None, 0, None, logger3, None)
+                    h = f(nm, g, resource_dir, False, bool(rng.randrange(2)), False, False, None, 0, None, logger3, None)
             if h:
                 insts.append(h)
                 states[h] = []
+                errored[h] = False   # a new instance may reuse a freed one's address
             continue
         if r < 0.09:
             h = insts.pop(rng.randrange(len(insts)))
@@ -175,8 +214,11 @@ def main() -> int:
                 f = fn(f"{p}{'DeSerialize' if version == 2 else 'Deserialize'}FMU{'state' if version == 2 else 'State'}")
                 f.argtypes = [C.c_void_p, C.c_void_p, C.c_size_t, C.c_void_p]
                 src = (C.c_char * max(cut, 1)).from_buffer_copy(bytes(raw[:cut]) or b"\0")
+                modified = bytes(raw[:cut]) != bytes(buf)[:size.value] or cut != size.value
                 if f(inst, src, C.c_size_t(cut), C.byref(out)) == 0 and out.value:
                     states[inst.value].append(out.value)
+                    if modified:
+                        corrupted_ok[0] += 1
         elif which == 10 and inst.value and states[inst.value]:
             s = states[inst.value].pop(rng.randrange(len(states[inst.value])))
             f = fn(f"{p}FreeFMU{'state' if version == 2 else 'State'}"); f.argtypes = [C.c_void_p, C.c_void_p]
@@ -248,8 +290,10 @@ def main() -> int:
             f = fn(f"{p}FreeFMU{'state' if version == 2 else 'State'}"); f.argtypes = [C.c_void_p, C.c_void_p]
             f(C.c_void_p(h), C.byref(C.c_void_p(s)))
         f = fn(f"{p}FreeInstance", None); f.argtypes = [C.c_void_p]; f(C.c_void_p(h))
-    print(f"calls={counts} messages={messages[0]}")
-    return 0
+    print(f"calls={counts} messages={messages[0]} violations={len(violations)} corrupted_ok={corrupted_ok[0]}")
+    for v in violations[:5]:
+        print(v)
+    return 1 if violations or corrupted_ok[0] else 0
 
 
 if __name__ == "__main__":

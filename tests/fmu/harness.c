@@ -22,7 +22,7 @@ int main(int argc, char **argv) {
     size_t size;
     fmi2Byte *buf;
     fmi2EventInfo info;
-    if (argc < 6) return 2;
+    if (argc < 7) return 2;
     nin = atoi(argv[3]); nvars = atoi(argv[4]); nx = atoi(argv[5]);
     h = dlopen(argv[1], RTLD_NOW | RTLD_LOCAL);
     if (!h) { fprintf(stderr, "%s\n", dlerror()); return 2; }
@@ -35,7 +35,7 @@ int main(int argc, char **argv) {
     SYM(fmi2EnterContinuousTimeMode) SYM(fmi2SetContinuousStates) SYM(fmi2GetDerivatives)
     SYM(fmi2SetDebugLogging)
     for (i = 0; i < 2; i++) {
-        c[i] = fmi2Instantiate("h", fmi2CoSimulation, argv[2], "", &cb, fmi2False, fmi2True);
+        c[i] = fmi2Instantiate("h", fmi2CoSimulation, argv[2], argv[6], &cb, fmi2False, fmi2True);
         if (!c[i]) return 3;
         fmi2SetDebugLogging(c[i], fmi2True, 0, NULL);
         fmi2SetupExperiment(c[i], fmi2False, 0.0, 0.0, fmi2False, 0.0);
@@ -45,7 +45,13 @@ int main(int argc, char **argv) {
     if (fmi2DoStep(NULL, 0.0, 0.1, 1) != fmi2Error) return 4;
     if (fmi2DoStep(c[0], 0.0, -0.1, 1) != fmi2Error) return 4;
     if (fmi2GetReal(c[0], NULL, 3, val) != fmi2Error) return 4;
-    if (fmi2Instantiate("x", fmi2CoSimulation, "{bad}", "", &cb, 0, 0) != NULL) return 4;
+    if (fmi2Instantiate("x", fmi2CoSimulation, "{bad}", argv[6], &cb, 0, 0) != NULL) return 4;
+    /* the Errors moved c[0] to the error state: only a reset brings it back */
+    if (fmi2DoStep(c[0], 0.0, 0.1, 1) != fmi2Error) return 4;
+    if (fmi2Reset(c[0]) != fmi2OK) return 4;
+    fmi2SetupExperiment(c[0], fmi2False, 0.0, 0.0, fmi2False, 0.0);
+    fmi2EnterInitializationMode(c[0]);
+    fmi2ExitInitializationMode(c[0]);
     for (i = 0; i < nin; i++) { vr[i] = 1 + i; val[i] = 0.5 * (i + 1); }
     for (k = 0; k < 200; k++) {
         for (i = 0; i < 2; i++) {
@@ -63,6 +69,13 @@ int main(int argc, char **argv) {
             buf[0] ^= 1;
             { fmi2FMUstate bad = NULL; if (fmi2DeSerializeFMUstate(c[0], buf, size, &bad) != fmi2Error || bad) return 6; }
             free(buf);
+            /* the Error moved c[0] to the error state: stepping is refused until a reset */
+            if (fmi2DoStep(c[0], k * 0.01, 0.001, fmi2True) != fmi2Error) return 6;
+            if (fmi2Reset(c[0]) != fmi2OK) return 6;
+            fmi2SetupExperiment(c[0], fmi2False, 0.0, 0.0, fmi2False, 0.0);
+            fmi2EnterInitializationMode(c[0]);
+            fmi2ExitInitializationMode(c[0]);
+            if (fmi2SetFMUstate(c[0], st2) != fmi2OK) return 6;
         }
     }
     for (i = 0; i < nvars; i++) vr[i] = i;
@@ -74,7 +87,7 @@ int main(int argc, char **argv) {
     fmi2Reset(c[1]);
     for (i = 0; i < 2; i++) { fmi2Terminate(c[i]); fmi2FreeInstance(c[i]); }
 
-    me = fmi2Instantiate("me", fmi2ModelExchange, argv[2], "", &cb, fmi2False, fmi2False);
+    me = fmi2Instantiate("me", fmi2ModelExchange, argv[2], argv[6], &cb, fmi2False, fmi2False);
     if (!me) return 8;
     fmi2SetupExperiment(me, fmi2False, 0.0, 0.0, fmi2False, 0.0);
     fmi2EnterInitializationMode(me);

@@ -15,6 +15,7 @@ from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import fmu
+from _tools import require_tool
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -22,20 +23,37 @@ def test_validate_reports_nothing(fmus, version):
     assert validate_fmu(fmus[version]) == []
 
 
+PLATFORMS = {2: {"linux64": ".so", "win64": ".dll", "darwin64": ".dylib"},
+             3: {"x86_64-linux": ".so", "aarch64-linux": ".so", "x86_64-windows": ".dll",
+                 "x86_64-darwin": ".dylib", "aarch64-darwin": ".dylib"}}
+
+
 @pytest.mark.parametrize("version", [2, 3])
 def test_layout_and_both_interfaces(fmus, version):
-    names = zipfile.ZipFile(fmus[version]).namelist()
-    plat = "linux64" if version == 2 else "x86_64-linux"
-    assert f"binaries/{plat}/six_dof_fmi{version}.so" in names
-    assert {"sources/lti_core.c", "sources/model_data.c", f"sources/fmi{version}_lti.c",
-            "sources/lti_core.h", "sources/lti_model.h"} <= set(names)
+    names = set(zipfile.ZipFile(fmus[version]).namelist())
+    for plat, ext in PLATFORMS[version].items():
+        assert f"binaries/{plat}/six_dof_fmi{version}{ext}" in names
+    assert {"sources/lti_core.c", "sources/lti_model.c", "sources/lti_instance.c", f"sources/fmi{version}_lti.c",
+            "sources/lti_core.h", "sources/lti_model.h", "sources/lti_instance.h",
+            f"sources/fmi{version}Functions.h", "resources/lti_model.bin"} <= names
     assert ("sources/buildDescription.xml" in names) == (version == 3)
     md = read_model_description(fmus[version])
     assert md.coSimulation is not None and md.modelExchange is not None
-    # the generated data file holds numbers only: no user string reaches C
-    data = zipfile.ZipFile(fmus[version]).read("sources/model_data.c").decode()
-    body = data.split("*/", 1)[1].replace('#include "lti_model.h"', "")
-    assert '"' not in body and "F_X" not in body
+    # the model file holds numbers only: no user string reaches C
+    data = zipfile.ZipFile(fmus[version]).read("resources/lti_model.bin")
+    assert b"F_X" not in data and data[:8] == b"LTIMODEL"
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_metadata(fmus, six_dof, version):
+    md = read_model_description(fmus[version])
+    assert md.version == "1.0" and md.generationTool.startswith("vibmodel fmu exporter")
+    w = np.abs(np.linalg.eigvals(np.asarray(six_dof.A)))
+    de = md.defaultExperiment
+    # five of the slowest periods, a twentieth of the fastest (two significant digits)
+    assert de.stopTime == pytest.approx(5 * 2 * np.pi / w.min(), rel=0.05)
+    assert de.stepSize == pytest.approx(2 * np.pi / w.max() / 20, rel=0.05)
+    assert all(v.description for v in md.modelVariables)
 
 
 def test_units_and_base_units(fmus):
@@ -120,22 +138,47 @@ def test_duplicate_names_rejected(tmp_path):
         fmu.export(sys, tmp_path / "dup.fmu")
 
 
-def test_missing_compiler_leaves_nothing(tmp_path, monkeypatch):
-    monkeypatch.setenv("CC", "no-such-compiler-xyz")
-    target = tmp_path / "x.fmu"
-    with pytest.raises(fmu.FMUBuildError, match="no C compiler found"):
-        fmu.export(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]), target)
-    assert list(tmp_path.iterdir()) == []
+def test_export_without_any_c_compiler(tmp_path, six_dof):
+    """PATH stripped of every C compiler and CC unset: export works and the FMU simulates."""
+    import fmpy
+    bindir = tmp_path / "bin"
+    bindir.mkdir()
+    os.symlink(pysys.executable, bindir / "python")
+    env = {k: v for k, v in os.environ.items() if k not in ("CC", "CXX")}
+    env["PATH"] = str(bindir)
+    code = ("import shutil, control, fmu, fmpy, numpy as np\n"
+            "assert not any(shutil.which(c) for c in ('gcc', 'cc', 'clang', 'tcc', 'zig'))\n"
+            "s = control.ss([[-1.0, 2.0], [-2.0, -1.0]], [[0.0], [1.0]], [[1.0, 0.0]], [[0.0]])\n"
+            f"p = fmu.export(s, {str(tmp_path / 'x.fmu')!r})\n"
+            "r = fmpy.simulate_fmu(str(p), stop_time=1.0, output_interval=0.1)\n"
+            "print(len(r))\n")
+    proc = subprocess.run([pysys.executable, "-c", code], env=env, capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.strip() == "11"
 
 
-def test_compile_error_leaves_nothing_and_old_file_kept(tmp_path, monkeypatch):
-    target = tmp_path / "x.fmu"
+def test_missing_directory_names_path(tmp_path):
+    with pytest.raises(fmu.FMUBuildError, match="path"):
+        fmu.export(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]), tmp_path / "nope" / "x.fmu")
+
+
+def test_write_through_symlink_and_old_file_kept_on_failure(tmp_path, monkeypatch):
+    target = tmp_path / "real.fmu"
     target.write_bytes(b"old")
-    monkeypatch.setenv("CC", "false")       # an executable that always fails
-    with pytest.raises(fmu.FMUBuildError, match="C compilation failed"):
+    link = tmp_path / "link.fmu"
+    link.symlink_to(target)
+    fmu.export(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]), link)
+    assert link.is_symlink() and zipfile.is_zipfile(target)
+    import fmu._build as b
+
+    def boom(*a, **k):
+        raise OSError("disk full")
+    monkeypatch.setattr(b.zipfile.ZipFile, "writestr", boom)
+    target.write_bytes(b"old")
+    with pytest.raises(OSError):
         fmu.export(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]]), target)
     assert target.read_bytes() == b"old"
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["x.fmu"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["link.fmu", "real.fmu"]
 
 
 def test_static_gain(tmp_path):
@@ -147,8 +190,6 @@ def test_static_gain(tmp_path):
 
 @pytest.mark.parametrize("version", [2, 3])
 def test_fmutool_check(fmus, version):
-    exe = shutil.which("fmutool")
-    if exe is None:
-        pytest.skip("fmutool (fmu-manipulation-toolbox) not installed")
+    exe = require_tool("fmutool")
     proc = subprocess.run([exe, "-input", fmus[version], "-check"], capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr

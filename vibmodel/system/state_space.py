@@ -167,8 +167,46 @@ def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), 
         raise InputError("outputs", "duplicate output names; check point names")
     states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates]
     import control  # deliberately lazy: python-control takes ~1 s to import (docs/architecture.md)
-    return control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=in_names, outputs=names,
+    sys_ = control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=in_names, outputs=names,
                       states=states, name=signal_name(model.platform.name))
+    # the metadata protocol of fmu.export: units and descriptions travel with the system
+    sys_.signal_units = signal_units(model, sys_)
+    sys_.signal_descriptions = signal_descriptions(model, sys_, inputs)
+    return sys_
+
+
+def signal_descriptions(model: Model, sys: control.StateSpace, inputs="wrench") -> dict:
+    """Human descriptions of every input, output and state of a system built by :func:`statespace`.
+
+    Point loads say their point (m) and direction; wrench inputs their component at O.
+    """
+    out: dict[str, str] = {}
+    axes = {"theta": "rotation of the solid about", "delta": "displacement of O along"}
+    for s in DELTA_LABELS:
+        kind, axis = s.split("_")
+        out[s] = f"{axes[kind]} {axis}"
+        out[f"{s}_dot"] = f"rate of the {axes[kind]} {axis}"
+        out[f"{s}_ddot"] = f"acceleration of the {axes[kind]} {axis}"
+    for s in WRENCH_LABELS:
+        out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
+    if not isinstance(inputs, str):
+        for ld in inputs:
+            d = ", ".join(f"{v:g}" for v in unit(ld.direction, f"load {ld.name} direction"))
+            p = ", ".join(f"{float(v):g}" for v in ld.point)
+            out[ld.name] = f"point load {ld.name}: force along ({d}) at the point ({p}) m"
+    for c in model.coordinates:
+        out[c] = f"generalised coordinate {c}"
+        out[f"{c}_dot"] = f"rate of the generalised coordinate {c}"
+    for name in sys.output_labels:
+        if name not in out and name[-3:-1] in ("_d", "_v"):
+            what = "displacement" if name[-2] == "d" else "velocity"
+            out[name] = f"{what} of the point {name[:-3]} along {name[-1]}"
+        elif name not in out and name.startswith("joint_"):
+            out[name] = f"joint motion {name[6:]}"
+        elif name not in out:
+            out[name] = f"chain wrench component {name}"
+    names = set(sys.input_labels) | set(sys.output_labels) | set(sys.state_labels)
+    return {k: v for k, v in out.items() if k in names}
 
 
 def signal_units(model: Model, sys: control.StateSpace) -> dict:
