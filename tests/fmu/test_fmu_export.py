@@ -47,13 +47,31 @@ def test_layout_and_both_interfaces(fmus, version):
 @pytest.mark.parametrize("version", [2, 3])
 def test_metadata(fmus, six_dof, version):
     md = read_model_description(fmus[version])
-    assert md.version == "1.0" and md.generationTool.startswith("vibmodel fmu exporter")
+    root = ET.fromstring(zipfile.ZipFile(fmus[version]).read("modelDescription.xml"))
+    assert root.get("version") == "1.0" and root.get("generationTool").startswith("vibmodel fmu exporter")
     w = np.abs(np.linalg.eigvals(np.asarray(six_dof.A)))
     de = md.defaultExperiment
     # five of the slowest periods, a twentieth of the fastest (two significant digits)
-    assert de.stopTime == pytest.approx(5 * 2 * np.pi / w.min(), rel=0.05)
-    assert de.stepSize == pytest.approx(2 * np.pi / w.max() / 20, rel=0.05)
+    assert float(de.stopTime) == pytest.approx(5 * 2 * np.pi / w.min(), rel=0.05)
+    assert float(de.stepSize) == pytest.approx(2 * np.pi / w.max() / 20, rel=0.05)
     assert all(v.description for v in md.modelVariables)
+
+
+def test_vibmodel_statespace_carries_units_and_descriptions(tmp_path):
+    """fmu.export(statespace(...)) alone: units and descriptions on every signal; point loads say
+    their point and direction (the metadata protocol: sys.signal_units / sys.signal_descriptions)."""
+    from vibmodel.presets.paper import paper_platform
+    from vibmodel.system import PointLoad, statespace
+    model = paper_platform().model()
+    loads = [PointLoad("F1", (0.1, 0.0, 0.0), (1.0, 0.0, 0.0)), PointLoad("F2", (0.0, 0.2, 0.0), (0.0, 0.0, 1.0))]
+    p = fmu.export(statespace(model, inputs=loads), tmp_path / "p.fmu", fmi_version=3)
+    md = read_model_description(str(p))
+    sig = [v for v in md.modelVariables if v.causality in ("input", "output") or v.name in
+           [s for s in md.modelVariables if False]]
+    assert all(v.unit for v in sig) and all(v.description for v in md.modelVariables)
+    f2 = next(v for v in md.modelVariables if v.name == "F2")
+    assert f2.unit == "N" and "(0, 0.2, 0)" in f2.description and "(0, 0, 1)" in f2.description
+    assert validate_fmu(str(p)) == []
 
 
 def test_units_and_base_units(fmus):
