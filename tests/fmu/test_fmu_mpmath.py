@@ -28,7 +28,10 @@ def _statespace(model, **kw):
 
 
 def paper_sys(case: int) -> control.StateSpace:
-    from vibmodel.loads import paper_case
+    try:
+        from vibmodel.presets.paper import paper_case
+    except ImportError:
+        from vibmodel.loads import paper_case
     return _statespace(paper_case(case).platform().model())
 
 
