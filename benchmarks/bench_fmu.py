@@ -22,8 +22,9 @@ def bench(name: str, value: float, unit: str, baseline: float, goal: str, ok: bo
 
 
 def main() -> None:
-    import fmu
     from _fmu_helpers import mechanical_system
+
+    import fmu
     sys_ = mechanical_system()
     tmp = Path(tempfile.mkdtemp())
     path = fmu.export(sys_, tmp / "b.fmu", fmi_version=2)       # warms the runtime cache

@@ -12,7 +12,6 @@ Main entry point: :func:`export`.
 from __future__ import annotations
 
 import os
-
 from collections.abc import Mapping
 from pathlib import Path
 

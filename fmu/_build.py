@@ -9,8 +9,18 @@ from pathlib import Path
 
 from ._data import MODEL_FILE, model_file_bytes
 from ._realize import realise
-from ._runtime import (CORE_SOURCES, FMI_HEADERS, RUNTIME_DIR, TARGETS, WRAPPERS, FMUBuildError, fmi_headers_dir,
-                       runtime_binaries, source_hash, terminate_raises)
+from ._runtime import (
+    CORE_SOURCES,
+    FMI_HEADERS,
+    RUNTIME_DIR,
+    TARGETS,
+    WRAPPERS,
+    FMUBuildError,
+    fmi_headers_dir,
+    runtime_binaries,
+    source_hash,
+    terminate_raises,
+)
 from ._spec import ModelSpec
 from ._xml import build_description_fmi3, model_description_fmi2, model_description_fmi3
 

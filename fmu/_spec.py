@@ -3,8 +3,8 @@ from __future__ import annotations
 
 import hashlib
 import uuid
-from dataclasses import dataclass
 from collections.abc import Mapping
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -111,7 +111,7 @@ def signal_info(sys: object) -> tuple[dict[str, str], dict[str, str]]:
     mappings from signal name (input, output or state label) to a unit string / a description.
     Missing attributes mean no metadata.
     """
-    out = []
+    out: list[dict[str, str]] = []
     for attr in ("signal_units", "signal_descriptions"):
         value = getattr(sys, attr, None)
         if value is None:
@@ -123,19 +123,7 @@ def signal_info(sys: object) -> tuple[dict[str, str], dict[str, str]]:
     return out[0], out[1]
 
 
-def build_spec(sys: object, fmi_version: int, model_name: str, start_state: object,
-               units: Mapping[str, str] | None, descriptions: Mapping[str, str] | None,
-               description: str | None, version: str = "1.0") -> ModelSpec:
-    """Validate the public arguments of :func:`fmu.export` into a :class:`ModelSpec`.
-
-    Units and descriptions come from ``sys`` (see :func:`signal_info`), overridden per signal by
-    ``units`` and ``descriptions``.  Signals without a description get a generic one.
-
-    Raises
-    ------
-    ValueError
-        Naming the offending argument or field.
-    """
+def _system(sys: object) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     import control
 
     if not isinstance(sys, control.StateSpace):
@@ -143,21 +131,18 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
     if sys.dt not in (0, None):
         raise ValueError(f"sys.dt: only continuous-time systems can be exported (dt = {sys.dt!r})")
     nx, nu, ny = sys.nstates, sys.ninputs, sys.noutputs
-    A = _matrix("sys.A", sys.A, (nx, nx))
-    B = _matrix("sys.B", sys.B, (nx, nu))
-    C = _matrix("sys.C", sys.C, (ny, nx))
-    D = _matrix("sys.D", sys.D, (ny, nu))
+    return (_matrix("sys.A", sys.A, (nx, nx)), _matrix("sys.B", sys.B, (nx, nu)),
+            _matrix("sys.C", sys.C, (ny, nx)), _matrix("sys.D", sys.D, (ny, nu)))
 
-    inputs = [_check_text(f"sys.input_labels[{i}]", s) for i, s in enumerate(sys.input_labels)]
-    outputs = [_check_text(f"sys.output_labels[{i}]", s) for i, s in enumerate(sys.output_labels)]
-    states = [_check_text(f"sys.state_labels[{i}]", s) for i, s in enumerate(sys.state_labels)]
-    model_name = _check_text("model_name", model_name)
-    if not model_name.strip():
-        raise ValueError("model_name: must not be empty")
-    if description is not None:
-        _check_text("description", description)
-    version = _check_text("version", version)
 
+def _labels(sys: object) -> tuple[list[str], list[str], list[str]]:
+    return tuple(  # type: ignore[return-value]
+        [_check_text(f"sys.{kind}_labels[{i}]", s) for i, s in enumerate(getattr(sys, f"{kind}_labels"))]
+        for kind in ("input", "output", "state"))
+
+
+def _start_vector(start_state: object, states: list[str]) -> np.ndarray:
+    nx = len(states)
     if start_state is None:
         x0 = np.zeros(nx)
     elif isinstance(start_state, Mapping):
@@ -172,24 +157,31 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
     if not np.all(np.isfinite(x0)):
         raise ValueError("start_state: all values must be finite")
     x0.setflags(write=False)
+    return x0
 
-    signals = inputs + outputs + states
+
+def _metadata(sys: object, signals: list[str], units: Mapping[str, str] | None,
+              descriptions: Mapping[str, str] | None) -> tuple[dict[str, str], dict[str, str]]:
     own_units, own_descriptions = signal_info(sys)
     known = set(signals)
-    units = {k: v for k, v in own_units.items() if k in known} | dict(units or {})
-    descriptions = {k: v for k, v in own_descriptions.items() if k in known} | dict(descriptions or {})
-    for field, mapping in (("units", units), ("descriptions", descriptions)):
-        unknown = sorted(set(mapping) - set(signals), key=str)
+    all_units = {k: v for k, v in own_units.items() if k in known} | dict(units or {})
+    all_desc = {k: v for k, v in own_descriptions.items() if k in known} | dict(descriptions or {})
+    for field, mapping in (("units", all_units), ("descriptions", all_desc)):
+        unknown = sorted(set(mapping) - known, key=str)
         if unknown:
             raise ValueError(f"{field}: unknown signal {unknown[0]!r}; signals are {signals}")
-    for name, u in units.items():
+    for name, u in all_units.items():
         try:
             parse_unit(u)
         except ValueError as exc:
             raise ValueError(f"units[{name!r}]: {exc}") from None
-    for name, d in descriptions.items():
+    for name, d in all_desc.items():
         _check_text(f"descriptions[{name!r}]", d)
+    return all_units, all_desc
 
+
+def _variables(inputs: list[str], outputs: list[str], states: list[str], units: dict[str, str],
+               descriptions: dict[str, str], x0: np.ndarray) -> list[Variable]:
     variables: list[Variable] = [Variable("time", "time", 0, 0, "s", "Simulation time")]
     vr = 1
     # a state labelled like an input or output (y = x is common) is exposed as "x.<label>"
@@ -218,10 +210,38 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
                              "names of inputs, outputs, states (and der(...), x0_... derived from them) "
                              "must be unique")
         seen[v.name] = v.kind
+    return variables
 
+
+def build_spec(sys: object, fmi_version: int, model_name: str, start_state: object,
+               units: Mapping[str, str] | None, descriptions: Mapping[str, str] | None,
+               description: str | None, version: str = "1.0") -> ModelSpec:
+    """Validate the public arguments of :func:`fmu.export` into a :class:`ModelSpec`.
+
+    Units and descriptions come from ``sys`` (see :func:`signal_info`), overridden per signal by
+    ``units`` and ``descriptions``.  Signals without a description get a generic one.
+
+    Raises
+    ------
+    ValueError
+        Naming the offending argument or field.
+    """
+    A, B, C, D = _system(sys)
+    inputs, outputs, states = _labels(sys)
+    model_name = _check_text("model_name", model_name)
+    if not model_name.strip():
+        raise ValueError("model_name: must not be empty")
+    if description is not None:
+        _check_text("description", description)
+    version = _check_text("version", version)
+    x0 = _start_vector(start_state, states)
+    signals = inputs + outputs + states
+    all_units, all_desc = _metadata(sys, signals, units, descriptions)
+    variables = _variables(inputs, outputs, states, all_units, all_desc, x0)
     digest = hashlib.sha256()
-    for part in (str(fmi_version), model_name, description or "", version, repr(signals), repr(sorted(units.items())),
-                 repr(sorted(descriptions.items()))):
+    parts = (str(fmi_version), model_name, description or "", version, repr(signals),
+             repr(sorted(all_units.items())), repr(sorted(all_desc.items())))
+    for part in parts:
         digest.update(part.encode("utf-8") + b"\0")
     for arr in (A, B, C, D, x0):
         digest.update(np.ascontiguousarray(arr).tobytes() + repr(arr.shape).encode())

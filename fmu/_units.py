@@ -63,7 +63,7 @@ class UnitDef:
 
     def base_unit_attributes(self) -> dict[str, str]:
         """Attributes of the ``<BaseUnit>`` element (empty for a pure number)."""
-        attrs = {k: str(e) for k, e in zip(BASE_NAMES, self.exponents) if e != 0}
+        attrs = {k: str(e) for k, e in zip(BASE_NAMES, self.exponents, strict=True) if e != 0}
         if self.factor != 1.0:
             attrs["factor"] = repr(self.factor)
         return attrs

@@ -177,11 +177,11 @@ def model_description_fmi2(spec: ModelSpec, real: Realisation, runtime: str) -> 
         lines.append(_element("ScalarVariable", [("name", v.name), ("valueReference", v.vr),
                                                  ("description", v.description), *_causality(v).items()],
                               4, close=False))
-        real = [("declaredType", type_name(v.unit) if v.unit else None), ("unit", v.unit),
-                ("start", v.start)]
+        attrs = [("declaredType", type_name(v.unit) if v.unit else None), ("unit", v.unit),
+                 ("start", v.start)]
         if v.kind == "derivative":
-            real.append(("derivative", index[spec.of_kind("state")[v.index].vr]))
-        lines.append(_element("Real", real, 6))
+            attrs.append(("derivative", index[spec.of_kind("state")[v.index].vr]))
+        lines.append(_element("Real", attrs, 6))
         lines.append("    </ScalarVariable>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")

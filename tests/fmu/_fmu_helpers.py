@@ -1,10 +1,8 @@
 """Shared fixtures: a lightly damped 6-DOF (12-state) mechanical system and its FMUs."""
 from __future__ import annotations
 
-import numpy as np
 import control
-
-import fmu
+import numpy as np
 
 DOF = ("X", "Y", "Z", "RX", "RY", "RZ")
 
@@ -63,9 +61,9 @@ def zoh_reference(sys: control.StateSpace, x0: np.ndarray, u: np.ndarray, h: flo
     return np.array(ys)
 
 
-def structured_input(t: np.ndarray, u: np.ndarray, names) -> np.ndarray:
+def structured_input(t: np.ndarray, u: np.ndarray, names: list[str]) -> np.ndarray:
     dtype = [("time", float)] + [(n, float) for n in names]
-    return np.array([tuple([ti, *ui]) for ti, ui in zip(t, u)], dtype=dtype)
+    return np.array([tuple([ti, *ui]) for ti, ui in zip(t, u, strict=True)], dtype=dtype)
 
 
 def piecewise_constant_inputs(n_steps: int, m: int, seed: int = 3) -> np.ndarray:

@@ -7,6 +7,7 @@ so it shares nothing with the FMU's algorithm.
 from __future__ import annotations
 
 import shutil
+from typing import Any
 
 import mpmath as mp
 import numpy as np
@@ -21,7 +22,7 @@ def _mpmat(a: np.ndarray) -> mp.matrix:
 class ZohReference:
     """Exact ZOH stepping of ``dx/dt = A x + B u, y = C x + D u`` at 40 digits."""
 
-    def __init__(self, A, B, C, D, x0, defective: bool = False) -> None:
+    def __init__(self, A: object, B: object, C: object, D: object, x0: object, defective: bool = False) -> None:
         mp.mp.dps = DPS
         self.A, self.B, self.C, self.D = (_mpmat(np.asarray(M, dtype=float)) for M in (A, B, C, D))
         self.n, self.m = self.B.rows, self.B.cols
@@ -113,7 +114,7 @@ def run_fmu(path: str, version: int, inputs: list[str], outputs: list[str], step
     return np.array(ys)
 
 
-def reference_run(sys, x0, steps: np.ndarray, u: np.ndarray, defective: bool = False) -> np.ndarray:
+def reference_run(sys: Any, x0: np.ndarray, steps: np.ndarray, u: np.ndarray, defective: bool = False) -> np.ndarray:
     ref = ZohReference(sys.A, sys.B, sys.C, sys.D, x0, defective)
     ys = []
     for h, uk in zip(steps, u, strict=True):

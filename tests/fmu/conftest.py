@@ -1,12 +1,12 @@
 """Fixtures of the FMU tests."""
 from __future__ import annotations
 
+import control
 import numpy as np
 import pytest
-import control
+from _fmu_helpers import mechanical_system, units_for
 
 import fmu
-from _fmu_helpers import mechanical_system, units_for
 
 
 @pytest.fixture(scope="session")

@@ -55,7 +55,7 @@ def vrs(rng, n, nvars):
                                      for _ in range(max(n, 1))])
 
 
-def main() -> int:
+def main() -> int:  # noqa: C901 - one flat random dispatcher over the FMI functions reads best
     binary, guid, version, ncalls, seed, nvars, nx, resources = sys.argv[1:9]
     resource_dir = resources.encode()
     resource_uri = ("file://" + resources).encode()
@@ -68,8 +68,6 @@ def main() -> int:
     states: dict[int, list[int]] = {}
     counts = 0
     p = "fmi2" if version == 2 else "fmi3"
-    for name in dir(lib):
-        pass
     log: list[tuple[int | None, str, object]] = []
 
     class Recorded:

@@ -1,19 +1,17 @@
 """Exactness of the exported FMUs against independent truth (scipy expm, closed forms, CVode, libcosim)."""
 from __future__ import annotations
 
-import os
 import shutil
-import tempfile
 import zipfile
 
+import fmpy
 import numpy as np
 import pytest
-from scipy.linalg import expm
-import fmpy
+from _fmu_helpers import piecewise_constant_inputs, structured_input, zoh_reference
+from _tools import missing
 from fmpy import read_model_description
 from fmpy.fmi2 import FMU2Slave
-
-from _fmu_helpers import piecewise_constant_inputs, structured_input, zoh_reference
+from scipy.linalg import expm
 
 
 def shortest_period(sys) -> float:
@@ -46,7 +44,7 @@ def test_start_values_are_parameters(fmus, six_dof):
     h = 0.2 * shortest_period(six_dof)
     u = piecewise_constant_inputs(50, six_dof.ninputs)
     x0 = np.arange(12) * 1e-4
-    start = {f"x0_{s}": float(v) for s, v in zip(six_dof.state_labels, x0)}
+    start = {f"x0_{s}": float(v) for s, v in zip(six_dof.state_labels, x0, strict=False)}
     y = simulate_cs(fmus[2], six_dof, u, h, start_values=start)
     assert rel_err(y, zoh_reference(six_dof, x0, u, h)) < 1e-12
 
@@ -74,7 +72,10 @@ def test_model_exchange_cvode(fmus, six_dof, x_start, version):
 
 
 def test_libcosim_matches(fmus, six_dof, x_start):
-    libcosimpy = pytest.importorskip("libcosimpy")
+    try:
+        import libcosimpy  # noqa: F401
+    except ImportError:
+        missing("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimManipulator import CosimManipulator
     from libcosimpy.CosimObserver import CosimObserver
@@ -96,7 +97,7 @@ def test_libcosim_matches(fmus, six_dof, x_start):
     out_refs = [vr[nm] for nm in six_dof.output_labels]
     ys = []
     for k in range(n):
-        for r, val in zip(in_refs, u[k]):
+        for r, val in zip(in_refs, u[k], strict=False):
             manipulator.slave_real_values(index, [r], [float(val)])
         execution.step()
         ys.append(observer.last_real_values(slave_index=index, variable_references=out_refs))

@@ -2,20 +2,19 @@
 from __future__ import annotations
 
 import os
-import shutil
 import subprocess
 import sys as pysys
 import xml.etree.ElementTree as ET
 import zipfile
 
+import control
 import numpy as np
 import pytest
-import control
+from _tools import require_tool
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 
 import fmu
-from _tools import require_tool
 
 
 @pytest.mark.parametrize("version", [2, 3])
@@ -158,7 +157,6 @@ def test_duplicate_names_rejected(tmp_path):
 
 def test_export_without_any_c_compiler(tmp_path, six_dof):
     """PATH stripped of every C compiler and CC unset: export works and the FMU simulates."""
-    import fmpy
     bindir = tmp_path / "bin"
     bindir.mkdir()
     os.symlink(pysys.executable, bindir / "python")

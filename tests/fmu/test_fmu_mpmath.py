@@ -8,20 +8,20 @@ stepped with h up to 1e8 s.
 """
 from __future__ import annotations
 
+import control
 import numpy as np
 import pytest
-import control
-
-import fmu
 from _fmu_helpers import mechanical_system
 from _mpref import channel_errors, random_steps, reference_run, run_fmu
+
+import fmu
 
 TOL = 1e-11
 
 
 def _statespace(model, **kw):
     try:
-        from vibmodel.system import statespace   # after the architecture move
+        from vibmodel.system import statespace  # after the architecture move
     except ImportError:
         from vibmodel.statespace import statespace
     return statespace(model, **kw)

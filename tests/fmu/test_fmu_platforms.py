@@ -14,10 +14,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from _tools import missing, require_tool
 
 import fmu
 from fmu._runtime import CFLAGS, FMI_HEADERS
-from _tools import missing, require_tool
 
 HERE = Path(__file__).parent
 

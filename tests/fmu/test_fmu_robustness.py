@@ -8,10 +8,10 @@ from pathlib import Path
 
 import fmpy
 import pytest
+from _tools import require_tool
 from fmpy import read_model_description
 
 import fmu
-from _tools import require_tool
 
 HERE = Path(__file__).parent
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
