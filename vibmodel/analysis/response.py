@@ -109,16 +109,17 @@ class ModalSystem:
         """``(λ₁, λ₂, repeated)``: roots of ``λ² + c_k λ + p_k² = 0`` per mode (complex arrays)."""
         return _roots(self.p, self.c)
 
-    def output_index(self, names: str | Sequence[str]) -> list:
+    def outputsignal_index(self, names: str | Sequence[str]) -> list:
         """Indices of output ``names``; raises :class:`InputError` for an unknown name."""
-        return _index(names, self.output_names, "outputs")
+        return signal_index(names, self.output_names, "outputs")
 
-    def input_index(self, names: str | Sequence[str]) -> list:
+    def inputsignal_index(self, names: str | Sequence[str]) -> list:
         """Indices of input ``names``; raises :class:`InputError` for an unknown name."""
-        return _index(names, self.input_names, "inputs")
+        return signal_index(names, self.input_names, "inputs")
 
 
-def _index(names: str | Sequence[str], available: Sequence[str], path: str) -> list:
+def signal_index(names: str | Sequence[str], available: Sequence[str], path: str) -> list[int]:
+    """Indices of signal ``names`` in ``available``; an unknown name is an :class:`InputError` at ``path[i]``."""
     if isinstance(names, str):
         names = [names]
     out = []
@@ -228,7 +229,7 @@ def _input_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarra
     return np.asarray(s_list, dtype=complex), np.column_stack(cols)
 
 
-def _forcing_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarray]:
+def forcing_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarray]:
     """Distinct exponents ``s`` and modal phasors ``a[k, j]`` with ``η_k ⊃ Im(a_kj R(s_j, t))``."""
     s, V = _input_phasors(ms, loads)
     return s, (ms.shapes.T @ ms.G) @ V
@@ -321,7 +322,7 @@ def modal_plan(ms: ModalSystem, loads: Loads, tmax: float, eta0: Any = None, det
     """
     n = ms.n
     lam1, lam2, rep = ms.roots()
-    s, Af = _forcing_phasors(ms, loads)
+    s, Af = forcing_phasors(ms, loads)
     x0 = np.zeros(n) if eta0 is None else np.asarray(eta0, dtype=float)
     v0 = np.zeros(n) if deta0 is None else np.asarray(deta0, dtype=float)
     c, kk = ms.c, ms.p**2
@@ -503,7 +504,7 @@ class Response:
     reading: str = ""
 
     def __getitem__(self, name: str) -> np.ndarray:
-        return self.outputs[_index(name, self.output_names, "outputs")[0]]
+        return self.outputs[signal_index(name, self.output_names, "outputs")[0]]
 
     def to_dict(self, max_points: int | None = None) -> dict:
         """JSON-ready dictionary (optionally decimated to at most ``max_points`` samples)."""
@@ -520,7 +521,7 @@ class Response:
         """Time histories grouped by unit (one Axes per unit); returns the list of Axes."""
         import matplotlib.pyplot as plt
         names = list(self.output_names) if signals is None else list(signals)
-        idx = _index(names, self.output_names, "signals")
+        idx = signal_index(names, self.output_names, "signals")
         groups: dict[str, list] = {}
         for nm, i in zip(names, idx, strict=True):
             groups.setdefault(self.units.get(nm, ""), []).append((nm, i))

@@ -18,7 +18,7 @@ joint at ``B_i`` sliding along ``B_i C_i``, ``C_i`` clamped to the base.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -89,6 +89,16 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
         Shell mass, kg.
     E, G : float or 3 floats
         Young's and shear moduli per chain, Pa.
+
+    Examples
+    --------
+    >>> p = paper_platform(0.2, d=(0.03, 0.01, 0.02), rigid_chain=1, reading="published")
+    >>> p.name, [c.rigid for c in p.chains]
+    ('paper l=0.2 d=(0.03, 0.01, 0.02) chain 1 rigid', [True, False, False])
+    >>> [round(float(w), 2) for w in p.model().modes().eigenpulsations]      # case (iv)(b), 1/s
+    [80.87, 48.64, 14.69, 10.85]
+
+    (the paper prints 80.86, 48.64, 14.69, 10.86: agreement to its last printed digit).
     """
     if reading not in READINGS:
         raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
@@ -169,29 +179,44 @@ def paper_point_loads(l: float) -> tuple[PointLoad, ...]:
     return point_loads_at(A for A, _, _ in paper_points(l))
 
 
+def platform_load_points(platform: Platform) -> list:
+    """The body points (m) of the first three chains, where the paper's loads act on any platform."""
+    if len(platform.chains) < 3:
+        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
+    return [c.bars[0].start for c in platform.chains[:3]]
+
+
 def platform_point_loads(platform: Platform) -> tuple[PointLoad, ...]:
     """The paper's point loads carried over to any platform with ≥ 3 chains (eq. 27): ``F1`` along X at
     chain 1's body point, ``F2`` along Y at chain 2's, ``F3`` along Z at chain 3's (the paper's own
     platform gives :func:`paper_point_loads`)."""
-    if len(platform.chains) < 3:
-        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
-    return point_loads_at(c.bars[0].start for c in platform.chains[:3])
+    return point_loads_at(platform_load_points(platform))
+
+
+def output_points_at(points) -> tuple[PointOutput, ...]:
+    """``PointOutput`` ``A1, A2, …`` at the given points of the solid (m): its motion in metres there."""
+    return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, A in enumerate(points))
 
 
 def paper_output_points(l: float) -> tuple[PointOutput, ...]:
     """``PointOutput`` at the attachment points ``A1 A2 A3`` (m): the platform's motion in metres."""
-    return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, (A, _, _) in enumerate(paper_points(l)))
+    return output_points_at(A for A, _, _ in paper_points(l))
 
 
-def paper_actuator_points(l: float) -> tuple[tuple[str, tuple, tuple], ...]:
-    """Six point-force sites ``(name, point m, unit direction)``: at each ``A_i`` one vertical (Z) and
-    one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
+def actuator_points_at(points) -> tuple[tuple[str, tuple, tuple], ...]:
+    """Six point-force sites ``(name, point m, unit direction)``: at each point ``A_i`` one vertical (Z)
+    and one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
     out = []
-    for i, (A, _, _) in enumerate(paper_points(l)):
+    for i, A in enumerate(points):
         t = np.cross([0.0, 0.0, 1.0], A)
         out.append((f"P{i + 1}Z", _t(A), (0.0, 0.0, 1.0)))
         out.append((f"P{i + 1}T", _t(A), _t(t / np.linalg.norm(t))))
     return tuple(out)
+
+
+def paper_actuator_points(l: float) -> tuple[tuple[str, tuple, tuple], ...]:
+    """:func:`actuator_points_at` the attachment points ``A1 A2 A3`` of the paper's platform."""
+    return actuator_points_at(A for A, _, _ in paper_points(l))
 
 
 # ------------------------------------------------------------------------- loads (eq. 29), cases
@@ -215,7 +240,7 @@ PAPER_LOAD_CASES = {
 }
 
 
-def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -> Loads:
+def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29", point_loads=None) -> Loads:
     r"""The paper's loads (eq. 29) as point loads ``F1, F2, F3`` at ``A1, A2, A3`` (eq. 27).
 
     ``F1 = F01 sin ω1 t`` (X at A1), ``F2 = F02 (1 + sin ω2 t)`` (Y at A2),
@@ -229,6 +254,8 @@ def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -
         ``F01, F02, F03`` in N.
     omega : 4 floats
         ``ω1 … ω4`` in 1/s.
+    point_loads : 3 PointLoad, optional
+        Where F1, F2, F3 act (default ``paper_point_loads(l)``; e.g. ``platform_point_loads(platform)``).
     """
     F0 = tuple(finite_number(v, f"F0[{i}]") for i, v in enumerate(F0))
     if len(F0) != 3:
@@ -241,7 +268,7 @@ def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -
         InputLoad("F2", F0[1], (Sinusoid(F0[1], w[1]),)),
         InputLoad("F3", F0[2], (Sinusoid(F0[2], w[2]), Sinusoid(F0[2], w[3]))),
     )
-    return Loads(ins, name=name, point_loads=paper_point_loads(l))
+    return Loads(ins, name=name, point_loads=paper_point_loads(l) if point_loads is None else tuple(point_loads))
 
 
 @dataclass(frozen=True)
@@ -291,7 +318,17 @@ def paper_case(case) -> PaperLoadCase:
 
 
 def paper_loads(case) -> Loads:
-    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3."""
+    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> loads = paper_loads(1)
+    >>> loads.input_names, [round(float(w / np.pi)) for w in loads.frequencies]      # ω in units of π/s
+    (('F1', 'F2', 'F3'), [20, 30, 40, 50])
+    >>> loads.evaluate([0.0]).ravel().tolist()                                        # N at t = 0
+    [0.0, 2.0, 3.0]
+    """
     return paper_case(case).loads
 
 
@@ -322,7 +359,7 @@ FIGURES = {
 SITUATIONS = (("a", None, "(a) all chains elastic"), ("b", 1, "(b) chain A1B1C1 rigid"))
 
 
-def figure_case(figure: int, family, rigid_chain: Optional[int], reading: str) -> tuple[Platform, Any, dict]:
+def figure_case(figure: int, family, rigid_chain: int | None, reading: str) -> tuple[Platform, Any, dict]:
     """Base platform, parameter spec and options of one panel of the paper's Figure ``figure``."""
     fam = family[1]
     if figure == 7:
@@ -380,12 +417,12 @@ class FigureStudy:
         n = max(sw.n_modes for sw in self.sweeps.values())
         lines = [",".join(["family", "situation", "value"] + [f"p{j + 1}" for j in range(n)])]
         for (f, s), sw in self.sweeps.items():
-            for x, row in zip(sw.values, sw.eigenpulsations):
+            for x, row in zip(sw.values, sw.eigenpulsations, strict=True):
                 cells = [repr(float(v)) for v in row] + [""] * (n - len(row))
                 lines.append(",".join([f'"{f}"', s, repr(float(x))] + cells))
         return "\n".join(lines) + "\n"
 
-    def plot(self, tracked: Optional[bool] = None):
+    def plot(self, tracked: bool | None = None):
         """2 × 4 panels (situations × families), curves coloured by mode index; returns the Figure."""
         from matplotlib.figure import Figure
         fig = Figure(figsize=(16, 7.5), layout="constrained")
