@@ -29,7 +29,7 @@ def measure(name: str, platform: vibmodel.Platform, directory: str, rounds: int)
     model = vibmodel.load(path).model()
     K, M = model.stiffness, model.mass
     tm = interleaved({"vibmodel": lambda: vibmodel.load(path).model().modes(),
-                      "eigh": lambda: sla.eigh(K, M)}, rounds, warmup=20, number={"vibmodel": 10, "eigh": 200})
+                      "eigh": lambda: sla.eigh(K, M)}, rounds, warmup=20, number={"vibmodel": 1, "eigh": 10})
     a, b = min(tm["vibmodel"]), min(tm["eigh"])
     med = median([x / y for x, y in zip(tm["vibmodel"], tm["eigh"], strict=True)])
     print(f"{name}: load + model + modes {a * 1e3:.3f} ms (median {median(tm['vibmodel']) * 1e3:.3f}), bare eigh "
@@ -41,7 +41,7 @@ def measure(name: str, platform: vibmodel.Platform, directory: str, rounds: int)
 
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--rounds", type=int, default=40)
+    ap.add_argument("--rounds", type=int, default=300)
     args = ap.parse_args(argv)
     with tempfile.TemporaryDirectory() as d:
         t_paper = measure("paper", vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02)), d, args.rounds)
@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> None:
         import rtoml
         from reference import frame_fe
         doc = rtoml.load(open(os.path.join(d, "paper.toml")))
-        tf = interleaved({"fe": lambda: frame_fe.eigenpulsations(doc)}, max(10, args.rounds // 4), warmup=2)
+        tf = interleaved({"fe": lambda: frame_fe.eigenpulsations(doc)}, max(10, args.rounds // 20), warmup=2)
         fe = min(tf["fe"])
         print(f"frame-FE reference on the paper file: {fe * 1e3:.3f} ms ({fe / t_paper:.1f}x vibmodel)")
 

@@ -170,7 +170,7 @@ def register(sub: Any) -> None:
                    help="sorted by value (the paper) or tracked by mode-shape continuity (MAC)")
     p.add_argument("--keep-poisson", action="store_true", help="scale G with E (and E with G)")
     p.add_argument("--scale-inertia", action="store_true", help="scale the inertia with body.mass")
-    p.add_argument("--chunk-size", type=int, default=16384, help="configurations per chunk, count")
+    p.add_argument("--chunk-size", type=int, default=4096, help="configurations per chunk, count")
     p.add_argument("--workers", type=int, default=0, help="local worker processes, count (0: in this process)")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: none)")
     p.add_argument("-o", "--output", default="sweep_out", help="output folder")

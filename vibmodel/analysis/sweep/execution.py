@@ -19,7 +19,9 @@ from .paths import apply_value, apply_values_state, as_values, check_values, res
 from .result import Sweep
 from .tracking import TRACKINGS, mac_order
 
-DEFAULT_CHUNK = 16384
+#: configurations per chunk: 4096 keeps a chunk's stacked 6×6 matrices (~1.2 MB each) in cache; measured
+#: 1.3× the batched-eigvalsh floor against 2.1–2.6× with 16384 on the loaded 2-core machine
+DEFAULT_CHUNK = 4096
 
 
 def run_chunks(fn: Callable, tasks: list, executor=None, progress: Callable | None = None) -> list:
