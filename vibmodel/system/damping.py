@@ -5,6 +5,7 @@ Both are classical (they keep the undamped modes), so the modal coefficients ``c
 """
 from __future__ import annotations
 
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -27,12 +28,17 @@ class Damping:
     """
 
     kind: str = "none"
-    zeta: tuple = ()
+    zeta: tuple[float, ...] = ()
     alpha: float = 0.0
     beta: float = 0.0
 
 
-def parse_damping(damping) -> Damping:
+#: what ``damping=`` accepts: ``None`` (undamped), one ζ, one ζ per mode, ``("rayleigh", α, β)``,
+#: ``{"zeta": …}`` / ``{"alpha": …, "beta": …}`` or a :class:`Damping`
+DampingSpec = float | Sequence[float] | np.ndarray | tuple | Mapping[str, object] | Damping | None
+
+
+def parse_damping(damping: DampingSpec) -> Damping:
     """Normalise ``damping``: ``None``, a float ζ, a sequence of ζ, ``("rayleigh", α, β)``, a dict or a Damping."""
     if damping is None:
         return Damping()
@@ -49,9 +55,9 @@ def parse_damping(damping) -> Damping:
     else:
         z = np.atleast_1d(np.asarray(damping, dtype=float))
         d = Damping("modal", tuple(float(v) for v in z))
-    for i, z in enumerate(d.zeta):
-        if not np.isfinite(z) or z < 0:
-            raise InputError(f"damping.zeta[{i}]", f"must be finite and >= 0, got {z}")
+    for i, zi in enumerate(d.zeta):
+        if not np.isfinite(zi) or zi < 0:
+            raise InputError(f"damping.zeta[{i}]", f"must be finite and >= 0, got {zi}")
     for name in ("alpha", "beta"):
         v = getattr(d, name)
         if not np.isfinite(v) or v < 0:
@@ -59,7 +65,7 @@ def parse_damping(damping) -> Damping:
     return d
 
 
-def damping_matrix(model: Model, damping) -> np.ndarray:
+def damping_matrix(model: Model, damping: DampingSpec) -> np.ndarray:
     r"""Symmetric damping matrix ``C`` in the generalised coordinates.
 
     Modal: ``C = M Φ diag(2 ζ_k p_k) Φᵀ M`` with mass-normalised ``Φ`` (so mode k has ratio ζ_k);
@@ -78,7 +84,7 @@ def damping_matrix(model: Model, damping) -> np.ndarray:
     return 0.5 * (C + C.T)
 
 
-def modal_damping(damping, p: np.ndarray) -> np.ndarray:
+def modal_damping(damping: DampingSpec, p: np.ndarray) -> np.ndarray:
     """Modal damping coefficients ``c_k`` (1/s) of ``η̈_k + c_k η̇_k + p_k² η_k``: ``2 ζ_k p_k`` or ``α + β p_k²``.
 
     Parameters

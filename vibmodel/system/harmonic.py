@@ -10,16 +10,23 @@ The paper's loads (eq. 29) and its seven load cases live with the rest of the pa
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
 from ..mechanics.screws import WRENCH_LABELS
 from .state_space import PointLoad
 
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
-def finite_number(value, path: str) -> float:
+
+def finite_number(value: Any, path: str) -> float:
+    """``value`` as a finite float; otherwise an :class:`InputError` naming ``path`` and the value."""
     try:
         v = float(value)
     except (TypeError, ValueError):
@@ -71,7 +78,7 @@ class InputLoad:
 
     name: str
     constant: float = 0.0
-    sinusoids: tuple = ()
+    sinusoids: tuple[Sinusoid, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -86,11 +93,11 @@ class Loads:
         Definitions of the point-load inputs (empty when every input is a wrench component).
     """
 
-    inputs: tuple
+    inputs: tuple[InputLoad, ...]
     name: str = ""
     point_loads: tuple[PointLoad, ...] = ()
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         ins = tuple(self.inputs)
         if not ins:
             raise InputError("loads.inputs", "must name at least one input")
@@ -127,13 +134,13 @@ class Loads:
         """Distinct forcing pulsations (1/s), ascending."""
         return np.unique([s.omega for ld in self.inputs for s in ld.sinusoids])
 
-    def system_inputs(self):
+    def system_inputs(self) -> str | list[PointLoad]:
         """The ``inputs`` argument of :func:`vibmodel.system.statespace` for these loads."""
         if self.point_loads:
             return list(self.point_loads)
         return "wrench"
 
-    def matrix(self, input_names) -> tuple:
+    def matrix(self, input_names: Sequence[str]) -> tuple[np.ndarray, list[tuple[int, float, float, float]]]:
         """Loads aligned with a system's inputs.
 
         Parameters
@@ -153,7 +160,7 @@ class Loads:
         """
         names = list(input_names)
         c = np.zeros(len(names))
-        terms = []
+        terms: list[tuple[int, float, float, float]] = []
         for i, ld in enumerate(self.inputs):
             if ld.name not in names:
                 raise InputError(f"loads.inputs[{i}].name", f"unknown signal {ld.name!r}; the system's inputs are {names}")
@@ -162,7 +169,7 @@ class Loads:
             terms.extend((j, s.amplitude, s.omega, s.phase) for s in ld.sinusoids)
         return c, terms
 
-    def evaluate(self, t, input_names=None) -> np.ndarray:
+    def evaluate(self, t: ArrayLike, input_names: Sequence[str] | None = None) -> np.ndarray:
         """Input values ``u(t)``, shape (n_in, len(t)), rows in ``input_names`` order (default: own order)."""
         t = np.asarray(t, dtype=float)
         names = list(input_names) if input_names is not None else list(self.input_names)
@@ -183,7 +190,7 @@ class Loads:
                              "direction": list(map(float, p.direction))} for p in self.point_loads],
         }
 
-    def plot(self, t, ax=None):
+    def plot(self, t: ArrayLike, ax: Axes | None = None) -> Axes:
         """Plot the input time histories on ``t`` (s); returns the matplotlib Axes."""
         import matplotlib.pyplot as plt
         if ax is None:

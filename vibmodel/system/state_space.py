@@ -20,7 +20,7 @@ from ..errors import InputError
 from ..mechanics.chains import signal_name
 from ..mechanics.platform import Model
 from ..mechanics.screws import DELTA_LABELS, DELTA_UNITS, ETA, WRENCH_LABELS, WRENCH_UNITS, point_wrench, skew, unit
-from .damping import damping_matrix
+from .damping import DampingSpec, damping_matrix
 
 if TYPE_CHECKING:
     import control
@@ -62,7 +62,7 @@ class PointOutput:
     point: tuple
 
 
-def input_matrix(model: Model, inputs) -> tuple[np.ndarray, list[str], list[str]]:
+def input_matrix(model: Model | None, inputs: str | Sequence[PointLoad]) -> tuple[np.ndarray, list[str], list[str]]:
     """``(B_w, names, units)``: wrench at O per unit of each input (6 × n_inputs)."""
     if isinstance(inputs, str):
         if inputs != "wrench":
@@ -129,7 +129,8 @@ def point_rows(model: Model, points: Sequence[PointOutput], rate: bool, ni: int)
     return out
 
 
-def statespace(model: Model, inputs="wrench", outputs=("displacement", "rate"), damping=None,
+def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
+               outputs: str | Sequence[str] = ("displacement", "rate"), damping: DampingSpec = None,
                points: Sequence[PointOutput] = ()) -> control.StateSpace:
     r"""Continuous-time state space of the hung solid with named signals.
 
