@@ -8,21 +8,25 @@ can run; results do not depend on the executor.
 """
 from __future__ import annotations
 
-from collections.abc import Callable
-from concurrent.futures import as_completed
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor, as_completed
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...errors import InputError
+from ...mechanics.platform import Platform
 from .. import batched
-from .paths import apply_value, apply_values_state, as_values, check_values, resolve_all
+from .paths import Target, apply_value, apply_values_state, as_values, check_values, resolve_all
 from .result import Sweep
 from .tracking import TRACKINGS, mac_order
 
 DEFAULT_CHUNK = 16384
 
 
-def run_chunks(fn: Callable, tasks: list, executor=None, progress: Callable | None = None) -> list:
+def run_chunks(fn: Callable[..., Any], tasks: Sequence[tuple], executor: Executor | None = None,
+               progress: Callable[[int, int], object] | None = None) -> list[Any]:
     """Run ``fn(*task)`` for every task, on ``executor`` if given; results in task order.
 
     ``progress(done, total)`` is called in the calling process after each finished task.
@@ -48,7 +52,8 @@ def chunk_ranges(n: int, size: int) -> list[tuple[int, int]]:
     return [(a, min(a + size, n)) for a in range(0, n, size)]
 
 
-def batched_chunk(kernel, base, targets, values, keep_poisson, scale_inertia, vectors):
+def batched_chunk(kernel: batched.Kernel, base: batched.State, targets: Sequence[Target], values: np.ndarray,
+                  keep_poisson: bool, scale_inertia: bool, vectors: bool) -> Any:
     """Worker: eigenpulsations (and optionally shapes, ηM) of one chunk of sweep values."""
     st = base
     for t in targets:
@@ -58,9 +63,12 @@ def batched_chunk(kernel, base, targets, values, keep_poisson, scale_inertia, ve
     return batched.eigenpulsations(kernel, st, vectors=vectors)
 
 
-def loop_chunk(platform, targets, values, keep_poisson, scale_inertia, vectors):
+def loop_chunk(platform: Platform, targets: Sequence[Target], values: np.ndarray, keep_poisson: bool,
+               scale_inertia: bool, vectors: bool) -> Any:
     """Worker: one configuration at a time through ``Platform.model().modes()`` (the reference path)."""
-    ps, shapes, masses = [], [], []
+    ps: list[np.ndarray] = []
+    shapes: list[np.ndarray] = []
+    masses: list[np.ndarray] = []
     for v in values:
         p = platform
         for t in targets:
@@ -73,9 +81,10 @@ def loop_chunk(platform, targets, values, keep_poisson, scale_inertia, vectors):
     return (ps, shapes, masses) if vectors else ps
 
 
-def sweep(platform, parameter, values, *, executor=None, chunk_size: int = DEFAULT_CHUNK,
+def sweep(platform: Platform, parameter: str | Mapping[str, float], values: ArrayLike, *,
+          executor: Executor | None = None, chunk_size: int = DEFAULT_CHUNK,
           tracking: str = "sorted", keep_poisson: bool = False, scale_inertia: bool = False,
-          method: str = "auto", progress: Callable | None = None, label: str = "") -> Sweep:
+          method: str = "auto", progress: Callable[[int, int], object] | None = None, label: str = "") -> Sweep:
     r"""Eigenpulsations of ``platform`` as ``parameter`` runs through ``values``.
 
     Parameters
@@ -145,8 +154,8 @@ def sweep(platform, parameter, values, *, executor=None, chunk_size: int = DEFAU
     vectors = tracking == "mac"
     ranges = chunk_ranges(v.size, chunk_size)
     if use_loop:
-        tasks = [(platform, targets, v[a:b], keep_poisson, scale_inertia, vectors) for a, b in ranges]
-        parts = run_chunks(loop_chunk, tasks, executor, progress)
+        loop_tasks = [(platform, targets, v[a:b], keep_poisson, scale_inertia, vectors) for a, b in ranges]
+        parts = run_chunks(loop_chunk, loop_tasks, executor, progress)
         rows = [r for part in parts for r in (part[0] if vectors else part)]
         n = max(len(r) for r in rows)
         p = np.full((v.size, n), np.nan)

@@ -26,13 +26,16 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Mapping
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ...errors import InputError
-from ...mechanics.bars import Section
+from ...mechanics.bars import Bar, Material, Section
+from ...mechanics.platform import Platform
 from .. import batched
 
 _BAR = re.compile(r"^chains\[(\d+|\*)\]\.bars\[(\d+|\*)\]\.(section\.(?:circle|A|Ix|Iy|Iz)|stiffness_length)$")
@@ -68,8 +71,8 @@ class Target:
 
     path: str
     kind: str
-    bars: tuple = ()
-    index: tuple = ()
+    bars: tuple[tuple[int, int], ...] = ()
+    index: tuple[int, ...] = ()
     factor: float = 1.0
 
     @property
@@ -92,7 +95,7 @@ def _indices(token: str, n: int, what: str, path: str) -> tuple:
     return (i,)
 
 
-def resolve(platform, path: str, factor: float = 1.0) -> Target:
+def resolve(platform: Platform, path: str, factor: float = 1.0) -> Target:
     """Resolve a parameter path against ``platform``; raises :class:`InputError` naming the path."""
     if not isinstance(path, str):
         raise InputError("parameter", f"must be a string path, got {path!r}")
@@ -103,7 +106,7 @@ def resolve(platform, path: str, factor: float = 1.0) -> Target:
     if m := _BAR.match(p):
         chains = _indices(m.group(1), nch, "chain", p)
         kind = m.group(3).removeprefix("section.")
-        pairs = []
+        pairs: list[tuple[int, int]] = []
         for ci in chains:
             nb = len(platform.chains[ci].bars)
             for bi in _indices(m.group(2), nb, "bar", p):
@@ -116,12 +119,12 @@ def resolve(platform, path: str, factor: float = 1.0) -> Target:
         return Target(p, "rigid", (), _indices(m.group(1), nch, "chain", p), float(factor))
     if m := _MATERIAL.match(p):
         name = m.group(1)
-        pairs = tuple((ci, bi) for ci, c in enumerate(platform.chains) for bi, b in enumerate(c.bars)
+        mat_pairs = tuple((ci, bi) for ci, c in enumerate(platform.chains) for bi, b in enumerate(c.bars)
                       if b.material is not None and b.material.name == name)
-        if not pairs:
+        if not mat_pairs:
             names = sorted({b.material.name for c in platform.chains for b in c.bars if b.material is not None})
             raise InputError(p, f"no bar uses material {name!r}; materials: {names}")
-        return Target(p, m.group(2), pairs, (), float(factor))
+        return Target(p, m.group(2), mat_pairs, (), float(factor))
     if p == "body.mass":
         return Target(p, "mass", factor=float(factor))
     if m := _INERTIA.match(p):
@@ -133,7 +136,7 @@ def resolve(platform, path: str, factor: float = 1.0) -> Target:
     raise InputError(p, f"unknown parameter path; expected one of {', '.join(KNOWN_PATHS)}")
 
 
-def resolve_all(platform, parameter) -> tuple:
+def resolve_all(platform: Platform, parameter: str | Mapping[str, float]) -> tuple[Target, ...]:
     """Targets of ``parameter``: a path, or a mapping ``{path: factor}`` of linked paths."""
     if isinstance(parameter, Mapping):
         if not parameter:
@@ -154,7 +157,7 @@ def check_values(target: Target, values: np.ndarray) -> None:
         raise InputError(target.path, f"must be 0 or 1, got {v[(v != 0) & (v != 1)][0]:g}")
 
 
-def as_values(values, name: str = "values") -> np.ndarray:
+def as_values(values: ArrayLike, name: str = "values") -> np.ndarray:
     """``values`` as a 1-D float array; raises :class:`InputError` if empty or not finite."""
     try:
         v = np.asarray(values, dtype=float).reshape(-1)
@@ -168,8 +171,15 @@ def as_values(values, name: str = "values") -> np.ndarray:
 
 
 # ------------------------------------------------------------------ applying values (pure)
-def _replace_bars(platform, pairs, fn):
-    todo = {}
+def _elastic(b: Bar) -> tuple[Material, Section]:
+    """Material and section of a bar that :func:`resolve` found elastic."""
+    if b.material is None or b.section is None:  # pragma: no cover - resolve() rejects rigid bars
+        raise InputError("bar", "a rigid bar has no material or section to set")
+    return b.material, b.section
+
+
+def _replace_bars(platform: Platform, pairs: Iterable[tuple[int, int]], fn: Callable[[Bar], Bar]) -> Platform:
+    todo: dict[int, set[int]] = {}
     for ci, bi in pairs:
         todo.setdefault(ci, set()).add(bi)
     chains = list(platform.chains)
@@ -180,8 +190,8 @@ def _replace_bars(platform, pairs, fn):
     return replace(platform, chains=tuple(chains))
 
 
-def apply_value(platform, target: Target, value: float, keep_poisson: bool = False,
-                scale_inertia: bool = False):
+def apply_value(platform: Platform, target: Target, value: float, keep_poisson: bool = False,
+                scale_inertia: bool = False) -> Platform:
     """A new :class:`~vibmodel.mechanics.platform.Platform` with ``target`` set to ``factor × value``.
 
     Pure: frozen dataclasses are rebuilt with :func:`dataclasses.replace`, nothing is mutated.
@@ -190,18 +200,18 @@ def apply_value(platform, target: Target, value: float, keep_poisson: bool = Fal
     k = target.kind
     if k == "circle":
         return _replace_bars(platform, target.bars,
-                             lambda b: replace(b, section=replace(Section.circle(v), y=b.section.y)))
+                             lambda b: replace(b, section=replace(Section.circle(v), y=_elastic(b)[1].y)))
     if k in ("A", "Ix", "Iy", "Iz"):
-        return _replace_bars(platform, target.bars,
-                             lambda b: replace(b, section=replace(b.section, **{k: v}, shape=("explicit",))))
+        explicit: dict[str, Any] = {k: v, "shape": ("explicit",)}
+        return _replace_bars(platform, target.bars, lambda b: replace(b, section=replace(_elastic(b)[1], **explicit)))
     if k == "stiffness_length":
         return _replace_bars(platform, target.bars, lambda b: replace(b, stiffness_length=v))
     if k in ("E", "G"):
         other = "G" if k == "E" else "E"
 
-        def setmod(b):
-            m = b.material
-            upd = {k: v}
+        def setmod(b: Bar) -> Bar:
+            m = _elastic(b)[0]
+            upd: dict[str, Any] = {k: v}
             if keep_poisson:
                 upd[other] = getattr(m, other) * v / getattr(m, k)
             return replace(b, material=replace(m, **upd))
@@ -223,10 +233,10 @@ def apply_value(platform, target: Target, value: float, keep_poisson: bool = Fal
         chains = tuple(replace(c, rigid=bool(v)) if i in target.index else c for i, c in enumerate(platform.chains))
         return replace(platform, chains=chains)
     if k == "scale":
-        def sc(p):
+        def sc(p: Sequence[float]) -> tuple[float, ...]:
             return tuple(float(v * x) for x in p)
 
-        def scale_bar(b):
+        def scale_bar(b: Bar) -> Bar:
             return replace(b, start=sc(b.start), end=sc(b.end),
                            stiffness_length=None if b.stiffness_length is None else v * b.stiffness_length)
         chains = tuple(replace(c, bars=tuple(scale_bar(b) for b in c.bars),
@@ -237,7 +247,7 @@ def apply_value(platform, target: Target, value: float, keep_poisson: bool = Fal
     raise InputError(target.path, f"cannot apply parameter kind {k!r}")  # pragma: no cover
 
 
-def apply_values_state(state: batched.State, kernel: batched.Kernel, target: Target, values,
+def apply_values_state(state: batched.State, kernel: batched.Kernel, target: Target, values: ArrayLike,
                        keep_poisson: bool = False, scale_inertia: bool = False) -> batched.State:
     """Stacked counterpart of :func:`apply_value`: ``N`` values → a :class:`~batched.State` of size N."""
     v = target.factor * np.asarray(values, dtype=float).reshape(-1)

@@ -3,10 +3,14 @@ from __future__ import annotations
 
 import io
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .paths import path_unit
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 _STYLES = ("-", "--", ":", "-.")
 _MARKERS = ("o", "s", "^", "v", "D", "x", "P", "*")
@@ -70,7 +74,7 @@ class Sweep:
 
     def to_dict(self) -> dict:
         """JSON-ready dictionary (metadata and data; NaN written as ``None``)."""
-        def lst(a):
+        def lst(a: np.ndarray) -> list[list[float | None]]:
             return [[None if not np.isfinite(x) else float(x) for x in row] for row in a]
         return {
             "parameter": self.parameter,
@@ -101,8 +105,8 @@ class Sweep:
             buf.write(",".join([repr(float(x))] + ["" if not np.isfinite(v) else repr(float(v)) for v in row]) + "\n")
         return buf.getvalue()
 
-    def plot(self, ax=None, tracked: bool | None = None, logx: bool | None = None,
-             logy: bool | None = None, legend: bool = True):
+    def plot(self, ax: Axes | None = None, tracked: bool | None = None, logx: bool | None = None,
+             logy: bool | None = None, legend: bool = True) -> Axes:
         """Curves coloured by mode index (C0, C1, …), distinct line styles and staggered markers
         so that degenerate (overlapping) curves stay visible; returns the matplotlib Axes."""
         import matplotlib.pyplot as plt

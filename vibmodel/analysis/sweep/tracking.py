@@ -6,7 +6,7 @@ import numpy as np
 TRACKINGS = ("sorted", "mac")
 
 
-def mac_order(shapes: np.ndarray, eta_M: np.ndarray):
+def mac_order(shapes: np.ndarray, eta_M: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     r"""Order modes along a sweep by shape continuity (modal assurance criterion w.r.t. the mass).
 
     ``MAC_ab = (φ_aᵀ ηM φ_b)² / ((φ_aᵀ ηM φ_a)(φ_bᵀ ηM φ_b))`` between the modes of consecutive
