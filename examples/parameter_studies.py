@@ -9,7 +9,7 @@ import numpy as np
 
 import vibmodel
 from vibmodel.analysis.montecarlo import LogNormal, Uniform, monte_carlo
-from vibmodel.presets.paper import paper_figure
+from vibmodel.presets.paper import PAPER_OMEGA, paper_figure
 from vibmodel.commands.sweep import write_figure, write_sweep
 
 
@@ -29,7 +29,7 @@ def main():
     mc = monte_carlo(base, {"chains[0].bars[*].section.circle": LogNormal(0.03, 0.05),
                             "chains[1].bars[*].section.circle": LogNormal(0.01, 0.05),
                             "chains[2].bars[*].section.circle": LogNormal(0.02, 0.05),
-                            "body.mass": Uniform(9.0, 11.0)}, n=100_000, seed=2022, scale_inertia=True, band=0.05)
+                            "body.mass": Uniform(9.0, 11.0)}, forcing=PAPER_OMEGA, n=100_000, seed=2022, scale_inertia=True, band=0.05)
     print("mean p:", np.round(mc.mean, 2), " P(some p within ±5 % of a forcing):", round(mc.risk, 4))
 
     # 4. the same Monte Carlo on a Dask cluster: identical samples
@@ -39,7 +39,7 @@ def main():
         mc2 = monte_carlo(base, {"chains[0].bars[*].section.circle": LogNormal(0.03, 0.05),
                                  "chains[1].bars[*].section.circle": LogNormal(0.01, 0.05),
                                  "chains[2].bars[*].section.circle": LogNormal(0.02, 0.05),
-                                 "body.mass": Uniform(9.0, 11.0)}, n=100_000, seed=2022, scale_inertia=True,
+                                 "body.mass": Uniform(9.0, 11.0)}, forcing=PAPER_OMEGA, n=100_000, seed=2022, scale_inertia=True,
                           band=0.05, executor=client.get_executor())
     print("Dask == local:", np.array_equal(mc.samples, mc2.samples))
     print("wrote", out)

@@ -18,7 +18,7 @@ from vibmodel import InputError, hexapod_platform, paper_platform
 from vibmodel.analysis.montecarlo import BLOCK, LogNormal, Normal, Uniform, monte_carlo
 from vibmodel.analysis.sweep import parse_range, sweep
 from vibmodel.cli import main
-from vibmodel.presets.paper import PUBLISHED, paper_figure
+from vibmodel.presets.paper import PAPER_OMEGA, PUBLISHED, paper_figure
 
 RTOL = 1e-10
 L0, D0 = 0.2, (0.03, 0.01, 0.02)
@@ -149,7 +149,7 @@ def test_monte_carlo_exact_resonance_probability_and_reproducibility():
     """m ~ U(1, 100) with J ∝ m: p_j = p_j(10) sqrt(10/m); P(|p_j − ω| ≤ x ω) is an interval of m."""
     base = paper_platform(L0, D0)
     n, x = 3 * BLOCK + 123, 0.05
-    mc = monte_carlo(base, {"body.mass": Uniform(1.0, 100.0)}, n, seed=7, scale_inertia=True, band=x)
+    mc = monte_carlo(base, {"body.mass": Uniform(1.0, 100.0)}, n, forcing=PAPER_OMEGA, seed=7, scale_inertia=True, band=x)
     p10 = p_of(base)
     for j in range(6):
         for f, w in enumerate(mc.forcing):
@@ -157,10 +157,10 @@ def test_monte_carlo_exact_resonance_probability_and_reproducibility():
             exact = max(0.0, min(hi, 100) - max(lo, 1)) / 99
             assert abs(mc.resonance[j, f] - exact) <= 4 * np.sqrt(exact * (1 - exact) / n) + 1e-12
     # chunking and threads do not change a single sample; the seed does
-    mc2 = monte_carlo(base, {"body.mass": Uniform(1.0, 100.0)}, n, seed=7, scale_inertia=True, band=x,
+    mc2 = monte_carlo(base, {"body.mass": Uniform(1.0, 100.0)}, n, forcing=PAPER_OMEGA, seed=7, scale_inertia=True, band=x,
                       chunk_size=BLOCK, executor=ThreadPoolExecutor(2))
     assert np.array_equal(mc.samples, mc2.samples)
-    mc3 = monte_carlo(base, {"body.mass": Uniform(1.0, 100.0)}, n, seed=8, scale_inertia=True)
+    mc3 = monte_carlo(base, {"body.mass": Uniform(1.0, 100.0)}, n, forcing=PAPER_OMEGA, seed=8, scale_inertia=True)
     assert not np.array_equal(mc.samples, mc3.samples)
     d = mc.to_dict()
     assert d["n"] == n and len(d["mean"]) == 6 and set(d["percentiles"]) == {"5.0", "50.0", "95.0"}
@@ -171,7 +171,7 @@ def test_monte_carlo_samples_are_the_modes_of_their_configurations():
     base = paper_platform(L0, D0, rigid_chain=1, reading="published")
     dists = {"chains[1].bars[*].section.circle": LogNormal(0.01, 0.05), "materials.steel.E": Normal(2.1e11, 5e9),
              "geometry.scale": Uniform(0.9, 1.1)}
-    mc = monte_carlo(base, dists, 50, seed=1, keep_poisson=True)
+    mc = monte_carlo(base, dists, 50, forcing=PAPER_OMEGA, seed=1, keep_poisson=True)
     rng = np.random.default_rng(np.random.SeedSequence(1, spawn_key=(0,)))
     d, E, s = LogNormal(0.01, 0.05).sample(rng, 50), Normal(2.1e11, 5e9).sample(rng, 50), Uniform(0.9, 1.1).sample(rng, 50)
     for i in (0, 17, 49):
@@ -187,12 +187,12 @@ def test_dask_distributed_equals_local():
     base = paper_platform(L0, D0)
     v = np.geomspace(0.001, 0.05, 3000)
     local = sweep(base, "chains[2].bars[*].section.circle", v, chunk_size=500)
-    mc_local = monte_carlo(base, {"body.mass": Uniform(5, 15)}, 2 * BLOCK + 10, seed=3, chunk_size=BLOCK)
+    mc_local = monte_carlo(base, {"body.mass": Uniform(5, 15)}, 2 * BLOCK + 10, forcing=PAPER_OMEGA, seed=3, chunk_size=BLOCK)
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cl, \
             distributed.Client(cl) as client:
         ex = client.get_executor()
         remote = sweep(base, "chains[2].bars[*].section.circle", v, chunk_size=500, executor=ex)
-        mc_remote = monte_carlo(base, {"body.mass": Uniform(5, 15)}, 2 * BLOCK + 10, seed=3, chunk_size=BLOCK,
+        mc_remote = monte_carlo(base, {"body.mass": Uniform(5, 15)}, 2 * BLOCK + 10, forcing=PAPER_OMEGA, seed=3, chunk_size=BLOCK,
                                 executor=ex)
     assert np.array_equal(local.eigenpulsations, remote.eigenpulsations)
     assert np.array_equal(mc_local.samples, mc_remote.samples)
@@ -231,9 +231,9 @@ def test_bad_inputs_cli_and_options(tmp_path, capsys):
     with pytest.raises(InputError, match="values"):
         parse_range("1:2:0")
     with pytest.raises(InputError, match="body.mass"):
-        monte_carlo(paper_platform(), {"body.mass": Normal(1.0, 5.0)}, 1000, seed=0)
+        monte_carlo(paper_platform(), {"body.mass": Normal(1.0, 5.0)}, 1000, forcing=PAPER_OMEGA, seed=0)
     with pytest.raises(InputError, match="structural"):
-        monte_carlo(paper_platform(), {"chains[0].rigid": Uniform(0, 1)}, 10)
+        monte_carlo(paper_platform(), {"chains[0].rigid": Uniform(0, 1)}, 10, forcing=PAPER_OMEGA)
     assert main(["sweep", "paper:i", "--param", "body.mas", "--values", "1:2:3", "-o", str(tmp_path)]) == 2
     assert "body.mas: unknown parameter path" in capsys.readouterr().err
     assert main(["sweep", "paper:i", "--param", "body.mass", "--values=-1:2:3", "-o", str(tmp_path)]) == 2

@@ -10,18 +10,28 @@ of each configuration come from the same batched kernel.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
+from ..mechanics.platform import Platform
 from . import batched
-from .sweep import apply_values_state, resolve, run_chunks
+from .sweep import Target, apply_values_state, resolve, run_chunks
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
+
+#: a distribution: :class:`Uniform`, :class:`Normal`, :class:`LogNormal` (``.sample``) or a frozen
+#: ``scipy.stats`` distribution (``.rvs``)
+Distribution = Any
 
 BLOCK = 4096
 #: the paper's forcing pulsations ω1…ω4 = 20π, 30π, 40π, 50π (1/s), eq. (29)
-PAPER_FORCING = (20 * np.pi, 30 * np.pi, 40 * np.pi, 50 * np.pi)
 
 
 # --------------------------------------------------------------------------------- distributions
@@ -37,7 +47,7 @@ class Uniform:
     low: float
     high: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check("Uniform", np.isfinite(self.low) and np.isfinite(self.high) and self.high >= self.low,
                f"needs finite low <= high, got ({self.low}, {self.high})")
 
@@ -54,7 +64,7 @@ class Normal:
     mean: float
     std: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check("Normal", np.isfinite(self.mean) and np.isfinite(self.std) and self.std >= 0,
                f"needs finite mean and std >= 0, got ({self.mean}, {self.std})")
 
@@ -70,7 +80,7 @@ class LogNormal:
     median: float
     sigma: float
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         _check("LogNormal", self.median > 0 and np.isfinite(self.median) and self.sigma >= 0,
                f"needs median > 0 and sigma >= 0, got ({self.median}, {self.sigma})")
 
@@ -79,7 +89,7 @@ class LogNormal:
         return rng.lognormal(math.log(self.median), self.sigma, size)
 
 
-def _draw(dist, rng, size: int) -> np.ndarray:
+def _draw(dist: Distribution, rng: np.random.Generator, size: int) -> np.ndarray:
     if hasattr(dist, "sample"):
         return np.asarray(dist.sample(rng, size), dtype=float).reshape(size)
     if hasattr(dist, "rvs"):                      # a frozen scipy.stats distribution
@@ -87,18 +97,21 @@ def _draw(dist, rng, size: int) -> np.ndarray:
     raise InputError("distributions", f"not a distribution (needs .sample or .rvs): {dist!r}")
 
 
-def _describe(dist) -> str:
+def _describe(dist: Distribution) -> str:
     return repr(dist)
 
 
 # ------------------------------------------------------------------------------------- workers
-def draw_block(targets, dists, seed: int, block: int, size: int) -> list:
+def draw_block(targets: Sequence[Target], dists: Sequence[Distribution], seed: int, block: int,
+               size: int) -> list[np.ndarray]:
     """The samples of block ``block`` for every target, in order (independent of chunking)."""
     rng = np.random.default_rng(np.random.SeedSequence(seed, spawn_key=(block,)))
     return [_draw(d, rng, size) for d in dists]
 
 
-def montecarlo_chunk(kernel, base, targets, dists, seed, blocks, n_total, keep_poisson, scale_inertia):
+def montecarlo_chunk(kernel: batched.Kernel, base: batched.State, targets: Sequence[Target],
+                     dists: Sequence[Distribution], seed: int, blocks: Sequence[int], n_total: int,
+                     keep_poisson: bool, scale_inertia: bool) -> np.ndarray:
     """Worker: eigenpulsations of the configurations of the given blocks."""
     out = []
     for b in blocks:
@@ -148,13 +161,13 @@ class MonteCarlo:
     samples: np.ndarray
     mean: np.ndarray
     std: np.ndarray
-    percentiles: dict
+    percentiles: dict[float, np.ndarray]
     forcing: np.ndarray
     band: float
     resonance: np.ndarray
     resonance_any: np.ndarray
     risk: float
-    parameters: dict = field(default_factory=dict)
+    parameters: dict[str, str] = field(default_factory=dict)
     seed: int = 0
     situation: str = ""
     reading: str = ""
@@ -164,7 +177,7 @@ class MonteCarlo:
         """Number of configurations."""
         return int(self.samples.shape[0])
 
-    def standard_error(self, probability) -> np.ndarray:
+    def standard_error(self, probability: ArrayLike) -> np.ndarray:
         """Monte Carlo standard error ``sqrt(P (1 − P) / n)`` of a probability estimate."""
         P = np.asarray(probability, dtype=float)
         return np.sqrt(P * (1 - P) / self.n)
@@ -182,7 +195,7 @@ class MonteCarlo:
             "situation": self.situation, "reading": self.reading,
         }
 
-    def plot(self, ax=None, bins: int = 80):
+    def plot(self, ax: Axes | None = None, bins: int = 80) -> Axes:
         """Histograms of every eigenpulsation (coloured by mode index) with the forcing bands shaded;
         returns the matplotlib Axes."""
         import matplotlib.pyplot as plt
@@ -193,7 +206,7 @@ class MonteCarlo:
         hi = max(hi, self.forcing.max() * (1 + self.band))
         edges = np.geomspace(max(lo, 1e-12), hi, bins) if lo > 0 else np.linspace(lo, hi, bins)
         for j in range(self.samples.shape[1]):
-            ax.hist(self.samples[:, j], bins=edges, color=f"C{j}", alpha=0.6, label=f"p{j + 1}")
+            ax.hist(self.samples[:, j], bins=list(edges), color=f"C{j}", alpha=0.6, label=f"p{j + 1}")
         for w in self.forcing:
             ax.axvspan(w * (1 - self.band), w * (1 + self.band), color="k", alpha=0.12)
             ax.axvline(w, color="k", linewidth=0.8)
@@ -207,10 +220,11 @@ class MonteCarlo:
 
 
 # ---------------------------------------------------------------------------------- the driver
-def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, executor=None,
-                chunk_size: int = 16 * BLOCK, forcing=PAPER_FORCING, band: float = 0.05,
-                percentiles=(5.0, 50.0, 95.0), keep_poisson: bool = False, scale_inertia: bool = False,
-                progress: Callable | None = None) -> MonteCarlo:
+def monte_carlo(platform: Platform, distributions: Mapping[str, Distribution], n: int, *,
+                forcing: Sequence[float], seed: int = 0, executor: Executor | None = None,
+                chunk_size: int = 16 * BLOCK, band: float = 0.05, percentiles: Sequence[float] = (5.0, 50.0, 95.0),
+                keep_poisson: bool = False, scale_inertia: bool = False,
+                progress: Callable[[int, int], object] | None = None) -> MonteCarlo:
     r"""Eigenpulsation statistics of ``platform`` under random parameters.
 
     Parameters
@@ -230,7 +244,7 @@ def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, exec
     chunk_size : int
         Configurations per task, rounded up to a multiple of :data:`BLOCK`.
     forcing : sequence of float
-        Forcing pulsations ω (1/s); default the paper's ``20π, 30π, 40π, 50π`` (eq. 29).
+        Forcing pulsations ω (1/s), e.g. the paper's ``vibmodel.presets.paper.PAPER_OMEGA`` (eq. 29).
     band : float
         Relative half-width ``x`` of the band ``|p − ω| ≤ x ω`` (0.05: ±5 %).
     percentiles : sequence of float
@@ -250,9 +264,9 @@ def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, exec
     n = int(n)
     if not (np.isfinite(band) and 0 <= band < 1):
         raise InputError("band", f"must be in [0, 1), got {band}")
-    forcing = np.atleast_1d(np.asarray(forcing, dtype=float))
-    if forcing.size == 0 or np.any(~np.isfinite(forcing)) or np.any(forcing <= 0):
-        raise InputError("forcing", f"must be positive pulsations (1/s), got {forcing.tolist()}")
+    w = np.atleast_1d(np.asarray(forcing, dtype=float))
+    if w.size == 0 or np.any(~np.isfinite(w)) or np.any(w <= 0):
+        raise InputError("forcing", f"must be positive pulsations (1/s), got {w.tolist()}")
     targets = tuple(resolve(platform, k) for k in distributions)
     for t in targets:
         if t.structural:
@@ -270,12 +284,12 @@ def monte_carlo(platform, distributions: Mapping, n: int, *, seed: int = 0, exec
     parts = run_chunks(montecarlo_chunk, tasks, executor, progress)
     p = np.concatenate(parts)
     p.setflags(write=False)
-    near = np.abs(p[:, :, None] - forcing[None, None, :]) <= band * forcing[None, None, :]
+    near = np.abs(p[:, :, None] - w[None, None, :]) <= band * w[None, None, :]
     resonance = near.mean(axis=0)
     any_f = near.any(axis=1)
     return MonteCarlo(
         samples=p, mean=p.mean(axis=0), std=p.std(axis=0, ddof=1) if n > 1 else np.zeros(p.shape[1]),
         percentiles={float(q): np.percentile(p, q, axis=0) for q in percentiles},
-        forcing=forcing, band=float(band), resonance=resonance, resonance_any=any_f.mean(axis=0),
+        forcing=w, band=float(band), resonance=resonance, resonance_any=any_f.mean(axis=0),
         risk=float(any_f.any(axis=1).mean()), parameters={t.path: _describe(d) for t, d in zip(targets, dists, strict=True)},
         seed=int(seed), situation=platform.model().situation, reading=platform.reading)
