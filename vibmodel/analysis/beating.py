@@ -21,14 +21,21 @@ two peaks to be resolved.
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
-from ..system import Loads
+from ..mechanics.platform import Model
+from ..system import DampingSpec, Loads
 from .frequency import frf_matrix
 from .response import ModalSystem, forcing_phasors, modal_system, signal_index
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 REL_GAP = 0.10
 MIN_RATIO = 0.10
@@ -152,7 +159,7 @@ class BeatingReport:
             lines.append("| (none) | | | | | | | |")
         return "\n".join(lines) + "\n"
 
-    def plot(self, output: str | None = None, ax=None):
+    def plot(self, output: str | None = None, ax: Axes | None = None) -> Axes:
         """Stem plot of the components of ``output`` (default: the first beating output) with the pairs marked."""
         import matplotlib.pyplot as plt
         if ax is None:
@@ -175,13 +182,14 @@ class BeatingReport:
         return ax
 
 
-def _check_thresholds(rel_gap, min_ratio, significance):
+def _check_thresholds(rel_gap: float, min_ratio: float, significance: float) -> None:
     for name, v in (("rel_gap", rel_gap), ("min_ratio", min_ratio), ("significance", significance)):
         if not np.isfinite(v) or not 0 < v <= 1:
             raise InputError(name, f"must be in (0, 1], got {v}")
 
 
-def _pairs(output, comps, rel_gap, min_ratio, significance, window, envelope=None):
+def _pairs(output: str, comps: Sequence[Component], rel_gap: float, min_ratio: float, significance: float,
+           window: float, envelope: Callable[[Component, Component], tuple[float, float]] | None = None) -> list[Beat]:
     """Beating pairs among ``comps`` (list of Component) of one output."""
     osc = [c for c in comps if c.omega > 0 and np.isfinite(c.amplitude)]
     if len(osc) < 2:
@@ -282,7 +290,7 @@ def _components_of(o: int, forced: list, free: list, merge_rtol: float) -> list[
     return lst
 
 
-def output_components(ms: ModalSystem, loads: Loads, x0: np.ndarray | None = None,
+def output_components(ms: ModalSystem, loads: Loads, x0: ArrayLike | None = None,
                       merge_rtol: float = 1e-9) -> tuple[dict[str, list[Component]], list[str]]:
     """Exact frequency components of every output of ``ms`` under ``loads`` (from rest or ``x0``).
 
@@ -322,7 +330,8 @@ def output_components(ms: ModalSystem, loads: Loads, x0: np.ndarray | None = Non
     return comps, resonant
 
 
-def predict_beats(model, loads, outputs=("displacement",), damping=None, x0=None, window: float = np.inf,
+def predict_beats(model: Model, loads: Loads, outputs: Sequence[str] = ("displacement",), damping: DampingSpec = None,
+                  x0: ArrayLike | None = None, window: float = np.inf,
                   rel_gap: float = REL_GAP, min_ratio: float = MIN_RATIO, significance: float = SIGNIFICANCE,
                   modal: ModalSystem | None = None, label: str = "") -> BeatingReport:
     """Beats predicted from the exact frequency components of the response.
@@ -357,7 +366,7 @@ def predict_beats(model, loads, outputs=("displacement",), damping=None, x0=None
 # ----------------------------------------------------------------------------------------------
 # detected
 # ----------------------------------------------------------------------------------------------
-def _uniform(t, y):
+def _uniform(t: ArrayLike, y: ArrayLike) -> tuple[np.ndarray, np.ndarray, float]:
     t = np.asarray(t, dtype=float).ravel()
     y = np.asarray(y, dtype=float)
     if t.size < 16:
@@ -375,7 +384,7 @@ def _uniform(t, y):
     return t, y, h
 
 
-def spectral_peaks(t, y, pad: int = 8, floor: float = 0.01) -> list:
+def spectral_peaks(t: ArrayLike, y: ArrayLike, pad: int = 8, floor: float = 0.01) -> list[Component]:
     """Peaks of the Hann-windowed, zero-padded amplitude spectrum of one signal.
 
     Returns a list of :class:`Component` (pulsation in 1/s by Gaussian interpolation of the three
@@ -405,7 +414,7 @@ def spectral_peaks(t, y, pad: int = 8, floor: float = 0.01) -> list:
     return out
 
 
-def band_envelope(t, y, lo: float, hi: float) -> np.ndarray:
+def band_envelope(t: ArrayLike, y: ArrayLike, lo: float, hi: float) -> np.ndarray:
     """Hilbert envelope of ``y`` restricted to the band ``lo < ω < hi`` (1/s) by an FFT mask."""
     t, Y, h = _uniform(t, y)
     x = Y[0] - np.mean(Y[0])
@@ -415,7 +424,7 @@ def band_envelope(t, y, lo: float, hi: float) -> np.ndarray:
     return np.abs(np.fft.ifft(np.where(mask, 2 * X, 0)))
 
 
-def _envelope_period(t, env) -> tuple:
+def _envelope_period(t: np.ndarray, env: np.ndarray) -> tuple[float, float]:
     """(depth, period) of an envelope over its central 80 %."""
     n = env.size
     core = env[n // 10: n - n // 10]
@@ -430,7 +439,7 @@ def _envelope_period(t, env) -> tuple:
     return depth, float(2 * np.pi / best.omega)
 
 
-def detect_beats(t, y, names=None, rel_gap: float = REL_GAP, min_ratio: float = MIN_RATIO,
+def detect_beats(t: ArrayLike, y: ArrayLike, names: Sequence[str] | None = None, rel_gap: float = REL_GAP, min_ratio: float = MIN_RATIO,
                  significance: float = SIGNIFICANCE, label: str = "", atol: float = 0.0,
                  batch_rtol: float = 1e-9) -> BeatingReport:
     """Beats detected in uniformly sampled signals (e.g. an FMU's output CSV).

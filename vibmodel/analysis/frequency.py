@@ -12,14 +12,21 @@ inputs and displacement outputs this equals ``(ηK − ω² ηM)⁻¹ η`` (all 
 """
 from __future__ import annotations
 
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import ArrayLike
 from scipy import optimize
 
 from ..errors import InputError
-from ..system import signal_units
+from ..mechanics.platform import Model
+from ..system import DampingSpec, Loads, PointLoad, PointOutput, signal_units
 from .response import ModalSystem, modal_system, signal_index
+
+if TYPE_CHECKING:
+    from matplotlib.axes import Axes
 
 #: participation below which a mode is not listed for an input/output pair
 PARTICIPATION_FLOOR = 1e-9
@@ -27,7 +34,7 @@ PARTICIPATION_FLOOR = 1e-9
 RESIDUE_RTOL = 1e-9
 
 
-def check_grid(omega, path: str = "omega") -> np.ndarray:
+def check_grid(omega: ArrayLike, path: str = "omega") -> np.ndarray:
     """Validated frequency grid (1/s): non-empty, finite, ≥ 0; raises :class:`InputError` naming ``path``."""
     w = np.asarray(omega, dtype=float).ravel()
     if w.size == 0:
@@ -39,7 +46,7 @@ def check_grid(omega, path: str = "omega") -> np.ndarray:
     return w
 
 
-def default_grid(p, n: int = 2000) -> np.ndarray:
+def default_grid(p: np.ndarray, n: int = 2000) -> np.ndarray:
     """A log grid (1/s) from a decade below the lowest non-zero eigenpulsation to one above the highest."""
     p = np.asarray(p, dtype=float)
     pos = p[p > 0]
@@ -48,12 +55,13 @@ def default_grid(p, n: int = 2000) -> np.ndarray:
     return np.logspace(np.log10(pos.min()) - 1, np.log10(pos.max()) + 1, n)
 
 
-def _modal_factors(ms: ModalSystem):
+def _modal_factors(ms: ModalSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(Aq, Av, Bm)``: ``C_q Φ``, ``C_v Φ``, ``Φᵀ G``."""
     return ms.Cq @ ms.shapes, ms.Cv @ ms.shapes, ms.shapes.T @ ms.G
 
 
-def frf_matrix(ms: ModalSystem, omega, out_idx=None, in_idx=None) -> np.ndarray:
+def frf_matrix(ms: ModalSystem, omega: ArrayLike, out_idx: Sequence[int] | None = None,
+               in_idx: Sequence[int] | None = None) -> np.ndarray:
     """FRF array ``H[o, i, w]`` (complex) by the modal sum; vectorised over frequency.
 
     Undamped poles (``ω = p_k``, ``c_k = 0``) give ``inf``/``nan`` entries.
@@ -122,13 +130,15 @@ class FrequencyResponse:
                 "magnitude": np.abs(self.H).tolist(), "phase_deg": np.degrees(self.phase).tolist(),
                 "eigenpulsations": [float(v) for v in self.eigenpulsations]}
 
-    def plot(self, pairs=None, axes=None, title: str | None = None):
+    def plot(self, pairs: Sequence[tuple[str, str]] | None = None, axes: Sequence[Axes] | None = None,
+             title: str | None = None) -> Sequence[Axes]:
         """Bode plot (magnitude and phase vs pulsation, python-control style) of ``pairs`` ((input, output) tuples)."""
         return bode_plot(self, pairs, axes=axes, title=title)
 
 
-def frequency_response(model, omega=None, inputs="wrench", outputs=("displacement",), damping=None, points=(),
-                       modal: ModalSystem | None = None) -> FrequencyResponse:
+def frequency_response(model: Model | None, omega: ArrayLike | None = None, inputs: str | Sequence[PointLoad] = "wrench",
+                       outputs: Sequence[str] = ("displacement",), damping: DampingSpec = None,
+                       points: Sequence[PointOutput] = (), modal: ModalSystem | None = None) -> FrequencyResponse:
     """Exact FRF of ``statespace(model, inputs, outputs, damping)`` by modal superposition.
 
     Parameters
@@ -150,7 +160,8 @@ def frequency_response(model, omega=None, inputs="wrench", outputs=("displacemen
                              signal_units(model, ms.sys) if model is not None else {})
 
 
-def bode_plot(fr: FrequencyResponse, pairs=None, axes=None, title: str | None = None):
+def bode_plot(fr: FrequencyResponse, pairs: Sequence[tuple[str, str]] | None = None, axes: Sequence[Axes] | None = None,
+              title: str | None = None) -> Sequence[Axes]:
     """Magnitude (log-log) and phase (deg, semilog) of chosen pairs; eigenpulsations dotted. Returns the two Axes."""
     import matplotlib.pyplot as plt
     if pairs is None:
@@ -281,7 +292,7 @@ class Resonances:
                 lines.append(f"| {m.omega:.4g} | {m.nearest_eigenpulsation:.4g} | {m.mode + 1} | {m.gap:+.4g} | {m.relative_gap:+.2%} |")
         return "\n".join(lines) + "\n"
 
-    def plot(self, pairs=None, axes=None):
+    def plot(self, pairs: Sequence[tuple[str, str]] | None = None, axes: Sequence[Axes] | None = None) -> Sequence[Axes]:
         """Bode plot of the pairs (default: the pairs of the first rows) with the peaks marked."""
         if self.frf is None:
             raise InputError("frf", "this Resonances object carries no frequency response to plot")
@@ -298,9 +309,10 @@ class Resonances:
         return axes
 
 
-def _groups(p, degenerate) -> list:
+def _groups(p: np.ndarray, degenerate: Sequence[Sequence[int]]) -> list[tuple[int, ...]]:
     """Mode-index groups of equal eigenpulsations (every mode in exactly one group), descending p."""
-    groups, used = [], set()
+    groups: list[tuple[int, ...]] = []
+    used: set[int] = set()
     for g in degenerate:
         groups.append(tuple(g))
         used.update(g)
@@ -308,14 +320,16 @@ def _groups(p, degenerate) -> list:
     return sorted(groups, key=lambda g: -p[g[0]])
 
 
-def _pair_mag(ms, o, i):
-    def f(w):
+def _pair_mag(ms: ModalSystem, o: int, i: int) -> Callable[[float], float]:
+    def f(w: float) -> float:
         return float(np.abs(frf_matrix(ms, np.atleast_1d(w), [o], [i])[0, 0, 0]))
     return f
 
 
-def resonances(model, inputs="wrench", outputs=("displacement",), damping=None, loads=None, pairs=None,
-               points=(), modal: ModalSystem | None = None, omega=None) -> Resonances:
+def resonances(model: Model | None, inputs: str | Sequence[PointLoad] = "wrench", outputs: Sequence[str] = ("displacement",),
+               damping: DampingSpec = None, loads: Loads | None = None, pairs: Sequence[tuple[str, str]] | None = None,
+               points: Sequence[PointOutput] = (), modal: ModalSystem | None = None,
+               omega: ArrayLike | None = None) -> Resonances:
     """Resonance table per input/output pair, and margins of forcing pulsations.
 
     Parameters
@@ -383,7 +397,7 @@ def resonances(model, inputs="wrench", outputs=("displacement",), damping=None, 
     return Resonances(tuple(rows), tuple(margins), p.copy(), bool(np.any(ms.c > 0)), ms.situation, ms.reading, fr)
 
 
-def _peak(mag, lo, hi, pk):
+def _peak(mag: Callable[[float], float], lo: float, hi: float, pk: float) -> tuple[float, float, float]:
     """Local maximum of ``mag`` in ``(lo, hi)`` and its half-power bandwidth; nan if at the boundary."""
     grid = np.linspace(lo, hi, 801)
     vals = np.array([mag(w) for w in grid])
