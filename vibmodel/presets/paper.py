@@ -17,8 +17,10 @@ joint at ``B_i`` sliding along ``B_i C_i``, ``C_i`` clamped to the base.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -29,8 +31,11 @@ from ..mechanics.body import Body
 from ..mechanics.chains import Chain
 from ..mechanics.joints import Joint
 from ..mechanics.platform import Platform
-from ..mechanics.screws import frame_from_x
+from ..mechanics.screws import Vector, frame_from_x
 from ..system import InputLoad, Loads, PointLoad, PointOutput, Sinusoid, finite_number
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure as MplFigure
 
 READINGS = ("consistent", "published")
 SIN30, COS30 = 0.5, np.sqrt(3.0) / 2.0
@@ -41,7 +46,7 @@ def _rotz(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def paper_points(l: float):
+def paper_points(l: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Points ``(A_i, B_i, C_i)`` for i = 1, 2, 3 (m), Appendix B: ``A1 = (l/2, 0, 0)``,
     ``B1 = A1 + 2l (sin30°, 0, −cos30°)``, ``C1 = B1 + l (−sin30°, 0, −cos30°)``, the others rotated
     by +120° and −120° (i.e. +240°) about Z."""
@@ -60,19 +65,20 @@ def paper_inertia(m: float, l: float) -> tuple:
     return (m * l**2 / 32, m * l**2 / 32, m * l**2 / 16)
 
 
-def _t(v) -> tuple:
+def _t(v: Vector) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
-def _per_chain(value, name: str) -> tuple:
+def _per_chain(value: float | Sequence[float], name: str) -> tuple[float, ...]:
     arr = np.atleast_1d(np.asarray(value, dtype=float))
     if arr.shape not in ((1,), (3,)):
         raise InputError(name, f"needs 1 value or one per chain (3), got {arr.tolist()}")
     return tuple(float(v) for v in np.broadcast_to(arr, (3,)))
 
 
-def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, reading: str = "consistent",
-                   m: float = 10.0, E=2.1e11, G=8e10) -> Platform:
+def paper_platform(l: float = 0.2, d: float | Sequence[float] = (0.01, 0.01, 0.01), rigid_chain: int | None = None,
+                   reading: str = "consistent", m: float = 10.0, E: float | Sequence[float] = 2.1e11,
+                   G: float | Sequence[float] = 8e10) -> Platform:
     """The paper's platform.
 
     Parameters
@@ -162,7 +168,7 @@ PUBLISHED = {
 PAPER_LOAD_DIRECTIONS = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
-def point_loads_at(points) -> tuple[PointLoad, ...]:
+def point_loads_at(points: Iterable[Vector]) -> tuple[PointLoad, ...]:
     """The loads ``F1, F2, F3`` of eq. 27 at three points of the solid (m), along X, Y and Z."""
     return tuple(PointLoad(f"F{i + 1}", tuple(float(v) for v in P), PAPER_LOAD_DIRECTIONS[i])
                  for i, P in enumerate(points))
@@ -193,10 +199,10 @@ def paper_output_points(l: float) -> tuple[PointOutput, ...]:
     return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, (A, _, _) in enumerate(paper_points(l)))
 
 
-def paper_actuator_points(l: float) -> tuple[tuple[str, tuple, tuple], ...]:
+def paper_actuator_points(l: float) -> tuple[tuple[str, tuple[float, ...], tuple[float, ...]], ...]:
     """Six point-force sites ``(name, point m, unit direction)``: at each ``A_i`` one vertical (Z) and
     one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
-    out = []
+    out: list[tuple[str, tuple[float, ...], tuple[float, ...]]] = []
     for i, (A, _, _) in enumerate(paper_points(l)):
         t = np.cross([0.0, 0.0, 1.0], A)
         out.append((f"P{i + 1}Z", _t(A), (0.0, 0.0, 1.0)))
@@ -213,19 +219,35 @@ PAPER_OMEGA = (20 * np.pi, 30 * np.pi, 40 * np.pi, 50 * np.pi)
 #: Cases 1–4 are the paper's Section 6 cases (i)–(iv); 6 is case (i) with ω1 = … = ω4 = 20π; 7 is
 #: l = 0.5, d = (0.03, 0.01, 0.02) (Section 6.9). Case 5 is not spelt out: we take
 #: l = 0.2, d = (0.03, 0.02, 0.02), a diameter family of the paper's parameter studies (Sections 6.5–6.8).
+@dataclass(frozen=True)
+class LoadCaseSpec:
+    """Geometry and pulsations of one load case: ``l`` (m), ``d`` (m, chains 1–3), ``ω1 … ω4`` (1/s)."""
+
+    l: float
+    d: tuple[float, float, float]
+    omega: tuple[float, ...]
+    source: str
+
+
+def _case_geometry(case: str) -> tuple[float, tuple[float, float, float]]:
+    spec = PAPER_CASES[case]
+    return cast(float, spec["l"]), cast(tuple[float, float, float], spec["d"])
+
+
 PAPER_LOAD_CASES = {
-    1: dict(**PAPER_CASES["i"], omega=PAPER_OMEGA, source="Section 6 case (i)"),
-    2: dict(**PAPER_CASES["ii"], omega=PAPER_OMEGA, source="Section 6 case (ii)"),
-    3: dict(**PAPER_CASES["iii"], omega=PAPER_OMEGA, source="Section 6 case (iii)"),
-    4: dict(**PAPER_CASES["iv"], omega=PAPER_OMEGA, source="Section 6 case (iv)"),
-    5: dict(l=0.2, d=(0.03, 0.02, 0.02), omega=PAPER_OMEGA,
-            source="decision: d family (0.03, 0.02, 0.02) of Sections 6.6-6.8, l = 0.2"),
-    6: dict(**PAPER_CASES["i"], omega=(20 * np.pi,) * 4, source="case (i), all ω = 20π"),
-    7: dict(l=0.5, d=(0.03, 0.01, 0.02), omega=PAPER_OMEGA, source="l = 0.5, d = (0.03, 0.01, 0.02)"),
+    1: LoadCaseSpec(*_case_geometry("i"), PAPER_OMEGA, "Section 6 case (i)"),
+    2: LoadCaseSpec(*_case_geometry("ii"), PAPER_OMEGA, "Section 6 case (ii)"),
+    3: LoadCaseSpec(*_case_geometry("iii"), PAPER_OMEGA, "Section 6 case (iii)"),
+    4: LoadCaseSpec(*_case_geometry("iv"), PAPER_OMEGA, "Section 6 case (iv)"),
+    5: LoadCaseSpec(0.2, (0.03, 0.02, 0.02), PAPER_OMEGA,
+                    "decision: d family (0.03, 0.02, 0.02) of Sections 6.6-6.8, l = 0.2"),
+    6: LoadCaseSpec(*_case_geometry("i"), (20 * np.pi,) * 4, "case (i), all ω = 20π"),
+    7: LoadCaseSpec(0.5, (0.03, 0.01, 0.02), PAPER_OMEGA, "l = 0.5, d = (0.03, 0.01, 0.02)"),
 }
 
 
-def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -> Loads:
+def eq29_loads(l: float, F0: Sequence[float] = PAPER_F0, omega: Sequence[float] = PAPER_OMEGA,
+               name: str = "eq. 29") -> Loads:
     r"""The paper's loads (eq. 29) as point loads ``F1, F2, F3`` at ``A1, A2, A3`` (eq. 27).
 
     ``F1 = F01 sin ω1 t`` (X at A1), ``F2 = F02 (1 + sin ω2 t)`` (Y at A2),
@@ -277,7 +299,7 @@ class PaperLoadCase:
     loads: Loads
     source: str = ""
 
-    def platform(self, rigid_chain=None, reading: str = "consistent"):
+    def platform(self, rigid_chain: int | None = None, reading: str = "consistent") -> Platform:
         """The paper's platform of this case (``rigid_chain=1`` for situation (b))."""
         return paper_platform(self.l, self.d, rigid_chain=rigid_chain, reading=reading)
 
@@ -287,7 +309,7 @@ class PaperLoadCase:
                 "loads": self.loads.to_dict()}
 
 
-def paper_case(case) -> PaperLoadCase:
+def paper_case(case: int | str) -> PaperLoadCase:
     """The paper's load case ``case`` (1 … 7) with its geometry; see :data:`PAPER_LOAD_CASES`."""
     try:
         k = int(case)
@@ -296,11 +318,11 @@ def paper_case(case) -> PaperLoadCase:
     if k not in PAPER_LOAD_CASES or str(case).strip() != str(k):
         raise InputError("loads.case", f"unknown paper load case {case!r}; expected one of 1..7")
     spec = PAPER_LOAD_CASES[k]
-    loads = eq29_loads(spec["l"], omega=spec["omega"], name=f"paper load case {k}")
-    return PaperLoadCase(k, spec["l"], spec["d"], loads, spec["source"])
+    loads = eq29_loads(spec.l, omega=spec.omega, name=f"paper load case {k}")
+    return PaperLoadCase(k, spec.l, spec.d, loads, spec.source)
 
 
-def paper_loads(case) -> Loads:
+def paper_loads(case: int | str) -> Loads:
     """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3.
 
     Examples
@@ -328,21 +350,32 @@ _DIAMETER_FAMILIES = (("d = (0.01, 0.01, 0.01)", (0.01, 0.01, 0.01)),
                       ("d = (0.03, 0.02, 0.02)", (0.03, 0.02, 0.02)),
                       ("d = (0.03, 0.01, 0.02)", (0.03, 0.01, 0.02)))
 
+@dataclass(frozen=True)
+class FigureSpec:
+    """One parameter study: title, axis label, value range (SI) and the families ``(name, data)``."""
+
+    title: str
+    label: str
+    range: tuple[float, float]
+    families: tuple[tuple[str, tuple[float, ...]], ...]
+
+
 #: Sections 6.5–6.8: the four parameter studies (ranges, families)
 FIGURES = {
-    7: dict(title="eigenpulsations vs bar diameter d1", label="d1 (m)", range=(0.001, 0.05),
-            families=(("d2 = d3 = d1", (1.0, 1.0)), ("d2 = d3 = d1/2", (0.5, 0.5)),
-                      ("d2 = d3 = d1/4", (0.25, 0.25)), ("d2 = d1/5, d3 = d1/10", (0.2, 0.1)))),
-    8: dict(title="eigenpulsations vs length l", label="l (m)", range=(0.01, 1.0), families=_DIAMETER_FAMILIES),
-    9: dict(title="eigenpulsations vs shell mass m", label="m (kg)", range=(1.0, 100.0), families=_DIAMETER_FAMILIES),
-    10: dict(title="eigenpulsations vs Young's modulus E1 (G scaled alike)", label="E1 (Pa)", range=(1e8, 3e11),
-             families=(("E1 = E2 = E3", (1.0, 1.0)), ("E2 = E3 = E1/2", (0.5, 0.5)),
-                       ("E2 = E3 = E1/4", (0.25, 0.25)), ("E2 = E1/2, E3 = E1/5", (0.5, 0.2)))),
+    7: FigureSpec("eigenpulsations vs bar diameter d1", "d1 (m)", (0.001, 0.05),
+                  (("d2 = d3 = d1", (1.0, 1.0)), ("d2 = d3 = d1/2", (0.5, 0.5)),
+                   ("d2 = d3 = d1/4", (0.25, 0.25)), ("d2 = d1/5, d3 = d1/10", (0.2, 0.1)))),
+    8: FigureSpec("eigenpulsations vs length l", "l (m)", (0.01, 1.0), _DIAMETER_FAMILIES),
+    9: FigureSpec("eigenpulsations vs shell mass m", "m (kg)", (1.0, 100.0), _DIAMETER_FAMILIES),
+    10: FigureSpec("eigenpulsations vs Young's modulus E1 (G scaled alike)", "E1 (Pa)", (1e8, 3e11),
+                   (("E1 = E2 = E3", (1.0, 1.0)), ("E2 = E3 = E1/2", (0.5, 0.5)),
+                    ("E2 = E3 = E1/4", (0.25, 0.25)), ("E2 = E1/2, E3 = E1/5", (0.5, 0.2)))),
 }
 SITUATIONS = (("a", None, "(a) all chains elastic"), ("b", 1, "(b) chain A1B1C1 rigid"))
 
 
-def figure_case(figure: int, family, rigid_chain: int | None, reading: str) -> tuple[Platform, Any, dict]:
+def figure_case(figure: int, family: tuple[str, tuple[float, ...]], rigid_chain: int | None,
+                reading: str) -> tuple[Platform, str | dict[str, float], dict[str, bool]]:
     """Base platform, parameter spec and options of one panel of the paper's Figure ``figure``."""
     fam = family[1]
     if figure == 7:
@@ -405,7 +438,7 @@ class FigureStudy:
                 lines.append(",".join([f'"{f}"', s, repr(float(x))] + cells))
         return "\n".join(lines) + "\n"
 
-    def plot(self, tracked: bool | None = None):
+    def plot(self, tracked: bool | None = None) -> MplFigure:
         """2 × 4 panels (situations × families), curves coloured by mode index; returns the Figure."""
         from matplotlib.figure import Figure
         fig = Figure(figsize=(16, 7.5), layout="constrained")
@@ -421,7 +454,7 @@ class FigureStudy:
         return fig
 
 
-def paper_figure(figure: int, reading: str = "consistent", points: int = 200, *, executor=None,
+def paper_figure(figure: int, reading: str = "consistent", points: int = 200, *, executor: Executor | None = None,
                  tracking: str = "sorted", chunk_size: int = DEFAULT_CHUNK) -> FigureStudy:
     """Regenerate the paper's Figure 7, 8, 9 or 10 (Sections 6.5–6.8) in one reading.
 
@@ -440,11 +473,13 @@ def paper_figure(figure: int, reading: str = "consistent", points: int = 200, *,
     if int(points) < 2:
         raise InputError("points", f"must be >= 2, got {points}")
     spec = FIGURES[figure]
-    values = np.geomspace(*spec["range"], int(points))
+    values = np.geomspace(spec.range[0], spec.range[1], int(points))
     sweeps = {}
-    for fam in spec["families"]:
+    for fam in spec.families:
         for s, rc, _ in SITUATIONS:
             base, param, opts = figure_case(figure, fam, rc, reading)
             sweeps[(fam[0], s)] = sweep(base, param, values, executor=executor, tracking=tracking,
-                                        chunk_size=chunk_size, label=spec["label"], **opts)
-    return FigureStudy(figure, reading, spec["title"], spec["label"], tuple(f[0] for f in spec["families"]), sweeps)
+                                        chunk_size=chunk_size, label=spec.label,
+                                        keep_poisson=opts.get("keep_poisson", False),
+                                        scale_inertia=opts.get("scale_inertia", False))
+    return FigureStudy(figure, reading, spec.title, spec.label, tuple(f[0] for f in spec.families), sweeps)
