@@ -6,15 +6,16 @@
   situations (a) and (b), both readings unless one is chosen; writes ``figure<N>_<reading>.{csv,json,png}``.
 
 ``--workers N`` runs the chunks on N local processes; ``--scheduler ADDRESS`` on a Dask cluster
-(``distributed.Client(ADDRESS).get_executor()``). A progress bar is drawn on stderr when it is a
-terminal. Every file is written atomically.
+(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr. Every file is written atomically.
 """
 from __future__ import annotations
 
+import argparse
 import io
 import json
 import sys
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
@@ -24,29 +25,25 @@ from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 
 
 class ProgressBar:
-    """A one-line progress bar on ``stream`` (drawn only if it is a terminal)."""
+    """A tqdm progress bar on ``stream`` (stderr), driven as ``bar(done, total)`` by the sweep's chunks."""
 
-    def __init__(self, label: str, stream=None):
+    def __init__(self, label: str, stream: Any = None):
         self.stream = stream or sys.stderr
         self.label = label
-        self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.t0 = time.perf_counter()
+        self.bar: Any = None
 
     def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        frac = done / max(total, 1)
-        bar = "#" * int(30 * frac)
-        el = time.perf_counter() - self.t0
-        eta = el / frac - el if frac > 0 else 0.0
-        self.stream.write(f"\r{self.label} [{bar:<30}] {done}/{total} chunks, {el:.1f} s, eta {eta:.1f} s")
+        from tqdm import tqdm
+        if self.bar is None:
+            self.bar = tqdm(total=total, desc=self.label, unit="chunk", file=self.stream, mininterval=0.2)
+        self.bar.n = done
+        self.bar.refresh()
         if done >= total:
-            self.stream.write("\n")
-        self.stream.flush()
+            self.bar.close()
 
 
 @contextmanager
-def executor_from_args(args):
+def executor_from_args(args: argparse.Namespace) -> Iterator[Any]:
     """A ``concurrent.futures.Executor`` from ``--workers`` / ``--scheduler`` (or ``None``)."""
     if getattr(args, "scheduler", None):
         try:
@@ -66,13 +63,13 @@ def executor_from_args(args):
         yield None
 
 
-def _png(fig) -> bytes:
+def _png(fig: Any) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90)
     return buf.getvalue()
 
 
-def write_figure(study, out: Path, stem: str) -> dict:
+def write_figure(study: Any, out: Path, stem: str) -> dict:
     """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`FigureStudy` (atomically)."""
     out = Path(out)
     atomic_write_text(out / f"{stem}.csv", study.to_csv())
@@ -81,7 +78,7 @@ def write_figure(study, out: Path, stem: str) -> dict:
     return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
 
 
-def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
+def write_sweep(sw: Any, out: Path, stem: str = "sweep") -> dict:
     """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`Sweep` (atomically)."""
     from matplotlib.figure import Figure
     out = Path(out)
@@ -95,7 +92,7 @@ def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
     return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
 
 
-def _param_spec(items):
+def _param_spec(items: list[str]) -> dict[str, float]:
     """``--param PATH`` (repeatable; ``PATH=FACTOR`` links a path to the swept value times FACTOR)."""
     spec = {}
     for it in items:
@@ -107,7 +104,7 @@ def _param_spec(items):
     return spec
 
 
-def _cmd_sweep(args) -> int:
+def _cmd_sweep(args: argparse.Namespace) -> int:
     from ..analysis.sweep import parse_range, sweep
     from ..presets.paper import FIGURES, paper_figure
     out = Path(args.output)
@@ -145,7 +142,7 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
-def _report(args, summary: dict) -> None:
+def _report(args: argparse.Namespace, summary: dict) -> None:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -180,7 +177,7 @@ def register(sub: Any) -> None:
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
 
 
-def step_sweeps(out: Path, log) -> dict:
+def step_sweeps(out: Path, log: Callable[[str], None]) -> dict:
     """Demo stage: the paper's Figure 7 (diameter sweep), consistent reading, into ``out/sweeps``."""
     from ..presets.paper import paper_figure
     t0 = time.perf_counter()

@@ -185,29 +185,47 @@ def paper_point_loads(l: float) -> tuple[PointLoad, ...]:
     return point_loads_at(A for A, _, _ in paper_points(l))
 
 
+def platform_load_points(platform: Platform) -> list[tuple[float, ...]]:
+    """The body points (m) of the first three chains, where the paper's loads act on any platform."""
+    if len(platform.chains) < 3:
+        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
+    return [c.bars[0].start for c in platform.chains[:3]]
+
+
 def platform_point_loads(platform: Platform) -> tuple[PointLoad, ...]:
     """The paper's point loads carried over to any platform with ≥ 3 chains (eq. 27): ``F1`` along X at
     chain 1's body point, ``F2`` along Y at chain 2's, ``F3`` along Z at chain 3's (the paper's own
     platform gives :func:`paper_point_loads`)."""
-    if len(platform.chains) < 3:
-        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
-    return point_loads_at(c.bars[0].start for c in platform.chains[:3])
+    return point_loads_at(platform_load_points(platform))
+
+
+def output_points_at(points: Iterable[Vector]) -> tuple[PointOutput, ...]:
+    """``PointOutput`` ``A1, A2, …`` at the given points of the solid (m): its motion in metres there."""
+    return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, A in enumerate(points))
 
 
 def paper_output_points(l: float) -> tuple[PointOutput, ...]:
     """``PointOutput`` at the attachment points ``A1 A2 A3`` (m): the platform's motion in metres."""
-    return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, (A, _, _) in enumerate(paper_points(l)))
+    return output_points_at(A for A, _, _ in paper_points(l))
 
 
-def paper_actuator_points(l: float) -> tuple[tuple[str, tuple[float, ...], tuple[float, ...]], ...]:
-    """Six point-force sites ``(name, point m, unit direction)``: at each ``A_i`` one vertical (Z) and
-    one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
-    out: list[tuple[str, tuple[float, ...], tuple[float, ...]]] = []
-    for i, (A, _, _) in enumerate(paper_points(l)):
+ActuatorSite = tuple[str, tuple[float, ...], tuple[float, ...]]
+
+
+def actuator_points_at(points: Iterable[Vector]) -> tuple[ActuatorSite, ...]:
+    """Six point-force sites ``(name, point m, unit direction)``: at each point ``A_i`` one vertical (Z)
+    and one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
+    out: list[ActuatorSite] = []
+    for i, A in enumerate(points):
         t = np.cross([0.0, 0.0, 1.0], A)
         out.append((f"P{i + 1}Z", _t(A), (0.0, 0.0, 1.0)))
         out.append((f"P{i + 1}T", _t(A), _t(t / np.linalg.norm(t))))
     return tuple(out)
+
+
+def paper_actuator_points(l: float) -> tuple[ActuatorSite, ...]:
+    """:func:`actuator_points_at` the attachment points ``A1 A2 A3`` of the paper's platform."""
+    return actuator_points_at(A for A, _, _ in paper_points(l))
 
 
 # ------------------------------------------------------------------------- loads (eq. 29), cases
@@ -247,7 +265,7 @@ PAPER_LOAD_CASES = {
 
 
 def eq29_loads(l: float, F0: Sequence[float] = PAPER_F0, omega: Sequence[float] = PAPER_OMEGA,
-               name: str = "eq. 29") -> Loads:
+               name: str = "eq. 29", point_loads: Sequence[PointLoad] | None = None) -> Loads:
     r"""The paper's loads (eq. 29) as point loads ``F1, F2, F3`` at ``A1, A2, A3`` (eq. 27).
 
     ``F1 = F01 sin ω1 t`` (X at A1), ``F2 = F02 (1 + sin ω2 t)`` (Y at A2),
@@ -261,6 +279,8 @@ def eq29_loads(l: float, F0: Sequence[float] = PAPER_F0, omega: Sequence[float] 
         ``F01, F02, F03`` in N.
     omega : 4 floats
         ``ω1 … ω4`` in 1/s.
+    point_loads : 3 PointLoad, optional
+        Where F1, F2, F3 act (default ``paper_point_loads(l)``; e.g. ``platform_point_loads(platform)``).
     """
     F0 = tuple(finite_number(v, f"F0[{i}]") for i, v in enumerate(F0))
     if len(F0) != 3:
@@ -273,7 +293,7 @@ def eq29_loads(l: float, F0: Sequence[float] = PAPER_F0, omega: Sequence[float] 
         InputLoad("F2", F0[1], (Sinusoid(F0[1], w[1]),)),
         InputLoad("F3", F0[2], (Sinusoid(F0[2], w[2]), Sinusoid(F0[2], w[3]))),
     )
-    return Loads(ins, name=name, point_loads=paper_point_loads(l))
+    return Loads(ins, name=name, point_loads=paper_point_loads(l) if point_loads is None else tuple(point_loads))
 
 
 @dataclass(frozen=True)
