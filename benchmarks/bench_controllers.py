@@ -1,80 +1,123 @@
-"""Design time and IPOPT iterations of every controller design on case (iv) (issue 5).
+"""Damping-design speed and quality on case (iv) (issue 14 item 4).
 
-Run: ``python benchmarks/bench_controllers.py``. Prints one table: design, wall time (s), IPOPT
-iterations and status, smallest closed-loop damping ratio, smallest resonance-peak reduction (dB);
-time ratios are against the decentralised min-damping design measured in the same run. Then the
-seven paper load cases (peak / RMS reduction, actuator force peaks) for the default design.
+Run: ``python benchmarks/bench_controllers.py [--rounds N] [--all]``. Prints ``BENCH`` lines:
+
+* ``damp_default_design`` — median wall time (s) of the default ``vibmodel damp paper:iv`` design
+  (robust H2 static feedback, 5/10/20 kg, ζ ≥ 10 %, peaks 18 dB), the plants built beforehand;
+  baseline: ``control.lqr`` of the nominal plant (the unconstrained optimum of the same cost),
+  timed in the same run; goal ≤ 5 s with an IPOPT success status in every round;
+* ``damp_zeta_min_worst`` — the smallest closed-loop damping ratio over 5/10/20 kg (``control.damp``),
+  baseline the figure of the pre-rewrite design pinned in ``tests/reference/damping_468e1cf.json``;
+  goal ≥ 0.10 and not below the baseline;
+* ``damp_ipopt_iterations`` — IPOPT iterations of the default design, baseline the pinned design's.
+
+``--all`` also prints the table of every structure × objective of ``controllers.design``.
 """
 from __future__ import annotations
 
+import argparse
+import json
+import statistics
 import time
+from pathlib import Path
+from typing import Any
 
+import control
 import numpy as np
 
-from controllers import closed_loop, design, h2_design, paper_performance_points, plant
-from controllers.verify import peak_reductions, time_responses
+from controllers import closed_loop, design, h2_design, lqr_gain, plant
+from controllers.closedloop import split
+from controllers.h2 import platform_measurements
+from controllers.verify import peak_reductions
 from vibmodel import paper_platform
+from vibmodel.presets.paper import eq29_loads, paper_output_points, paper_point_loads
 
 CASE_IV = dict(l=0.2, d=(0.03, 0.01, 0.02))
-PTS = paper_performance_points(0.2)
+MASSES = (5.0, 10.0, 20.0)
+LOADS = eq29_loads(0.2)
+PINNED = Path(__file__).resolve().parents[1] / "tests" / "reference" / "damping_468e1cf.json"
 
 
-def mk(sensors, m=10.0):
+def mk(sensors: tuple, m: float = 10.0) -> Any:
     return plant(paper_platform(**CASE_IV, m=m).model(), sensors=sensors, performance=("points",),
-                 points=PTS, damping=0.005)
+                 points=paper_output_points(0.2), disturbances=paper_point_loads(0.2), damping=0.005)
 
 
-def min_peak(p, K):
+def bench(name: str, value: float, unit: str, baseline: float, goal: str, ok: bool) -> None:
+    print(f'BENCH name={name} value={value:.6g} unit={unit} baseline={baseline:.6g} ratio={value / baseline:.6g} '
+          f'goal="{goal}" pass={"yes" if ok else "no"}', flush=True)
+
+
+def default_design(pp: dict) -> Any:
+    return h2_design(pp[10.0], robust=[pp[5.0], pp[20.0]], min_damping=0.10, peak_reduction_db=18.0, loads=LOADS)
+
+
+def main_benchmarks(rounds: int) -> Any:
+    pp = {m: mk(("platform_point", "platform_point_rate"), m) for m in MASSES}
+    P = split(pp[10.0], platform_measurements(pp[10.0]))
+    times, lqr_times, designs = [], [], []
+    for _ in range(rounds):          # interleaved: the baseline sees the same machine load
+        t0 = time.perf_counter()
+        lqr_gain(P, 1e-8)
+        lqr_times.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        designs.append(default_design(pp))
+        times.append(time.perf_counter() - t0)
+    d = designs[-1]
+    same = all(np.array_equal(np.asarray(x.controller.D), np.asarray(d.controller.D)) for x in designs)
+    ok = all(x.success for x in designs) and same
+    t_med = statistics.median(times)
+    print(f"# design times (s): {', '.join(f'{t:.2f}' for t in times)}; min {min(times):.2f}; statuses "
+          f"{sorted({x.status for x in designs})}; identical gains in every round: {same}")
+    bench("damp_default_design", t_med, "s", statistics.median(lqr_times),
+          "<= 5 s, IPOPT success every round (baseline: control.lqr of the nominal plant)", t_med <= 5.0 and ok)
+    ref = json.loads(PINNED.read_text())
+    zs = {m: float(np.min(control.damp(closed_loop(p, d.controller), doprint=False)[1])) for m, p in pp.items()}
+    print("# zeta_min by mass: " + ", ".join(f"{m:g} kg {z:.4f}" for m, z in zs.items()) + "; pinned 468e1cf: "
+          + ", ".join(f"{m} kg {z:.4f}" for m, z in ref["min_damping_ratio_by_mass"].items()))
+    z_ref = min(ref["min_damping_ratio_by_mass"].values())
+    bench("damp_zeta_min_worst", min(zs.values()), "1", z_ref, ">= 0.10 at 5/10/20 kg and >= the 468e1cf design",
+          min(zs.values()) >= max(0.10, z_ref))
+    bench("damp_ipopt_iterations", d.iterations, "count", ref["iterations"],
+          "fewer than the 468e1cf design (which stopped at its iteration limit)", d.iterations < ref["iterations"])
+    return pp, d
+
+
+def min_peak(p: Any, K: Any) -> float:
     ol = p.sys[list(p.performance), list(p.disturbances)]
     cl = closed_loop(p, K)[list(p.performance), list(p.disturbances)]
     return min(r["reduction_db"] for r in peak_reductions(ol, cl, p.model.modes().eigenpulsations))
 
 
-def main():
-    jr = {m: mk(("joint_rate",), m) for m in (5.0, 10.0, 20.0)}
-    pp = {m: mk(("platform_point", "platform_point_rate"), m) for m in (5.0, 10.0, 20.0)}
+def structure_table() -> None:
+    jr = {m: mk(("joint_rate",), m) for m in MASSES}
     runs = [
-        ("decentralised, min-damping (joint rate)", lambda: design(jr[10.0], "decentralised", "min-damping"), jr[10.0]),
+        ("decentralised, min-damping", lambda: design(jr[10.0], "decentralised", "min-damping")),
         ("decentralised, min-damping, robust 5-20 kg",
-         lambda: design(jr[10.0], "decentralised", "min-damping", robust=[jr[5.0], jr[20.0]]), jr[10.0]),
-        ("decentralised, h2 (zeta >= 0.5 %)", lambda: design(jr[10.0], "decentralised", "h2", min_damping=0.005), jr[10.0]),
-        ("decentralised, h2 (zeta >= 0.5 %), gains <= 1e2 H/w_ref",
-         lambda: design(jr[10.0], "decentralised", "h2", min_damping=0.005, gain_bounds=(1e-3, 1e2)), jr[10.0]),
-        ("static 3x3 on joint rates, min-damping", lambda: design(jr[10.0], "static", "min-damping"), jr[10.0]),
-        ("static 3x3 on joint rates, h2 (zeta >= 0.5 %)",
-         lambda: design(jr[10.0], "static", "h2", min_damping=0.005), jr[10.0]),
-        ("dynamic order 3, min-damping (starts: static + decentralised)",
-         lambda: design(jr[10.0], "dynamic", "min-damping", order=3), jr[10.0]),
-        ("dynamic order 3, h2 (zeta >= 0.5 %)",
-         lambda: design(jr[10.0], "dynamic", "h2", order=3, min_damping=0.005), jr[10.0]),
-        ("H2 static on A-points, nominal, zeta >= 10 %", lambda: h2_design(pp[10.0], min_damping=0.10), pp[10.0]),
-        ("H2 static on A-points, robust, zeta >= 10 %, peaks 18 dB (default)",
-         lambda: h2_design(pp[10.0], robust=[pp[5.0], pp[20.0]], min_damping=0.10, peak_reduction_db=18.0), pp[10.0]),
+         lambda: design(jr[10.0], "decentralised", "min-damping", robust=[jr[5.0], jr[20.0]])),
+        ("decentralised, h2 (zeta >= 0.5 %)", lambda: design(jr[10.0], "decentralised", "h2", min_damping=0.005)),
+        ("static 3x3, min-damping", lambda: design(jr[10.0], "static", "min-damping")),
+        ("static 3x3, h2 (zeta >= 0.5 %)", lambda: design(jr[10.0], "static", "h2", min_damping=0.005)),
+        ("dynamic order 3, min-damping", lambda: design(jr[10.0], "dynamic", "min-damping", order=3)),
+        ("dynamic order 3, h2 (zeta >= 0.5 %)", lambda: design(jr[10.0], "dynamic", "h2", order=3, min_damping=0.005)),
     ]
-    rows, base, default = [], None, None
-    for name, fn, p in runs:
+    print(f"# {'design (joint rates)':46s} {'time s':>7s} {'iter':>5s} {'min zeta':>9s} {'H2':>10s} {'peak dB':>8s}  status")
+    for name, fn in runs:
         t0 = time.perf_counter()
-        try:
-            d = fn()
-        except Exception as exc:  # noqa: BLE001 - a benchmark reports and goes on
-            rows.append((name, time.perf_counter() - t0, None, f"failed: {exc}", None, None, None))
-            continue
+        d = fn()
         dt = time.perf_counter() - t0
-        base = base or dt
-        rows.append((name, dt, d.iterations, d.status, d.min_damping_ratio, min_peak(p, d.controller), d.h2[0]))
-        default = d
-    print(f"{'design':70s} {'time s':>7s} {'ratio':>6s} {'iter':>5s} {'min zeta':>9s} {'H2':>10s} {'min peak dB':>11s}  status")
-    for name, dt, it, st, z, pk, h in rows:
-        its = "-" if it is None else str(it)
-        zs = "-" if z is None else f"{z:.4f}"
-        pks = "-" if pk is None else f"{pk:.1f}"
-        hs = "-" if h is None else f"{h:.4e}"
-        print(f"{name:70s} {dt:7.2f} {dt / base:6.2f} {its:>5s} {zs:>9s} {hs:>10s} {pks:>11s}  {st}")
-    print("\nseven paper load cases, default design (0.5 s from rest, A-point motion):")
-    print(f"{'case':>4s} {'peak red. dB':>12s} {'RMS red. dB':>11s}  force peaks (N)")
-    for r in time_responses(pp[10.0], pp[10.0], default.controller, t_end=0.5, dt=2e-4):
-        print(f"{r['case']:4d} {r['peak_reduction_db']:12.1f} {r['rms_reduction_db']:11.1f}  "
-              + " ".join(f"{f:.2f}" for f in r["force_peak"]))
+        print(f"# {name:46s} {dt:7.2f} {d.iterations:5d} {d.min_damping_ratio:9.4f} {d.h2[0]:10.4e} "
+              f"{min_peak(jr[10.0], d.controller):8.1f}  {d.status}", flush=True)
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--rounds", type=int, default=5, help="rounds of the default design (default: 5)")
+    ap.add_argument("--all", action="store_true", help="also time every structure x objective")
+    args = ap.parse_args()
+    main_benchmarks(args.rounds)
+    if args.all:
+        structure_table()
 
 
 if __name__ == "__main__":

@@ -55,6 +55,8 @@ from .result import Design, static_controller
 DEFAULT_CONTROL_WEIGHT = 1e-8
 #: sharpness of the smooth maximum of the damping constraints (dimensionless)
 KS_BETA = 200.0
+#: largest condition number of the eigenvector matrix for the modal formulas (else Schur / solves)
+MAX_MODAL_COND = 1e6
 #: relative margin kept by the peak and force constraints, so that IPOPT's final point passes the numpy check
 MARGIN = 1e-6
 
@@ -132,14 +134,43 @@ def lyapunov_pair(Acl: np.ndarray, Q: np.ndarray, R: np.ndarray) -> tuple[np.nda
     return 0.5 * (W + W.T), 0.5 * (L + L.T)
 
 
-def h2_cost(P: dict, Kx: np.ndarray, rho: float) -> tuple[float, np.ndarray]:
+@dataclass(frozen=True)
+class Modal:
+    """Eigen-decomposition ``A = V Λ V⁻¹`` of a closed loop, used where ``V`` is well conditioned."""
+
+    lam: np.ndarray
+    V: np.ndarray
+    Vi: np.ndarray
+
+    @staticmethod
+    def of(lam: np.ndarray, V: np.ndarray, max_cond: float = MAX_MODAL_COND) -> Modal | None:
+        """The decomposition from ``numpy.linalg.eig``'s ``(λ, V)``, or None when the 1-norm condition
+        number ``‖V‖₁‖V⁻¹‖₁`` exceeds ``max_cond`` (near-defective eigenvalues: use Schur / solves)."""
+        Vi = np.linalg.inv(V)
+        if np.abs(V).sum(axis=0).max() * np.abs(Vi).sum(axis=0).max() > max_cond:
+            return None
+        return Modal(lam, V, Vi)
+
+
+def lyapunov_pair_modal(m: Modal, Q: np.ndarray, R: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    r""":func:`lyapunov_pair` in modal coordinates: ``W = V X Vᴴ``, ``X_ij = −(V⁻¹QV⁻ᴴ)_ij/(λ_i + λ̄_j)``,
+    ``L = V⁻ᴴ Y V⁻¹``, ``Y_ij = −(VᴴRV)_ij/(λ̄_i + λ_j)``."""
+    lam, V, Vi = m.lam, m.V, m.Vi
+    X = -(Vi @ Q @ Vi.conj().T) / (lam[:, None] + lam.conj()[None, :])
+    Y = -(V.conj().T @ R @ V) / (lam.conj()[:, None] + lam[None, :])
+    W, L = np.real(V @ X @ V.conj().T), np.real(Vi.conj().T @ Y @ Vi)
+    return 0.5 * (W + W.T), 0.5 * (L + L.T)
+
+
+def h2_cost(P: dict, Kx: np.ndarray, rho: float, modal: Modal | None = None) -> tuple[float, np.ndarray]:
     r"""``J = trace(C_z W C_zᵀ) + ρ trace(K_x W K_xᵀ)`` and ``∂J/∂K_x = 2(ρK_x − B_uᵀL)W``.
 
     ``W``: controllability Gramian of ``A − B_uK_x`` from ``B_d``; ``L``: observability Gramian of
-    ``[C_z; √ρK_x]`` (:func:`lyapunov_pair`).
+    ``[C_z; √ρK_x]`` (:func:`lyapunov_pair`, or :func:`lyapunov_pair_modal` with ``modal``).
     """
     Acl = P["A"] - P["Bu"] @ Kx
-    W, L = lyapunov_pair(Acl, P["Bd"] @ P["Bd"].T, P["Cz"].T @ P["Cz"] + rho * Kx.T @ Kx)
+    Q, R = P["Bd"] @ P["Bd"].T, P["Cz"].T @ P["Cz"] + rho * Kx.T @ Kx
+    W, L = lyapunov_pair(Acl, Q, R) if modal is None else lyapunov_pair_modal(modal, Q, R)
     J = float(np.trace(P["Cz"] @ W @ P["Cz"].T) + rho * np.trace(Kx @ W @ Kx.T))
     return J, 2.0 * (rho * Kx - P["Bu"].T @ L) @ W
 
@@ -166,17 +197,26 @@ def damping_constraint(P: dict, Kx: np.ndarray, min_damping: float, beta: float 
     return c, -np.real((left.T * coef) @ V.T)
 
 
-def peak_constraints(P: dict, Kx: np.ndarray, omega: np.ndarray, bound: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def peak_constraints(P: dict, Kx: np.ndarray, omega: np.ndarray, bound: np.ndarray,
+                     modal: Modal | None = None) -> tuple[np.ndarray, np.ndarray]:
     r"""``‖T_zd(jω)‖_F²/b − 1`` at each ``ω`` and its gradient ``−2 Re[(X Gᴴ C_z R B_u)ᵀ]/b``,
 
-    ``M = jωI − A_cl``, ``X = M⁻¹ B_d``, ``G = C_z X``; ``Gᴴ C_z M⁻¹`` by a solve with ``Mᵀ``.
+    ``M = jωI − A_cl``, ``X = M⁻¹ B_d``, ``G = C_z X``; ``Gᴴ C_z M⁻¹`` by a solve with ``Mᵀ``, or with
+    ``modal`` by ``M⁻¹ = V (jωI − Λ)⁻¹ V⁻¹``.
     """
     n = P["A"].shape[0]
-    M = 1j * omega[:, None, None] * np.eye(n)[None] - (P["A"] - P["Bu"] @ Kx)[None]
-    X = np.linalg.solve(M, np.broadcast_to(P["Bd"], (omega.size,) + P["Bd"].shape))
+    if modal is None:
+        M = 1j * omega[:, None, None] * np.eye(n)[None] - (P["A"] - P["Bu"] @ Kx)[None]
+        X = np.linalg.solve(M, np.broadcast_to(P["Bd"], (omega.size,) + P["Bd"].shape))
+    else:
+        d = 1.0 / (1j * omega[:, None] - modal.lam[None, :])              # (n_ω, n)
+        X = modal.V @ (d[:, :, None] * (modal.Vi @ P["Bd"])[None])
     G = P["Cz"] @ X
     val = np.sum(np.abs(G) ** 2, axis=(1, 2)) / bound - 1.0
-    Yt = np.linalg.solve(np.swapaxes(M, 1, 2), P["Cz"].T @ np.conj(G))      # (Gᴴ C_z M⁻¹)ᵀ, n × nd
+    if modal is None:
+        Yt = np.linalg.solve(np.swapaxes(M, 1, 2), P["Cz"].T @ np.conj(G))      # (Gᴴ C_z M⁻¹)ᵀ, n × nd
+    else:
+        Yt = modal.Vi.T @ (d[:, :, None] * (modal.V.T @ P["Cz"].T @ np.conj(G)))
     grad = -2.0 * np.real(np.swapaxes(X @ np.swapaxes(Yt, 1, 2) @ P["Bu"], 1, 2)) / bound[:, None, None]
     return val, grad
 
@@ -236,13 +276,14 @@ class H2Problem:
         cons: list[Any] = []
         jac: list[np.ndarray] = []
         for P, J0, (w, bnd), eig in zip(self.Ps, self.J0, self.peaks, eigs, strict=True):
-            J, G = h2_cost(P, Kx, self.rho)
+            modal = Modal.of(*eig)
+            J, G = h2_cost(P, Kx, self.rho, modal)
             f, gf = f + J / J0, gf + G / J0
             c, gc = damping_constraint(P, Kx, self.min_damping, self.beta, eig)
             cons.append([c + MARGIN * 0.1])
             jac.append(gc.reshape(1, -1))
             if w.size:
-                v, gv = peak_constraints(P, Kx, w, bnd)
+                v, gv = peak_constraints(P, Kx, w, bnd, modal)
                 cons.append(v + MARGIN)
                 jac.append(gv.reshape(w.size, -1))
         if self.max_force is not None:

@@ -8,6 +8,7 @@ import scipy.linalg as sla
 from controllers import plant
 from controllers.closedloop import split
 from controllers.h2 import (
+    Modal,
     damping_constraint,
     force_constraints,
     h2_cost,
@@ -73,9 +74,22 @@ def test_h2_cost_equals_impulse_response_energy(P, Kx):
     assert energy == pytest.approx(J, rel=1e-4)
 
 
-def test_h2_gradient(P, Kx):
-    _, G = h2_cost(P, Kx, RHO)
-    num = central(lambda K: h2_cost(P, K, RHO)[0], Kx)
+def modal_of(P, K):
+    return Modal.of(*np.linalg.eig(P["A"] - P["Bu"] @ K))
+
+
+@pytest.mark.parametrize("modal", [False, True])
+def test_h2_gradient(P, Kx, modal):
+    """Both paths (Schur/dtrsyl and modal) give the value of scipy's Lyapunov solver and gradients
+    equal to central differences."""
+    mo = (lambda K: modal_of(P, K)) if modal else (lambda K: None)
+    assert (mo(Kx) is not None) == modal                   # the modal path is really taken here
+    J, G = h2_cost(P, Kx, RHO, mo(Kx))
+    A = P["A"] - P["Bu"] @ Kx
+    W = sla.solve_continuous_lyapunov(A, -P["Bd"] @ P["Bd"].T)
+    Cw = np.vstack([P["Cz"], np.sqrt(RHO) * Kx])
+    assert J == pytest.approx(float(np.trace(Cw @ W @ Cw.T)), rel=1e-9)
+    num = central(lambda K: h2_cost(P, K, RHO, mo(K))[0], Kx)
     assert rel_err(G, num) < 1e-5
 
 
@@ -87,14 +101,16 @@ def test_damping_gradient(P, Kx):
     assert rel_err(G, num) < 1e-5
 
 
-def test_peak_gradient(P, Kx):
+@pytest.mark.parametrize("modal", [False, True])
+def test_peak_gradient(P, Kx, modal):
     w = np.array([14.9, 64.3, 255.9])
     b = np.ones(3) * 1e-12
-    v, G = peak_constraints(P, Kx, w, b)
+    mo = (lambda K: modal_of(P, K)) if modal else (lambda K: None)
+    v, G = peak_constraints(P, Kx, w, b, mo(Kx))
     Acl = P["A"] - P["Bu"] @ Kx
     direct = [np.sum(np.abs(P["Cz"] @ np.linalg.solve(1j * wk * np.eye(12) - Acl, P["Bd"])) ** 2) / 1e-12 - 1 for wk in w]
     assert np.allclose(v, direct, rtol=1e-10)
-    num = central(lambda K: peak_constraints(P, K, w, b)[0], Kx)
+    num = central(lambda K: peak_constraints(P, K, w, b, mo(K))[0], Kx)
     assert rel_err(G, num) < 1e-5
 
 
