@@ -28,4 +28,4 @@ def test_demo_main_job(tmp_path):
     html = (out / "report.html").read_text()
     assert "http://" not in html and "https://" not in html
     # active damping stage: every closed-loop mode of case (iv) at least 10 % damped
-    assert summary["damping"]["min_damping_ratio"] >= 0.10
+    assert summary["damping"]["worst_case_min_damping_ratio"] >= 0.10

@@ -12,7 +12,7 @@ CASES = {
     "forced_vibrations.py": (["{out}"], [f"case{k}_{tag}.png" for k in range(1, 8) for tag in ("elastic", "rigid")]),
     "fmu_paper_cases.py": (["{out}"], [f"case{k}.{ext}" for k in range(1, 8) for ext in ("fmu", "csv", "png")]),
     "parameter_studies.py": (["{out}"], ["d1_sweep.csv", "d1_sweep.png", "figure9_consistent.png"]),
-    "active_damping.py": (["{out}"], ["bode.png", "controller.fmu", "plant.fmu"]),
+    "active_damping.py": (["{out}"], ["bode.svg", "controller.fmu", "plant.fmu"]),
 }
 
 
