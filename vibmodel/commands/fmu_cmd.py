@@ -14,7 +14,7 @@ from ..exporting import build_platform_fmu, simulate_fmu_loads
 from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
 
 
-def write_csv(path, result) -> Path:
+def write_csv(path: str | Path, result: Any) -> Path:
     """Write a structured result array as CSV (header = field names), atomically."""
     from ..io import atomic_write_text
     names = result.dtype.names
@@ -22,7 +22,7 @@ def write_csv(path, result) -> Path:
     return atomic_write_text(path, "\n".join(lines) + "\n")
 
 
-def plot_result(result, path, title=""):
+def plot_result(result: Any, path: str | Path, title: str = "") -> Path:
     """θ and δ time histories of a simulation result → PNG (atomic)."""
     import io as _io
 
@@ -102,7 +102,7 @@ def register(sub: Any) -> None:
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("-o", "--output", required=True, help="the .fmu to write (its folder must exist)")
     p.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version")
-    p.add_argument("--damping", type=nonnegative, default=None,
+    p.add_argument("--damping", type=nonnegative, default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped)")
     p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench", help=INPUTS_HELP)
     p.add_argument("--json", action="store_true", help="print the FMU's signals as JSON on stdout")

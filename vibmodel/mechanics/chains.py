@@ -1,6 +1,6 @@
 r"""Kinematic chains: bent-bar compliance (eq. 10), joint release (eq. 12), joint motions (eq. 24).
 
-Numerics (method.md §4). With ``C = Σ C_bar`` the chain's symmetric compliance (``Δ = C ηF`` with
+Numerics. With ``C = Σ C_bar`` the chain's symmetric compliance (``Δ = C ηF`` with
 all joints locked) and ``U`` its released screws, joint equilibrium ``Uᵀ η F = 0`` says that
 ``w = ηF`` lies in the orthogonal complement of ``span U``. With ``N`` an orthonormal basis of that
 complement (from an SVD, so redundant joints are handled), eq. (12) becomes the congruent form
@@ -18,13 +18,10 @@ import math
 import re
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Optional
 
 import numpy as np
-import scipy.linalg as sla
 
-from .bars import Bar
-from .joints import Joint
+from .screws import ETA, Vector
 
 RANK_TOL = 1e-9
 
@@ -132,7 +129,7 @@ class Chain:
         return D, N.copy()
 
     @cached_property
-    def _bases(self):
+    def _bases(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         D = scaling(self.characteristic_length())
         rng, N = span_basis(D[:, None] * self._screws)
         return D, rng, N
@@ -149,7 +146,7 @@ class Chain:
 
         ``B = D N`` spans the wrenches the chain can carry; ``R`` is the Cholesky factor of the
         compliance it shows to them. Keeping the stiffness factored lets the eigen-solver keep
-        relative accuracy when chains differ in stiffness by many orders of magnitude (method.md §4).
+        relative accuracy when chains differ in stiffness by many orders of magnitude.
         Raises ``ValueError`` for a rigid chain (it has no finite stiffness).
         """
         if self.rigid:
@@ -171,10 +168,9 @@ class Chain:
         G = self.stiffness_factor()
         return G @ G.T
 
-    def wrench(self, delta) -> np.ndarray:
+    def wrench(self, delta: Vector) -> np.ndarray:
         """Wrench ``F = K_chain Δ`` carried by the chain (applied to it by the solid at O; the chain
         exerts ``−F`` on the solid), force first, N and N·m."""
-        from .screws import ETA
         return ETA @ (self.stiffness() @ np.asarray(delta, dtype=float))
 
     def joint_motion_matrix(self) -> np.ndarray:
@@ -191,6 +187,6 @@ class Chain:
         xi, *_ = np.linalg.lstsq(D[:, None] * U, D[:, None] * rhs, rcond=RANK_TOL)
         return xi
 
-    def joint_motions(self, delta) -> np.ndarray:
+    def joint_motions(self, delta: Vector) -> np.ndarray:
         """Joint coordinates ``ξ`` for a platform displacement ``Δ`` (eq. 24); see :meth:`joint_motion_matrix`."""
         return self.joint_motion_matrix() @ np.asarray(delta, dtype=float)

@@ -18,7 +18,7 @@ joint at ``B_i`` sliding along ``B_i C_i``, ``C_i`` clamped to the base.
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -89,6 +89,16 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
         Shell mass, kg.
     E, G : float or 3 floats
         Young's and shear moduli per chain, Pa.
+
+    Examples
+    --------
+    >>> p = paper_platform(0.2, d=(0.03, 0.01, 0.02), rigid_chain=1, reading="published")
+    >>> p.name, [c.rigid for c in p.chains]
+    ('paper l=0.2 d=(0.03, 0.01, 0.02) chain 1 rigid', [True, False, False])
+    >>> [round(float(w), 2) for w in p.model().modes().eigenpulsations]      # case (iv)(b), 1/s
+    [80.87, 48.64, 14.69, 10.85]
+
+    (the paper prints 80.86, 48.64, 14.69, 10.86: agreement to its last printed digit).
     """
     if reading not in READINGS:
         raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
@@ -308,7 +318,17 @@ def paper_case(case) -> PaperLoadCase:
 
 
 def paper_loads(case) -> Loads:
-    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3."""
+    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> loads = paper_loads(1)
+    >>> loads.input_names, [round(float(w / np.pi)) for w in loads.frequencies]      # ω in units of π/s
+    (('F1', 'F2', 'F3'), [20, 30, 40, 50])
+    >>> loads.evaluate([0.0]).ravel().tolist()                                        # N at t = 0
+    [0.0, 2.0, 3.0]
+    """
     return paper_case(case).loads
 
 
@@ -339,7 +359,7 @@ FIGURES = {
 SITUATIONS = (("a", None, "(a) all chains elastic"), ("b", 1, "(b) chain A1B1C1 rigid"))
 
 
-def figure_case(figure: int, family, rigid_chain: Optional[int], reading: str) -> tuple[Platform, Any, dict]:
+def figure_case(figure: int, family, rigid_chain: int | None, reading: str) -> tuple[Platform, Any, dict]:
     """Base platform, parameter spec and options of one panel of the paper's Figure ``figure``."""
     fam = family[1]
     if figure == 7:
@@ -397,12 +417,12 @@ class FigureStudy:
         n = max(sw.n_modes for sw in self.sweeps.values())
         lines = [",".join(["family", "situation", "value"] + [f"p{j + 1}" for j in range(n)])]
         for (f, s), sw in self.sweeps.items():
-            for x, row in zip(sw.values, sw.eigenpulsations):
+            for x, row in zip(sw.values, sw.eigenpulsations, strict=True):
                 cells = [repr(float(v)) for v in row] + [""] * (n - len(row))
                 lines.append(",".join([f'"{f}"', s, repr(float(x))] + cells))
         return "\n".join(lines) + "\n"
 
-    def plot(self, tracked: Optional[bool] = None):
+    def plot(self, tracked: bool | None = None):
         """2 × 4 panels (situations × families), curves coloured by mode index; returns the Figure."""
         from matplotlib.figure import Figure
         fig = Figure(figsize=(16, 7.5), layout="constrained")

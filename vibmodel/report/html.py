@@ -339,7 +339,7 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     if beat_png:
         figs["beating"] = beat_png
     res, units = b["res"], b["units"]
-    H, ins, outs = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
+    H, ins, out_names = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
     data = {
         "summary": {"name": platform.name, "situation": model.situation, "dof": model.dof,
                     "coordinates": list(model.coordinates), "units": list(model.units),
@@ -358,10 +358,10 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         "bode": {"default_pairs": [[r.input, r.output] for r in b["chosen"]],
                  "omega": [float(f"{w:.6g}") for w in b["grid"]],
                  "channels": {f"{i}|{o}": {"unit": channel_unit(units[o], input_unit(i)),
-                                           "magnitude_db": _rounded(20 * np.log10(np.abs(H[outs.index(o), ins.index(i)])
+                                           "magnitude_db": _rounded(20 * np.log10(np.abs(H[out_names.index(o), ins.index(i)])
                                                                                   + 1e-300)),
-                                           "phase_deg": _rounded(np.degrees(np.angle(H[outs.index(o), ins.index(i)])))}
-                              for i in ins for o in outs}},
+                                           "phase_deg": _rounded(np.degrees(np.angle(H[out_names.index(o), ins.index(i)])))}
+                              for i in ins for o in out_names}},
         "time_histories": {"t_end": float(t[-1]), "damping": zr, "outputs": list(resp.output_names),
                            "units": {n: resp.units.get(n, "") for n in resp.output_names},
                            "max_abs": {n: float(np.max(np.abs(resp.outputs[i]))) for i, n in enumerate(resp.output_names)}},
@@ -487,7 +487,8 @@ def _bode_html(d: dict, svgs: dict) -> str:
     explain = ("<p class='note'>Default view: for each mode, the channel where it dominates (the same channels as "
                "the resonance table: " + esc(", ".join(f"{i} → {o}" for i, o in dict.fromkeys(map(tuple, chosen))))
                + "), so every resonance appears once at its clearest; one diagram per unit. Choose any of the "
-               f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below. Magnitude in dB "
+               f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below (or open the "
+               "page with #channel=F_X|delta_X). Magnitude in dB "
                "re 1 channel unit, phase in degrees; bottom axis pulsation ω (1/s), top axis frequency (Hz); "
                "triangles mark the damped peaks, dotted lines the resonances.</p>")
     sel = f"<p><label>channel: <select id='bode-select'>{opts}</select></label></p>"
@@ -497,10 +498,13 @@ def _bode_html(d: dict, svgs: dict) -> str:
     return section("bode", "Bode diagrams", explain + sel + default + pairs)
 
 
+#: page script of the channel selector; ``#channel=<input>|<output>`` in the address opens that channel
 BODE_JS = """
 (function(){var s=document.getElementById('bode-select');if(!s)return;
-s.addEventListener('change',function(){document.querySelectorAll('.bode-view').forEach(function(v){
- v.hidden=(v.dataset.pair!==s.value);});});})();
+function show(){document.querySelectorAll('.bode-view').forEach(function(v){v.hidden=(v.dataset.pair!==s.value);});}
+s.addEventListener('change',show);
+var h=decodeURIComponent(location.hash||'');
+if(h.indexOf('#channel=')===0){var k=h.slice(9);if(s.querySelector('option[value="'+k+'"]')){s.value=k;show();}}})();
 """
 
 
@@ -547,10 +551,7 @@ def render_html(report: dict) -> str:
     reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
     parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
              _bode_html(d, svg["bode"]), _time_html(d, figs), _beating_html(d, figs)]
-    mode_data = {"modes": {str(m["mode"]): m["anim"] for m in d["mode_shapes"]["modes"]}}
-    from .style import json_data
-    anim = json_data(mode_data, "mode-data")
-    return page(f"vibmodel report — {s['name']}", parts + [anim],
+    return page(f"vibmodel report — {s['name']}", parts,
                 subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",
                 scripts=(BODE_JS, modeshape.ANIMATION_JS), data=d)
 
