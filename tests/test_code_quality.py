@@ -18,7 +18,9 @@ PACKAGES = ("vibmodel", "fmu", "controllers")
 #: top-level modules that may be imported inside a function: heavy and needed only by some calls
 #: (python-control ~1 s, matplotlib ~0.6 s, scipy.optimize ~0.6 s, casadi, dask.distributed, fmpy's
 #: simulation); everything else is imported at the top of its module.
-LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distributed", "fmpy")
+LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distributed", "fmpy",
+                # these import python-control / casadi at their top (the CLI loads every command at start)
+                "controllers", "fmu", "vibmodel.report.damping")
 
 
 def run(cmd: list[str]) -> subprocess.CompletedProcess:

@@ -22,6 +22,16 @@ import numpy as np
 
 from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from ..presets.paper import (
+    actuator_points_at,
+    eq29_loads,
+    output_points_at,
+    paper_platform,
+    platform_load_points,
+    point_loads_at,
+)
+from .common import PLATFORM_HELP, add_command
+from .core import load_platform
 
 #: mass factors of the robust set (shell mass × 0.5, 1, 2)
 MASS_FACTORS = (0.5, 1.0, 2.0)
@@ -123,12 +133,6 @@ def preflight_folder(path: Path) -> Path:
     return p
 
 
-def load_platform(spec: str) -> Any:
-    """A platform file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
-    from .core import load_platform as _load
-    return _load(spec)
-
-
 def scaled_mass(platform: Any, factor: float) -> Any:
     """The platform with its body's mass and inertia multiplied by ``factor``."""
     b = platform.body
@@ -142,8 +146,6 @@ def paper_signals(platform: Any) -> tuple[tuple, tuple, Any, tuple]:
     """``(point loads F1 F2 F3, output points A1 A2 A3, eq. 29 loads, six point actuators)`` at the
     load points of ``platform`` (the body points of its first three chains; :mod:`vibmodel.presets.paper`)."""
     from controllers import PointActuator
-
-    from ..presets.paper import actuator_points_at, eq29_loads, output_points_at, platform_load_points, point_loads_at
     pts = platform_load_points(platform)
     forces = point_loads_at(pts)
     loads = eq29_loads(0.0, point_loads=forces)      # l would only place the default point loads: given here
@@ -225,7 +227,7 @@ def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) ->
 
 def run_damp(platform: Any, out: Path, opts: DampOptions | None = None) -> dict:
     """Design, verify and write the outputs into the folder ``out``; returns the JSON summary."""
-    from ..report.damping import analyse, render
+    from vibmodel.report.damping import analyse, render  # imports controllers (python-control, casadi)
     opts = (opts or DampOptions()).validated()
     out = preflight_folder(Path(out))
     plants, loads = design_plants(platform, opts)
@@ -249,7 +251,6 @@ vibmodel damp paper:iv --actuators points --max-force 5 -o damp_pts --json"""
 
 def register(sub: Any) -> None:
     """Add the ``damp`` sub-command."""
-    from .common import PLATFORM_HELP, add_command
     p = add_command(sub, "damp", "design an active-damping controller (CasADi/IPOPT), verify it and write its report",
                     EXAMPLE, _cmd, details="Writes controller.npz, controller.fmu, closed_loop.npz, damp_report.html "
                     "and damp.json into the output folder. The loads are the paper's F1 F2 F3 (eq. 27, 29) at the "
@@ -298,7 +299,6 @@ def _cmd(args: argparse.Namespace) -> int:
 
 def step_damping(out: Path, log: Callable[[str], None]) -> dict:
     """Demo stage: case (iv), robust H2 design on the B_i joints; outputs in ``out/damping``."""
-    from ..presets.paper import paper_platform
     s = run_damp(paper_platform(0.2, (0.03, 0.01, 0.02)), Path(out) / "damping")
     log(f"damping: case (iv) worst-case min closed-loop damping {s['worst_case_min_damping_ratio']:.4f} "
         f"({s['worst_case_mass']:g} kg), smallest peak reduction {min(s['peak_reduction_db']):.1f} dB, "
