@@ -282,13 +282,15 @@ def test_force_limit_respected_and_checked_by_simulation(plants):
 
 def test_report_margins_are_true_margins(cli_run, plants, K):
     """The reported balanced disk margin is a real guarantee: scaling every actuator's loop gain by
-    0.98 × the disk gain margin (and by its inverse) keeps every closed-loop pole stable (numpy
-    eigenvalues of the loop rebuilt by ``control.interconnect``); the input-sensitivity peak equals
+    0.98 × the disk gain margin (a factor, = 10^(dB/20) of python-control's figure, and by its inverse)
+    keeps every closed-loop pole stable (numpy eigenvalues of the loop rebuilt by
+    ``control.interconnect``); the gain factor is the balanced disk's (1 + α/2)/(1 − α/2); the input-sensitivity peak equals
     σ_max((I + L)⁻¹) evaluated with python-control's own frequency response of ``−K G_yu``."""
     s = json.loads((cli_run / "damp.json").read_text())
     m = s["margins"]
     p = plants[10.0]
-    assert 0 < m["disk_margin"] < 2 and m["disk_gain_margin"] > 1
+    a = m["disk_margin"]
+    assert 0 < a < 2 and m["disk_gain_margin"] == pytest.approx((1 + a / 2) / (1 - a / 2), rel=1e-9)
     for f in (0.98 * m["disk_gain_margin"], 1 / (0.98 * m["disk_gain_margin"])):
         Kf = control.ss(np.zeros((0, 0)), np.zeros((0, K.ninputs)), np.zeros((K.noutputs, 0)), f * np.asarray(K.D),
                         inputs=list(K.input_labels), outputs=list(K.output_labels))

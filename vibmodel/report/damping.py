@@ -106,7 +106,8 @@ def margins(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> di
         gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(Li, omega))
         loops.append(dict(actuator=plant.controls[i], gain_margin=float(gm), phase_margin_deg=float(pm),
                           phase_crossover=float(wpc), gain_crossover=float(wgc)))
-    return dict(disk_margin=float(dm), disk_gain_margin=float(dgm), disk_phase_margin_deg=float(dpm),
+    return dict(disk_margin=float(dm), disk_gain_margin_db=float(dgm), disk_gain_margin=float(10 ** (dgm / 20)),
+                disk_phase_margin_deg=float(dpm),
                 sensitivity_peak=float(sv[k]), sensitivity_peak_omega=float(omega[k]), loops=loops)
 
 
@@ -224,12 +225,14 @@ def _margin_section(a: dict) -> str:
     m = a["margins"]
     rows = [[r["actuator"], _num(r["gain_margin"], ".3g"), _num(r["phase_margin_deg"], ".1f"),
              _num(r["gain_crossover"], ".1f")] for r in m["loops"]]
-    return (f"<p>Balanced disk margin α = {_num(m['disk_margin'], '.3f')} (simultaneous gain "
-            f"{_num(m['disk_gain_margin'], '.3f')}×, phase ±{_num(m['disk_phase_margin_deg'], '.1f')}° at every "
-            "actuator; ∞: no crossover); peak of the input sensitivity "
+    return (f"<p>Balanced disk margin α = {_num(m['disk_margin'], '.3f')}: the loop stays stable for any "
+            f"simultaneous gain change at every actuator within ×1/{_num(m['disk_gain_margin'], '.3f')} … "
+            f"×{_num(m['disk_gain_margin'], '.3f')} ({_num(m['disk_gain_margin_db'], '.2f')} dB) or phase change "
+            f"within ±{_num(m['disk_phase_margin_deg'], '.1f')}° (∞: no limit); peak of the input sensitivity "
             f"‖S‖∞ = {m['sensitivity_peak']:.3f} at ω = {m['sensitivity_peak_omega']:.1f} 1/s.</p>"
             + table(["loop (others closed)", "gain margin (×)", "phase margin (deg)", "gain crossover (1/s)"], rows,
-                    "per-loop margins (∞: no crossover)"))
+                    "per-loop margins (∞: no crossover; a gain margin < 1 is a reduction margin: the loop "
+                    "stays stable down to that factor)"))
 
 
 def _table_sections(a: dict) -> list[str]:
