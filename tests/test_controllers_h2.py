@@ -328,5 +328,9 @@ def test_controller_fmu_variables_have_units_and_descriptions(cli_run, K):
         seen[v.get("name")] = (v.get("description") or "", real.get("unit") if real is not None else None)
     for y in K.input_labels:
         assert seen[y][1] == ("m" if "_d" in y else "m/s") and y in seen[y][0]
-    for u in K.output_labels:
+    D = np.asarray(K.D)
+    for i, u in enumerate(K.output_labels):
         assert seen[u][1] == "N" and "force" in seen[u][0]
+        # the description states the gain row: each measurement's gain with its unit
+        for j, y in enumerate(K.input_labels):
+            assert f"({D[i, j]:.6g} N/{seen[y][1]})*{y}" in seen[u][0]

@@ -193,9 +193,12 @@ def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
     for y in K.input_labels:
         units[y] = plant.units.get(y, "")
         desc[y] = f"measurement {y} ({units[y]}): input of the controller"
-    for u in K.output_labels:
+    D = np.asarray(K.D, dtype=float).reshape(K.noutputs, K.ninputs)
+    for i, u in enumerate(K.output_labels):
         units[u] = plant.units.get(u, "N")
-        desc[u] = f"actuator force {u} ({units[u]}; > 0 extends its joint / pushes along its direction)"
+        terms = " + ".join(f"({v:.6g} {units[u]}/{units[y]})*{y}" for v, y in zip(D[i], K.input_labels, strict=True))
+        desc[u] = (f"actuator force {u} ({units[u]}; > 0 extends its joint / pushes along its direction); "
+                   + (f"= {terms}" if not K.nstates else "dynamic controller, see controller.npz"))
     for s in K.state_labels:
         units[s] = ""
         desc[s] = "controller state"
