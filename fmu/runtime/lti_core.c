@@ -389,8 +389,8 @@ static int dense_block(lti_core *c, const lti_block *bl, double h, lti_cache_ent
     for (i = 0; i < k; i++) {
         for (j = 0; j < k; j++) phi[i * k + j] = E[i * N + j];
         for (j = 0; j < nu; j++) {
-            e->G0[(bl->offset + i) * nu + j] = E[i * N + k + j];
-            e->G1[(bl->offset + i) * nu + j] = E[i * N + k + nu + j];
+            e->G0[j * m->nx + bl->offset + i] = E[i * N + k + j];
+            e->G1[j * m->nx + bl->offset + i] = E[i * N + k + nu + j];
         }
     }
     return LTI_OK;
@@ -405,7 +405,9 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
     for (bi = 0; bi < m->nblocks; bi++) {
         const lti_block *bl = &m->blocks[bi];
         const double *bz = m->Bz + bl->offset * nu;
-        double *g0 = e->G0 + bl->offset * nu, *g1 = e->G1 + bl->offset * nu;
+        const size_t nx = m->nx;
+        /* G0, G1 are stored input by input (nu x nx): the step then runs over independent states */
+        double *g0 = e->G0 + bl->offset, *g1 = e->G1 + bl->offset;
         double er, ei, p1r, p1i, p2r, p2i;
         if (bl->kind == LTI_KIND_DENSE) {
             int rc = dense_block(c, bl, h, e, phi);
@@ -417,7 +419,7 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
             dd x = dd_mul(bl->p[0], bl->p[1], h), zero = {0.0, 0.0};
             phi_complex(x, zero, &er, &ei, &p1r, &p1i, &p2r, &p2i);
             phi[0] = er;
-            for (j = 0; j < nu; j++) { g0[j] = h * p1r * bz[j]; g1[j] = h * h * p2r * bz[j]; }
+            for (j = 0; j < nu; j++) { g0[j * nx] = h * p1r * bz[j]; g1[j * nx] = h * h * p2r * bz[j]; }
             phi += 1;
         } else {
             /* z_a + i z_b evolves with mu = sigma - i omega */
@@ -429,8 +431,8 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
             phi[0] = er; phi[1] = ei;
             for (j = 0; j < nu; j++) {
                 const double a = bz[j], b = bz[nu + j];
-                g0[j] = h * (p1r * a - p1i * b); g0[nu + j] = h * (p1i * a + p1r * b);
-                g1[j] = h2 * (p2r * a - p2i * b); g1[nu + j] = h2 * (p2i * a + p2r * b);
+                g0[j * nx] = h * (p1r * a - p1i * b); g0[j * nx + 1] = h * (p1i * a + p1r * b);
+                g1[j * nx] = h2 * (p2r * a - p2i * b); g1[j * nx + 1] = h2 * (p2i * a + p2r * b);
             }
             phi += 2;
         }
@@ -467,14 +469,13 @@ int lti_core_step(lti_core *c, double h) {
     double *zn = c->tmp;
     const double *phi;
     size_t i, j, bi;
-    int rc, slope = 0;
+    int rc;
     lti_cache_entry *e;
     if (!(h > 0.0) || !lti_isfinite(h)) return LTI_NONFINITE;
     if (nx == 0) { c->time += h; return LTI_OK; }
     e = lookup(c, h, &rc);
     if (!e) return rc;
     if (!c->zvalid) { mat_vec(nx, nx, m->W, c->x, c->z); c->zvalid = 1; }
-    for (j = 0; j < nu; j++) if (c->udot[j] != 0.0) { slope = 1; break; }
     phi = e->Phi;
     for (bi = 0; bi < m->nblocks; bi++) {
         const lti_block *bl = &m->blocks[bi];
@@ -490,15 +491,11 @@ int lti_core_step(lti_core *c, double h) {
             phi += bl->size * bl->size;
         }
     }
-    for (i = 0; i < nx; i++) {
-        const double *g = e->G0 + i * nu;
-        double s = zn[i];
-        for (j = 0; j < nu; j++) s += g[j] * c->u[j];
-        if (slope) {
-            const double *g1 = e->G1 + i * nu;
-            for (j = 0; j < nu; j++) s += g1[j] * c->udot[j];
-        }
-        zn[i] = s;
+    for (j = 0; j < nu; j++) {
+        const double uj = c->u[j], vj = c->udot[j];
+        const double *g = e->G0 + j * nx, *g1 = e->G1 + j * nx;
+        if (uj != 0.0) for (i = 0; i < nx; i++) zn[i] += g[i] * uj;
+        if (vj != 0.0) for (i = 0; i < nx; i++) zn[i] += g1[i] * vj;
     }
     for (i = 0; i < nx; i++) if (!lti_isfinite(zn[i])) return LTI_NONFINITE;
     memcpy(c->z, zn, nx * sizeof(double));

@@ -14,8 +14,8 @@ typedef struct {
     double h;                 /* step size (exact double key) */
     unsigned long long used;  /* LRU stamp, 0 = empty */
     double *Phi;              /* packed block transitions: 1, 2 or k*k numbers per block */
-    double *G0;               /* nx*nu : ZOH input matrix (modal coordinates) */
-    double *G1;               /* nx*nu : input-derivative matrix (first-order hold) */
+    double *G0;               /* nu*nx : ZOH input matrix (modal coordinates), input by input */
+    double *G1;               /* nu*nx : input-derivative matrix (first-order hold) */
 } lti_cache_entry;
 
 typedef struct {

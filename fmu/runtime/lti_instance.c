@@ -108,7 +108,7 @@ int lti_begin(lti_instance *in, lti_fn fn, const char *name) {
         if (in->state != ST_FATAL) lti_end(in, LTI_S_ERROR);
         return 0;
     }
-    lti_log(in, LTI_S_OK, "logCalls", "%s", name);
+    if (in->logging_on && in->log_calls) lti_log(in, LTI_S_OK, "logCalls", "%s", name);
     return 1;
 }
 
