@@ -78,6 +78,19 @@ static dd reduce_2pi(dd x) {
 
 /* ---- phi functions --------------------------------------------------------- */
 
+/* q = n / d for complex numbers (Smith's algorithm: no overflow of |d|^2 for huge steps) */
+static void cdiv(double nr, double ni, double dr, double di, double *qr, double *qi) {
+    if (dabs(dr) >= dabs(di)) {
+        const double r = di / dr, d = dr + di * r;
+        *qr = (nr + ni * r) / d;
+        *qi = (ni - nr * r) / d;
+    } else {
+        const double r = dr / di, d = di + dr * r;
+        *qr = (nr * r + ni) / d;
+        *qi = (ni * r - nr) / d;
+    }
+}
+
 /* phi1 = (e^x - 1)/x, phi2 = (e^x - 1 - x)/x^2 for complex x = (xr + i xi); e^x in (er, ei).
    xr, xi carry their low parts for e^x; the Taylor branch needs only the high parts. */
 static void phi_complex(dd xr, dd xi, double *er, double *ei, double *p1r, double *p1i,
@@ -115,13 +128,8 @@ static void phi_complex(dd xr, dd xi, double *er, double *ei, double *p1r, doubl
     mr = (expm1(a) + exp(a) * xr.lo) * cb - s2;
     mi = ea * sb;
     /* phi1 = m / x, phi2 = (phi1 - 1) / x */
-    *p1r = (mr * a + mi * b) / r2;
-    *p1i = (mi * a - mr * b) / r2;
-    {
-        const double tr = *p1r - 1.0, ti = *p1i;
-        *p2r = (tr * a + ti * b) / r2;
-        *p2i = (ti * a - tr * b) / r2;
-    }
+    cdiv(mr, mi, a, b, p1r, p1i);
+    cdiv(*p1r - 1.0, *p1i, a, b, p2r, p2i);
 }
 
 /* ---- dense linear algebra on n x n row-major matrices ------------------ */
@@ -419,12 +427,11 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
             dd x = dd_mul(bl->p[0], bl->p[1], h), zero = {0.0, 0.0};
             phi_complex(x, zero, &er, &ei, &p1r, &p1i, &p2r, &p2i);
             phi[0] = er;
-            for (j = 0; j < nu; j++) { g0[j * nx] = h * p1r * bz[j]; g1[j * nx] = h * h * p2r * bz[j]; }
+            for (j = 0; j < nu; j++) { g0[j * nx] = h * p1r * bz[j]; g1[j * nx] = h * (h * p2r) * bz[j]; }
             phi += 1;
         } else {
             /* z_a + i z_b evolves with mu = sigma - i omega */
             dd xr = dd_mul(bl->p[0], bl->p[1], h), xi = dd_mul(-bl->p[2], -bl->p[3], h);
-            const double h2 = h * h;
             /* beyond 2^45 rad the phase is not resolved; it does not matter once e^{sigma h} = 0 */
             if (dabs(xi.hi) > 3.5e13 && xr.hi >= -800.0) return LTI_PRECISION;
             phi_complex(xr, xi, &er, &ei, &p1r, &p1i, &p2r, &p2i);
@@ -432,7 +439,7 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
             for (j = 0; j < nu; j++) {
                 const double a = bz[j], b = bz[nu + j];
                 g0[j * nx] = h * (p1r * a - p1i * b); g0[j * nx + 1] = h * (p1i * a + p1r * b);
-                g1[j * nx] = h2 * (p2r * a - p2i * b); g1[j * nx + 1] = h2 * (p2i * a + p2r * b);
+                g1[j * nx] = h * (h * (p2r * a - p2i * b)); g1[j * nx + 1] = h * (h * (p2i * a + p2r * b));
             }
             phi += 2;
         }
