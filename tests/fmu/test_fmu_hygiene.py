@@ -24,8 +24,15 @@ def slave(path: str, version: int, messages: list[str]):
     md = read_model_description(path)
     unzip = fmpy.extract(path)
     if version == 2:
-        from fmpy.fmi2 import FMU2Slave, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE
-        from fmpy.fmi2 import fmi2CallbackAllocateMemoryTYPE, fmi2CallbackFreeMemoryTYPE, calloc, free
+        from fmpy.fmi2 import (
+            FMU2Slave,
+            calloc,
+            fmi2CallbackAllocateMemoryTYPE,
+            fmi2CallbackFreeMemoryTYPE,
+            fmi2CallbackFunctions,
+            fmi2CallbackLoggerTYPE,
+            free,
+        )
         s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier)
         cb = fmi2CallbackFunctions()
         cb.logger = fmi2CallbackLoggerTYPE(lambda c, n, st, cat, msg: messages.append(msg.decode()))
@@ -101,7 +108,12 @@ def test_huge_steps_exact_or_discarded_with_message(version, tmp_path):
     p2 = fmu.export(damped, tmp_path / "d.fmu", fmi_version=version, start_state=[1e-3, 0.0])
     s2 = slave(str(p2), version, [])
     s2.doStep(0.0, 1e300)
-    assert (s2.getReal if version == 2 else s2.getFloat64)([4, 5]) == [0.0, 0.0]
+    get2, set2 = (s2.getReal, s2.setReal) if version == 2 else (s2.getFloat64, s2.setFloat64)
+    assert get2([3, 4]) == [0.0, 0.0]
+    set2([1], [2.0])                       # a constant force: the step ends at the static response
+    s2.doStep(1e300, 1e300)
+    q, v = get2([3, 4])
+    assert q == pytest.approx(2.0 / W**2, rel=1e-14) and abs(v) < 1e-14 * q * W   # round-off only
 
 
 def test_sigterm_during_export_leaves_no_partial_file(tmp_path):

@@ -8,11 +8,10 @@ import subprocess
 import fmpy
 import numpy as np
 import pytest
-from fmpy.validation import validate_fmu
-from scipy.linalg import expm
-
 from _fmu_helpers import structured_input
 from _tools import missing, shared_third_party
+from fmpy.validation import validate_fmu
+from scipy.linalg import expm
 
 U0 = 1.5
 
