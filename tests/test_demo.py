@@ -36,7 +36,7 @@ def test_demo_main_job(demo):
     html = (out / "report.html").read_text()
     assert "http://" not in html and "https://" not in html
     # active damping stage: every closed-loop mode of case (iv) at least 10 % damped
-    assert summary["damping"]["min_damping_ratio"] >= 0.10
+    assert summary["damping"]["worst_case_min_damping_ratio"] >= 0.10
 
 
 def test_demo_announces_every_stage_and_shows_a_bar(demo):
