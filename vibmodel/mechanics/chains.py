@@ -180,7 +180,24 @@ class Chain:
 
     # -- elasticity -------------------------------------------------------------------------
     def compliance(self) -> np.ndarray:
-        """Symmetric bent-bar compliance ``C = Σ K_bar⁻¹ η`` at O (eq. 10), zero if rigid."""
+        """Symmetric bent-bar compliance ``C = Σ K_bar⁻¹ η`` at O (eq. 10), zero if rigid (read-only:
+        computed once per chain, which is immutable)."""
+        return self._compliance
+
+    def stiffness_factor(self) -> np.ndarray:
+        """Factor ``G`` (6 × (6 − mobility)) with ``ηK_chain = G Gᵀ``: ``G = B R⁻¹``, ``BᵀCB = RᵀR``.
+
+        ``B = D N`` spans the wrenches the chain can carry; ``R`` is the Cholesky factor of the
+        compliance it shows to them. Keeping the stiffness factored lets the eigen-solver keep
+        relative accuracy when chains differ in stiffness by many orders of magnitude. Read-only,
+        computed once per chain (which is immutable). Raises ``ValueError`` for a rigid chain (it has
+        no finite stiffness).
+        """
+        return self._stiffness_factor
+
+    @cached_property
+    def _compliance(self) -> np.ndarray:
+        """See :meth:`compliance`."""
         if self.rigid:
             return np.zeros((6, 6))
         bars = [b for b in self.bars if not b.rigid]
@@ -199,26 +216,25 @@ class Chain:
         c[i, j] = vals
         c[j, i] = vals
         T = np.array(cols).T
-        return T @ c @ T.T
+        out = T @ c @ T.T
+        out.setflags(write=False)
+        return out
 
-    def stiffness_factor(self) -> np.ndarray:
-        """Factor ``G`` (6 × (6 − mobility)) with ``ηK_chain = G Gᵀ``: ``G = B R⁻¹``, ``BᵀCB = RᵀR``.
-
-        ``B = D N`` spans the wrenches the chain can carry; ``R`` is the Cholesky factor of the
-        compliance it shows to them. Keeping the stiffness factored lets the eigen-solver keep
-        relative accuracy when chains differ in stiffness by many orders of magnitude.
-        Raises ``ValueError`` for a rigid chain (it has no finite stiffness).
-        """
+    @cached_property
+    def _stiffness_factor(self) -> np.ndarray:
+        """See :meth:`stiffness_factor`."""
         if self.rigid:
             raise ValueError(f"chain {self.name!r} is rigid: it has no finite stiffness")
         D, N = self.constraint_basis_scaled()
         if N.shape[1] == 0:
             return np.zeros((6, 0))
         B = D[:, None] * N
-        Cr = B.T @ self.compliance() @ B
+        Cr = B.T @ self._compliance @ B
         # numpy's LAPACK calls: scipy's threaded trsm costs milliseconds on tiny matrices under load
         Lc = cholesky_lower(0.5 * (Cr + Cr.T))              # Cr = Lc Lcᵀ
-        return np.linalg.solve(Lc, B.T).T                    # G = B Lc⁻ᵀ, so G Gᵀ = B Cr⁻¹ Bᵀ
+        G = np.linalg.solve(Lc, B.T).T                       # G = B Lc⁻ᵀ, so G Gᵀ = B Cr⁻¹ Bᵀ
+        G.setflags(write=False)
+        return G
 
     def stiffness(self) -> np.ndarray:
         """Symmetric released stiffness ``ηK_chain = N (Nᵀ C N)⁻¹ Nᵀ`` (eq. 12), PSD, rank 6 − mobility.
