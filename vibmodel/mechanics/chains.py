@@ -74,10 +74,19 @@ _ENTRY_ROWS = np.array([p for p, _ in COMPLIANCE_ENTRIES])
 _ENTRY_COLS = np.array([q for _, q in COMPLIANCE_ENTRIES])
 
 
-def _block_entries(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
+def _entries_of(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
     """Row and column indices of the compliance entries of ``n_bars`` bars in a block-diagonal matrix."""
     off = 6 * np.arange(n_bars)[:, None]
     return (off + _ENTRY_ROWS).ravel(), (off + _ENTRY_COLS).ravel()
+
+
+#: the indices for chains of up to 8 bars (constants, so the assembly does not rebuild them)
+_BLOCK_ENTRIES = tuple(_entries_of(n) for n in range(9))
+
+
+def _block_entries(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_entries_of`, from the table for the usual chain lengths."""
+    return _BLOCK_ENTRIES[n_bars] if n_bars < len(_BLOCK_ENTRIES) else _entries_of(n_bars)
 
 
 def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
