@@ -225,7 +225,8 @@ class Chain:
         c[i, j] = vals
         c[j, i] = vals
         T = np.array(cols).T
-        out = T @ c @ T.T
+        X = T @ c @ T.T
+        out = 0.5 * (X + X.T)                                # symmetric to the last bit
         out.setflags(write=False)
         return out
 
