@@ -15,10 +15,10 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("vibmodel", "fmu", "controllers")
-#: top-level modules that may be imported inside a function: heavy and needed only by some calls
-#: (python-control ~1 s, matplotlib ~0.6 s, scipy.optimize ~0.6 s, casadi, dask.distributed, fmpy's
-#: simulation); everything else is imported at the top of its module.
-LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distributed", "fmpy")
+#: top-level modules that may be imported inside a function: heavy or optional and needed only by some
+#: calls (python-control, matplotlib, scipy.optimize, dask.distributed, fmpy in the fmu package;
+#: timings in docs/architecture.md); everything else is imported at the top of its module.
+LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "distributed", "fmpy")
 
 
 def run(cmd: list[str]) -> subprocess.CompletedProcess:

@@ -4,7 +4,7 @@ imports, import cycles between modules.
 Run from the repository root: ``python tools/structure_metrics.py [packages...]`` (default
 ``vibmodel fmu controllers``). Complexity is ruff's McCabe (C901) measure; the rest is read with
 ``ast`` (an import inside a function or method counts as function-level; the import graph
-joins modules of the named packages, a cycle is a strongly connected component of two or more; the second count joins modules into their
+joins modules of the named packages (imports under ``if TYPE_CHECKING:`` left out: they never run), a cycle is a strongly connected component of two or more; the second count joins modules into their
 subpackage, e.g. ``vibmodel.analysis``).
 """
 from __future__ import annotations
@@ -28,7 +28,8 @@ def modules(packages: list[str]) -> dict[str, Path]:
     return out
 
 
-def _resolve(name: str, node: ast.ImportFrom | ast.Import, is_pkg: bool) -> list[str]:
+def _resolve(name: str, node: ast.ImportFrom | ast.Import, is_pkg: bool, known: dict[str, Path]) -> list[str]:
+    """Modules ``node`` imports: ``from p import x`` names the module ``p.x`` when there is one, else ``p``."""
     if isinstance(node, ast.Import):
         return [a.name for a in node.names]
     base = name.split(".")
@@ -37,7 +38,16 @@ def _resolve(name: str, node: ast.ImportFrom | ast.Import, is_pkg: bool) -> list
         prefix = ".".join(base + ([node.module] if node.module else []))
     else:
         prefix = node.module or ""
-    return [prefix] + [f"{prefix}.{a.name}" for a in node.names]
+    return [f"{prefix}.{a.name}" if f"{prefix}.{a.name}" in known else prefix for a in node.names]
+
+
+def _type_checking_only(tree: ast.Module) -> set[int]:
+    """ids of the imports under ``if TYPE_CHECKING:`` (annotations only; they never run)."""
+    out: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.If) and "TYPE_CHECKING" in ast.unparse(node.test):
+            out |= {id(n) for stmt in node.body for n in ast.walk(stmt)}
+    return out
 
 
 def imports(mods: dict[str, Path]) -> tuple[dict[str, set[str]], int]:
@@ -49,9 +59,10 @@ def imports(mods: dict[str, Path]) -> tuple[dict[str, set[str]], int]:
         in_functions = {id(n) for f in ast.walk(tree) if isinstance(f, (ast.FunctionDef, ast.AsyncFunctionDef))
                         for n in ast.walk(f) if isinstance(n, (ast.Import, ast.ImportFrom))}
         inner += len(in_functions)
+        typing_only = _type_checking_only(tree)
         for node in ast.walk(tree):
-            if isinstance(node, (ast.Import, ast.ImportFrom)):
-                for target in _resolve(name, node, path.name == "__init__.py"):
+            if isinstance(node, (ast.Import, ast.ImportFrom)) and id(node) not in typing_only:
+                for target in _resolve(name, node, path.name == "__init__.py", mods):
                     if target in mods and target != name:
                         graph[name].add(target)
     return graph, inner
