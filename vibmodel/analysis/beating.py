@@ -84,7 +84,7 @@ class Beat:
     omega2: float
     amplitude1: float
     amplitude2: float
-    sources: tuple
+    sources: tuple[str, str]
     period: float
     depth: float
     envelope_period: float = float("nan")
@@ -106,11 +106,13 @@ class Beat:
 class BeatingReport:
     """Beats found in a set of outputs (python-control-style result object).
 
+    Made by :func:`predict_beats` (from the exact components) or :func:`detect_beats` (from samples).
+
     Attributes
     ----------
     beats : tuple of Beat
     components : dict
-        Output name → tuple of :class:`Component` (the spectrum the decision was made on).
+        Output name → list of :class:`Component` (the spectrum the decision was made on).
     method : str
         ``"predicted"`` or ``"detected"``.
     window : float
@@ -122,8 +124,8 @@ class BeatingReport:
     label : str
     """
 
-    beats: tuple
-    components: dict
+    beats: tuple[Beat, ...]
+    components: dict[str, list[Component]]
     method: str
     window: float = float("inf")
     rel_gap: float = REL_GAP

@@ -59,6 +59,8 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
 class Chain:
     """A kinematic chain from the solid to the base.
 
+    Its bars (in series) give the compliance; its joints release motions (eqs. 10–12).
+
     Attributes
     ----------
     name : str
