@@ -20,30 +20,11 @@ import fmu
 
 from .errors import InputError
 from .mechanics.platform import Platform
-from .mechanics.screws import DELTA_LABELS, WRENCH_LABELS
-from .system import Loads, PointLoad, signal_units, statespace
+from .mechanics.screws import WRENCH_LABELS
+from .system import Loads, PointLoad, statespace
 
 if TYPE_CHECKING:
     import control
-
-
-def signal_descriptions(sys_: control.StateSpace) -> dict[str, str]:
-    """Human descriptions of the standard signals (they travel into the FMU's model description)."""
-    words = {"theta": "rotation about", "delta": "displacement along"}
-    out = {}
-    for name in sys_.output_labels:
-        base = name.removesuffix("_ddot").removesuffix("_dot")
-        if base in DELTA_LABELS:
-            kind, axis = base.split("_")
-            suffix = " (rate)" if name.endswith("_dot") and not name.endswith("_ddot") else \
-                (" (acceleration)" if name.endswith("_ddot") else "")
-            out[name] = f"platform {words[kind]} {axis} at O{suffix}"
-    for name in sys_.input_labels:
-        if name in WRENCH_LABELS:
-            out[name] = f"{'force' if name.startswith('F') else 'moment'} {name[-1]} of the wrench at O"
-        else:
-            out[name] = f"point load {name}"
-    return out
 
 
 def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version: int = 2, damping: Any = None,
@@ -67,8 +48,8 @@ def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version:
     """
     model = platform.model()
     sys_ = statespace(model, inputs=inputs, outputs=outputs, damping=damping)
+    # units and descriptions travel with the system (sys_.signal_units / sys_.signal_descriptions)
     path = fmu.export(sys_, path, fmi_version=fmi_version, model_name=f"vibmodel {platform.name}",
-                      units=signal_units(model, sys_), descriptions=signal_descriptions(sys_),
                       description=f"{platform.name}; {model.situation}; {platform.reading} reading")
     problems = validate_fmu(str(path))
     if problems:

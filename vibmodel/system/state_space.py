@@ -204,7 +204,7 @@ def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
     return sys_
 
 
-def signal_descriptions(model: Model, sys: control.StateSpace, inputs="wrench") -> dict:
+def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Sequence[PointLoad] = "wrench") -> dict[str, str]:
     """Human descriptions of every input, output and state of a system built by :func:`statespace`.
 
     Point loads say their point (m) and direction; wrench inputs their component at O.
