@@ -82,7 +82,7 @@ class State:
         """Number of configurations ``N`` (1 for a broadcastable base state)."""
         return int(max(a.shape[0] for a in (self.E, self.scale, self.mass, self.inertia, self.centre)))
 
-    def broadcast(self, n: int) -> "State":
+    def broadcast(self, n: int) -> State:
         """The same state with every array broadcast (read-only views) to ``n`` configurations."""
         def b(a):
             return np.broadcast_to(a, (n,) + a.shape[1:])

@@ -359,8 +359,8 @@ def resonances(model: Model | None, inputs: str | Sequence[PointLoad] = "wrench"
     pg = np.array([p[g[0]] for g in groups])
     rows = []
     for inp, out in pairs:
-        i = ms.inputsignal_index([inp])[0]
-        o = ms.outputsignal_index([out])[0]
+        i = ms.input_index([inp])[0]
+        o = ms.output_index([out])[0]
         res = np.array([abs(sum((Aq[o, k] + 1j * p[k] * Av[o, k]) * Bm[k, i] for k in g)) for g in groups])
         # round-off floor: a residue below 1e-9 of the largest possible product is a decoupled pair
         floor = RESIDUE_RTOL * np.max(np.abs(Aq[o] + 1j * p * Av[o])) * np.max(np.abs(Bm[:, i]))

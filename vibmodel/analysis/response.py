@@ -20,8 +20,8 @@ damping) use ``R = t² e^{λt} φ₂((s−λ)t)``, ``φ₂(z) = (e^z − 1 − z
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Optional, Sequence
 
 import numpy as np
 
@@ -96,11 +96,11 @@ class ModalSystem:
         """``(λ₁, λ₂, repeated)``: roots of ``λ² + c_k λ + p_k² = 0`` per mode (complex arrays)."""
         return _roots(self.p, self.c)
 
-    def outputsignal_index(self, names) -> list:
+    def output_index(self, names) -> list:
         """Indices of output ``names``; raises :class:`InputError` for an unknown name."""
         return signal_index(names, self.output_names, "outputs")
 
-    def inputsignal_index(self, names) -> list:
+    def input_index(self, names) -> list:
         """Indices of input ``names``; raises :class:`InputError` for an unknown name."""
         return signal_index(names, self.input_names, "inputs")
 
@@ -377,7 +377,7 @@ class Response:
     outputs: np.ndarray
     output_names: tuple
     units: dict = field(default_factory=dict)
-    states: Optional[np.ndarray] = None
+    states: np.ndarray | None = None
     method: str = "closed form"
     loads: object = None
     situation: str = ""
@@ -386,7 +386,7 @@ class Response:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.outputs[signal_index(name, self.output_names, "outputs")[0]]
 
-    def to_dict(self, max_points: Optional[int] = None) -> dict:
+    def to_dict(self, max_points: int | None = None) -> dict:
         """JSON-ready dictionary (optionally decimated to at most ``max_points`` samples)."""
         step = 1 if not max_points or self.t.size <= max_points else int(np.ceil(self.t.size / max_points))
         return {
@@ -397,7 +397,7 @@ class Response:
             "loads": self.loads.to_dict() if self.loads is not None else None,
         }
 
-    def plot(self, signals=None, axes=None, title: Optional[str] = None):
+    def plot(self, signals=None, axes=None, title: str | None = None):
         """Time histories grouped by unit (one Axes per unit); returns the list of Axes."""
         import matplotlib.pyplot as plt
         names = list(self.output_names) if signals is None else list(signals)
@@ -430,7 +430,7 @@ def _initial_modal(ms: ModalSystem, x0):
 
 
 def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=None, points=(),
-                inputs=None, modal: Optional[ModalSystem] = None) -> Response:
+                inputs=None, modal: ModalSystem | None = None) -> Response:
     r"""Exact forced response by modal superposition (undamped or classically damped).
 
     Parameters
