@@ -22,12 +22,19 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
+from ..mechanics.platform import Model
 from ..mechanics.screws import ETA
-from ..system import input_matrix, modal_damping, signal_units, statespace
+from ..system import DampingSpec, Loads, PointLoad, PointOutput, input_matrix, modal_damping, signal_units, statespace
+
+if TYPE_CHECKING:
+    import control
+    from matplotlib.axes import Axes
 
 #: |s − λ|·t_max below which the cancellation-free φ₁ form is used for a (mode, frequency) pair
 NEAR_RESONANCE = 1.0
@@ -60,7 +67,7 @@ class ModalSystem:
         Groups of modes with equal eigenpulsations.
     """
 
-    sys: object
+    sys: control.StateSpace
     p: np.ndarray
     c: np.ndarray
     shapes: np.ndarray
@@ -96,11 +103,11 @@ class ModalSystem:
         """``(λ₁, λ₂, repeated)``: roots of ``λ² + c_k λ + p_k² = 0`` per mode (complex arrays)."""
         return _roots(self.p, self.c)
 
-    def output_index(self, names) -> list:
+    def output_index(self, names: str | Sequence[str]) -> list[int]:
         """Indices of output ``names``; raises :class:`InputError` for an unknown name."""
         return signal_index(names, self.output_names, "outputs")
 
-    def input_index(self, names) -> list:
+    def input_index(self, names: str | Sequence[str]) -> list[int]:
         """Indices of input ``names``; raises :class:`InputError` for an unknown name."""
         return signal_index(names, self.input_names, "inputs")
 
@@ -117,7 +124,8 @@ def signal_index(names: str | Sequence[str], available: Sequence[str], path: str
     return out
 
 
-def modal_system(model, inputs="wrench", outputs=("displacement",), damping=None, points=()) -> ModalSystem:
+def modal_system(model: Model, inputs: str | Sequence[PointLoad] = "wrench", outputs: Sequence[str] = ("displacement",),
+                 damping: DampingSpec = None, points: Sequence[PointOutput] = ()) -> ModalSystem:
     """The :class:`ModalSystem` of ``statespace(model, inputs, outputs, damping, points)``.
 
     Parameters are those of :func:`vibmodel.system.statespace`.
@@ -135,7 +143,7 @@ def modal_system(model, inputs="wrench", outputs=("displacement",), damping=None
                        situation=model.situation, reading=model.platform.reading)
 
 
-def _roots(p, c):
+def _roots(p: np.ndarray, c: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     p = np.asarray(p, dtype=float)
     c = np.asarray(c, dtype=float)
     k = p**2
@@ -163,7 +171,7 @@ def _roots(p, c):
 # ----------------------------------------------------------------------------------------------
 # scalar kernels
 # ----------------------------------------------------------------------------------------------
-def phi1(z):
+def phi1(z: ArrayLike) -> np.ndarray:
     """``φ₁(z) = (e^z − 1)/z`` (``φ₁(0) = 1``), accurate for small ``|z|`` (complex expm1)."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) < 1e-30
@@ -171,7 +179,7 @@ def phi1(z):
     return np.where(small, 1.0 + 0.5 * z, np.expm1(zz) / zz)
 
 
-def phi2(z):
+def phi2(z: ArrayLike) -> np.ndarray:
     """``φ₂(z) = (e^z − 1 − z)/z²`` (``φ₂(0) = 1/2``), by its Taylor series for ``|z| < 0.5``."""
     z = np.asarray(z, dtype=complex)
     small = np.abs(z) < 0.5
@@ -188,7 +196,7 @@ def phi2(z):
 # ----------------------------------------------------------------------------------------------
 # closed form
 # ----------------------------------------------------------------------------------------------
-def forcing_phasors(ms: ModalSystem, loads):
+def forcing_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarray]:
     """Distinct exponents ``s`` and modal phasors ``a[k, j]`` with ``η_k ⊃ Im(a_kj R(s_j, t))``."""
     c, terms = loads.matrix(ms.input_names)
     Phi_G = ms.shapes.T @ ms.G                      # (n, n_in) modal load per unit input
@@ -196,7 +204,7 @@ def forcing_phasors(ms: ModalSystem, loads):
     if np.any(c != 0):
         s_list.append(0j)
         cols.append(1j * (Phi_G @ c))               # Re(b R) = Im(i b R)
-    by_omega = {}
+    by_omega: dict[float, Any] = {}
     for j, a, w, ph in terms:
         v = np.zeros(len(ms.input_names), dtype=complex)
         v[j] = a * np.exp(1j * ph)                  # A sin(ωt+φ) = Im(A e^{iφ} e^{iωt})
@@ -209,7 +217,41 @@ def forcing_phasors(ms: ModalSystem, loads):
     return np.asarray(s_list, dtype=complex), np.column_stack(cols)
 
 
-def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool = True):
+def _forced_mode(k: int, l1: complex, l2: complex, e1: np.ndarray, e2: np.ndarray, s: np.ndarray,
+                 a_row: np.ndarray, t: np.ndarray, tmax: float, P: np.ndarray, Pd: np.ndarray, Z: _LazyRows,
+                 Zd: _LazyRows | None) -> tuple[complex, complex, complex, complex]:
+    """Forced part of mode ``k`` (distinct roots): steady coefficients go to ``P``, ``Pd``; near-resonant
+    terms (cancellation-free ``E = t e^{λt} φ₁((s−λ)t)``) to ``Z``, ``Zd``; returns the coefficients
+    ``(q1, q2, q̇1, q̇2)`` of ``e^{λ1 t}``, ``e^{λ2 t}`` that the steady parts leave."""
+    dl = l1 - l2
+    q1 = q2 = 0j
+    qd1 = qd2 = 0j
+    for j, sj in enumerate(s):
+        a = a_row[j]
+        if a == 0:
+            continue
+        for r, (lam, e, sig) in enumerate(((l1, e1, 1.0 / dl), (l2, e2, -1.0 / dl))):
+            D = sj - lam
+            if abs(D) * tmax >= NEAR_RESONANCE:
+                f = a * sig / D
+                P[k, j] += f
+                Pd[k, j] += f * lam
+                if r == 0:
+                    q1 -= f
+                    qd1 -= f * lam
+                else:
+                    q2 -= f
+                    qd2 -= f * lam
+            else:
+                E = t * e * phi1(D * t)
+                Z[k] += (a * sig) * E
+                if Zd is not None:
+                    Zd[k] += (a * sig * lam) * E
+    return q1, q2, qd1, qd2
+
+
+def modal_response(ms: ModalSystem, loads: Loads, t: ArrayLike, eta0: ArrayLike | None = None,
+                   deta0: ArrayLike | None = None, rates: bool = True) -> tuple[np.ndarray, np.ndarray | None]:
     """Modal coordinates ``η(t)`` and ``η̇(t)`` (exact), shape (n, len(t)).
 
     Parameters
@@ -250,29 +292,8 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
         dl = l1 - l2
         e1 = np.exp(l1 * t)
         e2 = np.conj(e1) if (l1.imag != 0 and l2 == np.conj(l1)) else np.exp(l2 * t)
-        q1 = q2 = 0j                                 # coefficients of e^{λ1 t}, e^{λ2 t} in Z
-        qd1 = qd2 = 0j
-        for j, sj in enumerate(s):
-            a = A[k, j]
-            if a == 0:
-                continue
-            for r, (lam, e, sig) in enumerate(((l1, e1, 1.0 / dl), (l2, e2, -1.0 / dl))):
-                D = sj - lam
-                if abs(D) * tmax >= NEAR_RESONANCE:
-                    f = a * sig / D
-                    P[k, j] += f
-                    Pd[k, j] += f * lam
-                    if r == 0:
-                        q1 -= f
-                        qd1 -= f * lam
-                    else:
-                        q2 -= f
-                        qd2 -= f * lam
-                else:                                # cancellation-free: E = t e^{λt} φ₁((s−λ)t)
-                    E = t * e * phi1(D * t)
-                    Z[k] += (a * sig) * E
-                    if rates:
-                        Zd[k] += (a * sig * lam) * E
+        # coefficients of e^{λ1 t}, e^{λ2 t} in Z
+        q1, q2, qd1, qd2 = _forced_mode(k, l1, l2, e1, e2, s, A[k], t, tmax, P, Pd, Z, Zd)
         # free response: η = η0 g + v0 h, η̇ = −p² η0 h + v0 ḣ, g = ḣ + c h  (Im(i x) = Re x)
         x0, v0, ck, kk = eta0[k], deta0[k], ms.c[k], k_mode[k]
         if x0 != 0 or v0 != 0:
@@ -289,18 +310,18 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
                 h = t * e2 * f1
                 hd = e2 * (1 + l1 * t * f1)
                 Z[k] += 1j * (x0 * (hd + ck * h) + v0 * h)
-                if rates:
+                if Zd is not None:
                     Zd[k] += 1j * (-kk * x0 * h + v0 * hd)
         # only Im Z is needed: Im(q e) = Re q · Im e + Im q · Re e (real arithmetic)
         Zi[k] += q1.real * e1.imag + q1.imag * e1.real + q2.real * e2.imag + q2.imag * e2.real
-        if rates:
+        if Zdi is not None:
             Zdi[k] += qd1.real * e1.imag + qd1.imag * e1.real + qd2.real * e2.imag + qd2.imag * e2.real
     eta = Z.add_imag_to(Zi)
-    deta = Zd.add_imag_to(Zdi) if rates else None
+    deta = Zd.add_imag_to(Zdi) if Zd is not None and Zdi is not None else None
     if s.size:
         Er, Ei = Es.real.copy(), Es.imag.copy()
         eta += P.real @ Ei + P.imag @ Er
-        if rates:
+        if deta is not None:
             deta += Pd.real @ Ei + Pd.imag @ Er
     return eta, deta
 
@@ -308,25 +329,26 @@ def modal_response(ms: ModalSystem, loads, t, eta0=None, deta0=None, rates: bool
 class _LazyRows:
     """Complex rows allocated on first use (most modes never need them)."""
 
-    def __init__(self, n, nt):
+    def __init__(self, n: int, nt: int) -> None:
         self.nt = nt
-        self.rows = {}
+        self.rows: dict[int, np.ndarray] = {}
 
-    def __getitem__(self, k):
+    def __getitem__(self, k: int) -> np.ndarray:
         if k not in self.rows:
             self.rows[k] = np.zeros(self.nt, dtype=complex)
         return self.rows[k]
 
-    def __setitem__(self, k, value):
+    def __setitem__(self, k: int, value: np.ndarray) -> None:
         self.rows[k] = value
 
-    def add_imag_to(self, out):
+    def add_imag_to(self, out: np.ndarray) -> np.ndarray:
         for k, row in self.rows.items():
             out[k] += row.imag
         return out
 
 
-def _repeated_mode(k, lam, s, a_row, t, tmax, Es, Z, Zd, x0, v0, ck):
+def _repeated_mode(k: int, lam: complex, s: np.ndarray, a_row: np.ndarray, t: np.ndarray, tmax: float,
+                   Es: np.ndarray, Z: _LazyRows, Zd: _LazyRows | None, x0: float, v0: float, ck: float) -> None:
     """Mode with a double root ``λ`` (``p = 0`` undamped, or critical damping)."""
     el = np.exp(lam * t)
     for j, sj in enumerate(s):
@@ -379,7 +401,7 @@ class Response:
     units: dict = field(default_factory=dict)
     states: np.ndarray | None = None
     method: str = "closed form"
-    loads: object = None
+    loads: Loads | None = None
     situation: str = ""
     reading: str = ""
 
@@ -397,18 +419,20 @@ class Response:
             "loads": self.loads.to_dict() if self.loads is not None else None,
         }
 
-    def plot(self, signals=None, axes=None, title: str | None = None):
+    def plot(self, signals: Sequence[str] | None = None, axes: Sequence[Axes] | None = None,
+             title: str | None = None) -> list[Axes]:
         """Time histories grouped by unit (one Axes per unit); returns the list of Axes."""
         import matplotlib.pyplot as plt
         names = list(self.output_names) if signals is None else list(signals)
         idx = signal_index(names, self.output_names, "signals")
-        groups = {}
-        for nm, i in zip(names, idx):
+        groups: dict[str, list[tuple[str, int]]] = {}
+        for nm, i in zip(names, idx, strict=True):
             groups.setdefault(self.units.get(nm, ""), []).append((nm, i))
         if axes is None:
-            fig, axes = plt.subplots(len(groups), 1, sharex=True, figsize=(8, 2.6 * len(groups)), squeeze=False)
-            axes = list(axes[:, 0])
-        for ax, (unit, members) in zip(axes, groups.items()):
+            _, grid = plt.subplots(len(groups), 1, sharex=True, figsize=(8, 2.6 * len(groups)), squeeze=False)
+            axes = list(grid[:, 0])
+        axes = list(axes)
+        for ax, (unit, members) in zip(axes, groups.items(), strict=False):   # extra Axes stay empty
             for nm, i in members:
                 ax.plot(self.t, self.outputs[i], label=nm, lw=0.8)
             ax.set_ylabel(unit)
@@ -419,7 +443,7 @@ class Response:
         return axes
 
 
-def _initial_modal(ms: ModalSystem, x0):
+def _initial_modal(ms: ModalSystem, x0: ArrayLike | None) -> tuple[np.ndarray | None, np.ndarray | None]:
     if x0 is None:
         return None, None
     x0 = np.asarray(x0, dtype=float).ravel()
@@ -429,8 +453,9 @@ def _initial_modal(ms: ModalSystem, x0):
     return PM @ x0[:ms.n], PM @ x0[ms.n:]
 
 
-def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=None, points=(),
-                inputs=None, modal: ModalSystem | None = None) -> Response:
+def closed_form(model: Model, loads: Loads, t: ArrayLike, outputs: Sequence[str] = ("displacement",),
+                damping: DampingSpec = None, x0: ArrayLike | None = None, points: Sequence[PointOutput] = (),
+                inputs: str | Sequence[PointLoad] | None = None, modal: ModalSystem | None = None) -> Response:
     r"""Exact forced response by modal superposition (undamped or classically damped).
 
     Parameters
@@ -471,7 +496,9 @@ def closed_form(model, loads, t, outputs=("displacement",), damping=None, x0=Non
                     ms.situation, ms.reading)
 
 
-def simulate(model, loads, t, outputs=("displacement",), damping=None, x0=None, points=(), inputs=None) -> Response:
+def simulate(model: Model, loads: Loads, t: ArrayLike, outputs: Sequence[str] = ("displacement",),
+             damping: DampingSpec = None, x0: ArrayLike | None = None, points: Sequence[PointOutput] = (),
+             inputs: str | Sequence[PointLoad] | None = None) -> Response:
     """Time simulation with ``control.forced_response`` (inputs linearly interpolated between samples).
 
     ``t`` must be an equally spaced grid starting at 0; the error with respect to the exact response
