@@ -30,10 +30,12 @@ to worker processes (``concurrent.futures`` or Dask).
 from __future__ import annotations
 
 from dataclasses import dataclass, replace
+from typing import cast
 
 import numpy as np
 
 from ..mechanics.bars import COMPLIANCE_ENTRIES, compliance_coefficients, compliance_patterns
+from ..mechanics.platform import Platform
 from ..mechanics.screws import skew
 
 #: number of compliance patterns per bar (see the module docstring)
@@ -84,7 +86,7 @@ class State:
 
     def broadcast(self, n: int) -> State:
         """The same state with every array broadcast (read-only views) to ``n`` configurations."""
-        def b(a):
+        def b(a: np.ndarray) -> np.ndarray:
             return np.broadcast_to(a, (n,) + a.shape[1:])
         return State(*(b(getattr(self, f)) for f in self.__dataclass_fields__))
 
@@ -119,21 +121,20 @@ class Kernel:
     dof: int
     mechanism_dof: int
     U: np.ndarray
-    chain_bars: tuple
-    Q: tuple
-    W: tuple
-    bar_index: tuple
+    chain_bars: tuple[np.ndarray, ...]
+    Q: tuple[np.ndarray, ...]
+    W: tuple[np.ndarray, ...]
+    bar_index: tuple[tuple[int, int], ...]
 
 
-def base_state(platform) -> State:
+def base_state(platform: Platform) -> State:
     """The :class:`State` (N = 1) of ``platform`` as it is."""
-    cols = {k: [] for k in ("E", "G", "A", "Ix", "Iy", "Iz", "L")}
+    cols: dict[str, list[float]] = {k: [] for k in ("E", "G", "A", "Ix", "Iy", "Iz", "L")}
     for chain in platform.chains:
         for bar in chain.bars:
             ok = not bar.rigid and bar.material is not None and bar.section is not None
-            m, s = bar.material, bar.section
-            vals = (m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, bar.effective_length) if ok else (np.nan,) * 6 + (bar.effective_length,)
-            for k, v in zip(cols, vals):
+            vals = bar.stiffness_properties() if ok else (np.nan,) * 6 + (bar.effective_length,)
+            for k, v in zip(cols, vals, strict=True):
                 cols[k].append(float(v))
     row = {k: np.array(v, dtype=float).reshape(1, -1) for k, v in cols.items()}
     b = platform.body
@@ -142,7 +143,7 @@ def base_state(platform) -> State:
                  centre=np.asarray(b.centre, dtype=float).reshape(1, 3))
 
 
-def compile_kernel(platform) -> Kernel:
+def compile_kernel(platform: Platform) -> Kernel:
     """Precompute the fixed matrices of ``platform`` for :func:`eigenpulsations`.
 
     Raises :class:`vibmodel.errors.LockedError` if the rigid chains lock the solid.
@@ -233,7 +234,7 @@ def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
     return U.T @ etaM @ U
 
 
-def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False):
+def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False) -> tuple[np.ndarray, np.ndarray]:
     r"""``(K̂, L)``: the whitened reduced stiffness ``L⁻¹ K_r L⁻ᵀ`` (N, n, n) and the mass Cholesky
     factor ``M̃ = L Lᵀ`` ((N|1, n, n); leading size 1 when the mass is the same for all configurations).
 
@@ -249,7 +250,7 @@ def whitened_stiffness(kernel: Kernel, state: State, factor: bool = False):
     else:
         Lc = np.linalg.cholesky(Mt)
     blocks = []
-    for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W):
+    for cols, Q, W in zip(kernel.chain_bars, kernel.Q, kernel.W, strict=True):
         r = W.shape[1]
         f = _coefficients(state, cols)                                     # (8 n_b, N)
         Qf = np.ascontiguousarray(np.swapaxes(Q, 0, 1)).reshape(-1, r * r)  # (8 n_b, r²)
@@ -280,7 +281,8 @@ def _first(state: State) -> State:
                    centre=state.centre[:1])
 
 
-def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver: str = "svd"):
+def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False,
+                    solver: str = "svd") -> np.ndarray | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Eigenpulsations (1/s) of every configuration of ``state``, descending per row, like ``modes()``.
 
     Parameters
@@ -327,7 +329,7 @@ def eigenpulsations(kernel: Kernel, state: State, vectors: bool = False, solver:
     if not vectors:
         return p
     if solver == "svd":                             # values from the factor, shapes from eigh
-        p = eigenpulsations(kernel, state, solver="svd")
+        p = cast(np.ndarray, eigenpulsations(kernel, state, solver="svd"))   # vectors=False: the array
     phi = np.linalg.solve(np.swapaxes(Lc, -1, -2), psi)[:, :, ::-1]       # L⁻ᵀ ψ, descending
     n_cfg = state.size
     s = np.broadcast_to(state.scale, (n_cfg,))
