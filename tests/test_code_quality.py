@@ -16,9 +16,11 @@ import pytest
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("vibmodel", "fmu", "controllers")
 #: top-level modules that may be imported inside a function: heavy or optional and needed only by some
-#: calls (python-control, matplotlib, scipy.optimize, dask.distributed, fmpy in the fmu package;
+#: calls (python-control, matplotlib, scipy.optimize, dask.distributed, fmpy in the fmu package, and the
+#: platform-specific msvcrt/fcntl;
 #: timings in docs/architecture.md); everything else is imported at the top of its module.
-LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "distributed", "fmpy")
+LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "distributed", "fmpy",
+                "msvcrt", "fcntl")       # the last two exist on one platform each: imported where used
 
 
 def run(cmd: list[str]) -> subprocess.CompletedProcess:

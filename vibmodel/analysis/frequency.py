@@ -55,6 +55,13 @@ def default_grid(p: np.ndarray, n: int = 2000) -> np.ndarray:
     return np.logspace(np.log10(pos.min()) - 1, np.log10(pos.max()) + 1, n)
 
 
+def _need(model: Model | None) -> Model:
+    """The model, required when no precomputed ``modal`` form is given."""
+    if model is None:
+        raise InputError("model", "needed unless a precomputed modal= system is given")
+    return model
+
+
 def _modal_factors(ms: ModalSystem) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(Aq, Av, Bm)``: ``C_q Φ``, ``C_v Φ``, ``Φᵀ G``."""
     return ms.Cq @ ms.shapes, ms.Cv @ ms.shapes, ms.shapes.T @ ms.G
@@ -154,7 +161,7 @@ def frequency_response(model: Model | None, omega: ArrayLike | None = None, inpu
     -------
     FrequencyResponse
     """
-    ms = modal if modal is not None else modal_system(model, inputs, outputs, damping, points)
+    ms = modal if modal is not None else modal_system(_need(model), inputs, outputs, damping, points)
     w = default_grid(ms.p) if omega is None else check_grid(omega)
     return FrequencyResponse(w, frf_matrix(ms, w), ms.input_names, ms.output_names, ms.p.copy(),
                              signal_units(model, ms.sys) if model is not None else {})
@@ -350,7 +357,7 @@ def resonances(model: Model | None, inputs: str | Sequence[PointLoad] = "wrench"
     """
     if loads is not None and modal is None and inputs == "wrench":
         inputs = loads.system_inputs()
-    ms = modal if modal is not None else modal_system(model, inputs, outputs, damping, points)
+    ms = modal if modal is not None else modal_system(_need(model), inputs, outputs, damping, points)
     p = ms.p
     if pairs is None:
         pairs = [(i, o) for i in ms.input_names for o in ms.output_names]

@@ -420,8 +420,8 @@ class Response:
         }
 
     def plot(self, signals: Sequence[str] | None = None, axes: Sequence[Axes] | None = None,
-             title: str | None = None) -> list[Axes]:
-        """Time histories grouped by unit (one Axes per unit); returns the list of Axes."""
+             title: str | None = None) -> list[Any]:
+        """Time histories grouped by unit (one Axes per unit); returns the list of matplotlib Axes."""
         import matplotlib.pyplot as plt
         names = list(self.output_names) if signals is None else list(signals)
         idx = signal_index(names, self.output_names, "signals")
