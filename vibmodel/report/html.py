@@ -464,8 +464,8 @@ def _resonances_html(d: dict) -> str:
                      "∞ (undamped)" if inf else f"{x['peak_gain']:.4g} {x['unit']}",
                      "∞" if inf else f"{x['peak_gain_db']:.1f}", _fmt(x["bandwidth"], ".3g", "0" if inf else "—"),
                      _fmt(x["Q"], ".1f", "∞" if inf else "—"), "∞" if not z else f"{1 / (2 * z):.1f}"])
-    body = (f"<p>One row per mode, on the channel where that mode dominates (the largest share of the channel's "
-            f"static compliance). Damping ζ = {100 * z:g} % in every mode. Every channel's rows are in the JSON "
+    body = ("<p>One row per mode, on the channel where its peak stands highest above the channel's static level "
+            f"(the mode's largest share of a channel's static compliance). Damping ζ = {100 * z:g} % in every mode. Every channel's rows are in the JSON "
             f"({len(r['participation'])} channel/mode participations).</p>")
     body += (table(["mode(s)", "p, undamped (1/s)", "f (Hz)", "channel", "peak ω (1/s)", "peak gain",
                     "peak (dB re 1 unit)", "half-power bandwidth Δω (1/s)", "Q = ω/Δω", "1/(2ζ)"], rows, left=0,
@@ -484,7 +484,8 @@ def _bode_html(d: dict, svgs: dict) -> str:
     chosen = d["bode"]["default_pairs"]
     opts = "<option value='default' selected>default view</option>" + "".join(
         f"<option value='{esc(k)}'>{esc(lbl)}</option>" for k, (lbl, _) in svgs["pairs"].items())
-    explain = ("<p class='note'>Default view: for each mode, the channel where it dominates (the same channels as "
+    explain = ("<p class='note'>Default view: for each mode, the channel where its peak stands highest above the "
+               "channel's static level (the same channels as "
                "the resonance table: " + esc(", ".join(f"{i} → {o}" for i, o in dict.fromkeys(map(tuple, chosen))))
                + "), so every resonance appears once at its clearest; one diagram per unit. Choose any of the "
                f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below (or open the "
