@@ -2,7 +2,7 @@ r"""Bars: materials, cross-sections and the cantilever stiffness/flexibility of 
 
 A bar's local frame has its origin at the bar's loaded (body-side) end ``start``, ``x`` along the
 bar towards ``end``; the cantilever is clamped at ``x = +L``. ``L`` is the distance between the ends
-unless ``stiffness_length`` overrides it (the paper's *published reading*, method.md §7).
+unless ``stiffness_length`` overrides it (the paper's *published reading*).
 
 Everything here works on the *symmetric* forms: the bar compliance ``c = h η`` maps ``η F = [m; f]``
 to ``Δ = [θ; δ]``; in global coordinates ``C = T c Tᵀ`` (because ``T⁻¹ = η Tᵀ η``), the congruent
@@ -10,15 +10,15 @@ form of eq. (9) ``K⁻¹ = T h T⁻¹``.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
-from typing import Optional
-
 import math
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from ..errors import InputError
-from .screws import frame_from_x, screw_transform
+from .screws import Vector, frame_from_x, screw_transform
 
 
 @dataclass(frozen=True)
@@ -40,8 +40,8 @@ class Material:
     name: str = "material"
 
     @classmethod
-    def from_poisson(cls, E: float, nu: float, name: str = "material") -> "Material":
-        """Material with ``G = E / (2 (1 + ν))`` (method.md §10)."""
+    def from_poisson(cls, E: float, nu: float, name: str = "material") -> Material:
+        """Material with ``G = E / (2 (1 + ν))``."""
         return cls(E=E, G=E / (2.0 * (1.0 + nu)), name=name)
 
 
@@ -68,23 +68,23 @@ class Section:
     Ix: float
     Iy: float
     Iz: float
-    y: Optional[tuple] = None
+    y: tuple | None = None
     shape: tuple = ("explicit",)
 
     @classmethod
-    def circle(cls, d: float) -> "Section":
+    def circle(cls, d: float) -> Section:
         """Solid circle of diameter ``d``: ``A = πd²/4``, ``Iy = Iz = πd⁴/64``, ``Ix = πd⁴/32``."""
         return cls(np.pi * d**2 / 4, np.pi * d**4 / 32, np.pi * d**4 / 64, np.pi * d**4 / 64,
                    shape=("circle", float(d)))
 
     @classmethod
-    def tube(cls, d_out: float, d_in: float) -> "Section":
+    def tube(cls, d_out: float, d_in: float) -> Section:
         """Circular tube: ``A = π(D²−d²)/4``, ``I = π(D⁴−d⁴)/64``, ``Ix = 2I``."""
         i = np.pi * (d_out**4 - d_in**4) / 64
         return cls(np.pi * (d_out**2 - d_in**2) / 4, 2 * i, i, i, shape=("tube", float(d_out), float(d_in)))
 
     @classmethod
-    def rectangle(cls, b: float, h: float, y=None) -> "Section":
+    def rectangle(cls, b: float, h: float, y: Vector | None = None) -> Section:
         """Rectangle, ``b`` along local y and ``h`` along local z.
 
         ``Iz = h b³/12``, ``Iy = b h³/12``; torsion constant by the Saint-Venant/Roark
@@ -105,7 +105,7 @@ _FLAT_IJ = np.array([6 * i + j for i, j in COMPLIANCE_ENTRIES])
 _FLAT_JI = np.array([6 * j + i for i, j in COMPLIANCE_ENTRIES])
 
 
-def compliance_coefficients(E, G, A, Ix, Iy, Iz, L) -> tuple:
+def compliance_coefficients(E: Any, G: Any, A: Any, Ix: Any, Iy: Any, Iz: Any, L: Any) -> tuple[Any, ...]:
     r"""The eight distinct entries of a bar's local compliance (eqs. 6–7), all positive.
 
     ``L/(G Ix)``, ``L/(E Iy)``, ``L/(E Iz)``, ``L/(E A)``, ``L³/(3 E Iz)``, ``L³/(3 E Iy)``,
@@ -126,12 +126,13 @@ def compliance_coefficients(E, G, A, Ix, Iy, Iz, L) -> tuple:
 def compliance_patterns() -> np.ndarray:
     """The eight 6×6 patterns ``P_k`` with ``c = Σ_k f_k P_k`` (``f_k`` of :func:`compliance_coefficients`), (8, 6, 6)."""
     P = np.zeros((len(COMPLIANCE_ENTRIES), 6, 6))
-    for k, ((i, j), sign) in enumerate(zip(COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS)):
+    for k, ((i, j), sign) in enumerate(zip(COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, strict=True)):
         P[k, i, j] = P[k, j, i] = sign
     return P
 
 
-def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
+def local_compliance(E: ArrayLike, G: ArrayLike, A: ArrayLike, Ix: ArrayLike, Iy: ArrayLike, Iz: ArrayLike,
+                     L: ArrayLike) -> np.ndarray:
     r"""Symmetric local compliance ``c = h η`` of a cantilever clamped at ``x = +L`` (eqs. 6–7).
 
     The closed-form inverse of the stiffness of eq. 6, so no matrix is inverted. All arguments
@@ -139,8 +140,9 @@ def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     ``[θx θy θz δx δy δz]``: ``x–z`` and ``x–y`` bending couple rotation and deflection.
     """
     args = (E, G, A, Ix, Iy, Iz, L)
-    if all(isinstance(v, (float, int)) for v in args):     # one bar (the assembly path): no array overhead
-        f = np.array(compliance_coefficients(*(float(v) for v in args)))
+    scalars = [float(v) for v in args if isinstance(v, (float, int))]
+    if len(scalars) == len(args):                          # one bar (the assembly path): no array overhead
+        f = np.array(compliance_coefficients(*scalars))
     else:
         f = np.stack(compliance_coefficients(*np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in args))), -1)
     v = f * _SIGNS
@@ -150,8 +152,9 @@ def local_compliance(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
     return c.reshape(v.shape[:-1] + (6, 6))
 
 
-def local_stiffness(E, G, A, Ix, Iy, Iz, L) -> np.ndarray:
-    """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in method.md §3."""
+def local_stiffness(E: ArrayLike, G: ArrayLike, A: ArrayLike, Ix: ArrayLike, Iy: ArrayLike, Iz: ArrayLike,
+                    L: ArrayLike) -> np.ndarray:
+    """Local stiffness ``k`` of eq. (6) (maps ``[θ; δ]`` to ``[f; m]``), as printed in the paper."""
     E, G, A, Ix, Iy, Iz, L = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (E, G, A, Ix, Iy, Iz, L)))
     k = np.zeros(E.shape + (6, 6))
     EIy, EIz = E * Iy, E * Iz
@@ -188,9 +191,9 @@ class Bar:
 
     start: tuple
     end: tuple
-    material: Optional[Material] = None
-    section: Optional[Section] = None
-    stiffness_length: Optional[float] = None
+    material: Material | None = None
+    section: Section | None = None
+    stiffness_length: float | None = None
     rigid: bool = False
 
     @property
@@ -209,15 +212,22 @@ class Bar:
         return frame_from_x(np.subtract(self.end, self.start), hint)
 
     def transform(self) -> np.ndarray:
-        """Screw transform ``T`` of the bar's local frame (origin ``start``), method.md §2."""
+        """Screw transform ``T`` of the bar's local frame (origin ``start``; eq. 9)."""
         return screw_transform(self.rotation(), self.start)
 
     def local_compliance(self) -> np.ndarray:
         """Symmetric local compliance ``h η`` (eq. 7), zero for a rigid bar."""
         if self.rigid:
             return np.zeros((6, 6))
-        s, m = self.section, self.material
-        return local_compliance(m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length)
+        return local_compliance(*self.stiffness_properties())
+
+    def stiffness_properties(self) -> tuple[float, float, float, float, float, float, float]:
+        """``(E, G, A, Ix, Iy, Iz, L)`` of an elastic bar (Pa, Pa, m², m⁴, m⁴, m⁴, m), the arguments of
+        :func:`compliance_coefficients`; ``L`` is the effective (stiffness) length."""
+        m, s = self.material, self.section
+        if m is None or s is None:
+            raise InputError("bar", "a bar without material or section has no stiffness (mark it rigid)")
+        return m.E, m.G, s.A, s.Ix, s.Iy, s.Iz, self.effective_length
 
     def compliance(self) -> np.ndarray:
         """Symmetric global compliance ``K⁻¹ η = T (h η) Tᵀ`` at O (eq. 9)."""
@@ -225,19 +235,17 @@ class Bar:
         return T @ self.local_compliance() @ T.T
 
 
-def check_bar_numbers(bar: "Bar", path: str) -> None:
+def check_bar_numbers(bar: Bar, path: str) -> None:
     """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
     properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
-    s = bar.section
-    for name in ("A", "Ix", "Iy", "Iz"):
-        v = getattr(s, name)
+    E, G, A, Ix, Iy, Iz, L = bar.stiffness_properties()
+    for name, v in (("A", A), ("Ix", Ix), ("Iy", Iy), ("Iz", Iz)):
         if not (math.isfinite(v) and v > 0):
             raise InputError(f"{path}.section", f"gives {name} = {v!r}: not a finite positive number")
-    E, G, L = bar.material.E, bar.material.G, bar.effective_length
     try:
-        d = compliance_coefficients(E, G, s.A, s.Ix, s.Iy, s.Iz, L)
+        d = compliance_coefficients(E, G, A, Ix, Iy, Iz, L)
     except (ZeroDivisionError, OverflowError):
         d = (math.inf,)
     if not all(math.isfinite(v) and v > 0 and math.isfinite(1.0 / v) for v in d):
         raise InputError(path, "material, section and length give a non-finite or zero compliance "
-                               f"(E·A = {bar.material.E * s.A!r}, length = {bar.effective_length!r})")
+                               f"(E·A = {E * A!r}, length = {L!r})")

@@ -1,4 +1,4 @@
-r"""Kinematic joints and the unit screws of the motions they release (method.md §1, eq. 11).
+r"""Kinematic joints and the unit screws of the motions they release (eq. 11).
 
 A joint at point ``P`` releasing a rotation about the unit axis ``a`` contributes the displacement
 screw ``[a; P × a]`` at O; a translation along ``a`` contributes ``[0; a]``.
@@ -6,11 +6,10 @@ screw ``[a; P × a]`` at O; a translation along ``a`` contributes ``[0; a]``.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
-from .screws import _unit_floats, frame_from_x
+from .screws import frame_from_x, unit_floats
 
 #: joint type -> (rotations, translations) it releases
 JOINT_TYPES = {
@@ -44,9 +43,9 @@ class Joint:
     type: str
     at: tuple
     axes: tuple = ()
-    name: Optional[str] = None
+    name: str | None = None
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         if self.type not in JOINT_TYPES:
             raise ValueError(f"unknown joint type {self.type!r}; expected one of {sorted(JOINT_TYPES)}")
 
@@ -74,8 +73,8 @@ class Joint:
         """SI units of :meth:`coordinate_labels`."""
         return ["rad" if lab.startswith("theta") else "m" for lab in self.coordinate_labels()]
 
-    def _directions(self):
-        axes = [_unit_floats(a, f"{self.type} joint axis") for a in self.axes]
+    def _directions(self) -> tuple[list[tuple[float, float, float]], list[tuple[float, float, float]]]:
+        axes = [unit_floats(a, f"{self.type} joint axis") for a in self.axes]
         if self.type == "spherical":
             return (axes if axes else [(1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)]), []
         if self.type == "revolute":

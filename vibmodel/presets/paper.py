@@ -17,8 +17,10 @@ joint at ``B_i`` sliding along ``B_i C_i``, ``C_i`` clamped to the base.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable, Sequence
+from concurrent.futures import Executor
 from dataclasses import dataclass, replace
-from typing import Any, Optional
+from typing import TYPE_CHECKING, cast
 
 import numpy as np
 
@@ -29,8 +31,11 @@ from ..mechanics.body import Body
 from ..mechanics.chains import Chain
 from ..mechanics.joints import Joint
 from ..mechanics.platform import Platform
-from ..mechanics.screws import frame_from_x
+from ..mechanics.screws import Vector, frame_from_x
 from ..system import InputLoad, Loads, PointLoad, PointOutput, Sinusoid, finite_number
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure as MplFigure
 
 READINGS = ("consistent", "published")
 SIN30, COS30 = 0.5, np.sqrt(3.0) / 2.0
@@ -41,7 +46,7 @@ def _rotz(angle: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def paper_points(l: float):
+def paper_points(l: float) -> list[tuple[np.ndarray, np.ndarray, np.ndarray]]:
     """Points ``(A_i, B_i, C_i)`` for i = 1, 2, 3 (m), Appendix B: ``A1 = (l/2, 0, 0)``,
     ``B1 = A1 + 2l (sin30°, 0, −cos30°)``, ``C1 = B1 + l (−sin30°, 0, −cos30°)``, the others rotated
     by +120° and −120° (i.e. +240°) about Z."""
@@ -60,19 +65,20 @@ def paper_inertia(m: float, l: float) -> tuple:
     return (m * l**2 / 32, m * l**2 / 32, m * l**2 / 16)
 
 
-def _t(v) -> tuple:
+def _t(v: Vector) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
-def _per_chain(value, name: str) -> tuple:
+def _per_chain(value: float | Sequence[float], name: str) -> tuple[float, ...]:
     arr = np.atleast_1d(np.asarray(value, dtype=float))
     if arr.shape not in ((1,), (3,)):
         raise InputError(name, f"needs 1 value or one per chain (3), got {arr.tolist()}")
     return tuple(float(v) for v in np.broadcast_to(arr, (3,)))
 
 
-def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, reading: str = "consistent",
-                   m: float = 10.0, E=2.1e11, G=8e10) -> Platform:
+def paper_platform(l: float = 0.2, d: float | Sequence[float] = (0.01, 0.01, 0.01), rigid_chain: int | None = None,
+                   reading: str = "consistent", m: float = 10.0, E: float | Sequence[float] = 2.1e11,
+                   G: float | Sequence[float] = 8e10) -> Platform:
     """The paper's platform.
 
     Parameters
@@ -89,6 +95,16 @@ def paper_platform(l: float = 0.2, d=(0.01, 0.01, 0.01), rigid_chain=None, readi
         Shell mass, kg.
     E, G : float or 3 floats
         Young's and shear moduli per chain, Pa.
+
+    Examples
+    --------
+    >>> p = paper_platform(0.2, d=(0.03, 0.01, 0.02), rigid_chain=1, reading="published")
+    >>> p.name, [c.rigid for c in p.chains]
+    ('paper l=0.2 d=(0.03, 0.01, 0.02) chain 1 rigid', [True, False, False])
+    >>> [round(float(w), 2) for w in p.model().modes().eigenpulsations]      # case (iv)(b), 1/s
+    [80.87, 48.64, 14.69, 10.85]
+
+    (the paper prints 80.86, 48.64, 14.69, 10.86: agreement to its last printed digit).
     """
     if reading not in READINGS:
         raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
@@ -152,7 +168,7 @@ PUBLISHED = {
 PAPER_LOAD_DIRECTIONS = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
-def point_loads_at(points) -> tuple[PointLoad, ...]:
+def point_loads_at(points: Iterable[Vector]) -> tuple[PointLoad, ...]:
     """The loads ``F1, F2, F3`` of eq. 27 at three points of the solid (m), along X, Y and Z."""
     return tuple(PointLoad(f"F{i + 1}", tuple(float(v) for v in P), PAPER_LOAD_DIRECTIONS[i])
                  for i, P in enumerate(points))
@@ -169,29 +185,47 @@ def paper_point_loads(l: float) -> tuple[PointLoad, ...]:
     return point_loads_at(A for A, _, _ in paper_points(l))
 
 
+def platform_load_points(platform: Platform) -> list[tuple[float, ...]]:
+    """The body points (m) of the first three chains, where the paper's loads act on any platform."""
+    if len(platform.chains) < 3:
+        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
+    return [c.bars[0].start for c in platform.chains[:3]]
+
+
 def platform_point_loads(platform: Platform) -> tuple[PointLoad, ...]:
     """The paper's point loads carried over to any platform with ≥ 3 chains (eq. 27): ``F1`` along X at
     chain 1's body point, ``F2`` along Y at chain 2's, ``F3`` along Z at chain 3's (the paper's own
     platform gives :func:`paper_point_loads`)."""
-    if len(platform.chains) < 3:
-        raise InputError("--inputs", f"paper-points needs at least 3 chains, the platform has {len(platform.chains)}")
-    return point_loads_at(c.bars[0].start for c in platform.chains[:3])
+    return point_loads_at(platform_load_points(platform))
+
+
+def output_points_at(points: Iterable[Vector]) -> tuple[PointOutput, ...]:
+    """``PointOutput`` ``A1, A2, …`` at the given points of the solid (m): its motion in metres there."""
+    return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, A in enumerate(points))
 
 
 def paper_output_points(l: float) -> tuple[PointOutput, ...]:
     """``PointOutput`` at the attachment points ``A1 A2 A3`` (m): the platform's motion in metres."""
-    return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, (A, _, _) in enumerate(paper_points(l)))
+    return output_points_at(A for A, _, _ in paper_points(l))
 
 
-def paper_actuator_points(l: float) -> tuple[tuple[str, tuple, tuple], ...]:
-    """Six point-force sites ``(name, point m, unit direction)``: at each ``A_i`` one vertical (Z) and
-    one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
-    out = []
-    for i, (A, _, _) in enumerate(paper_points(l)):
+ActuatorSite = tuple[str, tuple[float, ...], tuple[float, ...]]
+
+
+def actuator_points_at(points: Iterable[Vector]) -> tuple[ActuatorSite, ...]:
+    """Six point-force sites ``(name, point m, unit direction)``: at each point ``A_i`` one vertical (Z)
+    and one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
+    out: list[ActuatorSite] = []
+    for i, A in enumerate(points):
         t = np.cross([0.0, 0.0, 1.0], A)
         out.append((f"P{i + 1}Z", _t(A), (0.0, 0.0, 1.0)))
         out.append((f"P{i + 1}T", _t(A), _t(t / np.linalg.norm(t))))
     return tuple(out)
+
+
+def paper_actuator_points(l: float) -> tuple[ActuatorSite, ...]:
+    """:func:`actuator_points_at` the attachment points ``A1 A2 A3`` of the paper's platform."""
+    return actuator_points_at(A for A, _, _ in paper_points(l))
 
 
 # ------------------------------------------------------------------------- loads (eq. 29), cases
@@ -203,19 +237,35 @@ PAPER_OMEGA = (20 * np.pi, 30 * np.pi, 40 * np.pi, 50 * np.pi)
 #: Cases 1–4 are the paper's Section 6 cases (i)–(iv); 6 is case (i) with ω1 = … = ω4 = 20π; 7 is
 #: l = 0.5, d = (0.03, 0.01, 0.02) (Section 6.9). Case 5 is not spelt out: we take
 #: l = 0.2, d = (0.03, 0.02, 0.02), a diameter family of the paper's parameter studies (Sections 6.5–6.8).
+@dataclass(frozen=True)
+class LoadCaseSpec:
+    """Geometry and pulsations of one load case: ``l`` (m), ``d`` (m, chains 1–3), ``ω1 … ω4`` (1/s)."""
+
+    l: float
+    d: tuple[float, float, float]
+    omega: tuple[float, ...]
+    source: str
+
+
+def _case_geometry(case: str) -> tuple[float, tuple[float, float, float]]:
+    spec = PAPER_CASES[case]
+    return cast(float, spec["l"]), cast(tuple[float, float, float], spec["d"])
+
+
 PAPER_LOAD_CASES = {
-    1: dict(**PAPER_CASES["i"], omega=PAPER_OMEGA, source="Section 6 case (i)"),
-    2: dict(**PAPER_CASES["ii"], omega=PAPER_OMEGA, source="Section 6 case (ii)"),
-    3: dict(**PAPER_CASES["iii"], omega=PAPER_OMEGA, source="Section 6 case (iii)"),
-    4: dict(**PAPER_CASES["iv"], omega=PAPER_OMEGA, source="Section 6 case (iv)"),
-    5: dict(l=0.2, d=(0.03, 0.02, 0.02), omega=PAPER_OMEGA,
-            source="decision: d family (0.03, 0.02, 0.02) of Sections 6.6-6.8, l = 0.2"),
-    6: dict(**PAPER_CASES["i"], omega=(20 * np.pi,) * 4, source="case (i), all ω = 20π"),
-    7: dict(l=0.5, d=(0.03, 0.01, 0.02), omega=PAPER_OMEGA, source="l = 0.5, d = (0.03, 0.01, 0.02)"),
+    1: LoadCaseSpec(*_case_geometry("i"), PAPER_OMEGA, "Section 6 case (i)"),
+    2: LoadCaseSpec(*_case_geometry("ii"), PAPER_OMEGA, "Section 6 case (ii)"),
+    3: LoadCaseSpec(*_case_geometry("iii"), PAPER_OMEGA, "Section 6 case (iii)"),
+    4: LoadCaseSpec(*_case_geometry("iv"), PAPER_OMEGA, "Section 6 case (iv)"),
+    5: LoadCaseSpec(0.2, (0.03, 0.02, 0.02), PAPER_OMEGA,
+                    "decision: d family (0.03, 0.02, 0.02) of Sections 6.6-6.8, l = 0.2"),
+    6: LoadCaseSpec(*_case_geometry("i"), (20 * np.pi,) * 4, "case (i), all ω = 20π"),
+    7: LoadCaseSpec(0.5, (0.03, 0.01, 0.02), PAPER_OMEGA, "l = 0.5, d = (0.03, 0.01, 0.02)"),
 }
 
 
-def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -> Loads:
+def eq29_loads(l: float, F0: Sequence[float] = PAPER_F0, omega: Sequence[float] = PAPER_OMEGA,
+               name: str = "eq. 29", point_loads: Sequence[PointLoad] | None = None) -> Loads:
     r"""The paper's loads (eq. 29) as point loads ``F1, F2, F3`` at ``A1, A2, A3`` (eq. 27).
 
     ``F1 = F01 sin ω1 t`` (X at A1), ``F2 = F02 (1 + sin ω2 t)`` (Y at A2),
@@ -229,6 +279,8 @@ def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -
         ``F01, F02, F03`` in N.
     omega : 4 floats
         ``ω1 … ω4`` in 1/s.
+    point_loads : 3 PointLoad, optional
+        Where F1, F2, F3 act (default ``paper_point_loads(l)``; e.g. ``platform_point_loads(platform)``).
     """
     F0 = tuple(finite_number(v, f"F0[{i}]") for i, v in enumerate(F0))
     if len(F0) != 3:
@@ -241,7 +293,7 @@ def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29") -
         InputLoad("F2", F0[1], (Sinusoid(F0[1], w[1]),)),
         InputLoad("F3", F0[2], (Sinusoid(F0[2], w[2]), Sinusoid(F0[2], w[3]))),
     )
-    return Loads(ins, name=name, point_loads=paper_point_loads(l))
+    return Loads(ins, name=name, point_loads=paper_point_loads(l) if point_loads is None else tuple(point_loads))
 
 
 @dataclass(frozen=True)
@@ -267,7 +319,7 @@ class PaperLoadCase:
     loads: Loads
     source: str = ""
 
-    def platform(self, rigid_chain=None, reading: str = "consistent"):
+    def platform(self, rigid_chain: int | None = None, reading: str = "consistent") -> Platform:
         """The paper's platform of this case (``rigid_chain=1`` for situation (b))."""
         return paper_platform(self.l, self.d, rigid_chain=rigid_chain, reading=reading)
 
@@ -277,7 +329,7 @@ class PaperLoadCase:
                 "loads": self.loads.to_dict()}
 
 
-def paper_case(case) -> PaperLoadCase:
+def paper_case(case: int | str) -> PaperLoadCase:
     """The paper's load case ``case`` (1 … 7) with its geometry; see :data:`PAPER_LOAD_CASES`."""
     try:
         k = int(case)
@@ -286,12 +338,22 @@ def paper_case(case) -> PaperLoadCase:
     if k not in PAPER_LOAD_CASES or str(case).strip() != str(k):
         raise InputError("loads.case", f"unknown paper load case {case!r}; expected one of 1..7")
     spec = PAPER_LOAD_CASES[k]
-    loads = eq29_loads(spec["l"], omega=spec["omega"], name=f"paper load case {k}")
-    return PaperLoadCase(k, spec["l"], spec["d"], loads, spec["source"])
+    loads = eq29_loads(spec.l, omega=spec.omega, name=f"paper load case {k}")
+    return PaperLoadCase(k, spec.l, spec.d, loads, spec.source)
 
 
-def paper_loads(case) -> Loads:
-    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3."""
+def paper_loads(case: int | str) -> Loads:
+    """The loads (eq. 29) of the paper's load case ``case`` (1 … 7), as point loads F1, F2, F3.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> loads = paper_loads(1)
+    >>> loads.input_names, [round(float(w / np.pi)) for w in loads.frequencies]      # ω in units of π/s
+    (('F1', 'F2', 'F3'), [20, 30, 40, 50])
+    >>> loads.evaluate([0.0]).ravel().tolist()                                        # N at t = 0
+    [0.0, 2.0, 3.0]
+    """
     return paper_case(case).loads
 
 
@@ -308,21 +370,32 @@ _DIAMETER_FAMILIES = (("d = (0.01, 0.01, 0.01)", (0.01, 0.01, 0.01)),
                       ("d = (0.03, 0.02, 0.02)", (0.03, 0.02, 0.02)),
                       ("d = (0.03, 0.01, 0.02)", (0.03, 0.01, 0.02)))
 
+@dataclass(frozen=True)
+class FigureSpec:
+    """One parameter study: title, axis label, value range (SI) and the families ``(name, data)``."""
+
+    title: str
+    label: str
+    range: tuple[float, float]
+    families: tuple[tuple[str, tuple[float, ...]], ...]
+
+
 #: Sections 6.5–6.8: the four parameter studies (ranges, families)
 FIGURES = {
-    7: dict(title="eigenpulsations vs bar diameter d1", label="d1 (m)", range=(0.001, 0.05),
-            families=(("d2 = d3 = d1", (1.0, 1.0)), ("d2 = d3 = d1/2", (0.5, 0.5)),
-                      ("d2 = d3 = d1/4", (0.25, 0.25)), ("d2 = d1/5, d3 = d1/10", (0.2, 0.1)))),
-    8: dict(title="eigenpulsations vs length l", label="l (m)", range=(0.01, 1.0), families=_DIAMETER_FAMILIES),
-    9: dict(title="eigenpulsations vs shell mass m", label="m (kg)", range=(1.0, 100.0), families=_DIAMETER_FAMILIES),
-    10: dict(title="eigenpulsations vs Young's modulus E1 (G scaled alike)", label="E1 (Pa)", range=(1e8, 3e11),
-             families=(("E1 = E2 = E3", (1.0, 1.0)), ("E2 = E3 = E1/2", (0.5, 0.5)),
-                       ("E2 = E3 = E1/4", (0.25, 0.25)), ("E2 = E1/2, E3 = E1/5", (0.5, 0.2)))),
+    7: FigureSpec("eigenpulsations vs bar diameter d1", "d1 (m)", (0.001, 0.05),
+                  (("d2 = d3 = d1", (1.0, 1.0)), ("d2 = d3 = d1/2", (0.5, 0.5)),
+                   ("d2 = d3 = d1/4", (0.25, 0.25)), ("d2 = d1/5, d3 = d1/10", (0.2, 0.1)))),
+    8: FigureSpec("eigenpulsations vs length l", "l (m)", (0.01, 1.0), _DIAMETER_FAMILIES),
+    9: FigureSpec("eigenpulsations vs shell mass m", "m (kg)", (1.0, 100.0), _DIAMETER_FAMILIES),
+    10: FigureSpec("eigenpulsations vs Young's modulus E1 (G scaled alike)", "E1 (Pa)", (1e8, 3e11),
+                   (("E1 = E2 = E3", (1.0, 1.0)), ("E2 = E3 = E1/2", (0.5, 0.5)),
+                    ("E2 = E3 = E1/4", (0.25, 0.25)), ("E2 = E1/2, E3 = E1/5", (0.5, 0.2)))),
 }
 SITUATIONS = (("a", None, "(a) all chains elastic"), ("b", 1, "(b) chain A1B1C1 rigid"))
 
 
-def figure_case(figure: int, family, rigid_chain: Optional[int], reading: str) -> tuple[Platform, Any, dict]:
+def figure_case(figure: int, family: tuple[str, tuple[float, ...]], rigid_chain: int | None,
+                reading: str) -> tuple[Platform, str | dict[str, float], dict[str, bool]]:
     """Base platform, parameter spec and options of one panel of the paper's Figure ``figure``."""
     fam = family[1]
     if figure == 7:
@@ -380,12 +453,12 @@ class FigureStudy:
         n = max(sw.n_modes for sw in self.sweeps.values())
         lines = [",".join(["family", "situation", "value"] + [f"p{j + 1}" for j in range(n)])]
         for (f, s), sw in self.sweeps.items():
-            for x, row in zip(sw.values, sw.eigenpulsations):
+            for x, row in zip(sw.values, sw.eigenpulsations, strict=True):
                 cells = [repr(float(v)) for v in row] + [""] * (n - len(row))
                 lines.append(",".join([f'"{f}"', s, repr(float(x))] + cells))
         return "\n".join(lines) + "\n"
 
-    def plot(self, tracked: Optional[bool] = None):
+    def plot(self, tracked: bool | None = None) -> MplFigure:
         """2 × 4 panels (situations × families), curves coloured by mode index; returns the Figure."""
         from matplotlib.figure import Figure
         fig = Figure(figsize=(16, 7.5), layout="constrained")
@@ -401,7 +474,7 @@ class FigureStudy:
         return fig
 
 
-def paper_figure(figure: int, reading: str = "consistent", points: int = 200, *, executor=None,
+def paper_figure(figure: int, reading: str = "consistent", points: int = 200, *, executor: Executor | None = None,
                  tracking: str = "sorted", chunk_size: int = DEFAULT_CHUNK) -> FigureStudy:
     """Regenerate the paper's Figure 7, 8, 9 or 10 (Sections 6.5–6.8) in one reading.
 
@@ -420,11 +493,13 @@ def paper_figure(figure: int, reading: str = "consistent", points: int = 200, *,
     if int(points) < 2:
         raise InputError("points", f"must be >= 2, got {points}")
     spec = FIGURES[figure]
-    values = np.geomspace(*spec["range"], int(points))
+    values = np.geomspace(spec.range[0], spec.range[1], int(points))
     sweeps = {}
-    for fam in spec["families"]:
+    for fam in spec.families:
         for s, rc, _ in SITUATIONS:
             base, param, opts = figure_case(figure, fam, rc, reading)
             sweeps[(fam[0], s)] = sweep(base, param, values, executor=executor, tracking=tracking,
-                                        chunk_size=chunk_size, label=spec["label"], **opts)
-    return FigureStudy(figure, reading, spec["title"], spec["label"], tuple(f[0] for f in spec["families"]), sweeps)
+                                        chunk_size=chunk_size, label=spec.label,
+                                        keep_poisson=opts.get("keep_poisson", False),
+                                        scale_inertia=opts.get("scale_inertia", False))
+    return FigureStudy(figure, reading, spec.title, spec.label, tuple(f[0] for f in spec.families), sweeps)
