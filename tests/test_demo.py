@@ -63,6 +63,6 @@ def test_demo_ends_with_report_path_and_summary_table(demo):
     # the damping line names the worst-case mass of the robust set and IPOPT's status, as in damp.json
     d = json.loads((out / "damping" / "damp.json").read_text())
     worst = min(d["robust"], key=lambda x: x["min_damping_ratio"])
-    text = r.stdout
-    assert f"worst case: shell mass {worst['mass']:g} kg" in text
-    assert f"optimiser (IPOPT): {d['status']}" in text
+    start = next(i for i, ln in enumerate(lines) if ln.startswith("active damping"))
+    row = " ".join(ln for ln in lines[start:start + 3] if not ln.startswith("sweeps"))
+    assert f"{worst['mass']:g} kg" in row and d["status"] in row and "IPOPT" in row, row

@@ -102,8 +102,8 @@ STAGES = (
           1.0),
     Stage(step_rigid_limit, "rigid limit", "chain 1 stiffened by 1e0..1e14: the rigid chain is the limit", 1.0),
     Stage(step_fmu, "FMU", "build FMI 2 and 3 FMUs (C compiler), co-simulate load case 1 in fmpy", 5.0, counted=True),
-    Stage(step_report, "report", "HTML reports of load case 1 and the seven-case beating table", 5.0, counted=True),
-    Stage(step_damping, "active damping", "robust H2 design for case (iv) with CasADi/IPOPT, verified", 40.0),
+    Stage(step_report, "report", "HTML reports of load case 1 and the seven-case beating table", 10.0, counted=True),
+    Stage(step_damping, "active damping", "robust H2 design for case (iv) with CasADi/IPOPT, verified", 20.0),
     Stage(step_sweeps, "sweeps", "the paper's Figure 7 (diameter sweep), consistent reading", 10.0),
 )
 #: the stage functions in order (kept for callers of the former list)
@@ -165,7 +165,9 @@ def damping_line(out: Path) -> str:
         return ""
     robust = d.get("robust") or []
     parts = []
-    if robust:
+    if "worst_case_mass" in d:
+        parts.append(f"worst case: shell mass {d['worst_case_mass']:g} kg")
+    elif robust:
         worst = min(robust, key=lambda r: r.get("min_damping_ratio", float("inf")))
         parts.append(f"worst case: shell mass {worst['mass']:g} kg (min ζ {worst['min_damping_ratio']:.3f})")
     if "status" in d:
@@ -191,8 +193,8 @@ def run_demo(out: Path, log: Callable[[str], None] | None = None, stream: Any = 
 
         t0 = time.perf_counter()
         summary[stage.func.__name__.removeprefix("step_")] = run_stage(stage, k, out, collect, stream)
-        if stage.func is step_damping:
-            extra = damping_line(out)
+        if stage.func is step_damping and not any("kg" in ln and "IPOPT" in ln for ln in lines):
+            extra = damping_line(out)  # the stage's own line lacks the worst-case mass or the status
             if extra:
                 lines.append(extra)
         table.append({"stage": stage.title, "result": lines, "seconds": time.perf_counter() - t0})
