@@ -162,7 +162,7 @@ PUBLISHED = {
 PAPER_LOAD_DIRECTIONS = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
 
 
-def point_loads_at(points) -> tuple[PointLoad, ...]:
+def point_loads_at(points: Any) -> tuple[PointLoad, ...]:
     """The loads ``F1, F2, F3`` of eq. 27 at three points of the solid (m), along X, Y and Z."""
     return tuple(PointLoad(f"F{i + 1}", tuple(float(v) for v in P), PAPER_LOAD_DIRECTIONS[i])
                  for i, P in enumerate(points))
@@ -193,7 +193,7 @@ def platform_point_loads(platform: Platform) -> tuple[PointLoad, ...]:
     return point_loads_at(platform_load_points(platform))
 
 
-def output_points_at(points) -> tuple[PointOutput, ...]:
+def output_points_at(points: Any) -> tuple[PointOutput, ...]:
     """``PointOutput`` ``A1, A2, …`` at the given points of the solid (m): its motion in metres there."""
     return tuple(PointOutput(f"A{i + 1}", tuple(float(v) for v in A)) for i, A in enumerate(points))
 
@@ -203,7 +203,7 @@ def paper_output_points(l: float) -> tuple[PointOutput, ...]:
     return output_points_at(A for A, _, _ in paper_points(l))
 
 
-def actuator_points_at(points) -> tuple[tuple[str, tuple, tuple], ...]:
+def actuator_points_at(points: Any) -> tuple[tuple[str, tuple, tuple], ...]:
     """Six point-force sites ``(name, point m, unit direction)``: at each point ``A_i`` one vertical (Z)
     and one tangential (horizontal, ⟂ OA_i) force — together they span every wrench."""
     out = []
@@ -240,7 +240,8 @@ PAPER_LOAD_CASES = {
 }
 
 
-def eq29_loads(l: float, F0=PAPER_F0, omega=PAPER_OMEGA, name: str = "eq. 29", point_loads=None) -> Loads:
+def eq29_loads(l: float, F0: Any = PAPER_F0, omega: Any = PAPER_OMEGA, name: str = "eq. 29",
+               point_loads: Any = None) -> Loads:
     r"""The paper's loads (eq. 29) as point loads ``F1, F2, F3`` at ``A1, A2, A3`` (eq. 27).
 
     ``F1 = F01 sin ω1 t`` (X at A1), ``F2 = F02 (1 + sin ω2 t)`` (Y at A2),
