@@ -59,3 +59,27 @@ def test_point_actuators_min_damping_with_force_limit(tmp_path):
     assert float(np.min(-ev.real / np.abs(ev))) == pytest.approx(s["nominal_min_damping_ratio"], rel=1e-9)
     names = zipfile.ZipFile(out / "controller.fmu").read("modelDescription.xml").decode()
     assert 'name="u_P1Z"' in names and 'name="v_P1Z"' in names
+
+
+@pytest.mark.timeout(120)
+def test_dynamic_controller_outputs(tmp_path):
+    """The joint dampers (``--structure decentralised``) are a 3-state controller: every output is
+    written, the report describes a dynamic controller, the FMU carries its states, and the JSON's
+    ζ_min equals numpy's eigenvalues of the written closed loop."""
+    out = tmp_path / "dec"
+    r = run("paper:iv", "--structure", "decentralised", "--objective", "min-damping", "-o", str(out), "--json")
+    assert r.returncode == 0, r.stderr
+    s = json.loads(r.stdout)
+    assert s["order"] == 3 and s["structure"] == "decentralised" and s["sensors"] == "rates"
+    for f in ("controller.npz", "controller.fmu", "closed_loop.npz", "damp_report.html", "damp.json"):
+        assert (out / f).stat().st_size > 0, f
+    ev = np.linalg.eigvals(np.load(out / "closed_loop.npz")["A"])
+    assert float(np.min(-ev.real / np.abs(ev))) == pytest.approx(s["nominal_min_damping_ratio"], rel=1e-9)
+    assert "A dynamic controller" in (out / "damp_report.html").read_text()
+    md = zipfile.ZipFile(out / "controller.fmu").read("modelDescription.xml").decode()
+    assert 'name="xc_0"' in md and "controller state" in md
+
+
+def test_unreachable_damping_names_the_option(tmp_path):
+    r = run("paper:iv", "--structure", "decentralised", "-o", str(tmp_path / "x"))     # h2 with ζ >= 10 %
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1 and "--min-damping" in r.stderr

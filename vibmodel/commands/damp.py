@@ -168,8 +168,20 @@ def design_plants(platform: Any, opts: DampOptions) -> tuple[list, Any]:
     return [plant(scaled_mass(platform, f).model(), **kw) for f in MASS_FACTORS], loads
 
 
+#: the API's parameter names → the CLI options, for the designs' error messages
+CLI_FIELDS = {"min_damping": "--min-damping", "max_force": "--max-force", "peak_reduction_db": "--peak-reduction-db",
+              "order": "--order", "structure": "--structure", "sensors": "--sensors", "actuators": "--actuators"}
+
+
 def run_design(plants: list, loads: Any, opts: DampOptions) -> Any:
-    """The controller of ``opts`` for the nominal plant, robust over the others."""
+    """The controller of ``opts`` for the nominal plant, robust over the others (errors name the CLI option)."""
+    try:
+        return _design(plants, loads, opts)
+    except InputError as e:
+        raise InputError(CLI_FIELDS.get(e.path, e.path), e.message) from None
+
+
+def _design(plants: list, loads: Any, opts: DampOptions) -> Any:
     from controllers import design, h2_design
     i = MASS_FACTORS.index(1.0)
     p, robust = plants[i], [q for k, q in enumerate(plants) if k != i]
@@ -199,8 +211,7 @@ def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
         terms = " + ".join(f"({v:.6g} {units[u]}/{units[y]})*{y}" for v, y in zip(D[i], K.input_labels, strict=True))
         desc[u] = (f"actuator force {u} ({units[u]}; > 0 extends its joint / pushes along its direction); "
                    + (f"= {terms}" if not K.nstates else "dynamic controller, see controller.npz"))
-    for s in K.state_labels:
-        units[s] = ""
+    for s in K.state_labels:      # a dynamic controller's states have no physical unit of their own
         desc[s] = "controller state"
     fmu.export(K, path, fmi_version=2, model_name="controller", units=units, descriptions=desc,
                description=f"vibmodel active damping controller ({d.structure}, {d.objective}, {K.nstates} states): "
@@ -214,6 +225,7 @@ def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) ->
     K = d.controller
     cl = closed_loop(p, K)
     out.mkdir(parents=True, exist_ok=True)
+    controller_fmu(K, p, out / "controller.fmu", d)      # first: the step that compiles C, most likely to fail
     atomic_write_bytes(out / "controller.npz", _npz(A=np.asarray(K.A).reshape(K.nstates, K.nstates),
                                                     B=np.asarray(K.B).reshape(K.nstates, K.ninputs),
                                                     C=np.asarray(K.C).reshape(K.noutputs, K.nstates),
@@ -223,7 +235,6 @@ def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) ->
                                                      D=np.asarray(cl.D), inputs=np.array(cl.input_labels),
                                                      outputs=np.array(cl.output_labels),
                                                      states=np.array(cl.state_labels)))
-    controller_fmu(K, p, out / "controller.fmu", d)
     atomic_write_text(out / "damp_report.html", html)
     atomic_write_json(out / "damp.json", analysis)
 
