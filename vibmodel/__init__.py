@@ -7,8 +7,10 @@ Stable public API::
     modes = model.modes()                                 # Modes: eigenpulsations, shapes, blocks
     result = model.static([FX, FY, FZ, MX, MY, MZ])       # statics, chain wrenches, joint motions
     sys = vibmodel.statespace(model, inputs="wrench")     # control.StateSpace with named signals
+    r = vibmodel.closed_form(model, vibmodel.paper_loads(4), t)   # exact response on the times t (s)
 """
 from .analysis.montecarlo import monte_carlo
+from .analysis.response import closed_form
 from .analysis.sweep import sweep
 from .config import dumps, load, loads, save
 from .errors import InputError, LockedError, MechanismError, VibmodelError
@@ -22,7 +24,7 @@ from .presets.paper import paper_loads, paper_platform
 from .system import Loads, PointLoad, PointOutput, statespace
 
 __all__ = [
-    "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "hexapod_platform", "statespace", "PointLoad",
+    "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "closed_form", "hexapod_platform", "statespace", "PointLoad",
     "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
     "InputError", "MechanismError", "LockedError", "VibmodelError", "sweep", "monte_carlo",
 ]
