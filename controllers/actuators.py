@@ -64,8 +64,8 @@ class PointActuator:
     """Force actuator on the solid at ``point`` (m, in OXYZ) along ``direction`` (normalised)."""
 
     name: str
-    point: tuple[float, float, float]
-    direction: tuple[float, float, float]
+    point: tuple[float, ...]
+    direction: tuple[float, ...]
 
     @property
     def label(self) -> str:
