@@ -94,7 +94,7 @@ def source_hash() -> str:
     for hs in FMI_HEADERS.values():
         for name in hs:
             h.update(name.encode() + b"\0" + (headers / name).read_bytes())
-    h.update(repr((CFLAGS, TARGETS)).encode())
+    h.update(repr((CFLAGS, TARGETS, "pe:-s")).encode())
     return h.hexdigest()
 
 
@@ -211,8 +211,11 @@ def _compile_all(jobs: list[tuple[int, str, Path]], src: Path, headers: Path) ->
     while pending or running:
         while pending and len(running) < 2:
             fmi, zt, out = pending.pop(0)
-            cmd = [*cc, "-target", zt, *CFLAGS, "-I", str(src), "-I", str(headers),
-                   *[str(src / f) for f in source_files(fmi)], "-o", str(out), "-lm"]
+            # a relative output name and (for PE) no symbol table keep the binaries byte-reproducible:
+            # Mach-O embeds the output path as install name, lld's PE a debug directory otherwise
+            extra = ("-s",) if "windows" in zt else ()
+            cmd = [*cc, "-target", zt, *CFLAGS, *extra, "-I", str(src), "-I", str(headers),
+                   *[str(src / f) for f in source_files(fmi)], "-o", out.name, "-lm"]
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, cwd=out.parent)
             running.append((proc, cmd))
         proc, cmd = running.pop(0)
@@ -250,8 +253,8 @@ def fat_macho(slices: list[tuple[str, bytes]]) -> bytes:
 
 def build_runtime(folder: Path, digest: str) -> None:
     """Build every target into ``folder`` (atomically, under a lock; other processes wait)."""
-    root = folder.parent
-    with _file_lock(root / f"{folder.name}.lock"):
+    root = folder.parent   # the work folder sits next to the result, so os.replace stays on one file system
+    with _file_lock(cache_root() / f"{folder.name}.lock"):
         if _complete(folder, digest):
             return   # another process built it while we waited
         headers = fmi_headers_dir()
@@ -287,3 +290,13 @@ def build_runtime(folder: Path, digest: str) -> None:
                 os.replace(stage, folder)
             finally:
                 shutil.rmtree(work, ignore_errors=True)
+
+
+def ship() -> Path:
+    """Rebuild the binaries shipped with the package (``fmu/runtime/bin``); for maintainers."""
+    build_runtime(SHIPPED_DIR, source_hash())
+    return SHIPPED_DIR
+
+
+if __name__ == "__main__":  # python -m fmu._runtime: refresh the shipped binaries
+    print(ship())

@@ -3,15 +3,13 @@ the exact ZOH solution of the python-control model with the same sampled inputs.
 import subprocess
 import sys
 
-import control
 import numpy as np
 import pytest
 from scipy.linalg import expm
 
 import vibmodel
-from vibmodel.presets.paper import paper_case
+from vibmodel.presets.paper import paper_case, paper_point_loads
 from vibmodel.system import statespace
-from vibmodel.presets.paper import paper_point_loads
 
 
 def run(*args):
