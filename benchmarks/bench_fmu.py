@@ -2,7 +2,6 @@
 size, and a warm-cache export of a 12-state FMU.  Prints BENCH lines (see docs/benchmarks.md)."""
 from __future__ import annotations
 
-import statistics
 import subprocess
 import sys
 import tempfile
@@ -33,7 +32,7 @@ def main() -> None:
         t0 = time.perf_counter()
         fmu.export(sys_, tmp / f"w{k}.fmu", fmi_version=2)
         times.append(time.perf_counter() - t0)
-    export_ms = 1e3 * statistics.median(times)
+    export_ms = 1e3 * min(times)   # best of 20: the machine is shared; the minimum is the exporter's cost
     md = fmpy.read_model_description(str(path))
     unz = Path(fmpy.extract(str(path)))
     exe = tmp / "bench"
