@@ -7,16 +7,25 @@ those coordinates to the platform displacement ``Δ``, and the chain stiffnesses
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
-from typing import Optional
 
 import numpy as np
 
 from ..errors import LockedError
 from .body import Body
-from .chains import RANK_TOL, Chain, scaling
+from .chains import RANK_TOL, Chain, scaling, svd_full
 from .modes import Modes, modes
-from .screws import DELTA_LABELS, DELTA_UNITS, ETA, WRENCH_LABELS, WRENCH_UNITS, screw_transform, screw_transform_inverse
+from .screws import (
+    DELTA_LABELS,
+    DELTA_UNITS,
+    ETA,
+    WRENCH_LABELS,
+    WRENCH_UNITS,
+    Vector,
+    screw_transform,
+    screw_transform_inverse,
+)
 from .statics import StaticResult, static
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
@@ -34,7 +43,7 @@ class Platform:
     name : str
     reading : str
         ``"consistent"``, ``"published"`` or ``"custom"`` — which reading of the paper built it
-        (method.md §7); informational.
+        (informational).
     """
 
     body: Body
@@ -54,8 +63,18 @@ class Platform:
         """The elastic chains."""
         return tuple(c for c in self.chains if not c.rigid)
 
-    def model(self) -> "Model":
-        """Assemble the :class:`Model` (eqs. 15, 22–25)."""
+    def model(self) -> Model:
+        """Assemble the :class:`Model` (eqs. 15, 22–25).
+
+        Examples
+        --------
+        >>> import vibmodel
+        >>> model = vibmodel.paper_platform(0.2).model()
+        >>> model.dof, model.coordinates[:3]
+        (6, ('theta_X', 'theta_Y', 'theta_Z'))
+        >>> vibmodel.paper_platform(0.2, rigid_chain=1).model().dof      # one rigid chain: its joint motions
+        4
+        """
         return assemble(self)
 
 
@@ -127,16 +146,42 @@ class Model:
         """Number of independent zero-stiffness motions."""
         return self.mechanism.shape[1]
 
-    def generalized_load(self, wrench) -> np.ndarray:
+    def generalized_load(self, wrench: Vector) -> np.ndarray:
         """``U_rᵀ η F`` for a wrench ``F = [F; M]`` at O (N, N·m) — eqs. (23), (25)."""
         return self.U.T @ (ETA @ np.asarray(wrench, dtype=float))
 
-    def modes(self, **kwargs) -> Modes:
-        """Eigenpulsations and mode shapes; see :func:`vibmodel.mechanics.modes.modes`."""
+    def modes(self, **kwargs: float) -> Modes:
+        """Eigenpulsations and mode shapes (eqs. 17–19); see :func:`vibmodel.mechanics.modes.modes`.
+
+        Examples
+        --------
+        The paper's case (i) in the published reading (Section 6, 1/s, descending) and its decoupled
+        coordinate groups:
+
+        >>> import vibmodel
+        >>> modes = vibmodel.paper_platform(0.2, reading="published").model().modes()
+        >>> [round(float(p), 2) for p in modes.eigenpulsations]
+        [30.27, 25.36, 25.36, 10.51, 8.87, 8.87]
+        >>> modes.blocks
+        (('theta_X', 'delta_Y'), ('theta_Y', 'delta_X'), ('theta_Z',), ('delta_Z',))
+        """
         return modes(self, **kwargs)
 
-    def static(self, wrench) -> StaticResult:
-        """Static response to a wrench at O; see :func:`vibmodel.mechanics.statics.static`."""
+    def static(self, wrench: Vector) -> StaticResult:
+        """Static response to a wrench ``[FX FY FZ MX MY MZ]`` at O (N, N·m; eqs. 20–22); see
+        :func:`vibmodel.mechanics.statics.static`.
+
+        Examples
+        --------
+        10 N downwards at O: the solid sinks, the three chains share the load equally.
+
+        >>> import vibmodel
+        >>> result = vibmodel.paper_platform(0.2).model().static([0.0, 0.0, -10.0, 0.0, 0.0, 0.0])
+        >>> bool(result.delta[5] < 0)
+        True
+        >>> [round(float(w[2]), 6) for w in result.chain_wrenches.values()]
+        [-3.333333, -3.333333, -3.333333]
+        """
         return static(self, wrench)
 
     def dynamic_matrix(self) -> np.ndarray:
@@ -144,8 +189,8 @@ class Model:
         return np.linalg.solve(self.mass, self.stiffness)
 
 
-def intersect_motion_spaces(chains, length: float) -> np.ndarray:
-    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains`` (method.md §5).
+def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarray:
+    """Orthonormal (scaled) basis, returned in Δ, of ``∩ span U_i`` over ``chains``.
 
     ``Δ ∈ span U_i`` ⇔ ``(D_i N_i)ᵀ Δ = 0`` with each chain's own scaled constraint basis; in the
     platform's scaled coordinates ``Δ̂ = D Δ`` these rows are ``(D_i N_i)ᵀ D⁻¹`` (all O(1)).
@@ -160,13 +205,14 @@ def intersect_motion_spaces(chains, length: float) -> np.ndarray:
     A = np.vstack(rows)
     if A.shape[0] == 0:
         return np.eye(6)
-    _, s, Vt = np.linalg.svd(A, full_matrices=True)
+    Vt, s = svd_full(A.T)                                 # right singular vectors of A: left ones of Aᵀ
+    Vt = Vt.T
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
     basis = Vt[r:].T
     return basis / D[:, None]
 
 
-def _rigid_coordinates(platform: Platform, length: float):
+def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, tuple[str, ...], tuple[str, ...]]:
     rigid = platform.rigid_chains()
     if not rigid:
         return np.eye(6), DELTA_LABELS, DELTA_UNITS
@@ -184,7 +230,7 @@ def _rigid_coordinates(platform: Platform, length: float):
     return U, labels, units
 
 
-def translated(platform: Platform, shift) -> Platform:
+def translated(platform: Platform, shift: Vector) -> Platform:
     """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
     t = np.asarray(shift, dtype=float)
     mv = lambda p: tuple(float(v) for v in np.asarray(p, dtype=float) + t)  # noqa: E731
@@ -236,10 +282,14 @@ def assemble(platform: Platform) -> Model:
     Mr, ref_mass = 0.5 * (Mr + Mr.T), 0.5 * (ref_mass + ref_mass.T)
     Kr = Gr @ Gr.T
     mechanism = T @ mech_c
-    arrays = (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q)
-    arrays = tuple(np.array(a, dtype=float) for a in arrays)
-    for a in arrays:
-        a.setflags(write=False)
-    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = arrays
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
+        _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
                  ref_mass, ref_factor, Q)
+
+
+def _frozen(a: np.ndarray) -> np.ndarray:
+    """A read-only float copy (a Model's arrays cannot be changed behind its back)."""
+    out = np.array(a, dtype=float)
+    out.setflags(write=False)
+    return out

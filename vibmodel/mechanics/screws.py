@@ -4,15 +4,19 @@ Conventions (stated once, asserted in the tests):
 
 * a small **displacement screw** at a point is ``Δ = [θX θY θZ δX δY δZ]`` — rotation first (rad, m);
 * a **wrench** at a point is ``F = [FX FY FZ MX MY MZ]`` — force first (N, N·m);
-* the work of ``F`` on ``Δ`` is ``Fᵀ η Δ`` with ``η = [[0, I3], [I3, 0]]`` (method.md §2);
+* the work of ``F`` on ``Δ`` is ``Fᵀ η Δ`` with ``η = [[0, I3], [I3, 0]]``;
 * a local frame with origin ``r`` and axes the columns of ``R`` maps local screws (either kind)
   to global ones at ``O`` by ``T = [[R, 0], [skew(r) R, R]]``.
 """
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
+
+#: a vector (3 or 6 components, or a stack of them) as a sequence of floats or an array, SI units
+Vector = Sequence[float] | np.ndarray
 
 #: names and SI units of the components of a displacement screw (rotation first) and of a wrench (force first)
 DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
@@ -24,15 +28,21 @@ ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
 ETA.setflags(write=False)
 
 
-def cross3(a, b) -> np.ndarray:
+def cross3(a: Vector, b: Vector) -> np.ndarray:
     """``a × b`` for two 3-vectors (a lean ``np.cross`` for the hot assembly path)."""
     a0, a1, a2 = a
     b0, b1, b2 = b
     return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], dtype=float)
 
 
-def skew(r) -> np.ndarray:
-    """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``."""
+def skew(r: Vector) -> np.ndarray:
+    """Return ``G = skew(r)`` such that ``G @ v == np.cross(r, v)``; ``r`` may be stacked ``(..., 3)``.
+
+    Examples
+    --------
+    >>> skew([1.0, 2.0, 3.0]) @ [0.0, 0.0, 1.0]        # r × e_z
+    array([ 2., -1.,  0.])
+    """
     r = np.asarray(r, dtype=float)
     if r.shape == (3,):
         x, y, z = r
@@ -48,11 +58,19 @@ def skew(r) -> np.ndarray:
     )
 
 
-def screw_transform(R, r) -> np.ndarray:
-    """Screw transform ``T = [[R, 0], [skew(r) R, R]]`` of a frame at ``r`` with axes ``R`` (method.md §2).
+def screw_transform(R: Vector, r: Vector) -> np.ndarray:
+    """Screw transform ``T = [[R, 0], [skew(r) R, R]]`` of a frame at ``r`` with axes ``R``.
 
     Maps a screw written in the local frame (rotation/force first) to the same screw at the global
     origin ``O``. Works on stacks: ``R`` of shape ``(..., 3, 3)``, ``r`` of shape ``(..., 3)``.
+
+    Examples
+    --------
+    A unit force along Z applied at ``(1, 0, 0)`` (local frame translated there) is, at O, the same
+    force plus the moment ``r × f = (0, −1, 0)`` N·m:
+
+    >>> screw_transform(np.eye(3), [1.0, 0.0, 0.0]) @ [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    array([ 0.,  0.,  1.,  0., -1.,  0.])
     """
     R = np.asarray(R, dtype=float)
     r = np.asarray(r, dtype=float)
@@ -69,7 +87,7 @@ def screw_transform(R, r) -> np.ndarray:
     return np.concatenate([top, bottom], axis=-2)
 
 
-def screw_transform_inverse(R, r) -> np.ndarray:
+def screw_transform_inverse(R: Vector, r: Vector) -> np.ndarray:
     """Inverse of :func:`screw_transform`, ``T⁻¹ = [[Rᵀ, 0], [-Rᵀ skew(r), Rᵀ]]`` (closed form, no solve)."""
     R = np.asarray(R, dtype=float)
     Rt = np.swapaxes(R, -1, -2)
@@ -79,7 +97,7 @@ def screw_transform_inverse(R, r) -> np.ndarray:
     return np.concatenate([top, bottom], axis=-2)
 
 
-def translate_displacement(delta, point) -> np.ndarray:
+def translate_displacement(delta: Vector, point: Vector) -> np.ndarray:
     """Displacement ``[θ; δ_P]`` of the point ``P = point`` from the screw ``Δ = [θ; δ_O]`` at O.
 
     ``δ_P = δ_O + θ × P`` (the rigid-body field). Returns a 6-vector (rotation first).
@@ -89,8 +107,14 @@ def translate_displacement(delta, point) -> np.ndarray:
     return np.concatenate([th, d + np.cross(th, np.asarray(point, dtype=float))], axis=-1)
 
 
-def point_wrench(force, point, moment=None) -> np.ndarray:
-    """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27)."""
+def point_wrench(force: Vector, point: Vector, moment: Vector | None = None) -> np.ndarray:
+    """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27).
+
+    Examples
+    --------
+    >>> point_wrench([0.0, 0.0, 1.0], [1.0, 0.0, 0.0])    # 1 N along Z at (1, 0, 0) m
+    array([ 0.,  0.,  1.,  0., -1.,  0.])
+    """
     f = np.asarray(force, dtype=float)
     m = cross3(np.asarray(point, dtype=float), f)
     if moment is not None:
@@ -98,7 +122,7 @@ def point_wrench(force, point, moment=None) -> np.ndarray:
     return np.concatenate([f, m])
 
 
-def _unit_floats(v, name: str) -> tuple:
+def unit_floats(v: Vector, name: str) -> tuple[float, float, float]:
     """``v`` normalised, as three Python floats (the assembly's hot path avoids tiny numpy calls)."""
     try:
         a, b, c = (float(t) for t in v)
@@ -110,18 +134,25 @@ def _unit_floats(v, name: str) -> tuple:
     return a / n, b / n, c / n
 
 
-def unit(v, name: str = "vector") -> np.ndarray:
+def unit(v: Vector, name: str = "vector") -> np.ndarray:
     """Normalise ``v``; raise ``ValueError`` naming ``name`` if it is zero or not finite."""
-    return np.array(_unit_floats(np.asarray(v, dtype=float).reshape(3), name))
+    return np.array(unit_floats(np.asarray(v, dtype=float).reshape(3), name))
 
 
-def frame_from_x(x, y_hint=None) -> np.ndarray:
+def frame_from_x(x: Vector, y_hint: Vector | None = None) -> np.ndarray:
     """Right-handed rotation ``R = [x y z]`` with first axis along ``x``.
 
     ``y`` is ``y_hint`` projected orthogonal to ``x``; without a hint it is ``e_Z × x`` (horizontal,
     so a sloping bar gets a horizontal local y), or ``e_Y`` projected when ``x ∥ e_Z``.
     """
-    x0, x1, x2 = _unit_floats(x, "bar axis")
+    (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = frame_axes(x, y_hint)
+    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
+
+
+def frame_axes(x: Vector, y_hint: Vector | None = None) -> tuple:
+    """The unit axes ``(x, y, z)`` of :func:`frame_from_x` as three 3-tuples of floats (no arrays:
+    the assembly's hot path)."""
+    x0, x1, x2 = unit_floats(x, "bar axis")
     if y_hint is None:
         y0, y1, y2 = -x1, x0, 0.0                 # e_Z × x
         if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
@@ -135,4 +166,4 @@ def frame_from_x(x, y_hint=None) -> np.ndarray:
     n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
     y0, y1, y2 = y0 / n, y1 / n, y2 / n
     z0, z1, z2 = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
-    return np.array([[x0, y0, z0], [x1, y1, z1], [x2, y2, z2]])
+    return (x0, x1, x2), (y0, y1, y2), (z0, z1, z2)
