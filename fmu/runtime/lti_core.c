@@ -78,6 +78,19 @@ static dd reduce_2pi(dd x) {
 
 /* ---- phi functions --------------------------------------------------------- */
 
+/* q = n / d for complex numbers (Smith's algorithm: no overflow of |d|^2 for huge steps) */
+static void cdiv(double nr, double ni, double dr, double di, double *qr, double *qi) {
+    if (dabs(dr) >= dabs(di)) {
+        const double r = di / dr, d = dr + di * r;
+        *qr = (nr + ni * r) / d;
+        *qi = (ni - nr * r) / d;
+    } else {
+        const double r = dr / di, d = di + dr * r;
+        *qr = (nr * r + ni) / d;
+        *qi = (ni * r - nr) / d;
+    }
+}
+
 /* phi1 = (e^x - 1)/x, phi2 = (e^x - 1 - x)/x^2 for complex x = (xr + i xi); e^x in (er, ei).
    xr, xi carry their low parts for e^x; the Taylor branch needs only the high parts. */
 static void phi_complex(dd xr, dd xi, double *er, double *ei, double *p1r, double *p1i,
@@ -115,13 +128,8 @@ static void phi_complex(dd xr, dd xi, double *er, double *ei, double *p1r, doubl
     mr = (expm1(a) + exp(a) * xr.lo) * cb - s2;
     mi = ea * sb;
     /* phi1 = m / x, phi2 = (phi1 - 1) / x */
-    *p1r = (mr * a + mi * b) / r2;
-    *p1i = (mi * a - mr * b) / r2;
-    {
-        const double tr = *p1r - 1.0, ti = *p1i;
-        *p2r = (tr * a + ti * b) / r2;
-        *p2i = (ti * a - tr * b) / r2;
-    }
+    cdiv(mr, mi, a, b, p1r, p1i);
+    cdiv(*p1r - 1.0, *p1i, a, b, p2r, p2i);
 }
 
 /* ---- dense linear algebra on n x n row-major matrices ------------------ */
@@ -389,8 +397,8 @@ static int dense_block(lti_core *c, const lti_block *bl, double h, lti_cache_ent
     for (i = 0; i < k; i++) {
         for (j = 0; j < k; j++) phi[i * k + j] = E[i * N + j];
         for (j = 0; j < nu; j++) {
-            e->G0[(bl->offset + i) * nu + j] = E[i * N + k + j];
-            e->G1[(bl->offset + i) * nu + j] = E[i * N + k + nu + j];
+            e->G0[j * m->nx + bl->offset + i] = E[i * N + k + j];
+            e->G1[j * m->nx + bl->offset + i] = E[i * N + k + nu + j];
         }
     }
     return LTI_OK;
@@ -405,7 +413,9 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
     for (bi = 0; bi < m->nblocks; bi++) {
         const lti_block *bl = &m->blocks[bi];
         const double *bz = m->Bz + bl->offset * nu;
-        double *g0 = e->G0 + bl->offset * nu, *g1 = e->G1 + bl->offset * nu;
+        const size_t nx = m->nx;
+        /* G0, G1 are stored input by input (nu x nx): the step then runs over independent states */
+        double *g0 = e->G0 + bl->offset, *g1 = e->G1 + bl->offset;
         double er, ei, p1r, p1i, p2r, p2i;
         if (bl->kind == LTI_KIND_DENSE) {
             int rc = dense_block(c, bl, h, e, phi);
@@ -417,20 +427,19 @@ static int discretise(lti_core *c, double h, lti_cache_entry *e) {
             dd x = dd_mul(bl->p[0], bl->p[1], h), zero = {0.0, 0.0};
             phi_complex(x, zero, &er, &ei, &p1r, &p1i, &p2r, &p2i);
             phi[0] = er;
-            for (j = 0; j < nu; j++) { g0[j] = h * p1r * bz[j]; g1[j] = h * h * p2r * bz[j]; }
+            for (j = 0; j < nu; j++) { g0[j * nx] = h * p1r * bz[j]; g1[j * nx] = h * (h * p2r) * bz[j]; }
             phi += 1;
         } else {
             /* z_a + i z_b evolves with mu = sigma - i omega */
             dd xr = dd_mul(bl->p[0], bl->p[1], h), xi = dd_mul(-bl->p[2], -bl->p[3], h);
-            const double h2 = h * h;
             /* beyond 2^45 rad the phase is not resolved; it does not matter once e^{sigma h} = 0 */
             if (dabs(xi.hi) > 3.5e13 && xr.hi >= -800.0) return LTI_PRECISION;
             phi_complex(xr, xi, &er, &ei, &p1r, &p1i, &p2r, &p2i);
             phi[0] = er; phi[1] = ei;
             for (j = 0; j < nu; j++) {
                 const double a = bz[j], b = bz[nu + j];
-                g0[j] = h * (p1r * a - p1i * b); g0[nu + j] = h * (p1i * a + p1r * b);
-                g1[j] = h2 * (p2r * a - p2i * b); g1[nu + j] = h2 * (p2i * a + p2r * b);
+                g0[j * nx] = h * (p1r * a - p1i * b); g0[j * nx + 1] = h * (p1i * a + p1r * b);
+                g1[j * nx] = h * (h * (p2r * a - p2i * b)); g1[j * nx + 1] = h * (h * (p2i * a + p2r * b));
             }
             phi += 2;
         }
@@ -467,14 +476,13 @@ int lti_core_step(lti_core *c, double h) {
     double *zn = c->tmp;
     const double *phi;
     size_t i, j, bi;
-    int rc, slope = 0;
+    int rc;
     lti_cache_entry *e;
     if (!(h > 0.0) || !lti_isfinite(h)) return LTI_NONFINITE;
     if (nx == 0) { c->time += h; return LTI_OK; }
     e = lookup(c, h, &rc);
     if (!e) return rc;
     if (!c->zvalid) { mat_vec(nx, nx, m->W, c->x, c->z); c->zvalid = 1; }
-    for (j = 0; j < nu; j++) if (c->udot[j] != 0.0) { slope = 1; break; }
     phi = e->Phi;
     for (bi = 0; bi < m->nblocks; bi++) {
         const lti_block *bl = &m->blocks[bi];
@@ -490,15 +498,11 @@ int lti_core_step(lti_core *c, double h) {
             phi += bl->size * bl->size;
         }
     }
-    for (i = 0; i < nx; i++) {
-        const double *g = e->G0 + i * nu;
-        double s = zn[i];
-        for (j = 0; j < nu; j++) s += g[j] * c->u[j];
-        if (slope) {
-            const double *g1 = e->G1 + i * nu;
-            for (j = 0; j < nu; j++) s += g1[j] * c->udot[j];
-        }
-        zn[i] = s;
+    for (j = 0; j < nu; j++) {
+        const double uj = c->u[j], vj = c->udot[j];
+        const double *g = e->G0 + j * nx, *g1 = e->G1 + j * nx;
+        if (uj != 0.0) for (i = 0; i < nx; i++) zn[i] += g[i] * uj;
+        if (vj != 0.0) for (i = 0; i < nx; i++) zn[i] += g1[i] * vj;
     }
     for (i = 0; i < nx; i++) if (!lti_isfinite(zn[i])) return LTI_NONFINITE;
     memcpy(c->z, zn, nx * sizeof(double));

@@ -17,6 +17,8 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
+from .chains import cholesky_lower
+
 if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
     from matplotlib.axes import Axes
 
@@ -108,23 +110,28 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     n = len(labels)
     adj = np.eye(n, dtype=bool)
     for X in matrices:
-        X = np.asarray(X, dtype=float)
-        d = np.sqrt(np.abs(np.diag(X)))
-        scale = np.outer(d, d)
-        scale[scale == 0] = np.max(np.abs(X)) if np.any(X) else 1.0
-        adj |= np.abs(X) > rtol * scale
-    neighbours = [set(np.flatnonzero(row).tolist()) for row in adj]
-    seen, blocks = set(), []
+        A = np.abs(np.asarray(X, dtype=float))
+        d = np.sqrt(A.diagonal())
+        scale = d[:, None] * d[None, :]
+        if not scale.all():
+            top = A.max()
+            scale[scale == 0] = top if top > 0 else 1.0
+        adj |= A > rtol * scale
+    rows = adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
+    seen = [False] * n
+    blocks = []
     for i in range(n):
-        if i in seen:
+        if seen[i]:
             continue
-        stack, comp = [i], set()
+        stack, comp = [i], []
+        seen[i] = True
         while stack:
             k = stack.pop()
-            if k not in comp:
-                comp.add(k)
-                stack.extend(neighbours[k] - comp)
-        seen |= comp
+            comp.append(k)
+            for j, linked in enumerate(rows[k]):
+                if linked and not seen[j]:
+                    seen[j] = True
+                    stack.append(j)
         blocks.append(tuple(labels[k] for k in sorted(comp)))
     return tuple(blocks)
 
@@ -188,7 +195,7 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     k = model.mechanism_dof
     # In the well-conditioned coordinates q̃ (about the centre of mass): K̃ = G Gᵀ, M̃ = L Lᵀ;
     # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
-    L = np.linalg.cholesky(model.ref_mass)
+    L = cholesky_lower(model.ref_mass)
     W = np.linalg.solve(L, model.ref_factor)
     sigma, left = _left_singular(W)
     if k:
