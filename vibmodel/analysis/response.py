@@ -109,11 +109,11 @@ class ModalSystem:
         """``(λ₁, λ₂, repeated)``: roots of ``λ² + c_k λ + p_k² = 0`` per mode (complex arrays)."""
         return _roots(self.p, self.c)
 
-    def outputsignal_index(self, names: str | Sequence[str]) -> list:
+    def output_index(self, names: str | Sequence[str]) -> list:
         """Indices of output ``names``; raises :class:`InputError` for an unknown name."""
         return signal_index(names, self.output_names, "outputs")
 
-    def inputsignal_index(self, names: str | Sequence[str]) -> list:
+    def input_index(self, names: str | Sequence[str]) -> list:
         """Indices of input ``names``; raises :class:`InputError` for an unknown name."""
         return signal_index(names, self.input_names, "inputs")
 
