@@ -207,6 +207,9 @@ CHUNK = 4096
 #: a chunk counts as equally spaced when no time deviates from ``t_c + k h`` by more than this many
 #: ulps of the largest time (the evaluation time then differs from ``t`` by round-off only)
 UNIFORM_ULPS = 8.0
+#: multiply-adds per chunk product kept below OpenBLAS's threading threshold (4 · 65536): a tiny
+#: product split over threads was measured 40× slower on the loaded 2-core machine
+SERIAL_PRODUCT = 200_000
 
 
 def _input_phasors(ms: ModalSystem, loads: Loads) -> tuple[np.ndarray, np.ndarray]:
@@ -410,7 +413,7 @@ def evaluate_plan(s: np.ndarray, Y: np.ndarray, t: np.ndarray, special: Sequence
     special : sequence of (ndarray (R,), ndarray (R,) or None, callable)
         ``(a, b, f)`` with ``f(t) → (z, ż)``: adds ``Im(a z + b ż)``.
     chunk : int
-        Points per chunk.
+        Points per chunk at most (fewer when the chunk's product would reach :data:`SERIAL_PRODUCT`).
 
     Returns
     -------
@@ -418,6 +421,7 @@ def evaluate_plan(s: np.ndarray, Y: np.ndarray, t: np.ndarray, special: Sequence
     """
     N, m = t.size, s.size
     out = np.empty((Y.shape[0], N))
+    chunk = max(256, min(chunk, SERIAL_PRODUCT // max(1, 2 * m * Y.shape[0])))
     h = (t[-1] - t[0]) / (N - 1) if N > 1 else 0.0
     tol = UNIFORM_ULPS * np.finfo(float).eps * max(float(t.max()), 1e-300)      # t ≥ 0 (validated)
     ramp = h * np.arange(min(chunk, N))
