@@ -9,11 +9,15 @@ from __future__ import annotations
 import argparse
 import importlib
 import os
+import re
 import sys
+import warnings
+import zipfile
 
 import numpy as np
 
-from .errors import VibmodelError
+from .errors import VibmodelError, quote
+from .io import Terminated, sigterm_raises
 
 #: modules that register sub-commands, in help order
 COMMAND_MODULES = (
@@ -41,37 +45,86 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def one_line(text: str, limit: int = 300) -> str:
+    """The first non-empty line of ``text``, at most ``limit`` characters (error messages of
+    third-party solvers span many lines; a hostile value may be megabytes long)."""
+    lines = [ln.strip() for ln in str(text).splitlines() if ln.strip()]
+    first = lines[0] if lines else ""
+    return first if len(first) <= limit else first[: limit - 1] + "…"
+
+
+_FIELD_MESSAGE = re.compile(r"^[A-Za-z_][\w.\[\]'\"-]*: \S")
+
+
+def _field_of(exc: BaseException) -> bool:
+    """Whether ``str(exc)`` starts with ``field: …`` (the convention of the packages' ValueErrors)."""
+    return bool(_FIELD_MESSAGE.match(str(exc)))
+
+
+def _os_error_line(exc: OSError) -> str:
+    name = exc.filename
+    name = "output" if name is None else quote(os.fsdecode(name) if isinstance(name, (str, bytes)) else str(name))
+    return f"{name}: {exc.strerror or type(exc).__name__}"
+
+
+def error_status(exc: BaseException) -> tuple[int, str]:
+    """Map an exception escaping a sub-command to ``(exit status, one-line message)``.
+
+    Status 2 for everything the input can cause — the library's errors (which name the field),
+    file-system errors (naming the file), the field-named ``ValueError``s of the FMU exporter,
+    third-party solver failures, resource exhaustion; status 1 for genuine internal bugs (with a
+    hint how to get the traceback).
+    """
+    if isinstance(exc, VibmodelError):   # InputError (naming the field), MechanismError, LockedError
+        return 2, one_line(str(exc))
+    if isinstance(exc, OSError):
+        return 2, one_line(_os_error_line(exc))
+    if isinstance(exc, MemoryError):
+        return 2, "input too large: out of memory"
+    if isinstance(exc, RecursionError):
+        return 2, "input nested too deeply"
+    if isinstance(exc, zipfile.BadZipFile):
+        return 2, f"FILE: not a valid FMU (zip archive): {one_line(str(exc), 120)}"
+    module = type(exc).__module__.split(".")[0]
+    if module in ("fmu", "slycot", "casadi", "control") or (isinstance(exc, ValueError) and _field_of(exc)):
+        return 2, one_line(str(exc)) if _field_of(exc) else f"{type(exc).__name__}: {one_line(str(exc))}"
+    if isinstance(exc, (ArithmeticError, np.linalg.LinAlgError)):
+        return 2, f"input: numerically invalid ({type(exc).__name__}: {one_line(str(exc), 120)})"
+    return 1, (f"internal error: {type(exc).__name__}: {one_line(str(exc), 200)} "
+               "(set VIBMODEL_DEBUG=1 for a traceback)")
+
+
 def main(argv=None) -> int:
-    """Entry point of the console script; returns the exit status."""
+    """Entry point of the console script; returns the exit status.
+
+    Exit status: 0 success; 2 bad input (one line on stderr naming the field or file, never a
+    traceback; argparse's usage errors too); 1 an internal bug; 130 / 143 interrupted by SIGINT /
+    SIGTERM (temporary output files are removed first). NumPy's floating-point warnings are not
+    printed: every result is checked for finiteness where it is produced.
+    """
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return int(args.func(args) or 0)
-    except VibmodelError as exc:  # InputError, MechanismError, LockedError, …
-        print(f"vibmodel {args.command}: error: {exc}", file=sys.stderr)
-        return 2
-    except FileNotFoundError as exc:
-        print(f"vibmodel {args.command}: error: file not found: {exc.filename}", file=sys.stderr)
-        return 2
+        with sigterm_raises(), warnings.catch_warnings(), np.errstate(all="ignore"):
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return int(args.func(args) or 0)
     except BrokenPipeError:  # output piped into e.g. `head`: not an error
         sys.stdout = open(os.devnull, "w")
         return 0
-    except OSError as exc:
-        print(f"vibmodel {args.command}: error: {exc.strerror or exc}: {exc.filename or ''}", file=sys.stderr)
-        return 2
     except KeyboardInterrupt:
         return 130
-    except (ArithmeticError, ValueError, np.linalg.LinAlgError) as exc:
-        # numbers that pass validation but break the arithmetic (e.g. 1e300 moduli): still one line
-        print(f"vibmodel {args.command}: error: numerically invalid input ({type(exc).__name__}: {exc})",
-              file=sys.stderr)
-        return 2
+    except Terminated:
+        return 143
     except Exception as exc:  # noqa: BLE001 — the CLI contract: one line, never a traceback
-        if os.environ.get("VIBMODEL_DEBUG"):
+        try:
+            status, line = error_status(exc)
+        except Exception:  # noqa: BLE001 — the mapping itself must never produce a traceback
+            status, line = 1, f"internal error: {type(exc).__name__} (set VIBMODEL_DEBUG=1 for a traceback)"
+        if status == 1 and os.environ.get("VIBMODEL_DEBUG"):
             raise
-        print(f"vibmodel {args.command}: internal error: {type(exc).__name__}: {exc} "
-              f"(set VIBMODEL_DEBUG=1 for a traceback)", file=sys.stderr)
-        return 1
+        kind = "" if line.startswith("internal error") else "error: "
+        print(f"vibmodel {args.command}: {kind}{line}", file=sys.stderr)
+        return status
 
 
 if __name__ == "__main__":  # pragma: no cover

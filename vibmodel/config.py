@@ -6,13 +6,15 @@ file (``chains[1].bars[0].section.circle: must be > 0, got -0.01``).
 from __future__ import annotations
 
 import math
+import os
+import stat
 from pathlib import Path
 
 import numpy as np
 import rtoml
 import json
 
-from .errors import InputError
+from .errors import QUOTE_LIMIT, InputError, quote
 from .io import atomic_write_text
 from .mechanics.bars import Bar, Material, Section, check_bar_numbers
 from .mechanics.body import Body
@@ -22,6 +24,13 @@ from .mechanics.platform import Platform
 
 SCHEMA = "vibmodel/1"
 CONNECT_RTOL = 1e-9
+#: input limits (documented in docs/config.md): they keep memory and time linear and small
+MAX_FILE_BYTES = 8 * 2**20        # a 6-chain platform file is ~5 KB
+MAX_CHAINS = 10_000
+MAX_BARS_PER_CHAIN = 100
+MAX_JOINTS_PER_CHAIN = 100
+MAX_MATERIALS = 10_000
+MAX_NAME_CHARS = 200
 _TOP_KEYS = {"schema", "name", "reading", "body", "materials", "chains"}
 _AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cylindrical": "axis",
              "universal": "axes", "planar": "normal", "clamped": None}
@@ -30,7 +39,7 @@ _AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cyli
 # -- small validators ---------------------------------------------------------------------------
 def _require(d: dict, key: str, path: str):
     if not isinstance(d, dict):
-        raise InputError(path, f"must be a table, got {d!r}")
+        raise InputError(path, f"must be a table, got {quote(d)}")
     if key not in d:
         raise InputError(f"{path}.{key}" if path else key, "missing required field")
     return d[key]
@@ -39,26 +48,26 @@ def _require(d: dict, key: str, path: str):
 def _no_unknown(d: dict, allowed, path: str) -> None:
     for k in d:
         if k not in allowed:
-            where = f"{path}.{k}" if path else k
+            where = _key_path(path, k)
             raise InputError(where, f"unknown field; expected one of {sorted(allowed)}")
 
 
 def _number(v, path: str, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
-        raise InputError(path, f"must be a number, got {v!r}")
+        raise InputError(path, f"must be a number, got {quote(v)}")
     x = float(v)
     if not math.isfinite(x):
-        raise InputError(path, f"must be finite, got {v!r}")
+        raise InputError(path, f"must be finite, got {quote(v)}")
     if positive and x <= 0:
-        raise InputError(path, f"must be > 0, got {v!r}")
+        raise InputError(path, f"must be > 0, got {quote(v)}")
     if nonneg and x < 0:
-        raise InputError(path, f"must be >= 0, got {v!r}")
+        raise InputError(path, f"must be >= 0, got {quote(v)}")
     return x
 
 
 def _vector(v, path: str, nonzero: bool = False) -> tuple:
     if not isinstance(v, (list, tuple)) or len(v) != 3:
-        raise InputError(path, f"must be a list of 3 numbers, got {v!r}")
+        raise InputError(path, f"must be a list of 3 numbers, got {quote(v)}")
     if all(type(x) is float or type(x) is int for x in v):      # fast path: plain finite numbers
         out = (float(v[0]), float(v[1]), float(v[2]))
         if not all(map(math.isfinite, out)):
@@ -66,34 +75,51 @@ def _vector(v, path: str, nonzero: bool = False) -> tuple:
     else:
         out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
     if nonzero and not any(out):
-        raise InputError(path, f"must be a non-zero vector, got {list(v)!r}")
+        raise InputError(path, f"must be a non-zero vector, got {quote(list(v))}")
     return out
 
 
 def _string(v, path: str) -> str:
     if not isinstance(v, str) or not v.strip():
-        raise InputError(path, f"must be a non-empty string, got {v!r}")
+        raise InputError(path, f"must be a non-empty string, got {quote(v)}")
+    if len(v) > MAX_NAME_CHARS:
+        raise InputError(path, f"must be at most {MAX_NAME_CHARS} characters, got {len(v)}: {quote(v)}")
+    return v
+
+
+def _key_path(path: str, key: object) -> str:
+    """``path.key`` for an error message, with an over-long (hostile) key cut short."""
+    k = str(key)
+    k = k if len(k) <= QUOTE_LIMIT else k[: QUOTE_LIMIT - 1] + "…"
+    return f"{path}.{k}" if path else k
+
+
+def _list(v, path: str, limit: int, what: str) -> list:
+    if not isinstance(v, list):
+        raise InputError(path, f"must be a list, got {quote(v)}")
+    if len(v) > limit:
+        raise InputError(path, f"lists {len(v)} {what}; at most {limit} are supported")
     return v
 
 
 # -- sections, materials, body ------------------------------------------------------------------
 def _section(d, path: str, bar_axis) -> Section:
     if not isinstance(d, dict):
-        raise InputError(path, f"must be a table such as {{ circle = 0.01 }}, got {d!r}")
+        raise InputError(path, f"must be a table such as {{ circle = 0.01 }}, got {quote(d)}")
     y = None
     if "y" in d:
         y = _vector(d["y"], f"{path}.y", nonzero=True)
         ax = np.asarray(bar_axis) / np.linalg.norm(bar_axis)
         if np.linalg.norm(np.asarray(y) - np.dot(y, ax) * ax) < 1e-12 * np.linalg.norm(y):
-            raise InputError(f"{path}.y", f"is parallel to the bar axis, got {list(d['y'])!r}")
+            raise InputError(f"{path}.y", f"is parallel to the bar axis, got {quote(list(d['y']))}")
     kinds = [k for k in ("circle", "tube", "rectangle", "A") if k in d]
     if len(kinds) != 1:
-        raise InputError(path, f"must give exactly one of circle, tube, rectangle or A/Ix/Iy/Iz, got {sorted(d)}")
+        raise InputError(path, f"must give exactly one of circle, tube, rectangle or A/Ix/Iy/Iz, got {quote(sorted(map(str, d)))}")
     kind = kinds[0]
     try:
         return _section_of_kind(d, kind, path, y)
     except OverflowError:
-        raise InputError(path, f"section size overflows, got {d!r}") from None
+        raise InputError(path, f"section size overflows, got {quote(d)}") from None
 
 
 def _section_of_kind(d: dict, kind: str, path: str, y) -> Section:
@@ -104,17 +130,17 @@ def _section_of_kind(d: dict, kind: str, path: str, y) -> Section:
         _no_unknown(d, {"tube", "y"}, path)
         v = d["tube"]
         if not isinstance(v, list) or len(v) != 2:
-            raise InputError(f"{path}.tube", f"must be [d_out, d_in], got {v!r}")
+            raise InputError(f"{path}.tube", f"must be [d_out, d_in], got {quote(v)}")
         do = _number(v[0], f"{path}.tube[0]", positive=True)
         di = _number(v[1], f"{path}.tube[1]", nonneg=True)
         if di >= do:
-            raise InputError(f"{path}.tube", f"inner diameter must be < outer diameter, got {v!r}")
+            raise InputError(f"{path}.tube", f"inner diameter must be < outer diameter, got {quote(v)}")
         return Section.tube(do, di)
     if kind == "rectangle":
         _no_unknown(d, {"rectangle", "y"}, path)
         v = d["rectangle"]
         if not isinstance(v, list) or len(v) != 2:
-            raise InputError(f"{path}.rectangle", f"must be [b, h], got {v!r}")
+            raise InputError(f"{path}.rectangle", f"must be [b, h], got {quote(v)}")
         b = _number(v[0], f"{path}.rectangle[0]", positive=True)
         h = _number(v[1], f"{path}.rectangle[1]", positive=True)
         return Section.rectangle(b, h, y=y)
@@ -125,12 +151,16 @@ def _section_of_kind(d: dict, kind: str, path: str, y) -> Section:
 
 def _materials(d, path: str) -> dict:
     if not isinstance(d, dict):
-        raise InputError(path, f"must be a table of named materials, got {d!r}")
+        raise InputError(path, f"must be a table of named materials, got {quote(d)}")
+    if len(d) > MAX_MATERIALS:
+        raise InputError(path, f"defines {len(d)} materials; at most {MAX_MATERIALS} are supported")
     out = {}
     for name, m in d.items():
-        p = f"{path}.{name}"
+        p = _key_path(path, name)
+        if len(name) > MAX_NAME_CHARS:
+            raise InputError(p, f"material name must be at most {MAX_NAME_CHARS} characters, got {len(name)}")
         if not isinstance(m, dict):
-            raise InputError(p, f"must be a table with E and G (or nu), got {m!r}")
+            raise InputError(p, f"must be a table with E and G (or nu), got {quote(m)}")
         _no_unknown(m, {"E", "G", "nu"}, p)
         E = _number(_require(m, "E", p), f"{p}.E", positive=True)
         if "G" in m and "nu" in m:
@@ -140,7 +170,7 @@ def _materials(d, path: str) -> dict:
         elif "nu" in m:
             nu = _number(m["nu"], f"{p}.nu")
             if not -1.0 < nu < 0.5:
-                raise InputError(f"{p}.nu", f"must be in (-1, 0.5), got {m['nu']!r}")
+                raise InputError(f"{p}.nu", f"must be in (-1, 0.5), got {quote(m['nu'])}")
             G = E / (2 * (1 + nu))
         else:
             raise InputError(f"{p}.G", "missing required field (or give nu)")
@@ -150,7 +180,7 @@ def _materials(d, path: str) -> dict:
 
 def _body(d, path: str = "body") -> Body:
     if not isinstance(d, dict):
-        raise InputError(path, f"must be a table, got {d!r}")
+        raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"mass", "inertia", "centre"}, path)
     m = _number(_require(d, "mass", path), f"{path}.mass", positive=True)
     J = _require(d, "inertia", path)
@@ -158,30 +188,30 @@ def _body(d, path: str = "body") -> Body:
         Jm = np.array([[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
                        for i, r in enumerate(J)])
         if not np.allclose(Jm, Jm.T, rtol=1e-12, atol=1e-15 * np.max(np.abs(Jm))):
-            raise InputError(f"{path}.inertia", f"must be symmetric, got {J!r}")
+            raise InputError(f"{path}.inertia", f"must be symmetric, got {quote(J)}")
     else:
         Jm = np.diag(_vector(J, f"{path}.inertia"))
     ev = np.linalg.eigvalsh(0.5 * (Jm + Jm.T))
     if ev[0] <= 0:
-        raise InputError(f"{path}.inertia", f"must be positive definite, got {J!r}")
+        raise InputError(f"{path}.inertia", f"must be positive definite, got {quote(J)}")
     if ev[2] > ev[0] + ev[1] + 1e-12 * ev[2]:
-        raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {J!r}")
+        raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {quote(J)}")
     c = _vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
     body = Body(m, tuple(map(tuple, 0.5 * (Jm + Jm.T))), c)
     with np.errstate(all="ignore"):
         ok = np.all(np.isfinite(body.mass_matrix()))
     if not ok:
-        raise InputError(f"{path}.centre", f"gives a non-finite mass matrix, got {list(d.get('centre'))!r}")
+        raise InputError(f"{path}.centre", f"gives a non-finite mass matrix, got {quote(list(d.get('centre')))}")
     return body
 
 
 # -- chains -------------------------------------------------------------------------------------
 def _joint(d, path: str) -> Joint:
     if not isinstance(d, dict):
-        raise InputError(path, f"must be a table, got {d!r}")
+        raise InputError(path, f"must be a table, got {quote(d)}")
     jt = _require(d, "type", path)
     if not isinstance(jt, str) or jt not in JOINT_TYPES:
-        raise InputError(f"{path}.type", f"unknown joint type {jt!r}; expected one of {sorted(JOINT_TYPES)}")
+        raise InputError(f"{path}.type", f"unknown joint type {quote(jt)}; expected one of {sorted(JOINT_TYPES)}")
     key = _AXES_KEY[jt]
     _no_unknown(d, {"type", "at", "name"} | ({key} if key else set()), path)
     at = _vector(_require(d, "at", path), f"{path}.at")
@@ -193,13 +223,13 @@ def _joint(d, path: str) -> Joint:
             v = _require(d, "axes", path)
             n = 3 if jt == "spherical" else 2
             if not isinstance(v, list) or len(v) != n:
-                raise InputError(f"{path}.axes", f"must be a list of {n} axes, got {v!r}")
+                raise InputError(f"{path}.axes", f"must be a list of {n} axes, got {quote(v)}")
             axes = tuple(_vector(a, f"{path}.axes[{i}]", nonzero=True) for i, a in enumerate(v))
             A = np.array([np.asarray(a) / math.sqrt(np.dot(a, a)) for a in axes])
             # volume (3 axes) or area (2 axes) spanned by the unit axes: zero when dependent
             size = abs(np.linalg.det(A)) if n == 3 else math.sqrt(float(np.sum(np.cross(A[0], A[1]) ** 2)))
             if size < 1e-9:
-                raise InputError(f"{path}.axes", f"must be linearly independent, got {v!r}")
+                raise InputError(f"{path}.axes", f"must be linearly independent, got {quote(v)}")
     elif key is not None:
         axes = (_vector(_require(d, key, path), f"{path}.{key}", nonzero=True),)
     name = _string(d["name"], f"{path}.name") if "name" in d else None
@@ -212,41 +242,43 @@ def _points_match(a, b, scale: float) -> bool:
 
 def _chain(d, path: str, materials: dict, index: int) -> Chain:
     if not isinstance(d, dict):
-        raise InputError(path, f"must be a table, got {d!r}")
+        raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
     name = _string(d.get("name", f"chain{index + 1}"), f"{path}.name")
     rigid = d.get("rigid", False)
     if not isinstance(rigid, bool):
-        raise InputError(f"{path}.rigid", f"must be true or false, got {rigid!r}")
+        raise InputError(f"{path}.rigid", f"must be true or false, got {quote(rigid)}")
     bars_d = _require(d, "bars", path)
     if not isinstance(bars_d, list) or not bars_d:
         raise InputError(f"{path}.bars", "must list at least one bar (a chain must reach the base)")
-    joints_d = d.get("joints", [])
-    if not isinstance(joints_d, list):
-        raise InputError(f"{path}.joints", f"must be a list, got {joints_d!r}")
+    _list(bars_d, f"{path}.bars", MAX_BARS_PER_CHAIN, "bars")
+    joints_d = _list(d.get("joints", []), f"{path}.joints", MAX_JOINTS_PER_CHAIN, "joints")
     bars = []
     for i, b in enumerate(bars_d):
         p = f"{path}.bars[{i}]"
         if not isinstance(b, dict):
-            raise InputError(p, f"must be a table, got {b!r}")
+            raise InputError(p, f"must be a table, got {quote(b)}")
         _no_unknown(b, {"from", "to", "material", "section", "stiffness_length"}, p)
         start = _vector(_require(b, "from", p), f"{p}.from")
         end = _vector(_require(b, "to", p), f"{p}.to")
         L = math.dist(end, start)
         scale = max(math.hypot(*start), math.hypot(*end), L)
         if L <= 1e-12 * max(scale, 1e-300):
-            raise InputError(f"{p}.to", f"coincides with 'from' (zero-length bar), got {list(end)!r}")
+            raise InputError(f"{p}.to", f"coincides with 'from' (zero-length bar), got {quote(list(end))}")
         if bars and not _points_match(bars[-1].end, start, scale):
-            raise InputError(f"{p}.from", f"must equal the previous bar's 'to' {list(bars[-1].end)!r} "
-                                          f"(bars must connect end to end towards the base), got {list(start)!r}")
+            raise InputError(f"{p}.from", f"must equal the previous bar's 'to' {quote(list(bars[-1].end))} "
+                                          f"(bars must connect end to end towards the base), got {quote(list(start))}")
         Ls = _number(b["stiffness_length"], f"{p}.stiffness_length", positive=True) if "stiffness_length" in b else None
         if rigid:
-            mat = materials.get(b["material"]) if "material" in b else None
+            mname = b.get("material")
+            if mname is not None and (not isinstance(mname, str) or mname not in materials):
+                raise InputError(f"{p}.material", f"unknown material {quote(mname)}; defined: {quote(sorted(materials))}")
+            mat = None if mname is None else materials[mname]
             sec = _section(b["section"], f"{p}.section", np.subtract(end, start)) if "section" in b else None
         else:
             mname = _require(b, "material", p)
             if not isinstance(mname, str) or mname not in materials:
-                raise InputError(f"{p}.material", f"unknown material {mname!r}; defined: {sorted(materials)}")
+                raise InputError(f"{p}.material", f"unknown material {quote(mname)}; defined: {quote(sorted(materials))}")
             mat = materials[mname]
             sec = _section(_require(b, "section", p), f"{p}.section", np.subtract(end, start))
         bar = Bar(start, end, mat, sec, stiffness_length=Ls)
@@ -263,26 +295,27 @@ def from_dict(doc: dict) -> Platform:
         raise InputError("", "a platform file must be a TOML table")
     schema = _require(doc, "schema", "")
     if schema != SCHEMA:
-        raise InputError("schema", f"must be {SCHEMA!r}, got {schema!r}")
+        raise InputError("schema", f"must be {quote(SCHEMA)}, got {quote(schema)}")
     _no_unknown(doc, _TOP_KEYS, "")
     name = _string(doc.get("name", "platform"), "name")
     reading = doc.get("reading", "custom")
     if reading not in ("consistent", "published", "custom"):
-        raise InputError("reading", f"must be 'consistent', 'published' or 'custom', got {reading!r}")
+        raise InputError("reading", f"must be 'consistent', 'published' or 'custom', got {quote(reading)}")
     body = _body(_require(doc, "body", ""))
     materials = _materials(doc.get("materials", {}), "materials")
     chains_d = _require(doc, "chains", "")
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
+    _list(chains_d, "chains", MAX_CHAINS, "chains")
     chains = tuple(_chain(c, f"chains[{i}]", materials, i) for i, c in enumerate(chains_d))
     names = [c.name for c in chains]
     signal = [signal_name(n) for n in names]
     for i, n in enumerate(names):
         if names.index(n) != i:
-            raise InputError(f"chains[{i}].name", f"duplicate chain name {n!r}")
+            raise InputError(f"chains[{i}].name", f"duplicate chain name {quote(n)}")
         if signal.index(signal[i]) != i:
-            raise InputError(f"chains[{i}].name", f"{n!r} and {names[signal.index(signal[i])]!r} give the same "
-                                                  f"signal name {signal[i]!r}; rename one")
+            raise InputError(f"chains[{i}].name", f"{quote(n)} and {quote(names[signal.index(signal[i])])} give the same "
+                                                  f"signal name {quote(signal[i])}; rename one")
     for i, c in enumerate(chains):
         labels = c.coordinate_labels()
         if len(set(labels)) != len(labels):
@@ -300,23 +333,60 @@ def loads(text: str) -> Platform:
     try:
         doc = rtoml.loads(text)
     except rtoml.TomlParsingError as exc:
-        raise InputError("", f"not valid TOML: {exc}") from None
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
+        raise InputError("", f"not valid TOML: {first[:2 * QUOTE_LIMIT]}") from None
     return from_dict(doc)
 
 
-def load(path) -> Platform:
-    """Load and validate a platform file (``vibmodel.load``)."""
-    p = Path(path)
+def read_input_file(path, limit: int = MAX_FILE_BYTES, what: str = "platform file") -> bytes:
+    """The bytes of a *regular* file of at most ``limit`` bytes.
+
+    Devices, FIFOs and sockets are refused before a single byte is read (``/dev/zero`` would never
+    end, a FIFO would block): the file is opened non-blocking and checked with ``fstat``. The size
+    is checked before reading and again while reading (the file may grow meanwhile).
+
+    Raises
+    ------
+    InputError
+        Naming the file, when it is missing, a directory, not regular, unreadable or too large.
+    """
+    name = _key_path("", os.fspath(path)) if len(os.fspath(path)) > QUOTE_LIMIT else os.fspath(path)
     try:
-        text = p.read_text(encoding="utf-8-sig")      # a UTF-8 byte-order mark is tolerated
+        fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
-        raise InputError(str(p), "file not found") from None
+        raise InputError(name, "file not found") from None
     except IsADirectoryError:
-        raise InputError(str(p), "is a directory, not a platform file") from None
+        raise InputError(name, f"is a directory, not a {what}") from None
     except PermissionError:
-        raise InputError(str(p), "permission denied") from None
-    except UnicodeDecodeError:
-        raise InputError(str(p), "not a UTF-8 text file") from None
+        raise InputError(name, "permission denied") from None
+    except OSError as exc:
+        raise InputError(name, f"cannot open: {exc.strerror or type(exc).__name__}") from None
+    st = os.fstat(fd)
+    if not stat.S_ISREG(st.st_mode):
+        os.close(fd)
+        kind = "a directory" if stat.S_ISDIR(st.st_mode) else "not a regular file (device, FIFO or socket)"
+        raise InputError(name, f"is {kind}, not a {what}")
+    if st.st_size > limit:
+        os.close(fd)
+        raise InputError(name, f"is {st.st_size} bytes; a {what} may have at most {limit} bytes")
+    with os.fdopen(fd, "rb") as fh:
+        try:
+            data = fh.read(limit + 1)
+        except OSError as exc:
+            raise InputError(name, f"cannot read: {exc.strerror or type(exc).__name__}") from None
+    if len(data) > limit:
+        raise InputError(name, f"has more than {limit} bytes; a {what} may have at most {limit} bytes")
+    return data
+
+
+def load(path) -> Platform:
+    """Load and validate a platform file (``vibmodel.load``); see :func:`read_input_file` for the limits."""
+    data = read_input_file(path)
+    try:
+        text = data.decode("utf-8-sig")      # a UTF-8 byte-order mark is tolerated
+    except UnicodeDecodeError as exc:
+        name = os.fspath(path)
+        raise InputError(name[:QUOTE_LIMIT], f"not a UTF-8 text file (byte {exc.start})") from None
     return loads(text)
 
 

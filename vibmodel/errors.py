@@ -6,6 +6,32 @@ so that the CLI can print one line and exit with status 2.
 """
 from __future__ import annotations
 
+from typing import Any
+
+#: at most this many characters of a value are quoted in an error message
+QUOTE_LIMIT = 80
+
+
+def quote(value: Any, limit: int = QUOTE_LIMIT) -> str:
+    """``repr(value)`` cut to at most ``limit`` characters (``…`` and the full length marked).
+
+    Error messages quote the offending value; a 10 MB string or a list of a million numbers must
+    not be echoed whole. Long containers are not even fully converted: only their head is.
+    """
+    if isinstance(value, (list, tuple)) and len(value) > limit:
+        head = repr(type(value)(value[:limit]))
+        text = f"{head[:-1]}, … ({len(value)} items){head[-1]}"
+    elif isinstance(value, dict) and len(value) > limit:
+        text = f"{{… {len(value)} entries}}"
+    elif isinstance(value, str) and len(value) > 4 * limit:
+        text = repr(value[: 4 * limit])
+    else:
+        text = repr(value)
+    if len(text) <= limit:
+        return text
+    full = f" ({len(value)} characters)" if isinstance(value, str) else ""
+    return text[: limit - 1] + "…" + full
+
 
 class VibmodelError(Exception):
     """Base class of all errors raised by vibmodel."""

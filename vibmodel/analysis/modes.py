@@ -15,6 +15,8 @@ import numpy as np
 import scipy.linalg as sla
 from scipy.linalg import lapack
 
+from ..mechanics.conditioning import NumericalRangeError
+
 DEGENERACY_RTOL = 1e-6
 COUPLING_RTOL = 1e-9
 
@@ -144,11 +146,13 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n, r = W.shape
     if r == 0 or not np.any(W):
         return np.zeros(n), np.eye(n)
+    # joba=2 ('F'): high relative accuracy also for W = D1 C D2 (rows graded by the mass, columns by
+    # the chain stiffnesses); jobr=0: no cut-off of tiny singular values
     if n >= r:
-        sva, u, _, work, _, info = lapack.dgejsv(W)
+        sva, u, _, work, _, info = lapack.dgejsv(W, joba=2, jobr=0)
         left = u[:, :r]
     else:
-        sva, _, v, work, _, info = lapack.dgejsv(W.T)
+        sva, _, v, work, _, info = lapack.dgejsv(W.T, joba=2, jobr=0)
         left = v
     if info != 0:  # pragma: no cover - LAPACK failure fallback
         left, sva, _ = np.linalg.svd(W, full_matrices=False)
@@ -158,6 +162,22 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         left = np.hstack([left, sla.null_space(left.T)])
         sigma = np.concatenate([sigma, np.zeros(n - sigma.size)])
     return sigma, left
+
+
+def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None:
+    """Raise :class:`~vibmodel.errors.InputError` unless ``W`` is finite and every non-mechanism
+    eigenpulsation in ``sigma`` (descending before the mechanism zeros) is positive and finite.
+
+    The conditioning checks of the assembly make this unreachable for validated inputs; it is the
+    last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
+    """
+    if not np.all(np.isfinite(W)):
+        raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
+    elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
+    if elastic.size and not (np.all(np.isfinite(elastic)) and elastic.min() > 0):
+        raise NumericalRangeError("chains", f"{int(np.sum(~(elastic > 0)))} eigenpulsation(s) are not resolved in "
+                                            "double precision (zero although no motion is free): the chains' "
+                                            "stiffnesses differ too much")
 
 
 def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -182,9 +202,11 @@ def modes(model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float 
     # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
     L = np.linalg.cholesky(model.ref_mass)
     W = np.linalg.solve(L, model.ref_factor)
+    check_resolved(W, np.zeros(0), k)            # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
+    check_resolved(W, sigma, k)
     phi = model.ref_to_coordinates @ np.linalg.solve(L.T, left)
     order = np.argsort(-sigma, kind="stable")
     sigma, phi = sigma[order], phi[:, order]

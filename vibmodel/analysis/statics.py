@@ -48,6 +48,13 @@ class StaticResult:
         }
 
 
+def _solve_unit(model: Model, F: np.ndarray) -> np.ndarray:
+    """``q`` for the wrench ``F`` (``|F| ≤ 1``), solved about the centre of mass and mapped back."""
+    Q = model.ref_to_coordinates
+    Kt = model.ref_factor @ model.ref_factor.T
+    return Q @ sla.cho_solve(sla.cho_factor(Kt), Q.T @ model.generalized_load(F))
+
+
 def static(model: Model, wrench) -> StaticResult:
     """Static displacement under the wrench ``F = [FX FY FZ MX MY MZ]`` at O (eqs. 20–22).
 
@@ -67,15 +74,21 @@ def static(model: Model, wrench) -> StaticResult:
             for z in model.mechanism.T)
         raise MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
                              free_motions=np.array(model.mechanism))
-    Q = model.ref_to_coordinates                 # solve about the centre of mass, then map back
-    Kt = model.ref_factor @ model.ref_factor.T
-    q = Q @ sla.cho_solve(sla.cho_factor(Kt), Q.T @ model.generalized_load(F))
-    delta = model.U @ q
-    wrenches, total = {}, np.zeros(6)
-    for chain, S in zip(model.platform.chains, model.chain_stiffness):
-        if S is not None:
-            wrenches[chain.name] = ETA @ (S @ delta)
-            total += wrenches[chain.name]
-    reaction = F - total if model.platform.rigid_chains() else None
-    joints = {c.name: c.joint_motions(delta) for c in model.platform.chains}
+    # linear in F: solve for F / s (s its largest entry) and scale back, so that a wrench of 1e308
+    # either gives representable results or a clear error, never inf − inf = NaN
+    s = float(np.max(np.abs(F))) or 1.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        q = s * _solve_unit(model, F / s)
+        delta = model.U @ q
+        wrenches, total = {}, np.zeros(6)
+        for chain, S in zip(model.platform.chains, model.chain_stiffness):
+            if S is not None:
+                wrenches[chain.name] = s * (ETA @ (S @ (delta / s)))
+                total += wrenches[chain.name]
+        reaction = F - total if model.platform.rigid_chains() else None
+        joints = {c.name: s * c.joint_motions(delta / s) for c in model.platform.chains}
+    parts = [q, delta, *wrenches.values(), *joints.values()] + ([] if reaction is None else [reaction])
+    if not all(np.all(np.isfinite(a)) for a in parts):
+        raise InputError("wrench", f"gives displacements or chain wrenches beyond the double range "
+                                   f"(largest entry {s:.3g}); scale the load down")
     return StaticResult(delta, q, wrenches, joints, reaction)

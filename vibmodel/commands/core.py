@@ -6,14 +6,14 @@ import sys
 
 import numpy as np
 
-from ..errors import InputError
+from ..errors import InputError, quote
 
 
 def _floats(text: str, name: str, n=None) -> tuple:
     try:
         vals = tuple(float(x) for x in text.split(","))
     except ValueError:
-        raise InputError(name, f"must be comma-separated numbers, got {text!r}") from None
+        raise InputError(name, f"must be comma-separated numbers, got {quote(text)}") from None
     if n is not None and len(vals) not in (1, n):
         raise InputError(name, f"needs 1 or {n} values, got {len(vals)}")
     return vals
@@ -39,7 +39,7 @@ def load_platform(spec: str, reading=None):
         pc = paper_case(case)
         l, d = pc.l, pc.d
     else:
-        raise InputError("FILE", f"unknown paper case {case!r} in {spec!r}; expected one of "
+        raise InputError("FILE", f"unknown paper case {quote(case)} in {quote(spec)}; expected one of "
                                  f"{list(PUBLISHED)} or a load case 1..7")
     rd, rigid = reading or "consistent", None
     for p in parts[1:]:
@@ -50,7 +50,7 @@ def load_platform(spec: str, reading=None):
         elif p.startswith("rigid") and p[5:] in ("1", "2", "3"):
             rigid = int(p[5:])
         else:
-            raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}")
+            raise InputError("FILE", f"unknown paper option {quote(p)} in {quote(spec)}")
     return paper_platform(l, d, rigid_chain=rigid, reading=rd)
 
 
@@ -106,7 +106,8 @@ def _cmd_modes(args) -> int:
         d = md.to_dict()
         d["mechanism_motions"] = [[float(v) for v in z] for z in model.mechanism.T]
         d["redundant_joints"] = {c.name: c.redundancy() for c in model.platform.chains if c.redundancy()}
-        print(json.dumps(d, indent=2))
+        d["condition"] = model.condition.to_dict() if model.condition is not None else None
+        print(json.dumps(d, indent=2, allow_nan=False))
     else:
         sys.stdout.write(_format_modes(md))
     return 0
@@ -119,7 +120,7 @@ def _cmd_static(args) -> int:
         raise InputError("--wrench", f"needs 6 values FX,FY,FZ,MX,MY,MZ, got {len(F)}")
     res = model.static(np.array(F))
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
     else:
         for k, v in res.to_dict()["delta"].items():
             print(f"{k:>8} = {v:+.6e}")

@@ -15,6 +15,7 @@ import numpy as np
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, span_basis
+from .conditioning import Condition, chain_factor, check_compliance, check_platform, require_finite
 from .screws import ETA, screw_transform, screw_transform_inverse
 
 DELTA_LABELS = ("theta_X", "theta_Y", "theta_Z", "delta_X", "delta_Y", "delta_Z")
@@ -108,6 +109,7 @@ class Model:
     ref_mass: np.ndarray
     ref_factor: np.ndarray
     ref_to_coordinates: np.ndarray
+    condition: Optional[Condition] = None
 
     @property
     def dof(self) -> int:
@@ -162,6 +164,8 @@ def intersect_motion_spaces(chains, length: float) -> np.ndarray:
     A = np.vstack(rows)
     if A.shape[0] == 0:
         return np.eye(6)
+    if A.shape[0] > A.shape[1]:      # many chains: R of A = QR has A's right singular vectors, in O(rows) memory
+        A = np.linalg.qr(A, mode="r")
     _, s, Vt = np.linalg.svd(A, full_matrices=True)
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
     basis = Vt[r:].T
@@ -211,11 +215,16 @@ def assemble(platform: Platform) -> Model:
     LockedError
         If the rigid chains leave no admissible motion.
     """
+    scale, gyration, inertia_ratio, mass_condition = check_platform(platform)   # InputError naming the field
     c = np.asarray(platform.body.centre, dtype=float)
     local = translated(platform, -c) if np.any(c) else platform
     length = local.characteristic_length()
     M_c = local.body.mass_matrix()
-    factors = tuple(None if ch.rigid else ch.stiffness_factor() for ch in local.chains)
+    # each chain factored about its own first point (conditioning.chain_factor), then carried to c
+    factored = tuple(None if ch.rigid else chain_factor(ch) for ch in local.chains)
+    ratios = tuple(None if f is None else f[1] for f in factored)
+    check_compliance(platform, ratios)
+    factors = tuple(None if f is None else f[0] for f in factored)
     G_c = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
     U_c, labels, units = _rigid_coordinates(local, length)
     U_c = np.array(U_c, dtype=float)
@@ -242,6 +251,8 @@ def assemble(platform: Platform) -> Model:
     arrays = tuple(np.array(a, dtype=float) for a in arrays)
     for a in arrays:
         a.setflags(write=False)
+    require_finite("chains", "the assembled mass and stiffness matrices", *arrays)
     U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = arrays
+    condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
-                 ref_mass, ref_factor, Q)
+                 ref_mass, ref_factor, Q, condition)

@@ -1,0 +1,244 @@
+r"""Conditioning of an assembly: what double precision can resolve, checked before it is trusted.
+
+Every assembled model carries a :class:`Condition` (reported by ``vibmodel modes --json`` as
+``condition``):
+
+* ``geometry_scale`` — the largest distance of a point of the platform (bar end, joint, centre of
+  mass) from the centre of mass, divided by the shortest elastic bar. Coordinates are rounded to
+  ``ε·|x|`` (ε = 2.2·10⁻¹⁶), so at a scale ``s`` a bar's geometry is known to about ``ε·s``
+  relative; beyond :data:`GEOMETRY_SCALE_LIMIT` (10⁸, i.e. ~10⁻⁸ relative) the input is refused.
+* ``gyration_ratio`` — the radius of gyration ``√(J/m)`` against the platform's extent. A body
+  whose mass and inertia disagree by many orders (``mass = 1e-35`` with ``J = 0.0125``) has
+  eigenpulsations spread over ~``1/ratio`` decades, more than the state space and the responses can
+  resolve; outside ``[10⁻⁶, 10⁶]`` it is refused, naming ``body.mass`` (or ``body.inertia`` when
+  the principal moments alone differ by more than :data:`INERTIA_RATIO_LIMIT`).
+* ``compliance_ratios`` — for each elastic chain, the ratio of the largest to the smallest
+  eigenvalue of the compliance it shows to the wrenches it carries (in length-scaled screw
+  coordinates, the matrix whose Cholesky factor gives the chain's stiffness factor). Beyond
+  :data:`COMPLIANCE_RATIO_LIMIT` (10¹²) the stiff directions lose more than ~4 digits and the
+  chain is refused, naming its bars.
+* ``mass_condition`` — the condition number of the mass matrix in length-scaled coordinates.
+
+All checks are O(number of chains) and run before anything is factorised, so no NaN or infinity
+ever reaches LAPACK (whose error handler would print on stdout).
+
+Each chain's stiffness factor is computed about the chain's own first point and only then carried
+to the centre of mass (:func:`chain_factor`), so a chain far from the body keeps its digits: its
+compliance is never formed with huge lever arms.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import InputError
+from .chains import Chain
+from .screws import screw_transform_inverse
+
+GEOMETRY_SCALE_LIMIT = 1e8
+GYRATION_LIMIT = 1e6
+INERTIA_RATIO_LIMIT = 1e12
+COMPLIANCE_RATIO_LIMIT = 1e12
+#: absolute limit on coordinates (m): squares and cubes of lengths must stay finite
+COORDINATE_LIMIT = 1e100
+
+
+class NumericalRangeError(InputError):
+    """An input lies outside what double precision can resolve (a kind of :class:`InputError`)."""
+
+
+@dataclass(frozen=True)
+class Condition:
+    """Conditioning figures of an assembly (dimensionless; see the module documentation).
+
+    Attributes
+    ----------
+    geometry_scale : float
+        Largest point distance from the centre of mass / shortest elastic bar length.
+    gyration_ratio : tuple of 2 floats
+        ``(√(J_min/m) / r_min, √(J_max/m) / r_max)``: radii of gyration against the nearest and the
+        farthest chain attachment point (m/m).
+    inertia_ratio : float
+        Largest / smallest principal central moment of inertia.
+    mass_condition : float
+        Condition number of ``diag(J, m ℓ²)`` (ℓ the platform's characteristic length).
+    compliance_ratios : tuple of float or None
+        Per chain (``None`` for rigid chains or chains that carry no wrench).
+    """
+
+    geometry_scale: float
+    gyration_ratio: tuple
+    inertia_ratio: float
+    mass_condition: float
+    compliance_ratios: tuple
+
+    def to_dict(self) -> dict:
+        """JSON-ready dictionary."""
+        return {"geometry_scale": float(self.geometry_scale),
+                "gyration_ratio": [float(v) for v in self.gyration_ratio],
+                "inertia_ratio": float(self.inertia_ratio),
+                "mass_condition": float(self.mass_condition),
+                "compliance_ratios": [None if r is None else float(r) for r in self.compliance_ratios]}
+
+
+def _points(platform) -> list:
+    """``(path, point)`` for every point of the platform."""
+    out = [("body.centre", platform.body.centre)]
+    for i, ch in enumerate(platform.chains):
+        for j, b in enumerate(ch.bars):
+            out.append((f"chains[{i}].bars[{j}].from", b.start))
+            out.append((f"chains[{i}].bars[{j}].to", b.end))
+        for j, jt in enumerate(ch.joints):
+            out.append((f"chains[{i}].joints[{j}].at", jt.at))
+    return out
+
+
+def check_coordinates(platform) -> None:
+    """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m."""
+    for path, p in _points(platform):
+        for k, v in enumerate(p):
+            if not (math.isfinite(v) and abs(v) <= COORDINATE_LIMIT):
+                raise NumericalRangeError(f"{path}[{k}]", f"must be finite and within ±{COORDINATE_LIMIT:g} m, got {v!r}")
+
+
+def geometry_scale(platform) -> tuple[float, str, str]:
+    """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition`."""
+    c = platform.body.centre
+    far, far_path = 0.0, "body.centre"
+    for path, p in _points(platform):
+        d = math.dist(p, c)
+        if d > far:
+            far, far_path = d, path
+    short, short_path = math.inf, ""
+    for i, ch in enumerate(platform.chains):
+        if ch.rigid:
+            continue
+        for j, b in enumerate(ch.bars):
+            L = b.length
+            if L < short:
+                short, short_path = L, f"chains[{i}].bars[{j}]"
+    if not math.isfinite(short):                       # only rigid chains: the joints' spread
+        short = max(far, 1e-300) * 1e-3
+    return far / short if far > 0 else 1.0, far_path, short_path
+
+
+def _geometry_culprit(platform, scale: float, far_path: str, short_path: str) -> tuple[str, str]:
+    """Blame the shortest bar when it is the odd one out (much shorter than the typical bar), else the
+    farthest point."""
+    lengths = sorted(b.length for ch in platform.chains if not ch.rigid for b in ch.bars)
+    limit = f"double precision resolves at most {GEOMETRY_SCALE_LIMIT:g}"
+    if short_path and lengths:
+        typical, short = lengths[len(lengths) // 2], lengths[0]
+        far = scale * short
+        if typical / short > far / typical:
+            return short_path, (f"is {short:.3g} m long, {scale:.3g} times shorter than the platform's extent "
+                                f"{far:.3g} m; {limit}")
+    return far_path, f"lies {scale:.3g} times the shortest bar ({short_path or 'none'}) from the centre of mass; {limit}"
+
+
+def _attach_distances(platform) -> tuple[float, float]:
+    c = platform.body.centre
+    d = [math.dist(ch.bars[0].start, c) for ch in platform.chains]
+    positive = [v for v in d if v > 0]
+    return (min(positive), max(positive)) if positive else (0.0, 0.0)
+
+
+def _mass_figures(platform) -> tuple[tuple, float, float]:
+    body = platform.body
+    J = [float(v) for v in np.linalg.eigvalsh(np.asarray(body.inertia, dtype=float))]
+    m = float(body.mass)
+    r_min, r_max = _attach_distances(platform)
+    ell = max(platform.characteristic_length(), r_max)
+    # ratios of square roots: no intermediate overflows for any finite positive m, J (5e-324 included)
+    lo = math.sqrt(J[0]) / math.sqrt(m) / r_min if r_min > 0 else 1.0
+    hi = math.sqrt(J[-1]) / math.sqrt(m) / r_max if r_max > 0 else 1.0
+    diag = J + [m * ell * ell]
+    spread = max(diag) / min(diag) if min(diag) > 0 else math.inf
+    return (lo, hi), J[-1] / J[0] if J[0] > 0 else math.inf, spread
+
+
+def compliance_ratio(chain: Chain) -> float | None:
+    """Largest / smallest eigenvalue of ``Bᵀ C B`` (the compliance the chain shows to the wrenches
+    it carries, length-scaled), ``None`` for a rigid chain or one that carries no wrench."""
+    if chain.rigid:
+        return None
+    D, N = chain.constraint_basis_scaled()
+    if N.shape[1] == 0:
+        return None
+    B = D[:, None] * N
+    Cr = B.T @ chain.compliance() @ B
+    ev = np.linalg.eigvalsh(0.5 * (Cr + Cr.T))
+    return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
+
+
+def _local(chain: Chain, origin) -> Chain:
+    """The chain with ``origin`` moved to (0, 0, 0)."""
+    o = tuple(float(v) for v in origin)
+    mv = lambda p: (p[0] - o[0], p[1] - o[1], p[2] - o[2])  # noqa: E731
+    return replace(chain, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in chain.bars),
+                   joints=tuple(replace(j, at=mv(j.at)) for j in chain.joints))
+
+
+def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
+    r"""Stiffness factor ``G`` at the coordinate origin (``ηK_chain = G Gᵀ``) and the compliance ratio.
+
+    ``G`` is computed about the chain's first point ``p`` (its compliance and its scaling length are
+    then those of the chain itself) and carried to the origin with the wrench transform
+    ``G_0 = T(I, p)⁻ᵀ G_p`` (eq. 9's change of point), which only multiplies and adds the lever arm
+    once — no large compliances are added to small ones.
+    """
+    p = chain.bars[0].start
+    local = _local(chain, p) if any(p) else chain
+    ratio = compliance_ratio(local)
+    if ratio is None or not (ratio <= COMPLIANCE_RATIO_LIMIT):
+        return np.zeros((6, 0)), ratio
+    G = local.stiffness_factor()
+    if any(p):
+        G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
+    return G, ratio
+
+
+def check_compliance(platform, ratios) -> None:
+    """Raise :class:`NumericalRangeError` naming the first chain whose compliance ratio is too large."""
+    for i, (ch, r) in enumerate(zip(platform.chains, ratios)):
+        if r is not None and not (r <= COMPLIANCE_RATIO_LIMIT):
+            raise NumericalRangeError(
+                f"chains[{i}].bars", f"the compliances of chain {ch.name[:80]!r} differ by {r:.3g} between the "
+                f"wrenches it carries (limit {COMPLIANCE_RATIO_LIMIT:g}): double precision cannot resolve its "
+                "stiffness; check its sections, materials and lengths")
+
+
+def check_platform(platform) -> tuple[float, tuple, float, float]:
+    """Checks that need no factorisation; returns ``(geometry_scale, gyration, inertia_ratio, mass_cond)``.
+
+    Raises
+    ------
+    NumericalRangeError
+        Naming the field: a coordinate beyond ±1e100 m, a geometry scale beyond 1e8 (the farthest
+        point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
+        principal moments spread beyond 1e12 (``body.inertia``).
+    """
+    check_coordinates(platform)
+    scale, far_path, short_path = geometry_scale(platform)
+    if not scale <= GEOMETRY_SCALE_LIMIT:
+        raise NumericalRangeError(*_geometry_culprit(platform, scale, far_path, short_path))
+    gyr, inertia_ratio, mass_cond = _mass_figures(platform)
+    if not inertia_ratio <= INERTIA_RATIO_LIMIT:
+        raise NumericalRangeError("body.inertia", f"principal moments differ by {inertia_ratio:.3g} "
+                                                  f"(limit {INERTIA_RATIO_LIMIT:g})")
+    if not (1.0 / GYRATION_LIMIT <= gyr[0] and gyr[1] <= GYRATION_LIMIT):
+        bad = gyr[0] if gyr[0] < 1.0 / GYRATION_LIMIT else gyr[1]
+        raise NumericalRangeError("body.mass", f"{platform.body.mass!r} kg gives a radius of gyration √(J/m) "
+                                               f"{bad:.3g} times the distance of the chain attachments (allowed "
+                                               f"1e-6 … 1e6): mass and inertia disagree beyond what double "
+                                               "precision resolves")
+    return scale, gyr, inertia_ratio, mass_cond
+
+
+def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:
+    """Raise :class:`NumericalRangeError` at ``path`` unless every entry of ``arrays`` is finite."""
+    for a in arrays:
+        if not np.all(np.isfinite(a)):
+            raise NumericalRangeError(path, f"{what} overflow the double range (non-finite values)")
