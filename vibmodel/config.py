@@ -31,6 +31,7 @@ MAX_BARS_PER_CHAIN = 100
 MAX_JOINTS_PER_CHAIN = 100
 MAX_MATERIALS = 10_000
 MAX_NAME_CHARS = 200
+DIRECTION_MIN, DIRECTION_MAX = 1e-100, 1e100     # length of an axis, normal or local y (only its direction counts)
 _TOP_KEYS = {"schema", "name", "reading", "body", "materials", "chains"}
 _AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cylindrical": "axis",
              "universal": "axes", "planar": "normal", "clamped": None}
@@ -74,8 +75,10 @@ def _vector(v, path: str, nonzero: bool = False) -> tuple:
             out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))  # raises, naming the item
     else:
         out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
-    if nonzero and not any(out):
-        raise InputError(path, f"must be a non-zero vector, got {quote(list(v))}")
+    if nonzero and not (DIRECTION_MIN <= math.hypot(*out) <= DIRECTION_MAX):
+        # only the direction counts; squares of the components must stay normal doubles
+        raise InputError(path, f"must be a non-zero direction of length {DIRECTION_MIN:g} … {DIRECTION_MAX:g}, "
+                               f"got {quote(list(v))}")
     return out
 
 

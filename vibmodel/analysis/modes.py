@@ -146,13 +146,11 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n, r = W.shape
     if r == 0 or not np.any(W):
         return np.zeros(n), np.eye(n)
-    # joba=2 ('F'): high relative accuracy also for W = D1 C D2 (rows graded by the mass, columns by
-    # the chain stiffnesses); jobr=0: no cut-off of tiny singular values
     if n >= r:
-        sva, u, _, work, _, info = lapack.dgejsv(W, joba=2, jobr=0)
+        sva, u, _, work, _, info = lapack.dgejsv(W)
         left = u[:, :r]
     else:
-        sva, _, v, work, _, info = lapack.dgejsv(W.T, joba=2, jobr=0)
+        sva, _, v, work, _, info = lapack.dgejsv(W.T)
         left = v
     if info != 0:  # pragma: no cover - LAPACK failure fallback
         left, sva, _ = np.linalg.svd(W, full_matrices=False)

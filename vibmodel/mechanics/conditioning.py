@@ -159,18 +159,25 @@ def _mass_figures(platform) -> tuple[tuple, float, float]:
     return (lo, hi), J[-1] / J[0] if J[0] > 0 else math.inf, spread
 
 
+def _reduced_compliance(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
+    """``(B, Bᵀ C B)``: the carried-wrench basis ``B = D N`` and the compliance it sees (symmetrised)."""
+    D, N = chain.constraint_basis_scaled()
+    B = D[:, None] * N
+    Cr = B.T @ chain.compliance() @ B
+    return B, 0.5 * (Cr + Cr.T)
+
+
+def _ratio(Cr: np.ndarray) -> float:
+    ev = np.linalg.eigvalsh(Cr)
+    return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
+
+
 def compliance_ratio(chain: Chain) -> float | None:
     """Largest / smallest eigenvalue of ``Bᵀ C B`` (the compliance the chain shows to the wrenches
     it carries, length-scaled), ``None`` for a rigid chain or one that carries no wrench."""
-    if chain.rigid:
+    if chain.rigid or chain.mobility() == 6:
         return None
-    D, N = chain.constraint_basis_scaled()
-    if N.shape[1] == 0:
-        return None
-    B = D[:, None] * N
-    Cr = B.T @ chain.compliance() @ B
-    ev = np.linalg.eigvalsh(0.5 * (Cr + Cr.T))
-    return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
+    return _ratio(_reduced_compliance(chain)[1])
 
 
 def _local(chain: Chain, origin) -> Chain:
@@ -184,18 +191,27 @@ def _local(chain: Chain, origin) -> Chain:
 def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     r"""Stiffness factor ``G`` at the coordinate origin (``ηK_chain = G Gᵀ``) and the compliance ratio.
 
-    ``G`` is computed about the chain's first point ``p`` (its compliance and its scaling length are
-    then those of the chain itself) and carried to the origin with the wrench transform
-    ``G_0 = T(I, p)⁻ᵀ G_p`` (eq. 9's change of point), which only multiplies and adds the lever arm
-    once — no large compliances are added to small ones.
+    As ``Chain.stiffness_factor`` (``G = B Lc⁻ᵀ`` with ``Bᵀ C B = Lc Lcᵀ``), but for a chain far from
+    the origin (farther than ten times its own extent) computed about the chain's first point ``p``
+    — its compliance and scaling length are then those of the chain itself — and carried to the
+    origin with the wrench transform ``G_0 = T(I, p)⁻ᵀ G_p`` (eq. 9's change of point), which
+    applies the lever arm once instead of adding huge compliances to small ones.
+    A chain whose ratio exceeds :data:`COMPLIANCE_RATIO_LIMIT` gets an empty factor (the caller
+    raises, naming it).
     """
     p = chain.bars[0].start
-    local = _local(chain, p) if any(p) else chain
-    ratio = compliance_ratio(local)
-    if ratio is None or not (ratio <= COMPLIANCE_RATIO_LIMIT):
+    extent = max(b.length for b in chain.bars)
+    far = math.hypot(*p) > 10.0 * extent
+    local = _local(chain, p) if far else chain
+    if local.mobility() == 6:
+        return np.zeros((6, 0)), None
+    B, Cr = _reduced_compliance(local)
+    ratio = _ratio(Cr)
+    if not ratio <= COMPLIANCE_RATIO_LIMIT:
         return np.zeros((6, 0)), ratio
-    G = local.stiffness_factor()
-    if any(p):
+    Lc = np.linalg.cholesky(Cr)
+    G = np.linalg.solve(Lc, B.T).T
+    if far:
         G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
     return G, ratio
 
