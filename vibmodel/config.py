@@ -31,6 +31,7 @@ MAX_BARS_PER_CHAIN = 100
 MAX_JOINTS_PER_CHAIN = 100
 MAX_MATERIALS = 10_000
 MAX_NAME_CHARS = 200
+MASS_RANGE = (1e-100, 1e100)                      # kg (and the largest inertia entry, kg·m²)
 DIRECTION_MIN, DIRECTION_MAX = 1e-100, 1e100     # length of an axis, normal or local y (only its direction counts)
 _TOP_KEYS = {"schema", "name", "reading", "body", "materials", "chains"}
 _AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cylindrical": "axis",
@@ -186,6 +187,8 @@ def _body(d, path: str = "body") -> Body:
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"mass", "inertia", "centre"}, path)
     m = _number(_require(d, "mass", path), f"{path}.mass", positive=True)
+    if not MASS_RANGE[0] <= m <= MASS_RANGE[1]:
+        raise InputError(f"{path}.mass", f"must be within {MASS_RANGE[0]:g} … {MASS_RANGE[1]:g} kg, got {m!r}")
     J = _require(d, "inertia", path)
     if isinstance(J, list) and len(J) == 3 and all(isinstance(r, list) for r in J):
         Jm = np.array([[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
@@ -194,13 +197,18 @@ def _body(d, path: str = "body") -> Body:
             raise InputError(f"{path}.inertia", f"must be symmetric, got {quote(J)}")
     else:
         Jm = np.diag(_vector(J, f"{path}.inertia"))
-    ev = np.linalg.eigvalsh(0.5 * (Jm + Jm.T))
+    big = float(np.max(np.abs(Jm)))
+    if big > MASS_RANGE[1]:
+        raise InputError(f"{path}.inertia", f"entries must be at most {MASS_RANGE[1]:g} kg·m², got {quote(J)}")
+    # eigenvalues of J / max|J| (LAPACK's eigensolver fails to converge on entries near 1e308)
+    Jn = Jm / big if big > 0 else Jm
+    ev = np.linalg.eigvalsh(0.5 * (Jn + Jn.T)) * big
     if ev[0] <= 0:
         raise InputError(f"{path}.inertia", f"must be positive definite, got {quote(J)}")
     if ev[2] > ev[0] + ev[1] + 1e-12 * ev[2]:
         raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {quote(J)}")
     c = _vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
-    body = Body(m, tuple(map(tuple, 0.5 * (Jm + Jm.T))), c)
+    body = Body(m, tuple(map(tuple, Jm / 2 + Jm.T / 2)), c)
     with np.errstate(all="ignore"):
         ok = np.all(np.isfinite(body.mass_matrix()))
     if not ok:

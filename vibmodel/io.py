@@ -140,15 +140,15 @@ def _existing_ancestor(p: Path) -> Path:
     return p
 
 
-def _new_temp_file(directory: Path, name: str) -> tuple[int, Path]:
-    """Create ``directory/.name.<random>.tmp`` exclusively with mode 0666, so the process umask
-    gives it the usual permissions (``tempfile.mkstemp`` would make it 0600)."""
-    while True:
-        tmp = directory / f".{name[:200]}.{secrets.token_hex(6)}.tmp"
-        try:
-            return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666), tmp
-        except FileExistsError:  # pragma: no cover - 48 random bits
-            continue
+def _temp_path(directory: Path, name: str) -> Path:
+    """A fresh name ``directory/.name.<random>.tmp`` next to the target (same filesystem: rename is atomic)."""
+    return directory / f".{name[:200]}.{secrets.token_hex(6)}.tmp"
+
+
+def _open_new(tmp: Path) -> int:
+    """Create ``tmp`` exclusively with mode 0666, so the process umask gives it the usual permissions
+    (``tempfile.mkstemp`` would make it 0600)."""
+    return os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_CLOEXEC", 0), 0o666)
 
 
 @contextlib.contextmanager
@@ -173,8 +173,15 @@ def atomic_writer(path: str | os.PathLike[str], field: str = "--output") -> Iter
         return
     target.parent.mkdir(parents=True, exist_ok=True)
     with sigterm_raises():
-        fd, tmp = _new_temp_file(target.parent, target.name)
+        tmp: Path | None = None
         try:
+            while True:     # the name is chosen before the file exists, so a signal at any point is cleaned up
+                tmp = _temp_path(target.parent, target.name)
+                try:
+                    fd = _open_new(tmp)
+                    break
+                except FileExistsError:  # pragma: no cover - 48 random bits
+                    tmp = None
             with os.fdopen(fd, "wb") as fh:
                 yield fh
                 fh.flush()
@@ -182,8 +189,9 @@ def atomic_writer(path: str | os.PathLike[str], field: str = "--output") -> Iter
             _keep_mode(target, tmp)
             os.replace(tmp, target)
         except BaseException:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
+            if tmp is not None:
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(tmp)
             raise
 
 

@@ -147,7 +147,9 @@ def _attach_distances(platform) -> tuple[float, float]:
 
 def _mass_figures(platform) -> tuple[tuple, float, float]:
     body = platform.body
-    J = [float(v) for v in np.linalg.eigvalsh(np.asarray(body.inertia, dtype=float))]
+    Jm = np.asarray(body.inertia, dtype=float)
+    big = float(np.max(np.abs(Jm))) or 1.0
+    J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
     m = float(body.mass)
     r_min, r_max = _attach_distances(platform)
     ell = max(platform.characteristic_length(), r_max)

@@ -1,0 +1,90 @@
+"""Fuzz suite (issue 13, item 6): hypothesis-driven mutations of platform files through the CLI and
+the API. Only {exit 0 + finite consistent JSON, exit 2 + one line naming a field (or a mechanism)}
+may come out; the counts per outcome class are printed (``pytest -s``) for the record.
+
+Budget: ~3,000 mutated files in-process (CLI ``main()``), 400 through the API, 40 in subprocesses —
+about a minute on one core. ``VIBMODEL_FUZZ_EXAMPLES`` scales the in-process count.
+"""
+from __future__ import annotations
+
+import os
+from collections import Counter
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from fuzz_platform import ALLOWED, HypothesisChooser, base_documents, command_for, mutated_file, run_api, \
+    run_in_process, run_subprocess
+
+N_CLI = int(os.environ.get("VIBMODEL_FUZZ_EXAMPLES", "3000"))
+BASES = base_documents()
+COMMON = dict(deadline=None, database=None, derandomize=True, print_blob=True,
+              suppress_health_check=list(HealthCheck))
+
+
+def _report(name, counts):
+    print(f"\nFUZZ {name}: " + ", ".join(f"{k}={v}" for k, v in sorted(counts.items())))
+
+
+def test_fuzz_cli_in_process(tmp_path, capfd):
+    """≥ 2,000 mutated platform files through ``vibmodel modes/static`` (in-process ``main()``, with
+    file-descriptor capture so C-level prints count): zero outcomes outside the allowed classes."""
+    counts: Counter = Counter()
+    path = str(tmp_path / "fuzz.toml")
+    failures = []
+
+    @settings(max_examples=N_CLI, **COMMON)
+    @given(st.data())
+    def one(data):
+        ch = HypothesisChooser(data)
+        with open(path, "w", encoding="utf-8", errors="surrogatepass") as fh:
+            fh.write(mutated_file(ch, BASES))
+        capfd.readouterr()
+        o = run_in_process(command_for(ch, path), read_fd=capfd.readouterr)
+        counts[o.cls] += 1
+        if o.cls not in ALLOWED:
+            failures.append(o)
+        assert o.cls in ALLOWED, (o.cls, o.argv, o.status, o.out[:300], o.err[:300], open(path).read()[:2000])
+
+    one()
+    with capfd.disabled():
+        _report("cli-in-process", counts)
+    assert sum(counts.values()) >= min(N_CLI, 2000)
+    assert counts["ok"] > N_CLI // 20 and counts["error-field"] > N_CLI // 5     # the mutations reach both sides
+
+
+def test_fuzz_api(tmp_path):
+    """The library path: ``loads → model → modes`` raises a VibmodelError or returns finite, consistent
+    modes (no other exception type, no NaN, no uncounted zero)."""
+    counts: Counter = Counter()
+
+    @settings(max_examples=400, **COMMON)
+    @given(st.data())
+    def one(data):
+        r = run_api(mutated_file(HypothesisChooser(data), BASES))
+        counts[r] += 1
+        assert r in ("ok", "error"), r
+
+    one()
+    _report("api", counts)
+
+
+@pytest.mark.parametrize("chunk", range(2))
+def test_fuzz_cli_subprocess_sample(tmp_path, chunk):
+    """A smaller sample in fresh interpreters (real stdout/stderr, nothing in-process can hide)."""
+    counts: Counter = Counter()
+
+    @settings(max_examples=20, **COMMON)
+    @given(st.data())
+    def one(data):
+        ch = HypothesisChooser(data)
+        ch.integer(0, chunk)                 # different draws per chunk
+        path = tmp_path / "f.toml"
+        path.write_text(mutated_file(ch, BASES), encoding="utf-8", errors="surrogatepass")
+        o = run_subprocess(command_for(ch, str(path)))
+        counts[o.cls] += 1
+        assert o.cls in ALLOWED, (o.cls, o.argv, o.status, o.out[:300], o.err[:300])
+
+    one()
+    _report(f"cli-subprocess[{chunk}]", counts)
