@@ -23,8 +23,15 @@ from collections import Counter
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 
-from fuzz_platform import (ALLOWED, RandomChooser, base_documents, command_for, mutated_file,  # noqa: E402
-                           run_in_process, run_subprocess)
+from fuzz_platform import (  # noqa: E402
+    ALLOWED,
+    RandomChooser,
+    base_documents,
+    command_for,
+    mutated_file,
+    run_in_process,
+    run_subprocess,
+)
 
 
 def main(argv: list[str] | None = None) -> int:

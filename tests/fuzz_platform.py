@@ -212,7 +212,7 @@ def _consistent(argv: Sequence[str], d: dict) -> bool:
     if argv[0] == "modes":
         p = d["eigenpulsations"]
         zeros = sum(1 for v in p if v == 0.0)
-        return (len(p) == d["dof"] and all(a >= b for a, b in zip(p, p[1:])) and min(p) >= 0
+        return (len(p) == d["dof"] and all(a >= b for a, b in zip(p, p[1:], strict=False)) and min(p) >= 0
                 and zeros == d["mechanism_dof"] and len(d["shapes"]) == d["dof"])
     return len(d["delta"]) == 6
 

@@ -11,11 +11,18 @@ import os
 from collections import Counter
 
 import pytest
+from fuzz_platform import (
+    ALLOWED,
+    HypothesisChooser,
+    base_documents,
+    command_for,
+    mutated_file,
+    run_api,
+    run_in_process,
+    run_subprocess,
+)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
-from fuzz_platform import ALLOWED, HypothesisChooser, base_documents, command_for, mutated_file, run_api, \
-    run_in_process, run_subprocess
 
 N_CLI = int(os.environ.get("VIBMODEL_FUZZ_EXAMPLES", "3000"))
 BASES = base_documents()

@@ -13,9 +13,9 @@ import math
 import mpmath as mp
 import numpy as np
 import pytest
+from reference import frame_fe as fe
 
 import vibmodel
-from reference import frame_fe as fe
 from vibmodel import config
 from vibmodel.cli import main
 from vibmodel.errors import InputError
@@ -174,10 +174,10 @@ def test_chain_moved_1e7_m_matches_high_precision_reference():
     for j in ch["joints"]:
         j["at"] = (np.array(j["at"]) + shift).tolist()
     # the reference chain starts exactly where the moved one does, minus the shift
-    for b, bm in zip(local["bars"], ch["bars"]):
+    for b, bm in zip(local["bars"], ch["bars"], strict=True):
         b["from"] = (np.array(bm["from"]) - shift).tolist()
         b["to"] = (np.array(bm["to"]) - shift).tolist()
-    for j, jm in zip(local["joints"], ch["joints"]):
+    for j, jm in zip(local["joints"], ch["joints"], strict=True):
         j["at"] = (np.array(jm["at"]) - shift).tolist()
     K = _mp_transport_stiffness(fe.chain_stiffness(local, doc["materials"]), shift)
     K = K + sum(fe.chain_stiffness(c, doc["materials"]) for c in doc["chains"][1:])

@@ -14,10 +14,11 @@ import scipy.integrate as si
 
 from vibmodel import paper_platform
 from vibmodel.errors import InputError
-from vibmodel.loads import InputLoad, Loads, Sinusoid, paper_case, paper_loads
+from vibmodel.system import InputLoad, Loads, Sinusoid
+from vibmodel.presets.paper import paper_case, paper_loads
 from vibmodel.mechanics.platform import Platform
 from vibmodel.analysis.response import closed_form, modal_system, phi1, phi2, simulate
-from vibmodel.statespace import statespace
+from vibmodel.system import statespace
 
 
 def rel_err(a, b):
@@ -261,9 +262,28 @@ def test_paper_loads_eq29():
     assert np.allclose(u[1], 2 * (1 + np.sin(w * t)))
     assert np.allclose(u[2], 3 * (1 + 2 * np.sin(w * t)))
     # the wrench at O of the paper's eq. 27 for case 1 (l = 0.2)
-    from vibmodel.statespace import input_matrix
+    from vibmodel.system import input_matrix
     Bw, names, _ = input_matrix(None, list(paper_case(1).loads.point_loads))
     F1, F2, F3 = 1.0, 2.0, 3.0
     l = 0.2
     assert np.allclose(Bw @ [F1, F2, F3], [F1, F2, F3, -F3 * l * np.sqrt(3) / 4, F3 * l / 4, -F2 * l / 4])
     assert paper_case(7).l == 0.5 and paper_case(7).d == (0.03, 0.01, 0.02)
+
+
+def test_million_point_response_bounded_memory_and_exact():
+    """1e6 points of load case 4: traced peak ≤ 150 MB, the temporaries O(chunk) beside the result."""
+    import tracemalloc
+    pc = paper_case(4)
+    model = pc.platform().model()
+    ms = modal_system(model, pc.loads.system_inputs(), ("displacement",), None)
+    t = np.linspace(0.0, 1.0, 1_000_001)
+    tracemalloc.start()
+    try:
+        r = closed_form(model, pc.loads, t, modal=ms)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak <= 150e6
+    assert peak - r.outputs.nbytes <= 16e6          # temporaries do not grow with len(t)
+    sub = slice(0, None, 1000)                      # the grid's every 1000th point: 0, 1 ms, ..., 1 s
+    assert rel_err(r.outputs[:, sub], ivp_truth(model, pc.loads, t[sub], ("displacement",))) < 1e-8

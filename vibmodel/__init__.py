@@ -7,7 +7,11 @@ Stable public API::
     modes = model.modes()                                 # Modes: eigenpulsations, shapes, blocks
     result = model.static([FX, FY, FZ, MX, MY, MZ])       # statics, chain wrenches, joint motions
     sys = vibmodel.statespace(model, inputs="wrench")     # control.StateSpace with named signals
+    r = vibmodel.closed_form(model, vibmodel.paper_loads(4), t)   # exact response on the times t (s)
 """
+from .analysis.montecarlo import monte_carlo
+from .analysis.response import closed_form
+from .analysis.sweep import sweep
 from .config import dumps, load, loads, save
 from .errors import InputError, LockedError, MechanismError, VibmodelError
 from .mechanics.bars import Bar, Material, Section
@@ -16,24 +20,12 @@ from .mechanics.chains import Chain
 from .mechanics.joints import Joint
 from .mechanics.platform import Model, Platform
 from .presets.hexapod import hexapod_platform
-from .presets.paper import paper_platform
-
-# Bound eagerly: importing the submodule ``vibmodel.statespace`` would otherwise shadow the function
-# (statespace.py imports python-control only when a system is built).
-from .statespace import PointLoad, PointOutput, statespace  # noqa: E402
-
-_LAZY = {"sweep": "analysis.sweep", "monte_carlo": "analysis.montecarlo"}
-
-
-def __getattr__(name):
-    if name in _LAZY:
-        import importlib
-        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
-    raise AttributeError(f"module 'vibmodel' has no attribute {name!r}")
+from .presets.paper import paper_loads, paper_platform
+from .system import Loads, PointLoad, PointOutput, statespace
 
 __all__ = [
-    "load", "loads", "dumps", "save", "paper_platform", "hexapod_platform", "statespace", "PointLoad",
-    "PointOutput", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
-    "InputError", "MechanismError", "LockedError", "VibmodelError",
+    "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "closed_form", "hexapod_platform", "statespace", "PointLoad",
+    "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
+    "InputError", "MechanismError", "LockedError", "VibmodelError", "sweep", "monte_carlo",
 ]
 __version__ = "0.1.0"

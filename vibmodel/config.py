@@ -5,14 +5,16 @@ file (``chains[1].bars[0].section.circle: must be > 0, got -0.01``).
 """
 from __future__ import annotations
 
+import json
 import math
 import os
 import stat
+from collections.abc import Iterable, Sequence
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import rtoml
-import json
 
 from .errors import QUOTE_LIMIT, InputError, quote
 from .io import atomic_write_text
@@ -39,7 +41,7 @@ _AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cyli
 
 
 # -- small validators ---------------------------------------------------------------------------
-def _require(d: dict, key: str, path: str):
+def _require(d: Any, key: str, path: str) -> Any:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     if key not in d:
@@ -47,14 +49,14 @@ def _require(d: dict, key: str, path: str):
     return d[key]
 
 
-def _no_unknown(d: dict, allowed, path: str) -> None:
+def _no_unknown(d: dict, allowed: Iterable[str], path: str) -> None:
     for k in d:
         if k not in allowed:
             where = _key_path(path, k)
             raise InputError(where, f"unknown field; expected one of {sorted(allowed)}")
 
 
-def _number(v, path: str, positive: bool = False, nonneg: bool = False) -> float:
+def _number(v: Any, path: str, positive: bool = False, nonneg: bool = False) -> float:
     if isinstance(v, bool) or not isinstance(v, (int, float)):
         raise InputError(path, f"must be a number, got {quote(v)}")
     x = float(v)
@@ -67,23 +69,25 @@ def _number(v, path: str, positive: bool = False, nonneg: bool = False) -> float
     return x
 
 
-def _vector(v, path: str, nonzero: bool = False) -> tuple:
+def _vector(v: Any, path: str, nonzero: bool = False) -> tuple[float, ...]:
     if not isinstance(v, (list, tuple)) or len(v) != 3:
         raise InputError(path, f"must be a list of 3 numbers, got {quote(v)}")
-    if all(type(x) is float or type(x) is int for x in v):      # fast path: plain finite numbers
-        out = (float(v[0]), float(v[1]), float(v[2]))
-        if not all(map(math.isfinite, out)):
+    a, b, c = v
+    ta, tb, tc = type(a), type(b), type(c)
+    if (ta is float or ta is int) and (tb is float or tb is int) and (tc is float or tc is int):   # fast path
+        out: tuple[float, ...] = (float(a), float(b), float(c))
+        if not (math.isfinite(out[0]) and math.isfinite(out[1]) and math.isfinite(out[2])):
             out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))  # raises, naming the item
     else:
         out = tuple(_number(x, f"{path}[{i}]") for i, x in enumerate(v))
     if nonzero and not (DIRECTION_MIN <= math.hypot(*out) <= DIRECTION_MAX):
         # only the direction counts; squares of the components must stay normal doubles
-        raise InputError(path, f"must be a non-zero direction of length {DIRECTION_MIN:g} … {DIRECTION_MAX:g}, "
+        raise InputError(path, f"must be a non-zero vector (a direction of length {DIRECTION_MIN:g} … {DIRECTION_MAX:g}), "
                                f"got {quote(list(v))}")
     return out
 
 
-def _string(v, path: str) -> str:
+def _string(v: Any, path: str) -> str:
     if not isinstance(v, str) or not v.strip():
         raise InputError(path, f"must be a non-empty string, got {quote(v)}")
     if len(v) > MAX_NAME_CHARS:
@@ -98,7 +102,7 @@ def _key_path(path: str, key: object) -> str:
     return f"{path}.{k}" if path else k
 
 
-def _list(v, path: str, limit: int, what: str) -> list:
+def _list(v: Any, path: str, limit: int, what: str) -> list:
     if not isinstance(v, list):
         raise InputError(path, f"must be a list, got {quote(v)}")
     if len(v) > limit:
@@ -107,7 +111,7 @@ def _list(v, path: str, limit: int, what: str) -> list:
 
 
 # -- sections, materials, body ------------------------------------------------------------------
-def _section(d, path: str, bar_axis) -> Section:
+def _section(d: Any, path: str, bar_axis: Sequence[float]) -> Section:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table such as {{ circle = 0.01 }}, got {quote(d)}")
     y = None
@@ -126,7 +130,7 @@ def _section(d, path: str, bar_axis) -> Section:
         raise InputError(path, f"section size overflows, got {quote(d)}") from None
 
 
-def _section_of_kind(d: dict, kind: str, path: str, y) -> Section:
+def _section_of_kind(d: dict, kind: str, path: str, y: tuple[float, ...] | None) -> Section:
     if kind == "circle":
         _no_unknown(d, {"circle", "y"}, path)
         return Section.circle(_number(d["circle"], f"{path}.circle", positive=True))
@@ -153,7 +157,7 @@ def _section_of_kind(d: dict, kind: str, path: str, y) -> Section:
     return Section(vals["A"], vals["Ix"], vals["Iy"], vals["Iz"], y=y)
 
 
-def _materials(d, path: str) -> dict:
+def _materials(d: Any, path: str) -> dict:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table of named materials, got {quote(d)}")
     if len(d) > MAX_MATERIALS:
@@ -182,7 +186,7 @@ def _materials(d, path: str) -> dict:
     return out
 
 
-def _body(d, path: str = "body") -> Body:
+def _body(d: Any, path: str = "body") -> Body:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"mass", "inertia", "centre"}, path)
@@ -191,33 +195,38 @@ def _body(d, path: str = "body") -> Body:
         raise InputError(f"{path}.mass", f"must be within {MASS_RANGE[0]:g} … {MASS_RANGE[1]:g} kg, got {m!r}")
     J = _require(d, "inertia", path)
     if isinstance(J, list) and len(J) == 3 and all(isinstance(r, list) for r in J):
-        Jm = np.array([[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
-                       for i, r in enumerate(J)])
-        if not np.allclose(Jm, Jm.T, rtol=1e-12, atol=1e-15 * np.max(np.abs(Jm))):
+        Jm = [[_number(x, f"{path}.inertia[{i}][{j}]") for j, x in enumerate(_vector(r, f"{path}.inertia[{i}]"))]
+              for i, r in enumerate(J)]
+        atol = 1e-15 * max(abs(x) for row in Jm for x in row)
+        if any(abs(Jm[i][j] - Jm[j][i]) > atol + 1e-12 * abs(Jm[j][i]) for i in range(3) for j in range(3)):
             raise InputError(f"{path}.inertia", f"must be symmetric, got {quote(J)}")
+        Jm = [[0.5 * (Jm[i][j] + Jm[j][i]) for j in range(3)] for i in range(3)]
     else:
-        Jm = np.diag(_vector(J, f"{path}.inertia"))
-    big = float(np.max(np.abs(Jm)))
+        diag = _vector(J, f"{path}.inertia")
+        Jm = [[diag[i] if i == j else 0.0 for j in range(3)] for i in range(3)]
+    big = max(abs(x) for row in Jm for x in row)
     if big > MASS_RANGE[1]:
         raise InputError(f"{path}.inertia", f"entries must be at most {MASS_RANGE[1]:g} kg·m², got {quote(J)}")
-    # eigenvalues of J / max|J| (LAPACK's eigensolver fails to converge on entries near 1e308)
-    Jn = Jm / big if big > 0 else Jm
-    ev = np.linalg.eigvalsh(0.5 * (Jn + Jn.T)) * big
+    if Jm[0][1] == Jm[0][2] == Jm[1][2] == 0.0:        # principal axes given: the moments themselves
+        ev = sorted((Jm[0][0], Jm[1][1], Jm[2][2]))
+    else:   # of J / max|J|: LAPACK's eigensolver fails to converge on entries near 1e308
+        ev = [float(v) * big for v in np.linalg.eigvalsh(np.array(Jm) / big)]
     if ev[0] <= 0:
         raise InputError(f"{path}.inertia", f"must be positive definite, got {quote(J)}")
     if ev[2] > ev[0] + ev[1] + 1e-12 * ev[2]:
         raise InputError(f"{path}.inertia", f"violates the triangle inequality of principal moments, got {quote(J)}")
     c = _vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
-    body = Body(m, tuple(map(tuple, Jm / 2 + Jm.T / 2)), c)
-    with np.errstate(all="ignore"):
-        ok = np.all(np.isfinite(body.mass_matrix()))
-    if not ok:
-        raise InputError(f"{path}.centre", f"gives a non-finite mass matrix, got {quote(list(d.get('centre')))}")
+    body = Body(m, tuple(map(tuple, Jm)), c)
+    # the entries of ηM = [[J + m(|c|² I − c cᵀ), m S], [−m S, m I]], checked without building it
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    entries = [Jm[i][j] + m * ((cc if i == j else 0.0) - c[i] * c[j]) for i in range(3) for j in range(3)]
+    if not all(map(math.isfinite, entries + [m * v for v in c])):
+        raise InputError(f"{path}.centre", f"gives a non-finite mass matrix, got {quote(d.get('centre'))}")
     return body
 
 
 # -- chains -------------------------------------------------------------------------------------
-def _joint(d, path: str) -> Joint:
+def _joint(d: Any, path: str) -> Joint:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     jt = _require(d, "type", path)
@@ -236,9 +245,10 @@ def _joint(d, path: str) -> Joint:
             if not isinstance(v, list) or len(v) != n:
                 raise InputError(f"{path}.axes", f"must be a list of {n} axes, got {quote(v)}")
             axes = tuple(_vector(a, f"{path}.axes[{i}]", nonzero=True) for i, a in enumerate(v))
-            A = np.array([np.asarray(a) / math.sqrt(np.dot(a, a)) for a in axes])
-            # volume (3 axes) or area (2 axes) spanned by the unit axes: zero when dependent
-            size = abs(np.linalg.det(A)) if n == 3 else math.sqrt(float(np.sum(np.cross(A[0], A[1]) ** 2)))
+            a, b, *rest = [tuple(x / math.hypot(*ax) for x in ax) for ax in axes]
+            ab = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+            # volume (3 axes: triple product) or area (2 axes) spanned by the unit axes: zero when dependent
+            size = abs(sum(x * y for x, y in zip(ab, rest[0], strict=True))) if n == 3 else math.hypot(*ab)
             if size < 1e-9:
                 raise InputError(f"{path}.axes", f"must be linearly independent, got {quote(v)}")
     elif key is not None:
@@ -247,11 +257,11 @@ def _joint(d, path: str) -> Joint:
     return Joint(jt, at, axes, name)
 
 
-def _points_match(a, b, scale: float) -> bool:
+def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
 
-def _chain(d, path: str, materials: dict, index: int) -> Chain:
+def _chain(d: Any, path: str, materials: dict, index: int) -> Chain:
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
@@ -264,7 +274,7 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
         raise InputError(f"{path}.bars", "must list at least one bar (a chain must reach the base)")
     _list(bars_d, f"{path}.bars", MAX_BARS_PER_CHAIN, "bars")
     joints_d = _list(d.get("joints", []), f"{path}.joints", MAX_JOINTS_PER_CHAIN, "joints")
-    bars = []
+    bars: list[Bar] = []
     for i, b in enumerate(bars_d):
         p = f"{path}.bars[{i}]"
         if not isinstance(b, dict):
@@ -272,7 +282,8 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
         _no_unknown(b, {"from", "to", "material", "section", "stiffness_length"}, p)
         start = _vector(_require(b, "from", p), f"{p}.from")
         end = _vector(_require(b, "to", p), f"{p}.to")
-        L = math.dist(end, start)
+        axis = (end[0] - start[0], end[1] - start[1], end[2] - start[2])
+        L = math.hypot(*axis)
         scale = max(math.hypot(*start), math.hypot(*end), L)
         if L <= 1e-12 * max(scale, 1e-300):
             raise InputError(f"{p}.to", f"coincides with 'from' (zero-length bar), got {quote(list(end))}")
@@ -285,13 +296,13 @@ def _chain(d, path: str, materials: dict, index: int) -> Chain:
             if mname is not None and (not isinstance(mname, str) or mname not in materials):
                 raise InputError(f"{p}.material", f"unknown material {quote(mname)}; defined: {quote(sorted(materials))}")
             mat = None if mname is None else materials[mname]
-            sec = _section(b["section"], f"{p}.section", np.subtract(end, start)) if "section" in b else None
+            sec = _section(b["section"], f"{p}.section", axis) if "section" in b else None
         else:
             mname = _require(b, "material", p)
             if not isinstance(mname, str) or mname not in materials:
                 raise InputError(f"{p}.material", f"unknown material {quote(mname)}; defined: {quote(sorted(materials))}")
             mat = materials[mname]
-            sec = _section(_require(b, "section", p), f"{p}.section", np.subtract(end, start))
+            sec = _section(_require(b, "section", p), f"{p}.section", axis)
         bar = Bar(start, end, mat, sec, stiffness_length=Ls)
         if not rigid:
             check_bar_numbers(bar, p)
@@ -340,6 +351,20 @@ def loads(text: str) -> Platform:
 
     Parsing uses ``rtoml`` (a TOML 1.0 parser in Rust, ~8× faster than the standard library's
     ``tomllib`` on a platform file, which dominates the load time).
+
+    Examples
+    --------
+    >>> import vibmodel
+    >>> text = vibmodel.dumps(vibmodel.paper_platform(0.2))
+    >>> text.splitlines()[0]
+    'schema = "vibmodel/1"'
+    >>> platform = vibmodel.loads(text)
+    >>> [c.name for c in platform.chains]
+    ['A1B1C1', 'A2B2C2', 'A3B3C3']
+    >>> vibmodel.loads("name = 3")
+    Traceback (most recent call last):
+    ...
+    vibmodel.errors.InputError: schema: ...
     """
     try:
         doc = rtoml.loads(text)
@@ -349,7 +374,7 @@ def loads(text: str) -> Platform:
     return from_dict(doc)
 
 
-def read_input_file(path, limit: int = MAX_FILE_BYTES, what: str = "platform file") -> bytes:
+def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, what: str = "platform file") -> bytes:
     """The bytes of a *regular* file of at most ``limit`` bytes.
 
     Devices, FIFOs and sockets are refused before a single byte is read (``/dev/zero`` would never
@@ -390,8 +415,17 @@ def read_input_file(path, limit: int = MAX_FILE_BYTES, what: str = "platform fil
     return data
 
 
-def load(path) -> Platform:
-    """Load and validate a platform file (``vibmodel.load``); see :func:`read_input_file` for the limits."""
+def load(path: str | os.PathLike[str]) -> Platform:
+    """Load and validate a platform file (``vibmodel.load``); see :func:`read_input_file` for the limits.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib, vibmodel
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "paper.toml"
+    >>> _ = vibmodel.save(vibmodel.paper_platform(0.2), path)
+    >>> vibmodel.load(path).model().dof
+    6
+    """
     data = read_input_file(path)
     try:
         text = data.decode("utf-8-sig")      # a UTF-8 byte-order mark is tolerated
@@ -450,7 +484,7 @@ def to_dict(platform: Platform) -> dict:
     for c in platform.chains:
         bars = []
         for b in c.bars:
-            bd = {"from": list(map(float, b.start)), "to": list(map(float, b.end))}
+            bd: dict[str, Any] = {"from": list(map(float, b.start)), "to": list(map(float, b.end))}
             if b.material is not None:
                 bd["material"] = mat_name(b.material)
             if b.section is not None:
@@ -473,7 +507,7 @@ def to_dict(platform: Platform) -> dict:
     }
 
 
-def _toml_value(v) -> str:
+def _toml_value(v: Any) -> str:
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (int, float, np.floating, np.integer)):
@@ -511,6 +545,6 @@ def dumps(platform: Platform) -> str:
     return "\n".join(out) + "\n"
 
 
-def save(platform: Platform, path) -> Path:
+def save(platform: Platform, path: str | os.PathLike[str]) -> Path:
     """Write the platform file atomically; returns the path."""
     return atomic_write_text(path, dumps(platform))

@@ -6,7 +6,10 @@ so that the CLI can print one line and exit with status 2.
 """
 from __future__ import annotations
 
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    import numpy as np
 
 #: at most this many characters of a value are quoted in an error message
 QUOTE_LIMIT = 80
@@ -57,7 +60,7 @@ class InputError(VibmodelError, ValueError):
 class MechanismError(VibmodelError):
     """A static problem has zero-stiffness (free) motions, so it has no unique solution."""
 
-    def __init__(self, message: str, free_motions=None):
+    def __init__(self, message: str, free_motions: np.ndarray | None = None):
         self.free_motions = free_motions
         super().__init__(message)
 

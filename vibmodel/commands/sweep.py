@@ -1,4 +1,4 @@
-"""``vibmodel sweep``: parameter studies (method.md §10) and the paper's Figures 7–10.
+"""``vibmodel sweep``: parameter studies (docs/sweeps.md) and the paper's Figures 7–10.
 
 * ``vibmodel sweep FILE --param PATH --values START:STOP:N [--log] -o DIR`` — one sweep of a platform
   file (or ``paper:<case>[:<reading>][:rigid<k>]``); writes ``sweep.csv``, ``sweep.json``, ``sweep.png``.
@@ -6,46 +6,44 @@
   situations (a) and (b), both readings unless one is chosen; writes ``figure<N>_<reading>.{csv,json,png}``.
 
 ``--workers N`` runs the chunks on N local processes; ``--scheduler ADDRESS`` on a Dask cluster
-(``distributed.Client(ADDRESS).get_executor()``). A progress bar is drawn on stderr when it is a
-terminal. Every file is written atomically.
+(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr. Every file is written atomically.
 """
 from __future__ import annotations
 
+import argparse
 import io
 import json
 import sys
 import time
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
 from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 
 
 class ProgressBar:
-    """A one-line progress bar on ``stream`` (drawn only if it is a terminal)."""
+    """A tqdm progress bar on ``stream`` (stderr), driven as ``bar(done, total)`` by the sweep's chunks."""
 
-    def __init__(self, label: str, stream=None):
+    def __init__(self, label: str, stream: Any = None):
         self.stream = stream or sys.stderr
         self.label = label
-        self.enabled = hasattr(self.stream, "isatty") and self.stream.isatty()
-        self.t0 = time.perf_counter()
+        self.bar: Any = None
 
     def __call__(self, done: int, total: int) -> None:
-        if not self.enabled:
-            return
-        frac = done / max(total, 1)
-        bar = "#" * int(30 * frac)
-        el = time.perf_counter() - self.t0
-        eta = el / frac - el if frac > 0 else 0.0
-        self.stream.write(f"\r{self.label} [{bar:<30}] {done}/{total} chunks, {el:.1f} s, eta {eta:.1f} s")
+        from tqdm import tqdm
+        if self.bar is None:
+            self.bar = tqdm(total=total, desc=self.label, unit="chunk", file=self.stream, mininterval=0.2)
+        self.bar.n = done
+        self.bar.refresh()
         if done >= total:
-            self.stream.write("\n")
-        self.stream.flush()
+            self.bar.close()
 
 
 @contextmanager
-def executor_from_args(args):
+def executor_from_args(args: argparse.Namespace) -> Iterator[Any]:
     """A ``concurrent.futures.Executor`` from ``--workers`` / ``--scheduler`` (or ``None``)."""
     if getattr(args, "scheduler", None):
         try:
@@ -65,13 +63,13 @@ def executor_from_args(args):
         yield None
 
 
-def _png(fig) -> bytes:
+def _png(fig: Any) -> bytes:
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90)
     return buf.getvalue()
 
 
-def write_figure(study, out: Path, stem: str) -> dict:
+def write_figure(study: Any, out: Path, stem: str) -> dict:
     """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`FigureStudy` (atomically)."""
     out = Path(out)
     atomic_write_text(out / f"{stem}.csv", study.to_csv())
@@ -80,7 +78,7 @@ def write_figure(study, out: Path, stem: str) -> dict:
     return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
 
 
-def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
+def write_sweep(sw: Any, out: Path, stem: str = "sweep") -> dict:
     """Write ``<stem>.csv``, ``<stem>.json``, ``<stem>.png`` of a :class:`Sweep` (atomically)."""
     from matplotlib.figure import Figure
     out = Path(out)
@@ -94,7 +92,7 @@ def write_sweep(sw, out: Path, stem: str = "sweep") -> dict:
     return {"csv": f"{stem}.csv", "json": f"{stem}.json", "png": f"{stem}.png"}
 
 
-def _param_spec(items):
+def _param_spec(items: list[str]) -> dict[str, float]:
     """``--param PATH`` (repeatable; ``PATH=FACTOR`` links a path to the swept value times FACTOR)."""
     spec = {}
     for it in items:
@@ -106,8 +104,9 @@ def _param_spec(items):
     return spec
 
 
-def _cmd_sweep(args) -> int:
-    from ..analysis.sweep import FIGURES, paper_figure, parse_range, sweep
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from ..analysis.sweep import parse_range, sweep
+    from ..presets.paper import FIGURES, paper_figure
     out = Path(args.output)
     if args.figure is not None:
         if args.file or args.param or args.values:
@@ -143,39 +142,44 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
-def _report(args, summary: dict) -> None:
+def _report(args: argparse.Namespace, summary: dict) -> None:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print(f"wrote {summary['output']}")
 
 
-def register(sub) -> None:
-    p = sub.add_parser("sweep", help="eigenpulsations against a parameter; the paper's Figures 7-10")
-    p.add_argument("file", nargs="?", help="platform file (or paper:<case>[:<reading>][:rigid<k>])")
+def register(sub: Any) -> None:
+    """Register ``sweep``."""
+    from .common import PLATFORM_HELP, add_command
+    p = add_command(sub, "sweep", "eigenpulsations against a parameter; regenerate the paper's Figures 7-10",
+                    "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
+                    "--log -o sweep_out\nvibmodel sweep --figure 7 --reading published -o figures", _cmd_sweep)
+    p.add_argument("file", nargs="?", help=PLATFORM_HELP)
     p.add_argument("--param", action="append", default=[], metavar="PATH[=FACTOR]",
                    help="parameter path, e.g. chains[0].bars[*].section.circle, body.mass, materials.steel.E; "
-                        "repeat with PATH=FACTOR to link paths")
-    p.add_argument("--values", metavar="START:STOP:N", help="the swept values")
+                        "repeat with PATH=FACTOR to link paths (default: none; required with FILE)")
+    p.add_argument("--values", metavar="START:STOP:N",
+                   help="the swept values, in the parameter's SI unit (m, kg, Pa, …), N points")
     p.add_argument("--log", action="store_true", help="geometric spacing of --values")
-    p.add_argument("--figure", type=int, help="regenerate the paper's Figure 7, 8, 9 or 10")
+    p.add_argument("--figure", type=int, choices=(7, 8, 9, 10),
+                   help="regenerate the paper's Figure 7 (d), 8 (l), 9 (m) or 10 (E), number (default: none)")
     p.add_argument("--reading", choices=("published", "consistent"), help="with --figure (default: both)")
-    p.add_argument("--points", type=int, default=200, help="values per curve with --figure (default 200)")
+    p.add_argument("--points", type=int, default=200, help="values per curve with --figure, count")
     p.add_argument("--tracking", choices=("sorted", "mac"), default="sorted",
                    help="sorted by value (the paper) or tracked by mode-shape continuity (MAC)")
     p.add_argument("--keep-poisson", action="store_true", help="scale G with E (and E with G)")
     p.add_argument("--scale-inertia", action="store_true", help="scale the inertia with body.mass")
-    p.add_argument("--chunk-size", type=int, default=16384, help="configurations per chunk")
-    p.add_argument("--workers", type=int, default=0, help="local worker processes")
-    p.add_argument("--scheduler", help="Dask scheduler address (tcp://host:8786)")
+    p.add_argument("--chunk-size", type=int, default=4096, help="configurations per chunk, count")
+    p.add_argument("--workers", type=int, default=0, help="local worker processes, count (0: in this process)")
+    p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: none)")
     p.add_argument("-o", "--output", default="sweep_out", help="output folder")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
-    p.set_defaults(func=_cmd_sweep)
 
 
-def step_sweeps(out: Path, log) -> dict:
+def step_sweeps(out: Path, log: Callable[[str], None]) -> dict:
     """Demo stage: the paper's Figure 7 (diameter sweep), consistent reading, into ``out/sweeps``."""
-    from ..analysis.sweep import paper_figure
+    from ..presets.paper import paper_figure
     t0 = time.perf_counter()
     study = paper_figure(7, "consistent", points=120)
     files = write_figure(study, Path(out) / "sweeps", "figure7_consistent")

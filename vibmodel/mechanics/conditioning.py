@@ -29,13 +29,18 @@ compliance is never formed with huge lever arms.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InputError
 from .chains import Chain
 from .screws import screw_transform_inverse
+
+if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
+    from .platform import Platform
 
 GEOMETRY_SCALE_LIMIT = 1e8
 GYRATION_LIMIT = 1e6
@@ -83,7 +88,7 @@ class Condition:
                 "compliance_ratios": [None if r is None else float(r) for r in self.compliance_ratios]}
 
 
-def _points(platform) -> list:
+def _points(platform: Platform) -> list:
     """``(path, point)`` for every point of the platform."""
     out = [("body.centre", platform.body.centre)]
     for i, ch in enumerate(platform.chains):
@@ -95,7 +100,7 @@ def _points(platform) -> list:
     return out
 
 
-def check_coordinates(platform) -> None:
+def check_coordinates(platform: Platform) -> None:
     """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m."""
     for path, p in _points(platform):
         for k, v in enumerate(p):
@@ -103,7 +108,7 @@ def check_coordinates(platform) -> None:
                 raise NumericalRangeError(f"{path}[{k}]", f"must be finite and within ±{COORDINATE_LIMIT:g} m, got {v!r}")
 
 
-def geometry_scale(platform) -> tuple[float, str, str]:
+def geometry_scale(platform: Platform) -> tuple[float, str, str]:
     """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition`."""
     c = platform.body.centre
     far, far_path = 0.0, "body.centre"
@@ -124,7 +129,7 @@ def geometry_scale(platform) -> tuple[float, str, str]:
     return far / short if far > 0 else 1.0, far_path, short_path
 
 
-def _geometry_culprit(platform, scale: float, far_path: str, short_path: str) -> tuple[str, str]:
+def _geometry_culprit(platform: Platform, scale: float, far_path: str, short_path: str) -> tuple[str, str]:
     """Blame the shortest bar when it is the odd one out (much shorter than the typical bar), else the
     farthest point."""
     lengths = sorted(b.length for ch in platform.chains if not ch.rigid for b in ch.bars)
@@ -138,14 +143,14 @@ def _geometry_culprit(platform, scale: float, far_path: str, short_path: str) ->
     return far_path, f"lies {scale:.3g} times the shortest bar ({short_path or 'none'}) from the centre of mass; {limit}"
 
 
-def _attach_distances(platform) -> tuple[float, float]:
+def _attach_distances(platform: Platform) -> tuple[float, float]:
     c = platform.body.centre
     d = [math.dist(ch.bars[0].start, c) for ch in platform.chains]
     positive = [v for v in d if v > 0]
     return (min(positive), max(positive)) if positive else (0.0, 0.0)
 
 
-def _mass_figures(platform) -> tuple[tuple, float, float]:
+def _mass_figures(platform: Platform) -> tuple[tuple, float, float]:
     body = platform.body
     Jm = np.asarray(body.inertia, dtype=float)
     big = float(np.max(np.abs(Jm))) or 1.0
@@ -182,7 +187,7 @@ def compliance_ratio(chain: Chain) -> float | None:
     return _ratio(_reduced_compliance(chain)[1])
 
 
-def _local(chain: Chain, origin) -> Chain:
+def _local(chain: Chain, origin: Sequence[float]) -> Chain:
     """The chain with ``origin`` moved to (0, 0, 0)."""
     o = tuple(float(v) for v in origin)
     mv = lambda p: (p[0] - o[0], p[1] - o[1], p[2] - o[2])  # noqa: E731
@@ -218,9 +223,9 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     return G, ratio
 
 
-def check_compliance(platform, ratios) -> None:
+def check_compliance(platform: Platform, ratios: Sequence[float | None]) -> None:
     """Raise :class:`NumericalRangeError` naming the first chain whose compliance ratio is too large."""
-    for i, (ch, r) in enumerate(zip(platform.chains, ratios)):
+    for i, (ch, r) in enumerate(zip(platform.chains, ratios, strict=True)):
         if r is not None and not (r <= COMPLIANCE_RATIO_LIMIT):
             raise NumericalRangeError(
                 f"chains[{i}].bars", f"the compliances of chain {ch.name[:80]!r} differ by {r:.3g} between the "
@@ -228,7 +233,7 @@ def check_compliance(platform, ratios) -> None:
                 "stiffness; check its sections, materials and lengths")
 
 
-def check_platform(platform) -> tuple[float, tuple, float, float]:
+def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
     """Checks that need no factorisation; returns ``(geometry_scale, gyration, inertia_ratio, mass_cond)``.
 
     Raises
