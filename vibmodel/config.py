@@ -26,7 +26,7 @@ from .mechanics.platform import Platform
 
 SCHEMA = "vibmodel/1"
 CONNECT_RTOL = 1e-9
-#: input limits (documented in docs/config.md): they keep memory and time linear and small
+#: input limits (documented in docs/robustness.md): they keep memory and time linear and small
 MAX_FILE_BYTES = 8 * 2**20        # a 6-chain platform file is ~5 KB
 MAX_CHAINS = 10_000
 MAX_BARS_PER_CHAIN = 100
