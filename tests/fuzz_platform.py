@@ -7,7 +7,8 @@ The contract checked (issue 13): every run ends in one of the *allowed* classes
 
 * ``ok``            exit 0, stdout is JSON with only finite numbers, and consistent: ``dof``
   eigenpulsations, descending, ≥ 0, exactly ``mechanism_dof`` of them zero (modes), a 6-vector
-  displacement (static); stderr empty or the one mechanism warning line;
+  displacement (static), one value per time point for every output (response); stderr empty or
+  the one mechanism warning line;
 * ``error-field``   exit 2, empty stdout, one stderr line ``vibmodel <cmd>: error: <field>: <what>``;
 * ``error-physics`` exit 2, one line reporting a mechanism (statics) or locked rigid chains;
 
@@ -186,9 +187,13 @@ WRENCHES = ("1,2,3,4,5,6", "0,0,-98.1,0,0,0", "1e308,0,0,0,0,0", ",".join(["1e30
 
 
 def command_for(ch: Chooser, path: str) -> list[str]:
-    """CLI arguments: mostly ``modes FILE --json``, sometimes ``static`` with a hostile wrench."""
-    if ch.integer(0, 3) == 0:
+    """CLI arguments: mostly ``modes FILE --json``, sometimes ``static`` with a hostile wrench or the
+    closed-form ``response`` (11 time points)."""
+    k = ch.integer(0, 7)
+    if k <= 1:
         return ["static", path, "--wrench", ch.choice(WRENCHES), "--json"]
+    if k == 2:
+        return ["response", path, "--json", "--points", "11"]
     return ["modes", path, "--json"]
 
 
@@ -214,7 +219,9 @@ def _consistent(argv: Sequence[str], d: dict) -> bool:
         zeros = sum(1 for v in p if v == 0.0)
         return (len(p) == d["dof"] and all(a >= b for a, b in zip(p, p[1:], strict=False)) and min(p) >= 0
                 and zeros == d["mechanism_dof"] and len(d["shapes"]) == d["dof"])
-    return len(d["delta"]) == 6
+    if argv[0] == "static":
+        return len(d["delta"]) == 6
+    return bool(d["outputs"]) and all(len(v) == len(d["t"]) for v in d["outputs"].values())
 
 
 def classify(argv: Sequence[str], status: int, out: str, err: str) -> str:
