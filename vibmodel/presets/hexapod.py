@@ -92,6 +92,9 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
                     ("strut_diameter", strut_diameter), ("mass", mass), ("E", E), ("G", G)):
         if not np.isfinite(v) or v <= 0:
             raise InputError(name, f"must be > 0, got {v}")
+        hi = 1e50 if name == "strut_diameter" else 1e100   # squares (and a section's d⁴) stay finite
+        if not 1e-100 <= v <= hi:
+            raise InputError(name, f"must be within 1e-100 … {hi:g} (SI), got {v}")
     d = strut_diameter
     do, di = cylinder_diameters if cylinder_diameters is not None else (2 * d, 1.5 * d)
     steel = Material(E, G, name="steel")

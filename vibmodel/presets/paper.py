@@ -113,6 +113,8 @@ def paper_platform(l: float = 0.2, d: float | Sequence[float] = (0.01, 0.01, 0.0
     for label, v in (("l", l), ("m", m)):
         if not np.isfinite(v) or v <= 0:
             raise InputError(label, f"must be > 0, got {v}")
+        if not 1e-100 <= v <= 1e100:      # squares of lengths and products with the mass stay finite
+            raise InputError(label, f"must be within 1e-100 … 1e100 (SI), got {v}")
     ds, Es, Gs = _per_chain(d, "d"), _per_chain(E, "E"), _per_chain(G, "G")
     for label, vals in (("d", ds), ("E", Es), ("G", Gs)):
         for i, v in enumerate(vals):
