@@ -330,3 +330,35 @@ def test_huge_value_quoted_at_most_80_characters(tmp_path, capfd):
     rc, out, err = run_cli(tmp_path, doc, "modes", "FILE", capfd=capfd)
     assert_refused(rc, out, err, "chains[0].name")
     assert len(err) < 300
+
+
+def test_response_huge_t_end_refused_not_nan(capfd):
+    """`response --t-end 1e308` printed NaN in its JSON (ω·t overflows). Now exit 2 naming --t-end."""
+    rc = main(["response", "paper:i", "--json", "--points", "11", "--t-end", "1e308"])
+    out, err = capfd.readouterr()
+    assert_refused(rc, out, err, "--t-end")
+
+
+def test_response_points_bounded_under_2_gib():
+    """`--points 1e8` was OOM-killed; now refused naming --points (in a subprocess under a 2 GiB limit)."""
+    import os
+    import subprocess
+    import sys
+    code = ("import resource, sys; resource.setrlimit(resource.RLIMIT_AS, (2 * 2**30, 2 * 2**30)); "
+            "from vibmodel.cli import main; sys.exit(main(['response', 'paper:i', '--json', '--points', '100000000']))")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "PYTHONPATH": os.pathsep.join(sys.path)})
+    assert_refused(proc.returncode, proc.stdout, proc.stderr, "--points")
+
+
+@pytest.mark.parametrize("argv, field", [
+    (["paper-config", "--l", "1e308"], "l"),
+    (["paper-config", "--l", "1e-300"], "l"),
+    (["hexapod-config", "--strut-diameter", "1e300"], "strut_diameter"),
+])
+def test_preset_options_out_of_range_exit_2(argv, field, capfd):
+    """Preset options beyond the double range were `internal error` (exit 1) or an unnamed
+    OverflowError; now exit 2 naming the option."""
+    rc = main(argv)
+    out, err = capfd.readouterr()
+    assert_refused(rc, out, err, field)

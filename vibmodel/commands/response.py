@@ -11,6 +11,10 @@ import numpy as np
 from ..errors import InputError
 from .common import PLATFORM_HELP, add_command, positive
 
+#: limits of the time grid (memory of the JSON output; phase resolution of sin(ω t) in double precision)
+MAX_POINTS = 1_000_000
+MAX_PHASE = 1e10
+
 
 def load_platform(spec: str, reading: str | None = None) -> Any:
     """A platform from a TOML file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
@@ -58,10 +62,18 @@ def _cmd(args: argparse.Namespace) -> int:
     from ..presets.paper import parse_loads_spec
     if args.points < 2:
         raise InputError("--points", f"must be >= 2, got {args.points}")
+    if args.points > MAX_POINTS:
+        raise InputError("--points", f"must be at most {MAX_POINTS}, got {args.points}")
     platform = load_platform(args.file, args.reading)
     case = parse_loads_spec(args.loads)
     model = platform.model()
     outs = ("coordinates",) if platform.rigid_chains() else ("displacement",)
+    # beyond ~1e10 rad, sin(ω t) keeps fewer than 6 digits in double precision: refuse, never print noise
+    omega = max([float(np.max(model.modes().eigenpulsations, initial=0.0))]
+                + [float(w) for w in np.ravel(case.loads.frequencies)])
+    if not omega * args.t_end <= MAX_PHASE:
+        raise InputError("--t-end", f"{args.t_end!r} s gives phases ω·t up to {omega * args.t_end:.3g} rad; double "
+                                    f"precision resolves sin(ω·t) only up to {MAX_PHASE:g} rad")
     t = np.linspace(0.0, args.t_end, args.points)
     r = closed_form(model, case.loads, t, outputs=outs, damping=_damping(args.damping))
     if args.output:
