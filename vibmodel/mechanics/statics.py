@@ -5,7 +5,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..errors import InputError, MechanismError
 from .screws import DELTA_LABELS, ETA, Vector
@@ -51,10 +50,17 @@ class StaticResult:
 
 
 def _solve_unit(model: Model, F: np.ndarray) -> np.ndarray:
-    """``q`` for the wrench ``F`` (``|F| ≤ 1``), solved about the centre of mass and mapped back."""
-    Q = model.ref_to_coordinates
-    Kt = model.ref_factor @ model.ref_factor.T
-    return Q @ sla.cho_solve(sla.cho_factor(Kt), Q.T @ model.generalized_load(F))
+    """``q`` for the wrench ``F`` (``|F| ≤ 1``) by modal superposition, ``q = Σ φ_j φ_jᵀ U_rᵀηF / p_j²``.
+
+    The mass-normalised shapes and eigenpulsations come from the factored Jacobi SVD (see
+    :func:`vibmodel.mechanics.modes.modes`), which keeps every ``p_j`` to high relative accuracy; a
+    Cholesky factorisation of the assembled ``K_r = G Gᵀ`` would lose the soft directions of a
+    platform whose chains differ in stiffness by more than ~1e16 (and fail outright).
+    """
+    md = model.modes()
+    p = md.eigenpulsations
+    g = md.shapes.T @ model.generalized_load(F)
+    return md.shapes @ ((g / p) / p)
 
 
 def static(model: Model, wrench: Vector) -> StaticResult:
