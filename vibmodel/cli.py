@@ -14,6 +14,8 @@ from typing import NoReturn
 
 import numpy as np
 
+from . import __version__
+from .commands.common import HelpFormatter
 from .errors import VibmodelError
 
 #: modules that register sub-commands, in help order
@@ -40,7 +42,6 @@ class _Parser(argparse.ArgumentParser):
 def _complete_help(sub: argparse._SubParsersAction) -> None:
     """Give every sub-command a description, an example and listed defaults (for modules that
     register their parser without :func:`vibmodel.commands.common.add_command`)."""
-    from .commands.common import HelpFormatter
     helps = {a.dest: a.help for a in sub._choices_actions}
     for name, p in sub.choices.items():
         if not p.description:
@@ -55,7 +56,6 @@ def _complete_help(sub: argparse._SubParsersAction) -> None:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser with every registered sub-command."""
-    from . import __version__
     parser = _Parser(prog="vibmodel", description="Small vibrations of a rigid solid hung by kinematic chains, "
                                                   "in screw coordinates: modes, statics, responses, FMUs, reports, "
                                                   "active damping.",

@@ -10,7 +10,12 @@ from typing import Any
 
 import numpy as np
 
+from .. import config
 from ..errors import InputError
+from ..io import atomic_write_text
+from ..mechanics.platform import DELTA_LABELS
+from ..presets.hexapod import hexapod_platform
+from ..presets.paper import PUBLISHED, paper_case, paper_platform
 from .common import PLATFORM_HELP, add_command, floats, positive
 
 #: the readings of the paper's example
@@ -40,12 +45,10 @@ def _paper_options(spec: str, parts: list[str]) -> tuple[str | None, int | None]
 
 def paper_geometry(case: str, spec: str) -> tuple[float, tuple[float, ...]]:
     """``(l, (d1, d2, d3))`` in m of a Section 6 case ``i``..``iv`` or a load case ``1``..``7``."""
-    from ..presets.paper import PUBLISHED
     if case in PUBLISHED:
         spec_: dict[str, Any] = PUBLISHED[case]
         return float(spec_["l"]), tuple(spec_["d"])
     if case.isdigit() and 1 <= int(case) <= 7:
-        from ..presets.paper import paper_case
         pc = paper_case(case)
         return float(pc.l), tuple(pc.d)
     if not case:
@@ -64,8 +67,6 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     not contradict a reading written in ``spec``. Examples: ``paper:iv``, ``paper:1:published:rigid``.
     A problem in a platform file is reported with the file's name in front of the field path.
     """
-    from .. import config
-    from ..presets.paper import paper_platform
     if not spec.startswith("paper:"):
         try:
             return config.load(spec)
@@ -83,7 +84,6 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
 
 
 def _write_or_print(text: str, output: str | None) -> None:
-    from ..io import atomic_write_text
     if output:
         atomic_write_text(output, text)
         print(f"wrote {output}")
@@ -92,8 +92,6 @@ def _write_or_print(text: str, output: str | None) -> None:
 
 
 def _cmd_paper_config(args: argparse.Namespace) -> int:
-    from .. import config
-    from ..presets.paper import paper_platform
     d = floats(args.d, "--d", 3)
     E = floats(args.E, "--E", 3)
     G = floats(args.G, "--G", 3)
@@ -105,14 +103,11 @@ def _cmd_paper_config(args: argparse.Namespace) -> int:
 
 def hexapod_defaults() -> dict[str, Any]:
     """The keyword defaults of :func:`vibmodel.presets.hexapod.hexapod_platform` (the CLI's defaults)."""
-    from ..presets.hexapod import hexapod_platform
     return {k: v.default for k, v in inspect.signature(hexapod_platform).parameters.items()
             if v.default is not inspect.Parameter.empty}
 
 
 def _cmd_hexapod_config(args: argparse.Namespace) -> int:
-    from .. import config
-    from ..presets.hexapod import hexapod_platform
     plat = hexapod_platform(base_radius=args.base_radius, platform_radius=args.platform_radius, height=args.height,
                             base_half_angle=np.radians(args.base_half_angle),
                             platform_half_angle=np.radians(args.platform_half_angle),
@@ -154,7 +149,6 @@ WRENCH_UNITS = (("F_X", "N"), ("F_Y", "N"), ("F_Z", "N"), ("M_X", "N·m"), ("M_Y
 
 def format_static(res: Any, model: Any) -> str:
     """Text of a static result: displacement at O, each chain's wrench and joint motions, with units."""
-    from ..mechanics.platform import DELTA_LABELS
     units = ("rad",) * 3 + ("m",) * 3
     lines = ["platform displacement at O:"]
     lines += [f"  {k:<8} = {v:+.6e} {u}" for k, v, u in zip(DELTA_LABELS, res.delta, units, strict=True)]

@@ -19,13 +19,19 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from tqdm import tqdm
 
 from ..io import atomic_write_json, atomic_write_text
+from ..presets.paper import PUBLISHED, paper_platform
+from .common import add_command
+from .damp import step_damping
+from .fmu_cmd import step_fmu
+from .report import step_report
+from .sweep import step_sweeps
 
 
 def step_paper_tables(out: Path, log: Callable[[str], None]) -> dict:
     """Eigenpulsations of the paper's four Section 6 cases (i)-(iv), both situations, both readings."""
-    from ..presets.paper import PUBLISHED, paper_platform
     rows, lines = [], ["| case | situation | reading | eigenpulsations (1/s) | published | max rel. dev. |",
                        "|---|---|---|---|---|---|"]
     published: dict[str, dict[str, Any]] = PUBLISHED
@@ -49,7 +55,6 @@ def step_paper_tables(out: Path, log: Callable[[str], None]) -> dict:
 def step_rigid_limit(out: Path, log: Callable[[str], None]) -> dict:
     """Scaling chain 1's moduli by s, the four lowest eigenpulsations tend to the rigid-chain ones
     with an error ∝ 1/s (the paper claims they do not; docs/model.md)."""
-    from ..presets.paper import paper_platform
     l, d = 0.2, (0.03, 0.01, 0.02)
     rigid = paper_platform(l, d, rigid_chain=1).model().modes().eigenpulsations
     rows: list[dict[str, Any]] = []
@@ -65,10 +70,6 @@ def step_rigid_limit(out: Path, log: Callable[[str], None]) -> dict:
     return {"rigid_limit": "rigid_limit.md", "rigid_eigenpulsations": rigid.tolist(), "rows": rows}
 
 
-from .damp import step_damping  # noqa: E402  (the later stages live beside their commands)
-from .fmu_cmd import step_fmu  # noqa: E402
-from .report import step_report  # noqa: E402
-from .sweep import step_sweeps  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -136,7 +137,6 @@ class _ClockBar:
 
 def run_stage(stage: Stage, index: int, out: Path, log: Callable[[str], None], stream: Any = None) -> dict:
     """Announce ``stage``, run it under a tqdm progress bar on ``stream`` (stderr), return its summary."""
-    from tqdm import tqdm
     stream = stream or sys.stderr
     print(f"[{index}/{len(STAGES)}] {stage.title}: {stage.what} (typically {stage.typical_s:g} s) ...",
           file=stream, flush=True)
@@ -216,7 +216,6 @@ def summary_table(stages: list[dict]) -> str:
 
 def register(sub: Any) -> None:
     """Register ``demo``."""
-    from .common import add_command
     p = add_command(sub, "demo", "the main job: reproduce the paper, build and simulate the FMU, write the report",
                     "vibmodel demo -o out\nvibmodel demo -o out --json > summary.json", _cmd_demo,
                     details="Six stages, each announced and shown with a progress bar on stderr; the report's path "

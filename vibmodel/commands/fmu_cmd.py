@@ -2,21 +2,26 @@
 from __future__ import annotations
 
 import argparse
+import io as _io
 import json
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy.linalg import expm
 
 from ..errors import InputError
 from ..exporting import build_platform_fmu, simulate_fmu_loads
+from ..io import atomic_write_bytes, atomic_write_text
 from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
+from .common import INPUTS_HELP, PLATFORM_HELP, add_command, nonnegative, positive
+from .core import load_platform
 
 
 def write_csv(path: str | Path, result: Any) -> Path:
     """Write a structured result array as CSV (header = field names), atomically."""
-    from ..io import atomic_write_text
     names = result.dtype.names
     lines = [",".join(names)] + [",".join(repr(float(row[n])) for n in names) for row in result]
     return atomic_write_text(path, "\n".join(lines) + "\n")
@@ -24,13 +29,11 @@ def write_csv(path: str | Path, result: Any) -> Path:
 
 def plot_result(result: Any, path: str | Path, title: str = "") -> Path:
     """θ and δ time histories of a simulation result → PNG (atomic)."""
-    import io as _io
 
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..io import atomic_write_bytes
     fig, axes = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
     for ax, prefix, unit in ((axes[0], "theta_", "rad"), (axes[1], "delta_", "m")):
         for name in result.dtype.names:
@@ -55,7 +58,6 @@ def _check_output_folder(path: str, option: str) -> None:
 
 
 def _cmd_fmu(args: argparse.Namespace) -> int:
-    from .core import load_platform
     _check_output_folder(args.output, "-o/--output")
     if not args.output.endswith(".fmu"):
         raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
@@ -71,7 +73,6 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
 
 def _check_fmu_file(path: str) -> None:
     """Raise :class:`InputError` unless ``path`` is an existing FMU (a zip archive)."""
-    import zipfile
     p = Path(path)
     if not p.is_file():
         raise InputError("FMU", f"file not found: {path}")
@@ -96,7 +97,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def register(sub: Any) -> None:
     """Register ``fmu`` and ``simulate``."""
-    from .common import INPUTS_HELP, PLATFORM_HELP, add_command, nonnegative, positive
     p = add_command(sub, "fmu", "export the platform as a validated FMU (co-simulation + model exchange, FMI 2 or 3)",
                     "vibmodel fmu paper:i -o platform.fmu --inputs paper-points --damping 0.01", _cmd_fmu)
     p.add_argument("file", help=PLATFORM_HELP)
@@ -122,7 +122,6 @@ def step_fmu(out: Path, log: Callable[[str], None], progress: Callable[[int, int
     """Demo stage: build the paper platform's FMUs (FMI 2 and 3), co-simulate load case 1 in fmpy,
     and compare with the exact ZOH recursion of the same state space with the same sampled inputs.
     ``progress(done, 4)`` follows the two builds and the two simulations."""
-    from scipy.linalg import expm
     case = paper_case(1)
     plat = paper_platform(case.l, case.d)
     summary = {}

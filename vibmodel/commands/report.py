@@ -7,6 +7,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..errors import InputError
+from ..presets.paper import parse_loads_spec
+from ..report import build_report, write_report
 from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
 from .common import PLATFORM_HELP, add_command, positive
 from .response import _damping, load_platform
@@ -37,9 +40,6 @@ def register(sub: Any) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from ..errors import InputError
-    from ..presets.paper import parse_loads_spec
-    from ..report import build_report, write_report
     folder = Path(args.output).resolve().parent
     if not folder.is_dir():
         raise InputError("-o/--output", f"folder {str(folder)!r} of {args.output!r} does not exist; create it first")

@@ -2,19 +2,23 @@
 from __future__ import annotations
 
 import argparse
+import io
 import json
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from ..analysis.response import closed_form
 from ..errors import InputError
+from ..io import atomic_write_bytes
+from ..presets.paper import parse_loads_spec
 from .common import PLATFORM_HELP, add_command, positive
+from .core import load_platform as _load
 
 
 def load_platform(spec: str, reading: str | None = None) -> Any:
     """A platform from a TOML file or a ``paper:`` preset; see :func:`vibmodel.commands.core.load_platform`."""
-    from .core import load_platform as _load
     return _load(spec, reading=reading)
 
 
@@ -54,8 +58,6 @@ def register(sub: Any) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    from ..analysis.response import closed_form
-    from ..presets.paper import parse_loads_spec
     if args.points < 2:
         raise InputError("--points", f"must be >= 2, got {args.points}")
     platform = load_platform(args.file, args.reading)
@@ -65,11 +67,9 @@ def _cmd(args: argparse.Namespace) -> int:
     t = np.linspace(0.0, args.t_end, args.points)
     r = closed_form(model, case.loads, t, outputs=outs, damping=_damping(args.damping))
     if args.output:
-        import io
 
         import matplotlib
         matplotlib.use("Agg")
-        from ..io import atomic_write_bytes
         axes = r.plot(title=f"{case.loads.name} — {model.situation} ({platform.reading} reading)")
         buf = io.BytesIO()
         axes[0].figure.savefig(buf, format="png", dpi=100, bbox_inches="tight")

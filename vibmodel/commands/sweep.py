@@ -16,12 +16,19 @@ import json
 import sys
 import time
 from collections.abc import Callable, Iterator
+from concurrent.futures import ProcessPoolExecutor
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from tqdm import tqdm
+
+from ..analysis.sweep import parse_range, sweep
 from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from ..presets.paper import FIGURES, paper_figure
+from .common import PLATFORM_HELP, add_command
+from .core import load_platform
 
 
 class ProgressBar:
@@ -33,7 +40,6 @@ class ProgressBar:
         self.bar: Any = None
 
     def __call__(self, done: int, total: int) -> None:
-        from tqdm import tqdm
         if self.bar is None:
             self.bar = tqdm(total=total, desc=self.label, unit="chunk", file=self.stream, mininterval=0.2)
         self.bar.n = done
@@ -56,7 +62,6 @@ def executor_from_args(args: argparse.Namespace) -> Iterator[Any]:
         finally:
             client.close()
     elif getattr(args, "workers", 0) and args.workers > 1:
-        from concurrent.futures import ProcessPoolExecutor
         with ProcessPoolExecutor(args.workers) as ex:
             yield ex
     else:
@@ -105,8 +110,6 @@ def _param_spec(items: list[str]) -> dict[str, float]:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from ..analysis.sweep import parse_range, sweep
-    from ..presets.paper import FIGURES, paper_figure
     out = Path(args.output)
     if args.figure is not None:
         if args.file or args.param or args.values:
@@ -127,7 +130,6 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise InputError("--param", "give the parameter path to sweep, e.g. chains[0].bars[*].section.circle")
     if not args.values:
         raise InputError("--values", "give START:STOP:N")
-    from .core import load_platform
     platform = load_platform(args.file)
     values = parse_range(args.values, log=args.log)
     spec = _param_spec(args.param)
@@ -151,7 +153,6 @@ def _report(args: argparse.Namespace, summary: dict) -> None:
 
 def register(sub: Any) -> None:
     """Register ``sweep``."""
-    from .common import PLATFORM_HELP, add_command
     p = add_command(sub, "sweep", "eigenpulsations against a parameter; regenerate the paper's Figures 7-10",
                     "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
                     "--log -o sweep_out\nvibmodel sweep --figure 7 --reading published -o figures", _cmd_sweep)
@@ -179,7 +180,6 @@ def register(sub: Any) -> None:
 
 def step_sweeps(out: Path, log: Callable[[str], None]) -> dict:
     """Demo stage: the paper's Figure 7 (diameter sweep), consistent reading, into ``out/sweeps``."""
-    from ..presets.paper import paper_figure
     t0 = time.perf_counter()
     study = paper_figure(7, "consistent", points=120)
     files = write_figure(study, Path(out) / "sweeps", "figure7_consistent")

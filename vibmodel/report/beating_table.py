@@ -5,6 +5,10 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from ..analysis.beating import compare, detect_beats, predict_beats
+from ..analysis.response import closed_form
+from ..presets.paper import paper_case
+
 
 def beating_table(readings: Sequence[str] = ("consistent", "published"), window: float = 60.0,
                   progress: Callable[[int], None] | None = None) -> tuple:
@@ -18,9 +22,6 @@ def beating_table(readings: Sequence[str] = ("consistent", "published"), window:
     rows : list of dict
     markdown : str
     """
-    from ..analysis.beating import compare, detect_beats, predict_beats
-    from ..analysis.response import closed_form
-    from ..presets.paper import paper_case
     rows = []
     lines = ["| case | l (m) | d (m) | situation | reading | beats? | outputs | beat periods (s) | pairs ω₁/ω₂ (1/s) | detected agrees |",
              "|---|---|---|---|---|---|---|---|---|---|"]

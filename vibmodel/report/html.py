@@ -13,6 +13,7 @@ model.
 from __future__ import annotations
 
 import base64
+import dataclasses
 import io
 import math
 from collections.abc import Callable
@@ -21,7 +22,14 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.beating import compare, detect_beats, predict_beats
+from ..analysis.frequency import ForcingMargin, _groups, default_grid, frf_matrix, resonances
+from ..analysis.response import closed_form, modal_system
+from ..io import atomic_write_json, atomic_write_text
+from ..presets.paper import paper_case
+from ..system import Loads
 from . import modeshape
+from .beating_table import beating_table
 from .style import esc, figure, page, png_img, section, table
 from .svgplot import PALETTE, Curve, Marker, bode_svg
 
@@ -87,7 +95,6 @@ def per_mode_rows(res: Any, groups: list[tuple[int, ...]]) -> list[Any]:
 
 def bode_grid(p: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """Pulsations (1/s): a log grid a decade around the eigenpulsations, dense across every resonance."""
-    from ..analysis.frequency import default_grid
     w = [default_grid(p, BODE_POINTS)]
     for pk, z in zip(p, zeta, strict=True):
         if pk > 0:
@@ -100,7 +107,6 @@ def bode_grid(p: np.ndarray, zeta: np.ndarray) -> np.ndarray:
 # building blocks of build_report
 # ----------------------------------------------------------------------------------------------
 def _mode_groups(md: Any) -> list[tuple[int, ...]]:
-    from ..analysis.frequency import _groups
     return [g for g in _groups(md.eigenpulsations, md.degenerate) if md.eigenpulsations[g[0]] > 0]
 
 
@@ -133,10 +139,7 @@ def _bode(model: Any, damping: float | None, md: Any) -> dict:
     The participations of every pair come from the undamped modal residues (cheap and damping-free);
     the damped peak, half-power bandwidth and Q are searched only on the channels the table shows.
     """
-    import dataclasses
 
-    from ..analysis.frequency import frf_matrix, resonances
-    from ..analysis.response import modal_system
     ms = modal_system(model, "wrench", ("displacement",), damping)
     grid = bode_grid(ms.p, ms.zeta)
     every = resonances(model, modal=dataclasses.replace(ms, c=np.zeros_like(ms.c)), omega=grid[:2])
@@ -301,10 +304,6 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     """
     import matplotlib
     matplotlib.use("Agg")
-    from ..analysis.beating import compare, detect_beats, predict_beats
-    from ..analysis.response import closed_form, modal_system
-    from ..presets.paper import paper_case
-    from ..system import Loads
     say = progress or (lambda msg: None)
     zeta = float(damping) if damping else 0.0
     if case is None:
@@ -391,7 +390,6 @@ def _finite(obj: Any) -> Any:
 
 
 def _margins(md: Any, loads: Any) -> list[Any]:
-    from ..analysis.frequency import ForcingMargin
     p = md.eigenpulsations
     pos = np.flatnonzero(p > 0)
     out = []
@@ -559,7 +557,6 @@ def render_html(report: dict) -> str:
 
 def write_report(path: Any, report: dict) -> Path:
     """Write the HTML atomically; returns the path."""
-    from ..io import atomic_write_text
     return atomic_write_text(path, render_html(report))
 
 
@@ -569,9 +566,6 @@ def step_report(out: Any, log: Callable[[str], None], progress: Callable[[int, i
 
     ``progress(done, total)`` is called after each of its 2 reports and 28 beating-table runs.
     """
-    from ..io import atomic_write_json, atomic_write_text
-    from ..presets.paper import paper_case
-    from .beating_table import beating_table
     out = Path(out)
     pc = paper_case(1)
     summary = {}

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import html
 import json
+import re
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -121,7 +122,6 @@ def page(title: str, sections: Sequence[str], subtitle: str = "", scripts: Seque
     str
         The document; it references no file and no URL.
     """
-    import re
     ids = re.findall(r"<section id='([^']+)'><h2>([^<]+)</h2>", "".join(sections))
     nav = "<nav>" + "".join(f"<a href='#{i}'>{t}</a>" for i, t in ids)
     if data is not None:
