@@ -10,6 +10,8 @@ analysis reports.
 """
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from ..errors import InputError
@@ -20,12 +22,12 @@ from ..mechanics.joints import Joint
 from ..mechanics.platform import Platform
 
 
-def _t(v) -> tuple:
+def _t(v: Sequence[float] | np.ndarray) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
 def hexapod_points(base_radius: float, platform_radius: float, height: float,
-                   base_half_angle: float, platform_half_angle: float):
+                   base_half_angle: float, platform_half_angle: float) -> list[tuple[np.ndarray, np.ndarray]]:
     """Platform and base joint points of the six legs (m; angles in rad).
 
     Base joints at ``120°k ± β_b`` on a circle of radius ``base_radius`` in the plane ``Z = −height``;
@@ -48,8 +50,9 @@ def hexapod_points(base_radius: float, platform_radius: float, height: float,
 def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, height: float = 0.6,
                      base_half_angle: float = np.radians(15), platform_half_angle: float = np.radians(15),
                      legs: str = "UPS", actuator: str = "locked", strut_diameter: float = 0.02,
-                     cylinder_diameters=None, E: float = 2.1e11, G: float = 8e10, mass: float = 20.0,
-                     inertia=None, centre=(0.0, 0.0, 0.0), rigid_leg=None) -> Platform:
+                     cylinder_diameters: tuple[float, float] | None = None, E: float = 2.1e11, G: float = 8e10,
+                     mass: float = 20.0, inertia: Sequence[float] | None = None,
+                     centre: Sequence[float] = (0.0, 0.0, 0.0), rigid_leg: int | None = None) -> Platform:
     """A 6-6 Gough–Stewart platform.
 
     The defaults (also those of ``vibmodel hexapod-config``) give a non-singular hexapod: base and
