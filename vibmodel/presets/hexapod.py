@@ -10,8 +10,6 @@ analysis reports.
 """
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
 from ..errors import InputError
@@ -20,9 +18,10 @@ from ..mechanics.body import Body
 from ..mechanics.chains import Chain
 from ..mechanics.joints import Joint
 from ..mechanics.platform import Platform
+from ..mechanics.screws import Vector
 
 
-def _t(v: Sequence[float] | np.ndarray) -> tuple[float, ...]:
+def _t(v: Vector) -> tuple[float, ...]:
     return tuple(float(x) for x in v)
 
 
@@ -51,8 +50,8 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
                      base_half_angle: float = np.radians(15), platform_half_angle: float = np.radians(15),
                      legs: str = "UPS", actuator: str = "locked", strut_diameter: float = 0.02,
                      cylinder_diameters: tuple[float, float] | None = None, E: float = 2.1e11, G: float = 8e10,
-                     mass: float = 20.0, inertia: Sequence[float] | None = None,
-                     centre: Sequence[float] = (0.0, 0.0, 0.0), rigid_leg: int | None = None) -> Platform:
+                     mass: float = 20.0, inertia: Vector | None = None,
+                     centre: Vector = (0.0, 0.0, 0.0), rigid_leg: int | None = None) -> Platform:
     """A 6-6 Gough–Stewart platform.
 
     The defaults (also those of ``vibmodel hexapod-config``) give a non-singular hexapod: base and
