@@ -73,7 +73,9 @@ def test_collocation_reciprocity(model):
     G = p.sys[list(p.measurements), list(p.controls)]
     for w in (5.0, 40.0, 300.0):
         Gw = np.asarray(G(1j * w))
-        assert np.allclose(Gw, Gw.T, rtol=1e-9, atol=1e-12 * np.abs(Gw).max())
+        # undamped: real up to the roundoff of the complex solve (≈ 5e-12 of the largest entry)
+        assert np.max(np.abs(Gw.imag)) < 1e-10 * np.abs(Gw).max()
+        assert np.allclose(Gw.real, Gw.real.T, rtol=1e-9, atol=1e-12 * np.abs(Gw).max())
     assert np.allclose(np.asarray(G.D), np.linalg.inv(p.actuator_stiffness), rtol=1e-9)
 
 
