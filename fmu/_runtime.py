@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import contextlib
 import hashlib
+import importlib.util
 import json
 import os
 import secrets
@@ -26,6 +27,11 @@ from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from types import FrameType
+
+if sys.platform == "win32":  # pragma: no cover - exercised on Windows only
+    import msvcrt
+else:
+    import fcntl
 
 RUNTIME_DIR = Path(__file__).parent / "runtime"
 SHIPPED_DIR = RUNTIME_DIR / "bin"
@@ -148,8 +154,6 @@ def _file_lock(path: Path) -> Iterator[None]:
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "a+b") as fh:
         if sys.platform == "win32":  # pragma: no cover - exercised on Windows only
-            import msvcrt
-
             fh.seek(0)
             while True:
                 try:
@@ -163,8 +167,6 @@ def _file_lock(path: Path) -> Iterator[None]:
                 fh.seek(0)
                 msvcrt.locking(fh.fileno(), msvcrt.LK_UNLCK, 1)
         else:
-            import fcntl
-
             fcntl.flock(fh.fileno(), fcntl.LOCK_EX)
             try:
                 yield
@@ -194,8 +196,6 @@ def terminate_raises() -> Iterator[None]:
 
 def zig_command() -> list[str]:
     """The zig C compiler command (``python -m ziglang cc``)."""
-    import importlib.util
-
     if importlib.util.find_spec("ziglang") is None:
         raise FMUBuildError("no runtime binaries for this version of the FMU runtime, and the 'ziglang' "
                             "package (which builds them) is not installed: pip install ziglang")

@@ -204,7 +204,7 @@ def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
     return sys_
 
 
-def signal_descriptions(model: Model, sys: control.StateSpace, inputs="wrench") -> dict:
+def signal_descriptions(model: Model, sys: control.StateSpace, inputs: object = "wrench") -> dict:
     """Human descriptions of every input, output and state of a system built by :func:`statespace`.
 
     Point loads say their point (m) and direction; wrench inputs their component at O.
@@ -219,7 +219,7 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs="wrench") 
     for s in WRENCH_LABELS:
         out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
     if not isinstance(inputs, str):
-        for ld in inputs:
+        for ld in inputs:  # type: ignore[attr-defined]
             d = ", ".join(f"{v:g}" for v in unit(ld.direction, f"load {ld.name} direction"))
             p = ", ".join(f"{float(v):g}" for v in ld.point)
             out[ld.name] = f"point load {ld.name}: force along ({d}) at the point ({p}) m"
