@@ -2,7 +2,7 @@
 
 Layout (little-endian, every field 8 bytes; mirrored by ``runtime/lti_model.h``): ``LTIMODEL``,
 format version, ``nx nu ny nblocks``, 16 token bytes, block kinds, block sizes, then the float64
-arrays ``A B C D x0 V W Bz Cz`` (row-major) and the block parameters, and the CRC-32 (zlib's)
+arrays ``A B C D x0 V W Bz Cz S`` (row-major; ``S`` the balancing scale) and the block parameters, and the CRC-32 (zlib's)
 of everything before it, as a u64.
 """
 from __future__ import annotations
@@ -15,7 +15,7 @@ import numpy as np
 from ._realize import Realisation
 from ._spec import ModelSpec
 
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 MODEL_FILE = "lti_model.bin"
 
 def model_file_bytes(spec: ModelSpec, real: Realisation) -> bytes:
@@ -28,7 +28,7 @@ def model_file_bytes(spec: ModelSpec, real: Realisation) -> bytes:
     params = [p for b in real.blocks for p in b.params]
     head = b"LTIMODEL" + struct.pack("<5Q", FORMAT_VERSION, spec.nx, spec.nu, spec.ny, len(kinds)) + spec.token
     head += struct.pack(f"<{len(kinds)}Q", *kinds) + struct.pack(f"<{len(sizes)}Q", *sizes)
-    arrays = [A, B, C, D, spec.x0, real.V, real.W, Bz, Cz, np.asarray(params, dtype=float)]
+    arrays = [A, B, C, D, spec.x0, real.V, real.W, Bz, Cz, real.balance, np.asarray(params, dtype=float)]
     body = b"".join(np.ascontiguousarray(a, dtype="<f8").tobytes() for a in arrays)
     data = head + body
     return data + struct.pack("<Q", zlib.crc32(data))

@@ -43,12 +43,16 @@ class Block:
 
 @dataclass(frozen=True)
 class Realisation:
-    """``A = V T W`` (``W = V⁻¹``), with ``T`` given block by block; ``cond`` is ``κ₂(V)``."""
+    """``A = V T W`` (``W = V⁻¹``), with ``T`` given block by block.
+
+    ``cond`` is ``κ₂`` of ``V`` after exact row and column scaling: what round-off in the runtime sees.
+    """
 
     V: np.ndarray
     W: np.ndarray
     blocks: tuple[Block, ...]
     cond: float
+    balance: np.ndarray   # S of the balanced matrix S⁻¹ A S (powers of two), for small-step Taylor sums
 
     def T(self) -> np.ndarray:
         """The block-diagonal matrix ``T`` (1/s), assembled from the blocks (double part only)."""
@@ -212,7 +216,7 @@ def realise(A: np.ndarray) -> Realisation:
     A = np.asarray(A, dtype=float)
     n = A.shape[0]
     if n == 0:
-        return Realisation(np.zeros((0, 0)), np.zeros((0, 0)), (), 1.0)
+        return Realisation(np.zeros((0, 0)), np.zeros((0, 0)), (), 1.0, np.ones(0))
     # diagonal balancing by powers of two: exact, and often improves the eigenvector conditioning
     _, (scale, _) = sla.matrix_balance(A, permute=False, separate=True)
     S = np.asarray(scale, dtype=float)
@@ -223,16 +227,13 @@ def realise(A: np.ndarray) -> Realisation:
         real = None
     if real is not None:
         V, W, blocks = real
-        r, V = _equilibrate(V, blocks)
-        W = np.linalg.solve(V, np.eye(n))
-        S = S * r
-        V = S[:, None] * V
-        W = W * (1.0 / S)[None, :]
-        cond = float(np.linalg.cond(V))
+        r, Ve = _equilibrate(V, blocks)
+        cond = float(np.linalg.cond(Ve))
         if np.isfinite(cond) and cond <= TRANSFORM_COND_LIMIT:
-            return Realisation(V, W, tuple(blocks), cond)
-    return Realisation(np.diag(S), np.diag(1.0 / S), (Block(KIND_DENSE, n, tuple(As.ravel())),),
-                       float(np.max(S) / np.min(S)))
+            Sr = S * r
+            We = np.linalg.solve(Ve, np.eye(n))
+            return Realisation(Sr[:, None] * Ve, We * (1.0 / Sr)[None, :], tuple(blocks), cond, S)
+    return Realisation(np.diag(S), np.diag(1.0 / S), (Block(KIND_DENSE, n, tuple(As.ravel())),), 1.0, S)
 
 
 def _pow2(x: np.ndarray) -> np.ndarray:

@@ -315,12 +315,12 @@ int lti_core_init(lti_core *c, const lti_model *m, lti_alloc_fn a, lti_free_fn f
     memset(c, 0, sizeof(*c));
     c->m = m; c->alloc = a; c->release = f;
     c->nphi = packed_size(m);
-    entry = c->nphi + 2 * nx * nu;
+    entry = (c->nphi > nx * nx ? c->nphi : nx * nx) + 2 * nx * nu;
     /* limit cache memory to about 8 MB, keep at least 2 entries */
     c->ncache = LTI_CACHE_SIZE;
     while (c->ncache > 2 && c->ncache * entry * sizeof(double) > (size_t)8 << 20) c->ncache /= 2;
     c->x = (double *)a(5 * nx + 2 * nu + m->ny + 1, sizeof(double));
-    c->work = (double *)a(m->maxdense ? 14 * N * N + 1 : 1, sizeof(double));
+    c->work = (double *)a((m->maxdense ? 14 * N * N : 0) + 4 * nx * nx + 2 * nx * nu + 1, sizeof(double));
     c->piv = (int *)a(N + 1, sizeof(int));
     c->cache_block = (double *)a(c->ncache * entry + 1, sizeof(double));
     if (!c->x || !c->work || !c->piv || !c->cache_block) { lti_core_free(c); return LTI_NOMEM; }
@@ -328,7 +328,7 @@ int lti_core_init(lti_core *c, const lti_model *m, lti_alloc_fn a, lti_free_fn f
     c->u = c->tmp + 2 * nx + m->ny; c->udot = c->u + nu;
     block = c->cache_block;
     for (i = 0; i < c->ncache; i++) {
-        c->cache[i].Phi = block; block += c->nphi;
+        c->cache[i].Phi = block; block += c->nphi > nx * nx ? c->nphi : nx * nx;
         c->cache[i].G0 = block; block += nx * nu;
         c->cache[i].G1 = block; block += nx * nu;
     }
@@ -404,12 +404,60 @@ static int dense_block(lti_core *c, const lti_block *bl, double h, lti_cache_ent
     return LTI_OK;
 }
 
+/* Small steps (||S^-1 A S h||_1 <= 0.1): Taylor sums in the balanced coordinates S^-1 x, where the
+   terms decrease at once, so the position rows of the input matrices (of order h^2) keep their
+   relative accuracy; in modal coordinates they would be a sum of terms of order h that cancels.
+   Phi = I + M Psi1, G0 = Psi1 Bs h, G1 = h Psi2 Bs h with M = As h, Psi_j = sum M^k/(k+j)!,
+   mapped back to x by the exact power-of-two scaling. */
+static int taylor(lti_core *c, double h, lti_cache_entry *e) {
+    const lti_model *m = c->m;
+    const size_t n = m->nx, nu = m->nu, N0 = m->maxdense ? 14 * (m->maxdense + 2 * nu) * (m->maxdense + 2 * nu) : 0;
+    double *M = c->work + N0, *P1 = M + n * n, *P2 = P1 + n * n, *T = P2 + n * n, *Bs = T + n * n;
+    size_t i, j, k;
+    int r, K;
+    for (i = 0; i < n; i++) {
+        for (j = 0; j < n; j++) M[i * n + j] = m->A[i * n + j] * (m->S[j] / m->S[i]) * h;
+        for (j = 0; j < nu; j++) Bs[i * nu + j] = m->B[i * nu + j] / m->S[i] * h;
+    }
+    for (i = 0; i < n * n; i++) { P1[i] = 0.0; P2[i] = 0.0; }
+    for (i = 0; i < n; i++) { P1[i * n + i] = 1.0; P2[i * n + i] = 1.0; }
+    {   /* terms: the smallest K with theta^K / K! <= 1e-18, theta = ||M||_1 <= 0.1 */
+        double theta = m->norm_s * h, t = 1.0;
+        for (K = 1; K < 16; K++) { t *= theta / (double)K; if (t <= 1e-18) break; }
+    }
+    for (r = K; r >= 1; r--) {   /* Horner: Psi = I + M Psi / (r + j) */
+        mat_mul(n, M, P1, T);
+        for (i = 0; i < n * n; i++) P1[i] = T[i] / (double)(r + 1);
+        mat_mul(n, M, P2, T);
+        for (i = 0; i < n * n; i++) P2[i] = T[i] / (double)(r + 2);
+        for (i = 0; i < n; i++) { P1[i * n + i] += 1.0; P2[i * n + i] += 1.0; }
+    }
+    for (i = 0; i < n * n; i++) P2[i] *= 0.5;
+    mat_mul(n, M, P1, T);
+    for (i = 0; i < n; i++) T[i * n + i] += 1.0;          /* Phi_s */
+    for (i = 0; i < n; i++)
+        for (j = 0; j < n; j++) e->Phi[i * n + j] = T[i * n + j] * (m->S[i] / m->S[j]);
+    for (i = 0; i < n; i++)
+        for (k = 0; k < nu; k++) {
+            double s1 = 0.0, s2 = 0.0;
+            for (j = 0; j < n; j++) { s1 += P1[i * n + j] * Bs[j * nu + k]; s2 += P2[i * n + j] * Bs[j * nu + k]; }
+            e->G0[k * n + i] = m->S[i] * s1;
+            e->G1[k * n + i] = m->S[i] * (h * s2);
+        }
+    for (j = 0; j < n * n; j++) if (!lti_isfinite(e->Phi[j])) return LTI_NONFINITE;
+    for (j = 0; j < n * nu; j++) if (!lti_isfinite(e->G0[j]) || !lti_isfinite(e->G1[j])) return LTI_NONFINITE;
+    e->in_x = 1;
+    return LTI_OK;
+}
+
 /* Fill cache entry e with the exact discretisation for step h. */
 static int discretise(lti_core *c, double h, lti_cache_entry *e) {
     const lti_model *m = c->m;
     const size_t nu = m->nu;
     double *phi = e->Phi;
     size_t bi, j;
+    if (h <= m->taylor_h) return taylor(c, h, e);
+    e->in_x = 0;
     for (bi = 0; bi < m->nblocks; bi++) {
         const lti_block *bl = &m->blocks[bi];
         const double *bz = m->Bz + bl->offset * nu;
@@ -470,6 +518,25 @@ static lti_cache_entry *lookup(lti_core *c, double h, int *rc) {
     return e;
 }
 
+/* x <- Phi x + G0 u + G1 du/dt for a small step (entry computed by taylor()) */
+static int step_in_x(lti_core *c, const lti_cache_entry *e, double h) {
+    const size_t nx = c->m->nx, nu = c->m->nu;
+    double *xn = c->tmp;
+    const double *x = lti_core_states(c);
+    size_t i, j;
+    mat_vec(nx, nx, e->Phi, x, xn);
+    for (j = 0; j < nu; j++) {
+        const double uj = c->u[j], vj = c->udot[j];
+        if (uj != 0.0) for (i = 0; i < nx; i++) xn[i] += e->G0[j * nx + i] * uj;
+        if (vj != 0.0) for (i = 0; i < nx; i++) xn[i] += e->G1[j * nx + i] * vj;
+    }
+    for (i = 0; i < nx; i++) if (!lti_isfinite(xn[i])) return LTI_NONFINITE;
+    memcpy(c->x, xn, nx * sizeof(double));
+    c->xvalid = 1; c->zvalid = 0;
+    c->time += h;
+    return LTI_OK;
+}
+
 int lti_core_step(lti_core *c, double h) {
     const lti_model *m = c->m;
     const size_t nx = m->nx, nu = m->nu;
@@ -482,6 +549,7 @@ int lti_core_step(lti_core *c, double h) {
     if (nx == 0) { c->time += h; return LTI_OK; }
     e = lookup(c, h, &rc);
     if (!e) return rc;
+    if (e->in_x) return step_in_x(c, e, h);
     if (!c->zvalid) { mat_vec(nx, nx, m->W, c->x, c->z); c->zvalid = 1; }
     phi = e->Phi;
     for (bi = 0; bi < m->nblocks; bi++) {

@@ -13,7 +13,8 @@
 typedef struct {
     double h;                 /* step size (exact double key) */
     unsigned long long used;  /* LRU stamp, 0 = empty */
-    double *Phi;              /* packed block transitions: 1, 2 or k*k numbers per block */
+    int in_x;                 /* 1: a small step, Phi (nx*nx), G0, G1 act on x, not on z */
+    double *Phi;              /* packed block transitions (1, 2 or k*k numbers per block), or nx*nx */
     double *G0;               /* nu*nx : ZOH input matrix (modal coordinates), input by input */
     double *G1;               /* nu*nx : input-derivative matrix (first-order hold) */
 } lti_cache_entry;

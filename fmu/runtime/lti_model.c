@@ -3,6 +3,7 @@
  * checked against the file length before anything is allocated, every number
  * must be finite, and the checksum must match: a damaged file is refused.
  */
+#include <math.h>
 #include <stdio.h>
 #include <string.h>
 #include "lti_model.h"
@@ -36,7 +37,7 @@ static double rd_f64(const unsigned char *p) {
     return d;
 }
 
-static int finite(double v) { return (v - v) == 0.0; }
+static int finite_number(double v) { return (v - v) == 0.0; }
 
 static unsigned char *read_file(const char *path, size_t *size, lti_alloc_fn a, lti_free_fn f, const char **msg) {
     FILE *fp = fopen(path, "rb");
@@ -95,7 +96,7 @@ int lti_model_load(lti_model *m, const char *path, lti_alloc_fn a, lti_free_fn f
     if (crc32(buf, size - 8) != rd_u64(buf + size - 8)) { *msg = "model file checksum mismatch"; goto fail; }
     np = count_params(buf + 64, buf + 64 + 8 * nb, nb, nx, &m->maxdense, msg);
     if (np == 0 && nx > 0) goto fail;
-    nnum = 3 * nx * nx + 2 * nx * nu + 2 * ny * nx + ny * nu + nx + np;
+    nnum = 3 * nx * nx + 2 * nx * nu + 2 * ny * nx + ny * nu + 2 * nx + np;
     if (size != head + 8 * nnum + 8) { *msg = "model file size does not match its dimensions"; goto fail; }
     m->store = (double *)a(nnum + 1, sizeof(double));
     m->blocks = (lti_block *)a(nb + 1, sizeof(lti_block));
@@ -103,7 +104,7 @@ int lti_model_load(lti_model *m, const char *path, lti_alloc_fn a, lti_free_fn f
     d = m->store;
     for (i = 0; i < nnum; i++) {
         d[i] = rd_f64(buf + head + 8 * i);
-        if (!finite(d[i])) { *msg = "model file holds a non-finite number"; goto fail; }
+        if (!finite_number(d[i])) { *msg = "model file holds a non-finite number"; goto fail; }
     }
     m->nx = nx; m->nu = nu; m->ny = ny; m->nblocks = nb;
     memcpy(m->token, buf + 48, 16);
@@ -116,6 +117,7 @@ int lti_model_load(lti_model *m, const char *path, lti_alloc_fn a, lti_free_fn f
     m->W = d; d += nx * nx;
     m->Bz = d; d += nx * nu;
     m->Cz = d; d += ny * nx;
+    m->S = d; d += nx;
     for (i = 0, off = 0; i < nb; i++) {
         lti_block *b = &m->blocks[i];
         b->kind = (size_t)rd_u64(buf + 64 + 8 * i);
@@ -124,6 +126,30 @@ int lti_model_load(lti_model *m, const char *path, lti_alloc_fn a, lti_free_fn f
         b->p = d;
         off += b->size;
         d += b->kind == LTI_KIND_REAL ? 2 : b->kind == LTI_KIND_PAIR ? 4 : b->size * b->size;
+    }
+    for (i = 0; i < nx; i++)
+        if (!(m->S[i] > 0.0)) { *msg = "model file holds a non-positive balancing scale"; goto fail; }
+    {   /* 1-norm of the balanced matrix: Taylor sums are used for steps h with ||S^-1 A S|| h <= 0.1 */
+        double best = 0.0;
+        size_t r, k;
+        for (k = 0; k < nx; k++) {
+            double s = 0.0;
+            for (r = 0; r < nx; r++) s += (m->A[r * nx + k] < 0 ? -m->A[r * nx + k] : m->A[r * nx + k]) * m->S[k] / m->S[r];
+            if (s > best) best = s;
+        }
+        m->norm_s = best;
+        m->taylor_h = best > 0.0 ? 0.1 / best : 1e300;
+    }
+    {   /* ... and only while the modal sum would cancel: h |lambda|_min < 1e-3 (the slowest mode) */
+        double lmin = 0.0;
+        for (i = 0; i < nb; i++) {
+            const lti_block *b = &m->blocks[i];
+            double l;
+            if (b->kind == LTI_KIND_DENSE) continue;
+            l = b->kind == LTI_KIND_REAL ? (b->p[0] < 0 ? -b->p[0] : b->p[0]) : sqrt(b->p[0] * b->p[0] + b->p[2] * b->p[2]);
+            if (l > 0.0 && (lmin == 0.0 || l < lmin)) lmin = l;
+        }
+        if (lmin > 0.0 && 1e-3 / lmin < m->taylor_h) m->taylor_h = 1e-3 / lmin;
     }
     f(buf);
     return 1;

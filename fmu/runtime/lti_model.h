@@ -11,7 +11,7 @@
  * Matrices are row-major.  File layout (little-endian, every field 8 bytes):
  *   "LTIMODEL", u64 format version, u64 nx, nu, ny, nblocks, 16 token bytes,
  *   u64 kind[nblocks], u64 size[nblocks],
- *   f64 A, B, C, D, x0, V, W, Bz = W B, Cz = C V, params,
+ *   f64 A, B, C, D, x0, V, W, Bz = W B, Cz = C V, S (balancing scale), params,
  *   u64 CRC-32 (zlib's) of all preceding bytes.
  *
  * Value references (FMI 2 and FMI 3 alike):
@@ -27,7 +27,7 @@
 
 #include <stddef.h>
 
-#define LTI_FORMAT_VERSION 1u
+#define LTI_FORMAT_VERSION 2u
 #define LTI_KIND_REAL 1u
 #define LTI_KIND_PAIR 2u
 #define LTI_KIND_DENSE 3u
@@ -44,7 +44,10 @@ typedef struct {
     size_t nx, nu, ny, nblocks, maxdense;
     unsigned char token[16];
     lti_block *blocks;
-    const double *A, *B, *C, *D, *x0, *V, *W, *Bz, *Cz;
+    const double *A, *B, *C, *D, *x0, *V, *W, *Bz, *Cz, *S;
+    double norm_s;               /* ||S^-1 A S||_1 */
+    double taylor_h;             /* steps up to this use Taylor sums in x: ||S^-1 A S|| h <= 0.1 and
+                                    h |lambda|_min < 1e-3 */
     double *store;               /* one allocation holding every array */
 } lti_model;
 

@@ -135,3 +135,18 @@ def test_undamped_huge_steps_are_exact(version, tmp_path):
                      inputs=["F"], outputs=["q", "v"], states=["qs", "vs"])
     err = _check(sys, tmp_path, version, seed=8, n_steps=20, lo=1.0, hi=1e8, x0=np.array([1e-3, 0.0]))
     assert err.max() <= TOL, err
+
+
+@pytest.mark.parametrize("h", [1e-9, 1e-7])
+@pytest.mark.parametrize("name", ["six_dof", "paper_i", "stiff"])
+def test_runs_of_tiny_steps(name, h, tmp_path):
+    """Only tiny steps (the outputs are then of order h²): still ≤ 1e-11 of each channel's peak.
+    These steps use Taylor sums in balanced state coordinates instead of the modal sum."""
+    sys = MODELS[name]()
+    rng = np.random.default_rng(4)
+    steps = np.full(12, h)
+    u = rng.normal(size=(12, sys.ninputs))
+    path = fmu.export(sys, tmp_path / "t.fmu", fmi_version=2)
+    y = run_fmu(str(path), 2, list(sys.input_labels), list(sys.output_labels), steps, u)
+    err = channel_errors(y, reference_run(sys, np.zeros(sys.nstates), steps, u))
+    assert err.max() <= TOL, err
