@@ -1,11 +1,12 @@
 """Export any continuous-time ``control.StateSpace`` as a standalone FMU.
 
-The FMU (FMI 2.0 or 3.0) offers both co-simulation and model exchange. Its
-binary is a generic C runtime (``fmu/runtime``) plus a generated data file
-holding only numbers; no Python runs inside.  Co-simulation steps are exact
-(matrix exponential of the augmented system) for inputs held constant over the
-step, and for inputs varying linearly when the importer supplies input
-derivatives (FMI 2 ``fmi2SetRealInputDerivatives``).
+The FMU (FMI 2.0 or 3.0) offers both co-simulation and model exchange and carries prebuilt binaries
+of one generic C runtime for Linux (x86_64, aarch64), Windows (x86_64) and macOS (x86_64, arm64);
+each model's numbers live in ``resources/lti_model.bin``, read at instantiation, so no C compiler
+is needed.  Co-simulation steps are exact for inputs held constant over the step (and varying
+linearly with FMI 2 input derivatives), for any step size: a real block-diagonal realisation
+``A = V T W`` computed at export is stepped in closed form per 1×1 / 2×2 block with double-double
+eigenvalues and phases (dense blocks for defective eigenvalues; Taylor sums for runs of tiny steps).
 
 Main entry point: :func:`export`.
 """
