@@ -1,4 +1,4 @@
-"""Parameter studies (method.md §10): a sweep, mode tracking, the paper's figures, Monte Carlo and Dask.
+"""Parameter studies (docs/method.md §10): a sweep, mode tracking, the paper's figures, Monte Carlo and Dask.
 
 Run: ``python examples/parameter_studies.py [OUT_DIR]`` (about 15 s; starts a 2-worker local Dask cluster).
 """

@@ -1,4 +1,4 @@
-"""The rigid-chain results ARE the limit of the elastic ones (method.md §8) — the paper says otherwise.
+"""The rigid-chain results ARE the limit of the elastic ones (docs/method.md §8) — the paper says otherwise.
 
 Scale chain 1's E and G by s: the four lowest eigenpulsations converge to the rigid-chain values
 with an error ∝ 1/s, the two highest grow like √s. The factored stiffness and the Jacobi SVD of

@@ -1,7 +1,7 @@
 """Beating detected in an FMU's co-simulated output (fmpy) agrees with the closed-form prediction.
 
 Paper load case 4, consistent reading, all elastic: the forcing 20π and the eigenpulsation 64.34 1/s
-beat with period 2π/|Δω| ≈ 4.18 s (method.md §8), the pair 40π / 133.6 1/s with ≈ 0.79 s.
+beat with period 2π/|Δω| ≈ 4.18 s (docs/method.md §8), the pair 40π / 133.6 1/s with ≈ 0.79 s.
 """
 import numpy as np
 import pytest

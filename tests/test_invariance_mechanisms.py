@@ -1,4 +1,4 @@
-"""Rigid-motion invariance, positivity and rank of ηK, mechanisms, rigid limit (method.md §4, §8)."""
+"""Rigid-motion invariance, positivity and rank of ηK, mechanisms, rigid limit (docs/method.md §4, §8)."""
 import copy
 import json
 import subprocess
@@ -124,7 +124,7 @@ def _scaled_chain1(s, l=0.2, d=(0.03, 0.01, 0.02)):
 
 @pytest.mark.parametrize("case", [(0.2, (0.03, 0.01, 0.02)), (0.2, (0.01, 0.01, 0.01)), (0.5, (0.01, 0.03, 0.02))])
 def test_rigid_limit_is_the_limit_of_the_elastic_model(case):
-    """method.md §8: the paper's claim is wrong — scaling chain 1 by s, the four lowest converge to
+    """docs/method.md §8: the paper's claim is wrong — scaling chain 1 by s, the four lowest converge to
     the rigid-chain values with error ∝ 1/s, the two others grow like √s."""
     l, d = case
     rigid = vibmodel.paper_platform(l, d, rigid_chain=1).model().modes().eigenpulsations

@@ -1,6 +1,6 @@
-"""The published reading reproduces the paper's printed numbers (method.md §7).
+"""The published reading reproduces the paper's printed numbers (docs/method.md §7).
 
-The expected values below are typed from the paper's tables (method.md §7), not taken from the code.
+The expected values below are typed from the paper's tables (docs/method.md §7), not taken from the code.
 """
 import numpy as np
 import pytest

@@ -104,7 +104,7 @@ def test_two_rigid_chains_fe_vs_opensees():
 
 # ----------------------------------------------------------------------------- closed form
 def _tip_stiffness_local(L, E, G, A, J, Iy, Iz):
-    """method.md section 3: cantilever clamped at x = +L, loaded at x = 0, FE ordering."""
+    """docs/method.md section 3: cantilever clamped at x = +L, loaded at x = 0, FE ordering."""
     k = np.zeros((6, 6))
     k[0, 0] = E * A / L
     k[3, 3] = G * J / L

@@ -4,7 +4,7 @@ hung by chains of massless bars (direct stiffness method).
 Written independently of ``vibmodel`` (nothing is imported from it).  Input is the
 parsed platform file (schema ``vibmodel/1``, a dict as returned by ``tomllib``).
 
-Conventions (FE ordering, *not* the screw ordering of method.md):
+Conventions (FE ordering, *not* the screw ordering of docs/method.md):
 
 - generalized displacement of the platform at O (the origin):
   ``u = [ux, uy, uz, rx, ry, rz]`` (m, rad);
@@ -490,7 +490,7 @@ def eigenpulsations(doc: dict) -> np.ndarray:
 # ----------------------------------------------------------------------------- paper
 def paper_doc(l: float, d=(0.01, 0.01, 0.01), rigid_chain: int | None = None,
               m: float = 10.0, E: float = 2.1e11, G: float = 8e10) -> dict:
-    """The paper's worked example (method.md section 6), consistent reading, as a
+    """The paper's worked example (docs/method.md section 6), consistent reading, as a
     ``vibmodel/1`` dict.  ``rigid_chain``: 1, 2, 3 or None."""
     s30, c30 = 0.5, math.sqrt(3.0) / 2.0
     chains = []

@@ -1,6 +1,6 @@
 r"""Batched eigenpulsations: many configurations of one platform assembled and solved at once.
 
-The structure exploited (method.md §3–5). A chain's released stiffness is (eq. 12, congruent form)
+The structure exploited (docs/method.md §3–5). A chain's released stiffness is (eq. 12, congruent form)
 
     ηK_chain = B (Bᵀ C B)⁻¹ Bᵀ,      C = Σ_bars T c_loc Tᵀ        (eqs. 9, 10)
 
@@ -225,7 +225,7 @@ def _forward_last(L: np.ndarray, B: np.ndarray) -> np.ndarray:
 
 
 def scaled_mass(state: State, U: np.ndarray) -> np.ndarray:
-    r"""``Uᵀ D_s ηM D_s U`` stacked (N, n, n); ``ηM = [[J − m S², m S], [−m S, m I]]`` (method.md §5)."""
+    r"""``Uᵀ D_s ηM D_s U`` stacked (N, n, n); ``ηM = [[J − m S², m S], [−m S, m I]]`` (docs/method.md §5)."""
     m = state.mass.reshape(-1, 1, 1)
     S = skew(state.centre)
     J = state.inertia

@@ -62,7 +62,7 @@ def cholesky_lower(A: np.ndarray) -> np.ndarray:
 def _screw_columns(bar: Bar) -> list:
     """The six columns of the bar's screw transform ``T`` (its local unit screws at O), as float tuples:
     ``[a; r × a]`` for the rotations and ``[0; a]`` for the translations along the axes ``a`` of its
-    frame (method.md §2), ``r`` its start."""
+    frame (docs/method.md §2), ``r`` its start."""
     s, e = bar.start, bar.end
     axes = frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if bar.section is None else bar.section.y)
     r0, r1, r2 = (float(v) for v in bar.start)
