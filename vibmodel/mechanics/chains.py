@@ -62,7 +62,7 @@ def cholesky_lower(A: np.ndarray) -> np.ndarray:
 def _screw_columns(bar: Bar) -> list:
     """The six columns of the bar's screw transform ``T`` (its local unit screws at O), as float tuples:
     ``[a; r × a]`` for the rotations and ``[0; a]`` for the translations along the axes ``a`` of its
-    frame (method.md §2), ``r`` its start."""
+    frame (docs/method.md §2), ``r`` its start."""
     s, e = bar.start, bar.end
     axes = frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if bar.section is None else bar.section.y)
     r0, r1, r2 = (float(v) for v in bar.start)
@@ -111,6 +111,8 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
 @dataclass(frozen=True)
 class Chain:
     """A kinematic chain from the solid to the base.
+
+    Its bars (in series) give the compliance; its joints release motions (eqs. 10–12).
 
     Attributes
     ----------
@@ -225,7 +227,8 @@ class Chain:
         c[i, j] = vals
         c[j, i] = vals
         T = np.array(cols).T
-        out = T @ c @ T.T
+        X = T @ c @ T.T
+        out = 0.5 * (X + X.T)                                # symmetric to the last bit
         out.setflags(write=False)
         return out
 
