@@ -17,14 +17,10 @@ from typing import NoReturn
 
 import numpy as np
 
-<<<<<<< HEAD
-from .errors import VibmodelError, quote
-from .io import Terminated, sigterm_raises
-=======
 from . import __version__
 from .commands.common import HelpFormatter
-from .errors import VibmodelError
->>>>>>> main
+from .errors import VibmodelError, quote
+from .io import Terminated, sigterm_raises
 
 #: modules that register sub-commands, in help order
 COMMAND_MODULES = (
