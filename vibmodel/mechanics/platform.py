@@ -111,6 +111,9 @@ class Model:
         The same model in well-conditioned coordinates ``q̃`` (``q = ref_to_coordinates q̃``):
         mass and stiffness factor assembled about the centre of mass, so that analyses keep their
         digits however far the platform is from O. All elastic: ``q̃ = Δ`` at the centre of mass.
+    condition : Condition or None
+        The assembly's conditioning figures (geometry scale, gyration and inertia ratios, mass
+        condition, each chain's compliance ratio; see :mod:`vibmodel.mechanics.conditioning`).
     """
 
     platform: Platform
