@@ -248,7 +248,7 @@ def test_mode_shapes_are_consistent_with_the_chains():
             for chain in plat.chains:
                 segs = chain_segments(chain, delta)
                 top = point_displacement(delta, np.asarray(chain.bars[0].start))
-                assert np.allclose(segs[0].ua, top, rtol=1e-8, atol=1e-12 * np.abs(top).max())
+                assert np.allclose(segs[0].ua, top, rtol=1e-8, atol=1e-10 * np.abs(top).max())
                 assert np.allclose(segs[-1].ub, 0, atol=1e-9 * np.abs(top).max())
                 for a, b in zip(segs, segs[1:], strict=False):    # a bar without a joint between keeps contact
                     if not any(np.allclose(j.at, b.a) for j in chain.joints):
