@@ -29,6 +29,18 @@ def require_tool(name: str, path: str | None = None) -> str:
     return str(exe)
 
 
+def shared_dir() -> Path:
+    """The project's shared test material (fmusim source, SSP schemas), which is not in the repository.
+
+    Looked up in order: ``$VIBMODEL_SHARED``, ``<repo>/../shared`` (a clone next to it), ``/work/shared``
+    (the workplace's fixed location, also on CI machines, where the clone may sit anywhere)."""
+    candidates = [os.environ.get("VIBMODEL_SHARED", ""), str(REPO.parent / "shared"), "/work/shared"]
+    for c in candidates:
+        if c and (Path(c) / "third_party").is_dir():
+            return Path(c)
+    return Path(candidates[1])
+
+
 def shared_third_party() -> Path:
-    """``<repo>/../shared/third_party`` (next to the clone on CI machines)."""
-    return REPO.parent / "shared" / "third_party"
+    """``third_party`` of :func:`shared_dir` (Reference-FMUs' fmusim source and its build script)."""
+    return shared_dir() / "third_party"
