@@ -12,7 +12,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
-from ..errors import InputError
+from ..errors import InputError, quote
 
 #: the ``FILE`` argument's help, shared by every command that takes a platform
 PLATFORM_HELP = ("platform file (TOML, schema vibmodel/1), or a preset paper:<case>[:<reading>][:rigid<k>] with "
@@ -92,7 +92,7 @@ def floats(text: str, name: str, n: int | None = None) -> tuple[float, ...]:
     try:
         vals = tuple(float(x) for x in text.split(","))
     except ValueError:
-        raise InputError(name, f"must be comma-separated numbers, got {text!r}") from None
+        raise InputError(name, f"must be comma-separated numbers, got {quote(text)}") from None
     if n is not None and len(vals) not in (1, n):
         raise InputError(name, f"needs 1 or {n} values, got {len(vals)}")
     return vals

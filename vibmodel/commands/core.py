@@ -10,7 +10,12 @@ from typing import Any
 
 import numpy as np
 
-from ..errors import InputError
+from .. import config
+from ..errors import InputError, quote
+from ..io import atomic_write_text
+from ..mechanics.platform import DELTA_LABELS
+from ..presets.hexapod import hexapod_platform
+from ..presets.paper import PUBLISHED, paper_case, paper_platform
 from .common import PLATFORM_HELP, add_command, floats, positive
 
 #: the readings of the paper's example
@@ -24,34 +29,32 @@ def _paper_options(spec: str, parts: list[str]) -> tuple[str | None, int | None]
     for p in parts:
         if p in READINGS:
             if reading is not None and reading != p:
-                raise InputError("FILE", f"{spec!r} names two readings ({reading}, {p})")
+                raise InputError("FILE", f"{quote(spec)} names two readings ({reading}, {p})")
             reading = p
         elif p == "rigid":
             rigid = 1
         elif p.startswith("rigid") and p[5:].isdigit():
             if p[5:] not in ("1", "2", "3"):
-                raise InputError("FILE", f"{p!r} in {spec!r}: the rigid chain must be 1..3, got {p[5:]}")
+                raise InputError("FILE", f"{quote(p)} in {quote(spec)}: the rigid chain must be 1..3, got {p[5:]}")
             rigid = int(p[5:])
         else:
-            raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}; expected consistent, published, "
+            raise InputError("FILE", f"unknown paper option {quote(p)} in {quote(spec)}; expected consistent, published, "
                                      "rigid or rigid1..rigid3")
     return reading, rigid
 
 
 def paper_geometry(case: str, spec: str) -> tuple[float, tuple[float, ...]]:
     """``(l, (d1, d2, d3))`` in m of a Section 6 case ``i``..``iv`` or a load case ``1``..``7``."""
-    from ..presets.paper import PUBLISHED
     if case in PUBLISHED:
         spec_: dict[str, Any] = PUBLISHED[case]
         return float(spec_["l"]), tuple(spec_["d"])
     if case.isdigit() and 1 <= int(case) <= 7:
-        from ..presets.paper import paper_case
         pc = paper_case(case)
         return float(pc.l), tuple(pc.d)
     if not case:
-        raise InputError("FILE", f"{spec!r} names no case; expected paper:<case> with <case> one of "
+        raise InputError("FILE", f"{quote(spec)} names no case; expected paper:<case> with <case> one of "
                                  f"{', '.join(PUBLISHED)} or a load case 1..7, e.g. paper:iv")
-    raise InputError("FILE", f"unknown paper case {case!r} in {spec!r}; expected one of "
+    raise InputError("FILE", f"unknown paper case {quote(case)} in {quote(spec)}; expected one of "
                              f"{', '.join(PUBLISHED)} or a load case 1..7")
 
 
@@ -64,8 +67,6 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     not contradict a reading written in ``spec``. Examples: ``paper:iv``, ``paper:1:published:rigid``.
     A problem in a platform file is reported with the file's name in front of the field path.
     """
-    from .. import config
-    from ..presets.paper import paper_platform
     if not spec.startswith("paper:"):
         try:
             return config.load(spec)
@@ -78,12 +79,11 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     l, d = paper_geometry(parts[0] if parts else "", spec)
     rd, rigid = _paper_options(spec, parts[1:])
     if reading is not None and rd is not None and reading != rd:
-        raise InputError("--reading", f"{reading!r} conflicts with the reading {rd!r} written in {spec!r}; give one")
+        raise InputError("--reading", f"{quote(reading)} conflicts with the reading {quote(rd)} written in {quote(spec)}; give one")
     return paper_platform(l, d, rigid_chain=rigid, reading=rd or reading or "consistent")
 
 
 def _write_or_print(text: str, output: str | None) -> None:
-    from ..io import atomic_write_text
     if output:
         atomic_write_text(output, text)
         print(f"wrote {output}")
@@ -92,8 +92,6 @@ def _write_or_print(text: str, output: str | None) -> None:
 
 
 def _cmd_paper_config(args: argparse.Namespace) -> int:
-    from .. import config
-    from ..presets.paper import paper_platform
     d = floats(args.d, "--d", 3)
     E = floats(args.E, "--E", 3)
     G = floats(args.G, "--G", 3)
@@ -105,14 +103,11 @@ def _cmd_paper_config(args: argparse.Namespace) -> int:
 
 def hexapod_defaults() -> dict[str, Any]:
     """The keyword defaults of :func:`vibmodel.presets.hexapod.hexapod_platform` (the CLI's defaults)."""
-    from ..presets.hexapod import hexapod_platform
     return {k: v.default for k, v in inspect.signature(hexapod_platform).parameters.items()
             if v.default is not inspect.Parameter.empty}
 
 
 def _cmd_hexapod_config(args: argparse.Namespace) -> int:
-    from .. import config
-    from ..presets.hexapod import hexapod_platform
     plat = hexapod_platform(base_radius=args.base_radius, platform_radius=args.platform_radius, height=args.height,
                             base_half_angle=np.radians(args.base_half_angle),
                             platform_half_angle=np.radians(args.platform_half_angle),
@@ -142,7 +137,8 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         d = md.to_dict()
         d["mechanism_motions"] = [[float(v) for v in z] for z in model.mechanism.T]
         d["redundant_joints"] = {c.name: c.redundancy() for c in model.platform.chains if c.redundancy()}
-        print(json.dumps(d, indent=2))
+        d["condition"] = model.condition.to_dict() if model.condition is not None else None
+        print(json.dumps(d, indent=2, allow_nan=False))
     else:
         sys.stdout.write(_format_modes(md))
     return 0
@@ -154,7 +150,6 @@ WRENCH_UNITS = (("F_X", "N"), ("F_Y", "N"), ("F_Z", "N"), ("M_X", "N·m"), ("M_Y
 
 def format_static(res: Any, model: Any) -> str:
     """Text of a static result: displacement at O, each chain's wrench and joint motions, with units."""
-    from ..mechanics.platform import DELTA_LABELS
     units = ("rad",) * 3 + ("m",) * 3
     lines = ["platform displacement at O:"]
     lines += [f"  {k:<8} = {v:+.6e} {u}" for k, v, u in zip(DELTA_LABELS, res.delta, units, strict=True)]
@@ -182,7 +177,7 @@ def _cmd_static(args: argparse.Namespace) -> int:
         raise InputError("--wrench", f"needs 6 values FX,FY,FZ,MX,MY,MZ, got {len(F)}")
     res = model.static(np.array(F))
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
     else:
         sys.stdout.write(format_static(res, model))
     return 0

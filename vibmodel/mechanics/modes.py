@@ -18,6 +18,7 @@ import scipy.linalg as sla
 from scipy.linalg import lapack
 
 from .chains import cholesky_lower
+from .conditioning import NumericalRangeError
 
 if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
     from matplotlib.axes import Axes
@@ -175,6 +176,22 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return sigma, left
 
 
+def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None:
+    """Raise :class:`~vibmodel.errors.InputError` unless ``W`` is finite and every non-mechanism
+    eigenpulsation in ``sigma`` (descending before the mechanism zeros) is positive and finite.
+
+    The conditioning checks of the assembly make this unreachable for validated inputs; it is the
+    last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
+    """
+    if not np.all(np.isfinite(W)):
+        raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
+    elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
+    if elastic.size and not (np.all(np.isfinite(elastic)) and elastic.min() > 0):
+        raise NumericalRangeError("chains", f"{int(np.sum(~(elastic > 0)))} eigenpulsation(s) are not resolved in "
+                                            "double precision (zero although no motion is free): the chains' "
+                                            "stiffnesses differ too much")
+
+
 def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
     """Eigenpulsations and mass-normalised mode shapes of ``model`` (eqs. 17–19; 25 with a rigid chain).
 
@@ -197,9 +214,11 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
     L = cholesky_lower(model.ref_mass)
     W = np.linalg.solve(L, model.ref_factor)
+    check_resolved(W, np.zeros(0), k)            # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
+    check_resolved(W, sigma, k)
     phi = model.ref_to_coordinates @ np.linalg.solve(L.T, left)
     order = np.argsort(-sigma, kind="stable")
     sigma, phi = sigma[order], phi[:, order]

@@ -15,6 +15,7 @@ import numpy as np
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, svd_full
+from .conditioning import Condition, chain_factor, check_compliance, check_platform, require_finite
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -110,6 +111,9 @@ class Model:
         The same model in well-conditioned coordinates ``q̃`` (``q = ref_to_coordinates q̃``):
         mass and stiffness factor assembled about the centre of mass, so that analyses keep their
         digits however far the platform is from O. All elastic: ``q̃ = Δ`` at the centre of mass.
+    condition : Condition or None
+        The assembly's conditioning figures (geometry scale, gyration and inertia ratios, mass
+        condition, each chain's compliance ratio; see :mod:`vibmodel.mechanics.conditioning`).
     """
 
     platform: Platform
@@ -127,6 +131,7 @@ class Model:
     ref_mass: np.ndarray
     ref_factor: np.ndarray
     ref_to_coordinates: np.ndarray
+    condition: Condition | None = None
 
     @property
     def dof(self) -> int:
@@ -205,6 +210,8 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     A = np.vstack(rows)
     if A.shape[0] == 0:
         return np.eye(6)
+    if A.shape[0] > A.shape[1]:      # many chains: R of A = QR has A's right singular vectors, in O(rows) memory
+        A = np.asarray(np.linalg.qr(A, mode="r"))
     Vt, s = svd_full(A.T)                                 # right singular vectors of A: left ones of Aᵀ
     Vt = Vt.T
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
@@ -255,11 +262,16 @@ def assemble(platform: Platform) -> Model:
     LockedError
         If the rigid chains leave no admissible motion.
     """
+    scale, gyration, inertia_ratio, mass_condition = check_platform(platform)   # InputError naming the field
     c = np.asarray(platform.body.centre, dtype=float)
     local = translated(platform, -c) if np.any(c) else platform
     length = local.characteristic_length()
     M_c = local.body.mass_matrix()
-    factors = tuple(None if ch.rigid else ch.stiffness_factor() for ch in local.chains)
+    # each chain factored about its own first point (conditioning.chain_factor), then carried to c
+    factored = tuple(None if ch.rigid else chain_factor(ch) for ch in local.chains)
+    ratios = tuple(None if f is None else f[1] for f in factored)
+    check_compliance(platform, ratios)
+    factors = tuple(None if f is None else f[0] for f in factored)
     G_c = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
     U_c, labels, units = _rigid_coordinates(local, length)
     U_c = np.array(U_c, dtype=float)
@@ -284,8 +296,10 @@ def assemble(platform: Platform) -> Model:
     mechanism = T @ mech_c
     U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
         _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
+    require_finite("chains", "the assembled mass and stiffness matrices", U, Mr, Kr, Gr, ref_mass, ref_factor, Q)
+    condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
-                 ref_mass, ref_factor, Q)
+                 ref_mass, ref_factor, Q, condition)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:

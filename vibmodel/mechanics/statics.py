@@ -5,7 +5,6 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-import scipy.linalg as sla
 
 from ..errors import InputError, MechanismError
 from .screws import DELTA_LABELS, ETA, Vector
@@ -50,6 +49,20 @@ class StaticResult:
         }
 
 
+def _solve_unit(model: Model, F: np.ndarray) -> np.ndarray:
+    """``q`` for the wrench ``F`` (``|F| ≤ 1``) by modal superposition, ``q = Σ φ_j φ_jᵀ U_rᵀηF / p_j²``.
+
+    The mass-normalised shapes and eigenpulsations come from the factored Jacobi SVD (see
+    :func:`vibmodel.mechanics.modes.modes`), which keeps every ``p_j`` to high relative accuracy; a
+    Cholesky factorisation of the assembled ``K_r = G Gᵀ`` would lose the soft directions of a
+    platform whose chains differ in stiffness by more than ~1e16 (and fail outright).
+    """
+    md = model.modes()
+    p = md.eigenpulsations
+    g = md.shapes.T @ model.generalized_load(F)
+    return md.shapes @ ((g / p) / p)
+
+
 def static(model: Model, wrench: Vector) -> StaticResult:
     """Static displacement under the wrench ``F = [FX FY FZ MX MY MZ]`` at O (eqs. 20–22).
 
@@ -69,15 +82,22 @@ def static(model: Model, wrench: Vector) -> StaticResult:
             for z in model.mechanism.T)
         raise MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
                              free_motions=np.array(model.mechanism))
-    Q = model.ref_to_coordinates                 # solve about the centre of mass, then map back
-    Kt = model.ref_factor @ model.ref_factor.T
-    q = Q @ sla.cho_solve(sla.cho_factor(Kt), Q.T @ model.generalized_load(F))
-    delta = model.U @ q
-    wrenches, total = {}, np.zeros(6)
-    for chain, S in zip(model.platform.chains, model.chain_stiffness, strict=True):
-        if S is not None:
-            wrenches[chain.name] = ETA @ (S @ delta)
-            total += wrenches[chain.name]
-    reaction = F - total if model.platform.rigid_chains() else None
-    joints = {c.name: c.joint_motions(delta) for c in model.platform.chains}
+    # linear in F: solve for F / s (s its largest entry) and scale back, so that a wrench of 1e308
+    # either gives representable results or a clear error, never inf − inf = NaN
+    s = float(np.max(np.abs(F))) or 1.0
+    with np.errstate(over="ignore", invalid="ignore"):
+        q = s * _solve_unit(model, F / s)
+        delta = model.U @ q
+        wrenches: dict = {}
+        total = np.zeros(6)
+        for chain, S in zip(model.platform.chains, model.chain_stiffness, strict=True):
+            if S is not None:
+                wrenches[chain.name] = s * (ETA @ (S @ (delta / s)))
+                total += wrenches[chain.name]
+        reaction = F - total if model.platform.rigid_chains() else None
+        joints = {c.name: s * c.joint_motions(delta / s) for c in model.platform.chains}
+    parts = [q, delta, *wrenches.values(), *joints.values()] + ([] if reaction is None else [reaction])
+    if not all(np.all(np.isfinite(a)) for a in parts):
+        raise InputError("wrench", f"gives displacements or chain wrenches beyond the double range "
+                                   f"(largest entry {s:.3g}); scale the load down")
     return StaticResult(delta, q, wrenches, joints, reaction)
