@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from .chains import Chain
+from .chains import Chain, cholesky_lower
 from .screws import screw_transform_inverse
 
 if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
@@ -153,8 +153,11 @@ def _attach_distances(platform: Platform) -> tuple[float, float]:
 def _mass_figures(platform: Platform) -> tuple[tuple, float, float]:
     body = platform.body
     Jm = np.asarray(body.inertia, dtype=float)
-    big = float(np.max(np.abs(Jm))) or 1.0
-    J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
+    if not np.any(Jm - np.diag(np.diag(Jm))):          # principal axes: the moments themselves
+        J = sorted(float(v) for v in np.diag(Jm))
+    else:
+        big = float(np.max(np.abs(Jm))) or 1.0
+        J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
     m = float(body.mass)
     r_min, r_max = _attach_distances(platform)
     ell = max(platform.characteristic_length(), r_max)
@@ -175,6 +178,13 @@ def _reduced_compliance(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _ratio(Cr: np.ndarray) -> float:
+    if Cr.shape[0] == 1:
+        return 1.0 if Cr[0, 0] > 0 else math.inf
+    if Cr.shape[0] == 2:        # closed form: λ = (a + d)/2 ± √(((a − d)/2)² + b²), the small one as det/λ_max
+        a, b, d = float(Cr[0, 0]), float(Cr[0, 1]), float(Cr[1, 1])
+        hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
+        lo = (a * d - b * b) / hi if hi > 0 else 0.0
+        return hi / lo if lo > 0 else math.inf
     ev = np.linalg.eigvalsh(Cr)
     return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
 
@@ -216,7 +226,7 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     ratio = _ratio(Cr)
     if not ratio <= COMPLIANCE_RATIO_LIMIT:
         return np.zeros((6, 0)), ratio
-    Lc = np.linalg.cholesky(Cr)
+    Lc = cholesky_lower(Cr)
     G = np.linalg.solve(Lc, B.T).T
     if far:
         G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
