@@ -26,6 +26,7 @@ COMMAND_MODULES = (
     "vibmodel.commands.response",
     "vibmodel.commands.report",
     "vibmodel.commands.damp",
+    "vibmodel.commands.ssp_cmd",
     "vibmodel.commands.demo",
 )
 

@@ -7,10 +7,15 @@ The command line (``vibmodel fmu``, ``vibmodel simulate``), the examples and the
 """
 from __future__ import annotations
 
+import io
 import os
-from collections.abc import Sequence
+import zipfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from importlib import metadata
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+from xml.sax.saxutils import quoteattr
 
 import fmpy
 import numpy as np
@@ -19,6 +24,7 @@ from fmpy.validation import validate_fmu
 import fmu
 
 from .errors import InputError
+from .io import atomic_write_bytes
 from .mechanics.platform import Platform
 from .mechanics.screws import WRENCH_LABELS
 from .system import Loads, PointLoad, statespace
@@ -93,3 +99,256 @@ def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, 
         table[name] = row
     return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
                              input=table, output=outs, fmi_type="CoSimulation")
+
+
+# ------------------------------------------------------------------------------------ SSP
+SSP_NAMESPACES = {"ssd": "http://ssp-standard.org/SSP1/SystemStructureDescription",
+                  "ssc": "http://ssp-standard.org/SSP1/SystemStructureCommon",
+                  "ssv": "http://ssp-standard.org/SSP1/SystemStructureParameterValues",
+                  "osp": "http://opensimulationplatform.com/SSP/OSPAnnotations"}
+BASE_UNITS = ("kg", "m", "s", "A", "K", "mol", "cd", "rad")
+SSV_NAME = "resources/design.ssv"
+
+
+@dataclass(frozen=True)
+class SSPParameter:
+    """A number of the design, written into the SSP's parameter set (``.ssv``).
+
+    Attributes
+    ----------
+    name : str
+        Parameter name (a parameter connector of the SSP's system).
+    value : float
+    unit, per : str or None
+        Its unit as ``unit`` divided by ``per``, both unit names the FMUs of the archive define
+        (e.g. ``unit="N", per="m/s"`` for a damping gain in N·s/m); None: dimensionless.
+    description : str
+    """
+
+    name: str
+    value: float
+    unit: str | None = None
+    per: str | None = None
+    description: str = ""
+
+
+@dataclass(frozen=True)
+class SSPArchive:
+    """What :func:`write_ssp` wrote: the archive and the connections it made, by name."""
+
+    path: Path
+    connections: tuple[tuple[str, str, str, str], ...]
+    unconnected_inputs: tuple[tuple[str, str], ...]
+
+
+def _fmu_signals(fmu_path: Path) -> tuple[Any, list, list]:
+    md = fmpy.read_model_description(str(fmu_path))
+    if not md.fmiVersion.startswith("2"):
+        raise InputError("fmu", f"SSP components must be FMI 2 co-simulation FMUs (libcosim), "
+                         f"{fmu_path.name} is FMI {md.fmiVersion}")
+    real = [v for v in md.modelVariables if v.type == "Real"]
+    return md, [v for v in real if v.causality == "input"], [v for v in real if v.causality == "output"]
+
+
+def _unit_of(v: Any) -> str | None:
+    return v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+
+
+def _unit_xml(name: str, exps: dict[str, float]) -> str:
+    attrs = "".join(f' {k}="{int(e) if k in BASE_UNITS else repr(float(e))}"' for k, e in exps.items()
+                    if (e != 0 if k in BASE_UNITS or k == "offset" else e != 1))
+    return f'<ssc:Unit name={quoteattr(name)}><ssc:BaseUnit{attrs}/></ssc:Unit>'
+
+
+def _base_exponents(md_list: Sequence[Any]) -> dict[str, dict[str, float]]:
+    out: dict[str, dict[str, float]] = {}
+    for md in md_list:
+        for u in md.unitDefinitions:
+            b = u.baseUnit
+            exps = {k: float(getattr(b, k, 0) or 0) for k in BASE_UNITS} if b is not None else {}
+            exps["factor"] = float(getattr(b, "factor", 1.0) or 1.0) if b is not None else 1.0
+            exps["offset"] = float(getattr(b, "offset", 0.0) or 0.0) if b is not None else 0.0
+            out[u.name] = exps
+    return out
+
+
+def _parameter_unit(p: SSPParameter, units: dict[str, dict[str, float]]) -> tuple[str, dict[str, float]] | None:
+    if p.unit is None and p.per is None:
+        return None
+    for u in (p.unit, p.per):
+        if u is not None and u not in units:
+            raise InputError(f"parameters.{p.name}", f"unit {u!r} is not defined by the FMUs ({sorted(units)})")
+    num = units[p.unit] if p.unit else {k: 0.0 for k in BASE_UNITS} | {"factor": 1.0, "offset": 0.0}
+    if p.per is None:
+        return str(p.unit), num
+    den = units[p.per]
+    exps = {k: num[k] - den[k] for k in BASE_UNITS} | {"factor": num["factor"] / den["factor"], "offset": 0.0}
+    per = f"({p.per})" if any(c in p.per for c in "./") else p.per
+    return f"{p.unit or '1'}/{per}", exps
+
+
+def _connections(signals: dict[str, tuple[list, list]]) -> tuple[list, list]:
+    """Every input fed by the one output of another component with its name; the other inputs."""
+    producers: dict[str, list[str]] = {}
+    for comp, (_, outs) in signals.items():
+        for v in outs:
+            producers.setdefault(v.name, []).append(comp)
+    conns, free = [], []
+    for comp, (ins, _) in signals.items():
+        for v in ins:
+            src = [c for c in producers.get(v.name, []) if c != comp]
+            if len(src) > 1:
+                raise InputError("components", f"input {comp}.{v.name} has several sources: {src}")
+            if src:
+                conns.append((src[0], v.name, comp, v.name))
+            else:
+                free.append((comp, v.name))
+    return conns, free
+
+
+def ssd_text(name: str, signals: dict[str, tuple[list, list]], connections: Sequence[tuple[str, str, str, str]],
+             units: dict[str, dict[str, float]], parameters: Sequence[SSPParameter], step: float | None,
+             stop_time: float | None, description: str) -> str:
+    """``SystemStructure.ssd`` (SSP 1.0): the components with their Real connectors, the connections by
+    name, the system's parameter connectors bound to :data:`SSV_NAME`, units, default experiment."""
+    ns = " ".join(f'xmlns:{k}="{v}"' for k, v in SSP_NAMESPACES.items())
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<ssd:SystemStructureDescription {ns} version="1.0" name={quoteattr(name)} '
+             f'generationTool="vibmodel {_version()}" description={quoteattr(description)}>',
+             f'  <ssd:System name={quoteattr(name)} description={quoteattr(description)}>']
+    used = set()
+    if parameters:
+        lines.append("    <ssd:Connectors>")
+        for p in parameters:
+            pu = _parameter_unit(p, units)
+            unit = f" unit={quoteattr(pu[0])}" if pu else ""
+            lines.append(f'      <ssd:Connector name={quoteattr(p.name)} kind="parameter" '
+                         f'description={quoteattr(p.description)}><ssc:Real{unit}/></ssd:Connector>')
+        lines += ["    </ssd:Connectors>", "    <ssd:ParameterBindings>",
+                  f'      <ssd:ParameterBinding source="{SSV_NAME}"/>', "    </ssd:ParameterBindings>"]
+    lines.append("    <ssd:Elements>")
+    for comp, (ins, outs) in signals.items():
+        lines += [f'      <ssd:Component name={quoteattr(comp)} source="resources/{comp}.fmu" '
+                  'implementation="CoSimulation">', "        <ssd:Connectors>"]
+        for kind, vs in (("input", ins), ("output", outs)):
+            for v in vs:
+                u = _unit_of(v)
+                used.add(u)
+                unit = f" unit={quoteattr(u)}" if u else ""
+                lines.append(f'          <ssd:Connector name={quoteattr(v.name)} kind="{kind}"><ssc:Real{unit}/>'
+                             "</ssd:Connector>")
+        lines += ["        </ssd:Connectors>", "      </ssd:Component>"]
+    lines.append("    </ssd:Elements>")
+    if connections:
+        lines.append("    <ssd:Connections>")
+        lines += [f'      <ssd:Connection startElement={quoteattr(a)} startConnector={quoteattr(b)} '
+                  f'endElement={quoteattr(c)} endConnector={quoteattr(d)}/>' for a, b, c, d in connections]
+        lines.append("    </ssd:Connections>")
+    lines.append("  </ssd:System>")
+    defs = [_unit_xml(u, units[u]) for u in sorted(x for x in used if x and x in units)]
+    extra = {}
+    for p in parameters:
+        pu = _parameter_unit(p, units)
+        if pu and pu[0] not in used:
+            extra[pu[0]] = pu
+    defs += [_unit_xml(*pu) for pu in extra.values()]
+    if defs:
+        lines += ["  <ssd:Units>"] + [f"    {d}" for d in defs] + ["  </ssd:Units>"]
+    if step is not None or stop_time is not None:
+        stop = f" stopTime={quoteattr(repr(float(stop_time)))}" if stop_time is not None else ""
+        lines.append(f'  <ssd:DefaultExperiment startTime="0.0"{stop}>')
+        if step is not None:   # libcosim reads its fixed step from this annotation
+            lines += ['    <ssd:Annotations><ssc:Annotation type="com.opensimulationplatform"><osp:Algorithm>'
+                      f'<osp:FixedStepAlgorithm baseStepSize={quoteattr(repr(float(step)))}/></osp:Algorithm>'
+                      "</ssc:Annotation></ssd:Annotations>"]
+        lines.append("  </ssd:DefaultExperiment>")
+    lines.append("</ssd:SystemStructureDescription>")
+    return "\n".join(lines) + "\n"
+
+
+def ssv_text(name: str, parameters: Sequence[SSPParameter], units: dict[str, dict[str, float]]) -> str:
+    """The parameter set (``.ssv``, SSP 1.0) of ``parameters``, with its unit definitions."""
+    lines = ['<?xml version="1.0" encoding="UTF-8"?>',
+             f'<ssv:ParameterSet xmlns:ssv="{SSP_NAMESPACES["ssv"]}" xmlns:ssc="{SSP_NAMESPACES["ssc"]}" '
+             f'version="1.0" name={quoteattr(name)} generationTool="vibmodel {_version()}">', "  <ssv:Parameters>"]
+    defs = {}
+    for p in parameters:
+        if not np.isfinite(p.value):
+            raise InputError(f"parameters.{p.name}", f"must be finite, got {p.value!r}")
+        pu = _parameter_unit(p, units)
+        unit = ""
+        if pu:
+            defs[pu[0]] = pu
+            unit = f" unit={quoteattr(pu[0])}"
+        lines.append(f'    <ssv:Parameter name={quoteattr(p.name)} description={quoteattr(p.description)}>'
+                     f'<ssv:Real value="{float(p.value)!r}"{unit}/></ssv:Parameter>')
+    lines.append("  </ssv:Parameters>")
+    if defs:
+        lines += ["  <ssv:Units>"] + [f"    {_unit_xml(*d)}" for d in defs.values()] + ["  </ssv:Units>"]
+    lines.append("</ssv:ParameterSet>")
+    return "\n".join(lines) + "\n"
+
+
+def _version() -> str:
+    try:
+        return metadata.version("vibmodel")
+    except metadata.PackageNotFoundError:  # pragma: no cover - running from a bare source tree
+        return "unknown"
+
+
+def write_ssp(path: str | os.PathLike, components: Mapping[str, str | os.PathLike],
+              parameters: Sequence[SSPParameter] = (), name: str = "closed_loop", step: float | None = None,
+              stop_time: float | None = None, description: str = "") -> SSPArchive:
+    """Package FMI 2 co-simulation FMUs as an SSP 1.0 archive (``.ssp``), connected by signal name.
+
+    Every input of a component is connected to the output of the same name of another component
+    (plant sensor outputs → controller inputs, controller forces → plant actuator inputs); inputs
+    without such an output (the disturbances) stay unconnected component inputs, for the importer
+    to drive. ``parameters`` become parameter connectors of the system, bound to the parameter set
+    ``resources/design.ssv``: they document the design; they change nothing in the FMUs, which
+    have no parameter of that name.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination ``.ssp`` (a zip: ``SystemStructure.ssd``, ``resources/<name>.fmu``,
+        ``resources/design.ssv``); written atomically.
+    components : mapping
+        Component name → FMU file (FMI 2).
+    parameters : sequence of SSPParameter
+    name : str
+        Name of the system.
+    step, stop_time : float, optional
+        Communication step and stop time of the default experiment (s); the step is also written
+        as libcosim's fixed-step annotation, so ``CosimExecution.from_ssp_file`` needs no step.
+    description : str
+
+    Returns
+    -------
+    SSPArchive
+    """
+    path = Path(path)
+    if path.suffix != ".ssp":
+        raise InputError("--output", f"an SSP archive must end in .ssp (libcosim unpacks only those), got {path.name}")
+    if step is not None and not (np.isfinite(step) and step > 0):
+        raise InputError("--step", f"must be > 0, got {step}")
+    paths = {c: Path(p) for c, p in components.items()}
+    mds, signals = [], {}
+    for comp, p in paths.items():
+        md, ins, outs = _fmu_signals(p)
+        mds.append(md)
+        signals[comp] = (ins, outs)
+    conns, free = _connections(signals)
+    units = _base_exponents(mds)
+    members = {"SystemStructure.ssd": ssd_text(name, signals, conns, units, parameters, step, stop_time,
+                                               description).encode("utf-8")}
+    if parameters:
+        members[SSV_NAME] = ssv_text("design", parameters, units).encode("utf-8")
+    buf = io.BytesIO()
+    with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
+        for member, data in members.items():
+            zf.writestr(member, data)
+        for comp, p in paths.items():
+            zf.write(p, f"resources/{comp}.fmu", compress_type=zipfile.ZIP_STORED)
+    atomic_write_bytes(path, buf.getvalue())
+    return SSPArchive(path, tuple(conns), tuple(free))

@@ -14,13 +14,16 @@ import io
 import json
 import math
 import os
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
+from ..exporting import SSPParameter, write_ssp
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from ..presets.paper import (
     actuator_points_at,
@@ -133,6 +136,22 @@ def preflight_folder(path: Path) -> Path:
     return p
 
 
+def preflight_ssp(path: Path, field: str) -> Path:
+    """Check, before the design, that ``path`` names a ``.ssp`` file in a writable folder."""
+    p = Path(os.path.abspath(path))
+    if p.suffix != ".ssp":
+        raise InputError(field, f"must end in .ssp (libcosim unpacks only such archives), got {str(path)[:80]}")
+    if p.is_dir():
+        raise InputError(field, f"is a folder, not a file: {str(path)[:80]}")
+    anc = p.parent
+    while not anc.exists() and anc != anc.parent:    # missing folders are created when it is written
+        anc = anc.parent
+    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
+        raise InputError(field, f"cannot create or write the folder {str(p.parent)[:80]} "
+                         f"({str(anc)[:80]} is not a writable folder)")
+    return p
+
+
 def scaled_mass(platform: Any, factor: float) -> Any:
     """The platform with its body's mass and inertia multiplied by ``factor``."""
     b = platform.body
@@ -198,6 +217,54 @@ def _npz(**arrays: Any) -> bytes:
     return buf.getvalue()
 
 
+def plant_fmu(plant: Any, K: Any, path: Path) -> Any:
+    """The plant as an FMI 2 FMU: inputs disturbances then actuator forces, outputs the controller's
+    measurements then the performance outputs (units of :attr:`controllers.Plant.units`); returns its system."""
+    import fmu
+    psys = plant.sys[list(K.input_labels) + list(plant.performance), list(plant.disturbances) + list(plant.controls)]
+    units = {s: plant.units[s] for s in list(psys.input_labels) + list(psys.output_labels) if plant.units.get(s)}
+    fmu.export(psys, path, fmi_version=2, model_name="plant", units=units,
+               description="vibmodel plant: platform with actuators (inputs: disturbances, actuator forces; "
+               "outputs: the controller's measurements, then the performance outputs)")
+    return psys
+
+
+def design_parameters(K: Any, plant: Any, opts: DampOptions, mass: float) -> list:
+    """The design's numbers for the SSP parameter set: the controller's matrices entry by entry
+    (``D_c[u,y]`` in N per sensor unit, ``A_c``, ``B_c``, ``C_c`` of a dynamic controller) and the
+    design options; the FMUs do not read them (the exporter has no parameter interface)."""
+    nx, ny, nu = K.nstates, K.ninputs, K.noutputs
+    A, B, C, D = (np.asarray(m, dtype=float).reshape(s) for m, s in ((K.A, (nx, nx)), (K.B, (nx, ny)),
+                                                                       (K.C, (nu, nx)), (K.D, (nu, ny))))
+    ys, us = list(K.input_labels), list(K.output_labels)
+    unit = {s: plant.units.get(s) or None for s in ys + us}
+    out = [SSPParameter(f"D_c[{u},{y}]", D[i, j], unit[u], unit[y], f"feedthrough gain from {y} to {u}")
+           for i, u in enumerate(us) for j, y in enumerate(ys)]
+    out += [SSPParameter(f"A_c[{i},{j}]", A[i, j], None, "s", "controller state matrix (1/s)")
+            for i in range(nx) for j in range(nx)]
+    out += [SSPParameter(f"B_c[{i},{y}]", B[i, j], None, unit[y], f"input matrix, from {y}")
+            for i in range(nx) for j, y in enumerate(ys)]
+    out += [SSPParameter(f"C_c[{u},{j}]", C[i, j], unit[u], None, f"output matrix, to {u}")
+            for i, u in enumerate(us) for j in range(nx)]
+    out += [SSPParameter("structural_damping", opts.structural_damping, None, None, "modal damping ratio of the plant"),
+            SSPParameter("min_damping", opts.min_damping, None, None, "damping ratio required of every mode"),
+            SSPParameter("peak_reduction_db", opts.peak_reduction_db, None, None, "required peak reduction, dB"),
+            SSPParameter("nominal_mass", mass, None, None, "nominal shell mass of the design, kg")]
+    return out
+
+
+def write_closed_loop_ssp(path: Path, plant: Any, K: Any, opts: DampOptions, mass: float, label: str,
+                          step: float = 1e-4, stop_time: float = 0.5) -> Any:
+    """Plant and controller FMUs (FMI 2) with the design's parameter set as an SSP archive at ``path``."""
+    with tempfile.TemporaryDirectory(prefix="vibmodel-ssp-") as tmp:
+        plant_fmu(plant, K, Path(tmp) / "plant.fmu")
+        controller_fmu(K, plant, Path(tmp) / "controller.fmu", SimpleNamespace(structure=label, objective=""))
+        return write_ssp(path, {"plant": Path(tmp) / "plant.fmu", "controller": Path(tmp) / "controller.fmu"},
+                         design_parameters(K, plant, opts, mass), name="closed_loop", step=step, stop_time=stop_time,
+                         description=f"vibmodel closed loop: plant + {label} controller; the disturbance inputs "
+                         f"{' '.join(plant.disturbances)} are left unconnected for the importer to drive")
+
+
 def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
     """The controller as an FMI 2 FMU, every variable with its unit and a description."""
     import fmu
@@ -239,8 +306,9 @@ def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) ->
     atomic_write_json(out / "damp.json", analysis)
 
 
-def run_damp(platform: Any, out: Path, opts: DampOptions | None = None) -> dict:
-    """Design, verify and write the outputs into the folder ``out``; returns the JSON summary."""
+def run_damp(platform: Any, out: Path, opts: DampOptions | None = None, ssp: Path | None = None) -> dict:
+    """Design, verify and write the outputs into the folder ``out`` (and the SSP archive ``ssp``);
+    returns the JSON summary."""
     from vibmodel.report.damping import analyse, render  # imports controllers (python-control, casadi)
     opts = (opts or DampOptions()).validated()
     out = preflight_folder(Path(out))
@@ -254,6 +322,10 @@ def run_damp(platform: Any, out: Path, opts: DampOptions | None = None) -> dict:
     html = render(a, d, plants[MASS_FACTORS.index(1.0)], f"Active damping: {d.structure} {d.objective}, "
                   f"{opts.actuators} actuators, {opts.resolved_sensors()} sensors", opts.structural_damping)
     write_outputs(out, plants, d, a, html)
+    if ssp is not None:
+        write_closed_loop_ssp(ssp, plants[MASS_FACTORS.index(1.0)], d.controller, opts, platform.body.mass,
+                              f"{d.structure} {d.objective}")
+        a["ssp"] = str(ssp)
     return a
 
 
@@ -263,13 +335,8 @@ vibmodel damp paper:iv --structure dynamic --objective min-damping --order 3 -o 
 vibmodel damp paper:iv --actuators points --max-force 5 -o damp_pts --json"""
 
 
-def register(sub: Any) -> None:
-    """Add the ``damp`` sub-command."""
-    p = add_command(sub, "damp", "design an active-damping controller (CasADi/IPOPT), verify it and write its report",
-                    EXAMPLE, _cmd, details="Writes controller.npz, controller.fmu, closed_loop.npz, damp_report.html "
-                    "and damp.json into the output folder. The loads are the paper's F1 F2 F3 (eq. 27, 29) at the "
-                    "body points of the first three chains; the robust set scales the shell mass by 0.5, 1 and 2.")
-    p.add_argument("file", help=PLATFORM_HELP + "; needs at least 3 chains")
+def add_design_arguments(p: argparse.ArgumentParser) -> None:
+    """The design options of ``vibmodel damp`` (shared with ``vibmodel ssp``)."""
     p.add_argument("--actuators", choices=("joints", "points"), default="joints",
                    help="joints: a force in every prismatic joint of the elastic chains (N); points: a vertical "
                    "and a tangential force at each load point (6 forces, N) (default: joints)")
@@ -294,15 +361,33 @@ def register(sub: Any) -> None:
                    help="damping ratio every closed-loop mode keeps in the h2 designs, 0..0.9 (default: 0.10)")
     p.add_argument("--structural-damping", type=float, default=STRUCTURAL_DAMPING,
                    help="modal structural damping ratio of the plant (open-loop reference), 0..1 (default: 0.005)")
+
+
+def design_options(args: argparse.Namespace) -> DampOptions:
+    """The validated :class:`DampOptions` of parsed :func:`add_design_arguments` options."""
+    return DampOptions(args.actuators, args.structure, args.objective, args.sensors, args.order, args.max_force,
+                       args.structural_damping, args.peak_reduction_db, args.min_damping).validated()
+
+
+def register(sub: Any) -> None:
+    """Add the ``damp`` sub-command."""
+    p = add_command(sub, "damp", "design an active-damping controller (CasADi/IPOPT), verify it and write its report",
+                    EXAMPLE, _cmd, details="Writes controller.npz, controller.fmu, closed_loop.npz, damp_report.html "
+                    "and damp.json into the output folder. The loads are the paper's F1 F2 F3 (eq. 27, 29) at the "
+                    "body points of the first three chains; the robust set scales the shell mass by 0.5, 1 and 2.")
+    p.add_argument("file", help=PLATFORM_HELP + "; needs at least 3 chains")
+    add_design_arguments(p)
     p.add_argument("-o", "--output", required=True, help="output folder (created if missing; must not be a file)")
+    p.add_argument("--ssp", default=None, help="also write plant + controller as an SSP 1.0 archive (.ssp) at this "
+                   "path (see vibmodel ssp; communication step 1e-4 s)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of one line")
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    opts = DampOptions(args.actuators, args.structure, args.objective, args.sensors, args.order, args.max_force,
-                       args.structural_damping, args.peak_reduction_db, args.min_damping).validated()
+    opts = design_options(args)
     out = preflight_folder(Path(args.output))
-    s = run_damp(load_platform(args.file), out, opts)
+    ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
+    s = run_damp(load_platform(args.file), out, opts, ssp=ssp)
     print(json.dumps(s, indent=2) if args.json else
           f"worst-case min damping ratio {s['worst_case_min_damping_ratio']:.4f} "
           f"(shell mass {s['worst_case_mass']:g} kg; nominal {s['nominal_min_damping_ratio']:.4f}), smallest peak "
