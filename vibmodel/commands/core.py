@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from .. import config
-from ..errors import InputError
+from ..errors import InputError, quote
 from ..io import atomic_write_text
 from ..mechanics.platform import DELTA_LABELS
 from ..presets.hexapod import hexapod_platform
@@ -29,16 +29,16 @@ def _paper_options(spec: str, parts: list[str]) -> tuple[str | None, int | None]
     for p in parts:
         if p in READINGS:
             if reading is not None and reading != p:
-                raise InputError("FILE", f"{spec!r} names two readings ({reading}, {p})")
+                raise InputError("FILE", f"{quote(spec)} names two readings ({reading}, {p})")
             reading = p
         elif p == "rigid":
             rigid = 1
         elif p.startswith("rigid") and p[5:].isdigit():
             if p[5:] not in ("1", "2", "3"):
-                raise InputError("FILE", f"{p!r} in {spec!r}: the rigid chain must be 1..3, got {p[5:]}")
+                raise InputError("FILE", f"{quote(p)} in {quote(spec)}: the rigid chain must be 1..3, got {p[5:]}")
             rigid = int(p[5:])
         else:
-            raise InputError("FILE", f"unknown paper option {p!r} in {spec!r}; expected consistent, published, "
+            raise InputError("FILE", f"unknown paper option {quote(p)} in {quote(spec)}; expected consistent, published, "
                                      "rigid or rigid1..rigid3")
     return reading, rigid
 
@@ -52,9 +52,9 @@ def paper_geometry(case: str, spec: str) -> tuple[float, tuple[float, ...]]:
         pc = paper_case(case)
         return float(pc.l), tuple(pc.d)
     if not case:
-        raise InputError("FILE", f"{spec!r} names no case; expected paper:<case> with <case> one of "
+        raise InputError("FILE", f"{quote(spec)} names no case; expected paper:<case> with <case> one of "
                                  f"{', '.join(PUBLISHED)} or a load case 1..7, e.g. paper:iv")
-    raise InputError("FILE", f"unknown paper case {case!r} in {spec!r}; expected one of "
+    raise InputError("FILE", f"unknown paper case {quote(case)} in {quote(spec)}; expected one of "
                              f"{', '.join(PUBLISHED)} or a load case 1..7")
 
 
@@ -79,7 +79,7 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     l, d = paper_geometry(parts[0] if parts else "", spec)
     rd, rigid = _paper_options(spec, parts[1:])
     if reading is not None and rd is not None and reading != rd:
-        raise InputError("--reading", f"{reading!r} conflicts with the reading {rd!r} written in {spec!r}; give one")
+        raise InputError("--reading", f"{quote(reading)} conflicts with the reading {quote(rd)} written in {quote(spec)}; give one")
     return paper_platform(l, d, rigid_chain=rigid, reading=rd or reading or "consistent")
 
 
@@ -137,7 +137,8 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         d = md.to_dict()
         d["mechanism_motions"] = [[float(v) for v in z] for z in model.mechanism.T]
         d["redundant_joints"] = {c.name: c.redundancy() for c in model.platform.chains if c.redundancy()}
-        print(json.dumps(d, indent=2))
+        d["condition"] = model.condition.to_dict() if model.condition is not None else None
+        print(json.dumps(d, indent=2, allow_nan=False))
     else:
         sys.stdout.write(_format_modes(md))
     return 0
@@ -176,7 +177,7 @@ def _cmd_static(args: argparse.Namespace) -> int:
         raise InputError("--wrench", f"needs 6 values FX,FY,FZ,MX,MY,MZ, got {len(F)}")
     res = model.static(np.array(F))
     if args.json:
-        print(json.dumps(res.to_dict(), indent=2))
+        print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
     else:
         sys.stdout.write(format_static(res, model))
     return 0
