@@ -14,6 +14,7 @@ receives it for its step from ``t_{k+1}``: ``u_{k+1} = w_k`` (``u_0 = 0``, the l
 from __future__ import annotations
 
 import io
+import os
 import subprocess
 import sys
 import zipfile
@@ -22,14 +23,25 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
-
 from conftest import in_ci
+
 from vibmodel.commands.damp import DampOptions, design_plants, write_closed_loop_ssp
 from vibmodel.commands.ssp_cmd import load_controller
 from vibmodel.presets.paper import paper_platform
 
 ROOT = Path(__file__).resolve().parents[1]
-SCHEMAS = ROOT.parent / "shared" / "standards" / "ssp-1.0.1"
+
+
+def schemas_dir() -> Path:
+    """The SSP 1.0.1 schemas (not in the repository): ``$VIBMODEL_SHARED``, ``<repo>/../shared`` or
+    ``/work/shared`` (as tests/fmu/_tools.py looks up the shared test material), ``standards/ssp-1.0.1``."""
+    candidates = [os.environ.get("VIBMODEL_SHARED", ""), str(ROOT.parent / "shared"), "/work/shared"]
+    for c in candidates:
+        if c and (Path(c) / "standards" / "ssp-1.0.1").is_dir():
+            return Path(c) / "standards" / "ssp-1.0.1"
+    return ROOT.parent / "shared" / "standards" / "ssp-1.0.1"
+
+
 H = 1e-4
 N_STEPS = 200
 DISTURBANCE = {"F1": 1.0, "F2": -2.0, "F3": 0.5}      # N, constant from t = 0
@@ -47,7 +59,7 @@ def _need(module: str) -> None:
 def _schema(name: str):
     _need("xmlschema")
     import xmlschema
-    path = SCHEMAS / name
+    path = schemas_dir() / name
     if not path.is_file():
         message = f"SSP 1.0.1 schema {path} is missing"
         if in_ci():
