@@ -299,3 +299,20 @@ def test_controller_not_matching_the_plant_is_refused(damp_run, tmp_path):
     r = vibmodel("ssp", "paper:iv", "--sensors", "rates", "--structure", "dynamic", "--controller",
                  str(damp_run / "damp" / "controller.npz"), "-o", "x.ssp", cwd=tmp_path)
     assert r.returncode == 2 and "--controller: inputs" in r.stderr, r.stderr
+
+
+def test_fmi3_component_and_ambiguous_sources_are_refused(tmp_path):
+    """libcosim runs FMI 2 only, and a connection by name needs one source per input."""
+    import fmu
+    from vibmodel.errors import InputError
+    from vibmodel.exporting import write_ssp
+    g = control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], inputs=["u"], outputs=["y"])
+    fmu.export(g, tmp_path / "g3.fmu", fmi_version=3)
+    with pytest.raises(InputError, match="FMI 2"):
+        write_ssp(tmp_path / "a.ssp", {"g": tmp_path / "g3.fmu"})
+    for name in ("a", "b"):
+        fmu.export(g, tmp_path / f"{name}.fmu", fmi_version=2)
+    fmu.export(control.ss([[-1.0]], [[1.0]], [[1.0]], [[0.0]], inputs=["y"], outputs=["v"]), tmp_path / "c.fmu")
+    with pytest.raises(InputError, match="several sources"):
+        write_ssp(tmp_path / "b.ssp", {"a": tmp_path / "a.fmu", "b": tmp_path / "b.fmu", "c": tmp_path / "c.fmu"})
+    assert not list(tmp_path.glob("*.ssp"))
