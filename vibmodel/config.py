@@ -386,7 +386,9 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
     InputError
         Naming the file, when it is missing, a directory, not regular, unreadable or too large.
     """
-    name = _key_path("", os.fspath(path)) if len(os.fspath(path)) > QUOTE_LIMIT else os.fspath(path)
+    full = os.fspath(path)
+    # A long path keeps its tail: the file name is what a reader needs to recognise.
+    name = full if len(full) <= QUOTE_LIMIT else "…" + full[-(QUOTE_LIMIT - 1):]
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:
