@@ -87,6 +87,8 @@ MISTAKES = [
     (["response", "paper:iv:published", "--reading", "consistent"], r"--reading: 'consistent' conflicts .*published"),
     (["modes", "{tmp}/broken.toml"], r"broken\.toml: not valid TOML"),
     (["report", "paper:1", "-o", "{tmp}/nowhere/r.html"], r"-o/--output: folder .*nowhere"),
+    (["response", "paper:1", "--loads", "paper:1", "-o", "{tmp}/nowhere/r.png"], r"-o/--output: folder .*nowhere"),
+    (["paper-config", "-o", "{tmp}/nowhere/p.toml"], r"-o/--output: folder .*nowhere"),
     (["modes", "paper:v"], r"unknown paper case 'v'"),
     (["modes", "paper:i:stiff"], r"unknown paper option 'stiff'"),
     (["modes", "{tmp}/absent.toml"], r"absent\.toml: file not found"),

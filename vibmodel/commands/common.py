@@ -10,9 +10,11 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from ..errors import InputError, quote
+from ..io import preflight_output
 
 #: the ``FILE`` argument's help, shared by every command that takes a platform
 PLATFORM_HELP = ("platform file (TOML, schema vibmodel/1), or a preset paper:<case>[:<reading>][:rigid<k>] with "
@@ -96,3 +98,20 @@ def floats(text: str, name: str, n: int | None = None) -> tuple[float, ...]:
     if n is not None and len(vals) not in (1, n):
         raise InputError(name, f"needs 1 or {n} values, got {len(vals)}")
     return vals
+
+
+def check_output_file(path: str, option: str = "-o/--output") -> None:
+    """Before any work: ``path`` must be a writable file in an existing folder.
+
+    A missing folder is a user mistake for a file output (a typo would otherwise create a tree of
+    folders); output *folders* (``damp -o``, ``sweep -o``, ``demo -o``) are created instead.
+
+    Raises
+    ------
+    InputError
+        Naming ``option`` when the folder is missing or the target cannot be written.
+    """
+    folder = Path(path).resolve().parent
+    if not folder.is_dir():
+        raise InputError(option, f"folder {str(folder)!r} of {path!r} does not exist; create it first")
+    preflight_output(path, option)

@@ -16,7 +16,7 @@ from ..io import atomic_write_text
 from ..mechanics.platform import DELTA_LABELS
 from ..presets.hexapod import hexapod_platform
 from ..presets.paper import PUBLISHED, paper_case, paper_platform
-from .common import PLATFORM_HELP, add_command, floats, positive
+from .common import PLATFORM_HELP, add_command, check_output_file, floats, positive
 
 #: the readings of the paper's example
 READINGS = ("consistent", "published")
@@ -86,6 +86,7 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
 
 def _write_or_print(text: str, output: str | None) -> None:
     if output:
+        check_output_file(output)
         atomic_write_text(output, text)
         print(f"wrote {output}")
     else:

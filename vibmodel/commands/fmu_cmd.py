@@ -16,7 +16,7 @@ from ..errors import InputError
 from ..exporting import build_platform_fmu, simulate_fmu_loads
 from ..io import atomic_write_bytes, atomic_write_text
 from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
-from .common import INPUTS_HELP, PLATFORM_HELP, add_command, nonnegative, positive
+from .common import INPUTS_HELP, PLATFORM_HELP, add_command, check_output_file, nonnegative, positive
 from .core import load_platform
 
 
@@ -50,15 +50,8 @@ def plot_result(result: Any, path: str | Path, title: str = "") -> Path:
     return atomic_write_bytes(path, buf.getvalue())
 
 
-def _check_output_folder(path: str, option: str) -> None:
-    """Raise :class:`InputError` unless the folder that is to hold ``path`` exists."""
-    folder = Path(path).resolve().parent
-    if not folder.is_dir():
-        raise InputError(option, f"folder {str(folder)!r} of {path!r} does not exist; create it first")
-
-
 def _cmd_fmu(args: argparse.Namespace) -> int:
-    _check_output_folder(args.output, "-o/--output")
+    check_output_file(args.output, "-o/--output")
     if not args.output.endswith(".fmu"):
         raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
     platform = load_platform(args.file)
@@ -83,9 +76,9 @@ def _check_fmu_file(path: str) -> None:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     _check_fmu_file(args.fmu)
-    _check_output_folder(args.output, "-o/--output")
+    check_output_file(args.output, "-o/--output")
     if args.plot:
-        _check_output_folder(args.plot, "--plot")
+        check_output_file(args.plot, "--plot")
     case = parse_loads_spec(args.loads)
     res = simulate_fmu_loads(args.fmu, case.loads, args.t_end, args.step)
     write_csv(args.output, res)

@@ -7,11 +7,10 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
 from ..presets.paper import parse_loads_spec
 from ..report import build_report, write_report
 from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
-from .common import PLATFORM_HELP, add_command, positive
+from .common import PLATFORM_HELP, add_command, check_output_file, positive
 from .response import _damping, load_platform
 
 
@@ -40,9 +39,7 @@ def register(sub: Any) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    folder = Path(args.output).resolve().parent
-    if not folder.is_dir():
-        raise InputError("-o/--output", f"folder {str(folder)!r} of {args.output!r} does not exist; create it first")
+    check_output_file(args.output)
     tty = sys.stderr.isatty()
     progress = (lambda m: print(f"report: {m} ...", file=sys.stderr, flush=True)) if tty else None
     platform = load_platform(args.file, args.reading)

@@ -13,7 +13,7 @@ from ..analysis.response import closed_form
 from ..errors import InputError
 from ..io import atomic_write_bytes
 from ..presets.paper import parse_loads_spec
-from .common import PLATFORM_HELP, add_command, positive
+from .common import PLATFORM_HELP, add_command, check_output_file, positive
 from .core import load_platform as _load
 
 #: limits of the time grid (memory of the JSON output; phase resolution of sin(ω t) in double precision)
@@ -62,6 +62,8 @@ def register(sub: Any) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
+    if args.output:
+        check_output_file(args.output)
     if args.points < 2:
         raise InputError("--points", f"must be >= 2, got {args.points}")
     if args.points > MAX_POINTS:
