@@ -67,6 +67,7 @@ def main() -> int:  # noqa: C901 - one flat random dispatcher over the FMI funct
     insts: list[int] = []
     states: dict[int, list[int]] = {}
     counts = 0
+    lifetimes = 0   # instances created: each starts one random call sequence
     p = "fmi2" if version == 2 else "fmi3"
     log: list[tuple[int | None, str, object]] = []
 
@@ -130,6 +131,7 @@ def main() -> int:  # noqa: C901 - one flat random dispatcher over the FMI funct
                     h = f(nm, g, resource_dir, False, bool(rng.randrange(2)), False, False, None, 0, None, logger3, None)
             if h:
                 insts.append(h)
+                lifetimes += 1
                 states[h] = []
                 errored[h] = False   # a new instance may reuse a freed one's address
             continue
@@ -288,7 +290,7 @@ def main() -> int:  # noqa: C901 - one flat random dispatcher over the FMI funct
             f = fn(f"{p}FreeFMU{'state' if version == 2 else 'State'}"); f.argtypes = [C.c_void_p, C.c_void_p]
             f(C.c_void_p(h), C.byref(C.c_void_p(s)))
         f = fn(f"{p}FreeInstance", None); f.argtypes = [C.c_void_p]; f(C.c_void_p(h))
-    print(f"calls={counts} messages={messages[0]} violations={len(violations)} corrupted_ok={corrupted_ok[0]}")
+    print(f"calls={counts} sequences={lifetimes} messages={messages[0]} violations={len(violations)} corrupted_ok={corrupted_ok[0]}")
     for v in violations[:5]:
         print(v)
     return 1 if violations or corrupted_ok[0] else 0

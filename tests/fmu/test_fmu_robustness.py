@@ -2,6 +2,7 @@
 misuse after an Error, double free, and valgrind on C drivers for FMI 2 and FMI 3."""
 from __future__ import annotations
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -31,13 +32,16 @@ def unpacked(path: str, version: int) -> tuple[str, str, int, str]:
 @pytest.mark.parametrize("seed", [1, 2])
 @pytest.mark.timeout(600)
 def test_fuzz_random_call_sequences(fmus, version, seed):
-    """2 × 5·10⁴ random calls per FMI version: no crash, no OK in the error state, no corrupted
-    serialized state accepted (the driver exits 1 otherwise)."""
+    """2 × 1.8·10⁶ random calls per FMI version, ≥ 10⁵ random call sequences (instance lifetimes, one
+    started at every successful instantiation) over both seeds: no crash, no OK in the error state, no
+    corrupted serialized state accepted (the driver exits 1 otherwise)."""
     binary, token, nvars, res = unpacked(fmus[version], version)
     proc = subprocess.run([sys.executable, str(HERE / "fuzz_driver.py"), binary, token, str(version),
-                           "50000", str(seed), str(nvars), "12", res], capture_output=True, text=True, timeout=580)
+                           "1800000", str(seed), str(nvars), "12", res], capture_output=True, text=True, timeout=580)
     assert proc.returncode == 0, f"fuzz driver rc={proc.returncode}: {proc.stdout[-2000:]} {proc.stderr[-2000:]}"
-    assert "calls=50000" in proc.stdout and "violations=0 corrupted_ok=0" in proc.stdout
+    assert "calls=1800000" in proc.stdout and "violations=0 corrupted_ok=0" in proc.stdout
+    sequences = int(re.search(r"sequences=(\d+)", proc.stdout).group(1))
+    assert sequences >= 50_000, proc.stdout   # two seeds per version: >= 10^5 sequences
 
 
 @pytest.mark.parametrize("version", [2, 3])
