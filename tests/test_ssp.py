@@ -23,7 +23,6 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
-from conftest import in_ci
 
 from vibmodel.commands.damp import DampOptions, design_plants, write_closed_loop_ssp
 from vibmodel.commands.ssp_cmd import load_controller
@@ -45,6 +44,11 @@ def schemas_dir() -> Path:
 H = 1e-4
 N_STEPS = 200
 DISTURBANCE = {"F1": 1.0, "F2": -2.0, "F3": 0.5}      # N, constant from t = 0
+
+
+def in_ci() -> bool:
+    """As tests/conftest.py: CI=true makes a missing tool a failure (``conftest`` is ambiguous under tests/fmu)."""
+    return os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
 
 
 def _need(module: str) -> None:
