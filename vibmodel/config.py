@@ -135,26 +135,28 @@ def _section_of_kind(d: dict, kind: str, path: str, y: tuple[float, ...] | None)
         _no_unknown(d, {"circle", "y"}, path)
         return Section.circle(_number(d["circle"], f"{path}.circle", positive=True))
     if kind == "tube":
-        _no_unknown(d, {"tube", "y"}, path)
-        v = d["tube"]
-        if not isinstance(v, list) or len(v) != 2:
-            raise InputError(f"{path}.tube", f"must be [d_out, d_in], got {quote(v)}")
-        do = _number(v[0], f"{path}.tube[0]", positive=True)
-        di = _number(v[1], f"{path}.tube[1]", nonneg=True)
+        do, di = _number_pair(d, "tube", "[d_out, d_in]", path, second_may_be_zero=True)
         if di >= do:
-            raise InputError(f"{path}.tube", f"inner diameter must be < outer diameter, got {quote(v)}")
+            raise InputError(f"{path}.tube", f"inner diameter must be < outer diameter, got {quote(d['tube'])}")
         return Section.tube(do, di)
     if kind == "rectangle":
-        _no_unknown(d, {"rectangle", "y"}, path)
-        v = d["rectangle"]
-        if not isinstance(v, list) or len(v) != 2:
-            raise InputError(f"{path}.rectangle", f"must be [b, h], got {quote(v)}")
-        b = _number(v[0], f"{path}.rectangle[0]", positive=True)
-        h = _number(v[1], f"{path}.rectangle[1]", positive=True)
+        b, h = _number_pair(d, "rectangle", "[b, h]", path)
         return Section.rectangle(b, h, y=y)
     _no_unknown(d, {"A", "Ix", "Iy", "Iz", "y"}, path)
     vals = {k: _number(_require(d, k, path), f"{path}.{k}", positive=True) for k in ("A", "Ix", "Iy", "Iz")}
     return Section(vals["A"], vals["Ix"], vals["Iy"], vals["Iz"], y=y)
+
+
+def _number_pair(d: dict, key: str, form: str, path: str, second_may_be_zero: bool = False) -> tuple[float, float]:
+    """The two positive numbers of a ``tube`` / ``rectangle`` section entry (m), fields named."""
+    _no_unknown(d, {key, "y"}, path)
+    v = d[key]
+    if not isinstance(v, list) or len(v) != 2:
+        raise InputError(f"{path}.{key}", f"must be {form}, got {quote(v)}")
+    first = _number(v[0], f"{path}.{key}[0]", positive=True)
+    second = (_number(v[1], f"{path}.{key}[1]", nonneg=True) if second_may_be_zero
+              else _number(v[1], f"{path}.{key}[1]", positive=True))
+    return first, second
 
 
 def _materials(d: Any, path: str) -> dict:
