@@ -97,15 +97,16 @@ class Stage:
     counted: bool = False
 
 
-#: the stages of the main job, in order
+#: the stages of the main job, in order; typical times measured 2026-12-16 on the idle 2-core machine
+#: (fresh `pip install .`, `vibmodel demo`: 1.3, 2.4, 4.3 and 2.5 s for the four long stages)
 STAGES = (
     Stage(step_paper_tables, "paper tables", "eigenpulsations of the four Section 6 cases, both situations and readings",
           1.0),
     Stage(step_rigid_limit, "rigid limit", "chain 1 stiffened by 1e0..1e14: the rigid chain is the limit", 1.0),
-    Stage(step_fmu, "FMU", "build FMI 2 and 3 FMUs (C compiler), co-simulate load case 1 in fmpy", 5.0, counted=True),
-    Stage(step_report, "report", "HTML reports of load case 1 and the seven-case beating table", 10.0, counted=True),
-    Stage(step_damping, "active damping", "robust H2 design for case (iv) with CasADi/IPOPT, verified", 20.0),
-    Stage(step_sweeps, "sweeps", "the paper's Figure 7 (diameter sweep), consistent reading", 10.0),
+    Stage(step_fmu, "FMU", "build FMI 2 and 3 FMUs (prebuilt runtime, no compiler), co-simulate load case 1 in fmpy", 2.0, counted=True),
+    Stage(step_report, "report", "HTML reports of load case 1 and the seven-case beating table", 3.0, counted=True),
+    Stage(step_damping, "active damping", "robust H2 design for case (iv) with CasADi/IPOPT, verified", 5.0),
+    Stage(step_sweeps, "sweeps", "the paper's Figure 7 (diameter sweep), consistent reading", 3.0),
 )
 #: the stage functions in order (kept for callers of the former list)
 STEPS = [s.func for s in STAGES]
