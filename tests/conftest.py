@@ -11,12 +11,12 @@
 from __future__ import annotations
 
 import os
-import shutil
 import sys
 from collections.abc import Callable
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))   # makes `reference` importable
 
+import ci_tools  # noqa: E402  (needs the sys.path entry above)
 import pytest
 from hypothesis import settings
 
@@ -26,23 +26,10 @@ settings.register_profile("vibmodel", deadline=None)
 settings.load_profile("vibmodel")
 
 
-def in_ci() -> bool:
-    """True when the ``CI`` environment variable is set to a true value (as CI services do)."""
-    return os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
-
-
 @pytest.fixture
 def require_tool() -> Callable[[str], str]:
     """``require_tool(name)`` → absolute path of the command ``name``; skip (fail in CI) when absent."""
-    def find(name: str) -> str:
-        path = shutil.which(name)
-        if path is None:
-            message = f"required tool {name!r} is not on PATH"
-            if in_ci():
-                pytest.fail(message + " (CI=true: a missing tool is a failure)")
-            pytest.skip(message)
-        return path
-    return find
+    return ci_tools.require_tool
 
 
 @pytest.fixture

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from ci_tools import missing
 
 from vibmodel.cli import main
 from vibmodel.presets.paper import paper_case
@@ -23,9 +24,7 @@ FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--no-first-run", "--dis
 
 def require_chromium():
     if not os.path.exists(CHROMIUM):
-        if os.environ.get("CI"):
-            pytest.fail("headless Chromium is required in CI (apt-get install chromium)")
-        pytest.skip("no Chromium")
+        missing(f"headless Chromium at {CHROMIUM} (apt-get install chromium)")
 
 
 def chromium(*args, timeout=150):

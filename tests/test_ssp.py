@@ -14,7 +14,6 @@ receives it for its step from ``t_{k+1}``: ``u_{k+1} = w_k`` (``u_0 = 0``, the l
 from __future__ import annotations
 
 import io
-import os
 import subprocess
 import sys
 import zipfile
@@ -23,6 +22,7 @@ from pathlib import Path
 import control
 import numpy as np
 import pytest
+from ci_tools import missing, need_module, shared_dir
 
 from vibmodel.commands.damp import DampOptions, design_plants, write_closed_loop_ssp
 from vibmodel.commands.ssp_cmd import load_controller
@@ -32,13 +32,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def schemas_dir() -> Path:
-    """The SSP 1.0.1 schemas (not in the repository): ``$VIBMODEL_SHARED``, ``<repo>/../shared`` or
-    ``/work/shared`` (as tests/fmu/_tools.py looks up the shared test material), ``standards/ssp-1.0.1``."""
-    candidates = [os.environ.get("VIBMODEL_SHARED", ""), str(ROOT.parent / "shared"), "/work/shared"]
-    for c in candidates:
-        if c and (Path(c) / "standards" / "ssp-1.0.1").is_dir():
-            return Path(c) / "standards" / "ssp-1.0.1"
-    return ROOT.parent / "shared" / "standards" / "ssp-1.0.1"
+    """The SSP 1.0.1 schemas (not in the repository), in the shared test material."""
+    return shared_dir("standards/ssp-1.0.1") / "standards" / "ssp-1.0.1"
 
 
 H = 1e-4
@@ -46,29 +41,12 @@ N_STEPS = 200
 DISTURBANCE = {"F1": 1.0, "F2": -2.0, "F3": 0.5}      # N, constant from t = 0
 
 
-def in_ci() -> bool:
-    """As tests/conftest.py: CI=true makes a missing tool a failure (``conftest`` is ambiguous under tests/fmu)."""
-    return os.environ.get("CI", "").strip().lower() in ("1", "true", "yes")
-
-
-def _need(module: str) -> None:
-    try:
-        __import__(module)
-    except ImportError:
-        if in_ci():
-            pytest.fail(f"{module} is not installed (CI=true: a missing tool is a failure)")
-        pytest.skip(f"{module} is not installed")
-
-
 def _schema(name: str):
-    _need("xmlschema")
+    need_module("xmlschema")
     import xmlschema
     path = schemas_dir() / name
     if not path.is_file():
-        message = f"SSP 1.0.1 schema {path} is missing"
-        if in_ci():
-            pytest.fail(message + " (CI=true)")
-        pytest.skip(message)
+        missing(f"SSP 1.0.1 schema {path}")
     return xmlschema.XMLSchema(str(path))
 
 
@@ -137,7 +115,7 @@ def test_connections_and_parameters_are_the_design(damp_run, nominal_plant):
 # ------------------------------------------------------------------------------------ three runs
 def run_libcosim(ssp: Path, plant_outputs: list[str], controls: list[str]) -> np.ndarray:
     """Rows ``[plant outputs at t_k, controller outputs after its step to t_k]``, k = 1 … N_STEPS."""
-    _need("libcosimpy")
+    need_module("libcosimpy")
     from libcosimpy.CosimExecution import CosimExecution
     from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
     from libcosimpy.CosimObserver import CosimObserver

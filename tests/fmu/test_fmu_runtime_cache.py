@@ -10,6 +10,7 @@ import subprocess
 import sys
 
 import pytest
+from ci_tools import need_module
 
 from fmu._runtime import SHIPPED_DIR, TARGETS, source_hash
 
@@ -24,7 +25,7 @@ def test_shipped_binaries_match_the_sources():
 
 @pytest.mark.timeout(1200)
 def test_parallel_cold_builds_reproduce_the_shipped_binaries(tmp_path):
-    pytest.importorskip("ziglang")
+    need_module("ziglang")
     env = dict(os.environ, VIBMODEL_FMU_CACHE=str(tmp_path / "cache"), VIBMODEL_FMU_NO_SHIPPED="1")
     code = "from fmu._runtime import runtime_binaries; print(sorted({str(p.parent) for p in runtime_binaries().values()}))"
     procs = [subprocess.Popen([sys.executable, "-c", code], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
