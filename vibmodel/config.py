@@ -388,9 +388,9 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
     InputError
         Naming the file, when it is missing, a directory, not regular, unreadable or too large.
     """
-    full = os.fspath(path)
-    # A long path keeps its tail: the file name is what a reader needs to recognise.
-    name = full if len(full) <= QUOTE_LIMIT else "…" + full[-(QUOTE_LIMIT - 1):]
+    # The path is named whole: the operating system bounds its length (PATH_MAX), and the caller
+    # recognises its own argument by it (load_platform does not prefix it a second time).
+    name = os.fspath(path)
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
     except FileNotFoundError:

@@ -71,8 +71,7 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
         try:
             return config.load(spec)
         except InputError as exc:
-            names_file = exc.path == spec or (exc.path.startswith("…") and spec.endswith(exc.path[1:]))
-            if names_file:  # already names the file (not found, not UTF-8, …), perhaps by its tail
+            if exc.path == spec:  # already names the file (not found, not UTF-8, …)
                 raise
             where = f"{spec}: {exc.path}" if exc.path else spec
             raise InputError(where, " ".join(exc.message.split())) from None
