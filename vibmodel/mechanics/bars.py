@@ -45,6 +45,19 @@ class Material:
         return cls(E=E, G=E / (2.0 * (1.0 + nu)), name=name)
 
 
+def circle_properties(d: Any) -> tuple[Any, Any, Any, Any]:
+    """``(A, Ix, Iy, Iz)`` of a solid circle of diameter ``d`` (m): ``πd²/4``, ``πd⁴/32``, ``πd⁴/64``, ``πd⁴/64``
+    (m², m⁴). Plain products, so a float or a symbolic (CasADi) scalar passes through (the parametric FMU)."""
+    return np.pi * d**2 / 4, np.pi * d**4 / 32, np.pi * d**4 / 64, np.pi * d**4 / 64
+
+
+def tube_properties(d_out: Any, d_in: Any) -> tuple[Any, Any, Any, Any]:
+    """``(A, Ix, Iy, Iz)`` of a circular tube (diameters in m): ``A = π(D²−d²)/4``, ``I = π(D⁴−d⁴)/64``,
+    ``Ix = 2I`` (m², m⁴); floats or symbolic scalars, as :func:`circle_properties`."""
+    i = np.pi * (d_out**4 - d_in**4) / 64
+    return np.pi * (d_out**2 - d_in**2) / 4, 2 * i, i, i
+
+
 @dataclass(frozen=True)
 class Section:
     """Cross-section properties of a bar.
@@ -74,14 +87,12 @@ class Section:
     @classmethod
     def circle(cls, d: float) -> Section:
         """Solid circle of diameter ``d``: ``A = πd²/4``, ``Iy = Iz = πd⁴/64``, ``Ix = πd⁴/32``."""
-        return cls(np.pi * d**2 / 4, np.pi * d**4 / 32, np.pi * d**4 / 64, np.pi * d**4 / 64,
-                   shape=("circle", float(d)))
+        return cls(*circle_properties(d), shape=("circle", float(d)))
 
     @classmethod
     def tube(cls, d_out: float, d_in: float) -> Section:
         """Circular tube: ``A = π(D²−d²)/4``, ``I = π(D⁴−d⁴)/64``, ``Ix = 2I``."""
-        i = np.pi * (d_out**4 - d_in**4) / 64
-        return cls(np.pi * (d_out**2 - d_in**2) / 4, 2 * i, i, i, shape=("tube", float(d_out), float(d_in)))
+        return cls(*tube_properties(d_out, d_in), shape=("tube", float(d_out), float(d_in)))
 
     @classmethod
     def rectangle(cls, b: float, h: float, y: Vector | None = None) -> Section:

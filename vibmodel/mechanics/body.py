@@ -2,6 +2,7 @@ r"""The rigid solid (the platform, "shell"): mass, inertia tensor, centre of mas
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -39,15 +40,25 @@ class Body:
         ``v_c = δ̇ − S θ̇``; it reduces to the paper's ``diag(J, m I3)`` when ``c = 0``.
         """
         m = float(self.mass)
-        c0, c1, c2 = (float(v) for v in self.centre)
-        (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = self.inertia
-        cc = c0 * c0 + c1 * c1 + c2 * c2
-        # J − m S² = J + m (|c|² I − c cᵀ); m S with S v = c × v; in floats, one array built
-        return np.array([
-            [j00 + m * (cc - c0 * c0), j01 - m * c0 * c1, j02 - m * c0 * c2, 0.0, -m * c2, m * c1],
-            [j10 - m * c1 * c0, j11 + m * (cc - c1 * c1), j12 - m * c1 * c2, m * c2, 0.0, -m * c0],
-            [j20 - m * c2 * c0, j21 - m * c2 * c1, j22 + m * (cc - c2 * c2), -m * c1, m * c0, 0.0],
-            [0.0, m * c2, -m * c1, m, 0.0, 0.0],
-            [-m * c2, 0.0, m * c0, 0.0, m, 0.0],
-            [m * c1, -m * c0, 0.0, 0.0, 0.0, m],
-        ], dtype=float)
+        return np.array(mass_matrix_entries(m, self.inertia, tuple(float(v) for v in self.centre)), dtype=float)
+
+
+def mass_matrix_entries(m: Any, J: Any, c: Any) -> list[list[Any]]:
+    r"""The 36 entries (rows of 6) of the screw mass matrix ``ηM`` at O of :meth:`Body.mass_matrix`.
+
+    ``ηM = [[J_c − m S², m S], [−m S, m I3]]``, ``S = skew(c)``: mass ``m`` (kg), central inertia ``J``
+    (3 rows of 3, kg·m²), centre ``c`` (3, m). Plain products and sums, so floats or symbolic (CasADi)
+    scalars pass through (the parametric FMU builds its mass matrix with this same function).
+    """
+    c0, c1, c2 = c
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = J
+    cc = c0 * c0 + c1 * c1 + c2 * c2
+    # J − m S² = J + m (|c|² I − c cᵀ); m S with S v = c × v
+    return [
+        [j00 + m * (cc - c0 * c0), j01 - m * c0 * c1, j02 - m * c0 * c2, 0.0, -m * c2, m * c1],
+        [j10 - m * c1 * c0, j11 + m * (cc - c1 * c1), j12 - m * c1 * c2, m * c2, 0.0, -m * c0],
+        [j20 - m * c2 * c0, j21 - m * c2 * c1, j22 + m * (cc - c2 * c2), -m * c1, m * c0, 0.0],
+        [0.0, m * c2, -m * c1, m, 0.0, 0.0],
+        [-m * c2, 0.0, m * c0, 0.0, m, 0.0],
+        [m * c1, -m * c0, 0.0, 0.0, 0.0, m],
+    ]
