@@ -28,6 +28,7 @@ from .io import atomic_write_bytes
 from .mechanics.platform import Platform
 from .mechanics.screws import WRENCH_LABELS
 from .system import Loads, PointLoad, statespace
+from .system.parametric import ParametricBuild, parametric_model
 
 if TYPE_CHECKING:
     import control
@@ -35,7 +36,8 @@ if TYPE_CHECKING:
 
 def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version: int = 2, damping: Any = None,
                        inputs: str | Sequence[PointLoad] = "wrench",
-                       outputs: Sequence[str] = ("displacement", "rate")) -> tuple[Path, control.StateSpace]:
+                       outputs: Sequence[str] = ("displacement", "rate"),
+                       parameters: Sequence[str] | None = None) -> tuple[Path, control.StateSpace]:
     """Platform → state space → FMU at ``path``, validated by fmpy.
 
     Parameters
@@ -46,6 +48,10 @@ def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version:
     fmi_version : {2, 3}
     damping, inputs, outputs
         As :func:`vibmodel.system.statespace` takes them (``inputs``: ``"wrench"`` or point loads).
+    parameters : sequence of str, optional
+        Parameter paths (``body.mass``, ``chains[0].bars[*].section.circle``, ``damping.zeta``, …;
+        :mod:`vibmodel.system.parametric`) to expose as tunable FMI parameters: the FMU then rebuilds
+        its model from them (docs/fmu.md "Parametric FMUs"). ``None``: a plain FMU of fixed matrices.
 
     Returns
     -------
@@ -54,14 +60,54 @@ def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version:
     """
     model = platform.model()
     sys_ = statespace(model, inputs=inputs, outputs=outputs, damping=damping)
+    parametric = None if not parameters else fmu_parametric_model(
+        parametric_model(platform, list(parameters), inputs=inputs, outputs=outputs, damping=damping))
     # units and descriptions travel with the system (sys_.signal_units / sys_.signal_descriptions)
+    extra = {} if parametric is None else {"parametric": parametric}
     path = fmu.export(sys_, path, fmi_version=fmi_version, model_name=f"vibmodel {platform.name}",
-                      description=f"{platform.name}; {model.situation}; {platform.reading} reading")
+                      description=f"{platform.name}; {model.situation}; {platform.reading} reading", **extra)
     problems = validate_fmu(str(path))
     if problems:
         Path(path).unlink(missing_ok=True)
         raise InputError("fmu", "fmpy validation failed: " + "; ".join(problems))
     return Path(path), sys_
+
+
+def fmu_parametric_model(build: ParametricBuild) -> fmu.ParametricModel:
+    """The :class:`fmu.ParametricModel` of a :func:`vibmodel.system.parametric.parametric_model` build
+    (the fmu package knows nothing of vibmodel: its parameters are copied field by field)."""
+    params = tuple(fmu.Parameter(name=p.name, shape=p.shape, start=p.start, unit=p.unit, description=p.description,
+                                 rule=p.rule) for p in build.parameters)
+    return fmu.ParametricModel(function=build.function, parameters=params, check_labels=build.check_labels)
+
+
+def fmu_parameters(fmu_path: str | os.PathLike) -> dict[str, Any]:
+    """The FMU's tunable parameters, FMI variable name → model variable (empty for a plain FMU)."""
+    md = fmpy.read_model_description(str(fmu_path))
+    return {v.name: v for v in md.modelVariables if v.causality == "parameter"}
+
+
+def parse_set_values(fmu_path: str | os.PathLike, assignments: Sequence[str]) -> dict[str, float]:
+    """``["NAME=VALUE", …]`` → fmpy ``start_values`` for the FMU's parameters.
+
+    Raises :class:`InputError` naming ``--set`` for a malformed assignment or a value that is not a
+    number, and naming the parameter when the FMU has no parameter of that name.
+    """
+    known = fmu_parameters(fmu_path)
+    out: dict[str, float] = {}
+    for text in assignments:
+        name, sep, value = str(text).partition("=")
+        name = name.strip()
+        if not sep or not name:
+            raise InputError("--set", f"expected NAME=VALUE, got {text!r}")
+        if name not in known:
+            listed = ", ".join(sorted(known)[:20]) or "none (export it with vibmodel fmu --parameters)"
+            raise InputError(name, f"the FMU has no parameter of that name; its parameters: {listed}")
+        try:
+            out[name] = float(value)
+        except ValueError:
+            raise InputError(name, f"value must be a number, got {value!r}") from None
+    return out
 
 
 def fmu_input_table(fmu_inputs: Sequence[str], loads: Loads, t: np.ndarray) -> np.ndarray:
@@ -77,11 +123,15 @@ def fmu_input_table(fmu_inputs: Sequence[str], loads: Loads, t: np.ndarray) -> n
     raise InputError("--loads", f"the loads act on {list(loads.input_names)}, the FMU's inputs are {names}")
 
 
-def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, step: float) -> np.ndarray:
+def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, step: float,
+                       start_values: Mapping[str, float] | None = None) -> np.ndarray:
     """Co-simulate the FMU in fmpy from rest under ``loads`` with communication step ``step`` (s).
 
     Inputs are sampled at the step starts and held over each step (fmpy's behaviour; the FMU's
-    step is exact for such inputs). Returns fmpy's structured result array.
+    step is exact for such inputs). ``start_values`` sets parameters of a parametric FMU (FMI names,
+    see :func:`parse_set_values`); the FMU's refusal of a value (an Error status) is raised as
+    :class:`InputError` naming the parameters set, with the FMU's log message. Returns fmpy's
+    structured result array.
     """
     if not (np.isfinite(t_end) and t_end > 0):
         raise InputError("--t-end", f"must be > 0, got {t_end}")
@@ -97,8 +147,20 @@ def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, 
     table["time"] = t
     for name, row in zip(ins, u, strict=True):
         table[name] = row
-    return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
-                             input=table, output=outs, fmi_type="CoSimulation")
+    messages: list[str] = []
+
+    def logger(*args: Any) -> None:   # fmpy's logger: (component, instance, status, category, message)
+        messages.append(args[-1].decode("utf-8", "replace") if isinstance(args[-1], bytes) else str(args[-1]))
+    try:
+        return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
+                                 input=table, output=outs, fmi_type="CoSimulation",
+                                 start_values=dict(start_values or {}), logger=logger)
+    except Exception as e:             # fmpy's FMICallException: the FMU answered Error
+        if not start_values:
+            raise
+        names = ", ".join(f"{k} = {v!r}" for k, v in (start_values or {}).items())
+        detail = "; ".join(m for m in messages if m) or str(e)
+        raise InputError("--set", f"the FMU refused the parameter values ({names}): {detail}") from None
 
 
 # ------------------------------------------------------------------------------------ SSP

@@ -13,7 +13,7 @@ import numpy as np
 from scipy.linalg import expm
 
 from ..errors import InputError
-from ..exporting import build_platform_fmu, simulate_fmu_loads
+from ..exporting import build_platform_fmu, fmu_parameters, parse_set_values, simulate_fmu_loads
 from ..io import atomic_write_bytes, atomic_write_text
 from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
 from .common import INPUTS_HELP, PLATFORM_HELP, add_command, check_output_file, nonnegative, positive
@@ -56,12 +56,34 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
         raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
     platform = load_platform(args.file)
     inputs = platform_point_loads(platform) if args.inputs == "paper-points" else args.inputs
+    parameters = parse_parameter_list(args.parameters)
     path, sys_ = build_platform_fmu(platform, args.output, fmi_version=int(args.fmi), damping=args.damping,
-                                    inputs=inputs)
-    info = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
-            "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}
-    print(json.dumps(info, indent=2) if args.json else f"wrote {path} (FMI {args.fmi}, {info['states']} states)")
+                                    inputs=inputs, parameters=parameters)
+    info: dict[str, Any] = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
+                            "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}
+    if parameters:
+        info["parameters"] = sorted(fmu_parameters(path))
+    tail = f", {len(info['parameters'])} tunable parameters" if parameters else ""
+    print(json.dumps(info, indent=2) if args.json else f"wrote {path} (FMI {args.fmi}, {info['states']} states{tail})")
     return 0
+
+
+def parse_parameter_list(text: str | None) -> list[str] | None:
+    """``"PATH[,PATH…]"`` → the parameter paths (commas inside ``[…]`` do not split); ``None`` if not given."""
+    if text is None:
+        return None
+    out, depth, cur = [], 0, ""
+    for ch in text:
+        depth += (ch == "[") - (ch == "]")
+        if ch == "," and depth == 0:
+            out.append(cur.strip())
+            cur = ""
+        else:
+            cur += ch
+    out.append(cur.strip())
+    if not all(out):
+        raise InputError("--parameters", f"expected PATH[,PATH...] without empty entries, got {text!r}")
+    return out
 
 
 def _check_fmu_file(path: str) -> None:
@@ -80,7 +102,8 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if args.plot:
         check_output_file(args.plot, "--plot")
     case = parse_loads_spec(args.loads)
-    res = simulate_fmu_loads(args.fmu, case.loads, args.t_end, args.step)
+    start_values = parse_set_values(args.fmu, args.set or [])
+    res = simulate_fmu_loads(args.fmu, case.loads, args.t_end, args.step, start_values=start_values)
     write_csv(args.output, res)
     if args.plot:
         plot_result(res, args.plot, title=f"{Path(args.fmu).name}: paper load case {case.case}")
@@ -98,6 +121,12 @@ def register(sub: Any) -> None:
     p.add_argument("--damping", type=nonnegative, default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped)")
     p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench", help=INPUTS_HELP)
+    p.add_argument("--parameters", metavar="PATH[,PATH...]", default=None,
+                   help="platform-file fields to expose as tunable FMI parameters (the FMU rebuilds its model "
+                        "when they change; starts: the file's values; SI units: kg, kg.m2, m, m2, m4, Pa; "
+                        "'damping.zeta' dimensionless), e.g. "
+                        "'body.mass,body.inertia,chains[0].bars[*].section.circle,materials.steel.E,damping.zeta' "
+                        "(default: none, a plain FMU)")
     p.add_argument("--json", action="store_true", help="print the FMU's signals as JSON on stdout")
 
     p = add_command(sub, "simulate", "co-simulate an FMU in fmpy under the paper's harmonic loads (eq. 29)",
@@ -109,6 +138,10 @@ def register(sub: Any) -> None:
     p.add_argument("--step", type=positive, default=1e-3, help="communication step (fmpy's output_interval), s")
     p.add_argument("-o", "--output", required=True, help="result CSV (time in s, signals in SI units)")
     p.add_argument("--plot", help="also write a PNG of θ (rad) and δ (m)")
+    p.add_argument("--set", action="append", metavar="NAME=VALUE", default=None,
+                   help="set a parameter of a parametric FMU (FMI variable name, SI units of that variable, "
+                        "e.g. body.mass=12 or 'chains[0].bars[*].section.circle=0.012' or 'body.inertia[1,1]=0.05'); "
+                        "repeatable (default: the FMU's start values)")
 
 
 def step_fmu(out: Path, log: Callable[[str], None], progress: Callable[[int, int], None] | None = None) -> dict:
