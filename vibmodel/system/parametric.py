@@ -345,7 +345,8 @@ def _inertia_checks(x: Sequence[Any]) -> tuple[list, list]:
         d = J[i][j] - J[j][i]
         checks.append(1e-15 * big + 1e-12 * abs(J[j][i]) - abs(d))
         labels.append(f"is not symmetric (entries [{i + 1},{j + 1}] and [{j + 1},{i + 1}] differ)")
-    S = [[0.5 * (J[i][j] + J[j][i]) for j in range(3)] for i in range(3)]
+    # scaled by the trace: the minors of J itself would underflow for tiny (or overflow for huge) moments
+    S = [[0.5 * (J[i][j] + J[j][i]) / big for j in range(3)] for i in range(3)]
     checks += _leading_minors(S)
     labels += ["is not positive definite"] * 3
     h = 0.5 * (S[0][0] + S[1][1] + S[2][2]) * (1 + 1e-9)        # principal moments: J_max <= J_1 + J_2
