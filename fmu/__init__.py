@@ -16,12 +16,15 @@ import os
 from collections.abc import Mapping
 from pathlib import Path
 
+import dataclasses
+
 from ._build import package
+from ._param import Parameter, ParametricModel, check_parametric
 from ._runtime import FMUBuildError, fmi_headers_dir
 from ._spec import ModelSpec, Variable, build_spec, signal_info
 
 __all__ = ["export", "FMUBuildError", "ModelSpec", "Variable", "value_references", "signal_info",
-           "fmi_headers_dir"]
+           "fmi_headers_dir", "Parameter", "ParametricModel"]
 
 
 def _version(fmi_version: object) -> int:
@@ -34,7 +37,7 @@ def _version(fmi_version: object) -> int:
 def export(sys: object, path: str | os.PathLike[str], fmi_version: int | str = 2, model_name: str | None = None,
            start_state: object = None, units: Mapping[str, str] | None = None,
            descriptions: Mapping[str, str] | None = None, description: str | None = None,
-           version: str = "1.0") -> Path:
+           version: str = "1.0", parametric: ParametricModel | None = None) -> Path:
     """Write ``sys`` as an FMU (co-simulation and model exchange).
 
     Parameters
@@ -64,6 +67,11 @@ def export(sys: object, path: str | os.PathLike[str], fmi_version: int | str = 2
         Description of the model.
     version : str, optional
         The model's ``version`` attribute (default ``"1.0"``).
+    parametric : fmu.ParametricModel, optional
+        Tunable parameters whose model build (a CasADi SX Function, interpreted by the runtime) runs
+        inside the FMU: each :class:`Parameter` becomes a tunable FMI parameter and the eigenpulsations
+        calculated parameters ``omega``.  At its start values the Function must give ``sys`` (A, B, C, D
+        within 1e-8 relative); see docs/fmu.md, "Parametric FMUs (runtime)".
 
     Returns
     -------
@@ -82,14 +90,32 @@ def export(sys: object, path: str | os.PathLike[str], fmi_version: int | str = 2
     target = Path(path)
     if model_name is None:
         model_name = target.stem or "LTI"
-    spec = build_spec(sys, fmi, model_name, start_state, units, descriptions, description, version)
+    spec = _with_parameters(build_spec(sys, fmi, model_name, start_state, units, descriptions, description,
+                                       version), parametric, fmi,
+                            lambda salt: build_spec(sys, fmi, model_name, start_state, units, descriptions,
+                                                    description, version, salt))
     return package(spec, fmi, target)
 
 
-def value_references(sys: object) -> dict[str, int]:
+def _with_parameters(spec: ModelSpec, parametric: object, fmi: int, rebuild: object) -> ModelSpec:
+    """``spec`` with the validated parametric model (its file body salted into the token)."""
+    if parametric is None:
+        return spec
+    base = 1 + spec.nu + spec.ny + 3 * spec.nx
+    param = check_parametric(parametric, (spec.A, spec.B, spec.C, spec.D), fmi, base, {v.name for v in spec.variables})
+    salted = rebuild(param.body)  # type: ignore[operator]
+    return dataclasses.replace(salted, param=param)
+
+
+def value_references(sys: object, parametric: ParametricModel | None = None, fmi_version: int | str = 2) -> dict[str, int]:
     """Value references that :func:`export` assigns to the variables of ``sys``.
 
-    Layout: 0 time, then inputs, outputs, states, ``der(<state>)``, ``x0_<state>``.
+    Layout: 0 time, then inputs, outputs, states, ``der(<state>)``, ``x0_<state>``; with ``parametric``
+    then the parameters (FMI 2: one per scalar, ``name[i,j]``; FMI 3: one per parameter) and ``omega``
+    (FMI 2: ``omega[1]`` … ``omega[n]``; FMI 3: one array).
     """
-    spec = build_spec(sys, 2, "LTI", None, None, None, None)
-    return {v.name: v.vr for v in spec.variables}
+    fmi = _version(fmi_version)
+    spec = build_spec(sys, fmi, "LTI", None, None, None, None)
+    spec = _with_parameters(spec, parametric, fmi, lambda salt: spec)
+    extra = spec.param.variables if spec.param is not None else ()
+    return {v.name: v.vr for v in (*spec.variables, *extra)}

@@ -8,6 +8,7 @@ import zipfile
 from pathlib import Path
 
 from ._data import MODEL_FILE, model_file_bytes
+from ._param import PARAM_FILE
 from ._realize import realise
 from ._runtime import (
     CORE_SOURCES,
@@ -38,6 +39,8 @@ def archive_members(spec: ModelSpec, fmi_version: int) -> dict[str, bytes]:
         members["modelDescription.xml"] = model_description_fmi3(spec, real, runtime).encode("utf-8")
         members["sources/buildDescription.xml"] = build_description_fmi3(spec).encode("utf-8")
     members[f"resources/{MODEL_FILE}"] = model_file_bytes(spec, real)
+    if spec.param is not None:
+        members[f"resources/{PARAM_FILE}"] = spec.param.file_bytes(spec.token, (spec.nu, spec.ny))
     headers = fmi_headers_dir()
     for name in CORE_SOURCES + (WRAPPERS[fmi_version],):
         members[f"sources/{name}"] = (RUNTIME_DIR / name).read_bytes()

@@ -35,7 +35,8 @@ else:
 
 RUNTIME_DIR = Path(__file__).parent / "runtime"
 SHIPPED_DIR = RUNTIME_DIR / "bin"
-CORE_SOURCES = ("lti_model.h", "lti_model.c", "lti_core.h", "lti_core.c", "lti_instance.h", "lti_instance.c")
+CORE_SOURCES = ("lti_model.h", "lti_model.c", "lti_core.h", "lti_core.c", "lti_param.h", "lti_param.c",
+                "lti_instance.h", "lti_instance.c")
 WRAPPERS = {2: "fmi2_lti.c", 3: "fmi3_lti.c"}
 FMI_HEADERS = {2: ("fmi2Functions.h", "fmi2FunctionTypes.h", "fmi2TypesPlatform.h"),
                3: ("fmi3Functions.h", "fmi3FunctionTypes.h", "fmi3PlatformTypes.h")}

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._param import ParamSpec
 from ._units import derivative_unit, parse_unit
 
 
@@ -46,6 +47,7 @@ class ModelSpec:
     variables: tuple[Variable, ...]
     token: bytes
     version: str = "1.0"
+    param: ParamSpec | None = None   # tunable parameters (a parametric FMU), see fmu._param
 
     @property
     def nx(self) -> int:
@@ -68,9 +70,10 @@ class ModelSpec:
         return tuple(v for v in self.variables if v.kind == kind)
 
     def units(self) -> tuple[str, ...]:
-        """Distinct units in order of first use."""
+        """Distinct units in order of first use (parameters and ``omega`` last)."""
         seen: dict[str, None] = {}
-        for v in self.variables:
+        extra = self.param.variables if self.param is not None else ()
+        for v in (*self.variables, *extra):
             if v.unit is not None:
                 seen.setdefault(v.unit, None)
         return tuple(seen)
@@ -215,11 +218,12 @@ def _variables(inputs: list[str], outputs: list[str], states: list[str], units: 
 
 def build_spec(sys: object, fmi_version: int, model_name: str, start_state: object,
                units: Mapping[str, str] | None, descriptions: Mapping[str, str] | None,
-               description: str | None, version: str = "1.0") -> ModelSpec:
+               description: str | None, version: str = "1.0", salt: bytes = b"") -> ModelSpec:
     """Validate the public arguments of :func:`fmu.export` into a :class:`ModelSpec`.
 
     Units and descriptions come from ``sys`` (see :func:`signal_info`), overridden per signal by
-    ``units`` and ``descriptions``.  Signals without a description get a generic one.
+    ``units`` and ``descriptions``.  Signals without a description get a generic one.  ``salt`` (the
+    parametric model's file body) enters the token, so that the model files of two FMUs never mix.
 
     Raises
     ------
@@ -245,6 +249,8 @@ def build_spec(sys: object, fmi_version: int, model_name: str, start_state: obje
         digest.update(part.encode("utf-8") + b"\0")
     for arr in (A, B, C, D, x0):
         digest.update(np.ascontiguousarray(arr).tobytes() + repr(arr.shape).encode())
+    if salt:
+        digest.update(b"parametric\0" + salt)
     token = uuid.UUID(bytes=digest.digest()[:16], version=4).bytes
 
     return ModelSpec(model_name=model_name, model_identifier=model_identifier_from(model_name),

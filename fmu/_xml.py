@@ -111,6 +111,55 @@ def _dependencies(spec: ModelSpec, var: Variable, initial: bool) -> list[Variabl
     return sorted(deps, key=lambda v: v.vr)
 
 
+def _param_dependencies(spec: ModelSpec, var: Variable, initial: bool) -> list[int]:
+    """Value references an unknown of a parametric FMU depends on: the structural sparsity of the
+    Function's outputs (M⁻¹ is dense), and at initialisation every tunable parameter too."""
+    ps = spec.param
+    assert ps is not None
+    n = ps.n
+    states = spec.of_kind("start" if initial else "state")
+    inputs = spec.of_kind("input")
+    if var.kind == "state":
+        return [spec.of_kind("start")[var.index].vr]
+    if var.kind == "derivative" and var.index < n:       # dq/dt = q_dot exactly
+        deps = [states[n + var.index]]
+    elif var.kind == "derivative":
+        deps = list(states) + [u for u, g in zip(inputs, ps.g_cols, strict=True) if g]
+    elif var.kind == "output":
+        i, full = var.index, ps.ca_rows[var.index]
+        deps = [states[j] for j in range(n) if full or ps.cq[i, j]]
+        deps += [states[n + j] for j in range(n) if full or ps.cv[i, j]]
+        deps += [u for u, g in zip(inputs, ps.g_cols, strict=True) if g and full]
+    else:
+        raise AssertionError(var.kind)
+    vrs = sorted(d.vr for d in deps)
+    if initial and not (var.kind == "derivative" and var.index < n):
+        vrs += [v.vr for v in ps.variables if v.kind == "parameter"]
+    return vrs
+
+
+def _dependency_vrs(spec: ModelSpec, var: Variable, initial: bool) -> list[int]:
+    if spec.param is not None:
+        return _param_dependencies(spec, var, initial)
+    return [d.vr for d in _dependencies(spec, var, initial)]
+
+
+def _parameter_vrs(spec: ModelSpec) -> list[int]:
+    return [v.vr for v in spec.param.variables if v.kind == "parameter"] if spec.param is not None else []
+
+
+def _param_causality(kind: str) -> list[tuple[str, object]]:
+    if kind == "parameter":
+        return [("causality", "parameter"), ("variability", "tunable"), ("initial", "exact")]
+    return [("causality", "calculatedParameter"), ("variability", "tunable"), ("initial", "calculated")]
+
+
+def _starts(values: tuple[float, ...] | None) -> str | float | None:
+    if values is None:
+        return None
+    return values[0] if len(values) == 1 else " ".join(repr(float(v)) for v in values)
+
+
 def _unit_definitions(spec: ModelSpec, indent: int) -> list[str]:
     units = spec.units()
     if not units:
@@ -183,19 +232,32 @@ def model_description_fmi2(spec: ModelSpec, real: Realisation, runtime: str) -> 
             attrs.append(("derivative", index[spec.of_kind("state")[v.index].vr]))
         lines.append(_element("Real", attrs, 6))
         lines.append("    </ScalarVariable>")
+    for pv in spec.param.variables if spec.param is not None else ():
+        lines.append(f"    <!-- index {pv.vr + 1} -->")
+        lines.append(_element("ScalarVariable", [("name", pv.name), ("valueReference", pv.vr),
+                                                 ("description", pv.description), *_param_causality(pv.kind)],
+                              4, close=False))
+        lines.append(_element("Real", [("declaredType", type_name(pv.unit) if pv.unit else None), ("unit", pv.unit),
+                                       ("start", _starts(pv.start))], 6))
+        lines.append("    </ScalarVariable>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
 
     def unknown(v: Variable, initial: bool) -> str:
-        deps = " ".join(str(index[d.vr]) for d in _dependencies(spec, v, initial))
+        deps = " ".join(str(vr + 1) for vr in _dependency_vrs(spec, v, initial))
         return _element("Unknown", [("index", index[v.vr]), ("dependencies", deps)], 6)
 
     for tag, kinds, initial in (("Outputs", ("output",), False), ("Derivatives", ("derivative",), False),
                                 ("InitialUnknowns", ("output", "state", "derivative"), True)):
         members = [v for v in spec.variables if v.kind in kinds]
-        if members:
+        omegas = [v for v in spec.param.variables if v.kind == "omega"] if initial and spec.param is not None else []
+        if members or omegas:
             lines.append(f"    <{tag}>")
             lines += [unknown(v, initial) for v in members]
+            # calculated parameters are initial unknowns (FMI 2.0.4, 2.2.8), depending on the parameters
+            lines += [_element("Unknown", [("index", o.vr + 1),
+                                           ("dependencies", " ".join(str(vr + 1) for vr in _parameter_vrs(spec)))], 6)
+                      for o in omegas]
             lines.append(f"    </{tag}>")
     lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)
@@ -236,6 +298,16 @@ def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> 
         if v.kind == "derivative":
             attrs.append(("derivative", states[v.index].vr))
         lines.append(_element("Float64", attrs, 4))
+    for pv in spec.param.variables if spec.param is not None else ():
+        attrs = [("name", pv.name), ("valueReference", pv.vr), ("description", pv.description),
+                 *_param_causality(pv.kind), ("declaredType", type_name(pv.unit) if pv.unit else None),
+                 ("unit", pv.unit), ("start", _starts(pv.start))]
+        if not pv.shape:
+            lines.append(_element("Float64", attrs, 4))
+            continue
+        lines.append(_element("Float64", attrs, 4, close=False))
+        lines += [_element("Dimension", [("start", d)], 6) for d in pv.shape]
+        lines.append("    </Float64>")
     lines.append("  </ModelVariables>")
     lines.append("  <ModelStructure>")
     for tag, kinds, initial in (("Output", ("output",), False),
@@ -243,8 +315,12 @@ def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> 
                                 ("InitialUnknown", ("output", "state", "derivative"), True)):
         for v in spec.variables:
             if v.kind in kinds:
-                deps = " ".join(str(d.vr) for d in _dependencies(spec, v, initial))
+                deps = " ".join(str(vr) for vr in _dependency_vrs(spec, v, initial))
                 lines.append(_element(tag, [("valueReference", v.vr), ("dependencies", deps)], 4))
+    for o in spec.param.variables if spec.param is not None else ():
+        if o.kind == "omega":   # calculated parameters are initial unknowns (FMI 3.0, 2.4.8)
+            deps = " ".join(str(vr) for vr in _parameter_vrs(spec))
+            lines.append(_element("InitialUnknown", [("valueReference", o.vr), ("dependencies", deps)], 4))
     lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
     return "\n".join(lines)
 

@@ -55,6 +55,7 @@ fmi2Component fmi2Instantiate(fmi2String instanceName, fmi2Type fmuType, fmi2Str
     a.env = functions->componentEnvironment;
     a.logging_on = loggingOn;
     a.fn = "fmi2Instantiate";
+    a.fmi = 2;
     if (fmuType != fmi2ModelExchange && fmuType != fmi2CoSimulation) {
         lti_instance tmp;
         memset(&tmp, 0, sizeof tmp);
@@ -83,11 +84,11 @@ fmi2Status fmi2Terminate(fmi2Component c) { CALL(Terminate, lti_terminate(in)); 
 fmi2Status fmi2Reset(fmi2Component c) { CALL(Reset, lti_reset(in)); }
 
 fmi2Status fmi2GetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, fmi2Real value[]) {
-    CALL(GetReal, lti_get_real(in, vr, nvr, value));
+    CALL(GetReal, lti_get_real(in, vr, nvr, value, nvr));
 }
 
 fmi2Status fmi2SetReal(fmi2Component c, const fmi2ValueReference vr[], size_t nvr, const fmi2Real value[]) {
-    CALL(SetReal, lti_set_real(in, vr, nvr, value));
+    CALL(SetReal, lti_set_real(in, vr, nvr, value, nvr));
 }
 
 #define NO_VARIABLES(NAME, T, CONSTNESS, FN)                                                         \

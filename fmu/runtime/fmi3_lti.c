@@ -37,7 +37,7 @@ static lti_instance *instantiate(fmi3String name, fmi3String token, fmi3String r
     a.name = name; a.type = type; a.token = token; a.resources = resourcePath;
     a.alloc = alloc; a.release = release;
     a.log = log_fmi3; a.raw_logger = (lti_any_fn)logger; a.env = env;
-    a.logging_on = loggingOn; a.fn = fn;
+    a.logging_on = loggingOn; a.fn = fn; a.fmi = 3;
     return lti_instantiate(&a);
 }
 
@@ -99,24 +99,14 @@ fmi3Status fmi3EnterEventMode(fmi3Instance instance) { CALL(EnterEventMode, lti_
 fmi3Status fmi3Terminate(fmi3Instance instance) { CALL(Terminate, lti_terminate(in)); }
 fmi3Status fmi3Reset(fmi3Instance instance) { CALL(Reset, lti_reset(in)); }
 
-static lti_status get_f64(lti_instance *in, const fmi3ValueReference vr[], size_t nvr, fmi3Float64 values[], size_t nValues) {
-    if (nValues != nvr) return lti_error(in, "fmi3GetFloat64: nValues (%u) != nValueReferences (%u)", (unsigned)nValues, (unsigned)nvr);
-    return lti_get_real(in, vr, nvr, values);
-}
-
-static lti_status set_f64(lti_instance *in, const fmi3ValueReference vr[], size_t nvr, const fmi3Float64 values[], size_t nValues) {
-    if (nValues != nvr) return lti_error(in, "fmi3SetFloat64: nValues (%u) != nValueReferences (%u)", (unsigned)nValues, (unsigned)nvr);
-    return lti_set_real(in, vr, nvr, values);
-}
-
 fmi3Status fmi3GetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           fmi3Float64 values[], size_t nValues) {
-    CALLN(FN_GetReal, "fmi3GetFloat64", get_f64(in, vr, nvr, values, nValues));
+    CALLN(FN_GetReal, "fmi3GetFloat64", lti_get_real(in, vr, nvr, values, nValues));
 }
 
 fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueReference vr[], size_t nvr,
                           const fmi3Float64 values[], size_t nValues) {
-    CALLN(FN_SetReal, "fmi3SetFloat64", set_f64(in, vr, nvr, values, nValues));
+    CALLN(FN_SetReal, "fmi3SetFloat64", lti_set_real(in, vr, nvr, values, nValues));
 }
 
 #define NO_VARIABLES(NAME, T, CONSTNESS, FN)                                                        \

@@ -354,6 +354,14 @@ void lti_core_reset(lti_core *c) {
     c->xvalid = 1; c->zvalid = 0;
 }
 
+void lti_core_rebind(lti_core *c) {
+    size_t i;
+    c->nphi = packed_size(c->m);
+    for (i = 0; i < c->ncache; i++) c->cache[i].used = 0;
+    c->last = 0;
+    c->xvalid = 1; c->zvalid = 0;
+}
+
 void lti_core_set_states(lti_core *c, const double *x) {
     memcpy(c->x, x, c->m->nx * sizeof(double));
     c->xvalid = 1; c->zvalid = 0;

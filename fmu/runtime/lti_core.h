@@ -56,6 +56,8 @@ int  lti_expm(size_t n, const double *M, double *E, double *work, int *piv);
 int  lti_core_init(lti_core *c, const lti_model *m, lti_alloc_fn a, lti_free_fn f);
 void lti_core_free(lti_core *c);
 void lti_core_reset(lti_core *c);
+/* the model's numbers changed (same layout): flush the step cache; x must be valid */
+void lti_core_rebind(lti_core *c);
 void lti_core_set_states(lti_core *c, const double *x);   /* x changed by the importer */
 void lti_core_set_start(lti_core *c, size_t k, double v);
 const double *lti_core_states(lti_core *c);               /* x, computed from z if needed */

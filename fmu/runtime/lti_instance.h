@@ -11,6 +11,7 @@
 
 #include <stddef.h>
 #include "lti_core.h"
+#include "lti_param.h"
 
 typedef enum { LTI_S_OK = 0, LTI_S_WARNING = 1, LTI_S_DISCARD = 2, LTI_S_ERROR = 3, LTI_S_FATAL = 4 } lti_status;
 
@@ -58,6 +59,12 @@ struct lti_instance {
     lti_model model;
     lti_core core;
     double last_successful_time;
+    int fmi;                          /* 2 or 3: the value references of parameters (scalars / arrays) */
+    int parametric, dirty;            /* dirty: p differs from the values of the built model */
+    ltip_tape tape;                   /* the parametric model build (resources/lti_param.bin) */
+    lti_model trial;                  /* a build goes here first; swapped with model on success */
+    double *p, *pvalid;               /* np: current values (Get returns them), values of the model */
+    double *omega, *omega_trial;      /* n: eigenpulsations (1/s), descending */
 };
 
 typedef struct {
@@ -72,6 +79,7 @@ typedef struct {
     void *env;
     int logging_on;
     const char *fn;         /* name of the instantiating function, for messages */
+    int fmi;                /* 2 or 3 */
 } lti_instantiate_args;
 
 lti_instance *lti_instantiate(const lti_instantiate_args *a);
@@ -92,8 +100,9 @@ lti_status lti_enter_init(lti_instance *in);
 lti_status lti_exit_init(lti_instance *in);
 lti_status lti_terminate(lti_instance *in);
 lti_status lti_reset(lti_instance *in);
-lti_status lti_get_real(lti_instance *in, const unsigned int vr[], size_t n, double v[]);
-lti_status lti_set_real(lti_instance *in, const unsigned int vr[], size_t n, const double v[]);
+/* nvalues: the number of values (FMI 3 arrays take several; FMI 2 passes n) */
+lti_status lti_get_real(lti_instance *in, const unsigned int vr[], size_t n, double v[], size_t nvalues);
+lti_status lti_set_real(lti_instance *in, const unsigned int vr[], size_t n, const double v[], size_t nvalues);
 lti_status lti_no_variables(lti_instance *in, const unsigned int vr[], size_t n, const char *what);
 lti_status lti_get_state(lti_instance *in, void **state);
 lti_status lti_set_state(lti_instance *in, void *state);

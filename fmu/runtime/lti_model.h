@@ -54,5 +54,15 @@ typedef struct {
 /* Load and validate the model file; on failure *msg says why (static string). */
 int  lti_model_load(lti_model *m, const char *path, lti_alloc_fn a, lti_free_fn f, const char **msg);
 void lti_model_free(lti_model *m, lti_free_fn f);
+/* norm_s and taylor_h from A, S and the blocks (after a load or a parametric build) */
+void lti_model_scales(lti_model *m);
+
+/* shared by the model and parameter file readers */
+unsigned long long lti_crc32(const unsigned char *p, size_t n);
+unsigned long long lti_rd_u64(const unsigned char *p);
+int lti_finite_number(double v);
+/* the whole file; which = 0 model file, 1 parameter file (for messages); *missing = 1 if it cannot be opened */
+unsigned char *lti_read_file(const char *path, int which, size_t *size, lti_alloc_fn a, lti_free_fn f,
+                             const char **msg, int *missing);
 
 #endif
