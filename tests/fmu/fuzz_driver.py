@@ -4,7 +4,8 @@ Usage: python fuzz_driver.py BINARY GUID VERSION NCALLS SEED NVARS NX RESOURCE_D
 Only arguments the standard lets an FMU check are randomised (NULL pointers, value
 references, sizes, values, call order, corrupted serialized states); live pointers are never
 forged.  Exit status 1 if a call returns OK in the error state (other than the getters, Reset,
-FreeInstance, FreeFMUState, SetDebugLogging) or a corrupted serialized state is accepted.
+FreeInstance, FreeFMUState, SetDebugLogging, and SetFMUState, which the standards allow after an Error
+to restart from a stored state) or a corrupted serialized state is accepted.
 """
 from __future__ import annotations
 
@@ -93,7 +94,8 @@ def main() -> int:  # noqa: C901 - one flat random dispatcher over the FMI funct
         return Recorded(name, restype)
 
     allowed_in_error = {f"{p}GetReal", "fmi3GetFloat64", f"{p}SetDebugLogging", f"{p}Reset",
-                        f"{p}FreeFMUstate", "fmi3FreeFMUState", f"{p}FreeInstance", "fmi2GetInteger", "fmi3GetInt32"}
+                        f"{p}FreeFMUstate", "fmi3FreeFMUState", f"{p}FreeInstance", "fmi2GetInteger", "fmi3GetInt32",
+                        "fmi2SetFMUstate", "fmi3SetFMUState"}
     errored: dict[int, bool] = {}
     violations: list[str] = []
     corrupted_ok = [0]
@@ -105,8 +107,8 @@ def main() -> int:  # noqa: C901 - one flat random dispatcher over the FMI funct
                 violations.append(f"{name} returned OK in the error state")
             if rc == 3:
                 errored[h] = True
-            elif name == f"{p}Reset" and rc == 0:
-                errored[h] = False
+            elif name in (f"{p}Reset", "fmi2SetFMUstate", "fmi3SetFMUState") and rc == 0:
+                errored[h] = False   # a reset or a restored FMU state leaves the error state
         log.clear()
         counts += 1
         r = rng.random()

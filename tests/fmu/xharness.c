@@ -75,7 +75,8 @@ int main(int argc, char **argv) {
     /* after the corrupted state the instance is in the error state: misuse returns Error */
     EXPECT(fmi3DoStep(c, t, 0.1, fmi3True, &b1, &b2, &b3, &last) == fmi3Error, 7);
     EXPECT(fmi3SetFloat64(c, vr, (size_t)nin, u, (size_t)nin) == fmi3Error, 7);
-    EXPECT(fmi3SetFMUState(c, st2) == fmi3Error, 7);
+    /* FMI 3.0 (2.2.3): after an Error, a previously retrieved FMU state may be restored */
+    EXPECT(fmi3SetFMUState(c, st2) == fmi3OK, 7);
     EXPECT(fmi3GetFloat64(c, vr + 32, (size_t)ny, y, (size_t)ny) == fmi3OK, 7);   /* allowed for debugging */
     EXPECT(fmi3Reset(c) == fmi3OK, 7);
     EXPECT(fmi3EnterInitializationMode(c, fmi3False, 0.0, 0.0, fmi3False, 0.0) == fmi3OK, 7);
