@@ -22,10 +22,12 @@ from fmpy.fmi2 import (
     fmi2CallbackLoggerTYPE,
     free,
 )
-from test_parametric_model import HEXAPOD, PAPER, numeric_platform, random_values
+from test_parametric_model import HEXAPOD, PAPER, mp_eigenpulsations, numeric_platform, random_values
 
 import vibmodel
+from vibmodel.commands.core import load_platform
 from vibmodel.exporting import build_platform_fmu
+from vibmodel.presets.paper import platform_point_loads
 from vibmodel.system import PointLoad
 
 OUTPUTS = ("displacement", "rate", "acceleration")
@@ -85,18 +87,19 @@ class Slave:
         self.s.exitInitializationMode()
         return self.get(self.omega)
 
-    def steps(self, u: np.ndarray, t0: float = 0.0) -> np.ndarray:
-        """Outputs after each of ``len(u)`` steps of ``H`` with the inputs held (rows of ``u``)."""
+    def steps(self, u: np.ndarray, t0: float = 0.0, h: float = H) -> np.ndarray:
+        """Outputs after each of ``len(u)`` steps of ``h`` (s) with the inputs held (rows of ``u``)."""
         ys = []
         for k, uk in enumerate(u):
             self.set(dict(zip(self.inputs, uk, strict=True)))
-            self.s.doStep(currentCommunicationPoint=t0 + k * H, communicationStepSize=H)
+            self.s.doStep(currentCommunicationPoint=t0 + k * h, communicationStepSize=h)
             ys.append(self.get(self.outputs))
         return np.array(ys)
 
-    def close(self) -> None:
-        """Terminate and free the instance."""
-        self.s.terminate()
+    def close(self, terminate: bool = True) -> None:
+        """Terminate (unless the instance is in the error state) and free it."""
+        if terminate:
+            self.s.terminate()
         self.s.freeInstance()
 
 
@@ -114,23 +117,27 @@ def loads(platform: vibmodel.Platform) -> tuple[PointLoad, ...]:
             PointLoad("F2", (0.01, 0.02, 0.0), (1.0, -0.5, 0.2), moment=(0.1, 0.0, 0.3)))
 
 
-CONFIGS = [  # (name, platform, paths, number of random parameter sets): 100 in all
-    ("paper", lambda: vibmodel.paper_platform(0.2), PAPER, 30),
-    ("paper-rigid", lambda: vibmodel.paper_platform(0.2, rigid_chain=1), PAPER, 20),
-    ("hexapod", lambda: vibmodel.hexapod_platform(), HEXAPOD, 30),
-    ("hexapod-rigid", lambda: vibmodel.hexapod_platform(rigid_leg=1), HEXAPOD, 20),
+# (name, platform, paths, number of random parameter sets: 100 in all, step in s). The steps give both
+# platforms the same phase ω_max·t ≈ 3.4 rad over the 40 steps (ω_max ≈ 43 1/s paper, 7900 1/s hexapod):
+# a relative eigenpulsation error ε of the reference shows as ≈ ε·ω·t in the trajectories
+CONFIGS = [
+    ("paper", lambda: vibmodel.paper_platform(0.2), PAPER, 30, 2e-3),
+    ("paper-rigid", lambda: vibmodel.paper_platform(0.2, rigid_chain=1), PAPER, 20, 2e-3),
+    ("hexapod", lambda: vibmodel.hexapod_platform(), HEXAPOD, 30, 1e-5),
+    ("hexapod-rigid", lambda: vibmodel.hexapod_platform(rigid_leg=1), HEXAPOD, 20, 1e-5),
 ]
 
 
-@pytest.mark.parametrize("name,make,paths,count", CONFIGS, ids=[c[0] for c in CONFIGS])
-def test_parametric_fmu_equals_reexported_fmu(tmp_path: Path, name: str, make, paths: list[str], count: int) -> None:
+@pytest.mark.parametrize("name,make,paths,count,h", CONFIGS, ids=[c[0] for c in CONFIGS])
+def test_parametric_fmu_equals_reexported_fmu(tmp_path: Path, name: str, make, paths: list[str], count: int,
+                                              h: float) -> None:
     platform = make()
     inputs = loads(platform)
     par_path, _ = build_platform_fmu(platform, tmp_path / "param.fmu", damping=0.01, inputs=inputs,
                                      outputs=OUTPUTS, parameters=paths)
     par = Slave(par_path)
     rng = np.random.default_rng([ord(ch) for ch in name] + [1])
-    worst_y = worst_w = 0.0
+    worst_y = worst_w = worst_mp = 0.0
     for k in range(count):
         values = random_values(rng, platform, paths)
         plat, zeta = numeric_platform(platform, values)
@@ -139,17 +146,27 @@ def test_parametric_fmu_equals_reexported_fmu(tmp_path: Path, name: str, make, p
         u = rng.normal(size=(STEPS, len(inputs)))
         start = {n: v for p, val in values.items() for n, v in fmi_names(p, val).items()}
         omega = par.start(start)
-        y = par.steps(u)
+        y = par.steps(u, h=h)
         ref.start({})
-        y_ref = ref.steps(u)
+        y_ref = ref.steps(u, h=h)
         ref.close()
         p_ref = plat.model().modes().eigenpulsations
         worst_w = max(worst_w, float(np.max(np.abs(omega - p_ref) / p_ref)))
         worst_y = max(worst_y, trajectory_error(y, y_ref))
+        if name.startswith("hexapod"):
+            p_mp = mp_eigenpulsations(plat)
+            worst_mp = max(worst_mp, float(np.max(np.abs(omega - p_mp) / p_mp)))
         assert par.outputs == ref.outputs
     par.close()
-    assert worst_w < 1e-12, worst_w
+    print(f"{name}: {count} sets, trajectories {worst_y:.1e} of peak, omega vs modes {worst_w:.1e}, vs mpmath {worst_mp:.1e}")
     assert worst_y < 1e-11, worst_y
+    if name.startswith("hexapod"):
+        # the hexapod's legs see bending compliances ~1e3 times their axial one: Model.modes() is off a
+        # 40-digit reference by up to ~3e-12 there (measured), the FMU by < 1e-12 (the truth it meets)
+        assert worst_mp < 1e-12, worst_mp
+        assert worst_w < 5e-12, worst_w
+    else:
+        assert worst_w < 1e-12, worst_w
 
 
 def test_tunable_change_between_steps_equals_restart_with_reexported_fmu(tmp_path: Path) -> None:
@@ -191,7 +208,7 @@ def test_cli_parameters_and_set_end_to_end(tmp_path: Path, run_cli) -> None:
                             "--set", "damping.zeta=0.03"])
     assert rc == 0, err
     # the reference: the same platform file's values changed, exported plainly, simulated by the same command
-    plat, _ = numeric_platform(vibmodel.paper_platform(0.2, reading="published"),
+    plat, _ = numeric_platform(load_platform("paper:i"),
                                {"body.mass": 12.5, "chains[0].bars[*].section.circle": 0.012})
     vibmodel.save(plat, tmp_path / "changed.toml")
     rc, _, err = run_cli(["fmu", str(tmp_path / "changed.toml"), "-o", str(tmp_path / "ref.fmu"), "--inputs",
@@ -221,8 +238,8 @@ BAD_PATHS = ["body.mass", "body.inertia", "chains[0].bars[*].section.circle", "m
 @pytest.fixture(scope="module")
 def bad_fmu(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, np.ndarray]:
     platform = vibmodel.paper_platform(0.2, reading="published")
-    path, _ = build_platform_fmu(platform, tmp_path_factory.mktemp("bad") / "p.fmu", inputs=loads(platform),
-                                 parameters=BAD_PATHS)
+    path, _ = build_platform_fmu(platform, tmp_path_factory.mktemp("bad") / "p.fmu",
+                                 inputs=platform_point_loads(platform), parameters=BAD_PATHS)
     return path, platform.model().modes().eigenpulsations
 
 
@@ -232,13 +249,23 @@ def test_bad_value_is_an_error_naming_it_and_keeps_the_model(bad_fmu, bullet: st
     path, p_nominal = bad_fmu
     s = Slave(path)
     assert np.allclose(s.start({}), p_nominal, rtol=1e-12, atol=0)
+    snapshot = s.s.getFMUstate()
     before = s.get([name])
     with pytest.raises(fmpy.fmi1.FMICallException):
         s.set({name: value})
     assert any(needle in m for m in s.messages), s.messages
     assert np.array_equal(s.get([name]), before)                     # the previous value is back
     assert np.allclose(s.get(s.omega), p_nominal, rtol=1e-12, atol=0)   # and the previous model
-    s.close()
+    s.s.setFMUstate(snapshot)                                         # FMI 2: the way on after an Error
+    u = np.random.default_rng(2).normal(size=(10, len(s.inputs)))
+    y = s.steps(u)
+    s.s.freeFMUstate(snapshot)
+    s.close(terminate=False)
+    fresh = Slave(path)
+    fresh.start({})
+    y_ref = fresh.steps(u)
+    fresh.close()
+    assert trajectory_error(y, y_ref) < 1e-14                         # it goes on with the nominal model
     # the same through the command line: an error naming the parameter, exit status non-zero
     rc, _, err = run_cli(["simulate", str(path), "--loads", "paper:1", "--t-end", "0.01", "--step", "1e-3",
                           "-o", str(tmp_path / "r.csv"), "--set", f"{name}={value!r}"])

@@ -151,9 +151,42 @@ def test_function_equals_numeric_model_at_random_values(name: str, make, paths: 
     assert worst < (3e-12 if name.startswith("hexapod") else 1e-12), (name, worst)
 
 
+def mp_chain_stiffness(mp, chain) -> object:
+    """40-digit ``ηK_chain = C⁻¹ − C⁻¹ U (Uᵀ C⁻¹ U)⁻¹ Uᵀ C⁻¹`` (eq. 12 with the joints' equilibrium
+    eliminated) from the chain's float inputs: bar transforms, properties (eqs. 6–9), joint screws."""
+    C = mp.zeros(6, 6)
+    for bar in chain.bars:
+        T = mp.matrix(bar.transform().tolist())
+        E, G, A, Ix, Iy, Iz, L = (mp.mpf(float(v)) for v in bar.stiffness_properties())
+        c = mp.zeros(6, 6)
+        c[0, 0], c[1, 1], c[2, 2], c[3, 3] = L / (G * Ix), L / (E * Iy), L / (E * Iz), L / (E * A)
+        c[4, 4], c[5, 5] = L**3 / (3 * E * Iz), L**3 / (3 * E * Iy)
+        c[1, 5] = c[5, 1] = L**2 / (2 * E * Iy)
+        c[2, 4] = c[4, 2] = -L**2 / (2 * E * Iz)
+        C += T * c * T.T
+    U = mp.matrix(chain.joint_screws().tolist())
+    Ci = C**-1
+    return Ci - Ci * U * (U.T * Ci * U) ** -1 * U.T * Ci
+
+
+def mp_eigenpulsations(platform: vibmodel.Platform) -> np.ndarray:
+    """Eigenpulsations (1/s, descending) in 40-digit arithmetic: ``U_rᵀ ηK U_r φ = p² U_rᵀ ηM U_r φ`` with
+    the chain stiffnesses of :func:`mp_chain_stiffness`, ``ηM`` and ``U_r`` (the nominal rigid-chain basis)
+    as floats."""
+    mp = need_module("mpmath")
+    mp.mp.dps = 40
+    K = mp.zeros(6, 6)
+    for chain in platform.elastic_chains():
+        K += mp_chain_stiffness(mp, chain)
+    U = mp.matrix(np.asarray(platform.model().U).tolist())
+    M = U.T * mp.matrix(platform.body.mass_matrix().tolist()) * U
+    Li = mp.cholesky(M) ** -1
+    ev = mp.eigsy(Li * (U.T * K * U) * Li.T)[0]
+    return np.sort(np.sqrt(np.array([float(e) for e in ev])))[::-1]
+
+
 def test_hexapod_leg_stiffness_against_mpmath() -> None:
-    """A leg's released stiffness (eq. 12) from the symbolic build against 40-digit arithmetic on the
-    same float inputs: ``ηK = C⁻¹ − C⁻¹ U (Uᵀ C⁻¹ U)⁻¹ Uᵀ C⁻¹`` (the joints' equilibrium eliminated)."""
+    """A leg's released stiffness from the symbolic build against 40-digit arithmetic on the same inputs."""
     mp = need_module("mpmath")
     mp.mp.dps = 40
     platform = vibmodel.hexapod_platform()
@@ -161,21 +194,23 @@ def test_hexapod_leg_stiffness_against_mpmath() -> None:
     rows = build.evaluate()["Cq"]                     # η K_chain (U = I): six rows per leg
     ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
     for k, chain in enumerate(platform.chains):
-        C = mp.zeros(6, 6)
-        for bar in chain.bars:
-            T = mp.matrix(bar.transform().tolist())
-            E, G, A, Ix, Iy, Iz, L = (mp.mpf(float(v)) for v in bar.stiffness_properties())
-            c = mp.zeros(6, 6)
-            c[0, 0], c[1, 1], c[2, 2], c[3, 3] = L / (G * Ix), L / (E * Iy), L / (E * Iz), L / (E * A)
-            c[4, 4], c[5, 5] = L**3 / (3 * E * Iz), L**3 / (3 * E * Iy)
-            c[1, 5] = c[5, 1] = L**2 / (2 * E * Iy)
-            c[2, 4] = c[4, 2] = -L**2 / (2 * E * Iz)
-            C += T * c * T.T
-        U = mp.matrix(chain.joint_screws().tolist())
-        Ci = C**-1
-        ref = np.array((Ci - Ci * U * (U.T * Ci * U) ** -1 * U.T * Ci).tolist(), dtype=float)
+        ref = np.array(mp_chain_stiffness(mp, chain).tolist(), dtype=float)
         got = ETA @ rows[6 * k:6 * k + 6]
         assert rel(got, ref) < 2e-13, (k, rel(got, ref))
+
+
+@pytest.mark.parametrize("rigid", [None, 1])
+def test_hexapod_eigenpulsations_against_mpmath(rigid: int | None) -> None:
+    """At random values the function's eigenpulsations (numpy reference of the runtime's build) agree with
+    40-digit arithmetic to 2e-13 relative (``Model.modes()`` itself: ~1e-12, see the FMU tests)."""
+    platform = vibmodel.hexapod_platform(rigid_leg=rigid)
+    build = parametric_model(platform, HEXAPOD, damping=0.01)
+    rng = np.random.default_rng(17)
+    for _ in range(4):
+        values = random_values(rng, platform, HEXAPOD)
+        *_, omega = state_space_matrices(build.evaluate(flat(values, HEXAPOD)))
+        ref = mp_eigenpulsations(numeric_platform(platform, values)[0])
+        assert np.max(np.abs(omega - ref) / ref) < 2e-13
 
 
 def test_start_values_are_the_files() -> None:

@@ -434,7 +434,8 @@ def _chain_factor(ca: Any, chain: Chain, ci: int, vals: dict) -> tuple[Any, Any,
     L, pivots = _cholesky(ca, 0.5 * (Cr + Cr.T), r)
     Gp = _forward(ca, L, Bc.T, r).T                       # G_p = B L⁻ᵀ: G_p G_pᵀ = B (Bᵀ C B)⁻¹ Bᵀ
     G_O = ca.mtimes(_sparse(ca, screw_transform_inverse(np.eye(3), p).T), Gp)
-    label = f"chains[{ci}] ({chain.name}): the compliance it shows to the wrenches it carries is not positive definite"
+    label = (f"chains[{ci}] ({chain.name}): the compliance it shows to the wrenches it carries is not finite and "
+             "positive definite (the chain would leave a mechanism, or its compliance overflows)")
     return G_O, C_O, pivots, [label] * r
 
 
