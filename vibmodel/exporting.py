@@ -63,9 +63,9 @@ def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version:
     parametric = None if not parameters else fmu_parametric_model(
         parametric_model(platform, list(parameters), inputs=inputs, outputs=outputs, damping=damping))
     # units and descriptions travel with the system (sys_.signal_units / sys_.signal_descriptions)
-    extra = {} if parametric is None else {"parametric": parametric}
     path = fmu.export(sys_, path, fmi_version=fmi_version, model_name=f"vibmodel {platform.name}",
-                      description=f"{platform.name}; {model.situation}; {platform.reading} reading", **extra)
+                      description=f"{platform.name}; {model.situation}; {platform.reading} reading",
+                      parametric=parametric)
     problems = validate_fmu(str(path))
     if problems:
         Path(path).unlink(missing_ok=True)
