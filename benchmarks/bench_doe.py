@@ -118,7 +118,13 @@ def main() -> None:
     for i, y_ref in zip(picks, refs, strict=True):       # accuracy of the one-FMU route, outside the timing
         y = runner.run({PATHS[0]: grid[i][0], PATHS[1]: grid[i][1]}, u)
         err = max(err, float(np.max(np.abs(y - y_ref) / np.abs(y_ref).max(axis=0))))
+    t0 = time.perf_counter()
+    for m, d in grid[:200]:                              # the model rebuild alone: reset, set, initialise
+        runner.run({PATHS[0]: m, PATHS[1]: d}, u[:0])
+    t_build = (time.perf_counter() - t0) / 200
     runner.close()
+    print(f"# per point: parametric {1e3 * t_param:.3f} ms (of which reset + set + rebuild + initialise "
+          f"{1e3 * t_build:.3f} ms), re-export route {1e3 * t_re:.1f} ms")
     print(f"# {len(grid)} points, {args.steps} steps each; parametric FMU exported once in {export_once:.2f} s; "
           f"largest difference between the routes on {len(picks)} points: {err:.2e} of each channel's peak")
     ratio = t_re / t_param
