@@ -13,6 +13,7 @@ CASES = {
     "fmu_paper_cases.py": (["{out}"], [f"case{k}.{ext}" for k in range(1, 8) for ext in ("fmu", "csv", "png")]),
     "parameter_studies.py": (["{out}"], ["d1_sweep.csv", "d1_sweep.png", "figure9_consistent.png"]),
     "active_damping.py": (["{out}"], ["bode.svg", "controller.fmu", "plant.fmu"]),
+    "parametric_doe.py": (["{out}"], ["parametric.fmu", "doe.csv", "doe.png"]),
 }
 
 
