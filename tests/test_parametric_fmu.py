@@ -225,6 +225,35 @@ def test_cli_parameters_and_set_end_to_end(tmp_path: Path, run_cli) -> None:
     assert rc != 0 and "body.masss" in err and "no parameter" in err
 
 
+def test_cli_fmi3_arrays_end_to_end(tmp_path: Path, run_cli) -> None:
+    """FMI 3: one array variable per parameter, set whole through ``--set NAME=v1,v2,…`` (row-major)."""
+    fmu_path = tmp_path / "p3.fmu"
+    rc, _, err = run_cli(["fmu", "paper:i", "-o", str(fmu_path), "--fmi", "3", "--inputs", "paper-points",
+                          "--parameters", "body.mass,body.centre,body.inertia"])
+    assert rc == 0, err
+    J = np.array([[0.014, 0.001, -0.0005], [0.001, 0.011, 0.0002], [-0.0005, 0.0002, 0.02]])
+    rc, _, err = run_cli(["simulate", str(fmu_path), "--loads", "paper:1", "--t-end", "0.2", "--step", "2e-3",
+                          "-o", str(tmp_path / "a.csv"), "--set", "body.mass=8.5", "--set", "body.centre=0.01,-0.02,0.005",
+                          "--set", "body.inertia=" + ",".join(repr(float(v)) for v in J.ravel())])
+    assert rc == 0, err
+    plat, _ = numeric_platform(load_platform("paper:i"), {"body.mass": 8.5, "body.centre": [0.01, -0.02, 0.005],
+                                                         "body.inertia": J})
+    vibmodel.save(plat, tmp_path / "changed.toml")
+    rc, _, err = run_cli(["fmu", str(tmp_path / "changed.toml"), "-o", str(tmp_path / "ref.fmu"), "--fmi", "3",
+                          "--inputs", "paper-points"])
+    assert rc == 0, err
+    rc, _, err = run_cli(["simulate", str(tmp_path / "ref.fmu"), "--loads", "paper:1", "--t-end", "0.2", "--step",
+                          "2e-3", "-o", str(tmp_path / "b.csv")])
+    assert rc == 0, err
+    a = np.genfromtxt(tmp_path / "a.csv", delimiter=",", names=True)
+    b = np.genfromtxt(tmp_path / "b.csv", delimiter=",", names=True)
+    names = [n for n in b.dtype.names if n != "time"]
+    assert trajectory_error(np.column_stack([a[n] for n in names]), np.column_stack([b[n] for n in names])) < 1e-11
+    rc, _, err = run_cli(["simulate", str(fmu_path), "--loads", "paper:1", "-o", str(tmp_path / "c.csv"),
+                          "--set", "body.centre=0,0"])
+    assert rc != 0 and "body.centre" in err and "needs 3 numbers" in err
+
+
 BAD = [  # (bullet of issue 10 item 3, FMI variable, value, what the message must contain)
     ("mass <= 0", "body.mass", -1.0, "body.mass"),
     ("non-SPD inertia", "body.inertia[1,1]", -0.01, "body.inertia"),

@@ -87,14 +87,16 @@ def fmu_parameters(fmu_path: str | os.PathLike) -> dict[str, Any]:
     return {v.name: v for v in md.modelVariables if v.causality == "parameter"}
 
 
-def parse_set_values(fmu_path: str | os.PathLike, assignments: Sequence[str]) -> dict[str, float]:
+def parse_set_values(fmu_path: str | os.PathLike, assignments: Sequence[str]) -> dict[str, Any]:
     """``["NAME=VALUE", …]`` → fmpy ``start_values`` for the FMU's parameters.
 
-    Raises :class:`InputError` naming ``--set`` for a malformed assignment or a value that is not a
-    number, and naming the parameter when the FMU has no parameter of that name.
+    FMI 2 parameters are scalars (``body.inertia[1,2]=0.001``); an FMI 3 array parameter takes all its
+    entries, row-major, separated by commas or spaces (``body.centre=0,0,0.01``). Raises
+    :class:`InputError` naming ``--set`` for a malformed assignment, and naming the parameter when the
+    FMU has no parameter of that name or the value is not a number (or not the right count of them).
     """
     known = fmu_parameters(fmu_path)
-    out: dict[str, float] = {}
+    out: dict[str, Any] = {}
     for text in assignments:
         name, sep, value = str(text).partition("=")
         name = name.strip()
@@ -103,10 +105,15 @@ def parse_set_values(fmu_path: str | os.PathLike, assignments: Sequence[str]) ->
         if name not in known:
             listed = ", ".join(sorted(known)[:20]) or "none (export it with vibmodel fmu --parameters)"
             raise InputError(name, f"the FMU has no parameter of that name; its parameters: {listed}")
+        shape = tuple(getattr(known[name], "shape", None) or ())
         try:
-            out[name] = float(value)
+            numbers = [float(v) for v in value.replace(",", " ").split()]
         except ValueError:
             raise InputError(name, f"value must be a number, got {value!r}") from None
+        size = int(np.prod(shape)) if shape else 1
+        if len(numbers) != size:
+            raise InputError(name, f"needs {size} number{'s' if size > 1 else ''}, got {value!r}")
+        out[name] = numbers if shape else numbers[0]
     return out
 
 
@@ -124,7 +131,7 @@ def fmu_input_table(fmu_inputs: Sequence[str], loads: Loads, t: np.ndarray) -> n
 
 
 def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, step: float,
-                       start_values: Mapping[str, float] | None = None) -> np.ndarray:
+                       start_values: Mapping[str, Any] | None = None) -> np.ndarray:
     """Co-simulate the FMU in fmpy from rest under ``loads`` with communication step ``step`` (s).
 
     Inputs are sampled at the step starts and held over each step (fmpy's behaviour; the FMU's

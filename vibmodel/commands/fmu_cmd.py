@@ -140,7 +140,8 @@ def register(sub: Any) -> None:
     p.add_argument("--plot", help="also write a PNG of θ (rad) and δ (m)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", default=None,
                    help="set a parameter of a parametric FMU (FMI variable name, SI units of that variable, "
-                        "e.g. body.mass=12 or 'chains[0].bars[*].section.circle=0.012' or 'body.inertia[1,1]=0.05'); "
+                        "e.g. body.mass=12 or 'chains[0].bars[*].section.circle=0.012', FMI 2 "
+                        "'body.inertia[1,1]=0.05', an FMI 3 array all entries row-major: body.centre=0,0,0.01); "
                         "repeatable (default: the FMU's start values)")
 
 
