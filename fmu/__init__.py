@@ -12,11 +12,10 @@ Main entry point: :func:`export`.
 """
 from __future__ import annotations
 
+import dataclasses
 import os
 from collections.abc import Mapping
 from pathlib import Path
-
-import dataclasses
 
 from ._build import package
 from ._param import Parameter, ParametricModel, check_parametric
@@ -117,5 +116,6 @@ def value_references(sys: object, parametric: ParametricModel | None = None, fmi
     fmi = _version(fmi_version)
     spec = build_spec(sys, fmi, "LTI", None, None, None, None)
     spec = _with_parameters(spec, parametric, fmi, lambda salt: spec)
-    extra = spec.param.variables if spec.param is not None else ()
-    return {v.name: v.vr for v in (*spec.variables, *extra)}
+    out = {v.name: v.vr for v in spec.variables}
+    out.update({v.name: v.vr for v in (spec.param.variables if spec.param is not None else ())})
+    return out

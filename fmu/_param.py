@@ -18,6 +18,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import scipy.linalg as sla
 
 from ._units import parse_unit
 
@@ -308,8 +309,6 @@ def build(out: dict[str, np.ndarray], check_labels: tuple[str, ...]) -> Build:
     ValueError
         If a check fails, M is not positive definite or the model is a mechanism.
     """
-    import scipy.linalg as sla
-
     checks = out["checks"].ravel()
     for label, v in zip(check_labels, checks, strict=True):
         if not (np.isfinite(v) and v > 0):
@@ -435,5 +434,6 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
 
     g = structural("G")
     return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=body, omega=tuple(float(w) for w in nominal.omega),
-                     variables=variables, g_cols=tuple(bool(x) for x in g.any(axis=0)), cq=structural("Cq"),
-                     cv=structural("Cv"), ca_rows=tuple(bool(x) for x in structural("Ca").any(axis=1)))
+                     variables=variables, g_cols=tuple(bool(x) for x in np.asarray(g.any(axis=0)).ravel()),
+                     cq=structural("Cq"), cv=structural("Cv"),
+                     ca_rows=tuple(bool(x) for x in np.asarray(structural("Ca").any(axis=1)).ravel()))

@@ -72,10 +72,10 @@ class ModelSpec:
     def units(self) -> tuple[str, ...]:
         """Distinct units in order of first use (parameters and ``omega`` last)."""
         seen: dict[str, None] = {}
-        extra = self.param.variables if self.param is not None else ()
-        for v in (*self.variables, *extra):
-            if v.unit is not None:
-                seen.setdefault(v.unit, None)
+        units = [v.unit for v in self.variables] + [v.unit for v in (self.param.variables if self.param else ())]
+        for u in units:
+            if u is not None:
+                seen.setdefault(u, None)
         return tuple(seen)
 
 

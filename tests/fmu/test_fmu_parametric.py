@@ -25,6 +25,7 @@ import scipy.linalg as sla
 from _fmu_helpers import structured_input
 from _tools import require_tool
 from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 import fmu
@@ -155,8 +156,16 @@ class Slave:
         unzip = fmpy.extract(path)
         ident = (self.md.coSimulation if kind == "CS" else self.md.modelExchange).modelIdentifier
         if version == 2:
-            from fmpy.fmi2 import (FMU2Model, FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                                   fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.fmi2 import (
+                FMU2Model,
+                FMU2Slave,
+                calloc,
+                fmi2CallbackAllocateMemoryTYPE,
+                fmi2CallbackFreeMemoryTYPE,
+                fmi2CallbackFunctions,
+                fmi2CallbackLoggerTYPE,
+                free,
+            )
             cls = FMU2Slave if kind == "CS" else FMU2Model
             self.s = cls(guid=self.md.guid, unzipDirectory=unzip, modelIdentifier=ident)
             cb = fmi2CallbackFunctions()
@@ -391,7 +400,7 @@ def test_bad_value_is_refused_and_the_previous_model_continues(pfmus, version, n
         vals = sl.get([root])
         vals[idx] = value
         target, value = root, vals
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
         sl.set(target, value)
     assert any(re.search(pattern, m) for m in sl.messages), sl.messages
     after = sl.get(["m", "m12", "k"] if version == 3 else ["m[1]", "m[2]", "m[3]", "m12", "k[1]", "k[2]", "k[3]"])
@@ -430,7 +439,7 @@ def test_init_mode_sets_are_applied_at_exit_and_seen_by_getters(pfmus, version):
         bad.s.enterInitializationMode(startTime=0.0)
     bad.set("m12", 3.0)
     bad.set("k[2]" if version == 2 else "k", 7.0 if version == 2 else [400.0, 7.0])
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
         bad.s.exitInitializationMode()
     assert any("m12 = 3, k[2] = 7: mass matrix not positive definite" in m for m in bad.messages), bad.messages
     bad.free()
