@@ -11,6 +11,7 @@ modes Φ), the modal damping ``c_k = 2ζω_k + α + βω_k²`` and the block rea
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import struct
 import zlib
@@ -169,7 +170,7 @@ def _check_parameter(i: int, p: object) -> Parameter:
             raise ValueError(f"{field}.unit: {exc}") from None
     if p.description is not None:
         _text(f"{field}.description", p.description)
-    return p
+    return dataclasses.replace(p, start=start)   # plain floats (numpy scalars would print as np.float64(...))
 
 
 def _sx_function(f: Any) -> Any:
@@ -350,10 +351,10 @@ def _consistent(nominal: Build, sys_mats: tuple[np.ndarray, ...]) -> None:
 
 # ---- variables ----------------------------------------------------------------------------------
 
-def _variables(model: ParametricModel, n: int, fmi_version: int, base_vr: int) -> tuple[ParamVariable, ...]:
+def _variables(params: list[Parameter], n: int, fmi_version: int, base_vr: int) -> tuple[ParamVariable, ...]:
     out: list[ParamVariable] = []
     vr, first = base_vr, 0
-    for p in model.parameters:
+    for p in params:
         desc = p.description or f"parameter {p.name}"
         if fmi_version == 2:
             for k, name in enumerate(p.element_names()):
@@ -384,7 +385,7 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
     """
     if not isinstance(model, ParametricModel):
         raise ValueError(f"parametric: expected a fmu.ParametricModel, got {type(model).__name__}")
-    if not isinstance(model.parameters, tuple) or not model.parameters:
+    if not isinstance(model.parameters, tuple | list) or not model.parameters:
         raise ValueError("parametric.parameters: expected a non-empty tuple of fmu.Parameter")
     params = [_check_parameter(i, p) for i, p in enumerate(model.parameters)]
     labels = tuple(model.check_labels)
@@ -398,7 +399,7 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
     f = _sx_function(model.function)
     np_total = sum(p.size for p in params)
     r = _check_function(f, np_total, n, nu, ny, len(labels))
-    variables = _variables(model, n, fmi_version, base_vr)
+    variables = _variables(params, n, fmi_version, base_vr)
     if len({p.name for p in params}) != len(params):
         raise ValueError("parametric.parameters: names must be unique")
     seen: set[str] = set()
@@ -433,6 +434,7 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
                         ).reshape(e.size1(), e.size2())
 
     g = structural("G")
+    model = dataclasses.replace(model, parameters=tuple(params), check_labels=labels)
     return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=body, omega=tuple(float(w) for w in nominal.omega),
                      variables=variables, g_cols=tuple(bool(x) for x in np.asarray(g.any(axis=0)).ravel()),
                      cq=structural("Cq"), cv=structural("Cv"),

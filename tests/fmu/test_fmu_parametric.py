@@ -13,6 +13,7 @@ import math
 import re
 import struct
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -616,3 +617,28 @@ def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
                           capture_output=True, text=True, timeout=280)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stdout.strip().endswith("ok")
+
+
+def test_numpy_start_values_become_plain_numbers(tmp_path):
+    """Starts given as numpy scalars are written as plain xs:double numbers (fmpy reads the XML)."""
+    values = {k: [np.float64(x) for x in v] for k, v in nominal(2).items()}
+    path = fmu.export(chain_sys(nominal(2)), tmp_path / "np.fmu", parametric=parametric(2, values))
+    assert validate_fmu(str(path)) == []
+    assert read_model_description(str(path)).modelVariables[-3].start == "0.0001"
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.timeout(600)
+def test_fuzz_random_call_sequences_on_a_parametric_fmu(pfmus, version):
+    """3·10⁵ random calls (random value references over the parameters and omega, NaN/inf/negative values,
+    corrupted serialized states): no crash, no OK in the error state, no corrupted state accepted."""
+    path = pfmus[(3, version)]
+    md = read_model_description(path)
+    unzip = Path(fmpy.extract(path))
+    binary = unzip / "binaries" / ("linux64" if version == 2 else "x86_64-linux") / f"{md.coSimulation.modelIdentifier}.so"
+    token = md.guid if version == 2 else md.instantiationToken
+    proc = subprocess.run([sys.executable, str(HERE / "fuzz_driver.py"), str(binary), token, str(version), "300000", "5",
+                           str(len(md.modelVariables)), "6", str(unzip / "resources") + "/"],
+                          capture_output=True, text=True, timeout=580)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "calls=300000" in proc.stdout and "violations=0 corrupted_ok=0" in proc.stdout
