@@ -642,3 +642,71 @@ def test_fuzz_random_call_sequences_on_a_parametric_fmu(pfmus, version):
                           capture_output=True, text=True, timeout=580)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
     assert "calls=300000" in proc.stdout and "violations=0 corrupted_ok=0" in proc.stdout
+
+
+def coupled_function(M0: np.ndarray, R: np.ndarray, G: np.ndarray, Cq: np.ndarray, Ca: np.ndarray) -> ca.Function:
+    """p = [mass scale, stiffness scale, zeta, alpha, beta]: M = p0 M0, F = sqrt(p1) R (dense matrices)."""
+    p = ca.SX.sym("p", 5)
+    n = M0.shape[0]
+    return ca.Function("coupled", [p], [p[0] * ca.DM(M0), ca.sqrt(p[1]) * ca.DM(R), ca.DM(G), ca.DM(Cq),
+                                         ca.DM.zeros(Cq.shape[0], n), ca.DM(Ca), p[2], p[3], p[4], ca.SX(0, 1)],
+                       ["p"], ["M", "F", "G", "Cq", "Cv", "Ca", "zeta", "alpha", "beta", "checks"])
+
+
+def coupled_sys(M: np.ndarray, K: np.ndarray, G: np.ndarray, Cq: np.ndarray, Ca: np.ndarray, z: float, a: float,
+                b: float) -> control.StateSpace:
+    n = M.shape[0]
+    lam, V = sla.eigh(K, M)
+    w = np.sqrt(lam)
+    Cd = M @ V @ np.diag(2 * z * w + a + b * w ** 2) @ V.T @ M
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ Cd]])
+    B = np.vstack([np.zeros_like(G), Mi @ G])
+    C = np.hstack([Cq - Ca @ Mi @ K, -Ca @ Mi @ Cd])
+    return control.ss(A, B, C, Ca @ Mi @ G, inputs=[f"u{i}" for i in range(G.shape[1])],
+                      outputs=[f"y{i}" for i in range(Cq.shape[0])],
+                      states=[f"q{i}" for i in range(n)] + [f"v{i}" for i in range(n)])
+
+
+@pytest.mark.parametrize("case", ["generic", "repeated", "critical", "overdamped"])
+def test_six_modes_dense_coupling_repeated_critical_overdamped(tmp_path, case):
+    """6 coupled coordinates (dense M and K, no checks): generic; all eigenpulsations equal; every mode
+    critically damped (zeta = 1: dense 2x2 blocks); the slow modes overdamped (alpha > 2 omega). The
+    parametric FMU with changed scales (FMI 2 and 3) equals a plain export of the numpy system, 1e-11."""
+    rng = np.random.default_rng(3)
+    n = 6
+    L = rng.normal(size=(n, n))
+    M0 = L @ L.T + n * np.eye(n) if case != "repeated" else np.eye(n)
+    R = rng.normal(size=(n, n + 2)) * 20 if case != "repeated" else np.eye(n) * 20
+    G, Cq, Ca = rng.normal(size=(n, 3)), rng.normal(size=(2, n)), rng.normal(size=(1, n))
+    Cq = np.vstack([Cq, np.zeros((1, n))])
+    Ca = np.vstack([np.zeros((2, n)), Ca])
+    damping = {"generic": (0.02, 0.1, 1e-4), "repeated": (0.01, 0.0, 0.0), "critical": (1.0, 0.0, 0.0),
+               "overdamped": (0.05, 30.0, 0.0)}[case]
+    start = (1.0, 1.0, *damping)
+    names = ("mass", "stiffness", "zeta", "alpha", "beta")
+    params = tuple(fmu.Parameter(nm, (), (v,), None, None, "positive" if i < 2 else "nonnegative")
+                   for i, (nm, v) in enumerate(zip(names, start, strict=True)))
+    pm = fmu.ParametricModel(coupled_function(M0, R, G, Cq, Ca), params, ())
+    new = (1.3, 0.8, *damping)
+    ref_sys = coupled_sys(new[0] * M0, new[1] * R @ R.T, G, Cq, Ca, *damping)
+    w = np.sqrt(sla.eigh(new[1] * R @ R.T, new[0] * M0, eigvals_only=True))
+    if case == "overdamped":
+        assert np.sum(damping[1] > 2 * w) >= 1   # at least one overdamped mode
+    h, steps = 0.02, 100
+    t = np.arange(steps + 1) * h
+    u = structured_input(t, np.random.default_rng(1).normal(size=(steps + 1, 3)), ["u0", "u1", "u2"])
+    outs = ["y0", "y1", "y2"]
+    for version in (2, 3):
+        path = fmu.export(coupled_sys(M0, R @ R.T, G, Cq, Ca, *damping), tmp_path / f"p{version}.fmu",
+                          fmi_version=version, parametric=pm)
+        plain = fmu.export(ref_sys, tmp_path / f"r{version}.fmu", fmi_version=version)
+        sv = dict(zip(names, new, strict=True))
+        res = fmpy.simulate_fmu(str(path), stop_time=t[-1], output_interval=h, input=u, output=outs + omega_names(n, version),
+                                start_values=sv)
+        ref = fmpy.simulate_fmu(str(plain), stop_time=t[-1], output_interval=h, input=u, output=outs)
+        y, yr = np.column_stack([res[o] for o in outs]), np.column_stack([ref[o] for o in outs])
+        assert peak_error(y, yr) < 1e-11, (version, peak_error(y, yr))
+        omega = (np.array([res[f"omega[{k + 1}]"][-1] for k in range(n)]) if version == 2 else
+                 np.asarray(res["omega"][-1]))
+        assert np.allclose(omega, w[::-1], rtol=1e-12, atol=0)
