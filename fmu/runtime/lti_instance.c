@@ -30,7 +30,7 @@ static const fn_rule RULES[FN_COUNT] = {
     /* GetOther */                 {ST_INIT | ST_STEP | ST_EVENT | ST_CONT | ST_STEP_FAILED | ST_TERMINATED | ST_ERROR, BOTH},
     /* SetOther */                 {ST_INSTANTIATED | ST_INIT | ST_STEP | ST_EVENT | ST_CONT, BOTH},
     /* GetFMUState */              {LIVE, BOTH},
-    /* SetFMUState */              {LIVE | ST_ERROR, BOTH},   /* FMI 2 2.1.3 / FMI 3 2.2.3: restart from a stored state after an Error */
+    /* SetFMUState */              {LIVE | ST_ERROR, BOTH},   /* FMI 2.0 2.1.3 / FMI 3.0 2.2.4: after an Error, restart from a stored state */
     /* FreeFMUState */             {LIVE | ST_ERROR, BOTH},
     /* SerializedFMUStateSize */   {LIVE, BOTH},
     /* SerializeFMUState */        {LIVE, BOTH},
