@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import re
 import struct
 import subprocess
@@ -710,3 +711,32 @@ def test_six_modes_dense_coupling_repeated_critical_overdamped(tmp_path, case):
         omega = (np.array([res[f"omega[{k + 1}]"][-1] for k in range(n)]) if version == 2 else
                  np.asarray(res["omega"][-1]))
         assert np.allclose(omega, w[::-1], rtol=1e-12, atol=0)
+
+
+@pytest.mark.timeout(900)
+def test_parametric_build_on_aarch64_and_windows_equals_x86_64(pfmus, tmp_path):
+    """The model built in C from the starts (tape, Cholesky, Jacobi SVD) by the aarch64 binary under qemu and
+    the Windows DLL under wine: the same co-simulation outputs as x86_64 Linux, 1e-13 of each peak."""
+    from test_fmu_platforms import outputs, zig_build
+
+    qemu = require_tool("qemu-aarch64")
+    wine = require_tool("wine64", "/usr/lib/wine/wine64")
+    path = pfmus[(3, 3)]
+    md = read_model_description(path)
+    root = Path(fmpy.extract(path))
+    ident, token, res = md.coSimulation.modelIdentifier, md.instantiationToken, str(root / "resources") + "/"
+    args = [token, res, "2", "4", "40"]
+    runs = {}
+    for name, target, lib, prefix in (
+            ("x86", "x86_64-linux-gnu.2.17", f"x86_64-linux/{ident}.so", []),
+            ("arm", "aarch64-linux-gnu.2.17", f"aarch64-linux/{ident}.so", [qemu, "-L", "/usr/aarch64-linux-gnu"]),
+            ("win", "x86_64-windows-gnu", f"x86_64-windows/{ident}.dll", [wine])):
+        exe = zig_build(target, tmp_path / (f"xh-{name}.exe" if name == "win" else f"xh-{name}"))
+        env = dict(os.environ, WINEDEBUG="-all", WINEPREFIX=str(tmp_path / "wine"))
+        proc = subprocess.run([*prefix, str(exe), str(root / "binaries" / lib), *args], capture_output=True,
+                              text=True, timeout=600, env=env)
+        assert proc.returncode == 0 and "ok" in proc.stderr, (name, proc.stderr[-2000:])
+        runs[name] = outputs(proc.stdout.replace("\r", ""))
+    assert runs["x86"].shape == (40, 4)
+    for name in ("arm", "win"):
+        assert np.max(np.abs(runs[name] - runs["x86"]) / np.max(np.abs(runs["x86"]), axis=0)) <= 1e-13, name
