@@ -10,9 +10,11 @@ from __future__ import annotations
 
 import ctypes
 import math
+import os
 import re
 import struct
 import subprocess
+import sys
 import zipfile
 from pathlib import Path
 
@@ -25,6 +27,7 @@ import scipy.linalg as sla
 from _fmu_helpers import structured_input
 from _tools import require_tool
 from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
 import fmu
@@ -155,8 +158,16 @@ class Slave:
         unzip = fmpy.extract(path)
         ident = (self.md.coSimulation if kind == "CS" else self.md.modelExchange).modelIdentifier
         if version == 2:
-            from fmpy.fmi2 import (FMU2Model, FMU2Slave, calloc, fmi2CallbackAllocateMemoryTYPE,
-                                   fmi2CallbackFreeMemoryTYPE, fmi2CallbackFunctions, fmi2CallbackLoggerTYPE, free)
+            from fmpy.fmi2 import (
+                FMU2Model,
+                FMU2Slave,
+                calloc,
+                fmi2CallbackAllocateMemoryTYPE,
+                fmi2CallbackFreeMemoryTYPE,
+                fmi2CallbackFunctions,
+                fmi2CallbackLoggerTYPE,
+                free,
+            )
             cls = FMU2Slave if kind == "CS" else FMU2Model
             self.s = cls(guid=self.md.guid, unzipDirectory=unzip, modelIdentifier=ident)
             cb = fmi2CallbackFunctions()
@@ -391,7 +402,7 @@ def test_bad_value_is_refused_and_the_previous_model_continues(pfmus, version, n
         vals = sl.get([root])
         vals[idx] = value
         target, value = root, vals
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
         sl.set(target, value)
     assert any(re.search(pattern, m) for m in sl.messages), sl.messages
     after = sl.get(["m", "m12", "k"] if version == 3 else ["m[1]", "m[2]", "m[3]", "m12", "k[1]", "k[2]", "k[3]"])
@@ -430,7 +441,7 @@ def test_init_mode_sets_are_applied_at_exit_and_seen_by_getters(pfmus, version):
         bad.s.enterInitializationMode(startTime=0.0)
     bad.set("m12", 3.0)
     bad.set("k[2]" if version == 2 else "k", 7.0 if version == 2 else [400.0, 7.0])
-    with pytest.raises(Exception):
+    with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
         bad.s.exitInitializationMode()
     assert any("m12 = 3, k[2] = 7: mass matrix not positive definite" in m for m in bad.messages), bad.messages
     bad.free()
@@ -607,3 +618,125 @@ def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
                           capture_output=True, text=True, timeout=280)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stdout.strip().endswith("ok")
+
+
+def test_numpy_start_values_become_plain_numbers(tmp_path):
+    """Starts given as numpy scalars are written as plain xs:double numbers (fmpy reads the XML)."""
+    values = {k: [np.float64(x) for x in v] for k, v in nominal(2).items()}
+    path = fmu.export(chain_sys(nominal(2)), tmp_path / "np.fmu", parametric=parametric(2, values))
+    assert validate_fmu(str(path)) == []
+    assert read_model_description(str(path)).modelVariables[-3].start == "0.0001"
+
+
+@pytest.mark.parametrize("version", [2, 3])
+@pytest.mark.timeout(600)
+def test_fuzz_random_call_sequences_on_a_parametric_fmu(pfmus, version):
+    """3·10⁵ random calls (random value references over the parameters and omega, NaN/inf/negative values,
+    corrupted serialized states): no crash, no OK in the error state, no corrupted state accepted."""
+    path = pfmus[(3, version)]
+    md = read_model_description(path)
+    unzip = Path(fmpy.extract(path))
+    binary = unzip / "binaries" / ("linux64" if version == 2 else "x86_64-linux") / f"{md.coSimulation.modelIdentifier}.so"
+    token = md.guid if version == 2 else md.instantiationToken
+    proc = subprocess.run([sys.executable, str(HERE / "fuzz_driver.py"), str(binary), token, str(version), "300000", "5",
+                           str(len(md.modelVariables)), "6", str(unzip / "resources") + "/"],
+                          capture_output=True, text=True, timeout=580)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-2000:]
+    assert "calls=300000" in proc.stdout and "violations=0 corrupted_ok=0" in proc.stdout
+
+
+def coupled_function(M0: np.ndarray, R: np.ndarray, G: np.ndarray, Cq: np.ndarray, Ca: np.ndarray) -> ca.Function:
+    """p = [mass scale, stiffness scale, zeta, alpha, beta]: M = p0 M0, F = sqrt(p1) R (dense matrices)."""
+    p = ca.SX.sym("p", 5)
+    n = M0.shape[0]
+    return ca.Function("coupled", [p], [p[0] * ca.DM(M0), ca.sqrt(p[1]) * ca.DM(R), ca.DM(G), ca.DM(Cq),
+                                         ca.DM.zeros(Cq.shape[0], n), ca.DM(Ca), p[2], p[3], p[4], ca.SX(0, 1)],
+                       ["p"], ["M", "F", "G", "Cq", "Cv", "Ca", "zeta", "alpha", "beta", "checks"])
+
+
+def coupled_sys(M: np.ndarray, K: np.ndarray, G: np.ndarray, Cq: np.ndarray, Ca: np.ndarray, z: float, a: float,
+                b: float) -> control.StateSpace:
+    n = M.shape[0]
+    lam, V = sla.eigh(K, M)
+    w = np.sqrt(lam)
+    Cd = M @ V @ np.diag(2 * z * w + a + b * w ** 2) @ V.T @ M
+    Mi = np.linalg.inv(M)
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Mi @ K, -Mi @ Cd]])
+    B = np.vstack([np.zeros_like(G), Mi @ G])
+    C = np.hstack([Cq - Ca @ Mi @ K, -Ca @ Mi @ Cd])
+    return control.ss(A, B, C, Ca @ Mi @ G, inputs=[f"u{i}" for i in range(G.shape[1])],
+                      outputs=[f"y{i}" for i in range(Cq.shape[0])],
+                      states=[f"q{i}" for i in range(n)] + [f"v{i}" for i in range(n)])
+
+
+@pytest.mark.parametrize("case", ["generic", "repeated", "critical", "overdamped"])
+def test_six_modes_dense_coupling_repeated_critical_overdamped(tmp_path, case):
+    """6 coupled coordinates (dense M and K, no checks): generic; all eigenpulsations equal; every mode
+    critically damped (zeta = 1: dense 2x2 blocks); the slow modes overdamped (alpha > 2 omega). The
+    parametric FMU with changed scales (FMI 2 and 3) equals a plain export of the numpy system, 1e-11."""
+    rng = np.random.default_rng(3)
+    n = 6
+    L = rng.normal(size=(n, n))
+    M0 = L @ L.T + n * np.eye(n) if case != "repeated" else np.eye(n)
+    R = rng.normal(size=(n, n + 2)) * 20 if case != "repeated" else np.eye(n) * 20
+    G, Cq, Ca = rng.normal(size=(n, 3)), rng.normal(size=(2, n)), rng.normal(size=(1, n))
+    Cq = np.vstack([Cq, np.zeros((1, n))])
+    Ca = np.vstack([np.zeros((2, n)), Ca])
+    damping = {"generic": (0.02, 0.1, 1e-4), "repeated": (0.01, 0.0, 0.0), "critical": (1.0, 0.0, 0.0),
+               "overdamped": (0.05, 30.0, 0.0)}[case]
+    start = (1.0, 1.0, *damping)
+    names = ("mass", "stiffness", "zeta", "alpha", "beta")
+    params = tuple(fmu.Parameter(nm, (), (v,), None, None, "positive" if i < 2 else "nonnegative")
+                   for i, (nm, v) in enumerate(zip(names, start, strict=True)))
+    pm = fmu.ParametricModel(coupled_function(M0, R, G, Cq, Ca), params, ())
+    new = (1.3, 0.8, *damping)
+    ref_sys = coupled_sys(new[0] * M0, new[1] * R @ R.T, G, Cq, Ca, *damping)
+    w = np.sqrt(sla.eigh(new[1] * R @ R.T, new[0] * M0, eigvals_only=True))
+    if case == "overdamped":
+        assert np.sum(damping[1] > 2 * w) >= 1   # at least one overdamped mode
+    h, steps = 0.02, 100
+    t = np.arange(steps + 1) * h
+    u = structured_input(t, np.random.default_rng(1).normal(size=(steps + 1, 3)), ["u0", "u1", "u2"])
+    outs = ["y0", "y1", "y2"]
+    for version in (2, 3):
+        path = fmu.export(coupled_sys(M0, R @ R.T, G, Cq, Ca, *damping), tmp_path / f"p{version}.fmu",
+                          fmi_version=version, parametric=pm)
+        plain = fmu.export(ref_sys, tmp_path / f"r{version}.fmu", fmi_version=version)
+        sv = dict(zip(names, new, strict=True))
+        res = fmpy.simulate_fmu(str(path), stop_time=t[-1], output_interval=h, input=u, output=outs + omega_names(n, version),
+                                start_values=sv)
+        ref = fmpy.simulate_fmu(str(plain), stop_time=t[-1], output_interval=h, input=u, output=outs)
+        y, yr = np.column_stack([res[o] for o in outs]), np.column_stack([ref[o] for o in outs])
+        assert peak_error(y, yr) < 1e-11, (version, peak_error(y, yr))
+        omega = (np.array([res[f"omega[{k + 1}]"][-1] for k in range(n)]) if version == 2 else
+                 np.asarray(res["omega"][-1]))
+        assert np.allclose(omega, w[::-1], rtol=1e-12, atol=0)
+
+
+@pytest.mark.timeout(900)
+def test_parametric_build_on_aarch64_and_windows_equals_x86_64(pfmus, tmp_path):
+    """The model built in C from the starts (tape, Cholesky, Jacobi SVD) by the aarch64 binary under qemu and
+    the Windows DLL under wine: the same co-simulation outputs as x86_64 Linux, 1e-13 of each peak."""
+    from test_fmu_platforms import outputs, zig_build
+
+    qemu = require_tool("qemu-aarch64")
+    wine = require_tool("wine64", "/usr/lib/wine/wine64")
+    path = pfmus[(3, 3)]
+    md = read_model_description(path)
+    root = Path(fmpy.extract(path))
+    ident, token, res = md.coSimulation.modelIdentifier, md.instantiationToken, str(root / "resources") + "/"
+    args = [token, res, "2", "4", "40"]
+    runs = {}
+    for name, target, lib, prefix in (
+            ("x86", "x86_64-linux-gnu.2.17", f"x86_64-linux/{ident}.so", []),
+            ("arm", "aarch64-linux-gnu.2.17", f"aarch64-linux/{ident}.so", [qemu, "-L", "/usr/aarch64-linux-gnu"]),
+            ("win", "x86_64-windows-gnu", f"x86_64-windows/{ident}.dll", [wine])):
+        exe = zig_build(target, tmp_path / (f"xh-{name}.exe" if name == "win" else f"xh-{name}"))
+        env = dict(os.environ, WINEDEBUG="-all", WINEPREFIX=str(tmp_path / "wine"))
+        proc = subprocess.run([*prefix, str(exe), str(root / "binaries" / lib), *args], capture_output=True,
+                              text=True, timeout=600, env=env)
+        assert proc.returncode == 0 and "ok" in proc.stderr, (name, proc.stderr[-2000:])
+        runs[name] = outputs(proc.stdout.replace("\r", ""))
+    assert runs["x86"].shape == (40, 4)
+    for name in ("arm", "win"):
+        assert np.max(np.abs(runs[name] - runs["x86"]) / np.max(np.abs(runs["x86"]), axis=0)) <= 1e-13, name
