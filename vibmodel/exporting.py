@@ -103,8 +103,9 @@ def parse_set_values(fmu_path: str | os.PathLike, assignments: Sequence[str]) ->
         if not sep or not name:
             raise InputError("--set", f"expected NAME=VALUE, got {text!r}")
         if name not in known:
-            listed = ", ".join(sorted(known)[:20]) or "none (export it with vibmodel fmu --parameters)"
-            raise InputError(name, f"the FMU has no parameter of that name; its parameters: {listed}")
+            tunable = sorted(k for k, v in known.items() if v.variability == "tunable")
+            listed = ", ".join(tunable[:20]) or "none (a plain FMU: export it with vibmodel fmu --parameters)"
+            raise InputError(name, f"the FMU has no parameter of that name; its tunable parameters: {listed}")
         shape = tuple(getattr(known[name], "shape", None) or ())
         try:
             numbers = [float(v) for v in value.replace(",", " ").split()]
