@@ -260,6 +260,7 @@ BAD = [  # (bullet of issue 10 item 3, FMI variable, value, what the message mus
     ("section <= 0", "chains[0].bars[*].section.circle", 0.0, "chains[0].bars[*].section.circle"),
     ("NaN", "materials.steel.E", math.nan, "materials.steel.E"),
     ("mechanism", "materials.steel.E", 1e-300, "materials.steel.E"),
+    ("mechanism (one chain)", "chains[0].bars[*].section.circle", 1e-7, "mechanism"),
 ]
 BAD_PATHS = ["body.mass", "body.inertia", "chains[0].bars[*].section.circle", "materials.steel.E"]
 
@@ -298,4 +299,4 @@ def test_bad_value_is_an_error_naming_it_and_keeps_the_model(bad_fmu, bullet: st
     # the same through the command line: an error naming the parameter, exit status non-zero
     rc, _, err = run_cli(["simulate", str(path), "--loads", "paper:1", "--t-end", "0.01", "--step", "1e-3",
                           "-o", str(tmp_path / "r.csv"), "--set", f"{name}={value!r}"])
-    assert rc != 0 and needle in err, err
+    assert rc != 0 and name in err, err
