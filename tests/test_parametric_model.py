@@ -213,6 +213,30 @@ def test_hexapod_eigenpulsations_against_mpmath(rigid: int | None) -> None:
         assert np.max(np.abs(omega - ref) / ref) < 2e-13
 
 
+def test_scalar_paths_and_rayleigh_damping_equal_the_numeric_model() -> None:
+    """The sweep's scalar paths (through its own apply_value) and Rayleigh damping tuned as α, β."""
+    platform = vibmodel.paper_platform(0.2)
+    paths = ["body.inertia[2]", "body.centre[2]", "chains[0].bars[1].section.A", "chains[0].bars[1].section.Iy",
+             "chains[1].bars[0].section.Ix", "chains[2].bars[0].stiffness_length", "damping.alpha", "damping.beta"]
+    damping = {"alpha": 0.5, "beta": 1e-4}
+    build = parametric_model(platform, paths, outputs=["displacement", "acceleration", "joints"], damping=damping)
+    assert build.start()[-2:].tolist() == [0.5, 1e-4]
+    rng = np.random.default_rng(5)
+    for _ in range(3):
+        x = np.array([0.025 * rng.uniform(0.9, 1.0), rng.uniform(-0.05, 0.05), 7.85e-5 * rng.uniform(0.5, 2),
+                      4.9e-10 * rng.uniform(0.5, 2), 9.8e-10 * rng.uniform(0.5, 2), rng.uniform(0.3, 0.5),
+                      rng.uniform(0, 2), rng.uniform(0, 1e-3)])
+        plat = platform
+        for path, v in zip(paths[:6], x[:6], strict=True):
+            plat = apply_value(plat, resolve(plat, path), float(v))
+        model = plat.model()
+        sys_ = statespace(model, outputs=["displacement", "acceleration", "joints"],
+                          damping={"alpha": float(x[6]), "beta": float(x[7])})
+        A, B, C, D, _ = state_space_matrices(build.evaluate(x))
+        for got, ref in ((A, sys_.A), (B, sys_.B), (C, sys_.C), (D, sys_.D)):
+            assert rel(got, ref) < 1e-12
+
+
 def test_start_values_are_the_files() -> None:
     platform = vibmodel.hexapod_platform()
     build = parametric_model(platform, HEXAPOD, damping=0.02)
