@@ -29,6 +29,7 @@ from _tools import require_tool
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
+from test_fmu_importers import fmusim  # noqa: F401 - the fixture
 
 import fmu
 
@@ -740,3 +741,21 @@ def test_parametric_build_on_aarch64_and_windows_equals_x86_64(pfmus, tmp_path):
     assert runs["x86"].shape == (40, 4)
     for name in ("arm", "win"):
         assert np.max(np.abs(runs[name] - runs["x86"]) / np.max(np.abs(runs["x86"]), axis=0)) <= 1e-13, name
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_fmusim_with_start_values_equals_fmpy(fmusim, pfmus, tmp_path, version):  # noqa: F811 - fixture
+    """Reference-FMUs' fmusim sets tunable parameters (--start-value) and co-simulates like fmpy, 1e-12 of
+    each channel's peak, without a warning."""
+    from test_fmu_importers import U0, run_fmusim
+
+    starts = {"m12": 0.05, "damping.zeta": 0.03, ("k[2]" if version == 2 else "damping.alpha"): 0.2 if version == 3
+              else 180.0}
+    extra = [a for name, v in starts.items() for a in ("--start-value", name, repr(v))]
+    names, data = run_fmusim(fmusim, pfmus[(3, version)], tmp_path, "cs", ["F1", "Fn"], extra)
+    t = np.arange(101) * 0.01
+    res = fmpy.simulate_fmu(pfmus[(3, version)], stop_time=1.0, output_interval=0.01, start_values=starts,
+                            input=structured_input(t, np.full((101, 2), U0), ["F1", "Fn"]), output=names[1:])
+    ref = np.column_stack([res[n] for n in names[1:]])
+    assert data[:, 1:].shape == ref.shape
+    assert peak_error(data[:, 1:], ref) <= 1e-12
