@@ -300,12 +300,11 @@ def resolve_parameters(platform: Platform, paths: Sequence[str], damping: Any = 
             if key in owner:
                 raise InputError(prm.info.name, f"sets a field that {owner[key]} also sets")
             owner[key] = prm.info.name
-    # a section parameter and a section-property parameter of the same bar overlap through A/Ix/Iy/Iz above
-    return params
+    return params                       # (a circle and an A of one bar overlap through the keys A, Ix, Iy, Iz)
 
 
 # ------------------------------------------------------------------ the symbolic build
-def _fields(platform: Platform, params: Sequence[_Param], p: Any, ca: Any) -> tuple[dict, list, list]:
+def _fields(params: Sequence[_Param], p: Any) -> tuple[dict, list, list]:
     """Field values (floats or SX) of every tunable key, and the checks with their labels."""
     vals: dict = {}
     checks: list = []
@@ -449,7 +448,8 @@ def _joint_rows(ca: Any, chain: Chain, C_O: Any, K_O: Any) -> Any:
     return ca.mtimes(_sparse(ca, P), ca.SX.eye(6) - ca.mtimes(C_O, K_O))
 
 
-def _damping(ca: Any, damping: Any, vals: dict, n: int) -> tuple[Any, Any, Any]:
+def _damping(ca: Any, damping: Any, vals: dict) -> tuple[Any, Any, Any]:
+    """``(ζ, α, β)`` as SX: the tunable ones from ``vals``, the others the damping spec's constants."""
     d = parse_damping(damping)
     if d.kind == "modal" and len(set(d.zeta)) > 1:
         raise InputError("damping", "a parametric FMU has one modal damping ratio for every mode; "
@@ -459,7 +459,7 @@ def _damping(ca: Any, damping: Any, vals: dict, n: int) -> tuple[Any, Any, Any]:
             ca.SX(vals.get(("beta",), d.beta)))
 
 
-def _output_rows(ca: Any, model: Model, groups: Sequence[str], chain_data: dict, ni: int) -> tuple[list, list]:
+def _output_rows(ca: Any, model: Model, groups: Sequence[str], chain_data: dict) -> tuple[list, list]:
     """``[(Cq, Cv, Ca), …]`` blocks and names of the output groups, as :func:`statespace` orders them."""
     n = model.dof
     U = _sparse(ca, model.U)
@@ -538,8 +538,8 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     params = resolve_parameters(platform, parameters, damping)
     n_p = sum(prm.info.size for prm in params)
     p = ca.SX.sym("p", n_p)
-    vals, checks, labels = _fields(platform, params, p, ca)
-    zeta, alpha, beta = _damping(ca, damping, vals, model.dof)
+    vals, checks, labels = _fields(params, p)
+    zeta, alpha, beta = _damping(ca, damping, vals)
     body = platform.body
     m = vals.get(("m",), float(body.mass))
     J = [[vals.get(("J", i, j), float(body.inertia[i][j])) for j in range(3)] for i in range(3)]
@@ -562,7 +562,7 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
     Bw, _, _ = input_matrix(model, inputs)
     G = ca.SX(ca.DM(np.asarray(model.U).T @ ETA @ Bw))
-    blocks, names = _output_rows(ca, model, groups, chain_data, Bw.shape[1])
+    blocks, names = _output_rows(ca, model, groups, chain_data)
     n = model.dof
     for pt in points:
         Tp = np.hstack([-skew(np.asarray(pt.point, dtype=float)), np.eye(3)]) @ np.asarray(model.U)
