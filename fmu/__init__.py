@@ -8,6 +8,10 @@ linearly with FMI 2 input derivatives), for any step size: a real block-diagonal
 ``A = V T W`` computed at export is stepped in closed form per 1×1 / 2×2 block with double-double
 eigenvalues and phases (dense blocks for defective eigenvalues; Taylor sums for runs of tiny steps).
 
+With ``parametric=`` (a :class:`ParametricModel`: a CasADi SX Function of the model build and its
+:class:`Parameter` list) the FMU gets tunable parameters and rebuilds its model inside the runtime
+(Cholesky, Jacobi SVD, modal damping), exposing the eigenpulsations as calculated parameters ``omega``.
+
 Main entry point: :func:`export`.
 """
 from __future__ import annotations

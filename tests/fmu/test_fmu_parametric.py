@@ -759,3 +759,24 @@ def test_fmusim_with_start_values_equals_fmpy(fmusim, pfmus, tmp_path, version):
     ref = np.column_stack([res[n] for n in names[1:]])
     assert data[:, 1:].shape == ref.shape
     assert peak_error(data[:, 1:], ref) <= 1e-12
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_parameters_refused_in_continuous_time_mode_and_with_wrong_counts(pfmus, version):
+    """Tunable parameters change in event mode, not in ME continuous-time mode (Error naming the variable);
+    an FMI 3 array takes exactly its number of values."""
+    me = Slave(pfmus[(2, version)], version, kind="ME")
+    me.init()
+    me.s.enterContinuousTimeMode()
+    with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+        me.set("m12", 0.05)
+    assert any(f"tunable parameter {me.vr['m12']} can be set in event mode" in m for m in me.messages), me.messages
+    me.free()
+    if version == 3:
+        cs = Slave(pfmus[(2, 3)], 3)
+        cs.init()
+        vr, vals = (ctypes.c_uint * 1)(cs.vr["m"]), (ctypes.c_double * 3)(1.0, 2.0, 3.0)
+        status = cs.s.dll.fmi3SetFloat64(cs.s.component, vr, 1, vals, 3)   # m has 2 entries
+        assert status == 3
+        assert any("nValues (3) does not match the value references (2 values)" in m for m in cs.messages)
+        cs.free()
