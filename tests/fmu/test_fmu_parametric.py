@@ -602,7 +602,8 @@ def test_export_refuses_inconsistent_or_invalid_models(tmp_path):
 @pytest.mark.timeout(300)
 def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
     """FMI 2 C driver under valgrind: parameter sets between steps (a valid one and a refused one), a
-    snapshot restored after the Error, serialisation, reset; no errors, no leaks."""
+    snapshot restored after the Error, serialisation, reset; and the FMI 3 driver of the plain FMUs' test;
+    no errors, no leaks."""
     valgrind = require_tool("valgrind")
     cc = require_tool("gcc")
     exe = tmp_path / "pharness"
@@ -619,6 +620,20 @@ def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
                           capture_output=True, text=True, timeout=280)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stdout.strip().endswith("ok")
+    # FMI 3: the portable driver (states, corrupted states, misuse after an Error, ME) on the parametric FMU
+    exe3 = tmp_path / "xharness"
+    subprocess.run([cc, "-O1", "-g", "-std=c99", "-I", str(fmu.fmi_headers_dir()), str(HERE / "xharness.c"),
+                    "-o", str(exe3), "-ldl"], check=True, capture_output=True, timeout=120)
+    path3 = pfmus[(3, 3)]
+    md3 = read_model_description(path3)
+    unzip3 = Path(fmpy.extract(path3))
+    binary3 = unzip3 / "binaries" / "x86_64-linux" / f"{md3.coSimulation.modelIdentifier}.so"
+    proc = subprocess.run([valgrind, "--error-exitcode=1", "--leak-check=full",
+                           "--errors-for-leak-kinds=definite,indirect,possible", "-q", str(exe3), str(binary3),
+                           md3.instantiationToken, str(unzip3 / "resources") + "/", "2", "4", "30"],
+                          capture_output=True, text=True, timeout=280)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    assert proc.stderr.strip().endswith("ok")
 
 
 def test_numpy_start_values_become_plain_numbers(tmp_path):
