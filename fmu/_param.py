@@ -120,6 +120,7 @@ class ParamSpec:
 
     @property
     def np_scalars(self) -> int:
+        """Number of parameter scalars (the length of the Function's input ``p``)."""
         return sum(p.size for p in self.model.parameters)
 
     def file_bytes(self, token: bytes, dims: tuple[int, int]) -> bytes:
@@ -413,29 +414,36 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
     except ValueError as exc:
         raise ValueError(f"parametric: the start values give no valid model: {exc}") from None
     _consistent(nominal, sys_mats)
-    dense = _dense(f)
+    g, cq, cv, ca = _structure(f, np_total)
+    model = dataclasses.replace(model, parameters=tuple(params), check_labels=labels)
+    return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=_file_body(_dense(f), params, start, labels),
+                     omega=tuple(float(w) for w in nominal.omega), variables=variables,
+                     g_cols=tuple(bool(x) for x in np.asarray(g.any(axis=0)).ravel()), cq=cq, cv=cv,
+                     ca_rows=tuple(bool(x) for x in np.asarray(ca.any(axis=1)).ravel()))
+
+
+def _file_body(dense: Any, params: list[Parameter], start: np.ndarray, labels: tuple[str, ...]) -> bytes:
+    """The parameter file after the header fields n … nvar and the token (see runtime/lti_param.h):
+    ``sz_w ninstr``, then rules, starts, parameter offsets and sizes, the tape, names and check labels."""
     code, sz_w = tape(dense)
-    ninstr = dense.n_instructions()
-    body = struct.pack("<2Q", sz_w, ninstr)
-    body += struct.pack(f"<{np_total}Q", *[RULES[p.rule] for p in params for _ in range(p.size)])
+    body = struct.pack("<2Q", sz_w, dense.n_instructions())
+    body += struct.pack(f"<{start.size}Q", *[RULES[p.rule] for p in params for _ in range(p.size)])
     body += np.asarray(start, dtype="<f8").tobytes()
     offs = np.cumsum([0] + [p.size for p in params])[:-1]
     body += struct.pack(f"<{2 * len(params)}Q", *[int(o) for o in offs], *[p.size for p in params])
-    body += code + _strings([e for p in params for e in p.element_names()]) + _strings(list(labels))
+    return body + code + _strings([e for p in params for e in p.element_names()]) + _strings(list(labels))
 
+
+def _structure(f: Any, np_total: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Structural non-zeros of ``G``, ``Cq``, ``Cv``, ``Ca``: entries not symbolically zero (an
+    ``SX.zeros`` matrix is dense, but its entries are exact zeros)."""
     import casadi
 
     symbolic = f(p=casadi.SX.sym("p", np_total))
 
-    def structural(name: str) -> np.ndarray:
-        # entries that are not symbolically zero (an SX.zeros matrix is dense but all its entries are 0)
+    def nonzero(name: str) -> np.ndarray:
         e = symbolic[name]
-        return np.array([[not e[i, j].is_zero() for j in range(e.size2())] for i in range(e.size1())], dtype=bool
-                        ).reshape(e.size1(), e.size2())
+        return np.array([[not e[i, j].is_zero() for j in range(e.size2())] for i in range(e.size1())],
+                        dtype=bool).reshape(e.size1(), e.size2())
 
-    g = structural("G")
-    model = dataclasses.replace(model, parameters=tuple(params), check_labels=labels)
-    return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=body, omega=tuple(float(w) for w in nominal.omega),
-                     variables=variables, g_cols=tuple(bool(x) for x in np.asarray(g.any(axis=0)).ravel()),
-                     cq=structural("Cq"), cv=structural("Cv"),
-                     ca_rows=tuple(bool(x) for x in np.asarray(structural("Ca").any(axis=1)).ravel()))
+    return nonzero("G"), nonzero("Cq"), nonzero("Cv"), nonzero("Ca")
