@@ -602,7 +602,8 @@ def test_export_refuses_inconsistent_or_invalid_models(tmp_path):
 @pytest.mark.timeout(300)
 def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
     """FMI 2 C driver under valgrind: parameter sets between steps (a valid one and a refused one), a
-    snapshot restored after the Error, serialisation, reset; no errors, no leaks."""
+    snapshot restored after the Error, serialisation, reset; and the FMI 3 driver of the plain FMUs' test;
+    no errors, no leaks."""
     valgrind = require_tool("valgrind")
     cc = require_tool("gcc")
     exe = tmp_path / "pharness"
@@ -619,6 +620,20 @@ def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
                           capture_output=True, text=True, timeout=280)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stdout.strip().endswith("ok")
+    # FMI 3: the portable driver (states, corrupted states, misuse after an Error, ME) on the parametric FMU
+    exe3 = tmp_path / "xharness"
+    subprocess.run([cc, "-O1", "-g", "-std=c99", "-I", str(fmu.fmi_headers_dir()), str(HERE / "xharness.c"),
+                    "-o", str(exe3), "-ldl"], check=True, capture_output=True, timeout=120)
+    path3 = pfmus[(3, 3)]
+    md3 = read_model_description(path3)
+    unzip3 = Path(fmpy.extract(path3))
+    binary3 = unzip3 / "binaries" / "x86_64-linux" / f"{md3.coSimulation.modelIdentifier}.so"
+    proc = subprocess.run([valgrind, "--error-exitcode=1", "--leak-check=full",
+                           "--errors-for-leak-kinds=definite,indirect,possible", "-q", str(exe3), str(binary3),
+                           md3.instantiationToken, str(unzip3 / "resources") + "/", "2", "4", "30"],
+                          capture_output=True, text=True, timeout=280)
+    assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
+    assert proc.stderr.strip().endswith("ok")
 
 
 def test_numpy_start_values_become_plain_numbers(tmp_path):
@@ -759,3 +774,24 @@ def test_fmusim_with_start_values_equals_fmpy(fmusim, pfmus, tmp_path, version):
     ref = np.column_stack([res[n] for n in names[1:]])
     assert data[:, 1:].shape == ref.shape
     assert peak_error(data[:, 1:], ref) <= 1e-12
+
+
+@pytest.mark.parametrize("version", [2, 3])
+def test_parameters_refused_in_continuous_time_mode_and_with_wrong_counts(pfmus, version):
+    """Tunable parameters change in event mode, not in ME continuous-time mode (Error naming the variable);
+    an FMI 3 array takes exactly its number of values."""
+    me = Slave(pfmus[(2, version)], version, kind="ME")
+    me.init()
+    me.s.enterContinuousTimeMode()
+    with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
+        me.set("m12", 0.05)
+    assert any(f"tunable parameter {me.vr['m12']} can be set in event mode" in m for m in me.messages), me.messages
+    me.free()
+    if version == 3:
+        cs = Slave(pfmus[(2, 3)], 3)
+        cs.init()
+        vr, vals = (ctypes.c_uint * 1)(cs.vr["m"]), (ctypes.c_double * 3)(1.0, 2.0, 3.0)
+        status = cs.s.dll.fmi3SetFloat64(cs.s.component, vr, 1, vals, 3)   # m has 2 entries
+        assert status == 3
+        assert any("nValues (3) does not match the value references (2 values)" in m for m in cs.messages)
+        cs.free()
