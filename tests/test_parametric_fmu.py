@@ -300,3 +300,29 @@ def test_bad_value_is_an_error_naming_it_and_keeps_the_model(bad_fmu, bullet: st
     rc, _, err = run_cli(["simulate", str(path), "--loads", "paper:1", "--t-end", "0.01", "--step", "1e-3",
                           "-o", str(tmp_path / "r.csv"), "--set", f"{name}={value!r}"])
     assert rc != 0 and name in err, err
+
+
+def test_refused_value_leaves_fmpy_logging_working(bad_fmu, tmp_path: Path, run_cli, capsys) -> None:
+    """A refused ``--set`` reports the FMU's own log message, and fmpy's process-wide logging proxy still
+    works afterwards: the next FMU that logs in this process (here: one refusing a damaged parameter
+    file at instantiation, through fmpy's default callbacks) logs instead of crashing the interpreter."""
+    import gc
+    import zipfile
+
+    from fmpy.fmi2 import FMU2Slave
+    path, _ = bad_fmu
+    rc, _, err = run_cli(["simulate", str(path), "--loads", "paper:1", "--t-end", "0.01", "--step", "1e-3",
+                          "-o", str(tmp_path / "r.csv"), "--set", "body.mass=-1"])
+    assert rc == 2 and "body.mass" in err and "> 0" in err, err          # the FMU's message, not only fmpy's
+    gc.collect()                                                          # frees whatever the call created
+    md = fmpy.read_model_description(str(path))
+    unzip = Path(fmpy.extract(str(path), unzipdir=str(tmp_path / "x")))
+    with zipfile.ZipFile(path) as z:
+        data = bytearray(z.read("resources/lti_param.bin"))
+    data[100] ^= 0x5A
+    (unzip / "resources" / "lti_param.bin").write_bytes(bytes(data))
+    s = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip), modelIdentifier=md.coSimulation.modelIdentifier)
+    with pytest.raises(Exception):
+        s.instantiate()
+    s.freeLibrary()
+    assert "lti_param.bin" in capsys.readouterr().out

@@ -7,6 +7,7 @@ The command line (``vibmodel fmu``, ``vibmodel simulate``), the examples and the
 """
 from __future__ import annotations
 
+import contextlib
 import io
 import os
 import zipfile
@@ -155,18 +156,20 @@ def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, 
     table["time"] = t
     for name, row in zip(ins, u, strict=True):
         table[name] = row
-    messages: list[str] = []
-
-    def logger(*args: Any) -> None:   # fmpy's logger: (component, instance, status, category, message)
-        messages.append(args[-1].decode("utf-8", "replace") if isinstance(args[-1], bytes) else str(args[-1]))
+    # the FMU's log lines, caught from fmpy's default logger (it prints them): passing fmpy a
+    # ``logger=`` would re-point its process-wide native logging proxy at a callback freed when the
+    # call returns, and the next FMU that logs in this process would crash
+    printed = io.StringIO()
     try:
-        return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
-                                 input=table, output=outs, fmi_type="CoSimulation",
-                                 start_values=dict(start_values or {}), logger=logger)
+        with contextlib.redirect_stdout(printed):
+            return fmpy.simulate_fmu(str(fmu_path), start_time=0.0, stop_time=float(t[-1]), output_interval=step,
+                                     input=table, output=outs, fmi_type="CoSimulation",
+                                     start_values=dict(start_values or {}))
     except Exception as e:             # fmpy's FMICallException: the FMU answered Error
         if not start_values:
             raise
         names = ", ".join(f"{k} = {v!r}" for k, v in (start_values or {}).items())
+        messages = [line.split("] ", 1)[-1] for line in printed.getvalue().splitlines() if line.startswith("[")]
         detail = "; ".join(m for m in messages if m) or str(e)
         raise InputError("--set", f"the FMU refused the parameter values ({names}): {detail}") from None
 
