@@ -2,7 +2,9 @@
 
 The numeric part of the build is a CasADi SX ``Function`` of one dense column ``p`` (every parameter
 flattened, row-major within each) with the outputs ``M`` (n×n), ``F`` (n×r, K = F Fᵀ), ``G`` (n×nu),
-``Cq``, ``Cv``, ``Ca`` (ny×n), ``zeta``, ``alpha``, ``beta`` (1×1) and ``checks`` (nc×1).  Its
+``Cq``, ``Cv``, ``Ca`` (ny×n), ``zeta``, ``alpha``, ``beta`` (1×1), ``checks`` (nc×1) and, optionally,
+``D0`` (ny×nu, a direct feedthrough of its own: D = D0 + Ca M⁻¹G).  n = 0 is allowed (a static gain
+y = D0 u: M, F, G, Cq, Cv, Ca are empty and the damping outputs are ignored).  Its
 straight-line instruction list is written to ``resources/lti_param.bin`` in the runtime's own op
 set (see ``runtime/lti_param.h``); the runtime interprets it and adds what is no fixed expression:
 the Cholesky factor of M, the one-sided Jacobi SVD of L⁻¹F (eigenpulsations ω and mass-normalised
@@ -24,9 +26,11 @@ import scipy.linalg as sla
 from ._units import parse_unit
 
 PARAM_FILE = "lti_param.bin"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2   # 2: the optional feedthrough D0 (its ny*nu slots after checks) and n = 0 allowed
 RULES = {"finite": 0, "positive": 1, "nonnegative": 2}
-OUTPUTS = ("M", "F", "G", "Cq", "Cv", "Ca", "zeta", "alpha", "beta", "checks")
+OUTPUTS = ("M", "F", "G", "Cq", "Cv", "Ca", "zeta", "alpha", "beta", "checks", "D0")
+#: outputs the Function may omit (the tape then holds zeros for them)
+OPTIONAL = ("D0",)
 #: largest accepted relative difference (per matrix, Frobenius norm) between the Function's nominal model and sys
 CONSISTENCY_TOL = 1e-8
 #: a build is a mechanism when omega_min <= MECHANISM * omega_max (as in the runtime)
@@ -117,6 +121,7 @@ class ParamSpec:
     cq: np.ndarray                 # ny x n structural non-zeros of Cq, Cv; rows of Ca with a non-zero
     cv: np.ndarray
     ca_rows: tuple[bool, ...]
+    d0: np.ndarray                 # ny x nu structural non-zeros of the feedthrough D0
 
     @property
     def np_scalars(self) -> int:
@@ -198,26 +203,31 @@ def _check_function(f: Any, np_total: int, n: int, nu: int, ny: int, nc: int) ->
                          f"got {f.size1_in(0)} x {f.size2_in(0)}")
     names = list(f.name_out())
     extra = sorted(set(names) - set(OUTPUTS))
-    missing = [o for o in OUTPUTS if o not in names]
+    missing = [o for o in OUTPUTS if o not in names and o not in OPTIONAL]
     if extra or missing:
-        raise ValueError(f"parametric.function: outputs must be exactly {list(OUTPUTS)}; "
+        raise ValueError(f"parametric.function: outputs must be {list(OUTPUTS)} ({', '.join(OPTIONAL)} optional); "
                          f"unknown {extra}, missing {missing}")
-    r = f.size2_out("F")
+    r = f.size2_out("F") if n else 0
     want = {"M": (n, n), "F": (n, r), "G": (n, nu), "Cq": (ny, n), "Cv": (ny, n), "Ca": (ny, n),
-            "zeta": (1, 1), "alpha": (1, 1), "beta": (1, 1), "checks": (nc, 1)}
+            "zeta": (1, 1), "alpha": (1, 1), "beta": (1, 1), "checks": (nc, 1), "D0": (ny, nu)}
     for name, shape in want.items():
+        if name not in names:
+            continue
         got = (f.size1_out(name), f.size2_out(name))
-        if got != shape and not (name == "checks" and nc == 0 and 0 in got):
+        # an empty matrix is empty whatever its other dimension (CasADi writes 0 x 0 for 0 x k)
+        if got != shape and not (0 in shape and 0 in got):
             raise ValueError(f"parametric.function: output {name!r} must be {shape[0]} x {shape[1]}, "
                              f"got {got[0]} x {got[1]}")
     return r
 
 
-def _dense(f: Any) -> Any:
+def _dense(f: Any, ny: int, nu: int) -> Any:
     import casadi
 
     p = casadi.SX.sym("p", f.size1_in(0))
     outs = f(p=p)
+    if "D0" not in outs:   # no feedthrough of its own: zeros of ny x nu (Cq has ny rows, G nu columns)
+        outs["D0"] = casadi.SX.zeros(ny, nu)
     return casadi.Function(f.name() + "_dense", [p], [casadi.densify(outs[o]) for o in OUTPUTS], ["p"], list(OUTPUTS))
 
 
@@ -295,15 +305,22 @@ class Build:
     omega: np.ndarray
 
 
-def evaluate(f: Any, p: np.ndarray) -> dict[str, np.ndarray]:
-    """The Function's outputs at ``p`` as dense numpy arrays."""
-    out = f(p=np.asarray(p, dtype=float))
-    return {k: np.array(v.full(), dtype=float) for k, v in out.items()}
+def evaluate(f: Any, p: np.ndarray, dims: tuple[int, int, int] | None = None) -> dict[str, np.ndarray]:
+    """The Function's outputs at ``p`` as dense numpy arrays; with ``dims = (n, nu, ny)`` each reshaped to
+    its contract shape (CasADi returns an empty matrix as 0 x 0) and ``D0`` zeros when the Function has none."""
+    out = {k: np.array(v.full(), dtype=float) for k, v in f(p=np.asarray(p, dtype=float)).items()}
+    if dims is None:
+        return out
+    n, nu, ny = dims
+    shapes = {"M": (n, n), "G": (n, nu), "Cq": (ny, n), "Cv": (ny, n), "Ca": (ny, n), "D0": (ny, nu)}
+    out.setdefault("D0", np.zeros((ny, nu)))
+    out["F"] = out["F"].reshape(n, -1) if n else np.zeros((0, 0))
+    return out | {k: out[k].reshape(s) for k, s in shapes.items()}
 
 
 def build(out: dict[str, np.ndarray], check_labels: tuple[str, ...]) -> Build:
     """The state space of the Function outputs ``out``: ``x = [q; q']``,
-    ``A = [[0, I], [−M⁻¹K, −M⁻¹C_d]]``, ``C = [Cq − Ca M⁻¹K, Cv − Ca M⁻¹C_d]``, ``D = Ca M⁻¹ G`` with
+    ``A = [[0, I], [−M⁻¹K, −M⁻¹C_d]]``, ``C = [Cq − Ca M⁻¹K, Cv − Ca M⁻¹C_d]``, ``D = D0 + Ca M⁻¹ G`` with
     ``K = F Fᵀ`` and the modal damping ``C_d = M Φ diag(c) Φᵀ M``, ``c_k = 2ζω_k + α + βω_k²``.
 
     Raises
@@ -317,6 +334,10 @@ def build(out: dict[str, np.ndarray], check_labels: tuple[str, ...]) -> Build:
             raise ValueError(f"{label} (check value {v!r})")
     M, F = out["M"], out["F"]
     n = M.shape[0]
+    D0 = out.get("D0", np.zeros((out["Cq"].shape[0], out["G"].shape[1])))
+    if n == 0:   # a static gain: no modes, y = D0 u
+        z = np.zeros((0, 0))
+        return Build(z, np.zeros((0, D0.shape[1])), np.zeros((D0.shape[0], 0)), D0.copy(), np.zeros(0))
     try:
         L = np.linalg.cholesky(M)
     except np.linalg.LinAlgError:
@@ -338,7 +359,7 @@ def build(out: dict[str, np.ndarray], check_labels: tuple[str, ...]) -> Build:
     B = np.vstack([np.zeros_like(MG), MG])
     Ca = out["Ca"]
     C = np.hstack([out["Cq"] - Ca @ MK, out["Cv"] - Ca @ MC])
-    return Build(A, B, C, Ca @ MG, omega)
+    return Build(A, B, C, Ca @ MG + D0, omega)
 
 
 def _consistent(nominal: Build, sys_mats: tuple[np.ndarray, ...]) -> None:
@@ -366,7 +387,9 @@ def _variables(params: list[Parameter], n: int, fmi_version: int, base_vr: int) 
             vr += 1
         first += p.size
     omega_desc = "undamped eigenpulsation of the parametric model (descending order)"
-    if fmi_version == 2:
+    if n == 0:   # a static gain has no modes, hence no omega variable
+        pass
+    elif fmi_version == 2:
         out += [ParamVariable(f"omega[{k + 1}]", "omega", vr + k, "1/s", omega_desc, (), k, None) for k in range(n)]
     else:
         out.append(ParamVariable("omega", "omega", vr, "1/s", omega_desc, (n,), 0, None))
@@ -394,8 +417,8 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
         _text(f"parametric.check_labels[{i}]", s)
     A, B, C, _ = sys_mats
     nx, nu, ny = A.shape[0], B.shape[1], C.shape[0]
-    if nx == 0 or nx % 2:
-        raise ValueError(f"parametric: sys must have 2n states (q then q_dot), got {nx}")
+    if nx % 2:
+        raise ValueError(f"parametric: sys must have 2n states (q then q_dot; n = 0 for a static gain), got {nx}")
     n = nx // 2
     f = _sx_function(model.function)
     np_total = sum(p.size for p in params)
@@ -410,16 +433,16 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
         seen.add(v.name)
     start = np.array([v for p in params for v in p.start])
     try:
-        nominal = build(evaluate(f, start), labels)
+        nominal = build(evaluate(f, start, (n, nu, ny)), labels)
     except ValueError as exc:
         raise ValueError(f"parametric: the start values give no valid model: {exc}") from None
     _consistent(nominal, sys_mats)
-    g, cq, cv, ca = _structure(f, np_total)
+    g, cq, cv, ca, d0 = _structure(f, np_total, (n, nu, ny))
     model = dataclasses.replace(model, parameters=tuple(params), check_labels=labels)
-    return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=_file_body(_dense(f), params, start, labels),
+    return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=_file_body(_dense(f, ny, nu), params, start, labels),
                      omega=tuple(float(w) for w in nominal.omega), variables=variables,
                      g_cols=tuple(bool(x) for x in np.asarray(g.any(axis=0)).ravel()), cq=cq, cv=cv,
-                     ca_rows=tuple(bool(x) for x in np.asarray(ca.any(axis=1)).ravel()))
+                     ca_rows=tuple(bool(x) for x in np.asarray(ca.any(axis=1)).ravel()), d0=d0)
 
 
 def _file_body(dense: Any, params: list[Parameter], start: np.ndarray, labels: tuple[str, ...]) -> bytes:
@@ -434,16 +457,20 @@ def _file_body(dense: Any, params: list[Parameter], start: np.ndarray, labels: t
     return body + code + _strings([e for p in params for e in p.element_names()]) + _strings(list(labels))
 
 
-def _structure(f: Any, np_total: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Structural non-zeros of ``G``, ``Cq``, ``Cv``, ``Ca``: entries not symbolically zero (an
-    ``SX.zeros`` matrix is dense, but its entries are exact zeros)."""
+def _structure(f: Any, np_total: int, dims: tuple[int, int, int]) -> tuple[np.ndarray, ...]:
+    """Structural non-zeros of ``G``, ``Cq``, ``Cv``, ``Ca``, ``D0``: entries not symbolically zero (an
+    ``SX.zeros`` matrix is dense, but its entries are exact zeros); ``dims = (n, nu, ny)``."""
     import casadi
 
+    n, nu, ny = dims
     symbolic = f(p=casadi.SX.sym("p", np_total))
+    shapes = {"G": (n, nu), "Cq": (ny, n), "Cv": (ny, n), "Ca": (ny, n), "D0": (ny, nu)}
 
     def nonzero(name: str) -> np.ndarray:
+        if name not in symbolic or 0 in shapes[name]:   # absent or empty (CasADi's 0 x 0)
+            return np.zeros(shapes[name], dtype=bool)
         e = symbolic[name]
         return np.array([[not e[i, j].is_zero() for j in range(e.size2())] for i in range(e.size1())],
                         dtype=bool).reshape(e.size1(), e.size2())
 
-    return nonzero("G"), nonzero("Cq"), nonzero("Cv"), nonzero("Ca")
+    return tuple(nonzero(k) for k in shapes)

@@ -129,7 +129,7 @@ def _param_dependencies(spec: ModelSpec, var: Variable, initial: bool) -> list[i
         i, full = var.index, ps.ca_rows[var.index]
         deps = [states[j] for j in range(n) if full or ps.cq[i, j]]
         deps += [states[n + j] for j in range(n) if full or ps.cv[i, j]]
-        deps += [u for u, g in zip(inputs, ps.g_cols, strict=True) if g and full]
+        deps += [u for k, (u, g) in enumerate(zip(inputs, ps.g_cols, strict=True)) if (g and full) or ps.d0[i, k]]
     else:
         raise AssertionError(var.kind)
     vrs = sorted(d.vr for d in deps)

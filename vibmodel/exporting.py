@@ -82,6 +82,55 @@ def fmu_parametric_model(build: ParametricBuild) -> fmu.ParametricModel:
     return fmu.ParametricModel(function=build.function, parameters=params, check_labels=build.check_labels)
 
 
+def gain_name(output: str, inp: str) -> str:
+    """Name of the gain from the measurement ``inp`` to the force ``output``: ``D_c[<output>,<inp>]``
+    (the .ssv parameter and the controller FMU's tunable parameter share it)."""
+    return f"D_c[{output},{inp}]"
+
+
+def _unit_tokens(unit: str | None) -> tuple[list[str], list[str]]:
+    """Numerator and denominator tokens of an FMI unit string (``"m/s2"`` → ``(["m"], ["s2"])``)."""
+    if not unit or unit == "1":
+        return [], []
+    num, _, den = unit.partition("/")
+    return [t for t in num.split(".") if t != "1"], [t for t in den.split(".") if t] if den else []
+
+
+def quotient_unit(unit: str | None, per: str | None) -> str:
+    """The FMI unit string of ``unit / per`` (``"N"``, ``"m/s"`` → ``"N.s/m"``); ``"1"`` if dimensionless."""
+    a_num, a_den = _unit_tokens(unit)
+    b_num, b_den = _unit_tokens(per)
+    num, den = a_num + b_den, a_den + b_num
+    text = ".".join(num) or "1"
+    return f"{text}/{'.'.join(den)}" if den else text
+
+
+def static_gain_parametric(D: np.ndarray, inputs: Sequence[str], outputs: Sequence[str],
+                           units: Mapping[str, str]) -> fmu.ParametricModel:
+    """The static gain ``u = D y`` as a :class:`fmu.ParametricModel` with no modes (n = 0): one tunable
+    scalar per entry, ``D_c[<output>,<input>]`` (:func:`gain_name`), unit output unit / input unit, rule
+    ``finite``; the build's feedthrough ``D0`` is those parameters, row-major.
+
+    ``D`` is ``len(outputs) x len(inputs)`` (SI: force per sensor unit); ``units`` maps signals to units.
+    """
+    import casadi
+
+    D = np.asarray(D, dtype=float).reshape(len(outputs), len(inputs))
+    nu, ny = len(inputs), len(outputs)     # of the FMU: inputs are the measurements, outputs the forces
+    params = tuple(fmu.Parameter(name=gain_name(u, y), shape=(), start=(float(D[i, j]),),
+                                 unit=quotient_unit(units.get(u) or None, units.get(y) or None),
+                                 description=f"feedthrough gain from {y} to {u}", rule="finite")
+                   for i, u in enumerate(outputs) for j, y in enumerate(inputs))
+    p = casadi.SX.sym("p", ny * nu)
+    zero = casadi.SX.zeros(1, 1)
+    # casadi.reshape is column-major: its transpose puts p[i * nu + j] at (i, j)
+    outs = {"M": casadi.SX(0, 0), "F": casadi.SX(0, 0), "G": casadi.SX(0, nu), "Cq": casadi.SX(ny, 0),
+            "Cv": casadi.SX(ny, 0), "Ca": casadi.SX(ny, 0), "zeta": zero, "alpha": zero, "beta": zero,
+            "checks": casadi.SX(0, 1), "D0": casadi.reshape(p, nu, ny).T}
+    f = casadi.Function("static_gain", [p], list(outs.values()), ["p"], list(outs))
+    return fmu.ParametricModel(function=f, parameters=params)
+
+
 def fmu_parameters(fmu_path: str | os.PathLike) -> dict[str, Any]:
     """The FMU's tunable parameters, FMI variable name → model variable (empty for a plain FMU)."""
     md = fmpy.read_model_description(str(fmu_path))

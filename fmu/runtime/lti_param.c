@@ -97,7 +97,11 @@ static const char *parse(ltip_tape *t, const unsigned char *buf, size_t size, co
     size_t i, off, body, text_bytes, used, used2, text2;
     char *tp;
     if (size < HEAD + 8 || memcmp(buf, "LTIPARAM", 8) != 0) return "not a parameter file (bad magic)";
-    if (lti_rd_u64(buf + 8) != LTIP_FORMAT_VERSION) return "unsupported parameter file version";
+    {   /* version 1 files (no D0 slots, n >= 1) are still read */
+        const unsigned long long version = lti_rd_u64(buf + 8);
+        if (version != 1u && version != LTIP_FORMAT_VERSION) return "unsupported parameter file version";
+        t->has_d0 = version >= 2u;
+    }
     if (lti_crc32(buf, size - 8) != lti_rd_u64(buf + size - 8)) return "parameter file checksum mismatch";
     for (i = 0; i < 9; i++) v[i] = lti_rd_u64(buf + 16 + 8 * i);
     for (i = 0; i < 7; i++) if (v[i] > MAX_DIM) return "parameter file dimensions too large";
@@ -106,10 +110,11 @@ static const char *parse(ltip_tape *t, const unsigned char *buf, size_t size, co
     t->nc = (size_t)v[4]; t->np = (size_t)v[5]; t->nvar = (size_t)v[6]; t->sz_w = (size_t)v[7];
     t->ninstr = (size_t)v[8];
     memcpy(t->token, buf + 88, 16);
-    if (t->n == 0 || 2 * t->n != fm->nx || t->nu != fm->nu || t->ny != fm->ny || memcmp(t->token, fm->token, 16) != 0)
+    if ((t->n == 0 && !t->has_d0) || 2 * t->n != fm->nx || t->nu != fm->nu || t->ny != fm->ny || memcmp(t->token, fm->token, 16) != 0)
         return "parameter file does not belong to this model";
     if (t->nvar == 0 || t->nvar > t->np) return "parameter file has no parameters";
-    t->nout = t->n * t->n + t->n * t->r + t->n * t->nu + 3 * t->ny * t->n + 3 + t->nc;
+    if (t->n == 0 && t->r != 0) return "parameter file has a stiffness factor without modes";
+    t->nout = t->n * t->n + t->n * t->r + t->n * t->nu + 3 * t->ny * t->n + 3 + t->nc + (t->has_d0 ? t->ny * t->nu : 0);
     body = 8 * (2 * t->np + 2 * t->nvar) + 32 * t->ninstr;
     if (size - 8 - HEAD < body) return "parameter file truncated";
     off = HEAD + body;
@@ -370,24 +375,33 @@ static void say(char *why, size_t nwhy, const char *text) {
 static const char *output_name(const ltip_tape *t, size_t slot) {
     static const char *const NAMES[] = {"the mass matrix M", "the stiffness factor F", "the load matrix G",
                                         "the output matrix Cq", "the output matrix Cv", "the output matrix Ca",
-                                        "the damping ratio zeta", "the damping alpha", "the damping beta", "a check"};
-    const size_t n = t->n, sizes[10] = {n * n, n * t->r, n * t->nu, t->ny * n, t->ny * n, t->ny * n, 1, 1, 1, t->nc};
+                                        "the damping ratio zeta", "the damping alpha", "the damping beta", "a check",
+                                        "the feedthrough D0"};
+    const size_t n = t->n, sizes[11] = {n * n, n * t->r, n * t->nu, t->ny * n, t->ny * n, t->ny * n, 1, 1, 1, t->nc,
+                                        t->has_d0 ? t->ny * t->nu : 0};
     size_t i, end = 0;
-    for (i = 0; i < 10; i++) { end += sizes[i]; if (slot < end) return NAMES[i]; }
-    return NAMES[9];
+    for (i = 0; i < 11; i++) { end += sizes[i]; if (slot < end) return NAMES[i]; }
+    return NAMES[10];
+}
+
+/* first slot of the checks (D0, when present, follows them) */
+static size_t checks_slot(const ltip_tape *t) {
+    return t->nout - t->nc - (t->has_d0 ? t->ny * t->nu : 0);
 }
 
 /* the tape's outputs: checks and dimensions */
 static int check_outputs(const ltip_tape *t, char *why, size_t nwhy) {
     const double *o = t->out;
-    size_t i, k = t->nout - t->nc;
+    size_t i, k = checks_slot(t);
     for (i = 0; i < t->nc; i++) {   /* a failed check first: its label says what is wrong */
         if (!(o[k + i] > 0.0)) {
             if (nwhy) snprintf(why, nwhy, "%s (check value %.17g)", t->labels[i], o[k + i]);
             return 0;
         }
     }
-    for (i = 0; i < k; i++) {
+    for (i = 0; i < t->nout; i++) {
+        if (i >= k && i < k + t->nc) continue;
+        if (t->n == 0 && i < k) continue;   /* no modes: the damping outputs are ignored */
         if (!lti_finite_number(o[i])) {
             if (nwhy) snprintf(why, nwhy, "%s has a non-finite entry", output_name(t, i));
             return 0;
@@ -398,7 +412,7 @@ static int check_outputs(const ltip_tape *t, char *why, size_t nwhy) {
 
 int ltip_build(ltip_tape *t, const double *p, lti_model *m, double *omega, char *why, size_t nwhy) {
     const size_t n = t->n, r = t->r, nu = t->nu, ny = t->ny, nx = 2 * n;
-    const double *M, *F, *G, *Cq, *Cv, *Ca;
+    const double *M, *F, *G, *Cq, *Cv, *Ca, *D0;
     double zeta, alpha, beta, *w = t->work;
     double *L = w, *Y = L + n * n, *J = Y + n * r + 1, *Phi = J + n * n, *s = Phi + n * n, *c = s + n;
     double *MK = c + n, *MC = MK + n * n, *MG = MC + n * n, *PG = MG + n * nu, *As = PG + n * nu;
@@ -409,6 +423,13 @@ int ltip_build(ltip_tape *t, const double *p, lti_model *m, double *omega, char 
     if (!check_outputs(t, why, nwhy)) return 0;
     M = t->out; F = M + n * n; G = F + n * r; Cq = G + n * nu; Cv = Cq + ny * n; Ca = Cv + ny * n;
     zeta = Ca[ny * n]; alpha = Ca[ny * n + 1]; beta = Ca[ny * n + 2];
+    D0 = t->has_d0 ? t->out + checks_slot(t) + t->nc : NULL;
+    if (n == 0) {   /* a static gain: y = D0 u */
+        double *D = (double *)m->D;
+        for (i = 0; i < ny * nu; i++) D[i] = D0[i];
+        lti_model_scales(m);
+        return 1;
+    }
     if (!cholesky(n, M, L)) { say(why, nwhy, "mass matrix not positive definite"); return 0; }
     /* Y = (L^-1 F)^T stored column-major: column i of Y is row i of X = L^-1 F */
     for (k = 0; k < r; k++) {
@@ -495,7 +516,7 @@ int ltip_build(ltip_tape *t, const double *p, lti_model *m, double *omega, char 
             for (j = 0; j < nu; j++) {
                 double v = 0.0;
                 for (k = 0; k < n; k++) v += Ca[i * n + k] * MG[k * nu + j];
-                D[i * nu + j] = v;
+                D[i * nu + j] = v + (D0 ? D0[i * nu + j] : 0.0);
             }
         }
     }

@@ -6,7 +6,8 @@
  *   omega_k (descending) and mass-normalised modes Phi = L^-T J,
  *   modal damping c_k = 2 zeta omega_k + alpha + beta omega_k^2,
  *   x = [q; q'],  A = [[0, I], [-M^-1 K, -M^-1 Cd]],  B = [0; M^-1 G],
- *   C = [Cq - Ca M^-1 K, Cv - Ca M^-1 Cd],  D = Ca M^-1 G,
+ *   C = [Cq - Ca M^-1 K, Cv - Ca M^-1 Cd],  D = D0 + Ca M^-1 G,
+ * (n = 0, format 2 only: a static gain, D = D0; M ... Ca are empty, zeta, alpha, beta ignored)
  * and the block realisation A = V T W of lti_model.h, one 2x2 block per mode:
  *   pair  sigma +- i omega_d (sigma = -c/2, omega_d = sqrt(omega^2 - c^2/4)):
  *         z_a = w phi^T M q,  z_b = (w / omega_d) phi^T M (q' - sigma q)
@@ -14,7 +15,7 @@
  *         z_a = w phi^T M q,  z_b = phi^T M q'.
  *
  * File layout (little-endian, 8-byte fields):
- *   "LTIPARAM", u64 format version, u64 n, nu, ny, r, nc, np (scalars),
+ *   "LTIPARAM", u64 format version (2; 1 is still read: no D0, n >= 1), u64 n, nu, ny, r, nc, np (scalars),
  *   nvar (parameters), sz_w (registers), ninstr, 16 token bytes (= lti_model.bin's),
  *   u64 rule[np] (0 finite, 1 positive, 2 nonnegative), f64 start[np],
  *   u64 var_offset[nvar], u64 var_count[nvar],
@@ -23,7 +24,7 @@
  *   strings (u64 length, bytes, zero padding to 8): np scalar names, nc check labels,
  *   u64 CRC-32 (zlib's) of all preceding bytes.
  * Output slots (row-major, dense): M n*n, F n*r, G n*nu, Cq, Cv, Ca ny*n each,
- * zeta, alpha, beta, checks nc.
+ * zeta, alpha, beta, checks nc, then (format 2) D0 ny*nu.
  */
 #ifndef LTI_PARAM_H
 #define LTI_PARAM_H
@@ -31,7 +32,7 @@
 #include <stddef.h>
 #include "lti_model.h"
 
-#define LTIP_FORMAT_VERSION 1u
+#define LTIP_FORMAT_VERSION 2u
 #define LTIP_RULE_FINITE 0u
 #define LTIP_RULE_POSITIVE 1u
 #define LTIP_RULE_NONNEGATIVE 2u
@@ -49,6 +50,7 @@ typedef struct { unsigned long long op, dst, a, b; } ltip_instr;
 
 typedef struct {
     size_t n, nu, ny, r, nc, np, nvar, sz_w, ninstr, nout;
+    int has_d0;                /* format 2: the outputs end with D0 (ny x nu) */
     unsigned char token[16];
     unsigned char *rule;       /* np */
     double *start;             /* np */
