@@ -205,7 +205,7 @@ def _check_function(f: Any, np_total: int, n: int, nu: int, ny: int, nc: int) ->
     extra = sorted(set(names) - set(OUTPUTS))
     missing = [o for o in OUTPUTS if o not in names and o not in OPTIONAL]
     if extra or missing:
-        raise ValueError(f"parametric.function: outputs must be {list(OUTPUTS)} ({', '.join(OPTIONAL)} optional); "
+        raise ValueError(f"parametric.function: outputs must be exactly {list(OUTPUTS)} ({', '.join(OPTIONAL)} optional); "
                          f"unknown {extra}, missing {missing}")
     r = f.size2_out("F") if n else 0
     want = {"M": (n, n), "F": (n, r), "G": (n, nu), "Cq": (ny, n), "Cv": (ny, n), "Ca": (ny, n),
@@ -221,13 +221,15 @@ def _check_function(f: Any, np_total: int, n: int, nu: int, ny: int, nc: int) ->
     return r
 
 
-def _dense(f: Any, ny: int, nu: int) -> Any:
+def _dense(f: Any, ny: int | None = None, nu: int | None = None) -> Any:
+    """``f`` with dense outputs in :data:`OUTPUTS` order; an absent ``D0`` becomes ``ny x nu`` zeros (default:
+    the rows of ``Cq`` and the columns of ``G``)."""
     import casadi
 
     p = casadi.SX.sym("p", f.size1_in(0))
     outs = f(p=p)
     if "D0" not in outs:   # no feedthrough of its own: zeros of ny x nu (Cq has ny rows, G nu columns)
-        outs["D0"] = casadi.SX.zeros(ny, nu)
+        outs["D0"] = casadi.SX.zeros(f.size1_out("Cq") if ny is None else ny, f.size2_out("G") if nu is None else nu)
     return casadi.Function(f.name() + "_dense", [p], [casadi.densify(outs[o]) for o in OUTPUTS], ["p"], list(OUTPUTS))
 
 

@@ -264,6 +264,7 @@ class SSPArchive:
 
 
 def _fmu_signals(fmu_path: Path) -> tuple[Any, list, list]:
+    """Model description, Real inputs and Real outputs of an FMI 2 FMU."""
     md = fmpy.read_model_description(str(fmu_path))
     if not md.fmiVersion.startswith("2"):
         raise InputError("fmu", f"SSP components must be FMI 2 co-simulation FMUs (libcosim), "
@@ -330,9 +331,14 @@ def _connections(signals: dict[str, tuple[list, list]]) -> tuple[list, list]:
 
 def ssd_text(name: str, signals: dict[str, tuple[list, list]], connections: Sequence[tuple[str, str, str, str]],
              units: dict[str, dict[str, float]], parameters: Sequence[SSPParameter], step: float | None,
-             stop_time: float | None, description: str) -> str:
+             stop_time: float | None, description: str,
+             bound: Mapping[str, Sequence[SSPParameter]] | None = None) -> str:
     """``SystemStructure.ssd`` (SSP 1.0): the components with their Real connectors, the connections by
-    name, the system's parameter connectors bound to :data:`SSV_NAME`, units, default experiment."""
+    name, the system's parameter connectors bound to :data:`SSV_NAME`, units, default experiment.
+
+    ``bound`` maps a component to the parameters that name one of its FMU's parameters: they become
+    parameter connectors of the component, and the component binds :func:`component_ssv_name` (a parameter
+    set of exactly those), so an SSP importer (libcosim) sets them before the FMU's initialisation."""
     ns = " ".join(f'xmlns:{k}="{v}"' for k, v in SSP_NAMESPACES.items())
     lines = ['<?xml version="1.0" encoding="UTF-8"?>',
              f'<ssd:SystemStructureDescription {ns} version="1.0" name={quoteattr(name)} '
@@ -359,7 +365,18 @@ def ssd_text(name: str, signals: dict[str, tuple[list, list]], connections: Sequ
                 unit = f" unit={quoteattr(u)}" if u else ""
                 lines.append(f'          <ssd:Connector name={quoteattr(v.name)} kind="{kind}"><ssc:Real{unit}/>'
                              "</ssd:Connector>")
-        lines += ["        </ssd:Connectors>", "      </ssd:Component>"]
+        mine = (bound or {}).get(comp, ())
+        for p in mine:
+            pu = _parameter_unit(p, units)
+            unit = f" unit={quoteattr(pu[0])}" if pu else ""
+            lines.append(f'          <ssd:Connector name={quoteattr(p.name)} kind="parameter" '
+                         f'description={quoteattr(p.description)}><ssc:Real{unit}/></ssd:Connector>')
+        lines.append("        </ssd:Connectors>")
+        if mine:
+            lines += ["        <ssd:ParameterBindings>",
+                      f'          <ssd:ParameterBinding source={quoteattr(component_ssv_name(comp))}/>',
+                      "        </ssd:ParameterBindings>"]
+        lines.append("      </ssd:Component>")
     lines.append("    </ssd:Elements>")
     if connections:
         lines.append("    <ssd:Connections>")
@@ -411,6 +428,22 @@ def ssv_text(name: str, parameters: Sequence[SSPParameter], units: dict[str, dic
     return "\n".join(lines) + "\n"
 
 
+def component_ssv_name(component: str) -> str:
+    """Archive member of the parameter set a component binds: ``resources/<component>.ssv``."""
+    return f"resources/{component}.ssv"
+
+
+def _bound_parameters(mds: Mapping[str, Any], parameters: Sequence[SSPParameter]) -> dict[str, list[SSPParameter]]:
+    """Component → the parameters whose name is a parameter of its FMU (FMI causality ``parameter``)."""
+    out = {}
+    for comp, md in mds.items():
+        names = {v.name for v in md.modelVariables if v.causality == "parameter"}
+        mine = [p for p in parameters if p.name in names]
+        if mine:
+            out[comp] = mine
+    return out
+
+
 def _version() -> str:
     try:
         return metadata.version("vibmodel")
@@ -427,8 +460,10 @@ def write_ssp(path: str | os.PathLike, components: Mapping[str, str | os.PathLik
     (plant sensor outputs → controller inputs, controller forces → plant actuator inputs); inputs
     without such an output (the disturbances) stay unconnected component inputs, for the importer
     to drive. ``parameters`` become parameter connectors of the system, bound to the parameter set
-    ``resources/design.ssv``: they document the design; they change nothing in the FMUs, which
-    have no parameter of that name.
+    ``resources/design.ssv``. A parameter whose name is a parameter of a component's FMU (the tunable
+    gains ``D_c[u,y]`` of a static controller FMU) is also a parameter connector of that component,
+    which binds the parameter set ``resources/<component>.ssv`` of those values: an SSP importer sets
+    them at initialisation, so changing them changes the FMU. The others only document the design.
 
     Parameters
     ----------
@@ -455,17 +490,20 @@ def write_ssp(path: str | os.PathLike, components: Mapping[str, str | os.PathLik
     if step is not None and not (np.isfinite(step) and step > 0):
         raise InputError("--step", f"must be > 0, got {step}")
     paths = {c: Path(p) for c, p in components.items()}
-    mds, signals = [], {}
+    mds, signals = {}, {}
     for comp, p in paths.items():
         md, ins, outs = _fmu_signals(p)
-        mds.append(md)
+        mds[comp] = md
         signals[comp] = (ins, outs)
     conns, free = _connections(signals)
-    units = _base_exponents(mds)
+    units = _base_exponents(list(mds.values()))
+    bound = _bound_parameters(mds, parameters)
     members = {"SystemStructure.ssd": ssd_text(name, signals, conns, units, parameters, step, stop_time,
-                                               description).encode("utf-8")}
+                                               description, bound).encode("utf-8")}
     if parameters:
         members[SSV_NAME] = ssv_text("design", parameters, units).encode("utf-8")
+    for comp, mine in bound.items():
+        members[component_ssv_name(comp)] = ssv_text(comp, mine, units).encode("utf-8")
     buf = io.BytesIO()
     with zipfile.ZipFile(buf, "w", zipfile.ZIP_DEFLATED) as zf:
         for member, data in members.items():

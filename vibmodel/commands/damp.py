@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from ..exporting import SSPParameter, write_ssp
+from ..exporting import SSPParameter, gain_name, static_gain_parametric, write_ssp
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from ..presets.paper import (
     actuator_points_at,
@@ -232,13 +232,15 @@ def plant_fmu(plant: Any, K: Any, path: Path) -> Any:
 def design_parameters(K: Any, plant: Any, opts: DampOptions, mass: float) -> list:
     """The design's numbers for the SSP parameter set: the controller's matrices entry by entry
     (``D_c[u,y]`` in N per sensor unit, ``A_c``, ``B_c``, ``C_c`` of a dynamic controller) and the
-    design options; the FMUs do not read them (the exporter has no parameter interface)."""
+    design options. The gains ``D_c[u,y]`` of a static controller are the controller FMU's tunable parameters
+    of the same names (:func:`controller_fmu`), so the SSP binds them to it; the other numbers document the
+    design (a dynamic controller's FMU has no parameters: its matrices are fixed at export)."""
     nx, ny, nu = K.nstates, K.ninputs, K.noutputs
     A, B, C, D = (np.asarray(m, dtype=float).reshape(s) for m, s in ((K.A, (nx, nx)), (K.B, (nx, ny)),
                                                                        (K.C, (nu, nx)), (K.D, (nu, ny))))
     ys, us = list(K.input_labels), list(K.output_labels)
     unit = {s: plant.units.get(s) or None for s in ys + us}
-    out = [SSPParameter(f"D_c[{u},{y}]", D[i, j], unit[u], unit[y], f"feedthrough gain from {y} to {u}")
+    out = [SSPParameter(gain_name(u, y), D[i, j], unit[u], unit[y], f"feedthrough gain from {y} to {u}")
            for i, u in enumerate(us) for j, y in enumerate(ys)]
     out += [SSPParameter(f"A_c[{i},{j}]", A[i, j], None, "s", "controller state matrix (1/s)")
             for i in range(nx) for j in range(nx)]
@@ -266,7 +268,11 @@ def write_closed_loop_ssp(path: Path, plant: Any, K: Any, opts: DampOptions, mas
 
 
 def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
-    """The controller as an FMI 2 FMU, every variable with its unit and a description."""
+    """The controller as an FMI 2 FMU, every variable with its unit and a description.
+
+    A static controller (``u = D y``, no states) becomes a parametric FMU whose tunable parameters are its
+    gains ``D_c[u,y]`` (:func:`vibmodel.exporting.static_gain_parametric`: an FMI tool or an SSP parameter
+    set changes the controller); a dynamic controller's matrices are fixed at export."""
     import fmu
     units, desc = {}, {}
     for y in K.input_labels:
@@ -277,10 +283,12 @@ def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
         units[u] = plant.units.get(u, "N")
         terms = " + ".join(f"({v:.6g} {units[u]}/{units[y]})*{y}" for v, y in zip(D[i], K.input_labels, strict=True))
         desc[u] = (f"actuator force {u} ({units[u]}; > 0 extends its joint / pushes along its direction); "
-                   + (f"= {terms}" if not K.nstates else "dynamic controller, see controller.npz"))
+                   + (f"= {terms} (the start values of the tunable gains D_c[{u},*])" if not K.nstates
+                      else "dynamic controller, see controller.npz"))
     for s in K.state_labels:      # a dynamic controller's states have no physical unit of their own
         desc[s] = "controller state"
-    fmu.export(K, path, fmi_version=2, model_name="controller", units=units, descriptions=desc,
+    parametric = None if K.nstates else static_gain_parametric(D, list(K.input_labels), list(K.output_labels), units)
+    fmu.export(K, path, fmi_version=2, model_name="controller", units=units, descriptions=desc, parametric=parametric,
                description=f"vibmodel active damping controller ({d.structure}, {d.objective}, {K.nstates} states): "
                "u = C x_c + D y, the gains in controller.npz and in the table of damp_report.html")
 
