@@ -83,10 +83,12 @@ def members(ssp: Path) -> dict[str, bytes]:
 @pytest.mark.parametrize("archive", ["damp/closed_loop.ssp", "loaded.ssp"])
 def test_archive_validates_against_ssp_schemas(damp_run, archive):
     m = members(damp_run / archive)
+    # the static controller's FMU has its gains as parameters: its component binds resources/controller.ssv
     assert set(m) == {"SystemStructure.ssd", "resources/plant.fmu", "resources/controller.fmu",
-                      "resources/design.ssv"}
+                      "resources/design.ssv", "resources/controller.ssv"}
     _schema("SystemStructureDescription.xsd").validate(io.BytesIO(m["SystemStructure.ssd"]))
     _schema("SystemStructureParameterValues.xsd").validate(io.BytesIO(m["resources/design.ssv"]))
+    _schema("SystemStructureParameterValues.xsd").validate(io.BytesIO(m["resources/controller.ssv"]))
 
 
 def test_connections_and_parameters_are_the_design(damp_run, nominal_plant):
