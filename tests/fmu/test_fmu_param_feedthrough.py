@@ -85,6 +85,7 @@ def test_d0_adds_to_the_feedthrough_like_the_plain_fmu(version, tmp_path):
             sl.free()
             runs.append(np.array(ys))
         worst = max(worst, peak_error(runs[0], runs[1]))
+    print(f"D0 chain FMI {version}: {worst:.3g} of the peak")
     assert worst < 1e-11, worst
     if version == 2:
         md = read_model_description(str(path))

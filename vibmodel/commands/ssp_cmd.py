@@ -90,7 +90,9 @@ def register(sub: Any) -> None:
     p = add_command(sub, "ssp", "write plant + active-damping controller as an SSP 1.0 archive (two FMI 2 FMUs, "
                     "their connections, the design's parameter set)", EXAMPLE, _cmd,
                     details="The archive holds SystemStructure.ssd, resources/plant.fmu, resources/controller.fmu "
-                    "and resources/design.ssv. Plant sensor outputs feed the controller inputs of the same name, "
+                    "and resources/design.ssv (and, for a static controller, resources/controller.ssv: its gains, "
+                    "bound to the controller FMU's tunable parameters of the same names). Plant sensor outputs feed "
+                    "the controller inputs of the same name, "
                     "the controller's forces (N) the plant's actuator inputs; the disturbance inputs F1 F2 F3 (N) "
                     "stay unconnected for the importer to drive. Runs in libcosim "
                     "(libcosimpy CosimExecution.from_ssp_file).")
