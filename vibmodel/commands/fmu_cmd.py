@@ -62,7 +62,7 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
     info: dict[str, Any] = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
                             "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}
     if parameters:
-        info["parameters"] = sorted(fmu_parameters(path))
+        info["parameters"] = sorted(k for k, v in fmu_parameters(path).items() if v.variability == "tunable")
     tail = f", {len(info['parameters'])} tunable parameters" if parameters else ""
     print(json.dumps(info, indent=2) if args.json else f"wrote {path} (FMI {args.fmi}, {info['states']} states{tail})")
     return 0
