@@ -490,6 +490,9 @@ def write_ssp(path: str | os.PathLike, components: Mapping[str, str | os.PathLik
     if step is not None and not (np.isfinite(step) and step > 0):
         raise InputError("--step", f"must be > 0, got {step}")
     paths = {c: Path(p) for c, p in components.items()}
+    if "design" in paths:
+        raise InputError("components", "a component must not be named 'design' (its parameter set would be "
+                         f"{SSV_NAME}, the design's)")
     mds, signals = {}, {}
     for comp, p in paths.items():
         md, ins, outs = _fmu_signals(p)
