@@ -6,7 +6,10 @@ gain, valgrind on the FMI 3 driver for the n = 0 runtime paths.
 """
 from __future__ import annotations
 
+import struct
 import subprocess
+import zipfile
+import zlib
 from pathlib import Path
 
 import casadi as ca
@@ -179,3 +182,65 @@ def test_valgrind_clean_on_a_static_gain(tmp_path):
                           capture_output=True, text=True, timeout=280)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stderr.strip().endswith("ok")
+
+
+# ---- file format versions ---------------------------------------------------------------------------
+
+def as_format(data: bytes, version: int) -> bytes:
+    """``lti_param.bin`` rewritten as ``version``: for 1, the OUTPUT instructions into the D0 slots (the last
+    ny*nu, all zero here) dropped and ``ninstr`` fixed; the CRC recomputed (zlib's, as the runtime's)."""
+    head = list(struct.unpack("<9Q", data[16:88]))
+    n, nu, ny, r, nc, np_, nvar, sz_w, ninstr = head
+    nout2 = n * n + n * r + n * nu + 3 * ny * n + 3 + nc + ny * nu
+    start = 104 + 8 * (2 * np_ + 2 * nvar)
+    code = [data[start + 32 * i:start + 32 * (i + 1)] for i in range(ninstr)]
+    rest = data[start + 32 * ninstr:-8]
+    if version == 1:
+        keep = [c for c in code if not (struct.unpack("<4Q", c)[0] == 3 and struct.unpack("<4Q", c)[1]
+                                        >= nout2 - ny * nu)]
+        assert len(keep) == ninstr - ny * nu
+        head[8] = len(keep)
+        code = keep
+    body = b"LTIPARAM" + struct.pack("<Q", version) + struct.pack("<9Q", *head) + data[88:start] + b"".join(code) + rest
+    return body + struct.pack("<Q", zlib.crc32(body))
+
+
+def test_format_1_files_are_still_read_and_unknown_versions_refused(tmp_path, capfd):
+    """A format-1 file (no D0 slots, what earlier exports wrote) builds the same model as the format-2
+    original (outputs bit for bit); format 3 fails the instantiation with 'unsupported parameter file version'."""
+    n = 3
+    path = fmu.export(chain_sys(nominal(n)), tmp_path / "c.fmu", fmi_version=2, parametric=parametric(n))
+    with zipfile.ZipFile(path) as z:
+        data = z.read("resources/lti_param.bin")
+    assert struct.unpack("<Q", data[8:16])[0] == 2
+    unzip = Path(fmpy.extract(str(path)))
+    target = unzip / "resources" / "lti_param.bin"
+    md = read_model_description(str(path))
+    vr = {v.name: v.valueReference for v in md.modelVariables}
+
+    def run() -> np.ndarray:
+        from fmpy.fmi2 import FMU2Slave
+        s = FMU2Slave(guid=md.guid, unzipDirectory=str(unzip), modelIdentifier=md.coSimulation.modelIdentifier)
+        s.instantiate()
+        s.setupExperiment(startTime=0.0)
+        s.enterInitializationMode()
+        s.exitInitializationMode()
+        s.setReal([vr["F1"], vr["Fn"]], [1.0, -0.5])
+        ys = []
+        for k in range(20):
+            s.doStep(k * 1e-3, 1e-3)
+            ys.append(s.getReal([vr[o] for o in ("y1", "yn", "v2", "an", "omega[1]")]))
+        s.terminate()
+        s.freeInstance()
+        s.freeLibrary()
+        return np.array(ys)
+
+    ref = run()
+    target.write_bytes(as_format(data, 1))
+    assert np.array_equal(run(), ref)
+    target.write_bytes(as_format(data, 3))
+    capfd.readouterr()
+    with pytest.raises(Exception, match="instantiate"):
+        run()
+    out = capfd.readouterr()
+    assert "unsupported parameter file version" in out.out + out.err   # fmpy's default logger prints it
