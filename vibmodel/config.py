@@ -18,7 +18,7 @@ import rtoml
 
 from .errors import QUOTE_LIMIT, InputError, quote
 from .io import atomic_write_text
-from .mechanics.bars import Bar, Material, Section, check_bar_numbers
+from .mechanics.bars import Bar, Material, Section, check_bar_numbers, compliance_coefficients
 from .mechanics.body import Body
 from .mechanics.chains import Chain, signal_name
 from .mechanics.joints import JOINT_TYPES, Joint
@@ -259,11 +259,174 @@ def _joint(d: Any, path: str) -> Joint:
     return Joint(jt, at, axes, name)
 
 
+# -- the fast path: a valid elastic chain validated without building a single error path -------
+# Every check below is one of the slow path's, as a predicate; any doubt returns None and the
+# slow path (_chain) validates again and raises its usual, field-named error.
+_CHAIN_KEYS = frozenset({"name", "rigid", "joints", "bars"})
+_BAR_KEYS = frozenset({"from", "to", "material", "section", "stiffness_length"})
+
+
+def _floats3(v: Any) -> tuple[float, float, float] | None:
+    """The list ``v`` of three finite floats as a tuple, else None (ints, bools and the rest go the slow way)."""
+    if type(v) is not list or len(v) != 3:
+        return None
+    a, b, c = v
+    if type(a) is float and type(b) is float and type(c) is float and \
+            math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+        return (a, b, c)
+    return None
+
+
+def _direction3(v: Any) -> tuple[float, float, float] | None:
+    """:func:`_floats3` of a direction whose length lies in the admissible range, else None."""
+    x = _floats3(v)
+    return x if x is not None and DIRECTION_MIN <= math.hypot(*x) <= DIRECTION_MAX else None
+
+
+def _fast_section(d: Any) -> Section | None:
+    """The section of a table without a ``y`` hint whose numbers are plainly valid, else None."""
+    if type(d) is not dict or len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
+        return None
+    try:
+        if "circle" in d:
+            v = d["circle"]
+            return Section.circle(v) if type(v) is float and 0.0 < v < math.inf else None
+        if "tube" in d or "rectangle" in d:
+            v = d.get("tube", d.get("rectangle"))
+            if type(v) is not list or len(v) != 2 or type(v[0]) is not float or type(v[1]) is not float:
+                return None
+            a, b = v
+            if not (0.0 < a < math.inf and math.isfinite(b)):
+                return None
+            if "tube" in d:
+                return Section.tube(a, b) if 0.0 <= b < a else None
+            return Section.rectangle(a, b) if b > 0.0 else None
+        if len(d) == 4:
+            A, Ix, Iy, Iz = d["A"], d["Ix"], d["Iy"], d["Iz"]
+            if all(type(x) is float and 0.0 < x < math.inf for x in (A, Ix, Iy, Iz)):
+                return Section(A, Ix, Iy, Iz)
+    except OverflowError:
+        return None
+    return None
+
+
+def _numbers_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> bool:
+    """:func:`~vibmodel.mechanics.bars.check_bar_numbers` as a predicate."""
+    for v in (A, Ix, Iy, Iz):
+        if not (math.isfinite(v) and v > 0):
+            return False
+    try:
+        for v in compliance_coefficients(E, G, A, Ix, Iy, Iz, L):
+            if not (math.isfinite(v) and v > 0 and math.isfinite(1.0 / v)):
+                return False
+    except (ZeroDivisionError, OverflowError):
+        return False
+    return True
+
+
+def _fast_joint(d: Any) -> Joint | None:
+    """The joint of a plainly valid table, else None."""
+    if type(d) is not dict:
+        return None
+    jt = d.get("type")
+    if type(jt) is not str or jt not in JOINT_TYPES:
+        return None
+    key = _AXES_KEY[jt]
+    for k in d:
+        if k != "type" and k != "at" and k != "name" and k != key:
+            return None
+    at = _floats3(d.get("at"))
+    if at is None:
+        return None
+    axes: tuple = ()
+    if key == "axes":
+        if "axes" in d:
+            v = d["axes"]
+            n = 3 if jt == "spherical" else 2
+            if type(v) is not list or len(v) != n:
+                return None
+            axes = tuple(_direction3(a) for a in v)
+            if None in axes:
+                return None
+            a, b, *rest = [tuple(x / math.hypot(*ax) for x in ax) for ax in axes]
+            ab = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+            size = abs(sum(x * y for x, y in zip(ab, rest[0], strict=True))) if n == 3 else math.hypot(*ab)
+            if size < 1e-9:
+                return None
+        elif jt != "spherical":
+            return None
+    elif key is not None:
+        x = _direction3(d.get(key))
+        if x is None:
+            return None
+        axes = (x,)
+    name = d["name"] if "name" in d else None
+    if "name" in d and (type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS):
+        return None
+    return Joint(jt, at, axes, name)
+
+
+def _fast_bars(bars_d: list, materials: dict) -> list[Bar] | None:
+    """The bars of an elastic chain whose every field is plainly valid, else None."""
+    bars: list[Bar] = []
+    prev = None
+    for b in bars_d:
+        if type(b) is not dict or not b.keys() <= _BAR_KEYS:
+            return None
+        start, end = _floats3(b.get("from")), _floats3(b.get("to"))
+        if start is None or end is None:
+            return None
+        L = math.hypot(end[0] - start[0], end[1] - start[1], end[2] - start[2])
+        scale = max(math.hypot(*start), math.hypot(*end), L)
+        if L <= 1e-12 * max(scale, 1e-300):
+            return None
+        if prev is not None and not _points_match(prev, start, scale):
+            return None
+        Ls = b["stiffness_length"] if "stiffness_length" in b else None
+        if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
+            return None
+        if Ls is None:
+            L = math.dist(end, start)           # the bar's length as Bar.length computes it
+        mname = b.get("material")
+        mat = materials.get(mname) if type(mname) is str else None
+        sec = _fast_section(b.get("section"))
+        if mat is None or sec is None:
+            return None
+        if not _numbers_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L if Ls is None else float(Ls)):
+            return None
+        bars.append(Bar(start, end, mat, sec, stiffness_length=Ls))
+        prev = end
+    return bars
+
+
+def _fast_chain(d: Any, materials: dict, index: int) -> Chain | None:
+    """The elastic chain of a plainly valid table (the usual case, and every file ``save`` writes),
+    validated with the slow path's checks as predicates; None whenever the slow path must decide."""
+    if type(d) is not dict or not d.keys() <= _CHAIN_KEYS or d.get("rigid", False) is not False:
+        return None
+    name = d.get("name", f"chain{index + 1}")
+    bars_d, joints_d = d.get("bars"), d.get("joints", [])
+    if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS or type(bars_d) is not list \
+            or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
+            or len(joints_d) > MAX_JOINTS_PER_CHAIN:
+        return None
+    bars = _fast_bars(bars_d, materials)
+    if bars is None:
+        return None
+    joints = tuple(_fast_joint(j) for j in joints_d)
+    if None in joints:
+        return None
+    return Chain(name, tuple(bars), joints, False)
+
+
 def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
 
 def _chain(d: Any, path: str, materials: dict, index: int) -> Chain:
+    fast = _fast_chain(d, materials, index)
+    if fast is not None:
+        return fast
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
@@ -409,14 +572,28 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
     if st.st_size > limit:
         os.close(fd)
         raise InputError(name, f"is {st.st_size} bytes; a {what} may have at most {limit} bytes")
-    with os.fdopen(fd, "rb") as fh:
-        try:
-            data = fh.read(limit + 1)
-        except OSError as exc:
-            raise InputError(name, f"cannot read: {exc.strerror or type(exc).__name__}") from None
+    try:
+        data = _read_at_most(fd, st.st_size, limit)
+    except OSError as exc:
+        raise InputError(name, f"cannot read: {exc.strerror or type(exc).__name__}") from None
+    finally:
+        os.close(fd)
     if len(data) > limit:
         raise InputError(name, f"has more than {limit} bytes; a {what} may have at most {limit} bytes")
     return data
+
+
+def _read_at_most(fd: int, size: int, limit: int) -> bytes:
+    """Up to ``limit + 1`` bytes of ``fd``, read in chunks of the expected ``size`` (+ 1, to see the
+    end): a buffer of ``limit`` bytes (8 MiB) is never allocated for a 5 KB file."""
+    chunks, total = [], 0
+    while total <= limit:
+        chunk = os.read(fd, min(max(size, 4096) + 1, limit + 1 - total))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        total += len(chunk)
+    return chunks[0] if len(chunks) == 1 else b"".join(chunks)
 
 
 def load(path: str | os.PathLike[str]) -> Platform:

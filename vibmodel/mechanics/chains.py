@@ -38,7 +38,8 @@ def signal_name(text: str) -> str:
 
 def scaling(length: float) -> np.ndarray:
     """Diagonal ``D = diag(1, 1, 1, 1/ℓ, 1/ℓ, 1/ℓ)`` that makes screws dimensionless (``ℓ`` in m)."""
-    return np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
+    inv = 1.0 / length
+    return np.array([1.0, 1.0, 1.0, inv, inv, inv])
 
 
 def svd_full(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -80,13 +81,39 @@ def _entries_of(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
     return (off + _ENTRY_ROWS).ravel(), (off + _ENTRY_COLS).ravel()
 
 
+def _flat_entries_of(n_bars: int) -> np.ndarray:
+    """Flat indices into the ``(6 n_bars)²`` block-diagonal compliance of the entries ``(i, j)``
+    of :func:`_entries_of` followed by their mirror images ``(j, i)``."""
+    i, j = _entries_of(n_bars)
+    n = 6 * n_bars
+    return np.concatenate([i * n + j, j * n + i])
+
+
 #: the indices for chains of up to 8 bars (constants, so the assembly does not rebuild them)
-_BLOCK_ENTRIES = tuple(_entries_of(n) for n in range(9))
+_FLAT_ENTRIES = tuple(_flat_entries_of(n) for n in range(9))
 
 
-def _block_entries(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_entries_of`, from the table for the usual chain lengths."""
-    return _BLOCK_ENTRIES[n_bars] if n_bars < len(_BLOCK_ENTRIES) else _entries_of(n_bars)
+def _flat_entries(n_bars: int) -> np.ndarray:
+    """:func:`_flat_entries_of`, from the table for the usual chain lengths."""
+    return _FLAT_ENTRIES[n_bars] if n_bars < len(_FLAT_ENTRIES) else _flat_entries_of(n_bars)
+
+
+def span_of_columns(cols: list, inv_length: float, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`span_basis` of the screws ``cols`` (6-tuples of floats, translations scaled here by
+    ``inv_length`` = 1/ℓ, 1/m): normalised in floats, one LAPACK SVD (the assembly's hot path)."""
+    unit = []
+    for c0, c1, c2, c3, c4, c5 in cols:
+        v = (c0, c1, c2, c3 * inv_length, c4 * inv_length, c5 * inv_length)
+        n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3] + v[4] * v[4] + v[5] * v[5])
+        if n > 0:
+            unit.append((v[0] / n, v[1] / n, v[2] / n, v[3] / n, v[4] / n, v[5] / n))
+    if not unit:
+        return np.zeros((6, 0)), np.eye(6)
+    Uu, s = svd_full(np.array(unit).T)                 # Fortran-ordered (6, k): LAPACK takes it as is
+    sv = s.tolist()
+    top = tol * sv[0]
+    r = sum(1 for x in sv if x > top)
+    return Uu[:, :r], Uu[:, r:]
 
 
 def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
@@ -185,9 +212,10 @@ class Chain:
 
     @cached_property
     def _bases(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        D = scaling(self.characteristic_length())
-        rng, N = span_basis(D[:, None] * self._screws)
-        return D, rng, N
+        length = self.characteristic_length()
+        cols = [c for j in self.joints for c in j.screw_columns()]
+        rng, N = span_of_columns(cols, 1.0 / length)
+        return scaling(length), rng, N
 
     # -- elasticity -------------------------------------------------------------------------
     def compliance(self) -> np.ndarray:
@@ -222,13 +250,13 @@ class Chain:
             cols += _screw_columns(b)
             f = compliance_coefficients(*b.stiffness_properties())
             vals += [fk * sk for fk, sk in zip(f, COMPLIANCE_SIGNS, strict=True)]
-        i, j = _block_entries(len(bars))
-        c = np.zeros((6 * len(bars), 6 * len(bars)))
-        c[i, j] = vals
-        c[j, i] = vals
+        n = 6 * len(bars)
+        c = np.zeros(n * n)
+        c[_flat_entries(len(bars))] = vals + vals            # (i, j) and (j, i): one scatter
         T = np.array(cols).T
-        X = T @ c @ T.T
-        out = 0.5 * (X + X.T)                                # symmetric to the last bit
+        X = T @ c.reshape(n, n) @ T.T
+        out = X + X.T                                        # symmetric to the last bit
+        out *= 0.5
         out.setflags(write=False)
         return out
 

@@ -100,8 +100,38 @@ def _points(platform: Platform) -> list:
     return out
 
 
+def _raw_points(platform: Platform) -> list:
+    """The points of :func:`_points` in the same order, without their paths (the checks' fast path)."""
+    out = [platform.body.centre]
+    for ch in platform.chains:
+        for b in ch.bars:
+            out.append(b.start)
+            out.append(b.end)
+        out += [jt.at for jt in ch.joints]
+    return out
+
+
+def _point_path(platform: Platform, k: int) -> str:
+    """The path of the ``k``-th point of :func:`_points` (built alone: the paths are rarely needed)."""
+    if k == 0:
+        return "body.centre"
+    k -= 1
+    for i, ch in enumerate(platform.chains):
+        nb = 2 * len(ch.bars)
+        if k < nb:
+            return f"chains[{i}].bars[{k // 2}].{'to' if k % 2 else 'from'}"
+        k -= nb
+        if k < len(ch.joints):
+            return f"chains[{i}].joints[{k}].at"
+        k -= len(ch.joints)
+    raise IndexError(k)    # pragma: no cover - k comes from _raw_points
+
+
 def check_coordinates(platform: Platform) -> None:
     """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m."""
+    lim = COORDINATE_LIMIT
+    if all(-lim <= v <= lim for p in _raw_points(platform) for v in p):     # NaN and ±inf fail the test
+        return
     for path, p in _points(platform):
         for k, v in enumerate(p):
             if not (math.isfinite(v) and abs(v) <= COORDINATE_LIMIT):
@@ -111,11 +141,12 @@ def check_coordinates(platform: Platform) -> None:
 def geometry_scale(platform: Platform) -> tuple[float, str, str]:
     """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition`."""
     c = platform.body.centre
-    far, far_path = 0.0, "body.centre"
-    for path, p in _points(platform):
+    far, far_at = 0.0, 0
+    for k, p in enumerate(_raw_points(platform)):
         d = math.dist(p, c)
         if d > far:
-            far, far_path = d, path
+            far, far_at = d, k
+    far_path = _point_path(platform, far_at)
     short, short_path = math.inf, ""
     for i, ch in enumerate(platform.chains):
         if ch.rigid:
@@ -123,7 +154,8 @@ def geometry_scale(platform: Platform) -> tuple[float, str, str]:
         for j, b in enumerate(ch.bars):
             L = b.length
             if L < short:
-                short, short_path = L, f"chains[{i}].bars[{j}]"
+                short, short_path = L, (i, j)
+    short_path = f"chains[{short_path[0]}].bars[{short_path[1]}]" if short_path else ""
     if not math.isfinite(short):                       # only rigid chains: the joints' spread
         short = max(far, 1e-300) * 1e-3
     return far / short if far > 0 else 1.0, far_path, short_path
@@ -152,10 +184,11 @@ def _attach_distances(platform: Platform) -> tuple[float, float]:
 
 def _mass_figures(platform: Platform) -> tuple[tuple, float, float]:
     body = platform.body
-    Jm = np.asarray(body.inertia, dtype=float)
-    if not np.any(Jm - np.diag(np.diag(Jm))):          # principal axes: the moments themselves
-        J = sorted(float(v) for v in np.diag(Jm))
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = body.inertia
+    if j01 == 0 and j02 == 0 and j10 == 0 and j12 == 0 and j20 == 0 and j21 == 0:   # principal axes: the moments
+        J = sorted((float(j00), float(j11), float(j22)))
     else:
+        Jm = np.asarray(body.inertia, dtype=float)
         big = float(np.max(np.abs(Jm))) or 1.0
         J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
     m = float(body.mass)
@@ -177,14 +210,49 @@ def _reduced_compliance(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     return B, 0.5 * (Cr + Cr.T)
 
 
+def _ratio2(a: float, b: float, d: float) -> float:
+    """Eigenvalue ratio of the symmetric ``[[a, b], [b, d]]`` in closed form:
+    ``λ = (a + d)/2 ± √(((a − d)/2)² + b²)``, the small one as ``det/λ_max``."""
+    hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
+    lo = (a * d - b * b) / hi if hi > 0 else 0.0
+    return hi / lo if lo > 0 else math.inf
+
+
+def _small_factor(B: np.ndarray, Cr: np.ndarray) -> tuple[np.ndarray | None, float]:
+    """``(G, ratio)`` for ``m ≤ 2`` carried wrenches, in floats: the ratio of :func:`_ratio`, the
+    Cholesky factor ``Cr = Lc Lcᵀ`` and ``G = B Lc⁻ᵀ`` by forward substitution (the formulas LAPACK
+    applies at this size, without its per-call cost). ``G`` is None when the ratio exceeds the limit."""
+    c = Cr.tolist()
+    rows = B.tolist()
+    if len(c) == 1:
+        a = c[0][0]
+        ratio = 1.0 if a > 0 else math.inf
+        if not ratio <= COMPLIANCE_RATIO_LIMIT:
+            return None, ratio
+        l11 = math.sqrt(a)
+        return np.array([[r[0] / l11] for r in rows]), ratio
+    a, b, d = c[0][0], 0.5 * (c[0][1] + c[1][0]), c[1][1]      # symmetrised
+    ratio = _ratio2(a, b, d)
+    if not ratio <= COMPLIANCE_RATIO_LIMIT:
+        return None, ratio
+    l11 = math.sqrt(a)
+    l21 = b / l11
+    s22 = d - l21 * l21
+    if not s22 > 0:    # pragma: no cover - excluded by the ratio test
+        raise np.linalg.LinAlgError("matrix is not positive definite")
+    l22 = math.sqrt(s22)
+    out = []
+    for r0, r1 in rows:
+        g0 = r0 / l11
+        out.append((g0, (r1 - l21 * g0) / l22))
+    return np.array(out), ratio
+
+
 def _ratio(Cr: np.ndarray) -> float:
     if Cr.shape[0] == 1:
         return 1.0 if Cr[0, 0] > 0 else math.inf
-    if Cr.shape[0] == 2:        # closed form: λ = (a + d)/2 ± √(((a − d)/2)² + b²), the small one as det/λ_max
-        a, b, d = float(Cr[0, 0]), float(Cr[0, 1]), float(Cr[1, 1])
-        hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
-        lo = (a * d - b * b) / hi if hi > 0 else 0.0
-        return hi / lo if lo > 0 else math.inf
+    if Cr.shape[0] == 2:
+        return _ratio2(float(Cr[0, 0]), float(Cr[0, 1]), float(Cr[1, 1]))
     ev = np.linalg.eigvalsh(Cr)
     return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
 
@@ -220,14 +288,22 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     extent = max(b.length for b in chain.bars)
     far = math.hypot(*p) > 10.0 * extent
     local = _local(chain, p) if far else chain
-    if local.mobility() == 6:
+    D, _, N = local._bases
+    if N.shape[1] == 0:
         return np.zeros((6, 0)), None
-    B, Cr = _reduced_compliance(local)
-    ratio = _ratio(Cr)
-    if not ratio <= COMPLIANCE_RATIO_LIMIT:
-        return np.zeros((6, 0)), ratio
-    Lc = cholesky_lower(Cr)
-    G = np.linalg.solve(Lc, B.T).T
+    B = D[:, None] * N
+    if N.shape[1] <= 2:                                 # one or two carried wrenches: closed forms in floats
+        G, ratio = _small_factor(B, B.T @ local.compliance() @ B)
+        if G is None:
+            return np.zeros((6, 0)), ratio
+    else:
+        Cr = B.T @ local.compliance() @ B
+        Cr = 0.5 * (Cr + Cr.T)
+        ratio = _ratio(Cr)
+        if not ratio <= COMPLIANCE_RATIO_LIMIT:
+            return np.zeros((6, 0)), ratio
+        Lc = cholesky_lower(Cr)
+        G = np.linalg.solve(Lc, B.T).T
     if far:
         G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
     return G, ratio
@@ -273,5 +349,5 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
 def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:
     """Raise :class:`NumericalRangeError` at ``path`` unless every entry of ``arrays`` is finite."""
     for a in arrays:
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise NumericalRangeError(path, f"{what} overflow the double range (non-finite values)")

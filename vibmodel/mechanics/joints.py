@@ -51,11 +51,17 @@ class Joint:
 
     def screws(self) -> np.ndarray:
         """Released unit screws at O, shape ``(6, n)`` (eq. 11's ``U_J = T_J u_J``)."""
+        cols = self.screw_columns()
+        return np.array(cols, dtype=float).T.reshape(6, len(cols))
+
+    def screw_columns(self) -> list[tuple[float, ...]]:
+        """The columns of :meth:`screws` as 6-tuples of floats: ``[a; P × a]`` for each released
+        rotation about the unit axis ``a``, ``[0; a]`` for each translation (no arrays: the
+        assembly's hot path)."""
         p0, p1, p2 = (float(v) for v in self.at)
         rot, tra = self._directions()
         cols = [(a0, a1, a2, p1 * a2 - p2 * a1, p2 * a0 - p0 * a2, p0 * a1 - p1 * a0) for a0, a1, a2 in rot]
-        cols += [(0.0, 0.0, 0.0, t0, t1, t2) for t0, t1, t2 in tra]
-        return np.array(cols, dtype=float).T.reshape(6, len(cols))
+        return cols + [(0.0, 0.0, 0.0, t0, t1, t2) for t0, t1, t2 in tra]
 
     def coordinate_labels(self) -> list[str]:
         """Names of the released coordinates (rad for rotations, m for translations)."""

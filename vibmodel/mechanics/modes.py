@@ -9,6 +9,7 @@ geometrically, as the intersection of all chains' motion spaces, and come out as
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -183,13 +184,25 @@ def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None
     The conditioning checks of the assembly make this unreachable for validated inputs; it is the
     last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
     """
-    if not np.all(np.isfinite(W)):
+    if not np.isfinite(W).all():
         raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
+    if sigma.size and all(0.0 < v < math.inf for v in sigma.tolist()):     # the usual case, in floats
+        return
     elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
     if elastic.size and not (np.all(np.isfinite(elastic)) and elastic.min() > 0):
         raise NumericalRangeError("chains", f"{int(np.sum(~(elastic > 0)))} eigenpulsation(s) are not resolved in "
                                             "double precision (zero although no motion is free): the chains' "
                                             "stiffnesses differ too much")
+
+
+def _is_identity(Q: np.ndarray) -> bool:
+    """``Q`` is exactly the identity (the all-elastic model assembled at the centre of mass)."""
+    n = Q.shape[0]
+    return Q.shape == (n, n) and bool((Q == _EYE[:n, :n]).all()) if n <= 6 else bool((Q == np.eye(n)).all())
+
+
+_EYE = np.eye(6)
+_EYE.setflags(write=False)
 
 
 def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -213,26 +226,37 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     # In the well-conditioned coordinates q̃ (about the centre of mass): K̃ = G Gᵀ, M̃ = L Lᵀ;
     # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
     L = cholesky_lower(model.ref_mass)
-    W = np.linalg.solve(L, model.ref_factor)
+    # L⁻¹ by LAPACK dtrtri (unblocked at this size): a multi-column triangular solve (dtrtrs → BLAS trsm)
+    # can take milliseconds on a loaded machine (threaded kernel), a triangular inverse and products do not
+    Linv, info = lapack.dtrtri(L, lower=1)
+    if info != 0:  # pragma: no cover - L is a Cholesky factor of a checked positive definite matrix
+        raise np.linalg.LinAlgError("singular mass factor")
+    W = Linv @ model.ref_factor
     check_resolved(W, np.zeros(0), k)            # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
     check_resolved(W, sigma, k)
-    phi = model.ref_to_coordinates @ np.linalg.solve(L.T, left)
-    order = np.argsort(-sigma, kind="stable")
-    sigma, phi = sigma[order], phi[:, order]
+    Q = model.ref_to_coordinates
+    phi = Linv.T @ left
+    if not _is_identity(Q):
+        phi = Q @ phi
+    sv = sigma.tolist()
+    order = sorted(range(len(sv)), key=lambda i: -sv[i])     # stable, descending
+    if order != list(range(len(sv))):
+        sigma, phi = sigma[order], phi[:, order]
     # Deterministic sign: largest component positive.
-    signs = np.sign(phi[np.argmax(np.abs(phi), axis=0), np.arange(phi.shape[1])])
-    phi = phi * np.where(signs == 0, 1.0, signs)
+    signs = np.sign(phi[np.abs(phi).argmax(axis=0), range(phi.shape[1])])
+    signs[signs == 0] = 1.0
+    phi *= signs
     p = sigma
     return Modes(
         eigenpulsations=p,
         shapes=phi,
-        shapes_delta=model.U @ phi,
+        shapes_delta=phi.copy() if _is_identity(model.U) else model.U @ phi,
         coordinates=tuple(model.coordinates),
         blocks=coupling_blocks([M, K], list(model.coordinates), coupling_rtol),
-        degenerate=degenerate_groups(p, degeneracy_rtol),
+        degenerate=degenerate_groups(p.tolist(), degeneracy_rtol),
         mechanism_dof=k,
         situation=model.situation,
         reading=model.platform.reading,

@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..errors import LockedError
 from .body import Body
@@ -203,15 +204,18 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     D = scaling(length)
     rows = []
     for c in chains:
-        Dc, N = c.constraint_basis_scaled()
-        rows.append((Dc[:, None] * N).T / D[None, :])
+        Dc, _, N = c._bases                               # read only: no copy
+        if N.shape[1]:
+            rows.append((Dc[:, None] * N).T / D[None, :])
     if not rows:
         return np.eye(6)
-    A = np.vstack(rows)
-    if A.shape[0] == 0:
-        return np.eye(6)
+    A = rows[0] if len(rows) == 1 else np.concatenate(rows)
     if A.shape[0] > A.shape[1]:      # many chains: R of A = QR has A's right singular vectors, in O(rows) memory
         A = np.asarray(np.linalg.qr(A, mode="r"))
+    if A.shape[0] == 6:              # full rank (the usual case) needs the singular values only
+        s = lapack.dgesdd(A.T, compute_uv=0)[1]
+        if s[5] > RANK_TOL * max(1.0, s[0]):
+            return np.zeros((6, 0))
     Vt, s = svd_full(A.T)                                 # right singular vectors of A: left ones of Aᵀ
     Vt = Vt.T
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
@@ -239,8 +243,8 @@ def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, t
 
 def translated(platform: Platform, shift: Vector) -> Platform:
     """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
-    t = np.asarray(shift, dtype=float)
-    mv = lambda p: tuple(float(v) for v in np.asarray(p, dtype=float) + t)  # noqa: E731
+    t0, t1, t2 = (float(v) for v in np.asarray(shift, dtype=float).reshape(3))
+    mv = lambda p: (float(p[0]) + t0, float(p[1]) + t1, float(p[2]) + t2)  # noqa: E731
     chains = tuple(
         replace(c, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in c.bars),
                 joints=tuple(replace(j, at=mv(j.at)) for j in c.joints))
@@ -263,8 +267,9 @@ def assemble(platform: Platform) -> Model:
         If the rigid chains leave no admissible motion.
     """
     scale, gyration, inertia_ratio, mass_condition = check_platform(platform)   # InputError naming the field
-    c = np.asarray(platform.body.centre, dtype=float)
-    local = translated(platform, -c) if np.any(c) else platform
+    c = np.array(platform.body.centre, dtype=float)
+    at_centre = not c.any()             # the usual case: T = I, the transforms below are skipped (exact)
+    local = platform if at_centre else translated(platform, -c)
     length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
@@ -272,38 +277,54 @@ def assemble(platform: Platform) -> Model:
     ratios = tuple(None if f is None else f[1] for f in factored)
     check_compliance(platform, ratios)
     factors = tuple(None if f is None else f[0] for f in factored)
-    G_c = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
+    elastic = [g for g in factors if g is not None]
+    G_c = elastic[0] if len(elastic) == 1 else np.concatenate(elastic, axis=1) if elastic else np.zeros((6, 0))
     U_c, labels, units = _rigid_coordinates(local, length)
-    U_c = np.array(U_c, dtype=float)
     mech_c = intersect_motion_spaces(local.chains, length)
-    T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
-    wrench_to_O = Tinv.T                                  # w_O = T⁻ᵀ w_c
-    chain_K = tuple(None if g is None else (wrench_to_O @ g) @ (wrench_to_O @ g).T for g in factors)
-    G_O = wrench_to_O @ G_c
-    eta_M = Tinv.T @ M_c @ Tinv
+    if at_centre:
+        T = Tinv = wrench_to_O = None
+        chain_K = tuple(None if g is None else g @ g.T for g in factors)
+        G_O, eta_M = G_c, M_c
+    else:
+        T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
+        wrench_to_O = Tinv.T                              # w_O = T⁻ᵀ w_c
+        chain_K = tuple(None if g is None else (wrench_to_O @ g) @ (wrench_to_O @ g).T for g in factors)
+        G_O = wrench_to_O @ G_c
+        eta_M = Tinv.T @ M_c @ Tinv
     eta_M = 0.5 * (eta_M + eta_M.T)
     eta_K = G_O @ G_O.T
     if platform.rigid_chains():
-        U = T @ U_c                                       # q → Δ at O
+        U_c = np.array(U_c, dtype=float)
+        U = U_c if T is None else T @ U_c                 # q → Δ at O
         ref_mass, ref_factor, Q = U_c.T @ M_c @ U_c, U_c.T @ G_c, np.eye(U_c.shape[1])
         Mr, Gr = ref_mass, ref_factor
+        Mr = 0.5 * (Mr + Mr.T)
+        ref_mass = Mr
+        Kr = Gr @ Gr.T
     else:
         U = np.eye(6)                                     # q = Δ at O; q̃ = Δ at c
-        ref_mass, ref_factor, Q = M_c, G_c, T
+        ref_mass, ref_factor, Q = M_c, G_c, (np.eye(6) if T is None else T)
         Mr, Gr = eta_M, G_O
-    Mr, ref_mass = 0.5 * (Mr + Mr.T), 0.5 * (ref_mass + ref_mass.T)
-    Kr = Gr @ Gr.T
-    mechanism = T @ mech_c
+        ref_mass = 0.5 * (ref_mass + ref_mass.T)
+        Kr = eta_K                                        # G_O G_Oᵀ, the same product
+    mechanism = mech_c if T is None else T @ mech_c
     U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
         _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
-    require_finite("chains", "the assembled mass and stiffness matrices", U, Mr, Kr, Gr, ref_mass, ref_factor, Q)
+    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, Gr, ref_mass, ref_factor,
+                   *(() if T is None and not platform.rigid_chains() else (U, Q)))   # else exact identities
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
                  ref_mass, ref_factor, Q, condition)
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
-    """A read-only float copy (a Model's arrays cannot be changed behind its back)."""
+    """A read-only float array (a Model's arrays cannot be changed behind its back): ``a`` itself when
+    the assembly made it and nothing else holds it writable, else a copy."""
+    if a.dtype == np.float64 and a.flags.owndata and a.flags.writeable:
+        a.setflags(write=False)
+        return a
+    if a.dtype == np.float64 and not a.flags.writeable and a.base is None:
+        return a                                          # frozen already (an array shared by two fields)
     out = np.array(a, dtype=float)
     out.setflags(write=False)
     return out
