@@ -23,7 +23,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
-from .screws import ETA, Vector, frame_axes
+from .screws import ETA, Vector, frame_axes, unit_floats
 
 RANK_TOL = 1e-9
 
@@ -135,6 +135,167 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
     return Uu[:, :r], Uu[:, r:]
 
 
+def _farthest(chain: Chain, origin: tuple[float, float, float]) -> float:
+    """Largest distance of the chain's points (bar ends, joints) from ``origin``, at least 1e-3 m
+    (1 m for a chain without points): its characteristic length about ``origin``."""
+    o0, o1, o2 = origin
+    out = 1e-3
+    pts = [b.start for b in chain.bars] + [b.end for b in chain.bars] + [j.at for j in chain.joints]
+    if not pts:
+        return 1.0
+    for p in pts:
+        d = math.hypot(float(p[0]) - o0, float(p[1]) - o1, float(p[2]) - o2)
+        if d > out:
+            out = d
+    return out
+
+
+# -- closed-form constraint basis --------------------------------------------------------------
+#: margins of the closed form (far above RANK_TOL, so the SVD would decide the same rank)
+SPHERICAL_DET_MIN = 0.3
+GAMMA_SIGMA_MIN = 1e-3
+
+
+def _cross(a: tuple, b: tuple) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _dot(a: tuple, b: tuple) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _sub(a: Vector, o: tuple) -> tuple[float, float, float]:
+    return (float(a[0]) - o[0], float(a[1]) - o[1], float(a[2]) - o[2])
+
+
+def _unit3(v: tuple) -> tuple[float, float, float]:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n)
+
+
+def _spherical_certain(axes: tuple) -> bool:
+    """The spherical joint's axes (default: the global ones) span the rotations with a wide margin."""
+    if not axes:
+        return True
+    if len(axes) != 3:
+        return False
+    try:
+        a, b, c = (unit_floats(x, "spherical joint axis") for x in axes)
+    except ValueError:
+        return False
+    return abs(_dot(_cross(a, b), c)) >= SPHERICAL_DET_MIN
+
+
+def _force_directions(gam: list) -> list | None:
+    """Orthonormal basis of the forces ``f`` with ``f · g = 0`` for every ``g`` of ``gam`` (one or two
+    3-vectors), or None when ``gam`` is not independent with the margin :data:`GAMMA_SIGMA_MIN`."""
+    if len(gam) == 1:
+        g = gam[0]
+        n = math.sqrt(_dot(g, g))
+        if not n >= GAMMA_SIGMA_MIN:
+            return None
+        g = (g[0] / n, g[1] / n, g[2] / n)
+        k = min(range(3), key=lambda i: abs(g[i]))           # the axis least aligned with g
+        e = tuple(1.0 if i == k else 0.0 for i in range(3))
+        u = _unit3(_cross(g, e))
+        return [u, _cross(g, u)]
+    g, h = gam
+    a, b, d = _dot(g, g), _dot(g, h), _dot(h, h)
+    hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)          # the Gram matrix's eigenvalues, closed form
+    lo = (a * d - b * b) / hi if hi > 0 else 0.0
+    if not lo >= GAMMA_SIGMA_MIN * GAMMA_SIGMA_MIN:
+        return None
+    return [_unit3(_cross(g, h))]
+
+
+def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: float) -> list | None:
+    r"""The scaled carried-wrench basis ``B = D N`` of ``chain`` about ``origin`` in closed form, as
+    columns (6-tuples), or None when the chain is not of the form it covers or its rank is not certain.
+
+    Covered: one spherical joint at ``P`` (it releases the three rotations about ``P``, so the
+    orthogonal complement of its scaled screws is ``{Z f = [(P × f)/ℓ; f]}``, forces through ``P``)
+    and one or two further released screws (revolute, universal, prismatic, cylindrical joints), each
+    of which restricts ``f`` to ``f · γ = 0`` with ``γ = ((Q − P) × a)/(ℓ n)`` for a rotation about
+    ``a`` at ``Q`` (``n`` its scaled column's norm) and ``γ = a`` for a translation: ``γ = Zᵀ x`` for the
+    normalised scaled column ``x``. When the spherical axes span the rotations with
+    |det| ≥ :data:`SPHERICAL_DET_MIN` and the ``γ`` have smallest singular value ≥ :data:`GAMMA_SIGMA_MIN`,
+    the normalised screws have σ_min ≳ 1e-5 ≫ RANK_TOL · σ_max, so :func:`span_basis` decides the same
+    rank and the basis spans the same space (orthonormal in scaled coordinates, a rotation of the SVD's).
+    """
+    sph = [j for j in chain.joints if j.type == "spherical"]
+    if len(sph) != 1 or not _spherical_certain(sph[0].axes):
+        return None
+    inv = 1.0 / length
+    P = _sub(sph[0].at, origin)
+    gam = []
+    for j in chain.joints:
+        if j is sph[0] or j.type == "clamped":
+            continue
+        if j.type not in ("revolute", "universal", "prismatic", "cylindrical"):
+            return None
+        try:
+            rot, tra = j._directions()
+        except ValueError:
+            return None
+        Q = _sub(j.at, origin)
+        d = (Q[0] - P[0], Q[1] - P[1], Q[2] - P[2])
+        for a in rot:
+            qa = _cross(Q, a)
+            n = math.sqrt(_dot(a, a) + _dot(qa, qa) * inv * inv)
+            g = _cross(d, a)
+            gam.append((g[0] * inv / n, g[1] * inv / n, g[2] * inv / n))
+        gam += tra
+    if not 1 <= len(gam) <= 2:
+        return None
+    forces = _force_directions(gam)
+    if forces is None:
+        return None
+    cols: list = []
+    for f in forces:        # w = Z f, orthonormalised (Gram-Schmidt on one or two 6-vectors)
+        pf = _cross(P, f)
+        w = [pf[0] * inv, pf[1] * inv, pf[2] * inv, f[0], f[1], f[2]]
+        for c in cols:
+            t = sum(x * y for x, y in zip(w, c, strict=True))
+            w = [x - t * y for x, y in zip(w, c, strict=True)]
+        n = math.sqrt(sum(x * x for x in w))
+        cols.append([x / n for x in w])
+    return [(c[0], c[1], c[2], c[3] * inv, c[4] * inv, c[5] * inv) for c in cols]
+
+
+def carried_compliance(chain: Chain, B: list, origin: tuple[float, float, float]) -> list:
+    r"""``Bᵀ C B`` (m × m nested lists, m = len(B) columns) of the chain about ``origin``, bar by bar in
+    floats: ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is never formed,
+    so no large lever-arm terms are added to small ones."""
+    m = len(B)
+    out = [[0.0] * m for _ in range(m)]
+    for bar in chain.bars:
+        if bar.rigid:
+            continue
+        s, e = bar.start, bar.end
+        r = _sub(s, origin)
+        x, y, z = frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if bar.section is None else bar.section.y)
+        f0, f1, f2, f3, f4, f5, f6, f7 = compliance_coefficients(*bar.stiffness_properties())
+        ys = []
+        for b0, b1, b2, b3, b4, b5 in B:
+            u0 = b0 + b4 * r[2] - b5 * r[1]        # β + φ × r
+            u1 = b1 + b5 * r[0] - b3 * r[2]
+            u2 = b2 + b3 * r[1] - b4 * r[0]
+            ys.append((x[0] * u0 + x[1] * u1 + x[2] * u2, y[0] * u0 + y[1] * u1 + y[2] * u2,
+                       z[0] * u0 + z[1] * u1 + z[2] * u2, x[0] * b3 + x[1] * b4 + x[2] * b5,
+                       y[0] * b3 + y[1] * b4 + y[2] * b5, z[0] * b3 + z[1] * b4 + z[2] * b5))
+        for k in range(m):
+            p = ys[k]
+            for q in range(k, m):
+                v = ys[q]
+                out[k][q] += (f0 * p[0] * v[0] + f1 * p[1] * v[1] + f2 * p[2] * v[2] + f3 * p[3] * v[3]
+                              + f4 * p[4] * v[4] + f5 * p[5] * v[5] + f6 * (p[1] * v[5] + p[5] * v[1])
+                              - f7 * (p[2] * v[4] + p[4] * v[2]))
+    for k in range(m):
+        for q in range(k):
+            out[k][q] = out[q][k]
+    return out
+
+
 @dataclass(frozen=True)
 class Chain:
     """A kinematic chain from the solid to the base.
@@ -164,8 +325,7 @@ class Chain:
 
     @cached_property
     def _length(self) -> float:
-        pts = [b.start for b in self.bars] + [b.end for b in self.bars] + [j.at for j in self.joints]
-        return max([1e-3] + [math.hypot(*(float(v) for v in p)) for p in pts]) if pts else 1.0
+        return _farthest(self, (0.0, 0.0, 0.0))
 
     def joint_screws(self) -> np.ndarray:
         """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""

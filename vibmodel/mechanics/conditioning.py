@@ -36,7 +36,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from .chains import Chain, cholesky_lower
+from .chains import Chain, _farthest, carried_compliance, cholesky_lower, closed_form_basis
 from .screws import screw_transform_inverse
 
 if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
@@ -218,12 +218,11 @@ def _ratio2(a: float, b: float, d: float) -> float:
     return hi / lo if lo > 0 else math.inf
 
 
-def _small_factor(B: np.ndarray, Cr: np.ndarray) -> tuple[np.ndarray | None, float]:
-    """``(G, ratio)`` for ``m ≤ 2`` carried wrenches, in floats: the ratio of :func:`_ratio`, the
-    Cholesky factor ``Cr = Lc Lcᵀ`` and ``G = B Lc⁻ᵀ`` by forward substitution (the formulas LAPACK
-    applies at this size, without its per-call cost). ``G`` is None when the ratio exceeds the limit."""
-    c = Cr.tolist()
-    rows = B.tolist()
+def _small_factor(rows: list, c: list) -> tuple[np.ndarray | None, float]:
+    """``(G, ratio)`` for ``m ≤ 2`` carried wrenches from the rows of ``B`` (6 × m) and ``Cr = Bᵀ C B``
+    (nested lists), in floats: the ratio of :func:`_ratio`, the Cholesky factor ``Cr = Lc Lcᵀ`` and
+    ``G = B Lc⁻ᵀ`` by forward substitution (the formulas LAPACK applies at this size, without its
+    per-call cost). ``G`` is None when the ratio exceeds the limit."""
     if len(c) == 1:
         a = c[0][0]
         ratio = 1.0 if a > 0 else math.inf
@@ -284,29 +283,50 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     A chain whose ratio exceeds :data:`COMPLIANCE_RATIO_LIMIT` gets an empty factor (the caller
     raises, naming it).
     """
+    G, ratio, _ = chain_factor_basis(chain)
+    return G, ratio
+
+
+def chain_factor_basis(chain: Chain) -> tuple[np.ndarray, float | None, list | None]:
+    """:func:`chain_factor` and, when the closed form of :func:`~vibmodel.mechanics.chains.closed_form_basis`
+    applied about the origin, the scaled carried-wrench basis ``B`` it used (columns), else None.
+
+    With the closed form, ``Bᵀ C B`` is summed bar by bar in floats
+    (:func:`~vibmodel.mechanics.chains.carried_compliance`) and no SVD nor 6×6 compliance is computed;
+    otherwise the chain's SVD basis and compliance are used.
+    """
     p = chain.bars[0].start
     extent = max(b.length for b in chain.bars)
     far = math.hypot(*p) > 10.0 * extent
-    local = _local(chain, p) if far else chain
-    D, _, N = local._bases
-    if N.shape[1] == 0:
-        return np.zeros((6, 0)), None
-    B = D[:, None] * N
-    if N.shape[1] <= 2:                                 # one or two carried wrenches: closed forms in floats
-        G, ratio = _small_factor(B, B.T @ local.compliance() @ B)
+    origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
+    length = _farthest(chain, origin) if far else chain.characteristic_length()
+    B = closed_form_basis(chain, origin, length)
+    if B is not None:
+        G, ratio = _small_factor([list(r) for r in zip(*B, strict=True)], carried_compliance(chain, B, origin))
         if G is None:
-            return np.zeros((6, 0)), ratio
+            return np.zeros((6, 0)), ratio, None
     else:
-        Cr = B.T @ local.compliance() @ B
-        Cr = 0.5 * (Cr + Cr.T)
-        ratio = _ratio(Cr)
-        if not ratio <= COMPLIANCE_RATIO_LIMIT:
-            return np.zeros((6, 0)), ratio
-        Lc = cholesky_lower(Cr)
-        G = np.linalg.solve(Lc, B.T).T
+        local = _local(chain, p) if far else chain
+        D, _, N = local._bases
+        if N.shape[1] == 0:
+            return np.zeros((6, 0)), None, None
+        Bm = D[:, None] * N
+        Cr = Bm.T @ local.compliance() @ Bm
+        if N.shape[1] <= 2:                                 # one or two carried wrenches: closed forms in floats
+            G, ratio = _small_factor(Bm.tolist(), Cr.tolist())
+            if G is None:
+                return np.zeros((6, 0)), ratio, None
+        else:
+            Cr = 0.5 * (Cr + Cr.T)
+            ratio = _ratio(Cr)
+            if not ratio <= COMPLIANCE_RATIO_LIMIT:
+                return np.zeros((6, 0)), ratio, None
+            Lc = cholesky_lower(Cr)
+            G = np.linalg.solve(Lc, Bm.T).T
     if far:
         G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
-    return G, ratio
+        B = None
+    return G, ratio, B
 
 
 def check_compliance(platform: Platform, ratios: Sequence[float | None]) -> None:

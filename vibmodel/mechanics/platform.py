@@ -16,7 +16,7 @@ from scipy.linalg import lapack
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, svd_full
-from .conditioning import Condition, chain_factor, check_compliance, check_platform, require_finite
+from .conditioning import Condition, chain_factor_basis, check_compliance, check_platform, require_finite
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -223,6 +223,26 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
+def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
+    """:func:`intersect_motion_spaces` of all ``chains``, deciding the usual full rank (no mechanism)
+    from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
+    exist; a rank-deficient stack is decided again by :func:`intersect_motion_spaces` itself."""
+    inv = 1.0 / length
+    rows: list = []
+    for ch, f in zip(chains, factored, strict=True):
+        B = None if f is None else f[2]
+        if B is None:
+            Dc, _, N = ch._bases
+            rows += ((Dc[:, None] * N).T * scaling(inv)[None, :]).tolist()    # (D_c N)ᵀ D⁻¹, D⁻¹ = diag(1, ℓ)
+        else:
+            rows += [(b0, b1, b2, b3 / inv, b4 / inv, b5 / inv) for b0, b1, b2, b3, b4, b5 in B]
+    if len(rows) >= 6:
+        s = lapack.dgesdd(np.array(rows).T, compute_uv=0)[1]
+        if s[5] > RANK_TOL * max(1.0, s[0]):
+            return np.zeros((6, 0))
+    return intersect_motion_spaces(chains, length)
+
+
 def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, tuple[str, ...], tuple[str, ...]]:
     rigid = platform.rigid_chains()
     if not rigid:
@@ -273,14 +293,14 @@ def assemble(platform: Platform) -> Model:
     length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored = tuple(None if ch.rigid else chain_factor(ch) for ch in local.chains)
+    factored = tuple(None if ch.rigid else chain_factor_basis(ch) for ch in local.chains)
     ratios = tuple(None if f is None else f[1] for f in factored)
     check_compliance(platform, ratios)
     factors = tuple(None if f is None else f[0] for f in factored)
     elastic = [g for g in factors if g is not None]
     G_c = elastic[0] if len(elastic) == 1 else np.concatenate(elastic, axis=1) if elastic else np.zeros((6, 0))
     U_c, labels, units = _rigid_coordinates(local, length)
-    mech_c = intersect_motion_spaces(local.chains, length)
+    mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
         T = Tinv = wrench_to_O = None
         chain_K = tuple(None if g is None else g @ g.T for g in factors)
