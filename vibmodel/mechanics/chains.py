@@ -222,28 +222,33 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     the normalised screws have σ_min ≳ 1e-5 ≫ RANK_TOL · σ_max, so :func:`span_basis` decides the same
     rank and the basis spans the same space (orthonormal in scaled coordinates, a rotation of the SVD's).
     """
-    sph = [j for j in chain.joints if j.type == "spherical"]
-    if len(sph) != 1 or not _spherical_certain(sph[0].axes):
+    sph = None
+    for j in chain.joints:
+        if j.type == "spherical":
+            if sph is not None:
+                return None
+            sph = j
+        elif j.type not in _CLOSED_FORM_OTHERS:
+            return None
+    if sph is None or not _spherical_certain(sph.axes):
         return None
     inv = 1.0 / length
-    P = _sub(sph[0].at, origin)
+    o0, o1, o2 = origin
+    p0, p1, p2 = float(sph.at[0]) - o0, float(sph.at[1]) - o1, float(sph.at[2]) - o2
     gam = []
     for j in chain.joints:
-        if j is sph[0] or j.type == "clamped":
+        if j is sph or j.type == "clamped":
             continue
-        if j.type not in ("revolute", "universal", "prismatic", "cylindrical"):
-            return None
         try:
             rot, tra = j._directions()
         except ValueError:
             return None
-        Q = _sub(j.at, origin)
-        d = (Q[0] - P[0], Q[1] - P[1], Q[2] - P[2])
-        for a in rot:
-            qa = _cross(Q, a)
-            n = math.sqrt(_dot(a, a) + _dot(qa, qa) * inv * inv)
-            g = _cross(d, a)
-            gam.append((g[0] * inv / n, g[1] * inv / n, g[2] * inv / n))
+        q0, q1, q2 = float(j.at[0]) - o0, float(j.at[1]) - o1, float(j.at[2]) - o2
+        d0, d1, d2 = q0 - p0, q1 - p1, q2 - p2
+        for a0, a1, a2 in rot:
+            w0, w1, w2 = q1 * a2 - q2 * a1, q2 * a0 - q0 * a2, q0 * a1 - q1 * a0      # Q × a
+            k = inv / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + (w0 * w0 + w1 * w1 + w2 * w2) * inv * inv)
+            gam.append(((d1 * a2 - d2 * a1) * k, (d2 * a0 - d0 * a2) * k, (d0 * a1 - d1 * a0) * k))
         gam += tra
     if not 1 <= len(gam) <= 2:
         return None
@@ -251,49 +256,68 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     if forces is None:
         return None
     cols: list = []
-    for f in forces:        # w = Z f, orthonormalised (Gram-Schmidt on one or two 6-vectors)
-        pf = _cross(P, f)
-        w = [pf[0] * inv, pf[1] * inv, pf[2] * inv, f[0], f[1], f[2]]
+    for f0, f1, f2 in forces:        # w = Z f = [(P × f)/ℓ; f], orthonormalised (Gram-Schmidt, one or two 6-vectors)
+        w = [(p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv, f0, f1, f2]
         for c in cols:
-            t = sum(x * y for x, y in zip(w, c, strict=True))
+            t = w[0] * c[0] + w[1] * c[1] + w[2] * c[2] + w[3] * c[3] + w[4] * c[4] + w[5] * c[5]
             w = [x - t * y for x, y in zip(w, c, strict=True)]
-        n = math.sqrt(sum(x * x for x in w))
+        n = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3] + w[4] * w[4] + w[5] * w[5])
         cols.append([x / n for x in w])
     return [(c[0], c[1], c[2], c[3] * inv, c[4] * inv, c[5] * inv) for c in cols]
 
 
+_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical", "clamped"})
+
+
+def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
+    """:func:`~vibmodel.mechanics.screws.frame_axes` of the bar from ``s`` to ``e``, the usual
+    hint-free case inline (the same expressions, so the same bits)."""
+    if hint is not None:
+        return frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), hint)
+    a, b, c = float(e[0] - s[0]), float(e[1] - s[1]), float(e[2] - s[2])
+    n = math.sqrt(a * a + b * b + c * c)
+    if not math.isfinite(n) or n == 0.0:
+        return frame_axes((a, b, c), None)                   # raises, naming the bar axis
+    x0, x1, x2 = a / n, b / n, c / n
+    y0, y1, y2 = -x1, x0, 0.0                                # e_Z × x
+    if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
+        y0, y1, y2 = -x1 * x0, 1.0 - x1 * x1, -x1 * x2
+    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    y0, y1, y2 = y0 / n, y1 / n, y2 / n
+    return (x0, x1, x2), (y0, y1, y2), (x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0)
+
+
 def carried_compliance(chain: Chain, B: list, origin: tuple[float, float, float]) -> list:
-    r"""``Bᵀ C B`` (m × m nested lists, m = len(B) columns) of the chain about ``origin``, bar by bar in
-    floats: ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is never formed,
-    so no large lever-arm terms are added to small ones."""
-    m = len(B)
-    out = [[0.0] * m for _ in range(m)]
+    r"""``Bᵀ C B`` (m × m nested lists, m = len(B) ≤ 2 columns) of the chain about ``origin``, bar by
+    bar in floats: ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is
+    never formed, so no large lever-arm terms are added to small ones."""
+    two = len(B) == 2
+    c00 = c01 = c11 = 0.0
+    o0, o1, o2 = origin
     for bar in chain.bars:
         if bar.rigid:
             continue
         s, e = bar.start, bar.end
-        r = _sub(s, origin)
-        x, y, z = frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if bar.section is None else bar.section.y)
+        r0, r1, r2 = float(s[0]) - o0, float(s[1]) - o1, float(s[2]) - o2
+        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = _bar_frame(s, e, None if bar.section is None else bar.section.y)
         f0, f1, f2, f3, f4, f5, f6, f7 = compliance_coefficients(*bar.stiffness_properties())
         ys = []
         for b0, b1, b2, b3, b4, b5 in B:
-            u0 = b0 + b4 * r[2] - b5 * r[1]        # β + φ × r
-            u1 = b1 + b5 * r[0] - b3 * r[2]
-            u2 = b2 + b3 * r[1] - b4 * r[0]
-            ys.append((x[0] * u0 + x[1] * u1 + x[2] * u2, y[0] * u0 + y[1] * u1 + y[2] * u2,
-                       z[0] * u0 + z[1] * u1 + z[2] * u2, x[0] * b3 + x[1] * b4 + x[2] * b5,
-                       y[0] * b3 + y[1] * b4 + y[2] * b5, z[0] * b3 + z[1] * b4 + z[2] * b5))
-        for k in range(m):
-            p = ys[k]
-            for q in range(k, m):
-                v = ys[q]
-                out[k][q] += (f0 * p[0] * v[0] + f1 * p[1] * v[1] + f2 * p[2] * v[2] + f3 * p[3] * v[3]
-                              + f4 * p[4] * v[4] + f5 * p[5] * v[5] + f6 * (p[1] * v[5] + p[5] * v[1])
-                              - f7 * (p[2] * v[4] + p[4] * v[2]))
-    for k in range(m):
-        for q in range(k):
-            out[k][q] = out[q][k]
-    return out
+            u0 = b0 + b4 * r2 - b5 * r1        # β + φ × r
+            u1 = b1 + b5 * r0 - b3 * r2
+            u2 = b2 + b3 * r1 - b4 * r0
+            ys.append((x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2,
+                       x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5))
+        p0, p1, p2, p3, p4, p5 = ys[0]
+        c00 += (f0 * p0 * p0 + f1 * p1 * p1 + f2 * p2 * p2 + f3 * p3 * p3 + f4 * p4 * p4 + f5 * p5 * p5
+                + 2.0 * f6 * p1 * p5 - 2.0 * f7 * p2 * p4)
+        if two:
+            v0, v1, v2, v3, v4, v5 = ys[1]
+            c01 += (f0 * p0 * v0 + f1 * p1 * v1 + f2 * p2 * v2 + f3 * p3 * v3 + f4 * p4 * v4 + f5 * p5 * v5
+                    + f6 * (p1 * v5 + p5 * v1) - f7 * (p2 * v4 + p4 * v2))
+            c11 += (f0 * v0 * v0 + f1 * v1 * v1 + f2 * v2 * v2 + f3 * v3 * v3 + f4 * v4 * v4 + f5 * v5 * v5
+                    + 2.0 * f6 * v1 * v5 - 2.0 * f7 * v2 * v4)
+    return [[c00, c01], [c01, c11]] if two else [[c00]]
 
 
 @dataclass(frozen=True)

@@ -218,18 +218,18 @@ def _ratio2(a: float, b: float, d: float) -> float:
     return hi / lo if lo > 0 else math.inf
 
 
-def _small_factor(rows: list, c: list) -> tuple[np.ndarray | None, float]:
-    """``(G, ratio)`` for ``m ≤ 2`` carried wrenches from the rows of ``B`` (6 × m) and ``Cr = Bᵀ C B``
-    (nested lists), in floats: the ratio of :func:`_ratio`, the Cholesky factor ``Cr = Lc Lcᵀ`` and
-    ``G = B Lc⁻ᵀ`` by forward substitution (the formulas LAPACK applies at this size, without its
-    per-call cost). ``G`` is None when the ratio exceeds the limit."""
+def _small_factor(B: list, c: list) -> tuple[list | None, float]:
+    """``(G, ratio)`` for ``m ≤ 2`` carried wrenches from the columns of ``B`` (m 6-tuples) and
+    ``Cr = Bᵀ C B`` (nested lists), in floats: the ratio of :func:`_ratio`, the Cholesky factor
+    ``Cr = Lc Lcᵀ`` and the columns of ``G = B Lc⁻ᵀ`` by forward substitution (the formulas LAPACK
+    applies at this size, without its per-call cost). ``G`` is None when the ratio exceeds the limit."""
     if len(c) == 1:
         a = c[0][0]
         ratio = 1.0 if a > 0 else math.inf
         if not ratio <= COMPLIANCE_RATIO_LIMIT:
             return None, ratio
         l11 = math.sqrt(a)
-        return np.array([[r[0] / l11] for r in rows]), ratio
+        return [tuple(x / l11 for x in B[0])], ratio
     a, b, d = c[0][0], 0.5 * (c[0][1] + c[1][0]), c[1][1]      # symmetrised
     ratio = _ratio2(a, b, d)
     if not ratio <= COMPLIANCE_RATIO_LIMIT:
@@ -240,11 +240,8 @@ def _small_factor(rows: list, c: list) -> tuple[np.ndarray | None, float]:
     if not s22 > 0:    # pragma: no cover - excluded by the ratio test
         raise np.linalg.LinAlgError("matrix is not positive definite")
     l22 = math.sqrt(s22)
-    out = []
-    for r0, r1 in rows:
-        g0 = r0 / l11
-        out.append((g0, (r1 - l21 * g0) / l22))
-    return np.array(out), ratio
+    g0 = tuple(x / l11 for x in B[0])
+    return [g0, tuple((x - l21 * y) / l22 for x, y in zip(B[1], g0, strict=True))], ratio
 
 
 def _ratio(Cr: np.ndarray) -> float:
@@ -283,48 +280,51 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     A chain whose ratio exceeds :data:`COMPLIANCE_RATIO_LIMIT` gets an empty factor (the caller
     raises, naming it).
     """
-    G, ratio, _ = chain_factor_basis(chain)
-    return G, ratio
+    cols, ratio, _ = chain_factor_basis(chain)
+    return (np.array(cols).T.copy() if cols else np.zeros((6, 0))), ratio
 
 
-def chain_factor_basis(chain: Chain) -> tuple[np.ndarray, float | None, list | None]:
-    """:func:`chain_factor` and, when the closed form of :func:`~vibmodel.mechanics.chains.closed_form_basis`
-    applied about the origin, the scaled carried-wrench basis ``B`` it used (columns), else None.
+def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
+    """``(columns of G, ratio, B)``: :func:`chain_factor` with ``G`` as a list of 6-tuples and, when
+    the closed form of :func:`~vibmodel.mechanics.chains.closed_form_basis` applied about the origin,
+    the scaled carried-wrench basis ``B`` it used (columns), else None.
 
     With the closed form, ``Bᵀ C B`` is summed bar by bar in floats
     (:func:`~vibmodel.mechanics.chains.carried_compliance`) and no SVD nor 6×6 compliance is computed;
     otherwise the chain's SVD basis and compliance are used.
     """
     p = chain.bars[0].start
-    extent = max(b.length for b in chain.bars)
+    extent = max(math.dist(b.end, b.start) for b in chain.bars)
     far = math.hypot(*p) > 10.0 * extent
     origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
     length = _farthest(chain, origin) if far else chain.characteristic_length()
     B = closed_form_basis(chain, origin, length)
     if B is not None:
-        G, ratio = _small_factor([list(r) for r in zip(*B, strict=True)], carried_compliance(chain, B, origin))
+        G, ratio = _small_factor(B, carried_compliance(chain, B, origin))
         if G is None:
-            return np.zeros((6, 0)), ratio, None
+            return [], ratio, None
     else:
         local = _local(chain, p) if far else chain
         D, _, N = local._bases
         if N.shape[1] == 0:
-            return np.zeros((6, 0)), None, None
+            return [], None, None
         Bm = D[:, None] * N
         Cr = Bm.T @ local.compliance() @ Bm
         if N.shape[1] <= 2:                                 # one or two carried wrenches: closed forms in floats
-            G, ratio = _small_factor(Bm.tolist(), Cr.tolist())
+            G, ratio = _small_factor([tuple(col) for col in Bm.T.tolist()], Cr.tolist())
             if G is None:
-                return np.zeros((6, 0)), ratio, None
+                return [], ratio, None
         else:
             Cr = 0.5 * (Cr + Cr.T)
             ratio = _ratio(Cr)
             if not ratio <= COMPLIANCE_RATIO_LIMIT:
-                return np.zeros((6, 0)), ratio, None
+                return [], ratio, None
             Lc = cholesky_lower(Cr)
-            G = np.linalg.solve(Lc, Bm.T).T
-    if far:
-        G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
+            G = [tuple(col) for col in np.linalg.solve(Lc, Bm.T).tolist()]
+    if far:     # G_0 = T(I, p)⁻ᵀ G_p = [g_top + p × g_bottom; g_bottom]
+        o0, o1, o2 = origin
+        G = [(g0 + o1 * g5 - o2 * g4, g1 + o2 * g3 - o0 * g5, g2 + o0 * g4 - o1 * g3, g3, g4, g5)
+             for g0, g1, g2, g3, g4, g5 in G]
         B = None
     return G, ratio, B
 

@@ -110,15 +110,17 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     zero diagonal, ``rtol · max|X|``) in any of the matrices.
     """
     n = len(labels)
-    adj = np.eye(n, dtype=bool)
-    for X in matrices:
-        A = np.abs(np.asarray(X, dtype=float))
-        d = np.sqrt(A.diagonal())
-        scale = d[:, None] * d[None, :]
-        if not scale.all():
-            top = A.max()
-            scale[scale == 0] = top if top > 0 else 1.0
-        adj |= A > rtol * scale
+    if n == 0:
+        return ()
+    A = np.abs(np.array(matrices, dtype=float).reshape(-1, n, n))   # all matrices at once: few array calls
+    d = np.sqrt(A.diagonal(axis1=1, axis2=2))
+    scale = d[:, :, None] * d[:, None, :]
+    if not scale.all():
+        top = A.max(axis=(1, 2))
+        fill = np.where(top > 0, top, 1.0)[:, None, None]
+        scale = np.where(scale == 0, fill, scale)
+    adj = (A > rtol * scale).any(axis=0)
+    adj[range(n), range(n)] = True
     rows = adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
     seen = [False] * n
     blocks = []
@@ -159,7 +161,7 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (n × n) of ``W`` (n × r), by LAPACK's preconditioned Jacobi SVD ``dgejsv``, which keeps high
     relative accuracy for column-graded matrices (Demmel & Veselić 1992; Drmač & Veselić 2008)."""
     n, r = W.shape
-    if r == 0 or not np.any(W):
+    if r == 0 or not W.any():
         return np.zeros(n), np.eye(n)
     if n >= r:
         sva, u, _, work, _, info = lapack.dgejsv(W)
@@ -186,6 +188,15 @@ def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None
     """
     if not np.isfinite(W).all():
         raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
+    _check_values(sigma, mechanism_dof)
+
+
+_NO_VALUES = np.zeros(0)
+_NO_VALUES.setflags(write=False)
+
+
+def _check_values(sigma: np.ndarray, mechanism_dof: int) -> None:
+    """The eigenpulsation part of :func:`check_resolved`."""
     if sigma.size and all(0.0 < v < math.inf for v in sigma.tolist()):     # the usual case, in floats
         return
     elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
@@ -196,13 +207,11 @@ def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None
 
 
 def _is_identity(Q: np.ndarray) -> bool:
-    """``Q`` is exactly the identity (the all-elastic model assembled at the centre of mass)."""
-    n = Q.shape[0]
-    return Q.shape == (n, n) and bool((Q == _EYE[:n, :n]).all()) if n <= 6 else bool((Q == np.eye(n)).all())
+    """``Q`` is bit for bit the 6×6 identity (the all-elastic model assembled at the centre of mass)."""
+    return Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES
 
 
-_EYE = np.eye(6)
-_EYE.setflags(write=False)
+_EYE_BYTES = np.eye(6).tobytes()
 
 
 def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -232,11 +241,11 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     if info != 0:  # pragma: no cover - L is a Cholesky factor of a checked positive definite matrix
         raise np.linalg.LinAlgError("singular mass factor")
     W = Linv @ model.ref_factor
-    check_resolved(W, np.zeros(0), k)            # never hand LAPACK a NaN (its XERBLA prints on stdout)
+    check_resolved(W, _NO_VALUES, k)             # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
-    check_resolved(W, sigma, k)
+    _check_values(sigma, k)
     Q = model.ref_to_coordinates
     phi = Linv.T @ left
     if not _is_identity(Q):
@@ -245,10 +254,8 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     order = sorted(range(len(sv)), key=lambda i: -sv[i])     # stable, descending
     if order != list(range(len(sv))):
         sigma, phi = sigma[order], phi[:, order]
-    # Deterministic sign: largest component positive.
-    signs = np.sign(phi[np.abs(phi).argmax(axis=0), range(phi.shape[1])])
-    signs[signs == 0] = 1.0
-    phi *= signs
+    # Deterministic sign: largest component positive (a zero largest component keeps its sign)
+    phi *= np.where(phi[np.abs(phi).argmax(axis=0), range(phi.shape[1])] < 0, -1.0, 1.0)
     p = sigma
     return Modes(
         eigenpulsations=p,

@@ -223,6 +223,28 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
+def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
+    """``ηK_chain = G Gᵀ`` at O of every chain (None for rigid ones) from the stacked factor columns
+    ``Gt`` (``G_cᵀ``), one batched product when every chain carries the same number of wrenches."""
+    sizes = [None if f is None else len(f[0]) for f in factored]
+    if wrench_to_O is None and None not in sizes and len(set(sizes)) == 1 and sizes[0]:
+        m = sizes[0]
+        Gs = Gt.reshape(len(sizes), m, 6)
+        return tuple(np.matmul(Gs.transpose(0, 2, 1), Gs))
+    out: list = []
+    at = 0
+    for m in sizes:
+        if m is None:
+            out.append(None)
+            continue
+        g = Gt[at:at + m].T
+        at += m
+        if wrench_to_O is not None:
+            g = wrench_to_O @ g
+        out.append(g @ g.T)
+    return tuple(out)
+
+
 def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
     """:func:`intersect_motion_spaces` of all ``chains``, deciding the usual full rank (no mechanism)
     from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
@@ -296,19 +318,19 @@ def assemble(platform: Platform) -> Model:
     factored = tuple(None if ch.rigid else chain_factor_basis(ch) for ch in local.chains)
     ratios = tuple(None if f is None else f[1] for f in factored)
     check_compliance(platform, ratios)
-    factors = tuple(None if f is None else f[0] for f in factored)
-    elastic = [g for g in factors if g is not None]
-    G_c = elastic[0] if len(elastic) == 1 else np.concatenate(elastic, axis=1) if elastic else np.zeros((6, 0))
+    columns = [g for f in factored if f is not None for g in f[0]]
+    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
+    G_c = Gt.T.copy()
     U_c, labels, units = _rigid_coordinates(local, length)
     mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
-        T = Tinv = wrench_to_O = None
-        chain_K = tuple(None if g is None else g @ g.T for g in factors)
+        T = Tinv = None
+        chain_K = _chain_stiffnesses(factored, Gt, None)
         G_O, eta_M = G_c, M_c
     else:
         T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
         wrench_to_O = Tinv.T                              # w_O = T⁻ᵀ w_c
-        chain_K = tuple(None if g is None else (wrench_to_O @ g) @ (wrench_to_O @ g).T for g in factors)
+        chain_K = _chain_stiffnesses(factored, Gt, wrench_to_O)
         G_O = wrench_to_O @ G_c
         eta_M = Tinv.T @ M_c @ Tinv
     eta_M = 0.5 * (eta_M + eta_M.T)
