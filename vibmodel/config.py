@@ -188,7 +188,33 @@ def _materials(d: Any, path: str) -> dict:
     return out
 
 
+def _fast_body(d: Any) -> Body | None:
+    """The body of a plainly valid table with principal moments (the usual case), else None: the
+    checks of :func:`_body` as predicates."""
+    if type(d) is not dict or not d.keys() <= {"mass", "inertia", "centre"}:
+        return None
+    m, J = d.get("mass"), _floats3(d.get("inertia"))
+    c = _floats3(d["centre"]) if "centre" in d else (0.0, 0.0, 0.0)
+    if type(m) is not float or not MASS_RANGE[0] <= m <= MASS_RANGE[1] or J is None or c is None:
+        return None
+    j0, j1, j2 = J
+    if not max(abs(j0), abs(j1), abs(j2)) <= MASS_RANGE[1]:
+        return None
+    ev = sorted(J)
+    if not (ev[0] > 0 and ev[2] <= ev[0] + ev[1] + 1e-12 * ev[2]):
+        return None
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    # the entries of ηM (see _body): diagonal J + m(|c|² − c_i²), off-diagonal −m c_i c_j, m c
+    if not math.isfinite(sum(J[i] + m * (cc - c[i] * c[i]) for i in range(3))
+                         + m * (abs(c[0] * c[1]) + abs(c[0] * c[2]) + abs(c[1] * c[2]) + abs(c[0]) + abs(c[1]) + abs(c[2]))):
+        return None
+    return Body(m, ((j0, 0.0, 0.0), (0.0, j1, 0.0), (0.0, 0.0, j2)), c)
+
+
 def _body(d: Any, path: str = "body") -> Body:
+    fast = _fast_body(d)
+    if fast is not None:
+        return fast
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"mass", "inertia", "centre"}, path)
@@ -271,8 +297,9 @@ def _floats3(v: Any) -> tuple[float, float, float] | None:
     if type(v) is not list or len(v) != 3:
         return None
     a, b, c = v
-    if type(a) is float and type(b) is float and type(c) is float and \
-            math.isfinite(a) and math.isfinite(b) and math.isfinite(c):
+    # a finite sum of floats has no NaN nor infinity among its terms (an overflowing one only sends
+    # a valid vector to the slow path)
+    if type(a) is float and type(b) is float and type(c) is float and math.isfinite(a + b + c):
         return (a, b, c)
     return None
 
@@ -312,16 +339,14 @@ def _fast_section(d: Any) -> Section | None:
 
 def _numbers_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> bool:
     """:func:`~vibmodel.mechanics.bars.check_bar_numbers` as a predicate."""
-    for v in (A, Ix, Iy, Iz):
-        if not (math.isfinite(v) and v > 0):
-            return False
+    if not (min(A, Ix, Iy, Iz) > 0 and math.isfinite(A + Ix + Iy + Iz)):
+        return False
     try:
-        for v in compliance_coefficients(E, G, A, Ix, Iy, Iz, L):
-            if not (math.isfinite(v) and v > 0 and math.isfinite(1.0 / v)):
-                return False
+        f = compliance_coefficients(E, G, A, Ix, Iy, Iz, L)
     except (ZeroDivisionError, OverflowError):
         return False
-    return True
+    # positive terms: a finite sum means finite terms; ≥ 1e-300 keeps 1/v finite (the slow path decides below)
+    return min(f) >= 1e-300 and math.isfinite(sum(f))
 
 
 def _fast_joint(d: Any) -> Joint | None:
@@ -380,7 +405,7 @@ def _fast_bars(bars_d: list, materials: dict) -> list[Bar] | None:
         scale = max(math.hypot(*start), math.hypot(*end), L)
         if L <= 1e-12 * max(scale, 1e-300):
             return None
-        if prev is not None and not _points_match(prev, start, scale):
+        if prev is not None and not math.dist(prev, start) <= CONNECT_RTOL * max(scale, 1e-12):   # _points_match
             return None
         Ls = b["stiffness_length"] if "stiffness_length" in b else None
         if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):

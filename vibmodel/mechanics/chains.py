@@ -14,6 +14,7 @@ for any ``ℓ``.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from dataclasses import dataclass
@@ -23,6 +24,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
+from .joints import _LABELS
 from .screws import ETA, Vector, frame_axes, unit_floats
 
 RANK_TOL = 1e-9
@@ -138,16 +140,10 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
 def _farthest(chain: Chain, origin: tuple[float, float, float]) -> float:
     """Largest distance of the chain's points (bar ends, joints) from ``origin``, at least 1e-3 m
     (1 m for a chain without points): its characteristic length about ``origin``."""
-    o0, o1, o2 = origin
-    out = 1e-3
     pts = [b.start for b in chain.bars] + [b.end for b in chain.bars] + [j.at for j in chain.joints]
     if not pts:
         return 1.0
-    for p in pts:
-        d = math.hypot(float(p[0]) - o0, float(p[1]) - o1, float(p[2]) - o2)
-        if d > out:
-            out = d
-    return out
+    return max(1e-3, max(map(math.dist, pts, itertools.repeat(origin, len(pts)))))
 
 
 # -- closed-form constraint basis --------------------------------------------------------------
@@ -368,8 +364,12 @@ class Chain:
         """
         labels = []
         for i, j in enumerate(self.joints):
-            jn = j.name or f"j{i}"
-            labels += [signal_name(f"{self.name}_{jn}_{c}") for c in j.coordinate_labels()]
+            prefix = f"{self.name}_{j.name or f'j{i}'}_"
+            probe = prefix + "x"
+            if probe.isascii() and probe.isidentifier():    # every label is already a valid name
+                labels += [prefix + c for c in _LABELS[j.type]]
+            else:
+                labels += [signal_name(prefix + c) for c in _LABELS[j.type]]
         return labels
 
     def coordinate_units(self) -> list[str]:

@@ -28,6 +28,7 @@ compliance is never formed with huge lever arms.
 """
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -129,9 +130,12 @@ def _point_path(platform: Platform, k: int) -> str:
 
 def check_coordinates(platform: Platform) -> None:
     """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m."""
-    lim = COORDINATE_LIMIT
-    if all(-lim <= v <= lim for p in _raw_points(platform) for v in p):     # NaN and ±inf fail the test
-        return
+    flat = [v for p in _raw_points(platform) for v in p]
+    try:        # min/max run in C; fsum turns a NaN or an infinity into a non-finite sum
+        if math.isfinite(math.fsum(flat)) and -COORDINATE_LIMIT <= min(flat) and max(flat) <= COORDINATE_LIMIT:
+            return
+    except (OverflowError, TypeError, ValueError):
+        pass
     for path, p in _points(platform):
         for k, v in enumerate(p):
             if not (math.isfinite(v) and abs(v) <= COORDINATE_LIMIT):
@@ -141,21 +145,18 @@ def check_coordinates(platform: Platform) -> None:
 def geometry_scale(platform: Platform) -> tuple[float, str, str]:
     """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition`."""
     c = platform.body.centre
-    far, far_at = 0.0, 0
-    for k, p in enumerate(_raw_points(platform)):
-        d = math.dist(p, c)
-        if d > far:
-            far, far_at = d, k
-    far_path = _point_path(platform, far_at)
+    pts = _raw_points(platform)
+    dist = list(map(math.dist, pts, itertools.repeat(c, len(pts))))      # in C: no Python loop per point
+    far = max(dist)
+    far_path = _point_path(platform, dist.index(far) if far > 0 else 0)   # the first farthest point
     short, short_path = math.inf, ""
     for i, ch in enumerate(platform.chains):
         if ch.rigid:
             continue
-        for j, b in enumerate(ch.bars):
-            L = b.length
-            if L < short:
-                short, short_path = L, (i, j)
-    short_path = f"chains[{short_path[0]}].bars[{short_path[1]}]" if short_path else ""
+        lengths = [math.dist(b.end, b.start) for b in ch.bars]           # Bar.length
+        L = min(lengths)
+        if L < short:
+            short, short_path = L, f"chains[{i}].bars[{lengths.index(L)}]"
     if not math.isfinite(short):                       # only rigid chains: the joints' spread
         short = max(far, 1e-300) * 1e-3
     return far / short if far > 0 else 1.0, far_path, short_path

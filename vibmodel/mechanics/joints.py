@@ -23,6 +23,18 @@ JOINT_TYPES = {
 }
 
 
+#: joint type -> names of its released coordinates (rotations ``theta…`` in rad, translations ``delta…`` in m)
+_LABELS = {
+    "spherical": ("theta_x", "theta_y", "theta_z"),
+    "revolute": ("theta",),
+    "prismatic": ("delta",),
+    "cylindrical": ("theta", "delta"),
+    "universal": ("theta_1", "theta_2"),
+    "planar": ("theta_n", "delta_1", "delta_2"),
+    "clamped": (),
+}
+
+
 @dataclass(frozen=True)
 class Joint:
     """A joint of a chain.
@@ -65,15 +77,7 @@ class Joint:
 
     def coordinate_labels(self) -> list[str]:
         """Names of the released coordinates (rad for rotations, m for translations)."""
-        return {
-            "spherical": ["theta_x", "theta_y", "theta_z"],
-            "revolute": ["theta"],
-            "prismatic": ["delta"],
-            "cylindrical": ["theta", "delta"],
-            "universal": ["theta_1", "theta_2"],
-            "planar": ["theta_n", "delta_1", "delta_2"],
-            "clamped": [],
-        }[self.type]
+        return list(_LABELS[self.type])
 
     def coordinate_units(self) -> list[str]:
         """SI units of :meth:`coordinate_labels`."""

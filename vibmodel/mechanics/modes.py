@@ -112,16 +112,9 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     n = len(labels)
     if n == 0:
         return ()
-    A = np.abs(np.array(matrices, dtype=float).reshape(-1, n, n))   # all matrices at once: few array calls
-    d = np.sqrt(A.diagonal(axis1=1, axis2=2))
-    scale = d[:, :, None] * d[:, None, :]
-    if not scale.all():
-        top = A.max(axis=(1, 2))
-        fill = np.where(top > 0, top, 1.0)[:, None, None]
-        scale = np.where(scale == 0, fill, scale)
-    adj = (A > rtol * scale).any(axis=0)
-    adj[range(n), range(n)] = True
-    rows = adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
+    rows = _symmetric_links(matrices, n, rtol)
+    if rows is None:
+        rows = _links(matrices, n, rtol)
     seen = [False] * n
     blocks = []
     for i in range(n):
@@ -138,6 +131,44 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
                     stack.append(j)
         blocks.append(tuple(labels[k] for k in sorted(comp)))
     return tuple(blocks)
+
+
+def _symmetric_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list | None:
+    """The coupling pattern of :func:`coupling_blocks` in floats, one triangle per matrix, when every
+    matrix is an exactly symmetric 6×6 (or smaller) array with a positive diagonal; else None."""
+    if n > 6:
+        return None
+    links = [[i == j for j in range(n)] for i in range(n)]
+    for X in matrices:
+        if not (isinstance(X, np.ndarray) and X.shape == (n, n)):
+            return None
+        A = X.tolist()
+        if any(A[i][j] != A[j][i] for i in range(n) for j in range(i)):
+            return None
+        d = [abs(A[i][i]) for i in range(n)]
+        if not min(d) > 0:
+            return None
+        d = [math.sqrt(v) for v in d]
+        for i in range(n):
+            Ai, di, li = A[i], d[i], links[i]
+            for j in range(i + 1, n):
+                if abs(Ai[j]) > rtol * (di * d[j]):
+                    li[j] = links[j][i] = True
+    return links
+
+
+def _links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list:
+    """The coupling pattern of :func:`coupling_blocks` (rows of booleans), with arrays."""
+    A = np.abs(np.array(matrices, dtype=float).reshape(-1, n, n))   # all matrices at once: few array calls
+    d = np.sqrt(A.diagonal(axis1=1, axis2=2))
+    scale = d[:, :, None] * d[:, None, :]
+    if not scale.all():
+        top = A.max(axis=(1, 2))
+        fill = np.where(top > 0, top, 1.0)[:, None, None]
+        scale = np.where(scale == 0, fill, scale)
+    adj = (A > rtol * scale).any(axis=0)
+    adj[range(n), range(n)] = True
+    return adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
 
 
 def degenerate_groups(values: Sequence[float] | np.ndarray, rtol: float = DEGENERACY_RTOL) -> tuple[tuple[int, ...], ...]:

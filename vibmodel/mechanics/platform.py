@@ -321,7 +321,8 @@ def assemble(platform: Platform) -> Model:
     columns = [g for f in factored if f is not None for g in f[0]]
     Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
     G_c = Gt.T.copy()
-    U_c, labels, units = _rigid_coordinates(local, length)
+    U_c, labels, units = _rigid_coordinates(local, length) if platform.rigid_chains() else (None, DELTA_LABELS,
+                                                                                           DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
         T = Tinv = None
@@ -335,7 +336,8 @@ def assemble(platform: Platform) -> Model:
         eta_M = Tinv.T @ M_c @ Tinv
     eta_M = 0.5 * (eta_M + eta_M.T)
     eta_K = G_O @ G_O.T
-    if platform.rigid_chains():
+    rigid = bool(platform.rigid_chains())
+    if rigid:
         U_c = np.array(U_c, dtype=float)
         U = U_c if T is None else T @ U_c                 # q → Δ at O
         ref_mass, ref_factor, Q = U_c.T @ M_c @ U_c, U_c.T @ G_c, np.eye(U_c.shape[1])
@@ -345,15 +347,19 @@ def assemble(platform: Platform) -> Model:
         Kr = Gr @ Gr.T
     else:
         U = np.eye(6)                                     # q = Δ at O; q̃ = Δ at c
-        ref_mass, ref_factor, Q = M_c, G_c, (np.eye(6) if T is None else T)
         Mr, Gr = eta_M, G_O
-        ref_mass = 0.5 * (ref_mass + ref_mass.T)
+        if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
+            ref_mass, ref_factor, Q = eta_M, G_c, U
+        else:
+            ref_mass, ref_factor, Q = 0.5 * (M_c + M_c.T), G_c, T
         Kr = eta_K                                        # G_O G_Oᵀ, the same product
     mechanism = mech_c if T is None else T @ mech_c
     U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
         _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
-    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, Gr, ref_mass, ref_factor,
-                   *(() if T is None and not platform.rigid_chains() else (U, Q)))   # else exact identities
+    # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
+    shared = T is None and not rigid
+    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, Gr,
+                   *(() if shared else (ref_mass, ref_factor, U, Q)))
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
                  ref_mass, ref_factor, Q, condition)
