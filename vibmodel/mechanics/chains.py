@@ -24,7 +24,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
-from .joints import _LABELS
+from .joints import _LABELS, Joint
 from .screws import ETA, Vector, frame_axes, unit_floats
 
 RANK_TOL = 1e-9
@@ -236,7 +236,7 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
         if j is sph or j.type == "clamped":
             continue
         try:
-            rot, tra = j._directions()
+            rot, tra = _closed_directions(j)
         except ValueError:
             return None
         q0, q1, q2 = float(j.at[0]) - o0, float(j.at[1]) - o1, float(j.at[2]) - o2
@@ -260,6 +260,28 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
         n = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3] + w[4] * w[4] + w[5] * w[5])
         cols.append([x / n for x in w])
     return [(c[0], c[1], c[2], c[3] * inv, c[4] * inv, c[5] * inv) for c in cols]
+
+
+def _closed_directions(j: Joint) -> tuple[list, list]:
+    """``Joint._directions`` of a revolute, universal, prismatic or cylindrical joint (unit axes as
+    float triples; the same expressions as :func:`~vibmodel.mechanics.screws.unit_floats`)."""
+    axes = []
+    for v in j.axes:
+        a, b, c = v
+        if type(a) is not float or type(b) is not float or type(c) is not float:
+            a, b, c = unit_floats(v, f"{j.type} joint axis")
+        else:
+            n = math.sqrt(a * a + b * b + c * c)
+            if not math.isfinite(n) or n == 0.0:
+                raise ValueError(f"{j.type} joint axis must be a finite non-zero 3-vector, got {[a, b, c]}")
+            a, b, c = a / n, b / n, c / n
+        axes.append((a, b, c))
+    t = j.type
+    if t == "prismatic":
+        return [], axes[:1]
+    if t == "cylindrical":
+        return axes[:1], axes[:1]
+    return (axes[:2] if t == "universal" else axes[:1]), []
 
 
 _CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical", "clamped"})
@@ -295,20 +317,27 @@ def carried_compliance(chain: Chain, B: list, origin: tuple[float, float, float]
             continue
         s, e = bar.start, bar.end
         r0, r1, r2 = float(s[0]) - o0, float(s[1]) - o1, float(s[2]) - o2
-        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = _bar_frame(s, e, None if bar.section is None else bar.section.y)
-        f0, f1, f2, f3, f4, f5, f6, f7 = compliance_coefficients(*bar.stiffness_properties())
-        ys = []
-        for b0, b1, b2, b3, b4, b5 in B:
-            u0 = b0 + b4 * r2 - b5 * r1        # β + φ × r
-            u1 = b1 + b5 * r0 - b3 * r2
-            u2 = b2 + b3 * r1 - b4 * r0
-            ys.append((x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2,
-                       x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5))
-        p0, p1, p2, p3, p4, p5 = ys[0]
+        mat, sec = bar.material, bar.section
+        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = _bar_frame(s, e, None if sec is None else sec.y)
+        if mat is None or sec is None:
+            bar.stiffness_properties()                        # raises, naming the missing property
+        L = math.dist(e, s) if bar.stiffness_length is None else float(bar.stiffness_length)  # effective_length
+        f0, f1, f2, f3, f4, f5, f6, f7 = compliance_coefficients(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L)
+        b0, b1, b2, b3, b4, b5 = B[0]
+        u0 = b0 + b4 * r2 - b5 * r1        # β + φ × r
+        u1 = b1 + b5 * r0 - b3 * r2
+        u2 = b2 + b3 * r1 - b4 * r0
+        p0, p1, p2 = x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2
+        p3, p4, p5 = x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5
         c00 += (f0 * p0 * p0 + f1 * p1 * p1 + f2 * p2 * p2 + f3 * p3 * p3 + f4 * p4 * p4 + f5 * p5 * p5
                 + 2.0 * f6 * p1 * p5 - 2.0 * f7 * p2 * p4)
         if two:
-            v0, v1, v2, v3, v4, v5 = ys[1]
+            b0, b1, b2, b3, b4, b5 = B[1]
+            u0 = b0 + b4 * r2 - b5 * r1
+            u1 = b1 + b5 * r0 - b3 * r2
+            u2 = b2 + b3 * r1 - b4 * r0
+            v0, v1, v2 = x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2
+            v3, v4, v5 = x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5
             c01 += (f0 * p0 * v0 + f1 * p1 * v1 + f2 * p2 * v2 + f3 * p3 * v3 + f4 * p4 * v4 + f5 * p5 * v5
                     + f6 * (p1 * v5 + p5 * v1) - f7 * (p2 * v4 + p4 * v2))
             c11 += (f0 * v0 * v0 + f1 * v1 * v1 + f2 * v2 * v2 + f3 * v3 * v3 + f4 * v4 * v4 + f5 * v5 * v5

@@ -143,13 +143,13 @@ def _symmetric_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> lis
         if not (isinstance(X, np.ndarray) and X.shape == (n, n)):
             return None
         A = X.tolist()
-        if any(A[i][j] != A[j][i] for i in range(n) for j in range(i)):
+        if A != [list(col) for col in zip(*A)]:              # exactly symmetric (the model's matrices are)
             return None
         d = [abs(A[i][i]) for i in range(n)]
         if not min(d) > 0:
             return None
         d = [math.sqrt(v) for v in d]
-        for i in range(n):
+        for i in range(n - 1):
             Ai, di, li = A[i], d[i], links[i]
             for j in range(i + 1, n):
                 if abs(Ai[j]) > rtol * (di * d[j]):
@@ -243,6 +243,8 @@ def _is_identity(Q: np.ndarray) -> bool:
 
 
 _EYE_BYTES = np.eye(6).tobytes()
+_COLUMNS = np.arange(6)
+_COLUMNS.setflags(write=False)
 
 
 def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -286,7 +288,7 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     if order != list(range(len(sv))):
         sigma, phi = sigma[order], phi[:, order]
     # Deterministic sign: largest component positive (a zero largest component keeps its sign)
-    phi *= np.where(phi[np.abs(phi).argmax(axis=0), range(phi.shape[1])] < 0, -1.0, 1.0)
+    phi *= np.where(phi[np.abs(phi).argmax(axis=0), _COLUMNS[:phi.shape[1]]] < 0, -1.0, 1.0)
     p = sigma
     return Modes(
         eigenpulsations=p,
