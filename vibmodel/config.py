@@ -354,9 +354,9 @@ def _fast_joint(d: Any) -> Joint | None:
     if type(d) is not dict:
         return None
     jt = d.get("type")
-    if type(jt) is not str or jt not in JOINT_TYPES:
+    key = _AXES_KEY.get(jt) if type(jt) is str else "?"
+    if key == "?" or jt not in JOINT_TYPES:
         return None
-    key = _AXES_KEY[jt]
     for k in d:
         if k != "type" and k != "at" and k != "name" and k != key:
             return None
@@ -370,12 +370,19 @@ def _fast_joint(d: Any) -> Joint | None:
             n = 3 if jt == "spherical" else 2
             if type(v) is not list or len(v) != n:
                 return None
-            axes = tuple(_direction3(a) for a in v)
+            axes = tuple(map(_direction3, v))
             if None in axes:
                 return None
-            a, b, *rest = [tuple(x / math.hypot(*ax) for x in ax) for ax in axes]
-            ab = (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-            size = abs(sum(x * y for x, y in zip(ab, rest[0], strict=True))) if n == 3 else math.hypot(*ab)
+            (a0, a1, a2), (b0, b1, b2) = axes[0], axes[1]
+            na, nb = math.hypot(a0, a1, a2), math.hypot(b0, b1, b2)
+            a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb
+            ab0, ab1, ab2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+            if n == 3:          # volume spanned by the unit axes (the slow path's expressions)
+                c0, c1, c2 = axes[2]
+                nc = math.hypot(c0, c1, c2)
+                size = abs(ab0 * (c0 / nc) + ab1 * (c1 / nc) + ab2 * (c2 / nc))
+            else:
+                size = math.hypot(ab0, ab1, ab2)
             if size < 1e-9:
                 return None
         elif jt != "spherical":
