@@ -170,38 +170,50 @@ def _unit3(v: tuple) -> tuple[float, float, float]:
 
 
 def _spherical_certain(axes: tuple) -> bool:
-    """The spherical joint's axes (default: the global ones) span the rotations with a wide margin."""
+    """The spherical joint's axes (default: the global ones) span the rotations with a wide margin:
+    the determinant of the unit axes is at least :data:`SPHERICAL_DET_MIN` in magnitude."""
     if not axes:
         return True
     if len(axes) != 3:
         return False
     try:
-        a, b, c = (unit_floats(x, "spherical joint axis") for x in axes)
-    except ValueError:
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = ((float(x[0]), float(x[1]), float(x[2])) for x in axes)
+    except (TypeError, ValueError):
         return False
-    return abs(_dot(_cross(a, b), c)) >= SPHERICAL_DET_MIN
+    det = a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
+    norms = math.hypot(a0, a1, a2) * math.hypot(b0, b1, b2) * math.hypot(c0, c1, c2)
+    return abs(det) >= SPHERICAL_DET_MIN * norms and math.isfinite(norms) and norms > 0
 
 
 def _force_directions(gam: list) -> list | None:
     """Orthonormal basis of the forces ``f`` with ``f · g = 0`` for every ``g`` of ``gam`` (one or two
     3-vectors), or None when ``gam`` is not independent with the margin :data:`GAMMA_SIGMA_MIN`."""
     if len(gam) == 1:
-        g = gam[0]
-        n = math.sqrt(_dot(g, g))
+        g0, g1, g2 = gam[0]
+        n = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
         if not n >= GAMMA_SIGMA_MIN:
             return None
-        g = (g[0] / n, g[1] / n, g[2] / n)
-        k = min(range(3), key=lambda i: abs(g[i]))           # the axis least aligned with g
-        e = tuple(1.0 if i == k else 0.0 for i in range(3))
-        u = _unit3(_cross(g, e))
-        return [u, _cross(g, u)]
-    g, h = gam
-    a, b, d = _dot(g, g), _dot(g, h), _dot(h, h)
+        g0, g1, g2 = g0 / n, g1 / n, g2 / n
+        a0, a1, a2 = abs(g0), abs(g1), abs(g2)
+        # u = g × e_k for the axis e_k least aligned with g, normalised; then g × u
+        if a0 <= a1 and a0 <= a2:
+            u0, u1, u2 = 0.0, g2, -g1
+        elif a1 <= a2:
+            u0, u1, u2 = -g2, 0.0, g0
+        else:
+            u0, u1, u2 = g1, -g0, 0.0
+        n = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        u0, u1, u2 = u0 / n, u1 / n, u2 / n
+        return [(u0, u1, u2), (g1 * u2 - g2 * u1, g2 * u0 - g0 * u2, g0 * u1 - g1 * u0)]
+    (g0, g1, g2), (h0, h1, h2) = gam
+    a, b, d = g0 * g0 + g1 * g1 + g2 * g2, g0 * h0 + g1 * h1 + g2 * h2, h0 * h0 + h1 * h1 + h2 * h2
     hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)          # the Gram matrix's eigenvalues, closed form
     lo = (a * d - b * b) / hi if hi > 0 else 0.0
     if not lo >= GAMMA_SIGMA_MIN * GAMMA_SIGMA_MIN:
         return None
-    return [_unit3(_cross(g, h))]
+    f0, f1, f2 = g1 * h2 - g2 * h1, g2 * h0 - g0 * h2, g0 * h1 - g1 * h0
+    n = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+    return [(f0 / n, f1 / n, f2 / n)]
 
 
 def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: float) -> list | None:
@@ -251,15 +263,20 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     forces = _force_directions(gam)
     if forces is None:
         return None
-    cols: list = []
-    for f0, f1, f2 in forces:        # w = Z f = [(P × f)/ℓ; f], orthonormalised (Gram-Schmidt, one or two 6-vectors)
-        w = [(p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv, f0, f1, f2]
-        for c in cols:
-            t = w[0] * c[0] + w[1] * c[1] + w[2] * c[2] + w[3] * c[3] + w[4] * c[4] + w[5] * c[5]
-            w = [x - t * y for x, y in zip(w, c, strict=True)]
-        n = math.sqrt(w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3] + w[4] * w[4] + w[5] * w[5])
-        cols.append([x / n for x in w])
-    return [(c[0], c[1], c[2], c[3] * inv, c[4] * inv, c[5] * inv) for c in cols]
+    # w = Z f = [(P × f)/ℓ; f], orthonormalised (Gram-Schmidt on one or two 6-vectors), then B = D w
+    f0, f1, f2 = forces[0]
+    w0, w1, w2 = (p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv
+    n = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + f0 * f0 + f1 * f1 + f2 * f2)
+    w0, w1, w2, w3, w4, w5 = w0 / n, w1 / n, w2 / n, f0 / n, f1 / n, f2 / n
+    out = [(w0, w1, w2, w3 * inv, w4 * inv, w5 * inv)]
+    if len(forces) == 2:
+        f0, f1, f2 = forces[1]
+        v0, v1, v2 = (p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv
+        t = v0 * w0 + v1 * w1 + v2 * w2 + f0 * w3 + f1 * w4 + f2 * w5
+        v0, v1, v2, v3, v4, v5 = v0 - t * w0, v1 - t * w1, v2 - t * w2, f0 - t * w3, f1 - t * w4, f2 - t * w5
+        n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + v3 * v3 + v4 * v4 + v5 * v5)
+        out.append((v0 / n, v1 / n, v2 / n, v3 / n * inv, v4 / n * inv, v5 / n * inv))
+    return out
 
 
 def _closed_directions(j: Joint) -> tuple[list, list]:
@@ -370,11 +387,13 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
-        return self._length
-
-    @cached_property
-    def _length(self) -> float:
-        return _farthest(self, (0.0, 0.0, 0.0))
+        # cached in the instance dictionary by hand: functools.cached_property takes a lock per first
+        # access on Python 3.11, which costs more than the value on this hot path (the chain is immutable)
+        cache = self.__dict__
+        length = cache.get("_length")
+        if length is None:
+            length = cache["_length"] = _farthest(self, (0.0, 0.0, 0.0))
+        return length
 
     def joint_screws(self) -> np.ndarray:
         """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""

@@ -128,9 +128,10 @@ def _point_path(platform: Platform, k: int) -> str:
     raise IndexError(k)    # pragma: no cover - k comes from _raw_points
 
 
-def check_coordinates(platform: Platform) -> None:
-    """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m."""
-    flat = [v for p in _raw_points(platform) for v in p]
+def check_coordinates(platform: Platform, points: list | None = None) -> None:
+    """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m
+    (``points``: :func:`_raw_points` of the platform when the caller has them)."""
+    flat = list(itertools.chain.from_iterable(_raw_points(platform) if points is None else points))
     try:        # min/max run in C; fsum turns a NaN or an infinity into a non-finite sum
         if math.isfinite(math.fsum(flat)) and -COORDINATE_LIMIT <= min(flat) and max(flat) <= COORDINATE_LIMIT:
             return
@@ -142,10 +143,11 @@ def check_coordinates(platform: Platform) -> None:
                 raise NumericalRangeError(f"{path}[{k}]", f"must be finite and within ±{COORDINATE_LIMIT:g} m, got {v!r}")
 
 
-def geometry_scale(platform: Platform) -> tuple[float, str, str]:
-    """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition`."""
+def geometry_scale(platform: Platform, points: list | None = None) -> tuple[float, str, str]:
+    """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition` (``points``:
+    :func:`_raw_points` of the platform when the caller has them)."""
     c = platform.body.centre
-    pts = _raw_points(platform)
+    pts = _raw_points(platform) if points is None else points
     dist = list(map(math.dist, pts, itertools.repeat(c, len(pts))))      # in C: no Python loop per point
     far = max(dist)
     far_path = _point_path(platform, dist.index(far) if far > 0 else 0)   # the first farthest point
@@ -350,8 +352,9 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
         point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
         principal moments spread beyond 1e12 (``body.inertia``).
     """
-    check_coordinates(platform)
-    scale, far_path, short_path = geometry_scale(platform)
+    points = _raw_points(platform)
+    check_coordinates(platform, points)
+    scale, far_path, short_path = geometry_scale(platform, points)
     if not scale <= GEOMETRY_SCALE_LIMIT:
         raise NumericalRangeError(*_geometry_culprit(platform, scale, far_path, short_path))
     gyr, inertia_ratio, mass_cond = _mass_figures(platform)
