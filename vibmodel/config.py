@@ -310,9 +310,34 @@ def _direction3(v: Any) -> tuple[float, float, float] | None:
     return x if x is not None and DIRECTION_MIN <= math.hypot(*x) <= DIRECTION_MAX else None
 
 
-def _fast_section(d: Any) -> Section | None:
-    """The section of a table without a ``y`` hint whose numbers are plainly valid, else None."""
-    if type(d) is not dict or len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
+def _fast_section(d: Any, made: dict) -> Section | None:
+    """The section of a table without a ``y`` hint whose numbers are plainly valid, else None.
+
+    ``made`` holds the sections already built in this file by their table's items: a section given
+    again (the usual case: several bars of one cross-section) is the same immutable object."""
+    if type(d) is not dict:
+        return None
+    key: tuple | None = None
+    if len(d) == 1:
+        ((kind, v),) = d.items()
+        if type(v) is float:
+            key = (kind, v)
+        elif type(v) is list and len(v) == 2 and type(v[0]) is float and type(v[1]) is float:
+            key = (kind, v[0], v[1])
+    if key is not None:            # floats only: True == 1.0 must not find a section
+        got = made.get(key)
+        if got is not None:
+            return got
+        sec = _new_section(d)
+        if sec is not None:
+            made[key] = sec
+        return sec
+    return _new_section(d)
+
+
+def _new_section(d: dict) -> Section | None:
+    """:func:`_fast_section` without the memory of the sections already made."""
+    if len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
         return None
     try:
         if "circle" in d:
@@ -363,43 +388,47 @@ def _fast_joint(d: Any) -> Joint | None:
     at = _floats3(d.get("at"))
     if at is None:
         return None
-    axes: tuple = ()
+    axes: tuple | None = ()
     if key == "axes":
         if "axes" in d:
-            v = d["axes"]
-            n = 3 if jt == "spherical" else 2
-            if type(v) is not list or len(v) != n:
-                return None
-            axes = tuple(map(_direction3, v))
-            if None in axes:
-                return None
-            (a0, a1, a2), (b0, b1, b2) = axes[0], axes[1]
-            na, nb = math.hypot(a0, a1, a2), math.hypot(b0, b1, b2)
-            a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb
-            ab0, ab1, ab2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
-            if n == 3:          # volume spanned by the unit axes (the slow path's expressions)
-                c0, c1, c2 = axes[2]
-                nc = math.hypot(c0, c1, c2)
-                size = abs(ab0 * (c0 / nc) + ab1 * (c1 / nc) + ab2 * (c2 / nc))
-            else:
-                size = math.hypot(ab0, ab1, ab2)
-            if size < 1e-9:
-                return None
+            axes = _fast_axes(d["axes"], 3 if jt == "spherical" else 2)
         elif jt != "spherical":
             return None
     elif key is not None:
         x = _direction3(d.get(key))
-        if x is None:
-            return None
-        axes = (x,)
+        axes = None if x is None else (x,)
+    if axes is None:
+        return None
     name = d["name"] if "name" in d else None
     if "name" in d and (type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS):
         return None
     return Joint(jt, at, axes, name)
 
 
-def _fast_bars(bars_d: list, materials: dict) -> list[Bar] | None:
-    """The bars of an elastic chain whose every field is plainly valid, else None."""
+def _fast_axes(v: Any, n: int) -> tuple | None:
+    """The ``n`` (2 or 3) independent axes of a universal or spherical joint, else None."""
+    if type(v) is not list or len(v) != n:
+        return None
+    got = tuple(map(_direction3, v))
+    axes = tuple(x for x in got if x is not None)
+    if len(axes) != n:
+        return None
+    (a0, a1, a2), (b0, b1, b2) = axes[0], axes[1]
+    na, nb = math.hypot(a0, a1, a2), math.hypot(b0, b1, b2)
+    a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb
+    ab0, ab1, ab2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    if n == 3:          # volume spanned by the unit axes (the slow path's expressions)
+        c0, c1, c2 = axes[2]
+        nc = math.hypot(c0, c1, c2)
+        size = abs(ab0 * (c0 / nc) + ab1 * (c1 / nc) + ab2 * (c2 / nc))
+    else:
+        size = math.hypot(ab0, ab1, ab2)
+    return None if size < 1e-9 else axes
+
+
+def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | None:
+    """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
+    :func:`_fast_section`)."""
     bars: list[Bar] = []
     prev = None
     for b in bars_d:
@@ -408,20 +437,21 @@ def _fast_bars(bars_d: list, materials: dict) -> list[Bar] | None:
         start, end = _floats3(b.get("from")), _floats3(b.get("to"))
         if start is None or end is None:
             return None
-        L = math.hypot(end[0] - start[0], end[1] - start[1], end[2] - start[2])
+        L = math.dist(end, start)               # = hypot(end − start), the bar's length as Bar.length computes it
         scale = max(math.hypot(*start), math.hypot(*end), L)
         if L <= 1e-12 * max(scale, 1e-300):
             return None
-        if prev is not None and not math.dist(prev, start) <= CONNECT_RTOL * max(scale, 1e-12):   # _points_match
-            return None
+        if prev is not None:
+            if start == prev:
+                start = prev                    # the same point: one tuple
+            elif not math.dist(prev, start) <= CONNECT_RTOL * max(scale, 1e-12):   # _points_match
+                return None
         Ls = b["stiffness_length"] if "stiffness_length" in b else None
         if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
             return None
-        if Ls is None:
-            L = math.dist(end, start)           # the bar's length as Bar.length computes it
         mname = b.get("material")
         mat = materials.get(mname) if type(mname) is str else None
-        sec = _fast_section(b.get("section"))
+        sec = _fast_section(b.get("section"), sections)
         if mat is None or sec is None:
             return None
         if not _numbers_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L if Ls is None else float(Ls)):
@@ -431,7 +461,7 @@ def _fast_bars(bars_d: list, materials: dict) -> list[Bar] | None:
     return bars
 
 
-def _fast_chain(d: Any, materials: dict, index: int) -> Chain | None:
+def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | None:
     """The elastic chain of a plainly valid table (the usual case, and every file ``save`` writes),
     validated with the slow path's checks as predicates; None whenever the slow path must decide."""
     if type(d) is not dict or not d.keys() <= _CHAIN_KEYS or d.get("rigid", False) is not False:
@@ -442,7 +472,7 @@ def _fast_chain(d: Any, materials: dict, index: int) -> Chain | None:
             or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
             or len(joints_d) > MAX_JOINTS_PER_CHAIN:
         return None
-    bars = _fast_bars(bars_d, materials)
+    bars = _fast_bars(bars_d, materials, sections)
     if bars is None:
         return None
     joints = tuple(_fast_joint(j) for j in joints_d)
@@ -455,8 +485,8 @@ def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
 
-def _chain(d: Any, path: str, materials: dict, index: int) -> Chain:
-    fast = _fast_chain(d, materials, index)
+def _chain(d: Any, path: str, materials: dict, index: int, sections: dict | None = None) -> Chain:
+    fast = _fast_chain(d, materials, index, {} if sections is None else sections)
     if fast is not None:
         return fast
     if not isinstance(d, dict):
@@ -526,7 +556,8 @@ def from_dict(doc: dict) -> Platform:
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
     _list(chains_d, "chains", MAX_CHAINS, "chains")
-    chains = tuple(_chain(c, f"chains[{i}]", materials, i) for i, c in enumerate(chains_d))
+    sections: dict = {}      # this file's sections by their table (shared immutable objects)
+    chains = tuple(_chain(c, f"chains[{i}]", materials, i, sections) for i, c in enumerate(chains_d))
     names = [c.name for c in chains]
     signal = [signal_name(n) for n in names]
     for i, n in enumerate(names):

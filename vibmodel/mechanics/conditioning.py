@@ -38,7 +38,6 @@ import numpy as np
 
 from ..errors import InputError
 from .chains import Chain, _farthest, carried_compliance, cholesky_lower, closed_form_basis
-from .screws import screw_transform_inverse
 
 if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
     from .platform import Platform

@@ -66,7 +66,7 @@ class Joint:
         cols = self.screw_columns()
         return np.array(cols, dtype=float).T.reshape(6, len(cols))
 
-    def screw_columns(self) -> list[tuple[float, ...]]:
+    def screw_columns(self) -> list[tuple[float, float, float, float, float, float]]:
         """The columns of :meth:`screws` as 6-tuples of floats: ``[a; P × a]`` for each released
         rotation about the unit axis ``a``, ``[0; a]`` for each translation (no arrays: the
         assembly's hot path)."""

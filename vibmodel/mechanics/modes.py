@@ -143,7 +143,7 @@ def _symmetric_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> lis
         if not (isinstance(X, np.ndarray) and X.shape == (n, n)):
             return None
         A = X.tolist()
-        if A != [list(col) for col in zip(*A)]:              # exactly symmetric (the model's matrices are)
+        if A != [list(col) for col in zip(*A, strict=True)]:            # exactly symmetric (the model's matrices are)
             return None
         d = [abs(A[i][i]) for i in range(n)]
         if not min(d) > 0:

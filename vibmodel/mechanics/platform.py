@@ -227,18 +227,18 @@ def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarr
     """``ηK_chain = G Gᵀ`` at O of every chain (None for rigid ones) from the stacked factor columns
     ``Gt`` (``G_cᵀ``), one batched product when every chain carries the same number of wrenches."""
     sizes = [None if f is None else len(f[0]) for f in factored]
-    if wrench_to_O is None and None not in sizes and len(set(sizes)) == 1 and sizes[0]:
-        m = sizes[0]
-        Gs = Gt.reshape(len(sizes), m, 6)
+    first = sizes[0]
+    if wrench_to_O is None and first and None not in sizes and len(set(sizes)) == 1:
+        Gs = Gt.reshape(len(sizes), first, 6)
         return tuple(np.matmul(Gs.transpose(0, 2, 1), Gs))
     out: list = []
     at = 0
-    for m in sizes:
-        if m is None:
+    for size in sizes:
+        if size is None:
             out.append(None)
             continue
-        g = Gt[at:at + m].T
-        at += m
+        g = Gt[at:at + size].T
+        at += size
         if wrench_to_O is not None:
             g = wrench_to_O @ g
         out.append(g @ g.T)
