@@ -410,9 +410,9 @@ def _fast_axes(v: Any, n: int) -> tuple | None:
     if type(v) is not list or len(v) != n:
         return None
     got = tuple(map(_direction3, v))
-    axes = tuple(x for x in got if x is not None)
-    if len(axes) != n:
+    if None in got:
         return None
+    axes: tuple = got
     (a0, a1, a2), (b0, b1, b2) = axes[0], axes[1]
     na, nb = math.hypot(a0, a1, a2), math.hypot(b0, b1, b2)
     a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb
@@ -475,7 +475,7 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     bars = _fast_bars(bars_d, materials, sections)
     if bars is None:
         return None
-    joints = tuple(_fast_joint(j) for j in joints_d)
+    joints = tuple(map(_fast_joint, joints_d))
     if None in joints:
         return None
     return Chain(name, tuple(bars), joints, False)

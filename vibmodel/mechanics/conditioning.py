@@ -231,7 +231,8 @@ def _small_factor(B: list, c: list) -> tuple[list | None, float]:
         if not ratio <= COMPLIANCE_RATIO_LIMIT:
             return None, ratio
         l11 = math.sqrt(a)
-        return [tuple(x / l11 for x in B[0])], ratio
+        a0, a1, a2, a3, a4, a5 = B[0]
+        return [(a0 / l11, a1 / l11, a2 / l11, a3 / l11, a4 / l11, a5 / l11)], ratio
     a, b, d = c[0][0], 0.5 * (c[0][1] + c[1][0]), c[1][1]      # symmetrised
     ratio = _ratio2(a, b, d)
     if not ratio <= COMPLIANCE_RATIO_LIMIT:
@@ -242,8 +243,11 @@ def _small_factor(B: list, c: list) -> tuple[list | None, float]:
     if not s22 > 0:    # pragma: no cover - excluded by the ratio test
         raise np.linalg.LinAlgError("matrix is not positive definite")
     l22 = math.sqrt(s22)
-    g0 = tuple(x / l11 for x in B[0])
-    return [g0, tuple((x - l21 * y) / l22 for x, y in zip(B[1], g0, strict=True))], ratio
+    a0, a1, a2, a3, a4, a5 = B[0]
+    b0, b1, b2, b3, b4, b5 = B[1]
+    g0, g1, g2, g3, g4, g5 = a0 / l11, a1 / l11, a2 / l11, a3 / l11, a4 / l11, a5 / l11
+    return [(g0, g1, g2, g3, g4, g5), ((b0 - l21 * g0) / l22, (b1 - l21 * g1) / l22, (b2 - l21 * g2) / l22,
+                                       (b3 - l21 * g3) / l22, (b4 - l21 * g4) / l22, (b5 - l21 * g5) / l22)], ratio
 
 
 def _ratio(Cr: np.ndarray) -> float:

@@ -129,7 +129,8 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
                 if linked and not seen[j]:
                     seen[j] = True
                     stack.append(j)
-        blocks.append(tuple(labels[k] for k in sorted(comp)))
+        comp.sort()
+        blocks.append(tuple([labels[k] for k in comp]))
     return tuple(blocks)
 
 
@@ -228,7 +229,8 @@ _NO_VALUES.setflags(write=False)
 
 def _check_values(sigma: np.ndarray, mechanism_dof: int) -> None:
     """The eigenpulsation part of :func:`check_resolved`."""
-    if sigma.size and all(0.0 < v < math.inf for v in sigma.tolist()):     # the usual case, in floats
+    sv = sigma.tolist()
+    if sv and min(sv) > 0.0 and math.isfinite(sum(sv)):   # the usual case, in floats (a NaN makes the sum NaN)
         return
     elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
     if elastic.size and not (np.all(np.isfinite(elastic)) and elastic.min() > 0):

@@ -354,8 +354,8 @@ def assemble(platform: Platform) -> Model:
             ref_mass, ref_factor, Q = 0.5 * (M_c + M_c.T), G_c, T
         Kr = eta_K                                        # G_O G_Oᵀ, the same product
     mechanism = mech_c if T is None else T @ mech_c
-    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
-        _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
+        _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
     # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
     shared = T is None and not rigid
     require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, Gr,
