@@ -112,7 +112,7 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     n = len(labels)
     if n == 0:
         return ()
-    rows = _symmetric_links(matrices, n, rtol)
+    rows = _pair_links(matrices, n, rtol)
     if rows is None:
         rows = _links(matrices, n, rtol)
     seen = [False] * n
@@ -134,28 +134,22 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     return tuple(blocks)
 
 
-def _symmetric_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list | None:
-    """The coupling pattern of :func:`coupling_blocks` in floats, one triangle per matrix, when every
-    matrix is an exactly symmetric 6×6 (or smaller) array with a positive diagonal; else None."""
-    if n > 6:
+def _pair_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list | None:
+    """The coupling pattern of :func:`coupling_blocks` for the usual pair ``(M, K)`` of ``n × n``
+    arrays with positive diagonals, in a few whole-array operations; else None (see :func:`_links`)."""
+    if len(matrices) != 2:
         return None
-    links = [[i == j for j in range(n)] for i in range(n)]
-    for X in matrices:
-        if not (isinstance(X, np.ndarray) and X.shape == (n, n)):
-            return None
-        A = X.tolist()
-        if A != [list(col) for col in zip(*A, strict=True)]:            # exactly symmetric (the model's matrices are)
-            return None
-        d = [abs(A[i][i]) for i in range(n)]
-        if not min(d) > 0:
-            return None
-        d = [math.sqrt(v) for v in d]
-        for i in range(n - 1):
-            Ai, di, li = A[i], d[i], links[i]
-            for j in range(i + 1, n):
-                if abs(Ai[j]) > rtol * (di * d[j]):
-                    li[j] = links[j][i] = True
-    return links
+    M, K = matrices
+    if not (isinstance(M, np.ndarray) and isinstance(K, np.ndarray) and M.shape == K.shape == (n, n)):
+        return None
+    aM, aK = np.abs(M), np.abs(K)
+    dM, dK = np.sqrt(aM.diagonal()), np.sqrt(aK.diagonal())
+    sM, sK = np.multiply.outer(dM, dM), np.multiply.outer(dK, dK)
+    if not (sM.all() and sK.all()):        # a zero diagonal entry: the general rule (scale by max|X|)
+        return None
+    adj = (aM > rtol * sM) | (aK > rtol * sK)
+    np.fill_diagonal(adj, True)
+    return adj.tolist()
 
 
 def _links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list:
