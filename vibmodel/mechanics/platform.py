@@ -310,7 +310,7 @@ def assemble(platform: Platform) -> Model:
     """
     scale, gyration, inertia_ratio, mass_condition = check_platform(platform)   # InputError naming the field
     c = np.array(platform.body.centre, dtype=float)
-    at_centre = not c.any()             # the usual case: T = I, the transforms below are skipped (exact)
+    at_centre = not any(platform.body.centre)     # the usual case: T = I, the transforms below are skipped (exact)
     local = platform if at_centre else translated(platform, -c)
     length = local.characteristic_length()
     M_c = local.body.mass_matrix()
@@ -334,7 +334,8 @@ def assemble(platform: Platform) -> Model:
         chain_K = _chain_stiffnesses(factored, Gt, wrench_to_O)
         G_O = wrench_to_O @ G_c
         eta_M = Tinv.T @ M_c @ Tinv
-    eta_M = 0.5 * (eta_M + eta_M.T)
+    if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
+        eta_M = 0.5 * (eta_M + eta_M.T)
     eta_K = G_O @ G_O.T
     rigid = bool(platform.rigid_chains())
     if rigid:
@@ -363,6 +364,11 @@ def assemble(platform: Platform) -> Model:
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
                  ref_mass, ref_factor, Q, condition)
+
+
+def _symmetric3(J: Sequence) -> bool:
+    """The 3×3 nested sequence ``J`` is exactly symmetric."""
+    return bool(J[0][1] == J[1][0] and J[0][2] == J[2][0] and J[1][2] == J[2][1])
 
 
 def _frozen(a: np.ndarray) -> np.ndarray:
