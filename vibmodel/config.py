@@ -18,7 +18,7 @@ import rtoml
 
 from .errors import QUOTE_LIMIT, InputError, quote
 from .io import atomic_write_text
-from .mechanics.bars import Bar, Material, Section, check_bar_numbers
+from .mechanics.bars import Bar, Material, Section, check_bar_numbers, compliance_coefficients
 from .mechanics.body import Body
 from .mechanics.chains import Chain, signal_name
 from .mechanics.joints import JOINT_TYPES, Joint
@@ -188,7 +188,33 @@ def _materials(d: Any, path: str) -> dict:
     return out
 
 
+def _fast_body(d: Any) -> Body | None:
+    """The body of a plainly valid table with principal moments (the usual case), else None: the
+    checks of :func:`_body` as predicates."""
+    if type(d) is not dict or not d.keys() <= {"mass", "inertia", "centre"}:
+        return None
+    m, J = d.get("mass"), _floats3(d.get("inertia"))
+    c = _floats3(d["centre"]) if "centre" in d else (0.0, 0.0, 0.0)
+    if type(m) is not float or not MASS_RANGE[0] <= m <= MASS_RANGE[1] or J is None or c is None:
+        return None
+    j0, j1, j2 = J
+    if not max(abs(j0), abs(j1), abs(j2)) <= MASS_RANGE[1]:
+        return None
+    ev = sorted(J)
+    if not (ev[0] > 0 and ev[2] <= ev[0] + ev[1] + 1e-12 * ev[2]):
+        return None
+    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
+    # the entries of ηM (see _body): diagonal J + m(|c|² − c_i²), off-diagonal −m c_i c_j, m c
+    if not math.isfinite(sum(J[i] + m * (cc - c[i] * c[i]) for i in range(3))
+                         + m * (abs(c[0] * c[1]) + abs(c[0] * c[2]) + abs(c[1] * c[2]) + abs(c[0]) + abs(c[1]) + abs(c[2]))):
+        return None
+    return Body(m, ((j0, 0.0, 0.0), (0.0, j1, 0.0), (0.0, 0.0, j2)), c)
+
+
 def _body(d: Any, path: str = "body") -> Body:
+    fast = _fast_body(d)
+    if fast is not None:
+        return fast
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"mass", "inertia", "centre"}, path)
@@ -259,11 +285,210 @@ def _joint(d: Any, path: str) -> Joint:
     return Joint(jt, at, axes, name)
 
 
+# -- the fast path: a valid elastic chain validated without building a single error path -------
+# Every check below is one of the slow path's, as a predicate; any doubt returns None and the
+# slow path (_chain) validates again and raises its usual, field-named error.
+_CHAIN_KEYS = frozenset({"name", "rigid", "joints", "bars"})
+_BAR_KEYS = frozenset({"from", "to", "material", "section", "stiffness_length"})
+
+
+def _floats3(v: Any) -> tuple[float, float, float] | None:
+    """The list ``v`` of three finite floats as a tuple, else None (ints, bools and the rest go the slow way)."""
+    if type(v) is not list or len(v) != 3:
+        return None
+    a, b, c = v
+    # a finite sum of floats has no NaN nor infinity among its terms (an overflowing one only sends
+    # a valid vector to the slow path)
+    if type(a) is float and type(b) is float and type(c) is float and math.isfinite(a + b + c):
+        return (a, b, c)
+    return None
+
+
+def _direction3(v: Any) -> tuple[float, float, float] | None:
+    """:func:`_floats3` of a direction whose length lies in the admissible range, else None."""
+    x = _floats3(v)
+    return x if x is not None and DIRECTION_MIN <= math.hypot(*x) <= DIRECTION_MAX else None
+
+
+def _fast_section(d: Any, made: dict) -> Section | None:
+    """The section of a table without a ``y`` hint whose numbers are plainly valid, else None.
+
+    ``made`` holds the sections already built in this file by their table's items: a section given
+    again (the usual case: several bars of one cross-section) is the same immutable object."""
+    if type(d) is not dict:
+        return None
+    key: tuple | None = None
+    if len(d) == 1:
+        ((kind, v),) = d.items()
+        if type(v) is float:
+            key = (kind, v)
+        elif type(v) is list and len(v) == 2 and type(v[0]) is float and type(v[1]) is float:
+            key = (kind, v[0], v[1])
+    if key is not None:            # floats only: True == 1.0 must not find a section
+        got = made.get(key)
+        if got is not None:
+            return got
+        sec = _new_section(d)
+        if sec is not None:
+            made[key] = sec
+        return sec
+    return _new_section(d)
+
+
+def _new_section(d: dict) -> Section | None:
+    """:func:`_fast_section` without the memory of the sections already made."""
+    if len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
+        return None
+    try:
+        if "circle" in d:
+            v = d["circle"]
+            return Section.circle(v) if type(v) is float and 0.0 < v < math.inf else None
+        if "tube" in d or "rectangle" in d:
+            v = d.get("tube", d.get("rectangle"))
+            if type(v) is not list or len(v) != 2 or type(v[0]) is not float or type(v[1]) is not float:
+                return None
+            a, b = v
+            if not (0.0 < a < math.inf and math.isfinite(b)):
+                return None
+            if "tube" in d:
+                return Section.tube(a, b) if 0.0 <= b < a else None
+            return Section.rectangle(a, b) if b > 0.0 else None
+        if len(d) == 4:
+            A, Ix, Iy, Iz = d["A"], d["Ix"], d["Iy"], d["Iz"]
+            if all(type(x) is float and 0.0 < x < math.inf for x in (A, Ix, Iy, Iz)):
+                return Section(A, Ix, Iy, Iz)
+    except OverflowError:
+        return None
+    return None
+
+
+def _numbers_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> bool:
+    """:func:`~vibmodel.mechanics.bars.check_bar_numbers` as a predicate."""
+    if not (min(A, Ix, Iy, Iz) > 0 and math.isfinite(A + Ix + Iy + Iz)):
+        return False
+    try:
+        f = compliance_coefficients(E, G, A, Ix, Iy, Iz, L)
+    except (ZeroDivisionError, OverflowError):
+        return False
+    # positive terms: a finite sum means finite terms; ≥ 1e-300 keeps 1/v finite (the slow path decides below)
+    return min(f) >= 1e-300 and math.isfinite(sum(f))
+
+
+def _fast_joint(d: Any) -> Joint | None:
+    """The joint of a plainly valid table, else None."""
+    if type(d) is not dict:
+        return None
+    jt = d.get("type")
+    key = _AXES_KEY.get(jt) if type(jt) is str else "?"
+    if key == "?" or jt not in JOINT_TYPES:
+        return None
+    for k in d:
+        if k != "type" and k != "at" and k != "name" and k != key:
+            return None
+    at = _floats3(d.get("at"))
+    if at is None:
+        return None
+    axes: tuple | None = ()
+    if key == "axes":
+        if "axes" in d:
+            axes = _fast_axes(d["axes"], 3 if jt == "spherical" else 2)
+        elif jt != "spherical":
+            return None
+    elif key is not None:
+        x = _direction3(d.get(key))
+        axes = None if x is None else (x,)
+    if axes is None:
+        return None
+    name = d["name"] if "name" in d else None
+    if "name" in d and (type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS):
+        return None
+    return Joint(jt, at, axes, name)
+
+
+def _fast_axes(v: Any, n: int) -> tuple | None:
+    """The ``n`` (2 or 3) independent axes of a universal or spherical joint, else None."""
+    if type(v) is not list or len(v) != n:
+        return None
+    got = tuple(map(_direction3, v))
+    if None in got:
+        return None
+    axes: tuple = got
+    (a0, a1, a2), (b0, b1, b2) = axes[0], axes[1]
+    na, nb = math.hypot(a0, a1, a2), math.hypot(b0, b1, b2)
+    a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb
+    ab0, ab1, ab2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
+    if n == 3:          # volume spanned by the unit axes (the slow path's expressions)
+        c0, c1, c2 = axes[2]
+        nc = math.hypot(c0, c1, c2)
+        size = abs(ab0 * (c0 / nc) + ab1 * (c1 / nc) + ab2 * (c2 / nc))
+    else:
+        size = math.hypot(ab0, ab1, ab2)
+    return None if size < 1e-9 else axes
+
+
+def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | None:
+    """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
+    :func:`_fast_section`)."""
+    bars: list[Bar] = []
+    prev = None
+    for b in bars_d:
+        if type(b) is not dict or not b.keys() <= _BAR_KEYS:
+            return None
+        start, end = _floats3(b.get("from")), _floats3(b.get("to"))
+        if start is None or end is None:
+            return None
+        L = math.dist(end, start)               # = hypot(end − start), the bar's length as Bar.length computes it
+        scale = max(math.hypot(*start), math.hypot(*end), L)
+        if L <= 1e-12 * max(scale, 1e-300):
+            return None
+        if prev is not None:
+            if start == prev:
+                start = prev                    # the same point: one tuple
+            elif not math.dist(prev, start) <= CONNECT_RTOL * max(scale, 1e-12):   # _points_match
+                return None
+        Ls = b["stiffness_length"] if "stiffness_length" in b else None
+        if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
+            return None
+        mname = b.get("material")
+        mat = materials.get(mname) if type(mname) is str else None
+        sec = _fast_section(b.get("section"), sections)
+        if mat is None or sec is None:
+            return None
+        if not _numbers_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L if Ls is None else float(Ls)):
+            return None
+        bars.append(Bar(start, end, mat, sec, stiffness_length=Ls))
+        prev = end
+    return bars
+
+
+def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | None:
+    """The elastic chain of a plainly valid table (the usual case, and every file ``save`` writes),
+    validated with the slow path's checks as predicates; None whenever the slow path must decide."""
+    if type(d) is not dict or not d.keys() <= _CHAIN_KEYS or d.get("rigid", False) is not False:
+        return None
+    name = d.get("name", f"chain{index + 1}")
+    bars_d, joints_d = d.get("bars"), d.get("joints", [])
+    if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS or type(bars_d) is not list \
+            or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
+            or len(joints_d) > MAX_JOINTS_PER_CHAIN:
+        return None
+    bars = _fast_bars(bars_d, materials, sections)
+    if bars is None:
+        return None
+    joints = tuple(map(_fast_joint, joints_d))
+    if None in joints:
+        return None
+    return Chain(name, tuple(bars), joints, False)
+
+
 def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
 
-def _chain(d: Any, path: str, materials: dict, index: int) -> Chain:
+def _chain(d: Any, path: str, materials: dict, index: int, sections: dict | None = None) -> Chain:
+    fast = _fast_chain(d, materials, index, {} if sections is None else sections)
+    if fast is not None:
+        return fast
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
@@ -331,7 +556,8 @@ def from_dict(doc: dict) -> Platform:
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
     _list(chains_d, "chains", MAX_CHAINS, "chains")
-    chains = tuple(_chain(c, f"chains[{i}]", materials, i) for i, c in enumerate(chains_d))
+    sections: dict = {}      # this file's sections by their table (shared immutable objects)
+    chains = tuple(_chain(c, f"chains[{i}]", materials, i, sections) for i, c in enumerate(chains_d))
     names = [c.name for c in chains]
     signal = [signal_name(n) for n in names]
     for i, n in enumerate(names):
@@ -409,14 +635,28 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
     if st.st_size > limit:
         os.close(fd)
         raise InputError(name, f"is {st.st_size} bytes; a {what} may have at most {limit} bytes")
-    with os.fdopen(fd, "rb") as fh:
-        try:
-            data = fh.read(limit + 1)
-        except OSError as exc:
-            raise InputError(name, f"cannot read: {exc.strerror or type(exc).__name__}") from None
+    try:
+        data = _read_at_most(fd, st.st_size, limit)
+    except OSError as exc:
+        raise InputError(name, f"cannot read: {exc.strerror or type(exc).__name__}") from None
+    finally:
+        os.close(fd)
     if len(data) > limit:
         raise InputError(name, f"has more than {limit} bytes; a {what} may have at most {limit} bytes")
     return data
+
+
+def _read_at_most(fd: int, size: int, limit: int) -> bytes:
+    """Up to ``limit + 1`` bytes of ``fd``, read in chunks of the expected ``size`` (+ 1, to see the
+    end): a buffer of ``limit`` bytes (8 MiB) is never allocated for a 5 KB file."""
+    chunks, total = [], 0
+    while total <= limit:
+        chunk = os.read(fd, min(max(size, 4096) + 1, limit + 1 - total))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        total += len(chunk)
+    return chunks[0] if len(chunks) == 1 else b"".join(chunks)
 
 
 def load(path: str | os.PathLike[str]) -> Platform:

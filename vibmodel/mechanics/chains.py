@@ -14,6 +14,7 @@ for any ``ℓ``.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import re
 from dataclasses import dataclass
@@ -23,7 +24,8 @@ import numpy as np
 from scipy.linalg import lapack
 
 from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
-from .screws import ETA, Vector, frame_axes
+from .joints import _LABELS, Joint
+from .screws import ETA, Vector, frame_axes, unit_floats
 
 RANK_TOL = 1e-9
 
@@ -38,7 +40,8 @@ def signal_name(text: str) -> str:
 
 def scaling(length: float) -> np.ndarray:
     """Diagonal ``D = diag(1, 1, 1, 1/ℓ, 1/ℓ, 1/ℓ)`` that makes screws dimensionless (``ℓ`` in m)."""
-    return np.concatenate([np.ones(3), np.full(3, 1.0 / length)])
+    inv = 1.0 / length
+    return np.array([1.0, 1.0, 1.0, inv, inv, inv])
 
 
 def svd_full(V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -80,13 +83,39 @@ def _entries_of(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
     return (off + _ENTRY_ROWS).ravel(), (off + _ENTRY_COLS).ravel()
 
 
+def _flat_entries_of(n_bars: int) -> np.ndarray:
+    """Flat indices into the ``(6 n_bars)²`` block-diagonal compliance of the entries ``(i, j)``
+    of :func:`_entries_of` followed by their mirror images ``(j, i)``."""
+    i, j = _entries_of(n_bars)
+    n = 6 * n_bars
+    return np.concatenate([i * n + j, j * n + i])
+
+
 #: the indices for chains of up to 8 bars (constants, so the assembly does not rebuild them)
-_BLOCK_ENTRIES = tuple(_entries_of(n) for n in range(9))
+_FLAT_ENTRIES = tuple(_flat_entries_of(n) for n in range(9))
 
 
-def _block_entries(n_bars: int) -> tuple[np.ndarray, np.ndarray]:
-    """:func:`_entries_of`, from the table for the usual chain lengths."""
-    return _BLOCK_ENTRIES[n_bars] if n_bars < len(_BLOCK_ENTRIES) else _entries_of(n_bars)
+def _flat_entries(n_bars: int) -> np.ndarray:
+    """:func:`_flat_entries_of`, from the table for the usual chain lengths."""
+    return _FLAT_ENTRIES[n_bars] if n_bars < len(_FLAT_ENTRIES) else _flat_entries_of(n_bars)
+
+
+def span_of_columns(cols: list, inv_length: float, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`span_basis` of the screws ``cols`` (6-tuples of floats, translations scaled here by
+    ``inv_length`` = 1/ℓ, 1/m): normalised in floats, one LAPACK SVD (the assembly's hot path)."""
+    unit = []
+    for c0, c1, c2, c3, c4, c5 in cols:
+        v = (c0, c1, c2, c3 * inv_length, c4 * inv_length, c5 * inv_length)
+        n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2] + v[3] * v[3] + v[4] * v[4] + v[5] * v[5])
+        if n > 0:
+            unit.append((v[0] / n, v[1] / n, v[2] / n, v[3] / n, v[4] / n, v[5] / n))
+    if not unit:
+        return np.zeros((6, 0)), np.eye(6)
+    Uu, s = svd_full(np.array(unit).T)                 # Fortran-ordered (6, k): LAPACK takes it as is
+    sv = s.tolist()
+    top = tol * sv[0]
+    r = sum(1 for x in sv if x > top)
+    return Uu[:, :r], Uu[:, r:]
 
 
 def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.ndarray]:
@@ -106,6 +135,231 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
     Uu, s = svd_full(V / norms)
     r = int(np.count_nonzero(s > tol * s[0]))
     return Uu[:, :r], Uu[:, r:]
+
+
+def _farthest(chain: Chain, origin: tuple[float, float, float]) -> float:
+    """Largest distance of the chain's points (bar ends, joints) from ``origin``, at least 1e-3 m
+    (1 m for a chain without points): its characteristic length about ``origin``."""
+    pts = [b.start for b in chain.bars] + [b.end for b in chain.bars] + [j.at for j in chain.joints]
+    if not pts:
+        return 1.0
+    return max(1e-3, max(map(math.dist, pts, itertools.repeat(origin, len(pts)))))
+
+
+# -- closed-form constraint basis --------------------------------------------------------------
+#: margins of the closed form (far above RANK_TOL, so the SVD would decide the same rank)
+SPHERICAL_DET_MIN = 0.3
+GAMMA_SIGMA_MIN = 1e-3
+
+
+def _cross(a: tuple, b: tuple) -> tuple[float, float, float]:
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
+def _dot(a: tuple, b: tuple) -> float:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+
+
+def _sub(a: Vector, o: tuple) -> tuple[float, float, float]:
+    return (float(a[0]) - o[0], float(a[1]) - o[1], float(a[2]) - o[2])
+
+
+def _unit3(v: tuple) -> tuple[float, float, float]:
+    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
+    return (v[0] / n, v[1] / n, v[2] / n)
+
+
+def _spherical_certain(axes: tuple) -> bool:
+    """The spherical joint's axes (default: the global ones) span the rotations with a wide margin:
+    the determinant of the unit axes is at least :data:`SPHERICAL_DET_MIN` in magnitude."""
+    if not axes:
+        return True
+    if len(axes) != 3:
+        return False
+    try:
+        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = ((float(x[0]), float(x[1]), float(x[2])) for x in axes)
+    except (TypeError, ValueError):
+        return False
+    det = a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
+    norms = math.hypot(a0, a1, a2) * math.hypot(b0, b1, b2) * math.hypot(c0, c1, c2)
+    return abs(det) >= SPHERICAL_DET_MIN * norms and math.isfinite(norms) and norms > 0
+
+
+def _force_directions(gam: list) -> list | None:
+    """Orthonormal basis of the forces ``f`` with ``f · g = 0`` for every ``g`` of ``gam`` (one or two
+    3-vectors), or None when ``gam`` is not independent with the margin :data:`GAMMA_SIGMA_MIN`."""
+    if len(gam) == 1:
+        g0, g1, g2 = gam[0]
+        n = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
+        if not n >= GAMMA_SIGMA_MIN:
+            return None
+        g0, g1, g2 = g0 / n, g1 / n, g2 / n
+        a0, a1, a2 = abs(g0), abs(g1), abs(g2)
+        # u = g × e_k for the axis e_k least aligned with g, normalised; then g × u
+        if a0 <= a1 and a0 <= a2:
+            u0, u1, u2 = 0.0, g2, -g1
+        elif a1 <= a2:
+            u0, u1, u2 = -g2, 0.0, g0
+        else:
+            u0, u1, u2 = g1, -g0, 0.0
+        n = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
+        u0, u1, u2 = u0 / n, u1 / n, u2 / n
+        return [(u0, u1, u2), (g1 * u2 - g2 * u1, g2 * u0 - g0 * u2, g0 * u1 - g1 * u0)]
+    (g0, g1, g2), (h0, h1, h2) = gam
+    a, b, d = g0 * g0 + g1 * g1 + g2 * g2, g0 * h0 + g1 * h1 + g2 * h2, h0 * h0 + h1 * h1 + h2 * h2
+    hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)          # the Gram matrix's eigenvalues, closed form
+    lo = (a * d - b * b) / hi if hi > 0 else 0.0
+    if not lo >= GAMMA_SIGMA_MIN * GAMMA_SIGMA_MIN:
+        return None
+    f0, f1, f2 = g1 * h2 - g2 * h1, g2 * h0 - g0 * h2, g0 * h1 - g1 * h0
+    n = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
+    return [(f0 / n, f1 / n, f2 / n)]
+
+
+def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: float) -> list | None:
+    r"""The scaled carried-wrench basis ``B = D N`` of ``chain`` about ``origin`` in closed form, as
+    columns (6-tuples), or None when the chain is not of the form it covers or its rank is not certain.
+
+    Covered: one spherical joint at ``P`` (it releases the three rotations about ``P``, so the
+    orthogonal complement of its scaled screws is ``{Z f = [(P × f)/ℓ; f]}``, forces through ``P``)
+    and one or two further released screws (revolute, universal, prismatic, cylindrical joints), each
+    of which restricts ``f`` to ``f · γ = 0`` with ``γ = ((Q − P) × a)/(ℓ n)`` for a rotation about
+    ``a`` at ``Q`` (``n`` its scaled column's norm) and ``γ = a`` for a translation: ``γ = Zᵀ x`` for the
+    normalised scaled column ``x``. When the spherical axes span the rotations with
+    |det| ≥ :data:`SPHERICAL_DET_MIN` and the ``γ`` have smallest singular value ≥ :data:`GAMMA_SIGMA_MIN`,
+    the normalised screws have σ_min ≳ 1e-5 ≫ RANK_TOL · σ_max, so :func:`span_basis` decides the same
+    rank and the basis spans the same space (orthonormal in scaled coordinates, a rotation of the SVD's).
+    """
+    sph = None
+    for j in chain.joints:
+        if j.type == "spherical":
+            if sph is not None:
+                return None
+            sph = j
+        elif j.type not in _CLOSED_FORM_OTHERS:
+            return None
+    if sph is None or not _spherical_certain(sph.axes):
+        return None
+    inv = 1.0 / length
+    o0, o1, o2 = origin
+    p0, p1, p2 = float(sph.at[0]) - o0, float(sph.at[1]) - o1, float(sph.at[2]) - o2
+    gam = []
+    for j in chain.joints:
+        if j is sph or j.type == "clamped":
+            continue
+        try:
+            rot, tra = _closed_directions(j)
+        except ValueError:
+            return None
+        q0, q1, q2 = float(j.at[0]) - o0, float(j.at[1]) - o1, float(j.at[2]) - o2
+        d0, d1, d2 = q0 - p0, q1 - p1, q2 - p2
+        for a0, a1, a2 in rot:
+            w0, w1, w2 = q1 * a2 - q2 * a1, q2 * a0 - q0 * a2, q0 * a1 - q1 * a0      # Q × a
+            k = inv / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + (w0 * w0 + w1 * w1 + w2 * w2) * inv * inv)
+            gam.append(((d1 * a2 - d2 * a1) * k, (d2 * a0 - d0 * a2) * k, (d0 * a1 - d1 * a0) * k))
+        gam += tra
+    if not 1 <= len(gam) <= 2:
+        return None
+    forces = _force_directions(gam)
+    if forces is None:
+        return None
+    # w = Z f = [(P × f)/ℓ; f], orthonormalised (Gram-Schmidt on one or two 6-vectors), then B = D w
+    f0, f1, f2 = forces[0]
+    w0, w1, w2 = (p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv
+    n = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + f0 * f0 + f1 * f1 + f2 * f2)
+    w0, w1, w2, w3, w4, w5 = w0 / n, w1 / n, w2 / n, f0 / n, f1 / n, f2 / n
+    out = [(w0, w1, w2, w3 * inv, w4 * inv, w5 * inv)]
+    if len(forces) == 2:
+        f0, f1, f2 = forces[1]
+        v0, v1, v2 = (p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv
+        t = v0 * w0 + v1 * w1 + v2 * w2 + f0 * w3 + f1 * w4 + f2 * w5
+        v0, v1, v2, v3, v4, v5 = v0 - t * w0, v1 - t * w1, v2 - t * w2, f0 - t * w3, f1 - t * w4, f2 - t * w5
+        n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + v3 * v3 + v4 * v4 + v5 * v5)
+        out.append((v0 / n, v1 / n, v2 / n, v3 / n * inv, v4 / n * inv, v5 / n * inv))
+    return out
+
+
+def _closed_directions(j: Joint) -> tuple[list, list]:
+    """``Joint._directions`` of a revolute, universal, prismatic or cylindrical joint (unit axes as
+    float triples; the same expressions as :func:`~vibmodel.mechanics.screws.unit_floats`)."""
+    axes = []
+    for v in j.axes:
+        a, b, c = v
+        if type(a) is not float or type(b) is not float or type(c) is not float:
+            a, b, c = unit_floats(v, f"{j.type} joint axis")
+        else:
+            n = math.sqrt(a * a + b * b + c * c)
+            if not math.isfinite(n) or n == 0.0:
+                raise ValueError(f"{j.type} joint axis must be a finite non-zero 3-vector, got {[a, b, c]}")
+            a, b, c = a / n, b / n, c / n
+        axes.append((a, b, c))
+    t = j.type
+    if t == "prismatic":
+        return [], axes[:1]
+    if t == "cylindrical":
+        return axes[:1], axes[:1]
+    return (axes[:2] if t == "universal" else axes[:1]), []
+
+
+_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical", "clamped"})
+
+
+def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
+    """:func:`~vibmodel.mechanics.screws.frame_axes` of the bar from ``s`` to ``e``, the usual
+    hint-free case inline (the same expressions, so the same bits)."""
+    if hint is not None:
+        return frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), hint)
+    a, b, c = float(e[0] - s[0]), float(e[1] - s[1]), float(e[2] - s[2])
+    n = math.sqrt(a * a + b * b + c * c)
+    if not math.isfinite(n) or n == 0.0:
+        return frame_axes((a, b, c), None)                   # raises, naming the bar axis
+    x0, x1, x2 = a / n, b / n, c / n
+    y0, y1, y2 = -x1, x0, 0.0                                # e_Z × x
+    if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
+        y0, y1, y2 = -x1 * x0, 1.0 - x1 * x1, -x1 * x2
+    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+    y0, y1, y2 = y0 / n, y1 / n, y2 / n
+    return (x0, x1, x2), (y0, y1, y2), (x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0)
+
+
+def carried_compliance(chain: Chain, B: list, origin: tuple[float, float, float]) -> list:
+    r"""``Bᵀ C B`` (m × m nested lists, m = len(B) ≤ 2 columns) of the chain about ``origin``, bar by
+    bar in floats: ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is
+    never formed, so no large lever-arm terms are added to small ones."""
+    two = len(B) == 2
+    c00 = c01 = c11 = 0.0
+    o0, o1, o2 = origin
+    for bar in chain.bars:
+        if bar.rigid:
+            continue
+        s, e = bar.start, bar.end
+        r0, r1, r2 = float(s[0]) - o0, float(s[1]) - o1, float(s[2]) - o2
+        mat, sec = bar.material, bar.section
+        (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = _bar_frame(s, e, None if sec is None else sec.y)
+        if mat is None or sec is None:
+            bar.stiffness_properties()                        # raises, naming the missing property
+        L = math.dist(e, s) if bar.stiffness_length is None else float(bar.stiffness_length)  # effective_length
+        f0, f1, f2, f3, f4, f5, f6, f7 = compliance_coefficients(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L)
+        b0, b1, b2, b3, b4, b5 = B[0]
+        u0 = b0 + b4 * r2 - b5 * r1        # β + φ × r
+        u1 = b1 + b5 * r0 - b3 * r2
+        u2 = b2 + b3 * r1 - b4 * r0
+        p0, p1, p2 = x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2
+        p3, p4, p5 = x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5
+        c00 += (f0 * p0 * p0 + f1 * p1 * p1 + f2 * p2 * p2 + f3 * p3 * p3 + f4 * p4 * p4 + f5 * p5 * p5
+                + 2.0 * f6 * p1 * p5 - 2.0 * f7 * p2 * p4)
+        if two:
+            b0, b1, b2, b3, b4, b5 = B[1]
+            u0 = b0 + b4 * r2 - b5 * r1
+            u1 = b1 + b5 * r0 - b3 * r2
+            u2 = b2 + b3 * r1 - b4 * r0
+            v0, v1, v2 = x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2
+            v3, v4, v5 = x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5
+            c01 += (f0 * p0 * v0 + f1 * p1 * v1 + f2 * p2 * v2 + f3 * p3 * v3 + f4 * p4 * v4 + f5 * p5 * v5
+                    + f6 * (p1 * v5 + p5 * v1) - f7 * (p2 * v4 + p4 * v2))
+            c11 += (f0 * v0 * v0 + f1 * v1 * v1 + f2 * v2 * v2 + f3 * v3 * v3 + f4 * v4 * v4 + f5 * v5 * v5
+                    + 2.0 * f6 * v1 * v5 - 2.0 * f7 * v2 * v4)
+    return [[c00, c01], [c01, c11]] if two else [[c00]]
 
 
 @dataclass(frozen=True)
@@ -133,12 +387,13 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
-        return self._length
-
-    @cached_property
-    def _length(self) -> float:
-        pts = [b.start for b in self.bars] + [b.end for b in self.bars] + [j.at for j in self.joints]
-        return max([1e-3] + [math.hypot(*(float(v) for v in p)) for p in pts]) if pts else 1.0
+        # cached in the instance dictionary by hand: functools.cached_property takes a lock per first
+        # access on Python 3.11, which costs more than the value on this hot path (the chain is immutable)
+        cache = self.__dict__
+        length = cache.get("_length")
+        if length is None:
+            length = cache["_length"] = _farthest(self, (0.0, 0.0, 0.0))
+        return length
 
     def joint_screws(self) -> np.ndarray:
         """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""
@@ -157,8 +412,12 @@ class Chain:
         """
         labels = []
         for i, j in enumerate(self.joints):
-            jn = j.name or f"j{i}"
-            labels += [signal_name(f"{self.name}_{jn}_{c}") for c in j.coordinate_labels()]
+            prefix = f"{self.name}_{j.name or f'j{i}'}_"
+            probe = prefix + "x"
+            if probe.isascii() and probe.isidentifier():    # every label is already a valid name
+                labels += [prefix + c for c in _LABELS[j.type]]
+            else:
+                labels += [signal_name(prefix + c) for c in _LABELS[j.type]]
         return labels
 
     def coordinate_units(self) -> list[str]:
@@ -185,9 +444,10 @@ class Chain:
 
     @cached_property
     def _bases(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        D = scaling(self.characteristic_length())
-        rng, N = span_basis(D[:, None] * self._screws)
-        return D, rng, N
+        length = self.characteristic_length()
+        cols = [c for j in self.joints for c in j.screw_columns()]
+        rng, N = span_of_columns(cols, 1.0 / length)
+        return scaling(length), rng, N
 
     # -- elasticity -------------------------------------------------------------------------
     def compliance(self) -> np.ndarray:
@@ -222,13 +482,13 @@ class Chain:
             cols += _screw_columns(b)
             f = compliance_coefficients(*b.stiffness_properties())
             vals += [fk * sk for fk, sk in zip(f, COMPLIANCE_SIGNS, strict=True)]
-        i, j = _block_entries(len(bars))
-        c = np.zeros((6 * len(bars), 6 * len(bars)))
-        c[i, j] = vals
-        c[j, i] = vals
+        n = 6 * len(bars)
+        c = np.zeros(n * n)
+        c[_flat_entries(len(bars))] = vals + vals            # (i, j) and (j, i): one scatter
         T = np.array(cols).T
-        X = T @ c @ T.T
-        out = 0.5 * (X + X.T)                                # symmetric to the last bit
+        X = T @ c.reshape(n, n) @ T.T
+        out = X + X.T                                        # symmetric to the last bit
+        out *= 0.5
         out.setflags(write=False)
         return out
 

@@ -28,6 +28,7 @@ compliance is never formed with huge lever arms.
 """
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
@@ -36,8 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from .chains import Chain, cholesky_lower
-from .screws import screw_transform_inverse
+from .chains import Chain, _farthest, carried_compliance, cholesky_lower, closed_form_basis
 
 if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
     from .platform import Platform
@@ -100,30 +100,64 @@ def _points(platform: Platform) -> list:
     return out
 
 
-def check_coordinates(platform: Platform) -> None:
-    """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m."""
+def _raw_points(platform: Platform) -> list:
+    """The points of :func:`_points` in the same order, without their paths (the checks' fast path)."""
+    out = [platform.body.centre]
+    for ch in platform.chains:
+        for b in ch.bars:
+            out.append(b.start)
+            out.append(b.end)
+        out += [jt.at for jt in ch.joints]
+    return out
+
+
+def _point_path(platform: Platform, k: int) -> str:
+    """The path of the ``k``-th point of :func:`_points` (built alone: the paths are rarely needed)."""
+    if k == 0:
+        return "body.centre"
+    k -= 1
+    for i, ch in enumerate(platform.chains):
+        nb = 2 * len(ch.bars)
+        if k < nb:
+            return f"chains[{i}].bars[{k // 2}].{'to' if k % 2 else 'from'}"
+        k -= nb
+        if k < len(ch.joints):
+            return f"chains[{i}].joints[{k}].at"
+        k -= len(ch.joints)
+    raise IndexError(k)    # pragma: no cover - k comes from _raw_points
+
+
+def check_coordinates(platform: Platform, points: list | None = None) -> None:
+    """Raise :class:`NumericalRangeError` for a coordinate that is not finite or beyond ±1e100 m
+    (``points``: :func:`_raw_points` of the platform when the caller has them)."""
+    flat = list(itertools.chain.from_iterable(_raw_points(platform) if points is None else points))
+    try:        # min/max run in C; fsum turns a NaN or an infinity into a non-finite sum
+        if math.isfinite(math.fsum(flat)) and -COORDINATE_LIMIT <= min(flat) and max(flat) <= COORDINATE_LIMIT:
+            return
+    except (OverflowError, TypeError, ValueError):
+        pass
     for path, p in _points(platform):
         for k, v in enumerate(p):
             if not (math.isfinite(v) and abs(v) <= COORDINATE_LIMIT):
                 raise NumericalRangeError(f"{path}[{k}]", f"must be finite and within ±{COORDINATE_LIMIT:g} m, got {v!r}")
 
 
-def geometry_scale(platform: Platform) -> tuple[float, str, str]:
-    """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition`."""
+def geometry_scale(platform: Platform, points: list | None = None) -> tuple[float, str, str]:
+    """``(scale, farthest point's path, shortest bar's path)``; see :class:`Condition` (``points``:
+    :func:`_raw_points` of the platform when the caller has them)."""
     c = platform.body.centre
-    far, far_path = 0.0, "body.centre"
-    for path, p in _points(platform):
-        d = math.dist(p, c)
-        if d > far:
-            far, far_path = d, path
+    pts = _raw_points(platform) if points is None else points
+    dist = list(map(math.dist, pts, itertools.repeat(c, len(pts))))      # in C: no Python loop per point
+    far = max(dist)
+    far_path = _point_path(platform, dist.index(far) if far > 0 else 0)   # the first farthest point
     short, short_path = math.inf, ""
     for i, ch in enumerate(platform.chains):
         if ch.rigid:
             continue
-        for j, b in enumerate(ch.bars):
-            L = b.length
-            if L < short:
-                short, short_path = L, f"chains[{i}].bars[{j}]"
+        lengths = [math.dist(b.end, b.start) for b in ch.bars]           # Bar.length
+        L = min(lengths)
+        if L < short:
+            short, short_path = L, f"chains[{i}].bars[{lengths.index(L)}]"
     if not math.isfinite(short):                       # only rigid chains: the joints' spread
         short = max(far, 1e-300) * 1e-3
     return far / short if far > 0 else 1.0, far_path, short_path
@@ -152,10 +186,11 @@ def _attach_distances(platform: Platform) -> tuple[float, float]:
 
 def _mass_figures(platform: Platform) -> tuple[tuple, float, float]:
     body = platform.body
-    Jm = np.asarray(body.inertia, dtype=float)
-    if not np.any(Jm - np.diag(np.diag(Jm))):          # principal axes: the moments themselves
-        J = sorted(float(v) for v in np.diag(Jm))
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = body.inertia
+    if j01 == 0 and j02 == 0 and j10 == 0 and j12 == 0 and j20 == 0 and j21 == 0:   # principal axes: the moments
+        J = sorted((float(j00), float(j11), float(j22)))
     else:
+        Jm = np.asarray(body.inertia, dtype=float)
         big = float(np.max(np.abs(Jm))) or 1.0
         J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
     m = float(body.mass)
@@ -177,14 +212,49 @@ def _reduced_compliance(chain: Chain) -> tuple[np.ndarray, np.ndarray]:
     return B, 0.5 * (Cr + Cr.T)
 
 
+def _ratio2(a: float, b: float, d: float) -> float:
+    """Eigenvalue ratio of the symmetric ``[[a, b], [b, d]]`` in closed form:
+    ``λ = (a + d)/2 ± √(((a − d)/2)² + b²)``, the small one as ``det/λ_max``."""
+    hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
+    lo = (a * d - b * b) / hi if hi > 0 else 0.0
+    return hi / lo if lo > 0 else math.inf
+
+
+def _small_factor(B: list, c: list) -> tuple[list | None, float]:
+    """``(G, ratio)`` for ``m ≤ 2`` carried wrenches from the columns of ``B`` (m 6-tuples) and
+    ``Cr = Bᵀ C B`` (nested lists), in floats: the ratio of :func:`_ratio`, the Cholesky factor
+    ``Cr = Lc Lcᵀ`` and the columns of ``G = B Lc⁻ᵀ`` by forward substitution (the formulas LAPACK
+    applies at this size, without its per-call cost). ``G`` is None when the ratio exceeds the limit."""
+    if len(c) == 1:
+        a = c[0][0]
+        ratio = 1.0 if a > 0 else math.inf
+        if not ratio <= COMPLIANCE_RATIO_LIMIT:
+            return None, ratio
+        l11 = math.sqrt(a)
+        a0, a1, a2, a3, a4, a5 = B[0]
+        return [(a0 / l11, a1 / l11, a2 / l11, a3 / l11, a4 / l11, a5 / l11)], ratio
+    a, b, d = c[0][0], 0.5 * (c[0][1] + c[1][0]), c[1][1]      # symmetrised
+    ratio = _ratio2(a, b, d)
+    if not ratio <= COMPLIANCE_RATIO_LIMIT:
+        return None, ratio
+    l11 = math.sqrt(a)
+    l21 = b / l11
+    s22 = d - l21 * l21
+    if not s22 > 0:    # pragma: no cover - excluded by the ratio test
+        raise np.linalg.LinAlgError("matrix is not positive definite")
+    l22 = math.sqrt(s22)
+    a0, a1, a2, a3, a4, a5 = B[0]
+    b0, b1, b2, b3, b4, b5 = B[1]
+    g0, g1, g2, g3, g4, g5 = a0 / l11, a1 / l11, a2 / l11, a3 / l11, a4 / l11, a5 / l11
+    return [(g0, g1, g2, g3, g4, g5), ((b0 - l21 * g0) / l22, (b1 - l21 * g1) / l22, (b2 - l21 * g2) / l22,
+                                       (b3 - l21 * g3) / l22, (b4 - l21 * g4) / l22, (b5 - l21 * g5) / l22)], ratio
+
+
 def _ratio(Cr: np.ndarray) -> float:
     if Cr.shape[0] == 1:
         return 1.0 if Cr[0, 0] > 0 else math.inf
-    if Cr.shape[0] == 2:        # closed form: λ = (a + d)/2 ± √(((a − d)/2)² + b²), the small one as det/λ_max
-        a, b, d = float(Cr[0, 0]), float(Cr[0, 1]), float(Cr[1, 1])
-        hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)
-        lo = (a * d - b * b) / hi if hi > 0 else 0.0
-        return hi / lo if lo > 0 else math.inf
+    if Cr.shape[0] == 2:
+        return _ratio2(float(Cr[0, 0]), float(Cr[0, 1]), float(Cr[1, 1]))
     ev = np.linalg.eigvalsh(Cr)
     return float(ev[-1] / ev[0]) if ev[0] > 0 else math.inf
 
@@ -216,21 +286,53 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     A chain whose ratio exceeds :data:`COMPLIANCE_RATIO_LIMIT` gets an empty factor (the caller
     raises, naming it).
     """
+    cols, ratio, _ = chain_factor_basis(chain)
+    return (np.array(cols).T.copy() if cols else np.zeros((6, 0))), ratio
+
+
+def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
+    """``(columns of G, ratio, B)``: :func:`chain_factor` with ``G`` as a list of 6-tuples and, when
+    the closed form of :func:`~vibmodel.mechanics.chains.closed_form_basis` applied about the origin,
+    the scaled carried-wrench basis ``B`` it used (columns), else None.
+
+    With the closed form, ``Bᵀ C B`` is summed bar by bar in floats
+    (:func:`~vibmodel.mechanics.chains.carried_compliance`) and no SVD nor 6×6 compliance is computed;
+    otherwise the chain's SVD basis and compliance are used.
+    """
     p = chain.bars[0].start
-    extent = max(b.length for b in chain.bars)
+    extent = max(math.dist(b.end, b.start) for b in chain.bars)
     far = math.hypot(*p) > 10.0 * extent
-    local = _local(chain, p) if far else chain
-    if local.mobility() == 6:
-        return np.zeros((6, 0)), None
-    B, Cr = _reduced_compliance(local)
-    ratio = _ratio(Cr)
-    if not ratio <= COMPLIANCE_RATIO_LIMIT:
-        return np.zeros((6, 0)), ratio
-    Lc = cholesky_lower(Cr)
-    G = np.linalg.solve(Lc, B.T).T
-    if far:
-        G = screw_transform_inverse(np.eye(3), np.asarray(p, dtype=float)).T @ G
-    return G, ratio
+    origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
+    length = _farthest(chain, origin) if far else chain.characteristic_length()
+    B = closed_form_basis(chain, origin, length)
+    if B is not None:
+        G, ratio = _small_factor(B, carried_compliance(chain, B, origin))
+        if G is None:
+            return [], ratio, None
+    else:
+        local = _local(chain, p) if far else chain
+        D, _, N = local._bases
+        if N.shape[1] == 0:
+            return [], None, None
+        Bm = D[:, None] * N
+        Cr = Bm.T @ local.compliance() @ Bm
+        if N.shape[1] <= 2:                                 # one or two carried wrenches: closed forms in floats
+            G, ratio = _small_factor([tuple(col) for col in Bm.T.tolist()], Cr.tolist())
+            if G is None:
+                return [], ratio, None
+        else:
+            Cr = 0.5 * (Cr + Cr.T)
+            ratio = _ratio(Cr)
+            if not ratio <= COMPLIANCE_RATIO_LIMIT:
+                return [], ratio, None
+            Lc = cholesky_lower(Cr)
+            G = [tuple(col) for col in np.linalg.solve(Lc, Bm.T).tolist()]
+    if far:     # G_0 = T(I, p)⁻ᵀ G_p = [g_top + p × g_bottom; g_bottom]
+        o0, o1, o2 = origin
+        G = [(g0 + o1 * g5 - o2 * g4, g1 + o2 * g3 - o0 * g5, g2 + o0 * g4 - o1 * g3, g3, g4, g5)
+             for g0, g1, g2, g3, g4, g5 in G]
+        B = None
+    return G, ratio, B
 
 
 def check_compliance(platform: Platform, ratios: Sequence[float | None]) -> None:
@@ -253,8 +355,9 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
         point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
         principal moments spread beyond 1e12 (``body.inertia``).
     """
-    check_coordinates(platform)
-    scale, far_path, short_path = geometry_scale(platform)
+    points = _raw_points(platform)
+    check_coordinates(platform, points)
+    scale, far_path, short_path = geometry_scale(platform, points)
     if not scale <= GEOMETRY_SCALE_LIMIT:
         raise NumericalRangeError(*_geometry_culprit(platform, scale, far_path, short_path))
     gyr, inertia_ratio, mass_cond = _mass_figures(platform)
@@ -273,5 +376,5 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
 def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:
     """Raise :class:`NumericalRangeError` at ``path`` unless every entry of ``arrays`` is finite."""
     for a in arrays:
-        if not np.all(np.isfinite(a)):
+        if not np.isfinite(a).all():
             raise NumericalRangeError(path, f"{what} overflow the double range (non-finite values)")

@@ -9,6 +9,7 @@ geometrically, as the intersection of all chains' motion spaces, and come out as
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
@@ -109,16 +110,11 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     zero diagonal, ``rtol · max|X|``) in any of the matrices.
     """
     n = len(labels)
-    adj = np.eye(n, dtype=bool)
-    for X in matrices:
-        A = np.abs(np.asarray(X, dtype=float))
-        d = np.sqrt(A.diagonal())
-        scale = d[:, None] * d[None, :]
-        if not scale.all():
-            top = A.max()
-            scale[scale == 0] = top if top > 0 else 1.0
-        adj |= A > rtol * scale
-    rows = adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
+    if n == 0:
+        return ()
+    rows = _pair_links(matrices, n, rtol)
+    if rows is None:
+        rows = _links(matrices, n, rtol)
     seen = [False] * n
     blocks = []
     for i in range(n):
@@ -133,8 +129,41 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
                 if linked and not seen[j]:
                     seen[j] = True
                     stack.append(j)
-        blocks.append(tuple(labels[k] for k in sorted(comp)))
+        comp.sort()
+        blocks.append(tuple([labels[k] for k in comp]))
     return tuple(blocks)
+
+
+def _pair_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list | None:
+    """The coupling pattern of :func:`coupling_blocks` for the usual pair ``(M, K)`` of ``n × n``
+    arrays with positive diagonals, in a few whole-array operations; else None (see :func:`_links`)."""
+    if len(matrices) != 2:
+        return None
+    M, K = matrices
+    if not (isinstance(M, np.ndarray) and isinstance(K, np.ndarray) and M.shape == K.shape == (n, n)):
+        return None
+    aM, aK = np.abs(M), np.abs(K)
+    dM, dK = np.sqrt(aM.diagonal()), np.sqrt(aK.diagonal())
+    sM, sK = np.multiply.outer(dM, dM), np.multiply.outer(dK, dK)
+    if not (sM.all() and sK.all()):        # a zero diagonal entry: the general rule (scale by max|X|)
+        return None
+    adj = (aM > rtol * sM) | (aK > rtol * sK)
+    np.fill_diagonal(adj, True)
+    return adj.tolist()
+
+
+def _links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list:
+    """The coupling pattern of :func:`coupling_blocks` (rows of booleans), with arrays."""
+    A = np.abs(np.array(matrices, dtype=float).reshape(-1, n, n))   # all matrices at once: few array calls
+    d = np.sqrt(A.diagonal(axis1=1, axis2=2))
+    scale = d[:, :, None] * d[:, None, :]
+    if not scale.all():
+        top = A.max(axis=(1, 2))
+        fill = np.where(top > 0, top, 1.0)[:, None, None]
+        scale = np.where(scale == 0, fill, scale)
+    adj = (A > rtol * scale).any(axis=0)
+    adj[range(n), range(n)] = True
+    return adj.tolist()                 # a few coordinates: plain Python graph search beats array calls
 
 
 def degenerate_groups(values: Sequence[float] | np.ndarray, rtol: float = DEGENERACY_RTOL) -> tuple[tuple[int, ...], ...]:
@@ -158,7 +187,7 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     (n × n) of ``W`` (n × r), by LAPACK's preconditioned Jacobi SVD ``dgejsv``, which keeps high
     relative accuracy for column-graded matrices (Demmel & Veselić 1992; Drmač & Veselić 2008)."""
     n, r = W.shape
-    if r == 0 or not np.any(W):
+    if r == 0 or not W.any():
         return np.zeros(n), np.eye(n)
     if n >= r:
         sva, u, _, work, _, info = lapack.dgejsv(W)
@@ -183,13 +212,35 @@ def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None
     The conditioning checks of the assembly make this unreachable for validated inputs; it is the
     last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
     """
-    if not np.all(np.isfinite(W)):
+    if not np.isfinite(W).all():
         raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
+    _check_values(sigma, mechanism_dof)
+
+
+_NO_VALUES = np.zeros(0)
+_NO_VALUES.setflags(write=False)
+
+
+def _check_values(sigma: np.ndarray, mechanism_dof: int) -> None:
+    """The eigenpulsation part of :func:`check_resolved`."""
+    sv = sigma.tolist()
+    if sv and min(sv) > 0.0 and math.isfinite(sum(sv)):   # the usual case, in floats (a NaN makes the sum NaN)
+        return
     elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
     if elastic.size and not (np.all(np.isfinite(elastic)) and elastic.min() > 0):
         raise NumericalRangeError("chains", f"{int(np.sum(~(elastic > 0)))} eigenpulsation(s) are not resolved in "
                                             "double precision (zero although no motion is free): the chains' "
                                             "stiffnesses differ too much")
+
+
+def _is_identity(Q: np.ndarray) -> bool:
+    """``Q`` is bit for bit the 6×6 identity (the all-elastic model assembled at the centre of mass)."""
+    return Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES
+
+
+_EYE_BYTES = np.eye(6).tobytes()
+_COLUMNS = np.arange(6)
+_COLUMNS.setflags(write=False)
 
 
 def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -213,26 +264,35 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     # In the well-conditioned coordinates q̃ (about the centre of mass): K̃ = G Gᵀ, M̃ = L Lᵀ;
     # p_j are the singular values of L⁻¹ G, shapes φ̃ = L⁻ᵀ u_j, and q = Q q̃.
     L = cholesky_lower(model.ref_mass)
-    W = np.linalg.solve(L, model.ref_factor)
-    check_resolved(W, np.zeros(0), k)            # never hand LAPACK a NaN (its XERBLA prints on stdout)
+    # L⁻¹ by LAPACK dtrtri (unblocked at this size): a multi-column triangular solve (dtrtrs → BLAS trsm)
+    # can take milliseconds on a loaded machine (threaded kernel), a triangular inverse and products do not
+    Linv, info = lapack.dtrtri(L, lower=1)
+    if info != 0:  # pragma: no cover - L is a Cholesky factor of a checked positive definite matrix
+        raise np.linalg.LinAlgError("singular mass factor")
+    W = Linv @ model.ref_factor
+    check_resolved(W, _NO_VALUES, k)             # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
-    check_resolved(W, sigma, k)
-    phi = model.ref_to_coordinates @ np.linalg.solve(L.T, left)
-    order = np.argsort(-sigma, kind="stable")
-    sigma, phi = sigma[order], phi[:, order]
-    # Deterministic sign: largest component positive.
-    signs = np.sign(phi[np.argmax(np.abs(phi), axis=0), np.arange(phi.shape[1])])
-    phi = phi * np.where(signs == 0, 1.0, signs)
+    _check_values(sigma, k)
+    Q = model.ref_to_coordinates
+    phi = Linv.T @ left
+    if not _is_identity(Q):
+        phi = Q @ phi
+    sv = sigma.tolist()
+    order = sorted(range(len(sv)), key=lambda i: -sv[i])     # stable, descending
+    if order != list(range(len(sv))):
+        sigma, phi = sigma[order], phi[:, order]
+    # Deterministic sign: largest component positive (a zero largest component keeps its sign)
+    phi *= np.where(phi[np.abs(phi).argmax(axis=0), _COLUMNS[:phi.shape[1]]] < 0, -1.0, 1.0)
     p = sigma
     return Modes(
         eigenpulsations=p,
         shapes=phi,
-        shapes_delta=model.U @ phi,
+        shapes_delta=phi.copy() if _is_identity(model.U) else model.U @ phi,
         coordinates=tuple(model.coordinates),
         blocks=coupling_blocks([M, K], list(model.coordinates), coupling_rtol),
-        degenerate=degenerate_groups(p, degeneracy_rtol),
+        degenerate=degenerate_groups(p.tolist(), degeneracy_rtol),
         mechanism_dof=k,
         situation=model.situation,
         reading=model.platform.reading,

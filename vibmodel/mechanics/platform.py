@@ -11,11 +11,12 @@ from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
+from scipy.linalg import lapack
 
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, svd_full
-from .conditioning import Condition, chain_factor, check_compliance, check_platform, require_finite
+from .conditioning import Condition, chain_factor_basis, check_compliance, check_platform, require_finite
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -203,20 +204,65 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     D = scaling(length)
     rows = []
     for c in chains:
-        Dc, N = c.constraint_basis_scaled()
-        rows.append((Dc[:, None] * N).T / D[None, :])
+        Dc, _, N = c._bases                               # read only: no copy
+        if N.shape[1]:
+            rows.append((Dc[:, None] * N).T / D[None, :])
     if not rows:
         return np.eye(6)
-    A = np.vstack(rows)
-    if A.shape[0] == 0:
-        return np.eye(6)
+    A = rows[0] if len(rows) == 1 else np.concatenate(rows)
     if A.shape[0] > A.shape[1]:      # many chains: R of A = QR has A's right singular vectors, in O(rows) memory
         A = np.asarray(np.linalg.qr(A, mode="r"))
+    if A.shape[0] == 6:              # full rank (the usual case) needs the singular values only
+        s = lapack.dgesdd(A.T, compute_uv=0)[1]
+        if s[5] > RANK_TOL * max(1.0, s[0]):
+            return np.zeros((6, 0))
     Vt, s = svd_full(A.T)                                 # right singular vectors of A: left ones of Aᵀ
     Vt = Vt.T
     r = int(np.sum(s > RANK_TOL * max(1.0, s[0])))
     basis = Vt[r:].T
     return basis / D[:, None]
+
+
+def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
+    """``ηK_chain = G Gᵀ`` at O of every chain (None for rigid ones) from the stacked factor columns
+    ``Gt`` (``G_cᵀ``), one batched product when every chain carries the same number of wrenches."""
+    sizes = [None if f is None else len(f[0]) for f in factored]
+    first = sizes[0]
+    if wrench_to_O is None and first and None not in sizes and len(set(sizes)) == 1:
+        Gs = Gt.reshape(len(sizes), first, 6)
+        return tuple(np.matmul(Gs.transpose(0, 2, 1), Gs))
+    out: list = []
+    at = 0
+    for size in sizes:
+        if size is None:
+            out.append(None)
+            continue
+        g = Gt[at:at + size].T
+        at += size
+        if wrench_to_O is not None:
+            g = wrench_to_O @ g
+        out.append(g @ g.T)
+    return tuple(out)
+
+
+def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
+    """:func:`intersect_motion_spaces` of all ``chains``, deciding the usual full rank (no mechanism)
+    from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
+    exist; a rank-deficient stack is decided again by :func:`intersect_motion_spaces` itself."""
+    inv = 1.0 / length
+    rows: list = []
+    for ch, f in zip(chains, factored, strict=True):
+        B = None if f is None else f[2]
+        if B is None:
+            Dc, _, N = ch._bases
+            rows += ((Dc[:, None] * N).T * scaling(inv)[None, :]).tolist()    # (D_c N)ᵀ D⁻¹, D⁻¹ = diag(1, ℓ)
+        else:
+            rows += [(b0, b1, b2, b3 / inv, b4 / inv, b5 / inv) for b0, b1, b2, b3, b4, b5 in B]
+    if len(rows) >= 6:
+        s = lapack.dgesdd(np.array(rows).T, compute_uv=0)[1]
+        if s[5] > RANK_TOL * max(1.0, s[0]):
+            return np.zeros((6, 0))
+    return intersect_motion_spaces(chains, length)
 
 
 def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, tuple[str, ...], tuple[str, ...]]:
@@ -239,8 +285,8 @@ def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, t
 
 def translated(platform: Platform, shift: Vector) -> Platform:
     """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
-    t = np.asarray(shift, dtype=float)
-    mv = lambda p: tuple(float(v) for v in np.asarray(p, dtype=float) + t)  # noqa: E731
+    t0, t1, t2 = (float(v) for v in np.asarray(shift, dtype=float).reshape(3))
+    mv = lambda p: (float(p[0]) + t0, float(p[1]) + t1, float(p[2]) + t2)  # noqa: E731
     chains = tuple(
         replace(c, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in c.bars),
                 joints=tuple(replace(j, at=mv(j.at)) for j in c.joints))
@@ -263,47 +309,76 @@ def assemble(platform: Platform) -> Model:
         If the rigid chains leave no admissible motion.
     """
     scale, gyration, inertia_ratio, mass_condition = check_platform(platform)   # InputError naming the field
-    c = np.asarray(platform.body.centre, dtype=float)
-    local = translated(platform, -c) if np.any(c) else platform
+    c = np.array(platform.body.centre, dtype=float)
+    at_centre = not any(platform.body.centre)     # the usual case: T = I, the transforms below are skipped (exact)
+    local = platform if at_centre else translated(platform, -c)
     length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored = tuple(None if ch.rigid else chain_factor(ch) for ch in local.chains)
+    factored = tuple(None if ch.rigid else chain_factor_basis(ch) for ch in local.chains)
     ratios = tuple(None if f is None else f[1] for f in factored)
     check_compliance(platform, ratios)
-    factors = tuple(None if f is None else f[0] for f in factored)
-    G_c = np.hstack([g for g in factors if g is not None] or [np.zeros((6, 0))])
-    U_c, labels, units = _rigid_coordinates(local, length)
-    U_c = np.array(U_c, dtype=float)
-    mech_c = intersect_motion_spaces(local.chains, length)
-    T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
-    wrench_to_O = Tinv.T                                  # w_O = T⁻ᵀ w_c
-    chain_K = tuple(None if g is None else (wrench_to_O @ g) @ (wrench_to_O @ g).T for g in factors)
-    G_O = wrench_to_O @ G_c
-    eta_M = Tinv.T @ M_c @ Tinv
-    eta_M = 0.5 * (eta_M + eta_M.T)
+    columns = [g for f in factored if f is not None for g in f[0]]
+    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
+    G_c = Gt.T.copy()
+    U_c, labels, units = _rigid_coordinates(local, length) if platform.rigid_chains() else (None, DELTA_LABELS,
+                                                                                           DELTA_UNITS)
+    mech_c = _mechanism(local.chains, factored, length)
+    if at_centre:
+        T = Tinv = None
+        chain_K = _chain_stiffnesses(factored, Gt, None)
+        G_O, eta_M = G_c, M_c
+    else:
+        T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
+        wrench_to_O = Tinv.T                              # w_O = T⁻ᵀ w_c
+        chain_K = _chain_stiffnesses(factored, Gt, wrench_to_O)
+        G_O = wrench_to_O @ G_c
+        eta_M = Tinv.T @ M_c @ Tinv
+    if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
+        eta_M = 0.5 * (eta_M + eta_M.T)
     eta_K = G_O @ G_O.T
-    if platform.rigid_chains():
-        U = T @ U_c                                       # q → Δ at O
+    rigid = bool(platform.rigid_chains())
+    if rigid:
+        U_c = np.array(U_c, dtype=float)
+        U = U_c if T is None else T @ U_c                 # q → Δ at O
         ref_mass, ref_factor, Q = U_c.T @ M_c @ U_c, U_c.T @ G_c, np.eye(U_c.shape[1])
         Mr, Gr = ref_mass, ref_factor
+        Mr = 0.5 * (Mr + Mr.T)
+        ref_mass = Mr
+        Kr = Gr @ Gr.T
     else:
         U = np.eye(6)                                     # q = Δ at O; q̃ = Δ at c
-        ref_mass, ref_factor, Q = M_c, G_c, T
         Mr, Gr = eta_M, G_O
-    Mr, ref_mass = 0.5 * (Mr + Mr.T), 0.5 * (ref_mass + ref_mass.T)
-    Kr = Gr @ Gr.T
-    mechanism = T @ mech_c
-    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = (
-        _frozen(a) for a in (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
-    require_finite("chains", "the assembled mass and stiffness matrices", U, Mr, Kr, Gr, ref_mass, ref_factor, Q)
+        if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
+            ref_mass, ref_factor, Q = eta_M, G_c, U
+        else:
+            ref_mass, ref_factor, Q = 0.5 * (M_c + M_c.T), G_c, T
+        Kr = eta_K                                        # G_O G_Oᵀ, the same product
+    mechanism = mech_c if T is None else T @ mech_c
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
+        _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
+    # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
+    shared = T is None and not rigid
+    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, Gr,
+                   *(() if shared else (ref_mass, ref_factor, U, Q)))
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
                  ref_mass, ref_factor, Q, condition)
 
 
+def _symmetric3(J: Sequence) -> bool:
+    """The 3×3 nested sequence ``J`` is exactly symmetric."""
+    return bool(J[0][1] == J[1][0] and J[0][2] == J[2][0] and J[1][2] == J[2][1])
+
+
 def _frozen(a: np.ndarray) -> np.ndarray:
-    """A read-only float copy (a Model's arrays cannot be changed behind its back)."""
+    """A read-only float array (a Model's arrays cannot be changed behind its back): ``a`` itself when
+    the assembly made it and nothing else holds it writable, else a copy."""
+    if a.dtype == np.float64 and a.flags.owndata and a.flags.writeable:
+        a.setflags(write=False)
+        return a
+    if a.dtype == np.float64 and not a.flags.writeable and a.base is None:
+        return a                                          # frozen already (an array shared by two fields)
     out = np.array(a, dtype=float)
     out.setflags(write=False)
     return out
