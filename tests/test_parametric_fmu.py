@@ -161,12 +161,8 @@ def test_parametric_fmu_equals_reexported_fmu(tmp_path: Path, name: str, make, p
     print(f"{name}: {count} sets, trajectories {worst_y:.1e} of peak, omega vs modes {worst_w:.1e}, vs mpmath {worst_mp:.1e}")
     assert worst_y < 1e-11, worst_y
     if name.startswith("hexapod"):
-        # the hexapod's legs see bending compliances ~1e3 times their axial one: Model.modes() is off a
-        # 40-digit reference by up to ~3e-12 there (measured), the FMU by < 1e-12 (the truth it meets)
-        assert worst_mp < 1e-12, worst_mp
-        assert worst_w < 5e-12, worst_w
-    else:
-        assert worst_w < 1e-12, worst_w
+        assert worst_mp < 1e-12, worst_mp        # the FMU against 40-digit arithmetic on the same inputs
+    assert worst_w < 1e-12, worst_w
 
 
 def test_tunable_change_between_steps_equals_restart_with_reexported_fmu(tmp_path: Path) -> None:

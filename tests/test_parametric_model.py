@@ -145,10 +145,7 @@ def test_function_equals_numeric_model_at_random_values(name: str, make, paths: 
                 float(np.max(np.abs(omega - model.modes().eigenpulsations) / model.modes().eigenpulsations))]
         worst = max(worst, *errs)
         assert float(got["zeta"][0, 0]) == zeta
-    # the hexapod's legs carry one wrench each, seen through bending compliances ~1e3 times their axial
-    # one: the numeric model itself is off a 40-digit reference by ~3e-13 per leg there (and the
-    # symbolic build by ~5e-14, test_hexapod_leg_stiffness_against_mpmath), hence its wider bound
-    assert worst < (3e-12 if name.startswith("hexapod") else 1e-12), (name, worst)
+    assert worst < 1e-12, (name, worst)
 
 
 def mp_chain_stiffness(mp, chain) -> object:
@@ -202,7 +199,7 @@ def test_hexapod_leg_stiffness_against_mpmath() -> None:
 @pytest.mark.parametrize("rigid", [None, 1])
 def test_hexapod_eigenpulsations_against_mpmath(rigid: int | None) -> None:
     """At random values the function's eigenpulsations (numpy reference of the runtime's build) agree with
-    40-digit arithmetic to 2e-13 relative (``Model.modes()`` itself: ~1e-12, see the FMU tests)."""
+    40-digit arithmetic to 2e-13 relative."""
     platform = vibmodel.hexapod_platform(rigid_leg=rigid)
     build = parametric_model(platform, HEXAPOD, damping=0.01)
     rng = np.random.default_rng(17)
