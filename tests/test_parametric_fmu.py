@@ -161,7 +161,7 @@ def test_parametric_fmu_equals_reexported_fmu(tmp_path: Path, name: str, make, p
     print(f"{name}: {count} sets, trajectories {worst_y:.1e} of peak, omega vs modes {worst_w:.1e}, vs mpmath {worst_mp:.1e}")
     assert worst_y < 1e-11, worst_y
     if name.startswith("hexapod"):
-        assert worst_mp < 1e-12, worst_mp        # the FMU against 40-digit arithmetic on the same inputs
+        assert worst_mp < 1e-13, worst_mp        # the FMU against 40-digit arithmetic on the same inputs
     assert worst_w < 1e-12, worst_w
 
 

@@ -193,13 +193,13 @@ def test_hexapod_leg_stiffness_against_mpmath() -> None:
     for k, chain in enumerate(platform.chains):
         ref = np.array(mp_chain_stiffness(mp, chain).tolist(), dtype=float)
         got = ETA @ rows[6 * k:6 * k + 6]
-        assert rel(got, ref) < 2e-13, (k, rel(got, ref))
+        assert rel(got, ref) < 1e-14, (k, rel(got, ref))
 
 
 @pytest.mark.parametrize("rigid", [None, 1])
 def test_hexapod_eigenpulsations_against_mpmath(rigid: int | None) -> None:
     """At random values the function's eigenpulsations (numpy reference of the runtime's build) agree with
-    40-digit arithmetic to 2e-13 relative."""
+    40-digit arithmetic to 1e-14 relative."""
     platform = vibmodel.hexapod_platform(rigid_leg=rigid)
     build = parametric_model(platform, HEXAPOD, damping=0.01)
     rng = np.random.default_rng(17)
@@ -207,7 +207,7 @@ def test_hexapod_eigenpulsations_against_mpmath(rigid: int | None) -> None:
         values = random_values(rng, platform, HEXAPOD)
         *_, omega = state_space_matrices(build.evaluate(flat(values, HEXAPOD)))
         ref = mp_eigenpulsations(numeric_platform(platform, values)[0])
-        assert np.max(np.abs(omega - ref) / ref) < 2e-13
+        assert np.max(np.abs(omega - ref) / ref) < 1e-14
 
 
 def test_scalar_paths_and_rayleigh_damping_equal_the_numeric_model() -> None:

@@ -10,8 +10,9 @@ r"""The model build as a CasADi function of chosen platform parameters (the para
 * a *numeric* part written with the same formula functions the numeric model uses
   (:func:`~vibmodel.mechanics.bars.compliance_coefficients`, :func:`~vibmodel.mechanics.bars.circle_properties`,
   :func:`~vibmodel.mechanics.bars.tube_properties`, :func:`~vibmodel.mechanics.body.mass_matrix_entries`)
-  and evaluated on CasADi ``SX`` symbols: the chain compliance ``C = Σ T c Tᵀ`` (eqs. 9–10), its
-  Cholesky factor ``Bᵀ C B = L Lᵀ`` unrolled (so the stiffness factor ``F = Uᵀ [T⁻ᵀ B L⁻ᵀ …]``,
+  and evaluated on CasADi ``SX`` symbols: the chain compliance ``C = Σ T c Tᵀ`` (eqs. 9–10), the
+  reduced compliance ``Bᵀ C B = Σ (TᵀB)ᵀ c (TᵀB)`` (each bar's carried wrenches projected on its own
+  axes in floats first) and its Cholesky factor ``L Lᵀ`` unrolled (so ``F = Uᵀ [T⁻ᵀ B L⁻ᵀ …]``,
   ``K = F Fᵀ``, eq. 12), the mass matrix ``M = Uᵀ ηM U`` and the output rows.
 
 The result is the function ``p → (M, F, G, Cq, Cv, Ca, zeta, alpha, beta, checks)`` of the
@@ -374,19 +375,32 @@ def _sparse(ca: Any, X: np.ndarray) -> Any:
     return ca.sparsify(ca.DM(np.asarray(X, dtype=float)))
 
 
-def _chain_compliance(ca: Any, chain: Chain, ci: int, vals: dict) -> Any:
-    """Symmetric compliance ``C = Σ_b T_b c_b T_bᵀ`` (eqs. 9–10) of ``chain`` at its own origin, SX 6×6."""
-    C = ca.SX(6, 6)
+def _local_compliance(ca: Any, bar: Bar, ci: int, bi: int, vals: dict) -> Any:
+    """Symmetric local compliance ``c = h η`` of an elastic bar (eq. 7), SX 6×6."""
+    f = compliance_coefficients(*_bar_value(vals, ci, bi, bar))
+    c = ca.SX(6, 6)
+    for (i, j), fk, sk in zip(COMPLIANCE_ENTRIES, f, COMPLIANCE_SIGNS, strict=True):
+        c[i, j] = fk * sk
+        c[j, i] = fk * sk
+    return c
+
+
+def _chain_compliance(ca: Any, chain: Chain, ci: int, vals: dict, B: np.ndarray | None = None) -> Any:
+    """Symmetric compliance ``C = Σ_b T_b c_b T_bᵀ`` (eqs. 9–10) of ``chain`` at its own origin, SX 6×6;
+    with ``B`` (6 × r, floats) the reduced compliance ``Bᵀ C B = Σ_b (T_bᵀ B)ᵀ c_b (T_bᵀ B)`` (r × r).
+
+    The reduced form projects each bar's carried wrenches on its own axes first (in floats, at export),
+    so a leg that carries only its axial force sees its axial compliance alone, not the difference of
+    bending terms ~10³ times larger (the numeric model's ``conditioning.chain_factor`` does the same)."""
+    r = 6 if B is None else B.shape[1]
+    C = ca.SX(r, r)
     for bi, bar in enumerate(chain.bars):
         if bar.rigid:
             continue
-        f = compliance_coefficients(*_bar_value(vals, ci, bi, bar))
-        c = ca.SX(6, 6)
-        for (i, j), fk, sk in zip(COMPLIANCE_ENTRIES, f, COMPLIANCE_SIGNS, strict=True):
-            c[i, j] = fk * sk
-            c[j, i] = fk * sk
-        T = _sparse(ca, np.array(_screw_columns(bar)).T)
-        C += ca.mtimes(ca.mtimes(T, c), T.T)
+        T = np.array(_screw_columns(bar)).T
+        P = _sparse(ca, T if B is None else T.T @ B)
+        c = _local_compliance(ca, bar, ci, bi, vals)
+        C += ca.mtimes(ca.mtimes(P, c), P.T) if B is None else ca.mtimes(ca.mtimes(P.T, c), P)
     return 0.5 * (C + C.T)
 
 
@@ -429,7 +443,7 @@ def _chain_factor(ca: Any, chain: Chain, ci: int, vals: dict) -> tuple[Any, Any,
     B = D[:, None] * N
     r = B.shape[1]
     Bc = _sparse(ca, B)
-    Cr = ca.mtimes(ca.mtimes(Bc.T, Cp), Bc)
+    Cr = _chain_compliance(ca, local, ci, vals, B)
     L, pivots = _cholesky(ca, 0.5 * (Cr + Cr.T), r)
     Gp = _forward(ca, L, Bc.T, r).T                       # G_p = B L⁻ᵀ: G_p G_pᵀ = B (Bᵀ C B)⁻¹ Bᵀ
     G_O = ca.mtimes(_sparse(ca, screw_transform_inverse(np.eye(3), p).T), Gp)
