@@ -13,15 +13,8 @@ from pathlib import Path
 import fmpy
 import numpy as np
 import pytest
-from fmpy.fmi2 import (
-    FMU2Slave,
-    calloc,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    free,
-)
+from fmi_callbacks import logging_callbacks
+from fmpy.fmi2 import FMU2Slave
 from test_parametric_model import HEXAPOD, PAPER, mp_eigenpulsations, numeric_platform, random_values
 
 import vibmodel
@@ -59,12 +52,8 @@ class Slave:
         self.messages: list[str] = []
         self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=fmpy.extract(str(path)),
                            modelIdentifier=self.md.coSimulation.modelIdentifier)
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(lambda c, n, st, cat, msg: self.messages.append(msg.decode()))
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self._keep = cb
-        self.s.instantiate(callbacks=cb)
+        self._keep = logging_callbacks(self.messages)
+        self.s.instantiate(callbacks=self._keep)
         self.fresh = True
 
     def set(self, values: dict[str, float]) -> None:

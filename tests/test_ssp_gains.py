@@ -18,15 +18,8 @@ import control
 import fmpy
 import numpy as np
 import pytest
-from fmpy.fmi2 import (
-    FMU2Slave,
-    calloc,
-    fmi2CallbackAllocateMemoryTYPE,
-    fmi2CallbackFreeMemoryTYPE,
-    fmi2CallbackFunctions,
-    fmi2CallbackLoggerTYPE,
-    free,
-)
+from fmi_callbacks import logging_callbacks
+from fmpy.fmi2 import FMU2Slave
 from test_ssp import H, _schema, max_rel, members, python_control_reference, run_fmpy_jacobi, run_libcosim
 
 import fmu
@@ -75,12 +68,8 @@ class Slave:
         self.messages: list[str] = []
         self.s = FMU2Slave(guid=self.md.guid, unzipDirectory=fmpy.extract(str(path)),
                            modelIdentifier=self.md.coSimulation.modelIdentifier)
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(lambda c, n, st, cat, msg: self.messages.append(msg.decode()))
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        self._keep = cb          # the callbacks must outlive the instance
-        self.s.instantiate(callbacks=cb)
+        self._keep = logging_callbacks(self.messages)          # the callbacks must outlive the instance
+        self.s.instantiate(callbacks=self._keep)
 
     def init(self, values: dict[str, float]) -> None:
         self.s.setupExperiment(startTime=0.0)

@@ -444,7 +444,7 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
         if prev is not None:
             if start == prev:
                 start = prev                    # the same point: one tuple
-            elif not math.dist(prev, start) <= CONNECT_RTOL * max(scale, 1e-12):   # _points_match
+            elif not _points_match(prev, start, scale):
                 return None
         Ls = b["stiffness_length"] if "stiffness_length" in b else None
         if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):

@@ -12,6 +12,7 @@ import control
 import fmpy
 import numpy as np
 import pytest
+from fmi_callbacks import logging_callbacks
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
@@ -24,22 +25,10 @@ def slave(path: str, version: int, messages: list[str]):
     md = read_model_description(path)
     unzip = fmpy.extract(path)
     if version == 2:
-        from fmpy.fmi2 import (
-            FMU2Slave,
-            calloc,
-            fmi2CallbackAllocateMemoryTYPE,
-            fmi2CallbackFreeMemoryTYPE,
-            fmi2CallbackFunctions,
-            fmi2CallbackLoggerTYPE,
-            free,
-        )
+        from fmpy.fmi2 import FMU2Slave
         s = FMU2Slave(guid=md.guid, unzipDirectory=unzip, modelIdentifier=md.coSimulation.modelIdentifier)
-        cb = fmi2CallbackFunctions()
-        cb.logger = fmi2CallbackLoggerTYPE(lambda c, n, st, cat, msg: messages.append(msg.decode()))
-        cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-        cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-        s._keep = cb
-        s.instantiate(callbacks=cb)
+        s._keep = logging_callbacks(messages)
+        s.instantiate(callbacks=s._keep)
         s.setupExperiment(startTime=0.0)
     else:
         from fmpy.fmi3 import FMU3Slave

@@ -7,7 +7,6 @@ gain, valgrind on the FMI 3 driver for the n = 0 runtime paths.
 from __future__ import annotations
 
 import struct
-import subprocess
 import zipfile
 import zlib
 from pathlib import Path
@@ -17,14 +16,13 @@ import control
 import fmpy
 import numpy as np
 import pytest
-from _tools import require_tool
+from _tools import compile_driver, valgrind_run
 from fmpy import read_model_description
 from fmpy.validation import validate_fmu
 from test_fmu_parametric import Slave, chain_function, chain_sys, fmi_values, nominal, parametric, peak_error
 
 import fmu
 
-HERE = Path(__file__).parent
 
 
 # ---- D0 on a model with modes -----------------------------------------------------------------------
@@ -166,20 +164,13 @@ def test_static_gain_start_values_must_match_sys(tmp_path):
 @pytest.mark.timeout(300)
 def test_valgrind_clean_on_a_static_gain(tmp_path):
     """The FMI 3 driver (states, corrupted states, misuse after an Error, ME) on an n = 0 parametric FMU."""
-    valgrind = require_tool("valgrind")
-    cc = require_tool("gcc")
+    exe = compile_driver("xharness.c", tmp_path / "xharness")
     K = control.ss([], [], [], D_NOM, inputs=["a", "b"], outputs=["x", "y", "z"])
     path = fmu.export(K, tmp_path / "g3.fmu", fmi_version=3, parametric=gain_model(D_NOM))
-    exe = tmp_path / "xharness"
-    subprocess.run([cc, "-O1", "-g", "-std=c99", "-I", str(fmu.fmi_headers_dir()), str(HERE / "xharness.c"),
-                    "-o", str(exe), "-ldl"], check=True, capture_output=True, timeout=120)
     md = read_model_description(str(path))
     unzip = Path(fmpy.extract(str(path)))
     binary = unzip / "binaries" / "x86_64-linux" / f"{md.coSimulation.modelIdentifier}.so"
-    proc = subprocess.run([valgrind, "--error-exitcode=1", "--leak-check=full",
-                           "--errors-for-leak-kinds=definite,indirect,possible", "-q", str(exe), str(binary),
-                           md.instantiationToken, str(unzip / "resources") + "/", "2", "3", "10"],
-                          capture_output=True, text=True, timeout=280)
+    proc = valgrind_run(exe, binary, md.instantiationToken, str(unzip / "resources") + "/", "2", "3", "10")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stderr.strip().endswith("ok")
 

@@ -25,7 +25,8 @@ import numpy as np
 import pytest
 import scipy.linalg as sla
 from _fmu_helpers import structured_input
-from _tools import require_tool
+from _tools import compile_driver, require_tool, valgrind_run
+from fmi_callbacks import logging_callbacks
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
@@ -159,24 +160,11 @@ class Slave:
         unzip = fmpy.extract(path)
         ident = (self.md.coSimulation if kind == "CS" else self.md.modelExchange).modelIdentifier
         if version == 2:
-            from fmpy.fmi2 import (
-                FMU2Model,
-                FMU2Slave,
-                calloc,
-                fmi2CallbackAllocateMemoryTYPE,
-                fmi2CallbackFreeMemoryTYPE,
-                fmi2CallbackFunctions,
-                fmi2CallbackLoggerTYPE,
-                free,
-            )
+            from fmpy.fmi2 import FMU2Model, FMU2Slave
             cls = FMU2Slave if kind == "CS" else FMU2Model
             self.s = cls(guid=self.md.guid, unzipDirectory=unzip, modelIdentifier=ident)
-            cb = fmi2CallbackFunctions()
-            cb.logger = fmi2CallbackLoggerTYPE(lambda c, n, st, cat, msg: self.messages.append(msg.decode()))
-            cb.allocateMemory = fmi2CallbackAllocateMemoryTYPE(calloc)
-            cb.freeMemory = fmi2CallbackFreeMemoryTYPE(free)
-            self._keep = cb
-            self.s.instantiate(callbacks=cb)
+            self._keep = logging_callbacks(self.messages)
+            self.s.instantiate(callbacks=self._keep)
         else:
             from fmpy.fmi3 import FMU3Model, FMU3Slave
             cls = FMU3Slave if kind == "CS" else FMU3Model
@@ -604,34 +592,22 @@ def test_valgrind_clean_on_a_parametric_run(pfmus, tmp_path):
     """FMI 2 C driver under valgrind: parameter sets between steps (a valid one and a refused one), a
     snapshot restored after the Error, serialisation, reset; and the FMI 3 driver of the plain FMUs' test;
     no errors, no leaks."""
-    valgrind = require_tool("valgrind")
-    cc = require_tool("gcc")
-    exe = tmp_path / "pharness"
-    subprocess.run([cc, "-O1", "-g", "-std=c99", "-I", str(fmu.fmi_headers_dir()), str(HERE / "pharness.c"),
-                    "-o", str(exe), "-ldl"], check=True, capture_output=True, timeout=120)
+    exe = compile_driver("pharness.c", tmp_path / "pharness")
     path = pfmus[(3, 2)]
     md = read_model_description(path)
     unzip = Path(fmpy.extract(path))
     binary = unzip / "binaries" / "linux64" / f"{md.coSimulation.modelIdentifier}.so"
     vr = {v.name: v.valueReference for v in md.modelVariables}
-    proc = subprocess.run([valgrind, "--error-exitcode=1", "--leak-check=full",
-                           "--errors-for-leak-kinds=definite,indirect,possible", "-q", str(exe), str(binary), md.guid,
-                           "file://" + str(unzip / "resources") + "/", str(vr["m[1]"]), str(vr["omega[1]"])],
-                          capture_output=True, text=True, timeout=280)
+    proc = valgrind_run(exe, binary, md.guid, "file://" + str(unzip / "resources") + "/", vr["m[1]"], vr["omega[1]"])
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stdout.strip().endswith("ok")
     # FMI 3: the portable driver (states, corrupted states, misuse after an Error, ME) on the parametric FMU
-    exe3 = tmp_path / "xharness"
-    subprocess.run([cc, "-O1", "-g", "-std=c99", "-I", str(fmu.fmi_headers_dir()), str(HERE / "xharness.c"),
-                    "-o", str(exe3), "-ldl"], check=True, capture_output=True, timeout=120)
+    exe3 = compile_driver("xharness.c", tmp_path / "xharness")
     path3 = pfmus[(3, 3)]
     md3 = read_model_description(path3)
     unzip3 = Path(fmpy.extract(path3))
     binary3 = unzip3 / "binaries" / "x86_64-linux" / f"{md3.coSimulation.modelIdentifier}.so"
-    proc = subprocess.run([valgrind, "--error-exitcode=1", "--leak-check=full",
-                           "--errors-for-leak-kinds=definite,indirect,possible", "-q", str(exe3), str(binary3),
-                           md3.instantiationToken, str(unzip3 / "resources") + "/", "2", "4", "30"],
-                          capture_output=True, text=True, timeout=280)
+    proc = valgrind_run(exe3, binary3, md3.instantiationToken, str(unzip3 / "resources") + "/", "2", "4", "30")
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert proc.stderr.strip().endswith("ok")
 

@@ -9,10 +9,8 @@ from pathlib import Path
 
 import fmpy
 import pytest
-from _tools import require_tool
+from _tools import compile_driver, valgrind_run
 from fmpy import read_model_description
-
-import fmu
 
 HERE = Path(__file__).parent
 PLATFORM = {2: "linux64", 3: "x86_64-linux"}
@@ -81,16 +79,9 @@ print("survived")
 @pytest.mark.parametrize("version", [2, 3])
 @pytest.mark.timeout(300)
 def test_valgrind_no_errors_no_leaks(fmus, tmp_path, version):
-    valgrind = require_tool("valgrind")
-    cc = require_tool("gcc")
-    exe = tmp_path / "harness"
-    source = HERE / ("harness.c" if version == 2 else "xharness.c")
-    subprocess.run([cc, "-O1", "-g", "-std=c99", "-I", str(fmu.fmi_headers_dir()), str(source),
-                    "-o", str(exe), "-ldl"], check=True, capture_output=True, timeout=120)
+    exe = compile_driver("harness.c" if version == 2 else "xharness.c", tmp_path / "harness")
     binary, token, nvars, res = unpacked(fmus[version], version)
     args = [binary, token, "6", str(nvars), "12", "file://" + res] if version == 2 else [binary, token, res, "6", "7", "40"]
-    proc = subprocess.run([valgrind, "--error-exitcode=1", "--leak-check=full",
-                           "--errors-for-leak-kinds=definite,indirect,possible", "-q", str(exe), *args],
-                          capture_output=True, text=True, timeout=280)
+    proc = valgrind_run(exe, *args)
     assert proc.returncode == 0, proc.stdout[-2000:] + proc.stderr[-3000:]
     assert (proc.stdout if version == 2 else proc.stderr).strip().endswith("ok")
