@@ -184,7 +184,10 @@ def _attach_distances(platform: Platform) -> tuple[float, float]:
     return (min(positive), max(positive)) if positive else (0.0, 0.0)
 
 
-def _mass_figures(platform: Platform) -> tuple[tuple, float, float]:
+def _mass_figures(platform: Platform, centred: tuple | None = None) -> tuple[tuple, float, float]:
+    """``(gyration ratios, inertia ratio, mass condition)`` (see :class:`Condition`); ``centred``:
+    :func:`_centred_geometry` of the platform when the caller has it (its attachment distances and
+    characteristic length are then not recomputed)."""
     body = platform.body
     (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = body.inertia
     if j01 == 0 and j02 == 0 and j10 == 0 and j12 == 0 and j20 == 0 and j21 == 0:   # principal axes: the moments
@@ -194,8 +197,12 @@ def _mass_figures(platform: Platform) -> tuple[tuple, float, float]:
         big = float(np.max(np.abs(Jm))) or 1.0
         J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
     m = float(body.mass)
-    r_min, r_max = _attach_distances(platform)
-    ell = max(platform.characteristic_length(), r_max)
+    if centred is None:
+        r_min, r_max = _attach_distances(platform)
+        length = platform.characteristic_length()
+    else:
+        _, r_min, r_max, length = centred
+    ell = max(length, r_max)
     # ratios of square roots: no intermediate overflows for any finite positive m, J (5e-324 included)
     lo = math.sqrt(J[0]) / math.sqrt(m) / r_min if r_min > 0 else 1.0
     hi = math.sqrt(J[-1]) / math.sqrt(m) / r_max if r_max > 0 else 1.0
@@ -300,7 +307,7 @@ def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
     otherwise the chain's SVD basis and compliance are used.
     """
     p = chain.bars[0].start
-    extent = max(math.dist(b.end, b.start) for b in chain.bars)
+    extent = max(chain.geometry()[2])                      # the longest bar
     far = math.hypot(*p) > 10.0 * extent
     origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
     length = _farthest(chain, origin) if far else chain.characteristic_length()
@@ -355,12 +362,59 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
         point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
         principal moments spread beyond 1e12 (``body.inertia``).
     """
-    points = _raw_points(platform)
-    check_coordinates(platform, points)
-    scale, far_path, short_path = geometry_scale(platform, points)
+    return checked_figures(platform)[:4]
+
+
+def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] | None:
+    """``(geometry scale, r_min, r_max, characteristic length)`` from the chains' cached
+    :meth:`~vibmodel.mechanics.chains.Chain.geometry` when the centre of mass is at O (distances from
+    the centre are then distances from O) and every point is certainly within range; else None (the
+    general checks then decide, and name the culprit).
+
+    The certificate: every distance from O finite (their sum is) and at most 1e99 m, so every
+    coordinate is finite and within ±1e100 m (``|x_k| ≤ |x|``, with a decade of margin for the rounding
+    of ``math.dist``) — what :func:`check_coordinates` asks. The figures are then the same floats as
+    :func:`geometry_scale` and :func:`_attach_distances` compute (the same ``math.dist`` calls; the
+    maxima and minima of finite values do not depend on the order)."""
+    if any(platform.body.centre):
+        return None
+    far, total, short, attach = 0.0, 0.0, math.inf, []
+    try:
+        for ch in platform.chains:
+            f, t, lengths, first = ch.geometry()
+            if first is None:
+                return None
+            total += t
+            far = max(far, f)
+            attach.append(first)
+            if not ch.rigid:
+                short = min(short, min(lengths))
+    except (TypeError, ValueError):          # not numbers: the general checks raise their own errors
+        return None
+    if not (math.isfinite(total) and far <= 1e99):
+        return None
+    if not math.isfinite(short):                       # only rigid chains: the joints' spread
+        short = max(far, 1e-300) * 1e-3
+    scale = far / short if far > 0 else 1.0
     if not scale <= GEOMETRY_SCALE_LIMIT:
-        raise NumericalRangeError(*_geometry_culprit(platform, scale, far_path, short_path))
-    gyr, inertia_ratio, mass_cond = _mass_figures(platform)
+        return None
+    positive = [v for v in attach if v > 0]
+    r_min, r_max = (min(positive), max(positive)) if positive else (0.0, 0.0)
+    return scale, r_min, r_max, max(far, 1e-3)
+
+
+def checked_figures(platform: Platform) -> tuple[float, tuple, float, float, float]:
+    """:func:`check_platform`'s figures and checks, plus the platform's characteristic length (m)."""
+    centred = _centred_geometry(platform)
+    if centred is None:
+        points = _raw_points(platform)
+        check_coordinates(platform, points)
+        scale, far_path, short_path = geometry_scale(platform, points)
+        if not scale <= GEOMETRY_SCALE_LIMIT:
+            raise NumericalRangeError(*_geometry_culprit(platform, scale, far_path, short_path))
+    else:
+        scale = centred[0]
+    gyr, inertia_ratio, mass_cond = _mass_figures(platform, centred)
     if not inertia_ratio <= INERTIA_RATIO_LIMIT:
         raise NumericalRangeError("body.inertia", f"principal moments differ by {inertia_ratio:.3g} "
                                                   f"(limit {INERTIA_RATIO_LIMIT:g})")
@@ -370,7 +424,7 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
                                                f"{bad:.3g} times the distance of the chain attachments (allowed "
                                                f"1e-6 … 1e6): mass and inertia disagree beyond what double "
                                                "precision resolves")
-    return scale, gyr, inertia_ratio, mass_cond
+    return scale, gyr, inertia_ratio, mass_cond, platform.characteristic_length() if centred is None else centred[3]
 
 
 def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:
