@@ -7,6 +7,7 @@ those coordinates to the platform displacement ``Δ``, and the chain stiffnesses
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
@@ -32,6 +33,11 @@ from .statics import StaticResult, static
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
            "WRENCH_LABELS", "WRENCH_UNITS"]
+
+_FLOAT64 = np.dtype(np.float64)
+#: a read-only identity, copied for each model's ``U`` (a copy costs less than ``np.eye``)
+_EYE6 = np.eye(6)
+_EYE6.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -245,10 +251,41 @@ def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarr
     return tuple(out)
 
 
+#: the full-rank certificate of :func:`full_rank_certain` asks σ_min ≥ this · max(1, σ_max): a thousand
+#: times RANK_TOL, far beyond the rounding of the LU and of the SVD it replaces (~1e-13 σ_max)
+FULL_RANK_MARGIN = 1e-6
+
+
+def full_rank_certain(A: np.ndarray) -> bool:
+    r"""True when the square 6×6 ``A`` certainly has ``σ_min(A) ≥`` :data:`FULL_RANK_MARGIN` ·
+    ``max(1, σ_max(A))`` — so that the SVD rank test ``s_6 > RANK_TOL · max(1, s_1)`` certainly passes
+    — from one LU factorisation (LAPACK ``dgetrf``, partial pivoting), without an SVD.
+
+    ``|det A| = Π σ_i ≤ σ_min σ_max⁵`` and ``σ_max ≤ ‖A‖_F``, so ``σ_min ≥ |det A| / ‖A‖_F⁵``; the
+    computed ``|Π u_ii|`` is the determinant of ``A + E`` with ``‖E‖ ≲ 6·32·γ₆‖A‖_F ≈ 1e-12 ‖A‖_F``
+    (growth factor ≤ 2⁵ at this size), far inside the margin. False means "not certain", never
+    "rank deficient": the caller then decides by the SVD, as before.
+    """
+    lu, _, info = lapack.dgetrf(A)
+    if info != 0:                                  # an exactly zero pivot: leave it to the SVD
+        return False
+    u0, u1, u2, u3, u4, u5 = lu.diagonal().tolist()
+    f2 = float(np.dot(A.ravel(), A.ravel()))     # ‖A‖_F²
+    det = abs(u0 * u1 * u2 * u3 * u4 * u5)
+    return det >= FULL_RANK_MARGIN * max(1.0, math.sqrt(f2)) * f2 * f2 * math.sqrt(f2)
+
+
 def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
     """:func:`intersect_motion_spaces` of all ``chains``, deciding the usual full rank (no mechanism)
     from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
-    exist; a rank-deficient stack is decided again by :func:`intersect_motion_spaces` itself."""
+    exist — by :func:`full_rank_certain` when they are six wrenches, else by the singular values; a
+    rank-deficient (or uncertain) stack is decided again by :func:`intersect_motion_spaces` itself."""
+    bases: list = [None if f is None else f[2] for f in factored]
+    if None not in bases and sum(map(len, bases)) == 6:
+        A = np.array([b for B in bases for b in B])   # the rows below up to rounding: (D_c N)ᵀ, moments × ℓ
+        A[:, 3:] *= length
+        if full_rank_certain(A):
+            return np.zeros((6, 0))
     inv = 1.0 / length
     rows: list = []
     for ch, f in zip(chains, factored, strict=True):
@@ -348,7 +385,7 @@ def assemble(platform: Platform) -> Model:
         ref_mass = Mr
         Kr = Gr @ Gr.T
     else:
-        U = np.eye(6)                                     # q = Δ at O; q̃ = Δ at c
+        U = _EYE6.copy()                                  # q = Δ at O; q̃ = Δ at c
         Mr, Gr = eta_M, G_O
         if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
             ref_mass, ref_factor, Q = eta_M, G_c, U
@@ -356,11 +393,17 @@ def assemble(platform: Platform) -> Model:
             ref_mass, ref_factor, Q = 0.5 * (M_c + M_c.T), G_c, T
         Kr = eta_K                                        # G_O G_Oᵀ, the same product
     mechanism = mech_c if T is None else T @ mech_c
-    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
-        _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
     # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
     shared = T is None and not rigid
-    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, Gr,
+    if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
+        U, Mr, Kr, mechanism, Gr, c = map(_frozen, (U, Mr, Kr, mechanism, Gr, c))
+        eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
+    else:
+        U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
+            _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
+    # Kr = Gr Grᵀ in floats: a NaN or infinite entry of Gr makes a diagonal entry Σ g² of Kr non-finite,
+    # so Kr's check covers Gr (same error, same message)
+    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr,
                    *(() if shared else (ref_mass, ref_factor, U, Q)))
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
@@ -375,11 +418,13 @@ def _symmetric3(J: Sequence) -> bool:
 def _frozen(a: np.ndarray) -> np.ndarray:
     """A read-only float array (a Model's arrays cannot be changed behind its back): ``a`` itself when
     the assembly made it and nothing else holds it writable, else a copy."""
-    if a.dtype == np.float64 and a.flags.owndata and a.flags.writeable:
-        a.setflags(write=False)
-        return a
-    if a.dtype == np.float64 and not a.flags.writeable and a.base is None:
-        return a                                          # frozen already (an array shared by two fields)
+    flags = a.flags                                       # one flags object (each access makes one)
+    if a.dtype is _FLOAT64 or a.dtype == np.float64:
+        if flags.owndata and flags.writeable:
+            a.setflags(write=False)
+            return a
+        if not flags.writeable and a.base is None:
+            return a                                      # frozen already (an array shared by two fields)
     out = np.array(a, dtype=float)
     out.setflags(write=False)
     return out
