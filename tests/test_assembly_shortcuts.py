@@ -30,6 +30,10 @@ def _matrix(rng: np.random.Generator, sigma: np.ndarray) -> np.ndarray:
     return (U * sigma) @ V.T
 
 
+def _certain(A: np.ndarray) -> bool:
+    return pf.full_rank_certain([tuple(r) for r in A.tolist()], float(np.sum(A * A)))
+
+
 def _sigma_40_digits(A: np.ndarray) -> tuple[float, float]:
     """(σ_min, σ_max) of the float matrix ``A`` (its exact entries) in 40-digit arithmetic."""
     with mpmath.workdps(40):
@@ -51,7 +55,7 @@ def test_full_rank_certificate_never_certifies_below_its_margin(seed):
         sigma = np.concatenate([[top], top * 10.0 ** rng.uniform(-0.5, 0, size=4), [top * 10.0 ** -(14 * k / 11)]])
         A = _matrix(rng, sigma)
         s_min, s_max = _sigma_40_digits(A)
-        if pf.full_rank_certain(A):
+        if _certain(A):
             certified += 1
             assert s_min >= pf.FULL_RANK_MARGIN * max(1.0, s_max), (sigma, s_min, s_max)
             assert s_min > 1e3 * RANK_TOL * max(1.0, s_max)
@@ -68,7 +72,7 @@ def test_full_rank_certificate_declines_rank_deficient_stacks():
     zero[2] = 0.0
     near = _matrix(rng, np.array([1.0, 0.9, 0.8, 0.7, 0.6, 1e-8]))
     for M in (twin, zero, near):
-        assert pf.full_rank_certain(M) is False
+        assert _certain(M) is False
 
 
 def test_benchmark_platforms_need_no_svd_for_their_mechanism(monkeypatch):

@@ -256,21 +256,21 @@ def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarr
 FULL_RANK_MARGIN = 1e-6
 
 
-def full_rank_certain(A: np.ndarray) -> bool:
-    r"""True when the square 6×6 ``A`` certainly has ``σ_min(A) ≥`` :data:`FULL_RANK_MARGIN` ·
-    ``max(1, σ_max(A))`` — so that the SVD rank test ``s_6 > RANK_TOL · max(1, s_1)`` certainly passes
-    — from one LU factorisation (LAPACK ``dgetrf``, partial pivoting), without an SVD.
+def full_rank_certain(rows: list, f2: float) -> bool:
+    r"""True when the 6×6 matrix ``A`` of the six ``rows`` (6-tuples; ``f2 = ‖A‖_F²``) certainly has
+    ``σ_min(A) ≥`` :data:`FULL_RANK_MARGIN` · ``max(1, σ_max(A))`` — so that the SVD rank test
+    ``s_6 > RANK_TOL · max(1, s_1)`` certainly passes — from one LU factorisation (LAPACK ``dgetrf``,
+    partial pivoting), without an SVD.
 
     ``|det A| = Π σ_i ≤ σ_min σ_max⁵`` and ``σ_max ≤ ‖A‖_F``, so ``σ_min ≥ |det A| / ‖A‖_F⁵``; the
     computed ``|Π u_ii|`` is the determinant of ``A + E`` with ``‖E‖ ≲ 6·32·γ₆‖A‖_F ≈ 1e-12 ‖A‖_F``
     (growth factor ≤ 2⁵ at this size), far inside the margin. False means "not certain", never
     "rank deficient": the caller then decides by the SVD, as before.
     """
-    lu, _, info = lapack.dgetrf(A)
+    lu, _, info = lapack.dgetrf(rows)
     if info != 0:                                  # an exactly zero pivot: leave it to the SVD
         return False
     u0, u1, u2, u3, u4, u5 = lu.diagonal().tolist()
-    f2 = float(np.dot(A.ravel(), A.ravel()))     # ‖A‖_F²
     det = abs(u0 * u1 * u2 * u3 * u4 * u5)
     return det >= FULL_RANK_MARGIN * max(1.0, math.sqrt(f2)) * f2 * f2 * math.sqrt(f2)
 
@@ -282,9 +282,13 @@ def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np
     rank-deficient (or uncertain) stack is decided again by :func:`intersect_motion_spaces` itself."""
     bases: list = [None if f is None else f[2] for f in factored]
     if None not in bases and sum(map(len, bases)) == 6:
-        A = np.array([b for B in bases for b in B])   # the rows below up to rounding: (D_c N)ᵀ, moments × ℓ
-        A[:, 3:] *= length
-        if full_rank_certain(A):
+        square, f2 = [], 0.0          # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
+        for B in bases:
+            for b0, b1, b2, b3, b4, b5 in B:
+                b3, b4, b5 = b3 * length, b4 * length, b5 * length
+                f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
+                square.append((b0, b1, b2, b3, b4, b5))
+        if full_rank_certain(square, f2):
             return np.zeros((6, 0))
     inv = 1.0 / length
     rows: list = []
