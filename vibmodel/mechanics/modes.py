@@ -107,49 +107,53 @@ def coupling_blocks(matrices: Sequence[np.ndarray], labels: Sequence[str],
     """Connected components of the coupling pattern of symmetric ``matrices``.
 
     Entry ``(i, j)`` couples ``i`` and ``j`` when ``|X_ij| > rtol · sqrt(|X_ii X_jj|)`` (or, for a
-    zero diagonal, ``rtol · max|X|``) in any of the matrices.
+    zero diagonal, ``rtol · max|X|``) in any of the matrices. Blocks are ordered by their first
+    coordinate, each in coordinate order.
     """
     n = len(labels)
     if n == 0:
         return ()
-    rows = _pair_links(matrices, n, rtol)
-    if rows is None:
+    pairs = _pair_links(matrices, n, rtol)
+    if pairs is None:
         rows = _links(matrices, n, rtol)
-    seen = [False] * n
-    blocks = []
-    for i in range(n):
-        if seen[i]:
-            continue
-        stack, comp = [i], []
-        seen[i] = True
-        while stack:
-            k = stack.pop()
-            comp.append(k)
-            for j, linked in enumerate(rows[k]):
-                if linked and not seen[j]:
-                    seen[j] = True
-                    stack.append(j)
-        comp.sort()
-        blocks.append(tuple([labels[k] for k in comp]))
-    return tuple(blocks)
+        pairs = [(i, j) for i in range(n) for j in range(i + 1, n) if rows[i][j] or rows[j][i]]
+    root = list(range(n))               # each coordinate's block, named by its smallest member
+    for i, j in pairs:
+        a, b = root[i], root[j]
+        if a != b:
+            lo, hi = (a, b) if a < b else (b, a)
+            root = [lo if r == hi else r for r in root]
+    blocks: dict[int, list] = {}
+    for i, r in enumerate(root):
+        blocks.setdefault(r, []).append(labels[i])
+    return tuple(tuple(b) for b in blocks.values())
 
 
 def _pair_links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list | None:
-    """The coupling pattern of :func:`coupling_blocks` for the usual pair ``(M, K)`` of ``n × n``
-    arrays with positive diagonals, in a few whole-array operations; else None (see :func:`_links`)."""
+    """The coupled pairs ``(i, j)``, ``i < j``, of :func:`coupling_blocks` for the usual pair
+    ``(M, K)`` of ``n × n`` arrays with nonzero diagonals, in floats; else None (see :func:`_links`).
+
+    At the model's size (n ≤ 6) a pass over nested lists costs a fraction of the dozen array calls
+    :func:`_links` makes; the tests are the same expressions, ``|X_ij| > rtol · (√|X_ii| √|X_jj|)``
+    (either triangle), so the decisions are identical."""
     if len(matrices) != 2:
         return None
     M, K = matrices
     if not (isinstance(M, np.ndarray) and isinstance(K, np.ndarray) and M.shape == K.shape == (n, n)):
         return None
-    aM, aK = np.abs(M), np.abs(K)
-    dM, dK = np.sqrt(aM.diagonal()), np.sqrt(aK.diagonal())
-    sM, sK = np.multiply.outer(dM, dM), np.multiply.outer(dK, dK)
-    if not (sM.all() and sK.all()):        # a zero diagonal entry: the general rule (scale by max|X|)
+    m, k = M.tolist(), K.tolist()
+    dm = [math.sqrt(abs(m[i][i])) for i in range(n)]
+    dk = [math.sqrt(abs(k[i][i])) for i in range(n)]
+    if 0.0 in dm or 0.0 in dk:          # a zero diagonal entry: the general rule (scale by max|X|)
         return None
-    adj = (aM > rtol * sM) | (aK > rtol * sK)
-    np.fill_diagonal(adj, True)
-    return adj.tolist()
+    out = []
+    for i in range(n):
+        mi, ki, dmi, dki = m[i], k[i], dm[i], dk[i]
+        for j in range(i + 1, n):
+            tm, tk = rtol * (dmi * dm[j]), rtol * (dki * dk[j])
+            if abs(mi[j]) > tm or abs(ki[j]) > tk or abs(m[j][i]) > tm or abs(k[j][i]) > tk:
+                out.append((i, j))
+    return out
 
 
 def _links(matrices: Sequence[np.ndarray], n: int, rtol: float) -> list:
@@ -189,11 +193,12 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     n, r = W.shape
     if r == 0 or not W.any():
         return np.zeros(n), np.eye(n)
+    # only the vectors used are computed (JOBV/JOBU = 'N', coded 3 by SciPy): half the cost of both sets
     if n >= r:
-        sva, u, _, work, _, info = lapack.dgejsv(W)
+        sva, u, _, work, _, info = lapack.dgejsv(W, jobv=3)
         left = u[:, :r]
     else:
-        sva, _, v, work, _, info = lapack.dgejsv(W.T)
+        sva, _, v, work, _, info = lapack.dgejsv(W.T, jobu=3)
         left = v
     if info != 0:  # pragma: no cover - LAPACK failure fallback
         left, sva, _ = np.linalg.svd(W, full_matrices=False)
