@@ -203,7 +203,10 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     if info != 0:  # pragma: no cover - LAPACK failure fallback
         left, sva, _ = np.linalg.svd(W, full_matrices=False)
         work = np.ones(2)
-    sigma = sva[: left.shape[1]] * (work[0] / work[1])
+    scale, unscale = work[:2].tolist()       # σ = sva · work[0]/work[1]; the ratio is 1 unless dgejsv rescaled
+    sigma = sva[: left.shape[1]]
+    if scale != unscale:
+        sigma = sigma * (scale / unscale)
     if left.shape[1] < n:
         left = np.hstack([left, sla.null_space(left.T)])
         sigma = np.concatenate([sigma, np.zeros(n - sigma.size)])
