@@ -156,3 +156,19 @@ def test_huge_centred_platform_refused_at_its_coordinates():
     with pytest.raises(NumericalRangeError) as got:
         _scaled_hexapod(3e100, 2).model()
     assert str(got.value).startswith(f"{first}: must be finite and within ±1e+100 m")
+
+
+@pytest.mark.parametrize("shape", [(6, 6), (6, 4), (0, 6), (3,)])
+def test_require_finite_raises_exactly_for_non_finite_entries(shape):
+    """The finiteness check (a dot product with zeros) against ``numpy.isfinite``: huge finite entries
+    (±1.7e308, whose products and sums overflow) pass; one ±∞ or NaN anywhere is refused."""
+    rng = np.random.default_rng(3)
+    for trial in range(40):
+        a = rng.choice([1.7e308, -1.7e308, 5e-324, 0.0, -0.0, 1.0], size=shape)
+        if trial % 2 and a.size:
+            a.flat[rng.integers(a.size)] = [math.inf, -math.inf, math.nan][trial % 3]
+        if np.isfinite(a).all():
+            cd.require_finite("x", "values", a)
+        else:
+            with pytest.raises(NumericalRangeError, match=r"^x: values overflow the double range"):
+                cd.require_finite("x", "values", a)

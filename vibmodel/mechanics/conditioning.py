@@ -428,7 +428,12 @@ def checked_figures(platform: Platform) -> tuple[float, tuple, float, float, flo
 
 
 def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:
-    """Raise :class:`NumericalRangeError` at ``path`` unless every entry of ``arrays`` is finite."""
+    """Raise :class:`NumericalRangeError` at ``path`` unless every entry of the float ``arrays`` is finite."""
     for a in arrays:
-        if not np.isfinite(a).all():
+        # x · 0 is ±0 for a finite x and NaN for ±∞ or NaN (IEEE 754): the sum is finite exactly when all are
+        if not math.isfinite(np.vdot(a, _ZEROS_36 if a.size == 36 else np.zeros(a.size))):
             raise NumericalRangeError(path, f"{what} overflow the double range (non-finite values)")
+
+
+_ZEROS_36 = np.zeros(36)         # a 6×6 matrix's worth (read-only)
+_ZEROS_36.setflags(write=False)

@@ -35,9 +35,12 @@ __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spac
            "WRENCH_LABELS", "WRENCH_UNITS"]
 
 _FLOAT64 = np.dtype(np.float64)
-#: a read-only identity, copied for each model's ``U`` (a copy costs less than ``np.eye``)
+#: read-only constants a model may hold (it never writes them): the identity ``U`` of an all-elastic model,
+#: the empty mechanism basis
 _EYE6 = np.eye(6)
 _EYE6.setflags(write=False)
+_NO_MECHANISM = np.zeros((6, 0))
+_NO_MECHANISM.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -235,6 +238,8 @@ def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarr
     sizes = [None if f is None else len(f[0]) for f in factored]
     first = sizes[0]
     if wrench_to_O is None and first and None not in sizes and len(set(sizes)) == 1:
+        if first == 1:      # one wrench each: g gᵀ, each entry the one product the matmul would form
+            return tuple(Gt[:, :, None] * Gt[:, None, :])
         Gs = Gt.reshape(len(sizes), first, 6)
         return tuple(np.matmul(Gs.transpose(0, 2, 1), Gs))
     out: list = []
@@ -289,7 +294,7 @@ def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np
                 f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
                 square.append((b0, b1, b2, b3, b4, b5))
         if full_rank_certain(square, f2):
-            return np.zeros((6, 0))
+            return _NO_MECHANISM
     inv = 1.0 / length
     rows: list = []
     for ch, f in zip(chains, factored, strict=True):
@@ -389,7 +394,7 @@ def assemble(platform: Platform) -> Model:
         ref_mass = Mr
         Kr = Gr @ Gr.T
     else:
-        U = _EYE6.copy()                                  # q = Δ at O; q̃ = Δ at c
+        U = _EYE6                                         # q = Δ at O; q̃ = Δ at c (one read-only identity)
         Mr, Gr = eta_M, G_O
         if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
             ref_mass, ref_factor, Q = eta_M, G_c, U
@@ -400,7 +405,9 @@ def assemble(platform: Platform) -> Model:
     # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
     shared = T is None and not rigid
     if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
-        U, Mr, Kr, mechanism, Gr, c = map(_frozen, (U, Mr, Kr, mechanism, Gr, c))
+        Mr = _frozen(Mr)
+        for a in (Kr, mechanism, Gr, c):                  # made above, float, owning their data (or frozen already)
+            a.setflags(write=False)
         eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
     else:
         U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
