@@ -4,7 +4,7 @@
   the six carried wrenches) is checked against singular values in 40-digit arithmetic (mpmath): it
   never certifies a matrix whose smallest singular value is below its margin, so it never says "no
   mechanism" where the SVD could have found one.
-* The centred-platform checks (:func:`~vibmodel.mechanics.conditioning.checked_figures` from each
+* The centred-platform checks (:func:`~vibmodel.mechanics.conditioning.check_platform` from each
   chain's cached :meth:`~vibmodel.mechanics.chains.Chain.geometry`) give the same figures, bit for bit,
   as the general functions (every point's distance, every bar's length), and the same errors.
 """
@@ -106,7 +106,7 @@ def _scaled_hexapod(scale: float, seed: int) -> vibmodel.Platform:
 def test_centred_checks_equal_the_general_ones(scale):
     """The figures from the chains' cached geometry are those of the general functions, bit for bit
     (a fresh copy of the platform for each route, so no cache is shared)."""
-    fast = cd.checked_figures(_scaled_hexapod(scale, 1))
+    fast = cd.check_platform(_scaled_hexapod(scale, 1))
     general = _scaled_hexapod(scale, 1)
     assert cd._centred_geometry(_scaled_hexapod(scale, 1)) is not None
     gyr, inertia_ratio, mass_cond = cd._mass_figures(general)           # attachments and length recomputed

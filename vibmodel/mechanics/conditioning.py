@@ -352,17 +352,6 @@ def check_compliance(platform: Platform, ratios: Sequence[float | None]) -> None
                 "stiffness; check its sections, materials and lengths")
 
 
-def check_platform(platform: Platform) -> tuple[float, tuple, float, float]:
-    """Checks that need no factorisation; returns ``(geometry_scale, gyration, inertia_ratio, mass_cond)``.
-
-    Raises
-    ------
-    NumericalRangeError
-        Naming the field: a coordinate beyond ±1e100 m, a geometry scale beyond 1e8 (the farthest
-        point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
-        principal moments spread beyond 1e12 (``body.inertia``).
-    """
-    return checked_figures(platform)[:4]
 
 
 def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] | None:
@@ -403,8 +392,17 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     return scale, r_min, r_max, max(far, 1e-3)
 
 
-def checked_figures(platform: Platform) -> tuple[float, tuple, float, float, float]:
-    """:func:`check_platform`'s figures and checks, plus the platform's characteristic length (m)."""
+def check_platform(platform: Platform) -> tuple[float, tuple, float, float, float]:
+    """Checks that need no factorisation; returns ``(geometry_scale, gyration, inertia_ratio, mass_cond,
+    length)``, ``length`` the platform's characteristic length (m).
+
+    Raises
+    ------
+    NumericalRangeError
+        Naming the field: a coordinate beyond ±1e100 m, a geometry scale beyond 1e8 (the farthest
+        point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
+        principal moments spread beyond 1e12 (``body.inertia``).
+    """
     centred = _centred_geometry(platform)
     if centred is None:
         points = _raw_points(platform)

@@ -17,7 +17,7 @@ from scipy.linalg import lapack
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, svd_full
-from .conditioning import Condition, chain_factor_basis, check_compliance, checked_figures, require_finite
+from .conditioning import Condition, chain_factor_basis, check_compliance, check_platform, require_finite
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -354,7 +354,7 @@ def assemble(platform: Platform) -> Model:
     LockedError
         If the rigid chains leave no admissible motion.
     """
-    scale, gyration, inertia_ratio, mass_condition, length = checked_figures(platform)  # InputError naming the field
+    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform)  # InputError naming the field
     c = np.array(platform.body.centre, dtype=float)
     at_centre = not any(platform.body.centre)     # the usual case: T = I, the transforms below are skipped (exact)
     local = platform if at_centre else translated(platform, -c)
