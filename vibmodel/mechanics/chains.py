@@ -238,7 +238,7 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
             sph = j
         elif j.type not in _CLOSED_FORM_OTHERS:
             return None
-    if sph is None or not _spherical_certain(sph.axes):
+    if sph is None or (sph.axes and not _spherical_certain(sph.axes)):    # no axes: the global ones, certain
         return None
     inv = 1.0 / length
     o0, o1, o2 = origin

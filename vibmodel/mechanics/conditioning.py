@@ -307,8 +307,8 @@ def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
     otherwise the chain's SVD basis and compliance are used.
     """
     p = chain.bars[0].start
-    extent = max(chain.geometry()[2])                      # the longest bar
-    far = math.hypot(*p) > 10.0 * extent
+    _, _, lengths, first = chain.geometry()
+    far = first > 10.0 * max(lengths)       # |p| (math.dist from O: math.hypot(*p)'s float) against the longest bar
     origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
     length = _farthest(chain, origin) if far else chain.characteristic_length()
     B = closed_form_basis(chain, origin, length)

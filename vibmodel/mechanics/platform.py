@@ -41,6 +41,8 @@ _EYE6 = np.eye(6)
 _EYE6.setflags(write=False)
 _NO_MECHANISM = np.zeros((6, 0))
 _NO_MECHANISM.setflags(write=False)
+_ORIGIN = np.zeros(3)                   # the reference point of a model centred at O
+_ORIGIN.setflags(write=False)
 
 
 @dataclass(frozen=True)
@@ -238,10 +240,9 @@ def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarr
     sizes = [None if f is None else len(f[0]) for f in factored]
     first = sizes[0]
     if wrench_to_O is None and first and None not in sizes and len(set(sizes)) == 1:
-        if first == 1:      # one wrench each: g gᵀ, each entry the one product the matmul would form
-            return tuple(Gt[:, :, None] * Gt[:, None, :])
         Gs = Gt.reshape(len(sizes), first, 6)
-        return tuple(np.matmul(Gs.transpose(0, 2, 1), Gs))
+        K = np.matmul(Gs.transpose(0, 2, 1), Gs)
+        return tuple([K[i] for i in range(len(sizes))])   # indexing makes the views faster than iterating
     out: list = []
     at = 0
     for size in sizes:
@@ -355,8 +356,11 @@ def assemble(platform: Platform) -> Model:
         If the rigid chains leave no admissible motion.
     """
     scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform)  # InputError naming the field
-    c = np.array(platform.body.centre, dtype=float)
-    at_centre = not any(platform.body.centre)     # the usual case: T = I, the transforms below are skipped (exact)
+    centre = platform.body.centre
+    at_centre = not any(centre)     # the usual case: T = I, the transforms below are skipped (exact)
+    # the read-only origin when the centre is (+0, +0, +0) to the bit (np.array would give the same array)
+    c = _ORIGIN if at_centre and math.copysign(3.0, centre[0]) + math.copysign(2.0, centre[1]) \
+        + math.copysign(1.0, centre[2]) == 6.0 else np.array(centre, dtype=float)
     local = platform if at_centre else translated(platform, -c)
     if not at_centre:
         length = local.characteristic_length()
