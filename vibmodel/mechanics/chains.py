@@ -322,65 +322,6 @@ def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
     return (x0, x1, x2), (y0, y1, y2), (x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0)
 
 
-def carried_compliance(chain: Chain, B: list, origin: tuple[float, float, float]) -> list:
-    r"""``Bᵀ C B`` (m × m nested lists, m = len(B) ≤ 2 columns) of the chain about ``origin``, bar by
-    bar in floats: ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is
-    never formed, so no large lever-arm terms are added to small ones. The bar frames
-    (:func:`_bar_frame`) and compliance entries (:func:`~vibmodel.mechanics.bars.compliance_coefficients`)
-    are written inline, the same expressions (so the same bits) without a call per bar."""
-    two = len(B) == 2
-    c00 = c01 = c11 = 0.0
-    o0, o1, o2 = origin
-    b0, b1, b2, b3, b4, b5 = B[0]
-    e0, e1, e2, e3, e4, e5 = B[1] if two else B[0]
-    for bar, length in zip(chain.bars, chain.geometry()[2], strict=True):
-        if bar.rigid:
-            continue
-        s, e = bar.start, bar.end
-        r0, r1, r2 = float(s[0]) - o0, float(s[1]) - o1, float(s[2]) - o2
-        mat, sec = bar.material, bar.section
-        hint = None if sec is None else sec.y
-        a, b, c = float(e[0] - s[0]), float(e[1] - s[1]), float(e[2] - s[2])
-        n = math.sqrt(a * a + b * b + c * c)
-        if hint is not None or not math.isfinite(n) or n == 0.0:
-            (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = _bar_frame(s, e, hint)     # raises for a degenerate axis
-        else:                                                                       # _bar_frame's expressions
-            x0, x1, x2 = a / n, b / n, c / n
-            y0, y1, y2 = -x1, x0, 0.0                                               # e_Z × x
-            if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
-                y0, y1, y2 = -x1 * x0, 1.0 - x1 * x1, -x1 * x2
-            n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-            y0, y1, y2 = y0 / n, y1 / n, y2 / n
-            z0, z1, z2 = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
-        if mat is None or sec is None:
-            bar.stiffness_properties()                        # raises, naming the missing property
-        L = length if bar.stiffness_length is None else float(bar.stiffness_length)   # effective_length
-        # compliance_coefficients(E, G, A, Ix, Iy, Iz, L), its expressions
-        E = mat.E
-        EIy, EIz = E * sec.Iy, E * sec.Iz
-        L2, L3 = L * L, L * L * L
-        f0, f1, f2, f3 = L / (mat.G * sec.Ix), L / EIy, L / EIz, L / (E * sec.A)
-        f4, f5, f6, f7 = L3 / (3 * EIz), L3 / (3 * EIy), L2 / (2 * EIy), L2 / (2 * EIz)
-        u0 = b0 + b4 * r2 - b5 * r1        # β + φ × r
-        u1 = b1 + b5 * r0 - b3 * r2
-        u2 = b2 + b3 * r1 - b4 * r0
-        p0, p1, p2 = x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2
-        p3, p4, p5 = x0 * b3 + x1 * b4 + x2 * b5, y0 * b3 + y1 * b4 + y2 * b5, z0 * b3 + z1 * b4 + z2 * b5
-        c00 += (f0 * p0 * p0 + f1 * p1 * p1 + f2 * p2 * p2 + f3 * p3 * p3 + f4 * p4 * p4 + f5 * p5 * p5
-                + 2.0 * f6 * p1 * p5 - 2.0 * f7 * p2 * p4)
-        if two:
-            u0 = e0 + e4 * r2 - e5 * r1
-            u1 = e1 + e5 * r0 - e3 * r2
-            u2 = e2 + e3 * r1 - e4 * r0
-            v0, v1, v2 = x0 * u0 + x1 * u1 + x2 * u2, y0 * u0 + y1 * u1 + y2 * u2, z0 * u0 + z1 * u1 + z2 * u2
-            v3, v4, v5 = x0 * e3 + x1 * e4 + x2 * e5, y0 * e3 + y1 * e4 + y2 * e5, z0 * e3 + z1 * e4 + z2 * e5
-            c01 += (f0 * p0 * v0 + f1 * p1 * v1 + f2 * p2 * v2 + f3 * p3 * v3 + f4 * p4 * v4 + f5 * p5 * v5
-                    + f6 * (p1 * v5 + p5 * v1) - f7 * (p2 * v4 + p4 * v2))
-            c11 += (f0 * v0 * v0 + f1 * v1 * v1 + f2 * v2 * v2 + f3 * v3 * v3 + f4 * v4 * v4 + f5 * v5 * v5
-                    + 2.0 * f6 * v1 * v5 - 2.0 * f7 * v2 * v4)
-    return [[c00, c01], [c01, c11]] if two else [[c00]]
-
-
 @dataclass(frozen=True)
 class Chain:
     """A kinematic chain from the solid to the base.
