@@ -188,10 +188,40 @@ def _materials(d: Any, path: str) -> dict:
     return out
 
 
+def _fast_materials(d: Any) -> dict | None:
+    """The materials of a plainly valid table (each ``E`` with ``G`` or ``nu``, floats), else None: the
+    checks of :func:`_materials` as predicates."""
+    if type(d) is not dict or len(d) > MAX_MATERIALS:
+        return None
+    out = {}
+    for name, m in d.items():
+        if type(name) is not str or len(name) > MAX_NAME_CHARS or type(m) is not dict or len(m) != 2:
+            return None
+        E = m.get("E")
+        if type(E) is not float or not 0.0 < E < math.inf:
+            return None
+        if "G" in m:
+            G = m["G"]
+            if type(G) is not float or not 0.0 < G < math.inf:
+                return None
+        elif "nu" in m:
+            nu = m["nu"]
+            if type(nu) is not float or not -1.0 < nu < 0.5:
+                return None
+            G = E / (2 * (1 + nu))
+        else:
+            return None
+        out[name] = Material(E, G, name=name)
+    return out
+
+
+_BODY_KEYS = frozenset({"mass", "inertia", "centre"})
+
+
 def _fast_body(d: Any) -> Body | None:
     """The body of a plainly valid table with principal moments (the usual case), else None: the
     checks of :func:`_body` as predicates."""
-    if type(d) is not dict or not d.keys() <= {"mass", "inertia", "centre"}:
+    if type(d) is not dict or not d.keys() <= _BODY_KEYS:
         return None
     m, J = d.get("mass"), _floats3(d.get("inertia"))
     c = _floats3(d["centre"]) if "centre" in d else (0.0, 0.0, 0.0)
@@ -200,13 +230,15 @@ def _fast_body(d: Any) -> Body | None:
     j0, j1, j2 = J
     if not max(abs(j0), abs(j1), abs(j2)) <= MASS_RANGE[1]:
         return None
-    ev = sorted(J)
-    if not (ev[0] > 0 and ev[2] <= ev[0] + ev[1] + 1e-12 * ev[2]):
+    e0, e1, e2 = sorted(J)
+    if not (e0 > 0 and e2 <= e0 + e1 + 1e-12 * e2):
         return None
-    cc = c[0] * c[0] + c[1] * c[1] + c[2] * c[2]
-    # the entries of ηM (see _body): diagonal J + m(|c|² − c_i²), off-diagonal −m c_i c_j, m c
-    if not math.isfinite(sum(J[i] + m * (cc - c[i] * c[i]) for i in range(3))
-                         + m * (abs(c[0] * c[1]) + abs(c[0] * c[2]) + abs(c[1] * c[2]) + abs(c[0]) + abs(c[1]) + abs(c[2]))):
+    c0, c1, c2 = c
+    cc = c0 * c0 + c1 * c1 + c2 * c2
+    # the entries of ηM (see _body), all of one sign here: diagonal J + m(|c|² − c_i²), off-diagonal
+    # −m c_i c_j, and m c; a finite sum of their magnitudes means finite entries
+    if not math.isfinite(j0 + m * (cc - c0 * c0) + j1 + m * (cc - c1 * c1) + j2 + m * (cc - c2 * c2)
+                         + m * (abs(c0 * c1) + abs(c0 * c2) + abs(c1 * c2) + abs(c0) + abs(c1) + abs(c2))):
         return None
     return Body(m, ((j0, 0.0, 0.0), (0.0, j1, 0.0), (0.0, 0.0, j2)), c)
 
@@ -290,6 +322,42 @@ def _joint(d: Any, path: str) -> Joint:
 # slow path (_chain) validates again and raises its usual, field-named error.
 _CHAIN_KEYS = frozenset({"name", "rigid", "joints", "bars"})
 _BAR_KEYS = frozenset({"from", "to", "material", "section", "stiffness_length"})
+#: joint type -> the fields its table may have (the slow path's ``_no_unknown`` of :func:`_joint`)
+_JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
+               for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
+
+
+# Frozen dataclasses assign each field through ``object.__setattr__`` in ``__init__`` (~1 µs for a
+# Bar); the validated values below are written straight into the new instance's dictionary instead,
+# every field in declaration order, which gives the same object (fields, type, ==, hash, repr) for
+# a third of the cost. Only for values the fast path has validated exactly as ``__init__`` would
+# receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
+def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None,
+             length: float, coefficients: tuple) -> Bar:
+    """``Bar(start, end, material, section, stiffness_length)`` with its validated length and compliance
+    coefficients remembered (:func:`~vibmodel.mechanics.bars.bar_length`, ``bar_coefficients``)."""
+    bar = object.__new__(Bar)
+    d = bar.__dict__
+    d["start"], d["end"], d["material"], d["section"] = start, end, material, section
+    d["stiffness_length"], d["rigid"] = stiffness_length, False
+    d["_length"], d["_coefficients"] = length, coefficients
+    return bar
+
+
+def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
+    """``Joint(jt, at, axes, name)`` of a validated joint type."""
+    joint = object.__new__(Joint)
+    d = joint.__dict__
+    d["type"], d["at"], d["axes"], d["name"] = jt, at, axes, name
+    return joint
+
+
+def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
+    """``Chain(name, bars, joints, False)``."""
+    chain = object.__new__(Chain)
+    d = chain.__dict__
+    d["name"], d["bars"], d["joints"], d["rigid"] = name, bars, joints, False
+    return chain
 
 
 def _floats3(v: Any) -> tuple[float, float, float] | None:
@@ -304,10 +372,17 @@ def _floats3(v: Any) -> tuple[float, float, float] | None:
     return None
 
 
-def _direction3(v: Any) -> tuple[float, float, float] | None:
-    """:func:`_floats3` of a direction whose length lies in the admissible range, else None."""
-    x = _floats3(v)
-    return x if x is not None and DIRECTION_MIN <= math.hypot(*x) <= DIRECTION_MAX else None
+def _direction3(v: Any) -> tuple[tuple[float, float, float], float] | None:
+    """:func:`_floats3` of a direction whose length lies in the admissible range, and that length
+    (``math.hypot``, as the slow path computes it), else None."""
+    if type(v) is not list or len(v) != 3:
+        return None
+    a, b, c = v
+    if type(a) is float and type(b) is float and type(c) is float:
+        n = math.hypot(a, b, c)              # NaN or infinite with any NaN or infinite component
+        if DIRECTION_MIN <= n <= DIRECTION_MAX:
+            return (a, b, c), n
+    return None
 
 
 def _fast_section(d: Any, made: dict) -> Section | None:
@@ -336,14 +411,17 @@ def _fast_section(d: Any, made: dict) -> Section | None:
 
 
 def _new_section(d: dict) -> Section | None:
-    """:func:`_fast_section` without the memory of the sections already made."""
+    """:func:`_fast_section` without the memory of the sections already made; the section's own part
+    of :func:`~vibmodel.mechanics.bars.check_bar_numbers` (finite positive A, Ix, Iy, Iz) is checked
+    here, once per section."""
     if len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
         return None
+    sec = None
     try:
         if "circle" in d:
             v = d["circle"]
-            return Section.circle(v) if type(v) is float and 0.0 < v < math.inf else None
-        if "tube" in d or "rectangle" in d:
+            sec = Section.circle(v) if type(v) is float and 0.0 < v < math.inf else None
+        elif "tube" in d or "rectangle" in d:
             v = d.get("tube", d.get("rectangle"))
             if type(v) is not list or len(v) != 2 or type(v[0]) is not float or type(v[1]) is not float:
                 return None
@@ -351,27 +429,36 @@ def _new_section(d: dict) -> Section | None:
             if not (0.0 < a < math.inf and math.isfinite(b)):
                 return None
             if "tube" in d:
-                return Section.tube(a, b) if 0.0 <= b < a else None
-            return Section.rectangle(a, b) if b > 0.0 else None
-        if len(d) == 4:
+                sec = Section.tube(a, b) if 0.0 <= b < a else None
+            else:
+                sec = Section.rectangle(a, b) if b > 0.0 else None
+        elif len(d) == 4:
             A, Ix, Iy, Iz = d["A"], d["Ix"], d["Iy"], d["Iz"]
             if all(type(x) is float and 0.0 < x < math.inf for x in (A, Ix, Iy, Iz)):
-                return Section(A, Ix, Iy, Iz)
+                sec = Section(A, Ix, Iy, Iz)
     except OverflowError:
         return None
-    return None
+    if sec is None or not (min(sec.A, sec.Ix, sec.Iy, sec.Iz) > 0 and math.isfinite(sec.A + sec.Ix + sec.Iy + sec.Iz)):
+        return None
+    return sec
 
 
-def _numbers_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> bool:
-    """:func:`~vibmodel.mechanics.bars.check_bar_numbers` as a predicate."""
+def _numbers_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> tuple | None:
+    """:func:`~vibmodel.mechanics.bars.check_bar_numbers` as a predicate: the compliance coefficients
+    when they pass, else None (the section's part is also checked by :func:`_new_section`)."""
     if not (min(A, Ix, Iy, Iz) > 0 and math.isfinite(A + Ix + Iy + Iz)):
-        return False
+        return None
+    return _coefficients_ok(E, G, A, Ix, Iy, Iz, L)
+
+
+def _coefficients_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> tuple | None:
+    """The compliance coefficients (eq. 7) when every one is finite, positive and of finite inverse, else None."""
     try:
         f = compliance_coefficients(E, G, A, Ix, Iy, Iz, L)
     except (ZeroDivisionError, OverflowError):
-        return False
+        return None
     # positive terms: a finite sum means finite terms; ≥ 1e-300 keeps 1/v finite (the slow path decides below)
-    return min(f) >= 1e-300 and math.isfinite(sum(f))
+    return f if min(f) >= 1e-300 and math.isfinite(sum(f)) else None
 
 
 def _fast_joint(d: Any) -> Joint | None:
@@ -379,15 +466,18 @@ def _fast_joint(d: Any) -> Joint | None:
     if type(d) is not dict:
         return None
     jt = d.get("type")
-    key = _AXES_KEY.get(jt) if type(jt) is str else "?"
-    if key == "?" or jt not in JOINT_TYPES:
+    if type(jt) is not str:
         return None
-    for k in d:
-        if k != "type" and k != "at" and k != "name" and k != key:
-            return None
-    at = _floats3(d.get("at"))
-    if at is None:
+    allowed = _JOINT_KEYS.get(jt)
+    if allowed is None or not d.keys() <= allowed:
         return None
+    at = d.get("at")
+    if type(at) is not list or len(at) != 3:
+        return None
+    p0, p1, p2 = at
+    if not (type(p0) is float and type(p1) is float and type(p2) is float and math.isfinite(p0 + p1 + p2)):
+        return None
+    key = _AXES_KEY[jt]
     axes: tuple | None = ()
     if key == "axes":
         if "axes" in d:
@@ -396,33 +486,36 @@ def _fast_joint(d: Any) -> Joint | None:
             return None
     elif key is not None:
         x = _direction3(d.get(key))
-        axes = None if x is None else (x,)
+        axes = None if x is None else (x[0],)
     if axes is None:
         return None
     name = d["name"] if "name" in d else None
     if "name" in d and (type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS):
         return None
-    return Joint(jt, at, axes, name)
+    return _new_joint(jt, (p0, p1, p2), axes, name)
 
 
 def _fast_axes(v: Any, n: int) -> tuple | None:
     """The ``n`` (2 or 3) independent axes of a universal or spherical joint, else None."""
     if type(v) is not list or len(v) != n:
         return None
-    got = tuple(map(_direction3, v))
-    if None in got:
+    a, b = _direction3(v[0]), _direction3(v[1])
+    if a is None or b is None:
         return None
-    axes: tuple = got
-    (a0, a1, a2), (b0, b1, b2) = axes[0], axes[1]
-    na, nb = math.hypot(a0, a1, a2), math.hypot(b0, b1, b2)
+    (a0, a1, a2), na = a
+    (b0, b1, b2), nb = b
     a0, a1, a2, b0, b1, b2 = a0 / na, a1 / na, a2 / na, b0 / nb, b1 / nb, b2 / nb
     ab0, ab1, ab2 = a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0
     if n == 3:          # volume spanned by the unit axes (the slow path's expressions)
-        c0, c1, c2 = axes[2]
-        nc = math.hypot(c0, c1, c2)
+        c = _direction3(v[2])
+        if c is None:
+            return None
+        (c0, c1, c2), nc = c
         size = abs(ab0 * (c0 / nc) + ab1 * (c1 / nc) + ab2 * (c2 / nc))
+        axes: tuple = (a[0], b[0], c[0])
     else:
         size = math.hypot(ab0, ab1, ab2)
+        axes = (a[0], b[0])
     return None if size < 1e-9 else axes
 
 
@@ -430,34 +523,41 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
     """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
     :func:`_fast_section`)."""
     bars: list[Bar] = []
-    prev = None
+    prev: tuple | None = None
+    hypot, isfinite = math.hypot, math.isfinite
     for b in bars_d:
         if type(b) is not dict or not b.keys() <= _BAR_KEYS:
             return None
-        start, end = _floats3(b.get("from")), _floats3(b.get("to"))
-        if start is None or end is None:
+        start, end = b.get("from"), b.get("to")
+        if type(start) is not list or type(end) is not list or len(start) != 3 or len(end) != 3:
             return None
-        L = math.dist(end, start)               # = hypot(end − start), the bar's length as Bar.length computes it
-        scale = max(math.hypot(*start), math.hypot(*end), L)
+        s0, s1, s2 = start
+        e0, e1, e2 = end
+        # a finite sum of floats has no NaN nor infinity among its terms (an overflowing one only
+        # sends a valid bar to the slow path)
+        if not (type(s0) is float and type(s1) is float and type(s2) is float and type(e0) is float
+                and type(e1) is float and type(e2) is float and isfinite(s0 + s1 + s2 + e0 + e1 + e2)):
+            return None
+        s, e = (s0, s1, s2), (e0, e1, e2)
+        L = math.dist(e, s)                     # = hypot(end − start), the bar's length as Bar.length computes it
+        scale = max(hypot(s0, s1, s2), hypot(e0, e1, e2), L)
         if L <= 1e-12 * max(scale, 1e-300):
             return None
-        if prev is not None:
-            if start == prev:
-                start = prev                    # the same point: one tuple
-            elif not _points_match(prev, start, scale):
-                return None
-        Ls = b["stiffness_length"] if "stiffness_length" in b else None
-        if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
+        if prev is not None and s != prev and not _points_match(prev, s, scale):
             return None
+        Ls = b["stiffness_length"] if "stiffness_length" in b else None
+        if "stiffness_length" in b and not (type(Ls) is float and 0.0 < Ls < math.inf):
+            return None                         # (None too: the slow path refuses it)
         mname = b.get("material")
         mat = materials.get(mname) if type(mname) is str else None
         sec = _fast_section(b.get("section"), sections)
         if mat is None or sec is None:
             return None
-        if not _numbers_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L if Ls is None else float(Ls)):
+        f = _coefficients_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L if Ls is None else Ls)
+        if f is None:
             return None
-        bars.append(Bar(start, end, mat, sec, stiffness_length=Ls))
-        prev = end
+        bars.append(_new_bar(s, e, mat, sec, Ls, L, f))
+        prev = e
     return bars
 
 
@@ -466,7 +566,7 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     validated with the slow path's checks as predicates; None whenever the slow path must decide."""
     if type(d) is not dict or not d.keys() <= _CHAIN_KEYS or d.get("rigid", False) is not False:
         return None
-    name = d.get("name", f"chain{index + 1}")
+    name = d["name"] if "name" in d else f"chain{index + 1}"
     bars_d, joints_d = d.get("bars"), d.get("joints", [])
     if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS or type(bars_d) is not list \
             or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
@@ -478,17 +578,15 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     joints = tuple(map(_fast_joint, joints_d))
     if None in joints:
         return None
-    return Chain(name, tuple(bars), joints, False)
+    return _new_chain(name, tuple(bars), joints)
 
 
 def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
 
-def _chain(d: Any, path: str, materials: dict, index: int, sections: dict | None = None) -> Chain:
-    fast = _fast_chain(d, materials, index, {} if sections is None else sections)
-    if fast is not None:
-        return fast
+def _chain(d: Any, path: str, materials: dict, index: int) -> Chain:
+    """The chain of table ``d`` validated field by field (the slow path, the one source of error messages)."""
     if not isinstance(d, dict):
         raise InputError(path, f"must be a table, got {quote(d)}")
     _no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
@@ -545,20 +643,52 @@ def from_dict(doc: dict) -> Platform:
     schema = _require(doc, "schema", "")
     if schema != SCHEMA:
         raise InputError("schema", f"must be {quote(SCHEMA)}, got {quote(schema)}")
-    _no_unknown(doc, _TOP_KEYS, "")
+    if not doc.keys() <= _TOP_KEYS:
+        _no_unknown(doc, _TOP_KEYS, "")
     name = _string(doc.get("name", "platform"), "name")
     reading = doc.get("reading", "custom")
     if reading not in ("consistent", "published", "custom"):
         raise InputError("reading", f"must be 'consistent', 'published' or 'custom', got {quote(reading)}")
     body = _body(_require(doc, "body", ""))
-    materials = _materials(doc.get("materials", {}), "materials")
+    materials_d = doc.get("materials", {})
+    materials = _fast_materials(materials_d)
+    if materials is None:
+        materials = _materials(materials_d, "materials")
     chains_d = _require(doc, "chains", "")
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
     _list(chains_d, "chains", MAX_CHAINS, "chains")
     sections: dict = {}      # this file's sections by their table (shared immutable objects)
-    chains = tuple(_chain(c, f"chains[{i}]", materials, i, sections) for i, c in enumerate(chains_d))
+    chains = []
+    for i, c in enumerate(chains_d):
+        chain = _fast_chain(c, materials, i, sections)
+        chains.append(chain if chain is not None else _chain(c, f"chains[{i}]", materials, i))
     names = [c.name for c in chains]
+    if not _plainly_distinct(names):
+        _check_signal_names(names)
+    for i, c in enumerate(chains):
+        if c.joints and not _plain_labels(c):
+            labels = c.coordinate_labels()
+            if len(set(labels)) != len(labels):
+                raise InputError(f"chains[{i}].joints", f"joint names give duplicate coordinate names {labels}; "
+                                                        "name the joints distinctly (letters, digits, _)")
+    return Platform(body, tuple(chains), name, reading)
+
+
+def _plainly_distinct(names: list[str]) -> bool:
+    """The chain names are distinct ASCII identifiers, so their signal names are the names themselves
+    (:func:`~vibmodel.mechanics.chains.signal_name`) and distinct too; False: let
+    :func:`_check_signal_names` decide."""
+    if len(set(names)) != len(names):
+        return False
+    for n in names:
+        if not (n.isascii() and n.isidentifier()):
+            return False
+    return True
+
+
+def _check_signal_names(names: list[str]) -> None:
+    """Raise :class:`InputError` at the first chain whose name or signal name repeats an earlier one."""
     signal = [signal_name(n) for n in names]
     for i, n in enumerate(names):
         if names.index(n) != i:
@@ -566,12 +696,19 @@ def from_dict(doc: dict) -> Platform:
         if signal.index(signal[i]) != i:
             raise InputError(f"chains[{i}].name", f"{quote(n)} and {quote(names[signal.index(signal[i])])} give the same "
                                                   f"signal name {quote(signal[i])}; rename one")
-    for i, c in enumerate(chains):
-        labels = c.coordinate_labels()
-        if len(set(labels)) != len(labels):
-            raise InputError(f"chains[{i}].joints", f"joint names give duplicate coordinate names {labels}; "
-                                                    "name the joints distinctly (letters, digits, _)")
-    return Platform(body, chains, name, reading)
+
+
+def _plain_labels(chain: Chain) -> bool:
+    """The chain's coordinate labels (:meth:`~vibmodel.mechanics.chains.Chain.coordinate_labels`) are
+    plainly distinct, without building them: its joints' names (``j<i>`` for an unnamed one) are
+    distinct and every label ``<chain>_<joint>_<component>`` is an ASCII identifier, so the labels are
+    those strings unchanged; they cannot then repeat, because no component name ends in ``_`` + another
+    one. False: build and compare the labels."""
+    names = [j.name or f"j{i}" for i, j in enumerate(chain.joints)]
+    if len(set(names)) != len(names):
+        return False
+    probe = f"{chain.name}_{'_'.join(names)}_x"     # an identifier exactly when every label is one
+    return probe.isascii() and probe.isidentifier()
 
 
 def loads(text: str) -> Platform:

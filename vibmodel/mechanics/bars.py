@@ -246,6 +246,25 @@ class Bar:
         return T @ self.local_compliance() @ T.T
 
 
+def bar_length(bar: Bar) -> float:
+    """:attr:`Bar.length` (m), remembered in the bar's instance dictionary (the bar is immutable): the
+    platform-file validation stores the length it computed, so the assembly does not compute it again."""
+    length = bar.__dict__.get("_length")
+    if length is None:
+        length = bar.__dict__["_length"] = bar.length
+    return length
+
+
+def bar_coefficients(bar: Bar) -> tuple[float, ...]:
+    """``compliance_coefficients(*bar.stiffness_properties())`` of an elastic bar (eq. 7; rad/(N·m), m/N,
+    1/N), remembered in the bar's instance dictionary like :func:`bar_length`: the platform-file
+    validation stores the coefficients it checked, so the assembly does not compute them again."""
+    f = bar.__dict__.get("_coefficients")
+    if f is None:
+        f = bar.__dict__["_coefficients"] = compliance_coefficients(*bar.stiffness_properties())
+    return f
+
+
 def check_bar_numbers(bar: Bar, path: str) -> None:
     """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
     properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
