@@ -1,0 +1,385 @@
+"""The fast validation path of ``vibmodel.config`` against the slow one (the one source of messages).
+
+``from_dict`` first tries predicates (``_fast_body``, ``_fast_materials``, ``_fast_chain``, the name
+and coordinate-label shortcuts) and falls back to the field-by-field validator on any doubt. The fast
+path is correct when it never changes a decision: for every document, either both paths raise the same
+error (same field, same message) or both build the same platform, to the bit (``repr`` tells -0.0 from
+0.0). The independent truth is the slow path itself, forced here by making every shortcut decline.
+
+Documents: the paper, the hexapod and random platforms with every joint and section kind
+(tests/reference/platform_docs.py), each mutated 1-4 times by a seeded generator: types (ints for
+floats, bools, strings, None, lists, tables), NaN and infinities, zero, negative, huge and tiny values,
+values at the validator's thresholds (connection tolerance, axis independence, direction length, mass
+range, the triangle inequality, Poisson's ratio), missing and extra keys, duplicate and non-identifier
+names, non-connecting bars, bad joint types and axes, sections of every kind with and without ``y``.
+"""
+from __future__ import annotations
+
+import copy
+import math
+import random
+
+import pytest
+from reference.platform_docs import hexapod_doc, mixed_doc, random_doc
+
+import vibmodel
+from vibmodel import config
+from vibmodel.errors import InputError
+from vibmodel.mechanics import joints
+from vibmodel.mechanics.bars import Bar, bar_coefficients, bar_length, compliance_coefficients
+
+N_DOCUMENTS = 5000
+
+
+def _bases() -> list[dict]:
+    import numpy as np
+    rng = np.random.default_rng(14)
+    docs = [config.to_dict(vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02))),
+            config.to_dict(vibmodel.paper_platform(0.2, (0.01, 0.01, 0.01), rigid_chain=1)),
+            config.to_dict(vibmodel.paper_platform(0.5, (0.01, 0.02, 0.01), reading="published")),
+            config.to_dict(vibmodel.hexapod_platform()), hexapod_doc(), mixed_doc()]
+    docs += [random_doc(rng, scale=s, nrigid=int(rng.integers(0, 2))) for s in (1.0, 1e-3, 1e3, 0.3, 3.0, 1.0)]
+    for d in docs:                       # every path must be exercised by the unmutated bases too
+        config.from_dict(d)
+    return docs
+
+
+BASES = _bases()
+
+# -- mutations --------------------------------------------------------------------------------
+FLOATS = (0.0, -0.0, 1.0, -1.0, 0.5, 1e-300, 5e-324, 1e-100, 1e-101, 1e100, 1.0000001e100, 1e154, 1e200, 1e308,
+          -1e308, 1.7976931348623157e308, 2.2250738585072014e-308, 1e-12, 1e-9, 1e9, 0.49999999999999994,
+          -0.9999999999999999, math.nan, -math.nan, math.inf, -math.inf)
+OTHERS = (None, True, False, 0, 1, -1, 2, 3, 2**63, -(2**63), 10**400, "", " ", "x" * 201, "x" * 200, "steel", "a b",
+          "é", "1a", "_1a", "a_b", "j0", "spherical", "revolute", "prismatic", "cylindrical", "universal", "planar",
+          "clamped", "hinge", [], [1.0], [1.0, 2.0], [1.0, 2.0, 3.0], [1, 2, 3], [0.0, 0.0, 0.0], [1.0, 2.0, math.nan],
+          [1.0, math.inf, -math.inf], [True, 1.0, 1.0], [1e308, 1e308, 1e308], [1e-300, 0.0, 0.0], [1e-101, 0.0, 0.0],
+          [1e101, 0.0, 0.0], [1.0, 2.0, 3.0, 4.0], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+          [[1.0, 0.0, 0.0], [1.0, 1e-10, 0.0]], [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [1.0, 1.0, 0.0]],
+          [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]], {}, {"x": 1.0}, {"circle": 0.01})
+SECTION_KINDS = ("circle", "tube", "rectangle", "explicit")
+
+
+def _size(r: random.Random) -> object:
+    """A section size: mostly plausible, sometimes hostile."""
+    k = r.random()
+    if k < 0.6:
+        return r.choice((0.01, 0.02, 0.005, 0.03)) * 10.0 ** r.choice((0, 0, 0, -3, 3, -60, 60, -100, 100))
+    return r.choice(FLOATS + (0, 1, True, None, "0.01"))
+
+
+def _section(r: random.Random, axis: tuple | None) -> dict:
+    kind = r.choice(SECTION_KINDS)
+    if kind == "circle":
+        s: dict = {"circle": _size(r)}
+    elif kind == "tube":
+        d = _size(r)
+        s = {"tube": [d, (d * r.choice((0.0, 0.5, 0.99, 1.0, 1.5)) if isinstance(d, float) else _size(r))]}
+    elif kind == "rectangle":
+        s = {"rectangle": [_size(r), _size(r)]}
+    else:
+        d = r.choice((0.01, 0.02)) * 10.0 ** r.choice((0, 0, 0, -3, 3, -60, 60))
+        s = {"A": d * d, "Ix": d**4 / 5, "Iy": d**4 / 7, "Iz": d**4 / 9}
+        if r.random() < 0.3:
+            s[r.choice(list(s))] = r.choice(FLOATS + (0, 1, None))
+        if r.random() < 0.1:
+            del s[r.choice(list(s))]
+    if r.random() < 0.3:
+        if axis is not None and r.random() < 0.4:      # parallel (or nearly) to the bar axis
+            s["y"] = [a * r.choice((1.0, -2.0, 1e-50)) + r.choice((0.0, 1e-13, 1e-11)) for a in axis]
+        else:
+            s["y"] = r.choice(([0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.3, 1.0, 0.2], [0, 0, 1], [0.0, 0.0, 0.0]))
+    if r.random() < 0.05:
+        s[r.choice(("circle", "extra", "A", "y"))] = r.choice(FLOATS + OTHERS)
+    return s
+
+
+def _paths(node: object, prefix: tuple = ()) -> list[tuple]:
+    out = [prefix]
+    if isinstance(node, dict):
+        for k, v in node.items():
+            out += _paths(v, prefix + (k,))
+    elif isinstance(node, list):
+        for i, v in enumerate(node):
+            out += _paths(v, prefix + (i,))
+    return out
+
+
+def _get(doc: object, path: tuple) -> object:
+    for k in path:
+        doc = doc[k]  # type: ignore[index]
+    return doc
+
+
+def _chains(doc: dict) -> list[dict]:
+    c = doc.get("chains")
+    return [x for x in c if isinstance(x, dict)] if isinstance(c, list) else []
+
+
+def _bars(doc: dict) -> list[tuple[dict, int, dict]]:
+    out = []
+    for c in _chains(doc):
+        b = c.get("bars")
+        if isinstance(b, list):
+            out += [(c, i, x) for i, x in enumerate(b) if isinstance(x, dict)]
+    return out
+
+
+def _joints(doc: dict) -> list[dict]:
+    out = []
+    for c in _chains(doc):
+        j = c.get("joints")
+        if isinstance(j, list):
+            out += [x for x in j if isinstance(x, dict)]
+    return out
+
+
+def _mutate_any(doc: dict, r: random.Random) -> None:
+    """Any field: a hostile value, a scaled or perturbed number, an int for a float, deleted, or an extra key."""
+    path = r.choice([p for p in _paths(doc) if p])
+    parent, key = _get(doc, path[:-1]), path[-1]
+    value = parent[key]  # type: ignore[index]
+    op = r.randrange(7)
+    if op == 0:
+        parent[key] = copy.deepcopy(r.choice(FLOATS + OTHERS))  # type: ignore[index]
+    elif op == 1 and isinstance(value, float):
+        k = r.randint(-330, 330)
+        parent[key] = (value or 1.0) * 10.0 ** (k // 2) * 10.0 ** (k - k // 2)  # type: ignore[index]
+    elif op == 2 and isinstance(value, float) and math.isfinite(value):
+        parent[key] = r.choice((int(value), round(value), int(value * 1000), -value, value + 1e-3,  # type: ignore[index]
+                                value * (1 + 1e-15), value * 0.0, 1e-320))
+    elif op == 3:
+        if isinstance(parent, dict):
+            del parent[key]
+        else:
+            parent.pop(key)  # type: ignore[union-attr]
+    elif op == 4 and isinstance(value, dict):
+        value[r.choice(("extra", "mass", "axis", "axes", "normal", "y", "rigid", "name", "G", "nu", "x" * 120))] = \
+            copy.deepcopy(r.choice(FLOATS + OTHERS))
+    elif op == 5 and isinstance(value, list) and value:
+        value.append(copy.deepcopy(r.choice(value)))
+    else:
+        parent[key] = copy.deepcopy(r.choice(OTHERS))  # type: ignore[index]
+
+
+def _mutate_bar(doc: dict, r: random.Random) -> None:
+    """A bar: broken connection (around the tolerance), zero length, another section, material, stiffness length."""
+    bars = _bars(doc)
+    if not bars:
+        return
+    chain, i, bar = r.choice(bars)
+    op = r.randrange(7)
+    if op == 6:         # a hostile coordinate; with a stiffness length the compliance stays finite
+        end = bar.get(r.choice(("from", "to")))
+        if isinstance(end, list) and end:
+            end[r.randrange(len(end))] = r.choice(FLOATS + (0, 1, True))
+        if r.random() < 0.5:
+            bar["stiffness_length"] = 0.3
+    elif op == 0 and isinstance(bar.get("from"), list) and bar["from"]:
+        k = r.randrange(len(bar["from"]))
+        v = bar["from"][k]
+        if isinstance(v, float):
+            bar["from"][k] = v + r.choice((1e-12, 1e-10, 5e-10, 1e-9, 2e-9, 1e-6, -1e-3)) * r.choice((1.0, 0.3, 0.7))
+    elif op == 1 and "from" in bar:
+        bar["to"] = copy.deepcopy(bar["from"])
+        if r.random() < 0.5 and isinstance(bar["to"], list) and bar["to"] and isinstance(bar["to"][0], float):
+            bar["to"][0] += r.choice((1e-13, 1e-11, 1e-300))
+    elif op == 2:
+        s, e = bar.get("from"), bar.get("to")
+        axis = tuple(b - a for a, b in zip(s, e, strict=True)) if (
+            isinstance(s, list) and isinstance(e, list) and len(s) == len(e) == 3
+            and all(isinstance(x, float) for x in s + e)) else None
+        bar["section"] = _section(r, axis)
+    elif op == 3:
+        bar["material"] = r.choice(("steel", "alu", "m0", "m1", "nothere", 1, None, ""))
+    elif op == 4:
+        bar["stiffness_length"] = r.choice((0.2, 0.35, 1e-300, 1e300, 0.0, -0.2, 1, math.nan, math.inf, None, True))
+    else:
+        bars_d = chain["bars"]
+        if r.random() < 0.5 and len(bars_d) > 1:
+            bars_d.reverse()                        # connects nowhere (or backwards)
+        else:
+            bars_d.insert(i, copy.deepcopy(bar))   # a repeated bar: 'from' does not match the previous 'to'
+
+
+def _mutate_joint(doc: dict, r: random.Random) -> None:
+    """A joint: its type, its axes (dependent, tiny, huge, around the thresholds), its name."""
+    js = _joints(doc)
+    if not js:
+        return
+    j = r.choice(js)
+    op = r.randrange(5)
+    if op == 0:
+        j["type"] = r.choice(list(joints.JOINT_TYPES) + ["hinge", 1, None])
+    elif op == 1:
+        a = [r.gauss(0, 1) for _ in range(3)]
+        eps = r.choice((0.0, 1e-10, 1e-9, 2e-9, 1e-6, 0.5))
+        b = [a[0] + eps, a[1], a[2] * (1 + eps)]
+        c = [a[0] + b[0], a[1] + b[1] + eps, a[2] + b[2]]
+        if j.get("type") == "spherical":
+            j["axes"] = [a, b, c] if r.random() < 0.6 else [a, b]
+        elif j.get("type") == "universal":
+            j["axes"] = [a, b] if r.random() < 0.8 else [a, b, c]
+        else:
+            j[r.choice(("axis", "normal", "axes"))] = [x * r.choice((1.0, 1e-101, 1e-99, 1e99, 1e101, 0.0)) for x in a]
+    elif op == 2:
+        j["name"] = r.choice(("P1", "B1", "j0", "j1", "a b", "é", "1a", "", " ", "x" * 201, None, 3, "theta"))
+    elif op == 3:
+        j["at"] = r.choice(([0.0, 0.0, 0.0], [1, 2, 3], [math.nan, 0.0, 0.0], [1e308, 1e308, 0.0], [0.1, 0.2], None))
+    else:
+        others = [x for x in js if x is not j and "name" in x]
+        if others:
+            j["name"] = r.choice(others)["name"]     # duplicate coordinate labels
+        else:
+            j.pop("name", None)
+
+
+def _mutate_chain(doc: dict, r: random.Random) -> None:
+    """A chain: rigid flag, a name that repeats another (or its signal name), missing or empty lists."""
+    cs = _chains(doc)
+    if not cs:
+        return
+    c = r.choice(cs)
+    op = r.randrange(5)
+    if op == 0:
+        c["rigid"] = r.choice((True, False, not c.get("rigid", False), 1, 0, None))
+    elif op == 1 and len(cs) > 1:        # two names of one signal name (or one name twice)
+        a, b = r.sample(cs, 2)
+        a["name"], b["name"] = r.choice((("a b", "a_b"), ("é", "_"), ("1a", "_1a"), ("a-b", "a_b"), ("leg", "leg"),
+                                         ("x", "x "), ("A1", "A1")))
+    elif op == 1:
+        other = r.choice(cs)
+        n = other.get("name")
+        c["name"] = r.choice((n, f"{n}" if not isinstance(n, str) else n.replace("_", " ") + " ", "a b", "a_b", "é",
+                              "1a", "_1a", "chain1", "chain2"))
+    elif op == 2:
+        c.pop(r.choice(("name", "bars", "joints", "rigid")), None)
+    elif op == 3:
+        c[r.choice(("bars", "joints"))] = r.choice(([], {}, None, [{}], "x"))
+    else:
+        c["joints"] = [copy.deepcopy(j) for j in c.get("joints", [])] * 2 if isinstance(c.get("joints"), list) else []
+
+
+def _mutate_body_materials(doc: dict, r: random.Random) -> None:
+    """Mass range, inertia (principal, full, triangle inequality at the boundary), centre, E/G/nu."""
+    body = doc.get("body")
+    if r.random() < 0.6 and isinstance(body, dict):
+        op = r.randrange(4)
+        if op == 0:
+            body["mass"] = r.choice((1e-100, 1e100, 9.9e-101, 1.01e100, 10, 0.0, -1.0, math.nan, 20.0))
+        elif op == 1:
+            body["inertia"] = r.choice(([1.0, 1.0, 2.0], [1.0, 1.0, 2.1], [2.00000000001, 1.0, 1.0], [1.0, 1e-13, 1.0], [1.0, 1.0, 2.000000000002], [1.0, 1.0, 2.0000000000001],
+                                        [0.0, 1.0, 1.0], [1e100, 1e100, 1e100], [1.1e100, 1e100, 1e100], [1, 1, 1],
+                                        [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.5]],
+                                        [[1.0, 0.1, 0.0], [0.1, 1.0, 0.0], [0.0, 0.0, 1.5]],
+                                        [[1.0, 0.1, 0.0], [0.2, 1.0, 0.0], [0.0, 0.0, 1.5]], [0.3, 0.4, 0.5]))
+        elif op == 2:
+            body["centre"] = r.choice(([0.0, 0.0, 0.0], [1e154, 0.0, 0.0], [1e160, 1e160, 0.0], [0.01, -0.02, 0.03],
+                                       [1, 0, 0], [-0.0, -0.0, -0.0], [1e200, 0.0, 0.0]))
+        else:
+            body.pop(r.choice(("mass", "inertia", "centre")), None)
+        return
+    mats = doc.get("materials")
+    if isinstance(mats, dict) and mats:
+        m = mats[r.choice(list(mats))]
+        if isinstance(m, dict):
+            op = r.randrange(3)
+            if op == 0:
+                m.pop("G", None)
+                m["nu"] = r.choice((0.3, -1.0, -0.9999999999999999, 0.5, 0.49999999999999994, 0, math.nan))
+            elif op == 1:
+                m[r.choice(("E", "G"))] = r.choice((2.1e11, 1e-300, 1e308, 0.0, -1.0, 210000000000, math.inf))
+            else:
+                m["nu"] = 0.3                         # both G and nu
+    if r.random() < 0.3:
+        doc.setdefault("materials", {})[r.choice(("x" * 201, "alu", "m2"))] = {"E": 7e10, "G": 2.6e10}
+
+
+MUTATORS = (_mutate_any, _mutate_bar, _mutate_bar, _mutate_joint, _mutate_chain, _mutate_body_materials)
+
+
+def mutated(r: random.Random) -> dict:
+    doc = copy.deepcopy(r.choice(BASES))
+    for _ in range(r.choice((1, 1, 1, 2, 3, 4))):
+        r.choice(MUTATORS)(doc, r)
+    return doc
+
+
+# -- the two paths ----------------------------------------------------------------------------
+def outcome(doc: dict) -> tuple:
+    """``("ok", platform, repr)`` or ``("error", type, field, message)``: what ``from_dict`` decides."""
+    try:
+        p = config.from_dict(doc)
+    except InputError as exc:
+        return ("error", type(exc).__name__, exc.path, exc.message)
+    except Exception as exc:  # noqa: BLE001 -- hostile Python values may break the slow path itself: both must agree
+        return ("error", type(exc).__name__, "", str(exc))
+    return ("ok", p, repr(p))
+
+
+@pytest.fixture
+def slow_only(monkeypatch):
+    """Every shortcut of ``from_dict`` declines, so the field-by-field validator decides everything."""
+    def run(doc: dict) -> tuple:
+        with monkeypatch.context() as m:
+            for name in ("_fast_body", "_fast_materials", "_fast_chain"):
+                m.setattr(config, name, lambda *a: None)
+            for name in ("_plainly_distinct", "_plain_labels"):
+                m.setattr(config, name, lambda *a: False)
+            return outcome(doc)
+    return run
+
+
+def assert_same(doc: dict, slow_only) -> str:
+    fast, slow = outcome(doc), slow_only(doc)
+    assert fast[0] == slow[0], f"fast path {fast[0]} ({fast[1:] if fast[0] == 'error' else ''}), slow path " \
+                               f"{slow[0]} ({slow[1:] if slow[0] == 'error' else ''}) on {doc!r}"
+    if fast[0] == "error":
+        assert fast == slow, doc
+        return "error"
+    assert fast[1] == slow[1] and fast[2] == slow[2], doc      # equal, and the same bits (repr)
+    for chain in fast[1].chains:                                # what validation stored on the bars is right
+        for bar in chain.bars:
+            if "_coefficients" in bar.__dict__:
+                assert bar_coefficients(bar) == compliance_coefficients(*bar.stiffness_properties())
+                assert bar_length(bar) == bar.length
+    return "ok"
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")    # the slow path's numpy norms of huge axes
+def test_fast_path_agrees_with_slow_path_on_mutated_documents(slow_only):
+    r = random.Random(20261218)
+    seen = {"ok": 0, "error": 0}
+    for _ in range(N_DOCUMENTS):
+        seen[assert_same(mutated(r), slow_only)] += 1
+    # the generator must exercise both outcomes substantially, or the comparison proves little
+    assert seen["ok"] > N_DOCUMENTS // 5 and seen["error"] > N_DOCUMENTS // 5, seen
+
+
+def test_fast_path_agrees_on_the_bases_and_takes_the_fast_route(slow_only, monkeypatch):
+    for doc in BASES:
+        assert assert_same(doc, slow_only) == "ok"
+    # the paper's and the hexapod's files go the fast way for every chain (or this test proves nothing)
+    calls = []
+    original = config._chain
+    monkeypatch.setattr(config, "_chain", lambda *a: calls.append(a) or original(*a))
+    for p in (vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02)), vibmodel.hexapod_platform()):
+        assert config.loads(config.dumps(p)) == p
+    assert calls == []
+
+
+def test_fast_objects_are_the_constructed_ones():
+    """Bars, joints and chains written straight into their dictionaries have every field of ``__init__``."""
+    p = config.loads(config.dumps(vibmodel.hexapod_platform()))
+    bar, joint, chain = p.chains[0].bars[0], p.chains[0].joints[1], p.chains[0]
+    for obj in (bar, joint, chain):
+        built = type(obj)(**{f: getattr(obj, f) for f in type(obj).__dataclass_fields__})
+        assert obj == built and hash(obj) == hash(built) and repr(obj) == repr(built)
+        assert list(built.__dict__) == [k for k in obj.__dict__ if not k.startswith("_")]
+    assert isinstance(bar, Bar) and bar_length(bar) == bar.length
+
+
+def test_label_shortcut_premise():
+    """:func:`config._plain_labels` relies on no coordinate component ending in ``_`` + another component."""
+    comps = {c for labels in joints._LABELS.values() for c in labels}
+    assert not [(a, b) for a in comps for b in comps if a.endswith("_" + b)]
