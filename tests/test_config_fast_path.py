@@ -383,3 +383,29 @@ def test_label_shortcut_premise():
     """:func:`config._plain_labels` relies on no coordinate component ending in ``_`` + another component."""
     comps = {c for labels in joints._LABELS.values() for c in labels}
     assert not [(a, b) for a in comps for b in comps if a.endswith("_" + b)]
+
+
+def test_read_input_file_reads_once_and_still_sees_growth(tmp_path, monkeypatch):
+    """One ``read`` for a file that is as large as ``fstat`` said; a file that grew after ``fstat``
+    (announced size smaller than the content) or shrank is still read to its end."""
+    import os
+    path = tmp_path / "p.toml"
+    text = config.dumps(vibmodel.hexapod_platform()).encode()
+    path.write_bytes(text)
+    calls = []
+    real_read = os.read
+    monkeypatch.setattr(os, "read", lambda fd, n: calls.append(n) or real_read(fd, n))
+    assert config.read_input_file(path) == text and len(calls) == 1
+    big = text * 3                                  # 3 x 4.5 KB: more than one chunk of the announced size
+    path.write_bytes(big)
+    for announced in (10, len(text), len(big) + 1000):
+        fd = os.open(path, os.O_RDONLY)
+        try:
+            assert config._read_at_most(fd, announced, config.MAX_FILE_BYTES) == big, announced
+        finally:
+            os.close(fd)
+    fd = os.open(path, os.O_RDONLY)
+    try:
+        assert len(config._read_at_most(fd, 10, 5000)) == 5001      # the limit still stops it (+1 to see it)
+    finally:
+        os.close(fd)

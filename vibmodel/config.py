@@ -785,14 +785,22 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
 
 def _read_at_most(fd: int, size: int, limit: int) -> bytes:
     """Up to ``limit + 1`` bytes of ``fd``, read in chunks of the expected ``size`` (+ 1, to see the
-    end): a buffer of ``limit`` bytes (8 MiB) is never allocated for a 5 KB file."""
+    end): a buffer of ``limit`` bytes (8 MiB) is never allocated for a 5 KB file.
+
+    A regular file returns less than asked only at its end, so a read that brings the ``size`` bytes
+    ``fstat`` announced and not the extra one asked for is the last: the usual file takes one
+    ``read``, not a second one that returns nothing. A file that grew meanwhile fills the extra byte
+    and is read on; one that shrank, or a short read before the announced size, reads on too."""
     chunks, total = [], 0
     while total <= limit:
-        chunk = os.read(fd, min(max(size, 4096) + 1, limit + 1 - total))
+        want = min(max(size, 4096) + 1, limit + 1 - total)
+        chunk = os.read(fd, want)
         if not chunk:
             break
         chunks.append(chunk)
         total += len(chunk)
+        if len(chunk) < want and total >= size:
+            break
     return chunks[0] if len(chunks) == 1 else b"".join(chunks)
 
 
