@@ -333,14 +333,17 @@ _JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
 # a third of the cost. Only for values the fast path has validated exactly as ``__init__`` would
 # receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
 def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None,
-             length: float, coefficients: tuple) -> Bar:
-    """``Bar(start, end, material, section, stiffness_length)`` with its validated length and compliance
-    coefficients remembered (:func:`~vibmodel.mechanics.bars.bar_length`, ``bar_coefficients``)."""
+             length: float, coefficients: tuple | None) -> Bar:
+    """``Bar(start, end, material, section, stiffness_length)`` with its validated length and, when
+    computed, its compliance coefficients remembered (:func:`~vibmodel.mechanics.bars.bar_length`,
+    :func:`~vibmodel.mechanics.bars.bar_coefficients`)."""
     bar = object.__new__(Bar)
     d = bar.__dict__
     d["start"], d["end"], d["material"], d["section"] = start, end, material, section
     d["stiffness_length"], d["rigid"] = stiffness_length, False
-    d["_length"], d["_coefficients"] = length, coefficients
+    d["_length"] = length
+    if coefficients is not None:
+        d["_coefficients"] = coefficients
     return bar
 
 
@@ -443,14 +446,6 @@ def _new_section(d: dict) -> Section | None:
     return sec
 
 
-def _numbers_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> tuple | None:
-    """:func:`~vibmodel.mechanics.bars.check_bar_numbers` as a predicate: the compliance coefficients
-    when they pass, else None (the section's part is also checked by :func:`_new_section`)."""
-    if not (min(A, Ix, Iy, Iz) > 0 and math.isfinite(A + Ix + Iy + Iz)):
-        return None
-    return _coefficients_ok(E, G, A, Ix, Iy, Iz, L)
-
-
 def _coefficients_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> tuple | None:
     """The compliance coefficients (eq. 7) when every one is finite, positive and of finite inverse, else None."""
     try:
@@ -465,16 +460,13 @@ def _fast_joint(d: Any) -> Joint | None:
     """The joint of a plainly valid table, else None."""
     if type(d) is not dict:
         return None
-    jt = d.get("type")
-    if type(jt) is not str:
+    try:
+        jt, at = d["type"], d["at"]
+        if type(jt) is not str or type(at) is not list or not d.keys() <= _JOINT_KEYS[jt]:
+            return None
+        p0, p1, p2 = at                         # ValueError unless three items
+    except (KeyError, ValueError):              # (KeyError: a missing field or an unknown joint type)
         return None
-    allowed = _JOINT_KEYS.get(jt)
-    if allowed is None or not d.keys() <= allowed:
-        return None
-    at = d.get("at")
-    if type(at) is not list or len(at) != 3:
-        return None
-    p0, p1, p2 = at
     if not (type(p0) is float and type(p1) is float and type(p2) is float and math.isfinite(p0 + p1 + p2)):
         return None
     key = _AXES_KEY[jt]
@@ -485,13 +477,15 @@ def _fast_joint(d: Any) -> Joint | None:
         elif jt != "spherical":
             return None
     elif key is not None:
-        x = _direction3(d.get(key))
+        x = _direction3(d[key]) if key in d else None
         axes = None if x is None else (x[0],)
     if axes is None:
         return None
-    name = d["name"] if "name" in d else None
-    if "name" in d and (type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS):
-        return None
+    name = None
+    if "name" in d:
+        name = d["name"]
+        if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS:
+            return None
     return _new_joint(jt, (p0, p1, p2), axes, name)
 
 
@@ -519,20 +513,32 @@ def _fast_axes(v: Any, n: int) -> tuple | None:
     return None if size < 1e-9 else axes
 
 
+#: bounds within which the compliance coefficients (eq. 7) of any material, section and length are
+#: plainly valid: with E, G, A, Ix, Iy, Iz and L in [1e-45, 1e45], every coefficient L^p / (k E I) lies
+#: within [1e-226, 1e225] (p ≤ 3, k ≤ 3), finite, positive and of finite inverse, as check_bar_numbers requires
+PLAIN_MIN, PLAIN_MAX = 1e-45, 1e45
+
+
 def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | None:
     """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
     :func:`_fast_section`)."""
     bars: list[Bar] = []
     prev: tuple | None = None
+    prev_norm = 0.0
     hypot, isfinite = math.hypot, math.isfinite
     for b in bars_d:
-        if type(b) is not dict or not b.keys() <= _BAR_KEYS:
+        if type(b) is not dict:
             return None
-        start, end = b.get("from"), b.get("to")
-        if type(start) is not list or type(end) is not list or len(start) != 3 or len(end) != 3:
+        try:
+            # the four required fields and at most a stiffness length (len(b) tells there is no other)
+            start, end, mname, sec_d = b["from"], b["to"], b["material"], b["section"]
+            Ls = b["stiffness_length"] if len(b) == 5 else None
+            if (Ls is None and len(b) != 4) or type(start) is not list or type(end) is not list:
+                return None                     # (a stiffness length None too: the slow path refuses it)
+            s0, s1, s2 = start                  # ValueError unless three items
+            e0, e1, e2 = end
+        except (KeyError, ValueError):
             return None
-        s0, s1, s2 = start
-        e0, e1, e2 = end
         # a finite sum of floats has no NaN nor infinity among its terms (an overflowing one only
         # sends a valid bar to the slow path)
         if not (type(s0) is float and type(s1) is float and type(s2) is float and type(e0) is float
@@ -540,22 +546,27 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
             return None
         s, e = (s0, s1, s2), (e0, e1, e2)
         L = math.dist(e, s)                     # = hypot(end − start), the bar's length as Bar.length computes it
-        scale = max(hypot(s0, s1, s2), hypot(e0, e1, e2), L)
+        joined = s == prev                      # the previous bar's end: its norm is known
+        s_norm = prev_norm if joined else hypot(s0, s1, s2)
+        prev_norm = hypot(e0, e1, e2)
+        scale = max(s_norm, prev_norm, L)
         if L <= 1e-12 * max(scale, 1e-300):
             return None
-        if prev is not None and s != prev and not _points_match(prev, s, scale):
+        if prev is not None and not joined and not _points_match(prev, s, scale):
             return None
-        Ls = b["stiffness_length"] if "stiffness_length" in b else None
-        if "stiffness_length" in b and not (type(Ls) is float and 0.0 < Ls < math.inf):
-            return None                         # (None too: the slow path refuses it)
-        mname = b.get("material")
+        if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
+            return None
         mat = materials.get(mname) if type(mname) is str else None
-        sec = _fast_section(b.get("section"), sections)
+        sec = _fast_section(sec_d, sections)
         if mat is None or sec is None:
             return None
-        f = _coefficients_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, L if Ls is None else Ls)
-        if f is None:
-            return None
+        Le = L if Ls is None else Ls
+        f = None
+        if not (PLAIN_MIN <= min(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, Le)
+                and max(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, Le) <= PLAIN_MAX):
+            f = _coefficients_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, Le)    # decide on the numbers
+            if f is None:
+                return None
         bars.append(_new_bar(s, e, mat, sec, Ls, L, f))
         prev = e
     return bars
@@ -575,10 +586,13 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     bars = _fast_bars(bars_d, materials, sections)
     if bars is None:
         return None
-    joints = tuple(map(_fast_joint, joints_d))
-    if None in joints:
-        return None
-    return _new_chain(name, tuple(bars), joints)
+    joints = []
+    for j in joints_d:
+        joint = _fast_joint(j)
+        if joint is None:
+            return None
+        joints.append(joint)
+    return _new_chain(name, tuple(bars), tuple(joints))
 
 
 def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
