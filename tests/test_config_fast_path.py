@@ -340,9 +340,10 @@ def assert_same(doc: dict, slow_only) -> str:
     assert fast[1] == slow[1] and fast[2] == slow[2], doc      # equal, and the same bits (repr)
     for chain in fast[1].chains:                                # what validation stored on the bars is right
         for bar in chain.bars:
-            if "_coefficients" in bar.__dict__:
-                assert bar_coefficients(bar) == compliance_coefficients(*bar.stiffness_properties())
+            if "_length" in bar.__dict__:
                 assert bar_length(bar) == bar.length
+            if not (chain.rigid or bar.rigid):
+                assert bar_coefficients(bar) == compliance_coefficients(*bar.stiffness_properties())
     return "ok"
 
 

@@ -18,7 +18,7 @@ import rtoml
 
 from .errors import QUOTE_LIMIT, InputError, quote
 from .io import atomic_write_text
-from .mechanics.bars import Bar, Material, Section, check_bar_numbers, compliance_coefficients
+from .mechanics.bars import Bar, Material, Section, check_bar_numbers, circle_properties, tube_properties
 from .mechanics.body import Body
 from .mechanics.chains import Chain, signal_name
 from .mechanics.joints import JOINT_TYPES, Joint
@@ -36,6 +36,11 @@ MAX_NAME_CHARS = 200
 MASS_RANGE = (1e-100, 1e100)                      # kg (and the largest inertia entry, kg·m²)
 DIRECTION_MIN, DIRECTION_MAX = 1e-100, 1e100     # length of an axis, normal or local y (only its direction counts)
 _TOP_KEYS = {"schema", "name", "reading", "body", "materials", "chains"}
+#: bounds within which the compliance coefficients (eq. 7) of any material, section and length are
+#: plainly valid (the fast path): with E, G, A, Ix, Iy, Iz and L in [1e-45, 1e45], every coefficient
+#: L^p / (k E I) (p ≤ 3, k ≤ 3) lies within about [1e-226, 1e225]: finite, positive and of finite inverse,
+#: as check_bar_numbers requires
+PLAIN_MIN, PLAIN_MAX = 1e-45, 1e45
 _AXES_KEY = {"spherical": "axes", "revolute": "axis", "prismatic": "axis", "cylindrical": "axis",
              "universal": "axes", "planar": "normal", "clamped": None}
 
@@ -189,8 +194,8 @@ def _materials(d: Any, path: str) -> dict:
 
 
 def _fast_materials(d: Any) -> dict | None:
-    """The materials of a plainly valid table (each ``E`` with ``G`` or ``nu``, floats), else None: the
-    checks of :func:`_materials` as predicates."""
+    """The materials of a plainly valid table (each ``E`` with ``G`` or ``nu``, floats, the moduli within
+    :data:`PLAIN_MIN` … :data:`PLAIN_MAX`), else None: the checks of :func:`_materials` as predicates."""
     if type(d) is not dict or len(d) > MAX_MATERIALS:
         return None
     out = {}
@@ -198,17 +203,19 @@ def _fast_materials(d: Any) -> dict | None:
         if type(name) is not str or len(name) > MAX_NAME_CHARS or type(m) is not dict or len(m) != 2:
             return None
         E = m.get("E")
-        if type(E) is not float or not 0.0 < E < math.inf:
+        if type(E) is not float or not PLAIN_MIN <= E <= PLAIN_MAX:
             return None
         if "G" in m:
             G = m["G"]
-            if type(G) is not float or not 0.0 < G < math.inf:
+            if type(G) is not float or not PLAIN_MIN <= G <= PLAIN_MAX:
                 return None
         elif "nu" in m:
             nu = m["nu"]
             if type(nu) is not float or not -1.0 < nu < 0.5:
                 return None
             G = E / (2 * (1 + nu))
+            if not PLAIN_MIN <= G <= PLAIN_MAX:
+                return None
         else:
             return None
         out[name] = Material(E, G, name=name)
@@ -333,17 +340,13 @@ _JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
 # a third of the cost. Only for values the fast path has validated exactly as ``__init__`` would
 # receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
 def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None,
-             length: float, coefficients: tuple | None) -> Bar:
-    """``Bar(start, end, material, section, stiffness_length)`` with its validated length and, when
-    computed, its compliance coefficients remembered (:func:`~vibmodel.mechanics.bars.bar_length`,
-    :func:`~vibmodel.mechanics.bars.bar_coefficients`)."""
+             length: float) -> Bar:
+    """``Bar(start, end, material, section, stiffness_length)`` with its validated length remembered
+    (:func:`~vibmodel.mechanics.bars.bar_length`)."""
     bar = object.__new__(Bar)
     d = bar.__dict__
     d["start"], d["end"], d["material"], d["section"] = start, end, material, section
-    d["stiffness_length"], d["rigid"] = stiffness_length, False
-    d["_length"] = length
-    if coefficients is not None:
-        d["_coefficients"] = coefficients
+    d["stiffness_length"], d["rigid"], d["_length"] = stiffness_length, False, length
     return bar
 
 
@@ -414,16 +417,16 @@ def _fast_section(d: Any, made: dict) -> Section | None:
 
 
 def _new_section(d: dict) -> Section | None:
-    """:func:`_fast_section` without the memory of the sections already made; the section's own part
-    of :func:`~vibmodel.mechanics.bars.check_bar_numbers` (finite positive A, Ix, Iy, Iz) is checked
-    here, once per section."""
+    """:func:`_fast_section` without the memory of the sections already made: a section whose A, Ix, Iy
+    and Iz lie within :data:`PLAIN_MIN` … :data:`PLAIN_MAX` (its part of the bar checks), else None."""
     if len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
         return None
     sec = None
     try:
         if "circle" in d:
             v = d["circle"]
-            sec = Section.circle(v) if type(v) is float and 0.0 < v < math.inf else None
+            if type(v) is float and 0.0 < v < math.inf:
+                sec = _new_round_section(circle_properties(v), ("circle", v))
         elif "tube" in d or "rectangle" in d:
             v = d.get("tube", d.get("rectangle"))
             if type(v) is not list or len(v) != 2 or type(v[0]) is not float or type(v[1]) is not float:
@@ -432,7 +435,7 @@ def _new_section(d: dict) -> Section | None:
             if not (0.0 < a < math.inf and math.isfinite(b)):
                 return None
             if "tube" in d:
-                sec = Section.tube(a, b) if 0.0 <= b < a else None
+                sec = _new_round_section(tube_properties(a, b), ("tube", a, b)) if 0.0 <= b < a else None
             else:
                 sec = Section.rectangle(a, b) if b > 0.0 else None
         elif len(d) == 4:
@@ -441,19 +444,20 @@ def _new_section(d: dict) -> Section | None:
                 sec = Section(A, Ix, Iy, Iz)
     except OverflowError:
         return None
-    if sec is None or not (min(sec.A, sec.Ix, sec.Iy, sec.Iz) > 0 and math.isfinite(sec.A + sec.Ix + sec.Iy + sec.Iz)):
+    if sec is None or not (PLAIN_MIN <= min(sec.A, sec.Ix, sec.Iy, sec.Iz)
+                           and max(sec.A, sec.Ix, sec.Iy, sec.Iz) <= PLAIN_MAX):
         return None
     return sec
 
 
-def _coefficients_ok(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, L: float) -> tuple | None:
-    """The compliance coefficients (eq. 7) when every one is finite, positive and of finite inverse, else None."""
-    try:
-        f = compliance_coefficients(E, G, A, Ix, Iy, Iz, L)
-    except (ZeroDivisionError, OverflowError):
-        return None
-    # positive terms: a finite sum means finite terms; ≥ 1e-300 keeps 1/v finite (the slow path decides below)
-    return f if min(f) >= 1e-300 and math.isfinite(sum(f)) else None
+def _new_round_section(properties: tuple, shape: tuple) -> Section:
+    """``Section.circle(d)`` / ``Section.tube(d_out, d_in)`` of float diameters: the ``(A, Ix, Iy, Iz)`` of
+    ``circle_properties`` / ``tube_properties`` (the classmethods' own formulas) and the shape."""
+    sec = object.__new__(Section)
+    d = sec.__dict__
+    d["A"], d["Ix"], d["Iy"], d["Iz"] = properties
+    d["y"], d["shape"] = None, shape
+    return sec
 
 
 def _fast_joint(d: Any) -> Joint | None:
@@ -513,12 +517,6 @@ def _fast_axes(v: Any, n: int) -> tuple | None:
     return None if size < 1e-9 else axes
 
 
-#: bounds within which the compliance coefficients (eq. 7) of any material, section and length are
-#: plainly valid: with E, G, A, Ix, Iy, Iz and L in [1e-45, 1e45], every coefficient L^p / (k E I) lies
-#: within [1e-226, 1e225] (p ≤ 3, k ≤ 3), finite, positive and of finite inverse, as check_bar_numbers requires
-PLAIN_MIN, PLAIN_MAX = 1e-45, 1e45
-
-
 def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | None:
     """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
     :func:`_fast_section`)."""
@@ -560,14 +558,12 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
         sec = _fast_section(sec_d, sections)
         if mat is None or sec is None:
             return None
-        Le = L if Ls is None else Ls
-        f = None
-        if not (PLAIN_MIN <= min(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, Le)
-                and max(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, Le) <= PLAIN_MAX):
-            f = _coefficients_ok(mat.E, mat.G, sec.A, sec.Ix, sec.Iy, sec.Iz, Le)    # decide on the numbers
-            if f is None:
-                return None
-        bars.append(_new_bar(s, e, mat, sec, Ls, L, f))
+        # the material's and the section's moduli, areas and moments are within the plain bounds
+        # (_fast_materials, the materials from_dict gives, _new_section): so are the compliance
+        # coefficients when the stiffness length is
+        if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
+            return None
+        bars.append(_new_bar(s, e, mat, sec, Ls, L))
         prev = e
     return bars
 
@@ -586,12 +582,15 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     bars = _fast_bars(bars_d, materials, sections)
     if bars is None:
         return None
-    joints = []
-    for j in joints_d:
+    joints, names = [], []
+    for k, j in enumerate(joints_d):
         joint = _fast_joint(j)
         if joint is None:
             return None
         joints.append(joint)
+        names.append(joint.name or f"j{k}")
+    if names and not _plain_labels(name, names):
+        return None                              # from_dict's label check decides
     return _new_chain(name, tuple(bars), tuple(joints))
 
 
@@ -665,27 +664,31 @@ def from_dict(doc: dict) -> Platform:
         raise InputError("reading", f"must be 'consistent', 'published' or 'custom', got {quote(reading)}")
     body = _body(_require(doc, "body", ""))
     materials_d = doc.get("materials", {})
-    materials = _fast_materials(materials_d)
-    if materials is None:
-        materials = _materials(materials_d, "materials")
+    fast = _fast_materials(materials_d)
+    materials = fast if fast is not None else _materials(materials_d, "materials")
+    # the fast path takes bars of plain materials only (see PLAIN_MIN); the others go the slow way
+    fast_materials = fast if fast is not None else {
+        k: m for k, m in materials.items() if PLAIN_MIN <= m.E <= PLAIN_MAX and PLAIN_MIN <= m.G <= PLAIN_MAX}
     chains_d = _require(doc, "chains", "")
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
     _list(chains_d, "chains", MAX_CHAINS, "chains")
     sections: dict = {}      # this file's sections by their table (shared immutable objects)
-    chains = []
+    chains, slow = [], []     # slow: the chains the slow path built (their coordinate labels are not checked yet)
     for i, c in enumerate(chains_d):
-        chain = _fast_chain(c, materials, i, sections)
-        chains.append(chain if chain is not None else _chain(c, f"chains[{i}]", materials, i))
+        chain = _fast_chain(c, fast_materials, i, sections)
+        if chain is None:
+            chain = _chain(c, f"chains[{i}]", materials, i)
+            slow.append(i)
+        chains.append(chain)
     names = [c.name for c in chains]
     if not _plainly_distinct(names):
         _check_signal_names(names)
-    for i, c in enumerate(chains):
-        if c.joints and not _plain_labels(c):
-            labels = c.coordinate_labels()
-            if len(set(labels)) != len(labels):
-                raise InputError(f"chains[{i}].joints", f"joint names give duplicate coordinate names {labels}; "
-                                                        "name the joints distinctly (letters, digits, _)")
+    for i in slow:
+        labels = chains[i].coordinate_labels()
+        if len(set(labels)) != len(labels):
+            raise InputError(f"chains[{i}].joints", f"joint names give duplicate coordinate names {labels}; "
+                                                    "name the joints distinctly (letters, digits, _)")
     return Platform(body, tuple(chains), name, reading)
 
 
@@ -712,16 +715,15 @@ def _check_signal_names(names: list[str]) -> None:
                                                   f"signal name {quote(signal[i])}; rename one")
 
 
-def _plain_labels(chain: Chain) -> bool:
-    """The chain's coordinate labels (:meth:`~vibmodel.mechanics.chains.Chain.coordinate_labels`) are
-    plainly distinct, without building them: its joints' names (``j<i>`` for an unnamed one) are
-    distinct and every label ``<chain>_<joint>_<component>`` is an ASCII identifier, so the labels are
-    those strings unchanged; they cannot then repeat, because no component name ends in ``_`` + another
-    one. False: build and compare the labels."""
-    names = [j.name or f"j{i}" for i, j in enumerate(chain.joints)]
-    if len(set(names)) != len(names):
+def _plain_labels(chain: str, joints: list[str]) -> bool:
+    """The coordinate labels (:meth:`~vibmodel.mechanics.chains.Chain.coordinate_labels`) of chain
+    ``chain`` with joints named ``joints`` (``j<i>`` for an unnamed one) are plainly distinct, without
+    building them: the joint names are distinct and every label ``<chain>_<joint>_<component>`` is an
+    ASCII identifier, so the labels are those strings unchanged; they cannot then repeat, because no
+    component name ends in ``_`` + another one. False: build and compare the labels."""
+    if len(set(joints)) != len(joints):
         return False
-    probe = f"{chain.name}_{'_'.join(names)}_x"     # an identifier exactly when every label is one
+    probe = f"{chain}_{'_'.join(joints)}_x"     # an identifier exactly when every label is one
     return probe.isascii() and probe.isidentifier()
 
 

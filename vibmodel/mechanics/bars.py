@@ -257,8 +257,8 @@ def bar_length(bar: Bar) -> float:
 
 def bar_coefficients(bar: Bar) -> tuple[float, ...]:
     """``compliance_coefficients(*bar.stiffness_properties())`` of an elastic bar (eq. 7; rad/(N·m), m/N,
-    1/N), remembered in the bar's instance dictionary like :func:`bar_length`: the platform-file
-    validation stores the coefficients it checked, so the assembly does not compute them again."""
+    1/N), remembered in the bar's instance dictionary like :func:`bar_length`, so that the steps of one
+    assembly that need them (the conditioning checks, the chain compliance) compute them once."""
     f = bar.__dict__.get("_coefficients")
     if f is None:
         f = bar.__dict__["_coefficients"] = compliance_coefficients(*bar.stiffness_properties())
