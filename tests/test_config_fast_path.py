@@ -26,7 +26,7 @@ import vibmodel
 from vibmodel import config
 from vibmodel.errors import InputError
 from vibmodel.mechanics import joints
-from vibmodel.mechanics.bars import Bar, bar_coefficients, bar_length, compliance_coefficients
+from vibmodel.mechanics.bars import Bar, bar_length
 
 N_DOCUMENTS = 5000
 
@@ -342,8 +342,6 @@ def assert_same(doc: dict, slow_only) -> str:
         for bar in chain.bars:
             if "_length" in bar.__dict__:
                 assert bar_length(bar) == bar.length
-            if not (chain.rigid or bar.rigid):
-                assert bar_coefficients(bar) == compliance_coefficients(*bar.stiffness_properties())
     return "ok"
 
 

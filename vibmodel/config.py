@@ -328,7 +328,6 @@ def _joint(d: Any, path: str) -> Joint:
 # Every check below is one of the slow path's, as a predicate; any doubt returns None and the
 # slow path (_chain) validates again and raises its usual, field-named error.
 _CHAIN_KEYS = frozenset({"name", "rigid", "joints", "bars"})
-_BAR_KEYS = frozenset({"from", "to", "material", "section", "stiffness_length"})
 #: joint type -> the fields its table may have (the slow path's ``_no_unknown`` of :func:`_joint`)
 _JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
                for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}

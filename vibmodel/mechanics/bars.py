@@ -247,22 +247,13 @@ class Bar:
 
 
 def bar_length(bar: Bar) -> float:
-    """:attr:`Bar.length` (m), remembered in the bar's instance dictionary (the bar is immutable): the
-    platform-file validation stores the length it computed, so the assembly does not compute it again."""
+    """:attr:`Bar.length` (m), remembered in the bar's instance dictionary (the bar is immutable, as
+    ``Chain.characteristic_length`` does): the platform-file validation stores the length it computed
+    (``math.dist(end, start)``, the property's expression), so the assembly need not compute it again."""
     length = bar.__dict__.get("_length")
     if length is None:
         length = bar.__dict__["_length"] = bar.length
     return length
-
-
-def bar_coefficients(bar: Bar) -> tuple[float, ...]:
-    """``compliance_coefficients(*bar.stiffness_properties())`` of an elastic bar (eq. 7; rad/(N·m), m/N,
-    1/N), remembered in the bar's instance dictionary like :func:`bar_length`, so that the steps of one
-    assembly that need them (the conditioning checks, the chain compliance) compute them once."""
-    f = bar.__dict__.get("_coefficients")
-    if f is None:
-        f = bar.__dict__["_coefficients"] = compliance_coefficients(*bar.stiffness_properties())
-    return f
 
 
 def check_bar_numbers(bar: Bar, path: str) -> None:
