@@ -235,10 +235,8 @@ def _fast_body(d: Any) -> Body | None:
     if type(m) is not float or not MASS_RANGE[0] <= m <= MASS_RANGE[1] or J is None or c is None:
         return None
     j0, j1, j2 = J
-    if not max(abs(j0), abs(j1), abs(j2)) <= MASS_RANGE[1]:
-        return None
-    e0, e1, e2 = sorted(J)
-    if not (e0 > 0 and e2 <= e0 + e1 + 1e-12 * e2):
+    e0, e1, e2 = sorted(J)          # positive moments: the largest entry is e2
+    if not (0.0 < e0 and e2 <= MASS_RANGE[1] and e2 <= e0 + e1 + 1e-12 * e2):
         return None
     c0, c1, c2 = c
     cc = c0 * c0 + c1 * c1 + c2 * c2
