@@ -234,6 +234,25 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
+def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list]:
+    """``(factored, ratios, columns)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis` of
+    every elastic chain (None for rigid ones), their compliance ratios, and all their factor columns in
+    platform order (one pass)."""
+    factored: list = []
+    ratios: list = []
+    columns: list = []
+    for ch in chains:
+        if ch.rigid:
+            factored.append(None)
+            ratios.append(None)
+        else:
+            f = chain_factor_basis(ch)
+            factored.append(f)
+            ratios.append(f[1])
+            columns += f[0]
+    return tuple(factored), tuple(ratios), columns
+
+
 def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
     """``ηK_chain = G Gᵀ`` at O of every chain (None for rigid ones) from the stacked factor columns
     ``Gt`` (``G_cᵀ``), one batched product when every chain carries the same number of wrenches."""
@@ -366,14 +385,12 @@ def assemble(platform: Platform) -> Model:
         length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored = tuple(None if ch.rigid else chain_factor_basis(ch) for ch in local.chains)
-    ratios = tuple(None if f is None else f[1] for f in factored)
+    factored, ratios, columns = _factored(local.chains)
     check_compliance(platform, ratios)
-    columns = [g for f in factored if f is not None for g in f[0]]
     Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
     G_c = Gt.T.copy()
-    U_c, labels, units = _rigid_coordinates(local, length) if platform.rigid_chains() else (None, DELTA_LABELS,
-                                                                                           DELTA_UNITS)
+    rigid = bool(platform.rigid_chains())
+    U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
         T = Tinv = None
@@ -388,7 +405,6 @@ def assemble(platform: Platform) -> Model:
     if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
         eta_M = 0.5 * (eta_M + eta_M.T)
     eta_K = G_O @ G_O.T
-    rigid = bool(platform.rigid_chains())
     if rigid:
         U_c = np.array(U_c, dtype=float)
         U = U_c if T is None else T @ U_c                 # q → Δ at O
