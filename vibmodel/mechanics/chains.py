@@ -23,7 +23,7 @@ from functools import cached_property
 import numpy as np
 from scipy.linalg import lapack
 
-from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
+from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, bar_length, compliance_coefficients
 from .joints import _LABELS, Joint
 from .screws import ETA, Vector, frame_axes, unit_floats
 
@@ -367,10 +367,12 @@ class Chain:
         geo = cache.get("_geometry")
         if geo is None:
             bars = self.bars
-            pts = [b.start for b in bars] + [b.end for b in bars] + [j.at for j in self.joints]
-            dist = list(map(math.dist, pts, itertools.repeat((0.0, 0.0, 0.0), len(pts))))
+            hypot = math.hypot          # |p| = math.dist(p, O): the same float (both norm the |p_i|)
+            dist = [hypot(*b.start) for b in bars]
+            dist += [hypot(*b.end) for b in bars]
+            dist += [hypot(*j.at) for j in self.joints]
             geo = cache["_geometry"] = (max(dist) if dist else None, sum(dist),
-                                        tuple([math.dist(b.end, b.start) for b in bars]), dist[0] if bars else None)
+                                        tuple([bar_length(b) for b in bars]), dist[0] if bars else None)
         return geo
 
     def joint_screws(self) -> np.ndarray:
