@@ -91,24 +91,26 @@ def test_benchmark_platforms_need_no_svd_for_their_mechanism(monkeypatch):
     assert two.model().mechanism_dof == 2
 
 
-def _scaled_hexapod(scale: float, seed: int) -> vibmodel.Platform:
-    """The hexapod with every point multiplied by ``scale`` and jittered (centre of mass kept at O)."""
+def _scaled_hexapod(scale: float, seed: int, kind: type = float) -> vibmodel.Platform:
+    """The hexapod with every point multiplied by ``scale`` and jittered (centre of mass kept at O),
+    its coordinates of type ``kind`` (Python or numpy floats)."""
     rng = np.random.default_rng(seed)
     base = vibmodel.hexapod_platform()
-    move = lambda p: tuple(float(v) * scale * (1.0 + 1e-3 * rng.normal()) for v in p)  # noqa: E731
+    move = lambda p: tuple(kind(float(v) * scale * (1.0 + 1e-3 * rng.normal())) for v in p)  # noqa: E731
     chains = tuple(pf.replace(c, bars=tuple(pf.replace(b, start=move(b.start), end=move(b.end)) for b in c.bars),
                               joints=tuple(pf.replace(j, at=move(j.at)) for j in c.joints)) for c in base.chains)
     body = pf.replace(base.body, inertia=tuple(tuple(float(v) * scale * scale for v in row) for row in base.body.inertia))
     return pf.replace(base, chains=chains, body=body)
 
 
-@pytest.mark.parametrize("scale", [1e-3, 1.0, 7.5e4, 1e60, 1e98])
-def test_centred_checks_equal_the_general_ones(scale):
+@pytest.mark.parametrize("scale, kind", [(1e-3, float), (1.0, float), (1.0, np.float64), (7.5e4, float),
+                                         (1e60, np.float64), (1e98, float)])
+def test_centred_checks_equal_the_general_ones(scale, kind):
     """The figures from the chains' cached geometry are those of the general functions, bit for bit
     (a fresh copy of the platform for each route, so no cache is shared)."""
-    fast = cd.check_platform(_scaled_hexapod(scale, 1))
-    general = _scaled_hexapod(scale, 1)
-    assert cd._centred_geometry(_scaled_hexapod(scale, 1)) is not None
+    fast = cd.check_platform(_scaled_hexapod(scale, 1, kind))
+    general = _scaled_hexapod(scale, 1, kind)
+    assert cd._centred_geometry(_scaled_hexapod(scale, 1, kind)) is not None
     gyr, inertia_ratio, mass_cond = cd._mass_figures(general)           # attachments and length recomputed
     length = max([_farthest(c, (0.0, 0.0, 0.0)) for c in general.chains] + [1e-3])
     assert fast == (cd.geometry_scale(general)[0], gyr, inertia_ratio, mass_cond, length)

@@ -234,13 +234,14 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
-def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list]:
-    """``(factored, ratios, columns)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis` of
-    every elastic chain (None for rigid ones), their compliance ratios, and all their factor columns in
-    platform order (one pass)."""
+def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, bool]:
+    """``(factored, ratios, columns, unfactored)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
+    of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
+    platform order, and whether an elastic chain got no column (one pass)."""
     factored: list = []
     ratios: list = []
     columns: list = []
+    unfactored = False
     for ch in chains:
         if ch.rigid:
             factored.append(None)
@@ -250,7 +251,8 @@ def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list]:
             factored.append(f)
             ratios.append(f[1])
             columns += f[0]
-    return tuple(factored), tuple(ratios), columns
+            unfactored = unfactored or not f[0]
+    return tuple(factored), tuple(ratios), columns, unfactored
 
 
 def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
@@ -385,8 +387,9 @@ def assemble(platform: Platform) -> Model:
         length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored, ratios, columns = _factored(local.chains)
-    check_compliance(platform, ratios)
+    factored, ratios, columns, unfactored = _factored(local.chains)
+    if unfactored:      # a chain with a factor has its compliance ratio within the limit: nothing to refuse
+        check_compliance(platform, ratios)
     Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
     G_c = Gt.T.copy()
     rigid = bool(platform.rigid_chains())
