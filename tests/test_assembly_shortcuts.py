@@ -174,3 +174,36 @@ def test_require_finite_raises_exactly_for_non_finite_entries(shape):
         else:
             with pytest.raises(NumericalRangeError, match=r"^x: values overflow the double range"):
                 cd.require_finite("x", "values", a)
+
+
+@pytest.mark.parametrize("direction", ["random", "vertical", "near_vertical", "hinted"])
+def test_carried_factor_is_the_matrix_product(direction):
+    """``Bᵀ C B`` summed inline bar by bar (frames, compliance entries and the 1×1 / 2×2 factor written
+    out) against the plain matrix route: ``C = Σ T_b c_b T_bᵀ`` from ``Bar.transform`` and
+    ``Bar.local_compliance`` (numpy), ``G = B L⁻ᵀ`` with numpy's Cholesky; random, vertical, nearly
+    vertical (the frame's second branch) and hinted bars, one and two carried wrenches."""
+    from vibmodel.mechanics.bars import Bar, Material, Section
+    from vibmodel.mechanics.chains import Chain, closed_form_basis
+    from vibmodel.mechanics.joints import Joint
+    rng = np.random.default_rng(11)
+    steel = Material(2.1e11, 8.0e10, "steel")
+    for trial in range(12):
+        P = rng.normal(size=3) * 0.3
+        axis = {"random": rng.normal(size=3), "vertical": np.array([0.0, 0.0, -1.0]),
+                "near_vertical": np.array([1e-13, -2e-13, -1.0]), "hinted": rng.normal(size=3)}[direction]
+        Q = P + 0.4 * axis / np.linalg.norm(axis)
+        M = 0.5 * (P + Q) + (0.0 if direction != "random" else rng.normal(size=3) * 0.05)
+        hint = tuple(rng.normal(size=3)) if direction == "hinted" else None
+        sec = Section.rectangle(0.01, 0.02, y=hint) if trial % 2 else Section.circle(0.012)
+        bars = (Bar(tuple(P), tuple(M), steel, sec), Bar(tuple(M), tuple(Q), steel, Section.tube(0.04, 0.03)))
+        other = Joint("universal", tuple(Q), ((1.0, 0.2, 0.1), (0.1, -1.0, 0.3))) if trial % 3 else \
+            Joint("prismatic", tuple(Q), (tuple(rng.normal(size=3)),))
+        ch = Chain("c", bars, (Joint("spherical", tuple(P)), other))
+        B = closed_form_basis(ch, (0.0, 0.0, 0.0), ch.characteristic_length())
+        assert B is not None
+        G, ratio = cd.carried_factor(ch, B, (0.0, 0.0, 0.0))
+        Bm = np.array(B).T
+        C = sum(b.transform() @ b.local_compliance() @ b.transform().T for b in bars)
+        Cr = Bm.T @ C @ Bm
+        expected = Bm @ np.linalg.inv(np.linalg.cholesky(0.5 * (Cr + Cr.T))).T
+        np.testing.assert_allclose(np.array(G).T, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())

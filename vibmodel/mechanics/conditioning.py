@@ -279,15 +279,18 @@ def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float]) ->
         hint = None if sec is None else sec.y
         a, b, c = float(e[0] - s[0]), float(e[1] - s[1]), float(e[2] - s[2])
         n = math.sqrt(a * a + b * b + c * c)
-        if hint is not None or not math.isfinite(n) or n == 0.0:
+        if hint is not None or not 0.0 < n < math.inf:
             (x0, x1, x2), (y0, y1, y2), (z0, z1, z2) = _bar_frame(s, e, hint)     # raises for a degenerate axis
         else:                                                                       # _bar_frame's expressions
             x0, x1, x2 = a / n, b / n, c / n
-            y0, y1, y2 = -x1, x0, 0.0                                               # e_Z × x
-            if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
+            y0, y1 = -x1, x0                                                        # e_Z × x
+            n = math.sqrt(y0 * y0 + y1 * y1)        # = |(y0, y1, 0)|, the same float (+ 0·0 changes no sum)
+            if n < 1e-12:
                 y0, y1, y2 = -x1 * x0, 1.0 - x1 * x1, -x1 * x2
-            n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-            y0, y1, y2 = y0 / n, y1 / n, y2 / n
+                n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
+                y0, y1, y2 = y0 / n, y1 / n, y2 / n
+            else:
+                y0, y1, y2 = y0 / n, y1 / n, 0.0                                    # 0/n
             z0, z1, z2 = x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0
         if mat is None or sec is None:
             bar.stiffness_properties()                        # raises, naming the missing property
