@@ -340,8 +340,7 @@ def assert_same(doc: dict, slow_only) -> str:
     assert fast[1] == slow[1] and fast[2] == slow[2], doc      # equal, and the same bits (repr)
     for chain in fast[1].chains:                                # what validation stored on the bars is right
         for bar in chain.bars:
-            if "_length" in bar.__dict__:
-                assert bar_length(bar) == bar.length
+            assert bar_length(bar) == bar.length
     return "ok"
 
 
@@ -371,11 +370,12 @@ def test_fast_objects_are_the_constructed_ones():
     """Bars, joints and chains written straight into their dictionaries have every field of ``__init__``."""
     p = config.loads(config.dumps(vibmodel.hexapod_platform()))
     bar, joint, chain = p.chains[0].bars[0], p.chains[0].joints[1], p.chains[0]
-    for obj in (bar, joint, chain):
+    section = bar.section
+    for obj in (bar, joint, chain, section):
         built = type(obj)(**{f: getattr(obj, f) for f in type(obj).__dataclass_fields__})
         assert obj == built and hash(obj) == hash(built) and repr(obj) == repr(built)
         assert list(built.__dict__) == [k for k in obj.__dict__ if not k.startswith("_")]
-    assert isinstance(bar, Bar) and bar_length(bar) == bar.length
+    assert isinstance(bar, Bar) and bar_length(bar) == bar.length and section == type(section).circle(0.02)
 
 
 def test_label_shortcut_premise():

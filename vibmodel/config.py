@@ -331,35 +331,48 @@ _JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
                for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 
 
-# Frozen dataclasses assign each field through ``object.__setattr__`` in ``__init__`` (~1 µs for a
-# Bar); the validated values below are written straight into the new instance's dictionary instead,
-# every field in declaration order, which gives the same object (fields, type, ==, hash, repr) for
-# a third of the cost. Only for values the fast path has validated exactly as ``__init__`` would
-# receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
+# Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
+# through the type's call machinery (~1.3 µs for a Bar); the constructors below make the same calls
+# directly, every field in declaration order (~0.8 µs), which gives the same object (fields, type,
+# ==, hash, repr). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the instance
+# dictionary and makes every later attribute load ~20 ns slower (the assembly reads these objects
+# many times). Only for values the fast path has validated exactly as ``__init__`` would receive them
+# (Joint.__post_init__ checks only the joint type, which the fast path has checked).
+_new, _set = object.__new__, object.__setattr__
+
+
 def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None,
              length: float) -> Bar:
     """``Bar(start, end, material, section, stiffness_length)`` with its validated length remembered
     (:func:`~vibmodel.mechanics.bars.bar_length`)."""
-    bar = object.__new__(Bar)
-    d = bar.__dict__
-    d["start"], d["end"], d["material"], d["section"] = start, end, material, section
-    d["stiffness_length"], d["rigid"], d["_length"] = stiffness_length, False, length
+    bar = _new(Bar)
+    _set(bar, "start", start)
+    _set(bar, "end", end)
+    _set(bar, "material", material)
+    _set(bar, "section", section)
+    _set(bar, "stiffness_length", stiffness_length)
+    _set(bar, "rigid", False)
+    _set(bar, "_length", length)
     return bar
 
 
 def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
     """``Joint(jt, at, axes, name)`` of a validated joint type."""
-    joint = object.__new__(Joint)
-    d = joint.__dict__
-    d["type"], d["at"], d["axes"], d["name"] = jt, at, axes, name
+    joint = _new(Joint)
+    _set(joint, "type", jt)
+    _set(joint, "at", at)
+    _set(joint, "axes", axes)
+    _set(joint, "name", name)
     return joint
 
 
 def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
     """``Chain(name, bars, joints, False)``."""
-    chain = object.__new__(Chain)
-    d = chain.__dict__
-    d["name"], d["bars"], d["joints"], d["rigid"] = name, bars, joints, False
+    chain = _new(Chain)
+    _set(chain, "name", name)
+    _set(chain, "bars", bars)
+    _set(chain, "joints", joints)
+    _set(chain, "rigid", False)
     return chain
 
 
@@ -450,10 +463,14 @@ def _new_section(d: dict) -> Section | None:
 def _new_round_section(properties: tuple, shape: tuple) -> Section:
     """``Section.circle(d)`` / ``Section.tube(d_out, d_in)`` of float diameters: the ``(A, Ix, Iy, Iz)`` of
     ``circle_properties`` / ``tube_properties`` (the classmethods' own formulas) and the shape."""
-    sec = object.__new__(Section)
-    d = sec.__dict__
-    d["A"], d["Ix"], d["Iy"], d["Iz"] = properties
-    d["y"], d["shape"] = None, shape
+    sec = _new(Section)
+    A, Ix, Iy, Iz = properties
+    _set(sec, "A", A)
+    _set(sec, "Ix", Ix)
+    _set(sec, "Iy", Iy)
+    _set(sec, "Iz", Iz)
+    _set(sec, "y", None)
+    _set(sec, "shape", shape)
     return sec
 
 

@@ -247,12 +247,15 @@ class Bar:
 
 
 def bar_length(bar: Bar) -> float:
-    """:attr:`Bar.length` (m), remembered in the bar's instance dictionary (the bar is immutable, as
-    ``Chain.characteristic_length`` does): the platform-file validation stores the length it computed
-    (``math.dist(end, start)``, the property's expression), so the assembly need not compute it again."""
-    length = bar.__dict__.get("_length")
+    """:attr:`Bar.length` (m), remembered on the bar (it is immutable): the platform-file validation
+    stores the length it computed (``math.dist(end, start)``, the property's expression), so the
+    assembly need not compute it again. Read and written as an attribute, never through
+    ``bar.__dict__``, which on CPython 3.11 would materialise the instance dictionary and slow every
+    later attribute load of the bar."""
+    length = getattr(bar, "_length", None)
     if length is None:
-        length = bar.__dict__["_length"] = bar.length
+        length = bar.length
+        object.__setattr__(bar, "_length", length)
     return length
 
 
