@@ -26,7 +26,7 @@ import vibmodel
 from vibmodel import config
 from vibmodel.errors import InputError
 from vibmodel.mechanics import joints
-from vibmodel.mechanics.bars import Bar, bar_length
+from vibmodel.mechanics.bars import Bar
 
 N_DOCUMENTS = 5000
 
@@ -338,9 +338,6 @@ def assert_same(doc: dict, slow_only) -> str:
         assert fast == slow, doc
         return "error"
     assert fast[1] == slow[1] and fast[2] == slow[2], doc      # equal, and the same bits (repr)
-    for chain in fast[1].chains:                                # what validation stored on the bars is right
-        for bar in chain.bars:
-            assert bar_length(bar) == bar.length
     return "ok"
 
 
@@ -375,7 +372,7 @@ def test_fast_objects_are_the_constructed_ones():
         built = type(obj)(**{f: getattr(obj, f) for f in type(obj).__dataclass_fields__})
         assert obj == built and hash(obj) == hash(built) and repr(obj) == repr(built)
         assert list(built.__dict__) == [k for k in obj.__dict__ if not k.startswith("_")]
-    assert isinstance(bar, Bar) and bar_length(bar) == bar.length and section == type(section).circle(0.02)
+    assert isinstance(bar, Bar) and section == type(section).circle(0.02)
 
 
 def test_label_shortcut_premise():

@@ -341,10 +341,8 @@ _JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
 _new, _set = object.__new__, object.__setattr__
 
 
-def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None,
-             length: float) -> Bar:
-    """``Bar(start, end, material, section, stiffness_length)`` with its validated length remembered
-    (:func:`~vibmodel.mechanics.bars.bar_length`)."""
+def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None) -> Bar:
+    """``Bar(start, end, material, section, stiffness_length)``."""
     bar = _new(Bar)
     _set(bar, "start", start)
     _set(bar, "end", end)
@@ -352,7 +350,6 @@ def _new_bar(start: tuple, end: tuple, material: Material, section: Section, sti
     _set(bar, "section", section)
     _set(bar, "stiffness_length", stiffness_length)
     _set(bar, "rigid", False)
-    _set(bar, "_length", length)
     return bar
 
 
@@ -577,7 +574,7 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
         # coefficients when the stiffness length is
         if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
             return None
-        bars.append(_new_bar(s, e, mat, sec, Ls, L))
+        bars.append(_new_bar(s, e, mat, sec, Ls))
         prev = e
     return bars
 

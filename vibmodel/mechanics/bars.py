@@ -246,19 +246,6 @@ class Bar:
         return T @ self.local_compliance() @ T.T
 
 
-def bar_length(bar: Bar) -> float:
-    """:attr:`Bar.length` (m), remembered on the bar (it is immutable): the platform-file validation
-    stores the length it computed (``math.dist(end, start)``, the property's expression), so the
-    assembly need not compute it again. Read and written as an attribute, never through
-    ``bar.__dict__``, which on CPython 3.11 would materialise the instance dictionary and slow every
-    later attribute load of the bar."""
-    length = getattr(bar, "_length", None)
-    if length is None:
-        length = bar.length
-        object.__setattr__(bar, "_length", length)
-    return length
-
-
 def check_bar_numbers(bar: Bar, path: str) -> None:
     """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
     properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
