@@ -325,10 +325,8 @@ def _joint(d: Any, path: str) -> Joint:
 # -- the fast path: a valid elastic chain validated without building a single error path -------
 # Every check below is one of the slow path's, as a predicate; any doubt returns None and the
 # slow path (_chain) validates again and raises its usual, field-named error.
-_CHAIN_KEYS = frozenset({"name", "rigid", "joints", "bars"})
-#: joint type -> the fields its table may have (the slow path's ``_no_unknown`` of :func:`_joint`)
-_JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
-               for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
+#: joint type -> the field of its axes (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
+_FAST_AXES_KEY = {jt: key for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
@@ -477,23 +475,26 @@ def _fast_joint(d: Any) -> Joint | None:
         return None
     try:
         jt, at = d["type"], d["at"]
-        if type(jt) is not str or type(at) is not list or not d.keys() <= _JOINT_KEYS[jt]:
+        if type(jt) is not str or type(at) is not list:
             return None
+        key = _FAST_AXES_KEY[jt]
         p0, p1, p2 = at                         # ValueError unless three items
     except (KeyError, ValueError):              # (KeyError: a missing field or an unknown joint type)
         return None
     if not (type(p0) is float and type(p1) is float and type(p2) is float and math.isfinite(p0 + p1 + p2)):
         return None
-    key = _AXES_KEY[jt]
+    fields = 2                                  # the allowed fields present: type, at, then axes and name
     axes: tuple | None = ()
     if key == "axes":
         if "axes" in d:
             axes = _fast_axes(d["axes"], 3 if jt == "spherical" else 2)
+            fields += 1
         elif jt != "spherical":
             return None
     elif key is not None:
         x = _direction3(d[key]) if key in d else None
         axes = None if x is None else (x[0],)
+        fields += 1
     if axes is None:
         return None
     name = None
@@ -501,6 +502,9 @@ def _fast_joint(d: Any) -> Joint | None:
         name = d["name"]
         if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS:
             return None
+        fields += 1
+    if len(d) != fields:                        # another field (the slow path's _no_unknown)
+        return None
     return _new_joint(jt, (p0, p1, p2), axes, name)
 
 
@@ -582,10 +586,13 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
 def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | None:
     """The elastic chain of a plainly valid table (the usual case, and every file ``save`` writes),
     validated with the slow path's checks as predicates; None whenever the slow path must decide."""
-    if type(d) is not dict or not d.keys() <= _CHAIN_KEYS or d.get("rigid", False) is not False:
+    if type(d) is not dict or d.get("rigid", False) is not False:
         return None
     name = d["name"] if "name" in d else f"chain{index + 1}"
     bars_d, joints_d = d.get("bars"), d.get("joints", [])
+    # bars (a list, checked below), and name, rigid or joints when given: no other field (_no_unknown)
+    if len(d) != 1 + ("name" in d) + ("rigid" in d) + ("joints" in d):
+        return None
     if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS or type(bars_d) is not list \
             or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
             or len(joints_d) > MAX_JOINTS_PER_CHAIN:
