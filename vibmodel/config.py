@@ -334,8 +334,9 @@ _FAST_AXES_KEY = {jt: key for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 # directly, every field in declaration order (~0.8 µs), which gives the same object (fields, type,
 # ==, hash, repr). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the instance
 # dictionary and makes every later attribute load ~20 ns slower (the assembly reads these objects
-# many times). Only for values the fast path has validated exactly as ``__init__`` would receive them
-# (Joint.__post_init__ checks only the joint type, which the fast path has checked).
+# many times; a chain is the exception, see _new_chain). Only for values the fast path has validated
+# exactly as ``__init__`` would receive them (Joint.__post_init__ checks only the joint type, which
+# the fast path has checked).
 _new, _set = object.__new__, object.__setattr__
 
 
@@ -362,12 +363,12 @@ def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
 
 
 def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
-    """``Chain(name, bars, joints, False)``."""
+    """``Chain(name, bars, joints, False)``, written into its instance dictionary: a chain keeps its
+    caches there (``characteristic_length``, ``geometry``, the cached properties), so the first
+    assembly materialises that dictionary anyway and writing it here costs later loads nothing."""
     chain = _new(Chain)
-    _set(chain, "name", name)
-    _set(chain, "bars", bars)
-    _set(chain, "joints", joints)
-    _set(chain, "rigid", False)
+    d = chain.__dict__
+    d["name"], d["bars"], d["joints"], d["rigid"] = name, bars, joints, False
     return chain
 
 
@@ -427,11 +428,14 @@ def _new_section(d: dict) -> Section | None:
     if len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
         return None
     sec = None
+    props: tuple
+    shape: tuple = ()
     try:
         if "circle" in d:
             v = d["circle"]
-            if type(v) is float and 0.0 < v < math.inf:
-                sec = _new_round_section(circle_properties(v), ("circle", v))
+            if not (type(v) is float and 0.0 < v < math.inf):
+                return None
+            props, shape = circle_properties(v), ("circle", v)
         elif "tube" in d or "rectangle" in d:
             v = d.get("tube", d.get("rectangle"))
             if type(v) is not list or len(v) != 2 or type(v[0]) is not float or type(v[1]) is not float:
@@ -440,19 +444,26 @@ def _new_section(d: dict) -> Section | None:
             if not (0.0 < a < math.inf and math.isfinite(b)):
                 return None
             if "tube" in d:
-                sec = _new_round_section(tube_properties(a, b), ("tube", a, b)) if 0.0 <= b < a else None
+                if not 0.0 <= b < a:
+                    return None
+                props, shape = tube_properties(a, b), ("tube", a, b)
             else:
-                sec = Section.rectangle(a, b) if b > 0.0 else None
+                if not b > 0.0:
+                    return None
+                sec = Section.rectangle(a, b)
+                props = (sec.A, sec.Ix, sec.Iy, sec.Iz)
         elif len(d) == 4:
-            A, Ix, Iy, Iz = d["A"], d["Ix"], d["Iy"], d["Iz"]
-            if all(type(x) is float and 0.0 < x < math.inf for x in (A, Ix, Iy, Iz)):
-                sec = Section(A, Ix, Iy, Iz)
+            props = (d["A"], d["Ix"], d["Iy"], d["Iz"])
+            if not all(type(x) is float and 0.0 < x < math.inf for x in props):
+                return None
+            sec = Section(*props)
+        else:
+            return None
     except OverflowError:
         return None
-    if sec is None or not (PLAIN_MIN <= min(sec.A, sec.Ix, sec.Iy, sec.Iz)
-                           and max(sec.A, sec.Ix, sec.Iy, sec.Iz) <= PLAIN_MAX):
+    if not (PLAIN_MIN <= min(props) and max(props) <= PLAIN_MAX):
         return None
-    return sec
+    return sec if sec is not None else _new_round_section(props, shape)
 
 
 def _new_round_section(properties: tuple, shape: tuple) -> Section:
