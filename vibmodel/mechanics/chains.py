@@ -23,7 +23,7 @@ from functools import cached_property
 import numpy as np
 from scipy.linalg import lapack
 
-from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, bar_length, compliance_coefficients
+from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
 from .joints import _LABELS, Joint
 from .screws import ETA, Vector, frame_axes, unit_floats
 
@@ -372,7 +372,7 @@ class Chain:
             dist += [hypot(*b.end) for b in bars]
             dist += [hypot(*j.at) for j in self.joints]
             geo = cache["_geometry"] = (max(dist) if dist else None, sum(dist),
-                                        tuple([bar_length(b) for b in bars]), dist[0] if bars else None)
+                                        tuple([math.dist(b.end, b.start) for b in bars]), dist[0] if bars else None)
         return geo
 
     def joint_screws(self) -> np.ndarray:
