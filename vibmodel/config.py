@@ -325,39 +325,48 @@ def _joint(d: Any, path: str) -> Joint:
 # -- the fast path: a valid elastic chain validated without building a single error path -------
 # Every check below is one of the slow path's, as a predicate; any doubt returns None and the
 # slow path (_chain) validates again and raises its usual, field-named error.
-_CHAIN_KEYS = frozenset({"name", "rigid", "joints", "bars"})
-#: joint type -> the fields its table may have (the slow path's ``_no_unknown`` of :func:`_joint`)
-_JOINT_KEYS = {jt: frozenset({"type", "at", "name"} | ({key} if key else set()))
-               for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
+#: joint type -> the field of its axes (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
+_FAST_AXES_KEY = {jt: key for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 
 
-# Frozen dataclasses assign each field through ``object.__setattr__`` in ``__init__`` (~1 µs for a
-# Bar); the validated values below are written straight into the new instance's dictionary instead,
-# every field in declaration order, which gives the same object (fields, type, ==, hash, repr) for
-# a third of the cost. Only for values the fast path has validated exactly as ``__init__`` would
-# receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
-def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None,
-             length: float) -> Bar:
-    """``Bar(start, end, material, section, stiffness_length)`` with its validated length remembered
-    (:func:`~vibmodel.mechanics.bars.bar_length`)."""
-    bar = object.__new__(Bar)
-    d = bar.__dict__
-    d["start"], d["end"], d["material"], d["section"] = start, end, material, section
-    d["stiffness_length"], d["rigid"], d["_length"] = stiffness_length, False, length
+# Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
+# through the type's call machinery (~1.3 µs for a Bar); the constructors below make the same calls
+# directly, every field in declaration order (~0.8 µs), which gives the same object (fields, type,
+# ==, hash, repr). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the instance
+# dictionary and makes every later attribute load ~20 ns slower (the assembly reads these objects
+# many times; a chain is the exception, see _new_chain). Only for values the fast path has validated
+# exactly as ``__init__`` would receive them (Joint.__post_init__ checks only the joint type, which
+# the fast path has checked).
+_new, _set = object.__new__, object.__setattr__
+
+
+def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None) -> Bar:
+    """``Bar(start, end, material, section, stiffness_length)``."""
+    bar = _new(Bar)
+    _set(bar, "start", start)
+    _set(bar, "end", end)
+    _set(bar, "material", material)
+    _set(bar, "section", section)
+    _set(bar, "stiffness_length", stiffness_length)
+    _set(bar, "rigid", False)
     return bar
 
 
 def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
     """``Joint(jt, at, axes, name)`` of a validated joint type."""
-    joint = object.__new__(Joint)
-    d = joint.__dict__
-    d["type"], d["at"], d["axes"], d["name"] = jt, at, axes, name
+    joint = _new(Joint)
+    _set(joint, "type", jt)
+    _set(joint, "at", at)
+    _set(joint, "axes", axes)
+    _set(joint, "name", name)
     return joint
 
 
 def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
-    """``Chain(name, bars, joints, False)``."""
-    chain = object.__new__(Chain)
+    """``Chain(name, bars, joints, False)``, written into its instance dictionary: a chain keeps its
+    caches there (``characteristic_length``, ``geometry``, the cached properties), so the first
+    assembly materialises that dictionary anyway and writing it here costs later loads nothing."""
+    chain = _new(Chain)
     d = chain.__dict__
     d["name"], d["bars"], d["joints"], d["rigid"] = name, bars, joints, False
     return chain
@@ -419,11 +428,14 @@ def _new_section(d: dict) -> Section | None:
     if len(d) != 1 and not (len(d) == 4 and d.keys() == {"A", "Ix", "Iy", "Iz"}):
         return None
     sec = None
+    props: tuple
+    shape: tuple = ()
     try:
         if "circle" in d:
             v = d["circle"]
-            if type(v) is float and 0.0 < v < math.inf:
-                sec = _new_round_section(circle_properties(v), ("circle", v))
+            if not (type(v) is float and 0.0 < v < math.inf):
+                return None
+            props, shape = circle_properties(v), ("circle", v)
         elif "tube" in d or "rectangle" in d:
             v = d.get("tube", d.get("rectangle"))
             if type(v) is not list or len(v) != 2 or type(v[0]) is not float or type(v[1]) is not float:
@@ -432,28 +444,39 @@ def _new_section(d: dict) -> Section | None:
             if not (0.0 < a < math.inf and math.isfinite(b)):
                 return None
             if "tube" in d:
-                sec = _new_round_section(tube_properties(a, b), ("tube", a, b)) if 0.0 <= b < a else None
+                if not 0.0 <= b < a:
+                    return None
+                props, shape = tube_properties(a, b), ("tube", a, b)
             else:
-                sec = Section.rectangle(a, b) if b > 0.0 else None
+                if not b > 0.0:
+                    return None
+                sec = Section.rectangle(a, b)
+                props = (sec.A, sec.Ix, sec.Iy, sec.Iz)
         elif len(d) == 4:
-            A, Ix, Iy, Iz = d["A"], d["Ix"], d["Iy"], d["Iz"]
-            if all(type(x) is float and 0.0 < x < math.inf for x in (A, Ix, Iy, Iz)):
-                sec = Section(A, Ix, Iy, Iz)
+            props = (d["A"], d["Ix"], d["Iy"], d["Iz"])
+            if not all(type(x) is float and 0.0 < x < math.inf for x in props):
+                return None
+            sec = Section(*props)
+        else:
+            return None
     except OverflowError:
         return None
-    if sec is None or not (PLAIN_MIN <= min(sec.A, sec.Ix, sec.Iy, sec.Iz)
-                           and max(sec.A, sec.Ix, sec.Iy, sec.Iz) <= PLAIN_MAX):
+    if not (PLAIN_MIN <= min(props) and max(props) <= PLAIN_MAX):
         return None
-    return sec
+    return sec if sec is not None else _new_round_section(props, shape)
 
 
 def _new_round_section(properties: tuple, shape: tuple) -> Section:
     """``Section.circle(d)`` / ``Section.tube(d_out, d_in)`` of float diameters: the ``(A, Ix, Iy, Iz)`` of
     ``circle_properties`` / ``tube_properties`` (the classmethods' own formulas) and the shape."""
-    sec = object.__new__(Section)
-    d = sec.__dict__
-    d["A"], d["Ix"], d["Iy"], d["Iz"] = properties
-    d["y"], d["shape"] = None, shape
+    sec = _new(Section)
+    A, Ix, Iy, Iz = properties
+    _set(sec, "A", A)
+    _set(sec, "Ix", Ix)
+    _set(sec, "Iy", Iy)
+    _set(sec, "Iz", Iz)
+    _set(sec, "y", None)
+    _set(sec, "shape", shape)
     return sec
 
 
@@ -463,23 +486,26 @@ def _fast_joint(d: Any) -> Joint | None:
         return None
     try:
         jt, at = d["type"], d["at"]
-        if type(jt) is not str or type(at) is not list or not d.keys() <= _JOINT_KEYS[jt]:
+        if type(jt) is not str or type(at) is not list:
             return None
+        key = _FAST_AXES_KEY[jt]
         p0, p1, p2 = at                         # ValueError unless three items
     except (KeyError, ValueError):              # (KeyError: a missing field or an unknown joint type)
         return None
     if not (type(p0) is float and type(p1) is float and type(p2) is float and math.isfinite(p0 + p1 + p2)):
         return None
-    key = _AXES_KEY[jt]
+    fields = 2                                  # the allowed fields present: type, at, then axes and name
     axes: tuple | None = ()
     if key == "axes":
         if "axes" in d:
             axes = _fast_axes(d["axes"], 3 if jt == "spherical" else 2)
+            fields += 1
         elif jt != "spherical":
             return None
     elif key is not None:
         x = _direction3(d[key]) if key in d else None
         axes = None if x is None else (x[0],)
+        fields += 1
     if axes is None:
         return None
     name = None
@@ -487,6 +513,9 @@ def _fast_joint(d: Any) -> Joint | None:
         name = d["name"]
         if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS:
             return None
+        fields += 1
+    if len(d) != fields:                        # another field (the slow path's _no_unknown)
+        return None
     return _new_joint(jt, (p0, p1, p2), axes, name)
 
 
@@ -560,7 +589,7 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
         # coefficients when the stiffness length is
         if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
             return None
-        bars.append(_new_bar(s, e, mat, sec, Ls, L))
+        bars.append(_new_bar(s, e, mat, sec, Ls))
         prev = e
     return bars
 
@@ -568,10 +597,13 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
 def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | None:
     """The elastic chain of a plainly valid table (the usual case, and every file ``save`` writes),
     validated with the slow path's checks as predicates; None whenever the slow path must decide."""
-    if type(d) is not dict or not d.keys() <= _CHAIN_KEYS or d.get("rigid", False) is not False:
+    if type(d) is not dict or d.get("rigid", False) is not False:
         return None
     name = d["name"] if "name" in d else f"chain{index + 1}"
     bars_d, joints_d = d.get("bars"), d.get("joints", [])
+    # bars (a list, checked below), and name, rigid or joints when given: no other field (_no_unknown)
+    if len(d) != 1 + ("name" in d) + ("rigid" in d) + ("joints" in d):
+        return None
     if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS or type(bars_d) is not list \
             or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
             or len(joints_d) > MAX_JOINTS_PER_CHAIN:

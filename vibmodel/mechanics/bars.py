@@ -246,16 +246,6 @@ class Bar:
         return T @ self.local_compliance() @ T.T
 
 
-def bar_length(bar: Bar) -> float:
-    """:attr:`Bar.length` (m), remembered in the bar's instance dictionary (the bar is immutable, as
-    ``Chain.characteristic_length`` does): the platform-file validation stores the length it computed
-    (``math.dist(end, start)``, the property's expression), so the assembly need not compute it again."""
-    length = bar.__dict__.get("_length")
-    if length is None:
-        length = bar.__dict__["_length"] = bar.length
-    return length
-
-
 def check_bar_numbers(bar: Bar, path: str) -> None:
     """Raise :class:`~vibmodel.errors.InputError` at ``path`` unless the elastic bar's section
     properties and compliance entries (eq. 7) are finite and positive (catches under/overflow)."""
