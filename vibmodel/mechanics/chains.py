@@ -360,8 +360,7 @@ class Chain:
         """``(farthest, total, lengths, first)``, computed once (the chain is immutable): the largest and
         the sum of the distances from O of the chain's points in :func:`_farthest`'s order (bar starts,
         bar ends, joints; ``None`` and 0 without points), m — the sum is finite exactly when every point
-        is —, each bar's length ``|end − start|`` (:func:`~vibmodel.mechanics.bars.bar_length`, the float
-        of ``Bar.length``), m, and the distance of
+        is —, each bar's length ``|end − start|`` (``Bar.length``'s float), m, and the distance of
         the first bar's start from O (``None`` without bars), m. One pass over the points for the
         checks, the scaling length and the compliances."""
         cache = self.__dict__
