@@ -207,3 +207,21 @@ def test_carried_factor_is_the_matrix_product(direction):
         Cr = Bm.T @ C @ Bm
         expected = Bm @ np.linalg.inv(np.linalg.cholesky(0.5 * (Cr + Cr.T))).T
         np.testing.assert_allclose(np.array(G).T, expected, rtol=1e-10, atol=1e-10 * np.abs(expected).max())
+
+
+def test_point_that_is_not_a_3_vector_fails_as_in_the_general_checks():
+    """A joint point given as a 2-vector (a programming error the file validation never lets through):
+    the centred route declines and model() raises the general checks' error (math.dist's ValueError)."""
+    def bad() -> vibmodel.Platform:
+        p = vibmodel.hexapod_platform()
+        ch = p.chains[1]
+        j = ch.joints[1]
+        ch = pf.replace(ch, joints=(ch.joints[0], pf.replace(j, at=(j.at[0], j.at[1]))))
+        return pf.replace(p, chains=p.chains[:1] + (ch,) + p.chains[2:])
+    assert cd._centred_geometry(bad()) is None
+    general = bad()
+    with pytest.raises(ValueError) as expected:
+        cd.geometry_scale(general, cd._raw_points(general))
+    with pytest.raises(ValueError) as got:
+        bad().model()
+    assert str(got.value) == str(expected.value) and type(got.value) is type(expected.value)

@@ -367,10 +367,9 @@ class Chain:
         geo = cache.get("_geometry")
         if geo is None:
             bars = self.bars
-            hypot = math.hypot          # |p| = math.dist(p, O): the same float (both norm the |p_i|)
-            dist = [hypot(*b.start) for b in bars]
-            dist += [hypot(*b.end) for b in bars]
-            dist += [hypot(*j.at) for j in self.joints]
+            pts = [b.start for b in bars] + [b.end for b in bars] + [j.at for j in self.joints]
+            # math.dist, not math.hypot(*p): a point that is not a 3-vector raises its ValueError as before
+            dist = list(map(math.dist, pts, itertools.repeat((0.0, 0.0, 0.0), len(pts))))
             geo = cache["_geometry"] = (max(dist) if dist else None, sum(dist),
                                         tuple([math.dist(b.end, b.start) for b in bars]), dist[0] if bars else None)
         return geo
