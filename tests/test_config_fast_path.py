@@ -15,6 +15,7 @@ names, non-connecting bars, bad joint types and axes, sections of every kind wit
 """
 from __future__ import annotations
 
+import codecs
 import copy
 import math
 import os
@@ -406,3 +407,26 @@ def test_read_input_file_reads_once_and_still_sees_growth(tmp_path, monkeypatch)
         assert len(config._read_at_most(fd, 10, 5000)) == 5001      # the limit still stops it (+1 to see it)
     finally:
         os.close(fd)
+
+
+@pytest.mark.parametrize("data", [b"", b"abc", codecs.BOM_UTF8, codecs.BOM_UTF8 + b"abc", codecs.BOM_UTF8 * 2 + b"a",
+                                  b"\xef\xbb", b"ab\xffc", codecs.BOM_UTF8 + b"ab\xff", "é€".encode(), b"\xc3",
+                                  codecs.BOM_UTF8 + "é".encode()[:1]])
+def test_load_decodes_as_the_utf_8_sig_codec(tmp_path, data):
+    """``load`` decodes as ``bytes.decode("utf-8-sig")`` does: the same text, or the same byte offset
+    named in the error."""
+    path = tmp_path / "p.toml"
+    path.write_bytes(data)
+    try:
+        expected = ("text", data.decode("utf-8-sig"))
+    except UnicodeDecodeError as exc:
+        expected = ("error", f"not a UTF-8 text file (byte {exc.start})")
+    seen = []
+    with pytest.MonkeyPatch.context() as m:
+        m.setattr(config, "loads", lambda text: seen.append(text))
+        try:
+            config.load(path)
+            got = ("text", seen[0])
+        except InputError as exc:
+            got = ("error", exc.message)
+    assert got == expected

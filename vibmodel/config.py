@@ -5,6 +5,7 @@ file (``chains[1].bars[0].section.circle: must be > 0, got -0.01``).
 """
 from __future__ import annotations
 
+import codecs
 import json
 import math
 import os
@@ -862,7 +863,9 @@ def load(path: str | os.PathLike[str]) -> Platform:
     """
     data = read_input_file(path)
     try:
-        text = data.decode("utf-8-sig")      # a UTF-8 byte-order mark is tolerated
+        # a UTF-8 byte-order mark is tolerated: the utf-8-sig codec's rule (offsets counted after the
+        # mark) with the C decoder, not the codec's Python function (0.4 instead of 1.2 µs)
+        text = (data[3:] if data.startswith(codecs.BOM_UTF8) else data).decode("utf-8")
     except UnicodeDecodeError as exc:
         name = os.fspath(path)
         raise InputError(name[:QUOTE_LIMIT], f"not a UTF-8 text file (byte {exc.start})") from None
