@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
+from functools import cached_property
 
 import numpy as np
 from scipy.linalg import lapack
@@ -111,8 +112,15 @@ class Model:
         ``U_rᵀ ηK U_r`` with ``ηK = Σ_elastic ηK_chain`` (symmetric PSD), SI.
     eta_M, eta_K : ndarray (6, 6)
         Full symmetric screw matrices at O (``ηK`` of the elastic chains only).
-    chain_stiffness : tuple of ndarray
-        ``ηK_chain`` of each chain in platform order (``None`` for rigid chains).
+    chain_columns : tuple of int or None
+        Number of factor columns (wrenches carried) of each chain in platform order (``None`` for
+        rigid chains); chain ``i``'s columns of ``chain_factor`` follow those of the chains before it.
+    chain_factor : ndarray (6, r)
+        ``[G_1 G_2 …]``: the elastic chains' stiffness factors side by side, about ``reference_point``.
+    chain_stiffness : tuple of ndarray (property)
+        ``ηK_chain = G_i G_iᵀ`` at O of each chain in platform order (``None`` for rigid chains),
+        formed from ``chain_factor`` when first asked for (a model that never needs them does not
+        keep 36 numbers per chain).
     mechanism : ndarray (6, k)
         Basis (in Δ) of the zero-stiffness motions left free by all chains together.
     stiffness_factor : ndarray (n, r)
@@ -136,7 +144,8 @@ class Model:
     stiffness: np.ndarray
     eta_M: np.ndarray
     eta_K: np.ndarray
-    chain_stiffness: tuple
+    chain_columns: tuple
+    chain_factor: np.ndarray
     mechanism: np.ndarray
     stiffness_factor: np.ndarray
     reference_point: np.ndarray
@@ -149,6 +158,18 @@ class Model:
     def dof(self) -> int:
         """Number of generalised coordinates."""
         return len(self.coordinates)
+
+    @cached_property
+    def chain_stiffness(self) -> tuple:
+        """``ηK_chain`` at O of each chain in platform order, N/m, N, N·m/rad (``None`` for rigid
+        chains): ``G_i G_iᵀ`` carried from the reference point ``c`` with ``T(I, c)⁻ᵀ`` (eq. 9)."""
+        c = self.reference_point
+        wrench_to_O = None if not c.any() else screw_transform_inverse(np.eye(3), c).T
+        out = _chain_stiffnesses(self.chain_columns, np.ascontiguousarray(self.chain_factor.T), wrench_to_O)
+        for K in out:
+            if K is not None:
+                K.setflags(write=False)
+        return out
 
     @property
     def situation(self) -> str:
@@ -255,10 +276,10 @@ def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, bool]:
     return tuple(factored), tuple(ratios), columns, unfactored
 
 
-def _chain_stiffnesses(factored: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
-    """``ηK_chain = G Gᵀ`` at O of every chain (None for rigid ones) from the stacked factor columns
-    ``Gt`` (``G_cᵀ``), one batched product when every chain carries the same number of wrenches."""
-    sizes = [None if f is None else len(f[0]) for f in factored]
+def _chain_stiffnesses(sizes: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
+    """``ηK_chain = G Gᵀ`` at O of every chain (None for rigid ones, whose ``sizes`` entry is None)
+    from the stacked factor columns ``Gt`` (``G_cᵀ``, ``sizes[i]`` rows per chain), one batched
+    product when every chain carries the same number of wrenches."""
     first = sizes[0]
     if wrench_to_O is None and first and None not in sizes and len(set(sizes)) == 1:
         Gs = Gt.reshape(len(sizes), first, 6)
@@ -397,12 +418,10 @@ def assemble(platform: Platform) -> Model:
     mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
         T = Tinv = None
-        chain_K = _chain_stiffnesses(factored, Gt, None)
         G_O, eta_M = G_c, M_c
     else:
         T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
         wrench_to_O = Tinv.T                              # w_O = T⁻ᵀ w_c
-        chain_K = _chain_stiffnesses(factored, Gt, wrench_to_O)
         G_O = wrench_to_O @ G_c
         eta_M = Tinv.T @ M_c @ Tinv
     if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
@@ -440,8 +459,9 @@ def assemble(platform: Platform) -> Model:
     require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr,
                    *(() if shared else (ref_mass, ref_factor, U, Q)))
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
-    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, chain_K, mechanism, Gr, c,
-                 ref_mass, ref_factor, Q, condition)
+    columns_of = tuple([None if f is None else len(f[0]) for f in factored])
+    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c if G_c is ref_factor else _frozen(G_c),
+                 mechanism, Gr, c, ref_mass, ref_factor, Q, condition)
 
 
 def _symmetric3(J: Sequence) -> bool:
