@@ -20,6 +20,7 @@ from scipy.linalg import lapack
 
 from .chains import cholesky_lower
 from .conditioning import NumericalRangeError
+from .screws import IDENTITY6
 
 if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
     from matplotlib.axes import Axes
@@ -196,15 +197,15 @@ def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     # only the vectors used are computed (JOBV/JOBU = 'N', coded 3 by SciPy): half the cost of both sets
     if n >= r:
         sva, u, _, work, _, info = lapack.dgejsv(W, jobv=3)
-        left = u[:, :r]
+        left = u if u.shape[1] == r else u[:, :r]
     else:
         sva, _, v, work, _, info = lapack.dgejsv(W.T, jobu=3)
         left = v
     if info != 0:  # pragma: no cover - LAPACK failure fallback
         left, sva, _ = np.linalg.svd(W, full_matrices=False)
         work = np.ones(2)
-    scale, unscale = work[:2].tolist()       # σ = sva · work[0]/work[1]; the ratio is 1 unless dgejsv rescaled
-    sigma = sva[: left.shape[1]]
+    scale, unscale = work.tolist()[:2]       # σ = sva · work[0]/work[1]; the ratio is 1 unless dgejsv rescaled
+    sigma = sva                              # one value per column of left (r ≤ n, or n of the transpose)
     if scale != unscale:
         sigma = sigma * (scale / unscale)
     if left.shape[1] < n:
@@ -220,18 +221,29 @@ def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None
     The conditioning checks of the assembly make this unreachable for validated inputs; it is the
     last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
     """
-    if not np.isfinite(W).all():
+    if not _all_finite(W):
         raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
     _check_values(sigma, mechanism_dof)
+
+
+def _all_finite(W: np.ndarray) -> bool:
+    """Every entry of the small array ``W`` is finite: an exact sum (``math.fsum``) of its entries is
+    finite exactly when each is (a NaN or an infinity makes it non-finite); when the finite sum
+    itself overflows, or both infinities occur (``fsum`` raises), the entries are tested one by one."""
+    try:
+        return math.isfinite(math.fsum(W.ravel().tolist()))
+    except (OverflowError, ValueError):
+        return bool(np.isfinite(W).all())
 
 
 _NO_VALUES = np.zeros(0)
 _NO_VALUES.setflags(write=False)
 
 
-def _check_values(sigma: np.ndarray, mechanism_dof: int) -> None:
-    """The eigenpulsation part of :func:`check_resolved`."""
-    sv = sigma.tolist()
+def _check_values(sigma: np.ndarray, mechanism_dof: int, sv: list | None = None) -> None:
+    """The eigenpulsation part of :func:`check_resolved` (``sv``: ``sigma.tolist()`` when the caller has it)."""
+    if sv is None:
+        sv = sigma.tolist()
     if sv and min(sv) > 0.0 and math.isfinite(sum(sv)):   # the usual case, in floats (a NaN makes the sum NaN)
         return
     elastic = np.sort(sigma)[::-1][: sigma.size - mechanism_dof] if sigma.size else sigma
@@ -243,12 +255,10 @@ def _check_values(sigma: np.ndarray, mechanism_dof: int) -> None:
 
 def _is_identity(Q: np.ndarray) -> bool:
     """``Q`` is bit for bit the 6×6 identity (the all-elastic model assembled at the centre of mass)."""
-    return Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES
+    return Q is IDENTITY6 or (Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES)
 
 
 _EYE_BYTES = np.eye(6).tobytes()
-_COLUMNS = np.arange(6)
-_COLUMNS.setflags(write=False)
 
 
 def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
@@ -282,25 +292,28 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     sigma, left = _left_singular(W)
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
-    _check_values(sigma, k)
+    sv = sigma.tolist()
+    _check_values(sigma, k, sv)
     Q = model.ref_to_coordinates
     phi = Linv.T @ left
     if not _is_identity(Q):
         phi = Q @ phi
-    sv = sigma.tolist()
-    order = sorted(range(len(sv)), key=lambda i: -sv[i])     # stable, descending
-    if order != list(range(len(sv))):
+    if any(x < y for x, y in zip(sv, sv[1:], strict=False)):  # dgejsv's order is descending already
+        order = sorted(range(len(sv)), key=lambda i: -sv[i])  # stable, descending
         sigma, phi = sigma[order], phi[:, order]
-    # Deterministic sign: largest component positive (a zero largest component keeps its sign)
-    phi *= np.where(phi[np.abs(phi).argmax(axis=0), _COLUMNS[:phi.shape[1]]] < 0, -1.0, 1.0)
-    p = sigma
+        sv = sigma.tolist()
+    # Deterministic sign: each column's largest-magnitude component (the first of equal ones) positive;
+    # a zero largest component keeps its sign. max(·, key=abs) keeps the first maximum, as argmax does.
+    signs = [-1.0 if max(col, key=abs) < 0 else 1.0 for col in phi.T.tolist()]
+    if -1.0 in signs:
+        phi *= signs              # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
     return Modes(
-        eigenpulsations=p,
+        eigenpulsations=sigma,
         shapes=phi,
         shapes_delta=phi.copy() if _is_identity(model.U) else model.U @ phi,
         coordinates=tuple(model.coordinates),
-        blocks=coupling_blocks([M, K], list(model.coordinates), coupling_rtol),
-        degenerate=degenerate_groups(p.tolist(), degeneracy_rtol),
+        blocks=coupling_blocks([M, K], model.coordinates, coupling_rtol),
+        degenerate=degenerate_groups(sv, degeneracy_rtol),
         mechanism_dof=k,
         situation=model.situation,
         reading=model.platform.reading,

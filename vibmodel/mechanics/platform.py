@@ -24,6 +24,7 @@ from .screws import (
     DELTA_LABELS,
     DELTA_UNITS,
     ETA,
+    IDENTITY6,
     WRENCH_LABELS,
     WRENCH_UNITS,
     Vector,
@@ -38,8 +39,7 @@ __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spac
 _FLOAT64 = np.dtype(np.float64)
 #: read-only constants a model may hold (it never writes them): the identity ``U`` of an all-elastic model,
 #: the empty mechanism basis
-_EYE6 = np.eye(6)
-_EYE6.setflags(write=False)
+_EYE6 = IDENTITY6
 _NO_MECHANISM = np.zeros((6, 0))
 _NO_MECHANISM.setflags(write=False)
 _ORIGIN = np.zeros(3)                   # the reference point of a model centred at O

@@ -26,6 +26,9 @@ WRENCH_UNITS = ("N", "N", "N", "N.m", "N.m", "N.m")
 
 ETA = np.block([[np.zeros((3, 3)), np.eye(3)], [np.eye(3), np.zeros((3, 3))]])
 ETA.setflags(write=False)
+#: the 6×6 identity, read-only: the ``U`` and ``Q`` every all-elastic model centred at O shares
+IDENTITY6 = np.eye(6)
+IDENTITY6.setflags(write=False)
 
 
 def cross3(a: Vector, b: Vector) -> np.ndarray:
