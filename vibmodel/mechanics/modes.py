@@ -9,6 +9,7 @@ geometrically, as the intersection of all chains' motion spaces, and come out as
 """
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -187,12 +188,13 @@ def degenerate_groups(values: Sequence[float] | np.ndarray, rtol: float = DEGENE
     return tuple(groups)
 
 
-def _left_singular(W: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _left_singular(W: np.ndarray, nonzero: bool | None = None) -> tuple[np.ndarray, np.ndarray]:
     """Singular values (descending, length n) and a full orthonormal set of left singular vectors
     (n × n) of ``W`` (n × r), by LAPACK's preconditioned Jacobi SVD ``dgejsv``, which keeps high
-    relative accuracy for column-graded matrices (Demmel & Veselić 1992; Drmač & Veselić 2008)."""
+    relative accuracy for column-graded matrices (Demmel & Veselić 1992; Drmač & Veselić 2008).
+    ``nonzero``: whether ``W`` has a nonzero entry, when the caller knows."""
     n, r = W.shape
-    if r == 0 or not W.any():
+    if r == 0 or not (W.any() if nonzero is None else nonzero):
         return np.zeros(n), np.eye(n)
     # only the vectors used are computed (JOBV/JOBU = 'N', coded 3 by SciPy): half the cost of both sets
     if n >= r:
@@ -222,22 +224,22 @@ def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None
     last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
     """
     if not _all_finite(W):
-        raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
+        raise NumericalRangeError("chains", _NON_FINITE)
     _check_values(sigma, mechanism_dof)
 
 
-def _all_finite(W: np.ndarray) -> bool:
-    """Every entry of the small array ``W`` is finite: an exact sum (``math.fsum``) of its entries is
-    finite exactly when each is (a NaN or an infinity makes it non-finite); when the finite sum
-    itself overflows, or both infinities occur (``fsum`` raises), the entries are tested one by one."""
+def _all_finite(W: np.ndarray, rows: list | None = None) -> bool:
+    """Every entry of the small 2-D array ``W`` (``rows``: ``W.tolist()`` when the caller has it) is
+    finite: an exact sum (``math.fsum``) of its entries is finite exactly when each is (a NaN or an
+    infinity makes it non-finite); when the finite sum itself overflows, or both infinities occur
+    (``fsum`` raises), the entries are tested one by one."""
     try:
-        return math.isfinite(math.fsum(W.ravel().tolist()))
+        return math.isfinite(math.fsum(itertools.chain.from_iterable(W.tolist() if rows is None else rows)))
     except (OverflowError, ValueError):
         return bool(np.isfinite(W).all())
 
 
-_NO_VALUES = np.zeros(0)
-_NO_VALUES.setflags(write=False)
+_NON_FINITE = "stiffness and mass give non-finite modal matrices (overflow)"
 
 
 def _check_values(sigma: np.ndarray, mechanism_dof: int, sv: list | None = None) -> None:
@@ -288,8 +290,10 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     if info != 0:  # pragma: no cover - L is a Cholesky factor of a checked positive definite matrix
         raise np.linalg.LinAlgError("singular mass factor")
     W = Linv @ model.ref_factor
-    check_resolved(W, _NO_VALUES, k)             # never hand LAPACK a NaN (its XERBLA prints on stdout)
-    sigma, left = _left_singular(W)
+    rows = W.tolist()
+    if not _all_finite(W, rows):                 # never hand LAPACK a NaN (its XERBLA prints on stdout)
+        raise NumericalRangeError("chains", _NON_FINITE)
+    sigma, left = _left_singular(W, any(map(any, rows)))
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
     sv = sigma.tolist()
