@@ -374,7 +374,11 @@ def test_fast_objects_are_the_constructed_ones():
     for obj in (bar, joint, chain, section):
         built = type(obj)(**{f: getattr(obj, f) for f in type(obj).__dataclass_fields__})
         assert obj == built and hash(obj) == hash(built) and repr(obj) == repr(built)
-        assert list(built.__dict__) == [k for k in obj.__dict__ if not k.startswith("_")]
+        names = list(type(obj).__dataclass_fields__)
+        if hasattr(obj, "__dict__"):            # Chain, Section (Bar and Joint have slots: every field is set or raises)
+            assert list(built.__dict__) == [k for k in obj.__dict__ if not k.startswith("_")] == names
+        else:
+            assert [getattr(obj, f) for f in names] == [getattr(built, f) for f in names]
     assert isinstance(bar, Bar) and section == type(section).circle(0.02)
 
 

@@ -328,6 +328,7 @@ def _joint(d: Any, path: str) -> Joint:
 # slow path (_chain) validates again and raises its usual, field-named error.
 #: joint type -> the field of its axes (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
 _FAST_AXES_KEY = {jt: key for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
+_JOINT_TYPE_NAME = {jt: jt for jt in _FAST_AXES_KEY}     # a file's type string → this module's equal one
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
@@ -481,8 +482,16 @@ def _new_round_section(properties: tuple, shape: tuple) -> Section:
     return sec
 
 
-def _fast_joint(d: Any) -> Joint | None:
-    """The joint of a plainly valid table, else None."""
+def _identical3(a: tuple, b: tuple) -> bool:
+    """The float triples ``a`` and ``b`` are equal bit for bit (``==`` alone equates 0.0 and −0.0)."""
+    return a == b and (0.0 not in a or all(x or math.copysign(1.0, x) == math.copysign(1.0, y)
+                                           for x, y in zip(a, b, strict=True)))
+
+
+def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
+    """The joint of a plainly valid table, else None. A joint at one of the chain's bar ``points``
+    (bit for bit) shares that point's tuple, and its type is the module's own string: a model kept
+    in memory holds each point once."""
     if type(d) is not dict:
         return None
     try:
@@ -490,6 +499,7 @@ def _fast_joint(d: Any) -> Joint | None:
         if type(jt) is not str or type(at) is not list:
             return None
         key = _FAST_AXES_KEY[jt]
+        jt = _JOINT_TYPE_NAME[jt]
         p0, p1, p2 = at                         # ValueError unless three items
     except (KeyError, ValueError):              # (KeyError: a missing field or an unknown joint type)
         return None
@@ -517,7 +527,13 @@ def _fast_joint(d: Any) -> Joint | None:
         fields += 1
     if len(d) != fields:                        # another field (the slow path's _no_unknown)
         return None
-    return _new_joint(jt, (p0, p1, p2), axes, name)
+    where = (p0, p1, p2)
+    for q in points:
+        if q == where:
+            if 0.0 not in where or _identical3(q, where):
+                where = q
+            break
+    return _new_joint(jt, where, axes, name)
 
 
 def _fast_axes(v: Any, n: int) -> tuple | None:
@@ -590,6 +606,8 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
         # coefficients when the stiffness length is
         if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
             return None
+        if joined and prev is not None and (0.0 not in s or _identical3(prev, s)):
+            s = prev                            # the previous bar's end, bit for bit: one tuple
         bars.append(_new_bar(s, e, mat, sec, Ls))
         prev = e
     return bars
@@ -613,8 +631,9 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     if bars is None:
         return None
     joints, names = [], []
+    points = [bars[0].start] + [b.end for b in bars]
     for k, j in enumerate(joints_d):
-        joint = _fast_joint(j)
+        joint = _fast_joint(j, points)
         if joint is None:
             return None
         joints.append(joint)

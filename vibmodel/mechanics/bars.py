@@ -182,7 +182,7 @@ def local_stiffness(E: ArrayLike, G: ArrayLike, A: ArrayLike, Ix: ArrayLike, Iy:
     return k
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, slots=True)
 class Bar:
     """A massless straight bar from ``start`` (body side, loaded end) to ``end`` (base side).
 

@@ -347,14 +347,8 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
-        # cached in the instance dictionary by hand: functools.cached_property takes a lock per first
-        # access on Python 3.11, which costs more than the value on this hot path (the chain is immutable)
-        cache = self.__dict__
-        length = cache.get("_length")
-        if length is None:
-            far = self.geometry()[0]
-            length = cache["_length"] = 1.0 if far is None else max(1e-3, far)     # = _farthest(self, O)
-        return length
+        far = self.geometry()[0]           # from the one cached geometry pass (no second cache entry)
+        return 1.0 if far is None else max(1e-3, far)     # = _farthest(self, O)
 
     def geometry(self) -> tuple:
         """``(farthest, total, lengths, first)``, computed once (the chain is immutable): the largest and
