@@ -434,3 +434,22 @@ def test_load_decodes_as_the_utf_8_sig_codec(tmp_path, data):
         except InputError as exc:
             got = ("error", exc.message)
     assert got == expected
+
+
+def test_shared_points_keep_signed_zeros():
+    """A joint at a bar point shares the bar's tuple only when the floats are the same bit for bit:
+    a -0.0 written in the file survives a load and a save (== alone would equate it with 0.0)."""
+    base = config.dumps(vibmodel.paper_platform(0.2))
+    p = config.loads(base)
+    ch = p.chains[0]
+    assert ch.joints[0].at is ch.bars[0].start and ch.joints[1].at is ch.bars[0].end
+    assert ch.bars[1].start is ch.bars[0].end
+    doc = config.to_dict(p)
+    x, y, z = doc["chains"][0]["bars"][0]["from"]
+    doc["chains"][0]["joints"][0]["at"] = [x, -0.0 if y == 0 else y, -0.0 if z == 0 else z]
+    q = config.from_dict(doc)
+    j, b = q.chains[0].joints[0], q.chains[0].bars[0]
+    assert j.at == b.start and j.at is not b.start
+    assert [math.copysign(1.0, v) for v in j.at] == [math.copysign(1.0, v) for v in doc["chains"][0]["joints"][0]["at"]]
+    flipped = (y == 0) + (z == 0)
+    assert flipped and config.dumps(q).count("-0.0") == base.count("-0.0") + flipped

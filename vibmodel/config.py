@@ -527,13 +527,15 @@ def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
         fields += 1
     if len(d) != fields:                        # another field (the slow path's _no_unknown)
         return None
-    where = (p0, p1, p2)
+    return _new_joint(jt, _shared_point((p0, p1, p2), points), axes, name)
+
+
+def _shared_point(p: tuple, points: Sequence[tuple]) -> tuple:
+    """The tuple of ``points`` equal to ``p`` bit for bit, else ``p`` itself."""
     for q in points:
-        if q == where:
-            if 0.0 not in where or _identical3(q, where):
-                where = q
-            break
-    return _new_joint(jt, where, axes, name)
+        if q == p:
+            return q if 0.0 not in p or _identical3(q, p) else p
+    return p
 
 
 def _fast_axes(v: Any, n: int) -> tuple | None:
