@@ -484,8 +484,12 @@ def _new_round_section(properties: tuple, shape: tuple) -> Section:
 
 def _identical3(a: tuple, b: tuple) -> bool:
     """The float triples ``a`` and ``b`` are equal bit for bit (``==`` alone equates 0.0 and −0.0)."""
-    return a == b and (0.0 not in a or all(x or math.copysign(1.0, x) == math.copysign(1.0, y)
-                                           for x, y in zip(a, b, strict=True)))
+    if a != b:
+        return False
+    (a0, a1, a2), (b0, b1, b2) = a, b
+    sign = math.copysign
+    return bool((a0 or sign(1.0, a0) == sign(1.0, b0)) and (a1 or sign(1.0, a1) == sign(1.0, b1))
+                and (a2 or sign(1.0, a2) == sign(1.0, b2)))
 
 
 def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
