@@ -785,8 +785,9 @@ def _plain_labels(chain: str, joints: list[str]) -> bool:
 def loads(text: str) -> Platform:
     """Parse and validate platform-file text.
 
-    Parsing uses ``rtoml`` (a TOML 1.0 parser in Rust, ~8× faster than the standard library's
-    ``tomllib`` on a platform file, which dominates the load time).
+    Parsing uses ``rtoml`` (a TOML 1.0 parser in Rust: 104 µs for the hexapod's file against the
+    standard library ``tomllib``'s 1236 µs, measured 2026-12-18; it refuses deeply nested arrays
+    with an error instead of overflowing its stack).
 
     Examples
     --------
