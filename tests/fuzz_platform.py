@@ -98,32 +98,32 @@ def base_documents() -> list[dict]:
     return docs
 
 
-def _paths(node: Any, prefix: tuple = ()) -> list[tuple]:
+def doc_paths(node: Any, prefix: tuple = ()) -> list[tuple]:
     """Every path (tuple of keys / indices) into ``node``, containers included."""
     out = [prefix]
     if isinstance(node, dict):
         for k, v in node.items():
-            out += _paths(v, prefix + (k,))
+            out += doc_paths(v, prefix + (k,))
     elif isinstance(node, list):
         for i, v in enumerate(node):
-            out += _paths(v, prefix + (i,))
+            out += doc_paths(v, prefix + (i,))
     return out
 
 
-def _get(doc: Any, path: tuple) -> Any:
+def doc_get(doc: Any, path: tuple) -> Any:
     for k in path:
         doc = doc[k]
     return doc
 
 
 def _set(doc: Any, path: tuple, value: Any) -> None:
-    _get(doc, path[:-1])[path[-1]] = value
+    doc_get(doc, path[:-1])[path[-1]] = value
 
 
 def _mutate_dict(doc: dict, ch: Chooser) -> None:
-    paths = [p for p in _paths(doc) if p]
+    paths = [p for p in doc_paths(doc) if p]
     path = ch.choice(paths)
-    value = _get(doc, path)
+    value = doc_get(doc, path)
     op = ch.integer(0, 7)
     if op == 0:
         _set(doc, path, copy.deepcopy(ch.choice(HOSTILE)))
@@ -131,7 +131,7 @@ def _mutate_dict(doc: dict, ch: Chooser) -> None:
         k = ch.integer(-330, 330)          # two factors: 10.0 ** k alone raises beyond 1e308
         _set(doc, path, (float(value) or 1.0) * 10.0 ** (k // 2) * 10.0 ** (k - k // 2))
     elif op == 2:
-        parent = _get(doc, path[:-1])
+        parent = doc_get(doc, path[:-1])
         if isinstance(parent, dict):
             del parent[path[-1]]
         else:

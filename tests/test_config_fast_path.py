@@ -23,6 +23,7 @@ import random
 
 import numpy as np
 import pytest
+from fuzz_platform import doc_get, doc_paths
 from reference.platform_docs import hexapod_doc, mixed_doc, random_doc
 
 import vibmodel
@@ -96,23 +97,6 @@ def _section(r: random.Random, axis: tuple | None) -> dict:
     return s
 
 
-def _paths(node: object, prefix: tuple = ()) -> list[tuple]:
-    out = [prefix]
-    if isinstance(node, dict):
-        for k, v in node.items():
-            out += _paths(v, prefix + (k,))
-    elif isinstance(node, list):
-        for i, v in enumerate(node):
-            out += _paths(v, prefix + (i,))
-    return out
-
-
-def _get(doc: object, path: tuple) -> object:
-    for k in path:
-        doc = doc[k]  # type: ignore[index]
-    return doc
-
-
 def _chains(doc: dict) -> list[dict]:
     c = doc.get("chains")
     return [x for x in c if isinstance(x, dict)] if isinstance(c, list) else []
@@ -138,8 +122,8 @@ def _joints(doc: dict) -> list[dict]:
 
 def _mutate_any(doc: dict, r: random.Random) -> None:
     """Any field: a hostile value, a scaled or perturbed number, an int for a float, deleted, or an extra key."""
-    path = r.choice([p for p in _paths(doc) if p])
-    parent, key = _get(doc, path[:-1]), path[-1]
+    path = r.choice([p for p in doc_paths(doc) if p])
+    parent, key = doc_get(doc, path[:-1]), path[-1]
     value = parent[key]  # type: ignore[index]
     op = r.randrange(7)
     if op == 0:
