@@ -263,8 +263,8 @@ def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float]) ->
     ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is never formed, so
     no large lever-arm terms are added to small ones. The bar frames
     (:func:`~vibmodel.mechanics.chains._bar_frame`), compliance entries
-    (:func:`~vibmodel.mechanics.bars.compliance_coefficients`) and the factor of :func:`_small_factor`
-    are written inline, the same expressions (so the same bits) without a call per bar or per chain."""
+    (:func:`~vibmodel.mechanics.bars.compliance_coefficients`) are written inline, the same expressions
+    (so the same bits) without a call per bar; the factor is :func:`_small_factor`'s."""
     two = len(B) == 2
     c00 = c01 = c11 = 0.0
     o0, o1, o2 = origin
@@ -318,27 +318,7 @@ def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float]) ->
                     + f6 * (p1 * v5 + p5 * v1) - f7 * (p2 * v4 + p4 * v2))
             c11 += (f0 * v0 * v0 + f1 * v1 * v1 + f2 * v2 * v2 + f3 * v3 * v3 + f4 * v4 * v4 + f5 * v5 * v5
                     + 2.0 * f6 * v1 * v5 - 2.0 * f7 * v2 * v4)
-    if not two:         # _small_factor's expressions for Cr = [[c00]], then [[c00, c01], [c01, c11]]
-        ratio = 1.0 if c00 > 0 else math.inf
-        if not ratio <= COMPLIANCE_RATIO_LIMIT:
-            return None, ratio
-        l11 = math.sqrt(c00)
-        return [(b0 / l11, b1 / l11, b2 / l11, b3 / l11, b4 / l11, b5 / l11)], ratio
-    b = 0.5 * (c01 + c01)                                     # symmetrised, as _small_factor does
-    ratio = _ratio2(c00, b, c11)
-    if not ratio <= COMPLIANCE_RATIO_LIMIT:
-        return None, ratio
-    l11 = math.sqrt(c00)
-    l21 = b / l11
-    s22 = c11 - l21 * l21
-    if not s22 > 0:    # pragma: no cover - excluded by the ratio test
-        raise np.linalg.LinAlgError("matrix is not positive definite")
-    l22 = math.sqrt(s22)
-    g0, g1, g2, g3, g4, g5 = b0 / l11, b1 / l11, b2 / l11, b3 / l11, b4 / l11, b5 / l11
-    return [(g0, g1, g2, g3, g4, g5), ((e0 - l21 * g0) / l22, (e1 - l21 * g1) / l22, (e2 - l21 * g2) / l22,
-                                       (e3 - l21 * g3) / l22, (e4 - l21 * g4) / l22, (e5 - l21 * g5) / l22)], ratio
-
-
+    return _small_factor(B, [[c00, c01], [c01, c11]] if two else [[c00]])
 
 
 def _ratio(Cr: np.ndarray) -> float:
