@@ -649,6 +649,18 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     return _new_chain(name, tuple(bars), tuple(joints))
 
 
+def path_indices(token: str, n: int, what: str, path: str) -> tuple[int, ...]:
+    """The indices an index token of a field path selects among ``n`` items: ``*`` all of them, else
+    the one given (the parameter and sweep paths, ``chains[i].bars[j]``); an index beyond them is an
+    :class:`~vibmodel.errors.InputError` at ``path``."""
+    if token == "*":
+        return tuple(range(n))
+    i = int(token)
+    if i >= n:
+        raise InputError(path, f"{what} index {i} out of range ({n} {what}s)")
+    return (i,)
+
+
 def _points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 

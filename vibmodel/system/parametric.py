@@ -38,6 +38,7 @@ from typing import Any
 
 import numpy as np
 
+from ..config import path_indices
 from ..errors import InputError
 from ..mechanics.bars import (
     COMPLIANCE_ENTRIES,
@@ -150,15 +151,6 @@ class _Param:
     targets: tuple = ()                         # field keys (one scalar parameter: all linked)
 
 
-def _indices(token: str, n: int, what: str, path: str) -> tuple[int, ...]:
-    if token == "*":
-        return tuple(range(n))
-    i = int(token)
-    if i >= n:
-        raise InputError(path, f"{what} index {i} out of range ({n} {what}s)")
-    return (i,)
-
-
 def _elastic_bar(platform: Platform, ci: int, bi: int, path: str) -> Bar:
     chain = platform.chains[ci]
     bar = chain.bars[bi]
@@ -264,14 +256,14 @@ def resolve_parameter(platform: Platform, path: str, damping: Any = None) -> _Pa
     p = path.strip()
     nch = len(platform.chains)
     if m := _BAR.match(p):
-        pairs = [(ci, bi) for ci in _indices(m.group(1), nch, "chain", p)
-                 for bi in _indices(m.group(2), len(platform.chains[ci].bars), "bar", p)]
+        pairs = [(ci, bi) for ci in path_indices(m.group(1), nch, "chain", p)
+                 for bi in path_indices(m.group(2), len(platform.chains[ci].bars), "bar", p)]
         if m.group(1) == "*" or m.group(2) == "*":      # wildcards skip rigid bars and chains
             pairs = [(ci, bi) for ci, bi in pairs if not (platform.chains[ci].rigid or platform.chains[ci].bars[bi].rigid)]
         what = m.group(3).removeprefix("material.")
         return _bar_parameter(platform, p, pairs, what)
     if m := _CHAIN_MATERIAL.match(p):
-        pairs = [(ci, bi) for ci in _indices(m.group(1), nch, "chain", p) for bi, b in enumerate(platform.chains[ci].bars)
+        pairs = [(ci, bi) for ci in path_indices(m.group(1), nch, "chain", p) for bi, b in enumerate(platform.chains[ci].bars)
                  if not (b.rigid or platform.chains[ci].rigid)]
         return _bar_parameter(platform, p, pairs, m.group(2))
     if m := _MATERIAL.match(p):

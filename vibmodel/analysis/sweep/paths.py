@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike
 
+from ...config import path_indices
 from ...errors import InputError
 from ...mechanics.bars import Bar, Material, Section
 from ...mechanics.platform import Platform
@@ -86,15 +87,6 @@ class Target:
         return self.kind not in ("centre", "rigid")
 
 
-def _indices(token: str, n: int, what: str, path: str) -> tuple:
-    if token == "*":
-        return tuple(range(n))
-    i = int(token)
-    if i >= n:
-        raise InputError(path, f"{what} index {i} out of range ({n} {what}s)")
-    return (i,)
-
-
 def resolve(platform: Platform, path: str, factor: float = 1.0) -> Target:
     """Resolve a parameter path against ``platform``; raises :class:`InputError` naming the path."""
     if not isinstance(path, str):
@@ -104,19 +96,19 @@ def resolve(platform: Platform, path: str, factor: float = 1.0) -> Target:
     p = path.strip()
     nch = len(platform.chains)
     if m := _BAR.match(p):
-        chains = _indices(m.group(1), nch, "chain", p)
+        chains = path_indices(m.group(1), nch, "chain", p)
         kind = m.group(3).removeprefix("section.")
         pairs: list[tuple[int, int]] = []
         for ci in chains:
             nb = len(platform.chains[ci].bars)
-            for bi in _indices(m.group(2), nb, "bar", p):
+            for bi in path_indices(m.group(2), nb, "bar", p):
                 bar = platform.chains[ci].bars[bi]
                 if kind != "stiffness_length" and (bar.rigid or bar.section is None):
                     raise InputError(p, f"chains[{ci}].bars[{bi}] is a rigid bar: it has no section")
                 pairs.append((ci, bi))
         return Target(p, kind, tuple(pairs), (), float(factor))
     if m := _RIGID.match(p):
-        return Target(p, "rigid", (), _indices(m.group(1), nch, "chain", p), float(factor))
+        return Target(p, "rigid", (), path_indices(m.group(1), nch, "chain", p), float(factor))
     if m := _MATERIAL.match(p):
         name = m.group(1)
         mat_pairs = tuple((ci, bi) for ci, c in enumerate(platform.chains) for bi, b in enumerate(c.bars)
