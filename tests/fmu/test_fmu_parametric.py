@@ -183,6 +183,14 @@ class Slave:
             self.s.enterInitializationMode(startTime=start_time)
         self.s.exitInitializationMode()
 
+    def enter_initialization(self, start_time: float = 0.0) -> None:
+        """Into initialization mode (FMI 2: after setupExperiment), values left to set there."""
+        if self.version == 2:
+            self.s.setupExperiment(startTime=start_time)
+            self.s.enterInitializationMode()
+        else:
+            self.s.enterInitializationMode(startTime=start_time)
+
     def set(self, name: str, value: object) -> None:
         vals = [float(x) for x in np.atleast_1d(value)]
         if self.version == 2:
@@ -408,11 +416,7 @@ def test_init_mode_sets_are_applied_at_exit_and_seen_by_getters(pfmus, version):
     invalid); omega read in initialization mode already sees them; a failing combination makes
     ExitInitializationMode return Error naming every changed scalar."""
     sl = Slave(pfmus[(2, version)], version)
-    if version == 2:
-        sl.s.setupExperiment(startTime=0.0)
-        sl.s.enterInitializationMode()
-    else:
-        sl.s.enterInitializationMode(startTime=0.0)
+    sl.enter_initialization()
     new = nominal(2) | {"m12": [1.6], "m": [4.0, 1.5]}   # m12 = 1.6 alone would not be SPD (2 x 1.5 < 2.56)
     for name in ("m12", "m"):
         sl.set(name if version == 3 or name == "m12" else "m[1]", new[name][0] if name == "m12" or version == 2
@@ -423,11 +427,7 @@ def test_init_mode_sets_are_applied_at_exit_and_seen_by_getters(pfmus, version):
     sl.s.exitInitializationMode()
     sl.free()
     bad = Slave(pfmus[(2, version)], version)
-    if version == 2:
-        bad.s.setupExperiment(startTime=0.0)
-        bad.s.enterInitializationMode()
-    else:
-        bad.s.enterInitializationMode(startTime=0.0)
+    bad.enter_initialization()
     bad.set("m12", 3.0)
     bad.set("k[2]" if version == 2 else "k", 7.0 if version == 2 else [400.0, 7.0])
     with pytest.raises(FMICallException, match=r"status 3 \(error\)"):
