@@ -216,15 +216,16 @@ def _left_singular(W: np.ndarray, nonzero: bool | None = None) -> tuple[np.ndarr
     return sigma, left
 
 
-def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int) -> None:
+def check_resolved(W: np.ndarray, sigma: np.ndarray, mechanism_dof: int, rows: list | None = None) -> None:
     """Raise :class:`~vibmodel.errors.InputError` unless ``W`` is finite and every non-mechanism
-    eigenpulsation in ``sigma`` (descending before the mechanism zeros) is positive and finite.
+    eigenpulsation in ``sigma`` (descending before the mechanism zeros) is positive and finite
+    (``rows``: ``W.tolist()`` when the caller has it).
 
     The conditioning checks of the assembly make this unreachable for validated inputs; it is the
     last guard that keeps "a zero the mechanism count does not know" and NaN out of every output.
     """
-    if not _all_finite(W):
-        raise NumericalRangeError("chains", _NON_FINITE)
+    if not _all_finite(W, rows):
+        raise NumericalRangeError("chains", "stiffness and mass give non-finite modal matrices (overflow)")
     _check_values(sigma, mechanism_dof)
 
 
@@ -239,7 +240,8 @@ def _all_finite(W: np.ndarray, rows: list | None = None) -> bool:
         return bool(np.isfinite(W).all())
 
 
-_NON_FINITE = "stiffness and mass give non-finite modal matrices (overflow)"
+_NO_VALUES = np.zeros(0)
+_NO_VALUES.setflags(write=False)
 
 
 def _check_values(sigma: np.ndarray, mechanism_dof: int, sv: list | None = None) -> None:
@@ -291,8 +293,7 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
         raise np.linalg.LinAlgError("singular mass factor")
     W = Linv @ model.ref_factor
     rows = W.tolist()
-    if not _all_finite(W, rows):                 # never hand LAPACK a NaN (its XERBLA prints on stdout)
-        raise NumericalRangeError("chains", _NON_FINITE)
+    check_resolved(W, _NO_VALUES, k, rows)       # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W, any(map(any, rows)))
     if k:
         sigma[n - k:] = 0.0   # mechanism motions are known geometrically: exact zeros
