@@ -37,9 +37,8 @@ __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spac
            "WRENCH_LABELS", "WRENCH_UNITS"]
 
 _FLOAT64 = np.dtype(np.float64)
-#: read-only constants a model may hold (it never writes them): the identity ``U`` of an all-elastic model,
-#: the empty mechanism basis
-_EYE6 = IDENTITY6
+#: read-only constants a model may hold (it never writes them; the identity ``U`` of an all-elastic model
+#: is screws.IDENTITY6): the empty mechanism basis
 _NO_MECHANISM = np.zeros((6, 0))
 _NO_MECHANISM.setflags(write=False)
 _ORIGIN = np.zeros(3)                   # the reference point of a model centred at O
@@ -436,7 +435,7 @@ def assemble(platform: Platform) -> Model:
         ref_mass = Mr
         Kr = Gr @ Gr.T
     else:
-        U = _EYE6                                         # q = Δ at O; q̃ = Δ at c (one read-only identity)
+        U = IDENTITY6                                     # q = Δ at O; q̃ = Δ at c (one read-only identity)
         Mr, Gr = eta_M, G_O
         if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
             ref_mass, ref_factor, Q = eta_M, G_c, U
