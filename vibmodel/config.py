@@ -10,12 +10,19 @@ import json
 import math
 import os
 import stat
+import threading
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import rtoml
+import toml_rs
+
+try:
+    import resource  # POSIX only
+except ImportError:                     # pragma: no cover - Windows
+    resource = None  # type: ignore[assignment]
 
 from .errors import QUOTE_LIMIT, InputError, quote
 from .io import atomic_write_text
@@ -797,9 +804,11 @@ def _plain_labels(chain: str, joints: list[str]) -> bool:
 def loads(text: str) -> Platform:
     """Parse and validate platform-file text.
 
-    Parsing uses ``rtoml`` (a TOML 1.0 parser in Rust: 104 µs for the hexapod's file against the
-    standard library ``tomllib``'s 1236 µs, measured 2026-12-18; it refuses deeply nested arrays
-    with an error instead of overflowing its stack).
+    Parsing: see :func:`parse_toml`. ``toml-rs`` reads an overflowing float (``1e400``) as an
+    infinity and gives UTC offsets another class than ``rtoml``, where ``rtoml`` refuses the file or
+    gives its own class; no platform field accepts either, so such a document fails validation, and
+    the error raised is then the one of ``rtoml``'s document: every error is the same whichever
+    parser read the file.
 
     Examples
     --------
@@ -815,12 +824,63 @@ def loads(text: str) -> Platform:
     ...
     vibmodel.errors.InputError: schema: ...
     """
+    doc, by_rtoml = parse_toml(text)
+    if by_rtoml:
+        return from_dict(doc)
     try:
-        doc = rtoml.loads(text)
+        return from_dict(doc)
+    except InputError:
+        return from_dict(_rtoml_document(text))
+
+
+#: stack a nesting level of ``toml-rs`` may take, bytes: ten times the 1.3–1.7 KB measured
+#: (arrays, inline tables and both mixed, 256 KiB and 1 MiB thread stacks, 2026-12-18)
+TOML_RS_STACK_PER_LEVEL = 16 * 2**10
+#: the main thread's stack when its limit is unlimited, or where the limit cannot be read, bytes
+#: (the Linux default limit; Windows gives a program's main thread 1 MiB)
+DEFAULT_MAIN_STACK = 8 * 2**20 if os.name == "posix" else 2**20
+
+
+def parse_toml(text: str) -> tuple[dict, bool]:
+    """The document of TOML ``text`` and whether ``rtoml`` parsed it.
+
+    Two parsers in Rust read TOML 1.1: ``toml-rs`` (63 µs for the hexapod's file) and ``rtoml``
+    (104 µs; measured 2026-12-18; the standard library's ``tomllib`` takes 1236 µs). ``toml-rs``
+    recurses without a depth limit, so a file nested thousands of levels deep would overflow the
+    thread's stack and crash the process; ``rtoml`` refuses nesting beyond ~80 levels with an
+    error. ``toml-rs`` therefore reads only a text whose count of ``[`` and ``{`` — a bound on its
+    nesting depth — times :data:`TOML_RS_STACK_PER_LEVEL` fits in the stack of the calling thread
+    (:func:`_thread_stack`); every other text, and every text ``toml-rs`` refuses, goes to ``rtoml``,
+    whose error message is the one raised (:class:`~vibmodel.errors.InputError`).
+    """
+    if (text.count("[") + text.count("{")) * TOML_RS_STACK_PER_LEVEL <= _thread_stack():
+        try:
+            return toml_rs.loads(text, toml_version="1.1.0"), False
+        except ValueError:              # toml_rs.TOMLDecodeError (and a text it cannot encode)
+            pass
+    return _rtoml_document(text), True
+
+
+def _thread_stack() -> int:
+    """The stack size of the calling thread when it is known, else 0 (bytes): the main thread's
+    limit (``RLIMIT_STACK``, :data:`DEFAULT_MAIN_STACK` when unlimited or unreadable), or the size
+    set with ``threading.stack_size`` for the threads started since (a thread started with the
+    platform's default is not known: 0)."""
+    if threading.current_thread() is not threading.main_thread():
+        return threading.stack_size()
+    if resource is None:                # pragma: no cover - Windows
+        return DEFAULT_MAIN_STACK
+    soft = resource.getrlimit(resource.RLIMIT_STACK)[0]
+    return DEFAULT_MAIN_STACK if soft == resource.RLIM_INFINITY or soft <= 0 else soft
+
+
+def _rtoml_document(text: str) -> dict:
+    """``rtoml``'s document of ``text``; its error as :class:`~vibmodel.errors.InputError`."""
+    try:
+        return rtoml.loads(text)
     except rtoml.TomlParsingError as exc:
         first = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise InputError("", f"not valid TOML: {first[:2 * QUOTE_LIMIT]}") from None
-    return from_dict(doc)
 
 
 def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, what: str = "platform file") -> bytes:
