@@ -339,35 +339,47 @@ _JOINT_TYPE_NAME = {jt: jt for jt in _FAST_AXES_KEY}     # a file's type string 
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
-# through the type's call machinery (~1.3 µs for a Bar); the constructors below make the same calls
-# directly, every field in declaration order (~0.8 µs), which gives the same object (fields, type,
-# ==, hash, repr). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the instance
-# dictionary and makes every later attribute load ~20 ns slower (the assembly reads these objects
-# many times; a chain is the exception, see _new_chain). Only for values the fast path has validated
-# exactly as ``__init__`` would receive them (Joint.__post_init__ checks only the joint type, which
-# the fast path has checked).
+# through the type's call machinery (~1.0 µs for a Bar); the constructors below set the same fields
+# directly, every field in declaration order, which gives the same object (fields, type, ==, hash,
+# repr). A slotted class's fields are set through their slot descriptors' ``__set__`` (what
+# ``object.__setattr__`` finds and calls after looking the name up in the type: 0.5 instead of
+# 0.75 µs for a Bar). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the
+# instance dictionary and makes every later attribute load ~20 ns slower (the assembly reads these
+# objects many times; a chain is the exception, see _new_chain). Only for values the fast path has
+# validated exactly as ``__init__`` would receive them (Joint.__post_init__ checks only the joint
+# type, which the fast path has checked).
 _new, _set = object.__new__, object.__setattr__
+
+
+def _slot_setters(cls: type) -> tuple:
+    """The ``__set__`` of each field's slot descriptor of the slotted dataclass ``cls``, in field order."""
+    return tuple(cls.__dict__[f].__set__ for f in cls.__dataclass_fields__)
+
+
+_BAR_SETTERS, _JOINT_SETTERS = _slot_setters(Bar), _slot_setters(Joint)
 
 
 def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None) -> Bar:
     """``Bar(start, end, material, section, stiffness_length)``."""
+    set_start, set_end, set_material, set_section, set_stiffness_length, set_rigid = _BAR_SETTERS
     bar = _new(Bar)
-    _set(bar, "start", start)
-    _set(bar, "end", end)
-    _set(bar, "material", material)
-    _set(bar, "section", section)
-    _set(bar, "stiffness_length", stiffness_length)
-    _set(bar, "rigid", False)
+    set_start(bar, start)
+    set_end(bar, end)
+    set_material(bar, material)
+    set_section(bar, section)
+    set_stiffness_length(bar, stiffness_length)
+    set_rigid(bar, False)
     return bar
 
 
 def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
     """``Joint(jt, at, axes, name)`` of a validated joint type."""
+    set_type, set_at, set_axes, set_name = _JOINT_SETTERS
     joint = _new(Joint)
-    _set(joint, "type", jt)
-    _set(joint, "at", at)
-    _set(joint, "axes", axes)
-    _set(joint, "name", name)
+    set_type(joint, jt)
+    set_at(joint, at)
+    set_axes(joint, axes)
+    set_name(joint, name)
     return joint
 
 
