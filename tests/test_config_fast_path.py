@@ -437,3 +437,35 @@ def test_shared_points_keep_signed_zeros():
     assert [math.copysign(1.0, v) for v in j.at] == [math.copysign(1.0, v) for v in doc["chains"][0]["joints"][0]["at"]]
     flipped = (y == 0) + (z == 0)
     assert flipped and config.dumps(q).count("-0.0") == base.count("-0.0") + flipped
+
+
+# -- the shortcuts' edges, document by document ---------------------------------------------------
+def _hexapod_with(chain: dict) -> dict:
+    """The hexapod's document with its first chain replaced by ``chain``."""
+    doc = config.to_dict(vibmodel.hexapod_platform())
+    doc["chains"][0] = chain
+    return doc
+
+
+def _bar(start: list, end: list, **extra: object) -> dict:
+    return {"from": start, "to": end, "material": "steel", "section": {"circle": 0.02}, **extra}
+
+
+@pytest.mark.parametrize("length", [5e-324, 1e-313, 9.9e-313, 1e-312, 1.1e-312, 1e-305, 1e-300, 1.1e-300, 1e-290])
+def test_tiny_bars_are_decided_as_the_slow_path_does(slow_only, length):
+    """A bar of subnormal or tiny length from O: the zero-length test ``L <= 1e-12 max(scale, 1e-300)``
+    refuses it up to 1e-312 m, whatever the stiffness length."""
+    doc = _hexapod_with({"name": "leg1", "bars": [_bar([0.0, 0.0, 0.0], [length, 0.0, 0.0], stiffness_length=0.3)]})
+    assert assert_same(doc, slow_only) == ("error" if length <= 1e-12 * 1e-300 else "ok")
+
+
+@pytest.mark.parametrize("through_origin", [False, True])
+@pytest.mark.parametrize("gap", [0.0, 0.5, 0.99, 1.01, 1.5, 2.0, 3.0])
+def test_bars_joined_within_the_tolerance_as_the_slow_path_decides(slow_only, gap, through_origin):
+    """A second bar starting ``gap`` connection tolerances (CONNECT_RTOL times the largest of its end
+    points' norms and its length) away from the first bar's end: joined below 1, refused above."""
+    mid, end = ([0.5, 0.0, 0.0], [-1.5, 0.0, 0.0]) if through_origin else ([0.3, 0.2, -0.3], [0.5, 0.1, -0.6])
+    scale = max(math.hypot(*mid), math.hypot(*end), math.dist(mid, end))
+    start = [mid[0], mid[1], mid[2] + gap * config.CONNECT_RTOL * scale]
+    doc = _hexapod_with({"name": "leg1", "bars": [_bar([0.2, 0.2, 0.0], mid), _bar(start, end)]})
+    assert assert_same(doc, slow_only) == ("ok" if gap < 1.0 else "error")

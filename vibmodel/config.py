@@ -585,21 +585,24 @@ def _fast_axes(v: Any, n: int) -> tuple | None:
     return None if size < 1e-9 else axes
 
 
-def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | None:
-    """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
+def _fast_bars(bars_d: list, materials: dict, sections: dict) -> tuple[list[Bar], list[tuple]] | None:
+    """The bars of an elastic chain whose every field is plainly valid and the chain's points (the first
+    bar's start, then each bar's end: the tuples the bars hold), else None (``sections``: see
     :func:`_fast_section`)."""
     bars: list[Bar] = []
+    points: list[tuple] = []
     prev: tuple | None = None
     prev_norm = 0.0
-    hypot, isfinite = math.hypot, math.isfinite
+    dist, hypot, isfinite = math.dist, math.hypot, math.isfinite
     for b in bars_d:
         if type(b) is not dict:
             return None
         try:
             # the four required fields and at most a stiffness length (len(b) tells there is no other)
             start, end, mname, sec_d = b["from"], b["to"], b["material"], b["section"]
-            Ls = b["stiffness_length"] if len(b) == 5 else None
-            if (Ls is None and len(b) != 4) or type(start) is not list or type(end) is not list:
+            n = len(b)
+            Ls = b["stiffness_length"] if n == 5 else None
+            if (Ls is None and n != 4) or type(start) is not list or type(end) is not list:
                 return None                     # (a stiffness length None too: the slow path refuses it)
             s0, s1, s2 = start                  # ValueError unless three items
             e0, e1, e2 = end
@@ -611,14 +614,20 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
                 and type(e1) is float and type(e2) is float and isfinite(s0 + s1 + s2 + e0 + e1 + e2)):
             return None
         s, e = (s0, s1, s2), (e0, e1, e2)
-        L = math.dist(e, s)                     # = hypot(end − start), the bar's length as Bar.length computes it
+        L = dist(e, s)                          # = hypot(end − start), the bar's length as Bar.length computes it
         joined = s == prev                      # the previous bar's end: its norm is known
         s_norm = prev_norm if joined else hypot(s0, s1, s2)
         prev_norm = hypot(e0, e1, e2)
-        scale = max(s_norm, prev_norm, L)
-        if L <= 1e-12 * max(scale, 1e-300):
+        # the slow path's max(|start|, |end|, L) of these finite lengths, without max's call
+        scale = s_norm if s_norm >= prev_norm else prev_norm
+        if L > scale:
+            scale = L
+        # the slow path's L <= 1e-12 max(scale, 1e-300), and every bar of at most 1e-300 m (the slow way)
+        if L <= 1e-12 * scale or L <= 1e-300:
             return None
-        if prev is not None and not joined and not _points_match(prev, s, scale):
+        if prev is None:
+            points.append(s)
+        elif not joined and not _points_match(prev, s, scale):
             return None
         if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
             return None
@@ -631,11 +640,12 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
         # coefficients when the stiffness length is
         if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
             return None
-        if joined and prev is not None and (0.0 not in s or _identical3(prev, s)):
+        if joined and (0.0 not in s or _identical3(prev, s)):      # (joined: prev is a tuple)
             s = prev                            # the previous bar's end, bit for bit: one tuple
         bars.append(_new_bar(s, e, mat, sec, Ls))
+        points.append(e)
         prev = e
-    return bars
+    return bars, points
 
 
 def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | None:
@@ -652,11 +662,11 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
             or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
             or len(joints_d) > MAX_JOINTS_PER_CHAIN:
         return None
-    bars = _fast_bars(bars_d, materials, sections)
-    if bars is None:
+    got = _fast_bars(bars_d, materials, sections)
+    if got is None:
         return None
+    bars, points = got
     joints, names = [], []
-    points = [bars[0].start] + [b.end for b in bars]
     for k, j in enumerate(joints_d):
         joint = _fast_joint(j, points)
         if joint is None:
