@@ -469,3 +469,16 @@ def test_bars_joined_within_the_tolerance_as_the_slow_path_decides(slow_only, ga
     start = [mid[0], mid[1], mid[2] + gap * config.CONNECT_RTOL * scale]
     doc = _hexapod_with({"name": "leg1", "bars": [_bar([0.2, 0.2, 0.0], mid), _bar(start, end)]})
     assert assert_same(doc, slow_only) == ("ok" if gap < 1.0 else "error")
+
+
+@pytest.mark.parametrize("inner", [(0.0, -0.0), (-0.0, 0.0), (0.0, 0.0), (-0.0, -0.0), (0.03, 0.03)])
+def test_sections_shared_only_when_the_same(slow_only, inner):
+    """Two bars of tubes whose inner diameters are equal floats: the same section object only when
+    the numbers are the same bits (a zero's sign stays in the section's ``shape``)."""
+    doc = config.to_dict(vibmodel.hexapod_platform())
+    for chain, d_in in zip(doc["chains"][:2], inner, strict=True):
+        chain["bars"][1]["section"] = {"tube": [0.04, d_in]}
+    assert assert_same(doc, slow_only) == "ok"
+    p = config.from_dict(doc)
+    first, second = (p.chains[k].bars[1].section for k in (0, 1))
+    assert [math.copysign(1.0, s.shape[2]) for s in (first, second)] == [math.copysign(1.0, v) for v in inner]

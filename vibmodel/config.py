@@ -421,25 +421,28 @@ def _direction3(v: Any) -> tuple[tuple[float, float, float], float] | None:
 def _fast_section(d: Any, made: dict) -> Section | None:
     """The section of a table without a ``y`` hint whose numbers are plainly valid, else None.
 
-    ``made`` holds the sections already built in this file by their table's items: a section given
-    again (the usual case: several bars of one cross-section) is the same immutable object."""
+    ``made`` holds the sections already built in this file by their table's kind and numbers: a
+    section given again (the usual case: several bars of one cross-section) is the same immutable
+    object. Only floats make a key (True == 1.0 must not find a section), and no zero: a tube of inner
+    diameter 0.0 and one of -0.0 are equal keys but not the same section (its ``shape`` keeps the sign)."""
     if type(d) is not dict:
         return None
-    key: tuple | None = None
     if len(d) == 1:
         ((kind, v),) = d.items()
         if type(v) is float:
-            key = (kind, v)
-        elif type(v) is list and len(v) == 2 and type(v[0]) is float and type(v[1]) is float:
-            key = (kind, v[0], v[1])
-    if key is not None:            # floats only: True == 1.0 must not find a section
-        got = made.get(key)
-        if got is not None:
+            key: tuple | None = (kind, v)
+        elif type(v) is list and len(v) == 2:
+            a, b = v
+            key = (kind, a, b) if type(a) is float and type(b) is float and b else None
+        else:
+            key = None
+        if key is not None:
+            got = made.get(key)
+            if got is None:
+                got = _new_section(d)
+                if got is not None:
+                    made[key] = got
             return got
-        sec = _new_section(d)
-        if sec is not None:
-            made[key] = sec
-        return sec
     return _new_section(d)
 
 
