@@ -339,15 +339,15 @@ _JOINT_TYPE_NAME = {jt: jt for jt in _FAST_AXES_KEY}     # a file's type string 
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
-# through the type's call machinery (~1.0 µs for a Bar); the constructors below set the same fields
-# directly, every field in declaration order, which gives the same object (fields, type, ==, hash,
-# repr). A slotted class's fields are set through their slot descriptors' ``__set__`` (what
-# ``object.__setattr__`` finds and calls after looking the name up in the type: 0.5 instead of
-# 0.75 µs for a Bar). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the
-# instance dictionary and makes every later attribute load ~20 ns slower (the assembly reads these
-# objects many times; a chain is the exception, see _new_chain). Only for values the fast path has
-# validated exactly as ``__init__`` would receive them (Joint.__post_init__ checks only the joint
-# type, which the fast path has checked).
+# through the type's call machinery (~1.0 µs for a Bar); the fast path sets the same fields directly
+# (the bars in _fast_bars, _new_joint, _new_chain, _new_round_section), every field in declaration
+# order, which gives the same object (fields, type, ==, hash, repr). A slotted class's fields are set
+# through their slot descriptors' ``__set__`` (what ``object.__setattr__`` finds and calls after looking
+# the name up in the type: 0.5 instead of 0.75 µs for a Bar). They never touch ``obj.__dict__``: on
+# CPython 3.11 that materialises the instance dictionary and makes every later attribute load ~20 ns
+# slower (the assembly reads these objects many times; a chain is the exception, see _new_chain).
+# Only for values the fast path has validated exactly as ``__init__`` would receive them
+# (Joint.__post_init__ checks only the joint type, which the fast path has checked).
 _new, _set = object.__new__, object.__setattr__
 
 
@@ -357,19 +357,6 @@ def _slot_setters(cls: type) -> tuple:
 
 
 _BAR_SETTERS, _JOINT_SETTERS = _slot_setters(Bar), _slot_setters(Joint)
-
-
-def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None) -> Bar:
-    """``Bar(start, end, material, section, stiffness_length)``."""
-    set_start, set_end, set_material, set_section, set_stiffness_length, set_rigid = _BAR_SETTERS
-    bar = _new(Bar)
-    set_start(bar, start)
-    set_end(bar, end)
-    set_material(bar, material)
-    set_section(bar, section)
-    set_stiffness_length(bar, stiffness_length)
-    set_rigid(bar, False)
-    return bar
 
 
 def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
@@ -597,19 +584,26 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> tuple[list[Bar]
     prev: tuple | None = None
     prev_norm = 0.0
     dist, hypot, isfinite = math.dist, math.hypot, math.isfinite
+    set_start, set_end, set_material, set_section, set_stiffness_length, set_rigid = _BAR_SETTERS
     for b in bars_d:
         if type(b) is not dict:
             return None
         try:
             # the four required fields and at most a stiffness length (len(b) tells there is no other)
-            start, end, mname, sec_d = b["from"], b["to"], b["material"], b["section"]
-            n = len(b)
-            Ls = b["stiffness_length"] if n == 5 else None
-            if (Ls is None and n != 4) or type(start) is not list or type(end) is not list:
-                return None                     # (a stiffness length None too: the slow path refuses it)
+            start, end, sec_d = b["from"], b["to"], b["section"]
+            mat = materials[b["material"]]      # (TypeError: an unhashable name)
+            if len(b) == 4:
+                Ls = None
+            else:
+                Ls = b["stiffness_length"] if len(b) == 5 else None
+                # a float within the plain bounds (None too is refused, as the slow path does)
+                if type(Ls) is not float or not PLAIN_MIN <= Ls <= PLAIN_MAX:
+                    return None
+            if type(start) is not list or type(end) is not list:
+                return None
             s0, s1, s2 = start                  # ValueError unless three items
             e0, e1, e2 = end
-        except (KeyError, ValueError):
+        except (KeyError, ValueError, TypeError):
             return None
         # a finite sum of floats has no NaN nor infinity among its terms (an overflowing one only
         # sends a valid bar to the slow path)
@@ -625,27 +619,29 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> tuple[list[Bar]
         scale = s_norm if s_norm >= prev_norm else prev_norm
         if L > scale:
             scale = L
-        # the slow path's L <= 1e-12 max(scale, 1e-300), and every bar of at most 1e-300 m (the slow way)
-        if L <= 1e-12 * scale or L <= 1e-300:
+        # the slow path's zero-length test L <= 1e-12 max(scale, 1e-300), declining every bar of at most
+        # 1e-300 m; and the length the compliances take within the plain bounds (the material's and the
+        # section's moduli, areas and moments are: _fast_materials, the materials from_dict gives,
+        # _new_section), so that the compliance coefficients are plainly valid too
+        if L <= 1e-12 * scale or not (PLAIN_MIN <= L <= PLAIN_MAX if Ls is None else L > 1e-300):
             return None
         if prev is None:
             points.append(s)
         elif not joined and not _points_match(prev, s, scale):
             return None
-        if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
-            return None
-        mat = materials.get(mname) if type(mname) is str else None
         sec = _fast_section(sec_d, sections)
-        if mat is None or sec is None:
-            return None
-        # the material's and the section's moduli, areas and moments are within the plain bounds
-        # (_fast_materials, the materials from_dict gives, _new_section): so are the compliance
-        # coefficients when the stiffness length is
-        if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
+        if sec is None:
             return None
         if joined and (0.0 not in s or _identical3(prev, s)):      # (joined: prev is a tuple)
             s = prev                            # the previous bar's end, bit for bit: one tuple
-        bars.append(_new_bar(s, e, mat, sec, Ls))
+        bar = _new(Bar)                         # Bar(s, e, mat, sec, Ls), see _slot_setters
+        set_start(bar, s)
+        set_end(bar, e)
+        set_material(bar, mat)
+        set_section(bar, sec)
+        set_stiffness_length(bar, Ls)
+        set_rigid(bar, False)
+        bars.append(bar)
         points.append(e)
         prev = e
     return bars, points
