@@ -12,7 +12,7 @@ from reference.platform_docs import random_doc
 
 import vibmodel
 from vibmodel import config
-from vibmodel.mechanics.modes import _all_finite
+from vibmodel.mechanics.modes import _all_finite, _largest_is_negative
 
 
 def test_sign_and_order_conventions_on_random_platforms():
@@ -48,3 +48,15 @@ def test_finite_guard_matches_numpy():
         cases.append(a)
     for a in cases:
         assert _all_finite(a) == bool(np.isfinite(a).all()), a
+
+
+def test_largest_is_negative_is_numpy_s_first_largest_magnitude():
+    """The sign rule on columns full of ties (``a`` and ``−a``, signed zeros, subnormals): the first
+    largest-magnitude entry as ``numpy.argmax`` of ``|col|`` finds it, negative."""
+    rng = np.random.default_rng(3)
+    values = np.array([0.0, -0.0, 1.0, -1.0, 0.5, -0.5, 2.0, -2.0, 1e-300, -1e-300, 5e-324, -5e-324])
+    for _ in range(20_000):
+        n = int(rng.integers(1, 8))
+        col = np.where(rng.random(n) < 0.7, rng.choice(values, n), rng.uniform(-2, 2, n))
+        first = col[np.abs(col).argmax()]
+        assert _largest_is_negative(col.tolist()) == bool(first < 0), col

@@ -257,6 +257,16 @@ def _check_values(sigma: np.ndarray, mechanism_dof: int, sv: list | None = None)
                                             "stiffnesses differ too much")
 
 
+def _largest_is_negative(col: list) -> bool:
+    """The first of the largest-magnitude entries of the finite ``col`` is negative (``max(col,
+    key=abs) < 0``, from one ``max`` and one ``min`` without a key function: a tie between ``a`` and
+    ``−a`` goes to the first in ``col``; a zero column is not negative)."""
+    hi, lo = max(col), min(col)
+    if hi != -lo:
+        return -lo > hi
+    return hi != 0.0 and col.index(lo) < col.index(hi)
+
+
 def _is_identity(Q: np.ndarray) -> bool:
     """``Q`` is bit for bit the 6×6 identity (the all-elastic model assembled at the centre of mass)."""
     return Q is IDENTITY6 or (Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES)
@@ -303,13 +313,13 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     phi = Linv.T @ left
     if not _is_identity(Q):
         phi = Q @ phi
-    if any(x < y for x, y in zip(sv, sv[1:], strict=False)):  # dgejsv's order is descending already
+    if sv != sorted(sv, reverse=True):          # dgejsv's order is descending already (sv is finite)
         order = sorted(range(len(sv)), key=lambda i: -sv[i])  # stable, descending
         sigma, phi = sigma[order], phi[:, order]
         sv = sigma.tolist()
     # Deterministic sign: each column's largest-magnitude component (the first of equal ones) positive;
-    # a zero largest component keeps its sign. max(·, key=abs) keeps the first maximum, as argmax does.
-    signs = [-1.0 if max(col, key=abs) < 0 else 1.0 for col in phi.T.tolist()]
+    # a zero largest component keeps its sign.
+    signs = [-1.0 if _largest_is_negative(col) else 1.0 for col in phi.T.tolist()]
     if -1.0 in signs:
         phi *= signs              # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
     return Modes(
