@@ -216,4 +216,4 @@ def test_deep_nesting_is_refused_never_a_crash(depth, stack):
 def test_a_datetime_with_an_offset_reads_as_before():
     """The one value class the two parsers give differently, seen through ``parse_toml`` itself."""
     doc, by_rtoml = config.parse_toml("a = 1979-05-27T07:32:00Z")
-    assert not by_rtoml and doc["a"] == datetime.datetime(1979, 5, 27, 7, 32, tzinfo=datetime.timezone.utc)
+    assert not by_rtoml and doc["a"] == datetime.datetime(1979, 5, 27, 7, 32, tzinfo=datetime.UTC)
