@@ -267,6 +267,12 @@ def _largest_is_negative(col: list) -> bool:
     return hi != 0.0 and col.index(lo) < col.index(hi)
 
 
+#: row k: −1.0 in the columns j whose bit ``1 << j`` is set in k, else 1.0 (n ≤ 6 coordinates): the
+#: signs of :func:`modes` as a read-only row instead of an array made from a list at each call
+_SIGN_ROWS = np.array([[-1.0 if k >> j & 1 else 1.0 for j in range(6)] for k in range(64)])
+_SIGN_ROWS.setflags(write=False)
+
+
 def _is_identity(Q: np.ndarray) -> bool:
     """``Q`` is bit for bit the 6×6 identity (the all-elastic model assembled at the centre of mass)."""
     return Q is IDENTITY6 or (Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES)
@@ -319,9 +325,12 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
         sv = sigma.tolist()
     # Deterministic sign: each column's largest-magnitude component (the first of equal ones) positive;
     # a zero largest component keeps its sign.
-    signs = [-1.0 if _largest_is_negative(col) else 1.0 for col in phi.T.tolist()]
-    if -1.0 in signs:
-        phi *= signs              # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
+    cols, flip = phi.T.tolist(), 0
+    for j, hi, lo in zip(range(n), map(max, cols), map(min, cols), strict=True):
+        if (-lo > hi) if hi != -lo else _largest_is_negative(cols[j]):      # a tie: the first one decides
+            flip |= 1 << j
+    if flip:
+        phi *= _SIGN_ROWS[flip, :n]   # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
     return Modes(
         eigenpulsations=sigma,
         shapes=phi,
