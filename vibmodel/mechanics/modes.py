@@ -257,6 +257,22 @@ def _check_values(sigma: np.ndarray, mechanism_dof: int, sv: list | None = None)
                                             "stiffnesses differ too much")
 
 
+def _largest_is_negative(col: list) -> bool:
+    """The first of the largest-magnitude entries of the finite ``col`` is negative (``max(col,
+    key=abs) < 0``, from one ``max`` and one ``min`` without a key function: a tie between ``a`` and
+    ``−a`` goes to the first in ``col``; a zero column is not negative)."""
+    hi, lo = max(col), min(col)
+    if hi != -lo:
+        return -lo > hi
+    return hi != 0.0 and col.index(lo) < col.index(hi)
+
+
+#: row k: −1.0 in the columns j whose bit ``1 << j`` is set in k, else 1.0 (n ≤ 6 coordinates): the
+#: signs of :func:`modes` as a read-only row instead of an array made from a list at each call
+_SIGN_ROWS = np.array([[-1.0 if k >> j & 1 else 1.0 for j in range(6)] for k in range(64)])
+_SIGN_ROWS.setflags(write=False)
+
+
 def _is_identity(Q: np.ndarray) -> bool:
     """``Q`` is bit for bit the 6×6 identity (the all-elastic model assembled at the centre of mass)."""
     return Q is IDENTITY6 or (Q.shape == (6, 6) and Q.tobytes() == _EYE_BYTES)
@@ -303,15 +319,18 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     phi = Linv.T @ left
     if not _is_identity(Q):
         phi = Q @ phi
-    if any(x < y for x, y in zip(sv, sv[1:], strict=False)):  # dgejsv's order is descending already
+    if sv != sorted(sv, reverse=True):          # dgejsv's order is descending already (sv is finite)
         order = sorted(range(len(sv)), key=lambda i: -sv[i])  # stable, descending
         sigma, phi = sigma[order], phi[:, order]
         sv = sigma.tolist()
     # Deterministic sign: each column's largest-magnitude component (the first of equal ones) positive;
-    # a zero largest component keeps its sign. max(·, key=abs) keeps the first maximum, as argmax does.
-    signs = [-1.0 if max(col, key=abs) < 0 else 1.0 for col in phi.T.tolist()]
-    if -1.0 in signs:
-        phi *= signs              # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
+    # a zero largest component keeps its sign.
+    cols, flip = phi.T.tolist(), 0
+    for j, hi, lo in zip(range(n), map(max, cols), map(min, cols), strict=True):
+        if (-lo > hi) if hi != -lo else _largest_is_negative(cols[j]):      # a tie: the first one decides
+            flip |= 1 << j
+    if flip:
+        phi *= _SIGN_ROWS[flip, :n]   # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
     return Modes(
         eigenpulsations=sigma,
         shapes=phi,
