@@ -334,13 +334,13 @@ def _joint(d: Any, path: str) -> Joint:
 # Every check below is one of the slow path's, as a predicate; any doubt returns None and the
 # slow path (_chain) validates again and raises its usual, field-named error.
 #: joint type -> the field of its axes (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
-_FAST_AXES_KEY = {jt: key for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
-_JOINT_TYPE_NAME = {jt: jt for jt in _FAST_AXES_KEY}     # a file's type string → this module's equal one
+#: a file's joint type string → this module's equal string (a model holds one copy) and the field of its axes
+_FAST_JOINT_KINDS = {jt: (jt, key) for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
 # through the type's call machinery (~1.0 µs for a Bar); the fast path sets the same fields directly
-# (the bars in _fast_bars, _new_joint, _new_chain, _new_round_section), every field in declaration
+# (the bars in _fast_bars, the joints in _fast_joint, _new_chain, _new_round_section), every field in declaration
 # order, which gives the same object (fields, type, ==, hash, repr). A slotted class's fields are set
 # through their slot descriptors' ``__set__`` (what ``object.__setattr__`` finds and calls after looking
 # the name up in the type: 0.5 instead of 0.75 µs for a Bar). They never touch ``obj.__dict__``: on
@@ -357,17 +357,6 @@ def _slot_setters(cls: type) -> tuple:
 
 
 _BAR_SETTERS, _JOINT_SETTERS = _slot_setters(Bar), _slot_setters(Joint)
-
-
-def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
-    """``Joint(jt, at, axes, name)`` of a validated joint type."""
-    set_type, set_at, set_axes, set_name = _JOINT_SETTERS
-    joint = _new(Joint)
-    set_type(joint, jt)
-    set_at(joint, at)
-    set_axes(joint, axes)
-    set_name(joint, name)
-    return joint
 
 
 def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
@@ -501,7 +490,7 @@ def _identical3(a: tuple, b: tuple) -> bool:
                 and (a2 or sign(1.0, a2) == sign(1.0, b2)))
 
 
-def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
+def _fast_joint(d: Any, points: Sequence[tuple]) -> Joint | None:
     """The joint of a plainly valid table, else None. A joint at one of the chain's bar ``points``
     (bit for bit) shares that point's tuple, and its type is the module's own string: a model kept
     in memory holds each point once."""
@@ -511,44 +500,49 @@ def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
         jt, at = d["type"], d["at"]
         if type(jt) is not str or type(at) is not list:
             return None
-        key = _FAST_AXES_KEY[jt]
-        jt = _JOINT_TYPE_NAME[jt]
+        jt, key = _FAST_JOINT_KINDS[jt]
         p0, p1, p2 = at                         # ValueError unless three items
     except (KeyError, ValueError):              # (KeyError: a missing field or an unknown joint type)
         return None
     if not (type(p0) is float and type(p1) is float and type(p2) is float and math.isfinite(p0 + p1 + p2)):
         return None
-    fields = 2                                  # the allowed fields present: type, at, then axes and name
+    # the allowed fields present, counted against len(d) (the slow path's _no_unknown): type, at, then
+    # the axes and the name; a field given as None (a Python document) is not counted, so it declines
+    fields = 2
     axes: tuple | None = ()
-    if key == "axes":
-        if "axes" in d:
-            axes = _fast_axes(d["axes"], 3 if jt == "spherical" else 2)
+    if key is not None:
+        v = d.get(key)
+        if v is not None:
             fields += 1
-        elif jt != "spherical":
+            if key == "axes":
+                axes = _fast_axes(v, 3 if jt == "spherical" else 2)
+            else:
+                x = _direction3(v)
+                axes = None if x is None else (x[0],)
+            if axes is None:
+                return None
+        elif jt != "spherical":                 # its axes default to the global ones; the others need theirs
             return None
-    elif key is not None:
-        x = _direction3(d[key]) if key in d else None
-        axes = None if x is None else (x[0],)
-        fields += 1
-    if axes is None:
-        return None
-    name = None
-    if "name" in d:
-        name = d["name"]
+    name = d.get("name")
+    if name is not None:
         if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS:
             return None
         fields += 1
-    if len(d) != fields:                        # another field (the slow path's _no_unknown)
+    if len(d) != fields:
         return None
-    return _new_joint(jt, _shared_point((p0, p1, p2), points), axes, name)
-
-
-def _shared_point(p: tuple, points: Sequence[tuple]) -> tuple:
-    """The tuple of ``points`` equal to ``p`` bit for bit, else ``p`` itself."""
-    for q in points:
-        if q == p:
-            return q if 0.0 not in p or _identical3(q, p) else p
-    return p
+    at = (p0, p1, p2)
+    for q in points:                            # the first equal point, when it is the same bit for bit
+        if q == at:
+            if 0.0 not in at or _identical3(q, at):
+                at = q
+            break
+    set_type, set_at, set_axes, set_name = _JOINT_SETTERS
+    joint = _new(Joint)                         # Joint(jt, at, axes, name), see _slot_setters
+    set_type(joint, jt)
+    set_at(joint, at)
+    set_axes(joint, axes)
+    set_name(joint, name)
+    return joint
 
 
 def _fast_axes(v: Any, n: int) -> tuple | None:
