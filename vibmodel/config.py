@@ -533,8 +533,7 @@ def _fast_joint(d: Any, points: Sequence[tuple]) -> Joint | None:
     at = (p0, p1, p2)
     for q in points:                            # the first equal point, when it is the same bit for bit
         if q == at:
-            if 0.0 not in at or _identical3(q, at):
-                at = q
+            at = q if 0.0 not in at or _identical3(q, at) else at
             break
     set_type, set_at, set_axes, set_name = _JOINT_SETTERS
     joint = _new(Joint)                         # Joint(jt, at, axes, name), see _slot_setters
