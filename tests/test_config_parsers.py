@@ -217,3 +217,12 @@ def test_a_datetime_with_an_offset_reads_as_before():
     """The one value class the two parsers give differently, seen through ``parse_toml`` itself."""
     doc, by_rtoml = config.parse_toml("a = 1979-05-27T07:32:00Z")
     assert not by_rtoml and doc["a"] == datetime.datetime(1979, 5, 27, 7, 32, tzinfo=datetime.UTC)
+
+
+@pytest.mark.parametrize("text", ["", "a = 1", "[[chains]]\nx = {a = [1, {b = 2}]}", "é[€{𝄞[", "[\ud800{\udfff]", "\u5b00[\u7b7b\u015b",
+                                  "[" * 5000 + "{" * 3000, "\x00[\x7f{\x80\xff" * 7])
+def test_openings_are_the_bracket_and_brace_count(text):
+    """The one-pass count of ``[`` and ``{`` that bounds the nesting equals ``str.count``'s, whatever
+    the characters around them (non-ASCII, lone surrogates, control characters)."""
+    assert config._openings(text) == text.count("[") + text.count("{")
+    assert config._openings(vibmodel.dumps(vibmodel.hexapod_platform())) == 124
