@@ -333,21 +333,21 @@ def _joint(d: Any, path: str) -> Joint:
 # -- the fast path: a valid elastic chain validated without building a single error path -------
 # Every check below is one of the slow path's, as a predicate; any doubt returns None and the
 # slow path (_chain) validates again and raises its usual, field-named error.
-#: joint type -> the field of its axes (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
-#: a file's joint type string → this module's equal string (a model holds one copy) and the field of its axes
+#: joint type -> this module's equal string (a model holds one copy) and the field of its axes
+#: (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
 _FAST_JOINT_KINDS = {jt: (jt, key) for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
 # through the type's call machinery (~1.0 µs for a Bar); the fast path sets the same fields directly
-# (the bars in _fast_bars, the joints in _fast_joint, _new_chain, _new_round_section), every field in declaration
-# order, which gives the same object (fields, type, ==, hash, repr). A slotted class's fields are set
-# through their slot descriptors' ``__set__`` (what ``object.__setattr__`` finds and calls after looking
-# the name up in the type: 0.5 instead of 0.75 µs for a Bar). They never touch ``obj.__dict__``: on
-# CPython 3.11 that materialises the instance dictionary and makes every later attribute load ~20 ns
-# slower (the assembly reads these objects many times; a chain is the exception, see _new_chain).
-# Only for values the fast path has validated exactly as ``__init__`` would receive them
-# (Joint.__post_init__ checks only the joint type, which the fast path has checked).
+# (the bars in _fast_bars, the joints in _fast_joint, _new_chain, _new_round_section), every field
+# in declaration order, which gives the same object (fields, type, ==, hash, repr). A slotted class's
+# fields are set through their slot descriptors' ``__set__`` (what ``object.__setattr__`` finds and
+# calls after looking the name up in the type: 0.5 instead of 0.75 µs for a Bar). They never touch
+# ``obj.__dict__``: on CPython 3.11 that materialises the instance dictionary and makes every later
+# attribute load ~20 ns slower (the assembly reads these objects many times; a chain is the
+# exception, see _new_chain). Only for values the fast path has validated exactly as ``__init__``
+# would receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
 _new, _set = object.__new__, object.__setattr__
 
 
@@ -880,10 +880,10 @@ _NOT_OPENINGS = bytes(b for b in range(256) if b not in b"[{")
 
 
 def _openings(text: str) -> int:
-    """``text.count("[") + text.count("{")`` in one pass instead of two (2.9 instead of 3.9 µs for the
-    hexapod's file): the bytes left of the text's UTF-8 form without every other byte. No multi-byte
-    character has a byte below 0x80, and ``surrogatepass`` encodes the lone surrogates a ``str`` may
-    hold, so the count is the same."""
+    """``text.count("[") + text.count("{")`` in one pass instead of two (3.1 instead of 3.9 µs for the
+    hexapod's file, measured 2026-12-18): the length of the text's UTF-8 form once every other byte is
+    deleted. No byte of a multi-byte character is below 0x80, and ``surrogatepass`` encodes the lone
+    surrogates a ``str`` may hold, so the count is the same."""
     return len(text.encode("utf-8", "surrogatepass").translate(None, _NOT_OPENINGS))
 
 
