@@ -6,6 +6,7 @@ file (``chains[1].bars[0].section.circle: must be > 0, got -0.01``).
 from __future__ import annotations
 
 import codecs
+import dataclasses
 import json
 import math
 import os
@@ -353,7 +354,7 @@ _new, _set = object.__new__, object.__setattr__
 
 def _slot_setters(cls: type) -> tuple:
     """The ``__set__`` of each field's slot descriptor of the slotted dataclass ``cls``, in field order."""
-    return tuple(cls.__dict__[f].__set__ for f in cls.__dataclass_fields__)
+    return tuple(cls.__dict__[f.name].__set__ for f in dataclasses.fields(cls))
 
 
 _BAR_SETTERS, _JOINT_SETTERS = _slot_setters(Bar), _slot_setters(Joint)
@@ -625,7 +626,7 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> tuple[list[Bar]
         sec = _fast_section(sec_d, sections)
         if sec is None:
             return None
-        if joined and (0.0 not in s or _identical3(prev, s)):      # (joined: prev is a tuple)
+        if joined and prev is not None and (0.0 not in s or _identical3(prev, s)):
             s = prev                            # the previous bar's end, bit for bit: one tuple
         bar = _new(Bar)                         # Bar(s, e, mat, sec, Ls), see _slot_setters
         set_start(bar, s)
