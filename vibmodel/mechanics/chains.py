@@ -28,6 +28,7 @@ from .joints import _LABELS, Joint
 from .screws import ETA, Vector, frame_axes, unit_floats
 
 RANK_TOL = 1e-9
+_O3 = (0.0, 0.0, 0.0)                   # the origin O, m
 
 
 def signal_name(text: str) -> str:
@@ -135,6 +136,12 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
     Uu, s = svd_full(V / norms)
     r = int(np.count_nonzero(s > tol * s[0]))
     return Uu[:, :r], Uu[:, r:]
+
+
+def length_from_farthest(far: float | None) -> float:
+    """The characteristic length (m) of a chain whose farthest point lies ``far`` m from O (``None``:
+    a chain without points): ``far``, at least 1e-3 m, 1 m without points — :func:`_farthest` about O."""
+    return 1.0 if far is None else max(1e-3, far)
 
 
 def _farthest(chain: Chain, origin: tuple[float, float, float]) -> float:
@@ -347,8 +354,7 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
-        far = self.geometry()[0]           # from the one cached geometry pass (no second cache entry)
-        return 1.0 if far is None else max(1e-3, far)     # = _farthest(self, O)
+        return length_from_farthest(self.geometry()[0])   # the one cached geometry pass (no second cache entry)
 
     def geometry(self) -> tuple:
         """``(farthest, total, lengths, first)``, computed once (the chain is immutable): the largest and
@@ -360,12 +366,17 @@ class Chain:
         cache = self.__dict__
         geo = cache.get("_geometry")
         if geo is None:
-            bars = self.bars
-            pts = [b.start for b in bars] + [b.end for b in bars] + [j.at for j in self.joints]
+            starts, ends = [], []
+            for b in self.bars:            # one loop (no comprehension functions to create)
+                starts.append(b.start)
+                ends.append(b.end)
+            pts = starts + ends
+            for j in self.joints:
+                pts.append(j.at)
             # math.dist, not math.hypot(*p): a point that is not a 3-vector raises its ValueError as before
-            dist = list(map(math.dist, pts, itertools.repeat((0.0, 0.0, 0.0), len(pts))))
+            dist = list(map(math.dist, pts, itertools.repeat(_O3, len(pts))))
             geo = cache["_geometry"] = (max(dist) if dist else None, sum(dist),
-                                        tuple([math.dist(b.end, b.start) for b in bars]), dist[0] if bars else None)
+                                        tuple(map(math.dist, ends, starts)), dist[0] if starts else None)
         return geo
 
     def joint_screws(self) -> np.ndarray:

@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from .chains import Chain, _bar_frame, _farthest, cholesky_lower, closed_form_basis
+from .chains import Chain, _bar_frame, _farthest, cholesky_lower, closed_form_basis, length_from_farthest
 
 if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
     from .platform import Platform
@@ -257,20 +257,22 @@ def _small_factor(B: list, c: list) -> tuple[list | None, float]:
                                        (b3 - l21 * g3) / l22, (b4 - l21 * g4) / l22, (b5 - l21 * g5) / l22)], ratio
 
 
-def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float]) -> tuple[list | None, float]:
+def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float],
+                   lengths: tuple | None = None) -> tuple[list | None, float]:
     r"""``(G, ratio)`` of :func:`_small_factor` for the closed-form carried-wrench columns ``B`` (m ≤ 2
     6-tuples) of ``chain`` about ``origin``, with ``Cr = Bᵀ C B`` summed bar by bar in floats:
     ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is never formed, so
     no large lever-arm terms are added to small ones. The bar frames
     (:func:`~vibmodel.mechanics.chains._bar_frame`), compliance entries
     (:func:`~vibmodel.mechanics.bars.compliance_coefficients`) are written inline, the same expressions
-    (so the same bits) without a call per bar; the factor is :func:`_small_factor`'s."""
+    (so the same bits) without a call per bar; the factor is :func:`_small_factor`'s. ``lengths``: the bars'
+    lengths of :meth:`~vibmodel.mechanics.chains.Chain.geometry` when the caller has them."""
     two = len(B) == 2
     c00 = c01 = c11 = 0.0
     o0, o1, o2 = origin
     b0, b1, b2, b3, b4, b5 = B[0]
     e0, e1, e2, e3, e4, e5 = B[1] if two else B[0]
-    for bar, length in zip(chain.bars, chain.geometry()[2], strict=True):
+    for bar, length in zip(chain.bars, chain.geometry()[2] if lengths is None else lengths, strict=True):
         if bar.rigid:
             continue
         s, e = bar.start, bar.end
@@ -371,13 +373,13 @@ def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
     otherwise the chain's SVD basis and compliance are used.
     """
     p = chain.bars[0].start
-    _, _, lengths, first = chain.geometry()
+    farthest, _, lengths, first = chain.geometry()
     far = first > 10.0 * max(lengths)       # |p| (math.dist from O: math.hypot(*p)'s float) against the longest bar
     origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
-    length = _farthest(chain, origin) if far else chain.characteristic_length()
+    length = _farthest(chain, origin) if far else length_from_farthest(farthest)   # characteristic_length
     B = closed_form_basis(chain, origin, length)
     if B is not None:
-        G, ratio = carried_factor(chain, B, origin)
+        G, ratio = carried_factor(chain, B, origin, lengths)
         if G is None:
             return [], ratio, None
     else:
