@@ -1,6 +1,7 @@
 r"""The rigid solid (the platform, "shell"): mass, inertia tensor, centre of mass."""
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from typing import Any
 
@@ -40,7 +41,32 @@ class Body:
         ``v_c = δ̇ − S θ̇``; it reduces to the paper's ``diag(J, m I3)`` when ``c = 0``.
         """
         m = float(self.mass)
-        return np.array(mass_matrix_entries(m, self.inertia, tuple(float(v) for v in self.centre)), dtype=float)
+        c = self.centre
+        if type(c) is tuple and c == _ORIGIN and math.copysign(3.0, c[0]) + math.copysign(2.0, c[1]) \
+                + math.copysign(1.0, c[2]) == 6.0:      # (+0, +0, +0) to the bit: the usual centred body
+            return _centred_mass_matrix(m, self.inertia)
+        return np.array(mass_matrix_entries(m, self.inertia, tuple(float(v) for v in c)), dtype=float)
+
+
+_ORIGIN = (0.0, 0.0, 0.0)
+
+
+def _centred_mass_matrix(m: float, J: Any) -> np.ndarray:
+    r""":func:`mass_matrix_entries` ``(m, J, (+0, +0, +0))`` as an array, written out: with every coordinate
+    +0.0 each term of the general expressions reduces to ``z = m·0`` (``J_ii + m (|c|² − c_i²)``),
+    ``zz = z·0`` (``J_ij − m c_i c_j``), ``z`` (``m c_k``) or ``nz = (−m)·0`` (``−m c_k``) — the same
+    operations on the same floats, so the same bits (signed zeros, and NaN for a non-finite mass, included)."""
+    (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = J
+    z = m * 0.0
+    zz, nz = z * 0.0, -m * 0.0
+    M = np.array([j00 + z, j01 - zz, j02 - zz, 0.0, nz, z,
+                  j10 - zz, j11 + z, j12 - zz, z, 0.0, nz,
+                  j20 - zz, j21 - zz, j22 + z, nz, z, 0.0,
+                  0.0, z, nz, m, 0.0, 0.0,
+                  nz, 0.0, z, 0.0, m, 0.0,
+                  z, nz, 0.0, 0.0, 0.0, m], dtype=float)
+    M.shape = (6, 6)                  # in place (a flat list converts faster than nested ones; M owns its data)
+    return M
 
 
 def mass_matrix_entries(m: Any, J: Any, c: Any) -> list[list[Any]]:
