@@ -410,8 +410,7 @@ def assemble(platform: Platform) -> Model:
     factored, ratios, columns, unfactored = _factored(local.chains)
     if unfactored:      # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
-    G_c = Gt.T.copy()
+    G_c = np.array(list(zip(*columns))) if columns else np.zeros((6, 0))    # all chains' columns, C order
     rigid = bool(platform.rigid_chains())
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
@@ -425,7 +424,7 @@ def assemble(platform: Platform) -> Model:
         eta_M = Tinv.T @ M_c @ Tinv
     if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
         eta_M = 0.5 * (eta_M + eta_M.T)
-    eta_K = G_O @ G_O.T
+    eta_K = G_O.dot(G_O.T)          # G_O @ G_O.T (the same BLAS product), through the cheaper method call
     if rigid:
         U_c = np.array(U_c, dtype=float)
         U = U_c if T is None else T @ U_c                 # q → Δ at O
