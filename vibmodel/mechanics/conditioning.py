@@ -440,10 +440,13 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
             if first is None:
                 return None
             total += t
-            far = max(far, f)
+            if f > far:                     # far = max(far, f), without the call (the same comparison)
+                far = f
             attach.append(first)
             if not ch.rigid:
-                short = min(short, min(lengths))
+                f = min(lengths)
+                if f < short:               # short = min(short, f)
+                    short = f
     except (TypeError, ValueError):          # not numbers: the general checks raise their own errors
         return None
     if not (math.isfinite(total) and far <= 1e99):

@@ -254,25 +254,27 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
-def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, bool]:
-    """``(factored, ratios, columns, unfactored)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
+def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, tuple]:
+    """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
     of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
-    platform order, and whether an elastic chain got no column (one pass)."""
+    platform order, and each chain's number of columns (None for rigid chains; 0 for an elastic chain
+    that got none) — one pass."""
     factored: list = []
     ratios: list = []
     columns: list = []
-    unfactored = False
+    sizes: list = []
     for ch in chains:
         if ch.rigid:
             factored.append(None)
             ratios.append(None)
+            sizes.append(None)
         else:
             f = chain_factor_basis(ch)
             factored.append(f)
             ratios.append(f[1])
             columns += f[0]
-            unfactored = unfactored or not f[0]
-    return tuple(factored), tuple(ratios), columns, unfactored
+            sizes.append(len(f[0]))
+    return tuple(factored), tuple(ratios), columns, tuple(sizes)
 
 
 def _chain_stiffnesses(sizes: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
@@ -407,11 +409,11 @@ def assemble(platform: Platform) -> Model:
         length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored, ratios, columns, unfactored = _factored(local.chains)
-    if unfactored:      # a chain with a factor has its compliance ratio within the limit: nothing to refuse
+    factored, ratios, columns, columns_of = _factored(local.chains)
+    if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
     G_c = np.array(list(zip(*columns))) if columns else np.zeros((6, 0))    # all chains' columns, C order
-    rigid = bool(platform.rigid_chains())
+    rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
@@ -457,7 +459,6 @@ def assemble(platform: Platform) -> Model:
     require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr,
                    *(() if shared else (ref_mass, ref_factor, U, Q)))
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
-    columns_of = tuple([None if f is None else len(f[0]) for f in factored])
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c if G_c is ref_factor else _frozen(G_c),
                  mechanism, Gr, c, ref_mass, ref_factor, Q, condition)
 
