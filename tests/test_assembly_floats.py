@@ -48,3 +48,54 @@ def test_other_centres_keep_the_general_expressions(centre):
         got = Body(mass, inertia, centre).mass_matrix()
         general = np.array(mass_matrix_entries(float(mass), inertia, tuple(float(v) for v in centre)), dtype=float)
         assert _bits(got) == _bits(general)
+
+
+def _geometry_by_definition(chain) -> tuple:
+    """Chain.geometry's definition, point by point: math.dist from O of every bar start, every bar end,
+    every joint (in that order), each bar's length."""
+    pts = [b.start for b in chain.bars] + [b.end for b in chain.bars] + [j.at for j in chain.joints]
+    dist = [math.dist(p, (0.0, 0.0, 0.0)) for p in pts]
+    return (max(dist) if dist else None, sum(dist), tuple(math.dist(b.end, b.start) for b in chain.bars),
+            dist[0] if chain.bars else None)
+
+
+def _shared_point_chains():
+    """Chains whose point objects are shared the ways the file reader shares them, and some that are not:
+    bars in series (end = next start), joints at the first start, at the last end, at an inner point,
+    at a point equal in value but another object, a chain without bars."""
+    from vibmodel.mechanics.bars import Bar, Material, Section
+    from vibmodel.mechanics.chains import Chain
+    from vibmodel.mechanics.joints import Joint
+    steel, sec = Material(2.1e11, 8.0e10), Section.circle(0.01)
+    P, M, B = (0.1, -0.2, 0.0), (0.3, 0.1, -0.35), (0.5, 0.4, -0.7)
+    b1, b2 = Bar(P, M, steel, sec), Bar(M, B, steel, sec)
+    yield Chain("series", (b1, b2), (Joint("spherical", P), Joint("revolute", B, ((0.0, 0.0, 1.0),))))
+    yield Chain("inner", (b1, b2), (Joint("spherical", M), Joint("spherical", B), Joint("spherical", P)))
+    yield Chain("copies", (Bar(P, M, steel, sec), Bar(tuple(M), B, steel, sec)),
+                (Joint("spherical", tuple(list(P))), Joint("revolute", tuple(list(B)), ((1.0, 0.0, 0.0),))))
+    yield Chain("last-is-first", (Bar(P, M, steel, sec), Bar(M, P, steel, sec)), (Joint("spherical", P),))
+    yield Chain("one bar", (Bar(B, P, steel, sec),), (Joint("spherical", P), Joint("spherical", B)))
+    yield Chain("no bars", (), (Joint("spherical", P), Joint("spherical", B)))
+
+
+def test_chain_geometry_reuses_shared_points_exactly():
+    """The distance of a point object met again is reused; the result is the definition's, bit for bit,
+    for chains read from files (hexapod, paper, random platforms: the reader shares the point objects)
+    and for hand-made chains that share points in every way (and some that only look alike). Reusing
+    the wrong distance (a joint at the last end given the first start's) fails here."""
+    import vibmodel
+    from vibmodel import config
+    from reference.platform_docs import random_doc
+    chains = list(_shared_point_chains())
+    for platform in [vibmodel.hexapod_platform(), vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02))]:
+        chains += list(config.from_dict(config.to_dict(platform)).chains)
+    rng = np.random.default_rng(5)
+    for _ in range(12):
+        chains += list(config.from_dict(random_doc(rng, scale=1.0, nrigid=0)).chains)
+    shared = 0
+    for ch in chains:
+        got = ch.geometry()
+        want = _geometry_by_definition(ch)
+        assert repr(got) == repr(want), ch.name
+        shared += any(j.at is b.start or j.at is b.end for j in ch.joints for b in ch.bars)
+    assert shared >= 10                       # the shared-object branches are exercised

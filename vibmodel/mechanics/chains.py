@@ -329,6 +329,35 @@ def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
     return (x0, x1, x2), (y0, y1, y2), (x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0)
 
 
+_NO_POINT = object()                    # stands for "no point" where a point object is compared by identity
+
+
+def _geometry(bars: tuple, joints: tuple) -> tuple:
+    """:meth:`Chain.geometry` of a chain's ``bars`` and ``joints``, in one loop. A point object met again
+    (a bar's start that is the previous bar's end, a joint at the first start or the last end: the file
+    reader shares them) has the same distance from O, so it is taken instead of computed again (the list
+    of distances is the same, in the same order). ``math.dist``, not ``math.hypot(*p)``: a point that is
+    not a 3-vector raises its ValueError as before."""
+    dist = math.dist
+    starts: list = []
+    ends: list = []
+    lengths: list = []
+    end, d = _NO_POINT, 0.0
+    for b in bars:
+        s = b.start
+        starts.append(d if s is end else dist(s, _O3))
+        end = b.end
+        d = dist(end, _O3)
+        ends.append(d)
+        lengths.append(dist(end, s))
+    first = bars[0].start if bars else _NO_POINT
+    out = starts + ends
+    for j in joints:
+        a = j.at
+        out.append(starts[0] if a is first else d if a is end else dist(a, _O3))
+    return max(out) if out else None, sum(out), tuple(lengths), starts[0] if starts else None
+
+
 @dataclass(frozen=True)
 class Chain:
     """A kinematic chain from the solid to the base.
@@ -366,17 +395,7 @@ class Chain:
         cache = self.__dict__
         geo = cache.get("_geometry")
         if geo is None:
-            starts, ends = [], []
-            for b in self.bars:            # one loop (no comprehension functions to create)
-                starts.append(b.start)
-                ends.append(b.end)
-            pts = starts + ends
-            for j in self.joints:
-                pts.append(j.at)
-            # math.dist, not math.hypot(*p): a point that is not a 3-vector raises its ValueError as before
-            dist = list(map(math.dist, pts, itertools.repeat(_O3, len(pts))))
-            geo = cache["_geometry"] = (max(dist) if dist else None, sum(dist),
-                                        tuple(map(math.dist, ends, starts)), dist[0] if starts else None)
+            geo = cache["_geometry"] = _geometry(self.bars, self.joints)
         return geo
 
     def joint_screws(self) -> np.ndarray:
