@@ -272,9 +272,12 @@ def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float],
     o0, o1, o2 = origin
     b0, b1, b2, b3, b4, b5 = B[0]
     e0, e1, e2, e3, e4, e5 = B[1] if two else B[0]
-    for bar, length in zip(chain.bars, chain.geometry()[2] if lengths is None else lengths, strict=True):
+    if lengths is None:
+        lengths = chain.geometry()[2]
+    for i, bar in enumerate(chain.bars):        # not zip(..., strict=True): its keyword costs a slow call
         if bar.rigid:
             continue
+        length = lengths[i]
         s, e = bar.start, bar.end
         r0, r1, r2 = float(s[0]) - o0, float(s[1]) - o1, float(s[2]) - o2
         mat, sec = bar.material, bar.section
