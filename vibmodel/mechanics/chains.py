@@ -238,12 +238,16 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     rank and the basis spans the same space (orthonormal in scaled coordinates, a rotation of the SVD's).
     """
     sph = None
+    others = []                         # the releasing joints besides the spherical one, in order
     for j in chain.joints:
-        if j.type == "spherical":
+        t = j.type
+        if t in _CLOSED_FORM_OTHERS:
+            others.append(j)
+        elif t == "spherical":
             if sph is not None:
                 return None
             sph = j
-        elif j.type not in _CLOSED_FORM_OTHERS:
+        elif t != "clamped":
             return None
     if sph is None or (sph.axes and not _spherical_certain(sph.axes)):    # no axes: the global ones, certain
         return None
@@ -251,9 +255,7 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     o0, o1, o2 = origin
     p0, p1, p2 = float(sph.at[0]) - o0, float(sph.at[1]) - o1, float(sph.at[2]) - o2
     gam = []
-    for j in chain.joints:
-        if j is sph or j.type == "clamped":
-            continue
+    for j in others:
         try:
             rot, tra = _closed_directions(j)
         except ValueError:
@@ -308,7 +310,8 @@ def _closed_directions(j: Joint) -> tuple[list, list]:
     return (axes[:2] if t == "universal" else axes[:1]), []
 
 
-_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical", "clamped"})
+#: the joints besides one spherical joint that the closed form covers (a clamped joint releases nothing)
+_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical"})
 
 
 def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
