@@ -99,3 +99,23 @@ def test_chain_geometry_reuses_shared_points_exactly():
         assert repr(got) == repr(want), ch.name
         shared += any(j.at is b.start or j.at is b.end for j in ch.joints for b in ch.bars)
     assert shared >= 10                       # the shared-object branches are exercised
+
+
+@pytest.mark.parametrize("at_origin", [0, 1, 3])
+def test_centred_attachment_distances_are_the_general_ones(at_origin):
+    """Chains attached at the centre itself (distance 0, left out of the gyration radii) and elsewhere:
+    the centred checks' (r_min, r_max) are _attach_distances' — (0, 0) when every chain starts at O."""
+    import vibmodel
+    from vibmodel.mechanics import conditioning as cd
+    from vibmodel.mechanics import platform as pf
+    def platform() -> vibmodel.Platform:
+        base = vibmodel.paper_platform(0.2)
+        chains = list(base.chains)
+        for i in range(at_origin):
+            c = chains[i]
+            b = c.bars[0]
+            chains[i] = pf.replace(c, bars=(pf.replace(b, start=(0.0, 0.0, 0.0)),) + c.bars[1:])
+        return pf.replace(base, chains=tuple(chains))
+    centred = cd._centred_geometry(platform())
+    assert centred is not None
+    assert centred[1:3] == cd._attach_distances(platform())

@@ -436,7 +436,8 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     maxima and minima of finite values do not depend on the order)."""
     if any(platform.body.centre):
         return None
-    far, total, short, attach = 0.0, 0.0, math.inf, []
+    far, total, short = 0.0, 0.0, math.inf
+    r_min, r_max = math.inf, 0.0            # of the positive attachment distances
     try:
         for ch in platform.chains:
             f, t, lengths, first = ch.geometry()
@@ -445,7 +446,11 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
             total += t
             if f > far:                     # far = max(far, f), without the call (the same comparison)
                 far = f
-            attach.append(first)
+            if first > 0:
+                if first < r_min:
+                    r_min = first
+                if first > r_max:
+                    r_max = first
             if not ch.rigid:
                 f = min(lengths)
                 if f < short:               # short = min(short, f)
@@ -459,8 +464,8 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     scale = far / short if far > 0 else 1.0
     if not scale <= GEOMETRY_SCALE_LIMIT:
         return None
-    positive = [v for v in attach if v > 0]
-    r_min, r_max = (min(positive), max(positive)) if positive else (0.0, 0.0)
+    if r_max == 0.0:                        # no positive distance
+        r_min = 0.0
     return scale, r_min, r_max, max(far, 1e-3)
 
 
