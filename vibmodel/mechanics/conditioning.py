@@ -207,7 +207,8 @@ def _mass_figures(platform: Platform, centred: tuple | None = None) -> tuple[tup
     lo = math.sqrt(J[0]) / math.sqrt(m) / r_min if r_min > 0 else 1.0
     hi = math.sqrt(J[-1]) / math.sqrt(m) / r_max if r_max > 0 else 1.0
     diag = J + [m * ell * ell]
-    spread = max(diag) / min(diag) if min(diag) > 0 else math.inf
+    smallest = min(diag)
+    spread = max(diag) / smallest if smallest > 0 else math.inf
     return (lo, hi), J[-1] / J[0] if J[0] > 0 else math.inf, spread
 
 

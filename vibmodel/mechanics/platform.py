@@ -329,15 +329,16 @@ def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np
     from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
     exist — by :func:`full_rank_certain` when they are six wrenches, else by the singular values; a
     rank-deficient (or uncertain) stack is decided again by :func:`intersect_motion_spaces` itself."""
-    bases: list = [None if f is None else f[2] for f in factored]
-    if None not in bases and sum(map(len, bases)) == 6:
-        square, f2 = [], 0.0          # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
-        for B in bases:
-            for b0, b1, b2, b3, b4, b5 in B:
-                b3, b4, b5 = b3 * length, b4 * length, b5 * length
-                f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
-                square.append((b0, b1, b2, b3, b4, b5))
-        if full_rank_certain(square, f2):
+    square, f2 = [], 0.0              # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
+    for f in factored:
+        if f is None or f[2] is None:     # a rigid chain, or a basis from the SVD: the general route
+            break
+        for b0, b1, b2, b3, b4, b5 in f[2]:
+            b3, b4, b5 = b3 * length, b4 * length, b5 * length
+            f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
+            square.append((b0, b1, b2, b3, b4, b5))
+    else:
+        if len(square) == 6 and full_rank_certain(square, f2):
             return _NO_MECHANISM
     inv = 1.0 / length
     rows: list = []
