@@ -254,25 +254,27 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
-def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, bool]:
-    """``(factored, ratios, columns, unfactored)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
+def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, tuple]:
+    """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
     of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
-    platform order, and whether an elastic chain got no column (one pass)."""
+    platform order, and each chain's number of columns (None for rigid chains; 0 for an elastic chain
+    that got none) — one pass."""
     factored: list = []
     ratios: list = []
     columns: list = []
-    unfactored = False
+    sizes: list = []
     for ch in chains:
         if ch.rigid:
             factored.append(None)
             ratios.append(None)
+            sizes.append(None)
         else:
             f = chain_factor_basis(ch)
             factored.append(f)
             ratios.append(f[1])
             columns += f[0]
-            unfactored = unfactored or not f[0]
-    return tuple(factored), tuple(ratios), columns, unfactored
+            sizes.append(len(f[0]))
+    return tuple(factored), tuple(ratios), columns, tuple(sizes)
 
 
 def _chain_stiffnesses(sizes: Sequence, Gt: np.ndarray, wrench_to_O: np.ndarray | None) -> tuple:
@@ -327,15 +329,16 @@ def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np
     from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
     exist — by :func:`full_rank_certain` when they are six wrenches, else by the singular values; a
     rank-deficient (or uncertain) stack is decided again by :func:`intersect_motion_spaces` itself."""
-    bases: list = [None if f is None else f[2] for f in factored]
-    if None not in bases and sum(map(len, bases)) == 6:
-        square, f2 = [], 0.0          # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
-        for B in bases:
-            for b0, b1, b2, b3, b4, b5 in B:
-                b3, b4, b5 = b3 * length, b4 * length, b5 * length
-                f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
-                square.append((b0, b1, b2, b3, b4, b5))
-        if full_rank_certain(square, f2):
+    square, f2 = [], 0.0              # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
+    for f in factored:
+        if f is None or f[2] is None:     # a rigid chain, or a basis from the SVD: the general route
+            break
+        for b0, b1, b2, b3, b4, b5 in f[2]:
+            b3, b4, b5 = b3 * length, b4 * length, b5 * length
+            f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
+            square.append((b0, b1, b2, b3, b4, b5))
+    else:
+        if len(square) == 6 and full_rank_certain(square, f2):
             return _NO_MECHANISM
     inv = 1.0 / length
     rows: list = []
@@ -407,12 +410,11 @@ def assemble(platform: Platform) -> Model:
         length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored, ratios, columns, unfactored = _factored(local.chains)
-    if unfactored:      # a chain with a factor has its compliance ratio within the limit: nothing to refuse
+    factored, ratios, columns, columns_of = _factored(local.chains)
+    if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
-    G_c = Gt.T.copy()
-    rigid = bool(platform.rigid_chains())
+    G_c = np.array(list(zip(*columns))) if columns else np.zeros((6, 0))    # all chains' columns, C order
+    rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
     if at_centre:
@@ -425,7 +427,7 @@ def assemble(platform: Platform) -> Model:
         eta_M = Tinv.T @ M_c @ Tinv
     if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
         eta_M = 0.5 * (eta_M + eta_M.T)
-    eta_K = G_O @ G_O.T
+    eta_K = G_O.dot(G_O.T)          # G_O @ G_O.T (the same BLAS product), through the cheaper method call
     if rigid:
         U_c = np.array(U_c, dtype=float)
         U = U_c if T is None else T @ U_c                 # q → Δ at O
@@ -448,7 +450,7 @@ def assemble(platform: Platform) -> Model:
     if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
         Mr = _frozen(Mr)
         for a in (Kr, mechanism, Gr, c):                  # made above, float, owning their data (or frozen already)
-            a.setflags(write=False)
+            a.setflags(False)                             # write=False, positional (a keyword costs a slower call)
         eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
     else:
         U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
@@ -458,7 +460,6 @@ def assemble(platform: Platform) -> Model:
     require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr,
                    *(() if shared else (ref_mass, ref_factor, U, Q)))
     condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
-    columns_of = tuple([None if f is None else len(f[0]) for f in factored])
     return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c if G_c is ref_factor else _frozen(G_c),
                  mechanism, Gr, c, ref_mass, ref_factor, Q, condition)
 
@@ -474,7 +475,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     flags = a.flags                                       # one flags object (each access makes one)
     if a.dtype is _FLOAT64 or a.dtype == np.float64:
         if flags.owndata and flags.writeable:
-            a.setflags(write=False)
+            a.setflags(False)                             # write=False
             return a
         if not flags.writeable and a.base is None:
             return a                                      # frozen already (an array shared by two fields)
