@@ -413,7 +413,7 @@ def assemble(platform: Platform) -> Model:
     factored, ratios, columns, columns_of = _factored(local.chains)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    G_c = np.array(list(zip(*columns))) if columns else np.zeros((6, 0))    # all chains' columns, C order
+    G_c = np.array(list(zip(*columns, strict=True))) if columns else np.zeros((6, 0))    # all chains' columns, C order
     rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
