@@ -28,6 +28,7 @@ from .joints import _LABELS, Joint
 from .screws import ETA, Vector, frame_axes, unit_floats
 
 RANK_TOL = 1e-9
+_O3 = (0.0, 0.0, 0.0)                   # the origin O, m
 
 
 def signal_name(text: str) -> str:
@@ -137,6 +138,12 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
     return Uu[:, :r], Uu[:, r:]
 
 
+def length_from_farthest(far: float | None) -> float:
+    """The characteristic length (m) of a chain whose farthest point lies ``far`` m from O (``None``:
+    a chain without points): ``far``, at least 1e-3 m, 1 m without points — :func:`_farthest` about O."""
+    return 1.0 if far is None else max(1e-3, far)
+
+
 def _farthest(chain: Chain, origin: tuple[float, float, float]) -> float:
     """Largest distance of the chain's points (bar ends, joints) from ``origin``, at least 1e-3 m
     (1 m for a chain without points): its characteristic length about ``origin``."""
@@ -231,12 +238,16 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     rank and the basis spans the same space (orthonormal in scaled coordinates, a rotation of the SVD's).
     """
     sph = None
+    others = []                         # the releasing joints besides the spherical one, in order
     for j in chain.joints:
-        if j.type == "spherical":
+        t = j.type
+        if t in _CLOSED_FORM_OTHERS:
+            others.append(j)
+        elif t == "spherical":
             if sph is not None:
                 return None
             sph = j
-        elif j.type not in _CLOSED_FORM_OTHERS:
+        elif t != "clamped":
             return None
     if sph is None or (sph.axes and not _spherical_certain(sph.axes)):    # no axes: the global ones, certain
         return None
@@ -244,9 +255,7 @@ def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: 
     o0, o1, o2 = origin
     p0, p1, p2 = float(sph.at[0]) - o0, float(sph.at[1]) - o1, float(sph.at[2]) - o2
     gam = []
-    for j in chain.joints:
-        if j is sph or j.type == "clamped":
-            continue
+    for j in others:
         try:
             rot, tra = _closed_directions(j)
         except ValueError:
@@ -301,7 +310,8 @@ def _closed_directions(j: Joint) -> tuple[list, list]:
     return (axes[:2] if t == "universal" else axes[:1]), []
 
 
-_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical", "clamped"})
+#: the joints besides one spherical joint that the closed form covers (a clamped joint releases nothing)
+_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical"})
 
 
 def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
@@ -320,6 +330,35 @@ def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
     n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
     y0, y1, y2 = y0 / n, y1 / n, y2 / n
     return (x0, x1, x2), (y0, y1, y2), (x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0)
+
+
+_NO_POINT = object()                    # stands for "no point" where a point object is compared by identity
+
+
+def _geometry(bars: tuple, joints: tuple) -> tuple:
+    """:meth:`Chain.geometry` of a chain's ``bars`` and ``joints``, in one loop. A point object met again
+    (a bar's start that is the previous bar's end, a joint at the first start or the last end: the file
+    reader shares them) has the same distance from O, so it is taken instead of computed again (the list
+    of distances is the same, in the same order). ``math.dist``, not ``math.hypot(*p)``: a point that is
+    not a 3-vector raises its ValueError as before."""
+    dist = math.dist
+    starts: list = []
+    ends: list = []
+    lengths: list = []
+    end, d = _NO_POINT, 0.0
+    for b in bars:
+        s = b.start
+        starts.append(d if s is end else dist(s, _O3))
+        end = b.end
+        d = dist(end, _O3)
+        ends.append(d)
+        lengths.append(dist(end, s))
+    first = bars[0].start if bars else _NO_POINT
+    out = starts + ends
+    for j in joints:
+        a = j.at
+        out.append(starts[0] if a is first else d if a is end else dist(a, _O3))
+    return max(out) if out else None, sum(out), tuple(lengths), starts[0] if starts else None
 
 
 @dataclass(frozen=True)
@@ -347,8 +386,7 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
-        far = self.geometry()[0]           # from the one cached geometry pass (no second cache entry)
-        return 1.0 if far is None else max(1e-3, far)     # = _farthest(self, O)
+        return length_from_farthest(self.geometry()[0])   # the one cached geometry pass (no second cache entry)
 
     def geometry(self) -> tuple:
         """``(farthest, total, lengths, first)``, computed once (the chain is immutable): the largest and
@@ -360,12 +398,7 @@ class Chain:
         cache = self.__dict__
         geo = cache.get("_geometry")
         if geo is None:
-            bars = self.bars
-            pts = [b.start for b in bars] + [b.end for b in bars] + [j.at for j in self.joints]
-            # math.dist, not math.hypot(*p): a point that is not a 3-vector raises its ValueError as before
-            dist = list(map(math.dist, pts, itertools.repeat((0.0, 0.0, 0.0), len(pts))))
-            geo = cache["_geometry"] = (max(dist) if dist else None, sum(dist),
-                                        tuple([math.dist(b.end, b.start) for b in bars]), dist[0] if bars else None)
+            geo = cache["_geometry"] = _geometry(self.bars, self.joints)
         return geo
 
     def joint_screws(self) -> np.ndarray:

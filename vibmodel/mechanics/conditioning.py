@@ -37,7 +37,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from ..errors import InputError
-from .chains import Chain, _bar_frame, _farthest, cholesky_lower, closed_form_basis
+from .chains import Chain, _bar_frame, _farthest, cholesky_lower, closed_form_basis, length_from_farthest
 
 if TYPE_CHECKING:  # platform.py calls this module: a type-only reference keeps the import one-way
     from .platform import Platform
@@ -207,7 +207,8 @@ def _mass_figures(platform: Platform, centred: tuple | None = None) -> tuple[tup
     lo = math.sqrt(J[0]) / math.sqrt(m) / r_min if r_min > 0 else 1.0
     hi = math.sqrt(J[-1]) / math.sqrt(m) / r_max if r_max > 0 else 1.0
     diag = J + [m * ell * ell]
-    spread = max(diag) / min(diag) if min(diag) > 0 else math.inf
+    smallest = min(diag)
+    spread = max(diag) / smallest if smallest > 0 else math.inf
     return (lo, hi), J[-1] / J[0] if J[0] > 0 else math.inf, spread
 
 
@@ -257,22 +258,27 @@ def _small_factor(B: list, c: list) -> tuple[list | None, float]:
                                        (b3 - l21 * g3) / l22, (b4 - l21 * g4) / l22, (b5 - l21 * g5) / l22)], ratio
 
 
-def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float]) -> tuple[list | None, float]:
+def carried_factor(chain: Chain, B: list, origin: tuple[float, float, float],
+                   lengths: tuple | None = None) -> tuple[list | None, float]:
     r"""``(G, ratio)`` of :func:`_small_factor` for the closed-form carried-wrench columns ``B`` (m ≤ 2
     6-tuples) of ``chain`` about ``origin``, with ``Cr = Bᵀ C B`` summed bar by bar in floats:
     ``Σ_b yᵀ c_b y`` with ``y = T_bᵀ B`` (eqs. 7, 9) — the chain's compliance ``C`` is never formed, so
     no large lever-arm terms are added to small ones. The bar frames
     (:func:`~vibmodel.mechanics.chains._bar_frame`), compliance entries
     (:func:`~vibmodel.mechanics.bars.compliance_coefficients`) are written inline, the same expressions
-    (so the same bits) without a call per bar; the factor is :func:`_small_factor`'s."""
+    (so the same bits) without a call per bar; the factor is :func:`_small_factor`'s. ``lengths``: the bars'
+    lengths of :meth:`~vibmodel.mechanics.chains.Chain.geometry` when the caller has them."""
     two = len(B) == 2
     c00 = c01 = c11 = 0.0
     o0, o1, o2 = origin
     b0, b1, b2, b3, b4, b5 = B[0]
     e0, e1, e2, e3, e4, e5 = B[1] if two else B[0]
-    for bar, length in zip(chain.bars, chain.geometry()[2], strict=True):
+    if lengths is None:
+        lengths = chain.geometry()[2]
+    for i, bar in enumerate(chain.bars):        # not zip(..., strict=True): its keyword costs a slow call
         if bar.rigid:
             continue
+        length = lengths[i]
         s, e = bar.start, bar.end
         r0, r1, r2 = float(s[0]) - o0, float(s[1]) - o1, float(s[2]) - o2
         mat, sec = bar.material, bar.section
@@ -371,13 +377,13 @@ def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
     otherwise the chain's SVD basis and compliance are used.
     """
     p = chain.bars[0].start
-    _, _, lengths, first = chain.geometry()
+    farthest, _, lengths, first = chain.geometry()
     far = first > 10.0 * max(lengths)       # |p| (math.dist from O: math.hypot(*p)'s float) against the longest bar
     origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
-    length = _farthest(chain, origin) if far else chain.characteristic_length()
+    length = _farthest(chain, origin) if far else length_from_farthest(farthest)   # characteristic_length
     B = closed_form_basis(chain, origin, length)
     if B is not None:
-        G, ratio = carried_factor(chain, B, origin)
+        G, ratio = carried_factor(chain, B, origin, lengths)
         if G is None:
             return [], ratio, None
     else:
@@ -431,17 +437,25 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     maxima and minima of finite values do not depend on the order)."""
     if any(platform.body.centre):
         return None
-    far, total, short, attach = 0.0, 0.0, math.inf, []
+    far, total, short = 0.0, 0.0, math.inf
+    r_min, r_max = math.inf, 0.0            # of the positive attachment distances
     try:
         for ch in platform.chains:
             f, t, lengths, first = ch.geometry()
             if first is None:
                 return None
             total += t
-            far = max(far, f)
-            attach.append(first)
+            if f > far:                     # far = max(far, f), without the call (the same comparison)
+                far = f
+            if first > 0:
+                if first < r_min:
+                    r_min = first
+                if first > r_max:
+                    r_max = first
             if not ch.rigid:
-                short = min(short, min(lengths))
+                f = min(lengths)
+                if f < short:               # short = min(short, f)
+                    short = f
     except (TypeError, ValueError):          # not numbers: the general checks raise their own errors
         return None
     if not (math.isfinite(total) and far <= 1e99):
@@ -451,8 +465,8 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     scale = far / short if far > 0 else 1.0
     if not scale <= GEOMETRY_SCALE_LIMIT:
         return None
-    positive = [v for v in attach if v > 0]
-    r_min, r_max = (min(positive), max(positive)) if positive else (0.0, 0.0)
+    if r_max == 0.0:                        # no positive distance
+        r_min = 0.0
     return scale, r_min, r_max, max(far, 1e-3)
 
 
