@@ -482,3 +482,16 @@ def test_sections_shared_only_when_the_same(slow_only, inner):
     p = config.from_dict(doc)
     first, second = (p.chains[k].bars[1].section for k in (0, 1))
     assert [math.copysign(1.0, s.shape[2]) for s in (first, second)] == [math.copysign(1.0, v) for v in inner]
+
+
+@pytest.mark.parametrize("moments", [(0.45, 0.45, 0.0), (0.0, 0.45, 0.45), (0.45, 0.0, 0.45), (0.45, 0.45, -0.0),
+                                     (0.45, -1e-300, 0.45), (1.0, 1.0, 2.0), (2.0, 1.0, 1.0), (1.0, 2.0, 1.0),
+                                     (1.0, 1.0, 2.000000001), (2.000000001, 1.0, 1.0), (1.0, 2.000000001, 1.0),
+                                     (3.0, 3.0, 3.0), (1e100, 1e100, 1e100), (1.0000001e100, 1e100, 1e100)])
+def test_principal_moments_are_decided_as_the_slow_path_does(slow_only, moments):
+    """Principal moments in every order: positive (a zero or negative one in any place refused, even
+    where the triangle inequality alone holds), the triangle inequality at its bound, the range's end."""
+    doc = config.to_dict(vibmodel.hexapod_platform())
+    doc["body"]["inertia"] = list(moments)
+    ok = min(moments) > 0 and max(moments) <= 1e100 and 2 * max(moments) <= sum(moments) + 1e-12 * max(moments)
+    assert assert_same(doc, slow_only) == ("ok" if ok else "error")

@@ -227,7 +227,7 @@ def _fast_materials(d: Any) -> dict | None:
                 return None
         else:
             return None
-        out[name] = Material(E, G, name=name)
+        out[name] = Material(E, G, name)
     return out
 
 
@@ -244,8 +244,10 @@ def _fast_body(d: Any) -> Body | None:
     if type(m) is not float or not MASS_RANGE[0] <= m <= MASS_RANGE[1] or J is None or c is None:
         return None
     j0, j1, j2 = J
-    e0, e1, e2 = sorted(J)          # positive moments: the largest entry is e2
-    if not (0.0 < e0 and e2 <= MASS_RANGE[1] and e2 <= e0 + e1 + 1e-12 * e2):
+    # the largest moment and the other two (in either order: their sum is the same float) for the
+    # slow path's triangle test on the sorted moments, without sorted()'s list
+    big, e0, e1 = (j0, j1, j2) if j0 >= j1 and j0 >= j2 else (j1, j0, j2) if j1 >= j2 else (j2, j0, j1)
+    if not (0.0 < j0 and 0.0 < j1 and 0.0 < j2 and big <= MASS_RANGE[1] and big <= e0 + e1 + 1e-12 * big):
         return None
     c0, c1, c2 = c
     cc = c0 * c0 + c1 * c1 + c2 * c2
@@ -462,7 +464,9 @@ def _new_section(d: dict) -> Section | None:
             return None
     except OverflowError:
         return None
-    if not (PLAIN_MIN <= min(props) and max(props) <= PLAIN_MAX):
+    A, Ix, Iy, Iz = props
+    if not (PLAIN_MIN <= A <= PLAIN_MAX and PLAIN_MIN <= Ix <= PLAIN_MAX and PLAIN_MIN <= Iy <= PLAIN_MAX
+            and PLAIN_MIN <= Iz <= PLAIN_MAX):
         return None
     return sec if sec is not None else _new_round_section(props, shape)
 
