@@ -495,3 +495,18 @@ def test_principal_moments_are_decided_as_the_slow_path_does(slow_only, moments)
     doc["body"]["inertia"] = list(moments)
     ok = min(moments) > 0 and max(moments) <= 1e100 and 2 * max(moments) <= sum(moments) + 1e-12 * max(moments)
     assert assert_same(doc, slow_only) == ("ok" if ok else "error")
+
+
+@pytest.mark.parametrize(("end", "start"), [([0.35, 0.0, -0.3], [0.35, -0.0, -0.3]), ([0.35, -0.0, -0.3], [0.35, 0.0, -0.3]),
+                                            ([0.35, -0.0, -0.3], [0.35, -0.0, -0.3]), ([0.0, 0.0, -0.3], [0.0, 0.0, -0.3])])
+def test_joined_bars_keep_signed_zeros(slow_only, end, start):
+    """A bar's start equal to the previous bar's end but for a zero's sign is its own tuple, with the
+    file's sign; bit for bit the same, it is the previous end's tuple."""
+    doc = config.to_dict(vibmodel.hexapod_platform())
+    b0, b1 = doc["chains"][0]["bars"]
+    b0["to"], b1["from"] = end, start
+    assert assert_same(doc, slow_only) == "ok"
+    bar0, bar1 = config.from_dict(doc).chains[0].bars
+    same_bits = [math.copysign(1.0, v) for v in end] == [math.copysign(1.0, v) for v in start]
+    assert (bar1.start is bar0.end) == same_bits
+    assert [math.copysign(1.0, v) for v in bar1.start] == [math.copysign(1.0, v) for v in start]

@@ -11,6 +11,7 @@ import json
 import math
 import os
 import stat
+import struct
 import threading
 from collections.abc import Iterable, Sequence
 from pathlib import Path
@@ -352,6 +353,7 @@ _FAST_JOINT_KINDS = {jt: (jt, key) for jt, key in _AXES_KEY.items() if jt in JOI
 # exception, see _new_chain). Only for values the fast path has validated exactly as ``__init__``
 # would receive them (Joint.__post_init__ checks only the joint type, which the fast path has checked).
 _new, _set = object.__new__, object.__setattr__
+_PACK3 = struct.Struct("3d").pack
 
 
 def _slot_setters(cls: type) -> tuple:
@@ -486,13 +488,9 @@ def _new_round_section(properties: tuple, shape: tuple) -> Section:
 
 
 def _identical3(a: tuple, b: tuple) -> bool:
-    """The float triples ``a`` and ``b`` are equal bit for bit (``==`` alone equates 0.0 and −0.0)."""
-    if a != b:
-        return False
-    (a0, a1, a2), (b0, b1, b2) = a, b
-    sign = math.copysign
-    return bool((a0 or sign(1.0, a0) == sign(1.0, b0)) and (a1 or sign(1.0, a1) == sign(1.0, b1))
-                and (a2 or sign(1.0, a2) == sign(1.0, b2)))
+    """The float triples ``a`` and ``b`` are equal bit for bit (``==`` alone equates 0.0 and −0.0):
+    their IEEE 754 doubles packed are the same bytes."""
+    return _PACK3(*a) == _PACK3(*b)
 
 
 def _fast_joint(d: Any, points: Sequence[tuple]) -> Joint | None:
