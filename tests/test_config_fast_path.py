@@ -31,6 +31,7 @@ from vibmodel import config
 from vibmodel.errors import InputError
 from vibmodel.mechanics import joints
 from vibmodel.mechanics.bars import Bar
+from vibmodel.mechanics.chains import signal_name
 
 N_DOCUMENTS = 8000
 
@@ -510,3 +511,22 @@ def test_joined_bars_keep_signed_zeros(slow_only, end, start):
     same_bits = [math.copysign(1.0, v) for v in end] == [math.copysign(1.0, v) for v in start]
     assert (bar1.start is bar0.end) == same_bits
     assert [math.copysign(1.0, v) for v in bar1.start] == [math.copysign(1.0, v) for v in start]
+
+
+@pytest.mark.parametrize("names", [("P1", "B1"), ("é", "è"), ("é", "B1"), ("P-1", "P_1"), ("P 1", "P1"), (None, "j0"),
+                                   ("j1", None), (None, None), ("_", "__"), ("1", "2"), ("P1", "P1")])
+@pytest.mark.parametrize("chain", ["leg7", "leg 7", "7leg"])
+def test_coordinate_labels_are_decided_as_the_slow_path_does(slow_only, names, chain):
+    """Joint names that give the same coordinate names once made signal names (non-ASCII letters,
+    other characters, an unnamed joint's ``j<i>``) are refused, the others kept, whatever the chain's
+    name (one that is not an identifier too)."""
+    doc = config.to_dict(vibmodel.hexapod_platform())
+    doc["chains"][1]["name"] = chain
+    for joint, name in zip(doc["chains"][1]["joints"], names, strict=True):
+        joint.pop("name")
+        joint.pop("axes", None)
+        joint["type"] = "spherical"             # the same components: only the joint names tell them apart
+        if name is not None:
+            joint["name"] = name
+    labels = [signal_name(f"{chain}_{name or f'j{k}'}_{c}") for k, name in enumerate(names) for c in "xyz"]
+    assert assert_same(doc, slow_only) == ("ok" if len(set(labels)) == len(labels) else "error")

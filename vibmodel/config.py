@@ -661,16 +661,13 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
     if got is None:
         return None
     bars, points = got
-    joints, names = [], []
-    for k, j in enumerate(joints_d):
+    joints = []
+    for j in joints_d:
         joint = _fast_joint(j, points)
         if joint is None:
             return None
         joints.append(joint)
-        names.append(joint.name or f"j{k}")
-    if names and not _plain_labels(name, names):
-        return None                              # from_dict's label check decides
-    return _new_chain(name, tuple(bars), tuple(joints))
+    return _new_chain(name, tuple(bars), tuple(joints))     # (its coordinate labels: from_dict checks them)
 
 
 def path_indices(token: str, n: int, what: str, path: str) -> tuple[int, ...]:
@@ -765,17 +762,16 @@ def from_dict(doc: dict) -> Platform:
         raise InputError("chains", "must list at least one chain")
     _list(chains_d, "chains", MAX_CHAINS, "chains")
     sections: dict = {}      # this file's sections by their table (shared immutable objects)
-    chains, slow = [], []     # slow: the chains the slow path built (their coordinate labels are not checked yet)
+    chains = []
     for i, c in enumerate(chains_d):
         chain = _fast_chain(c, fast_materials, i, sections)
-        if chain is None:
-            chain = _chain(c, f"chains[{i}]", materials, i)
-            slow.append(i)
-        chains.append(chain)
+        chains.append(chain if chain is not None else _chain(c, f"chains[{i}]", materials, i))
     names = [c.name for c in chains]
-    if not _plainly_distinct(names):
+    plain = _plainly_distinct(names)
+    if not plain:
         _check_signal_names(names)
-    for i in slow:
+    # the coordinate labels: every chain's built and compared unless they are plainly distinct
+    for i in () if plain and _plain_labels(chains) else range(len(chains)):
         labels = chains[i].coordinate_labels()
         if len(set(labels)) != len(labels):
             raise InputError(f"chains[{i}].joints", f"joint names give duplicate coordinate names {labels}; "
@@ -806,15 +802,21 @@ def _check_signal_names(names: list[str]) -> None:
                                                   f"signal name {quote(signal[i])}; rename one")
 
 
-def _plain_labels(chain: str, joints: list[str]) -> bool:
-    """The coordinate labels (:meth:`~vibmodel.mechanics.chains.Chain.coordinate_labels`) of chain
-    ``chain`` with joints named ``joints`` (``j<i>`` for an unnamed one) are plainly distinct, without
-    building them: the joint names are distinct and every label ``<chain>_<joint>_<component>`` is an
-    ASCII identifier, so the labels are those strings unchanged; they cannot then repeat, because no
+def _plain_labels(chains: Sequence[Chain]) -> bool:
+    """The coordinate labels (:meth:`~vibmodel.mechanics.chains.Chain.coordinate_labels`) of every
+    chain are plainly distinct, without building them, given chain names that are ASCII identifiers
+    (:func:`_plainly_distinct`): each chain's joint names (``j<i>`` for an unnamed one) are distinct
+    and made of ASCII letters, digits and ``_`` only (one probe for all of them), so every label
+    ``<chain>_<joint>_<component>`` is that string unchanged; labels cannot then repeat, because no
     component name ends in ``_`` + another one. False: build and compare the labels."""
-    if len(set(joints)) != len(joints):
-        return False
-    probe = f"{chain}_{'_'.join(joints)}_x"     # an identifier exactly when every label is one
+    every: list[str] = []
+    for chain in chains:
+        first = len(every)
+        for k, j in enumerate(chain.joints):
+            every.append(j.name or f"j{k}")
+        if len(set(every[first:])) != len(every) - first:
+            return False
+    probe = "x_" + "_".join(every)       # an identifier exactly when every joint name is one after "x_"
     return probe.isascii() and probe.isidentifier()
 
 
