@@ -450,7 +450,7 @@ def assemble(platform: Platform) -> Model:
     if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
         Mr = _frozen(Mr)
         for a in (Kr, mechanism, Gr, c):                  # made above, float, owning their data (or frozen already)
-            a.setflags(False)                             # write=False, positional (a keyword costs a slower call)
+            a.setflags(write=False)
         eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
     else:
         U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
@@ -475,7 +475,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     flags = a.flags                                       # one flags object (each access makes one)
     if a.dtype is _FLOAT64 or a.dtype == np.float64:
         if flags.owndata and flags.writeable:
-            a.setflags(False)                             # write=False
+            a.setflags(write=False)
             return a
         if not flags.writeable and a.base is None:
             return a                                      # frozen already (an array shared by two fields)
