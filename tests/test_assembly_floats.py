@@ -83,9 +83,10 @@ def test_chain_geometry_reuses_shared_points_exactly():
     for chains read from files (hexapod, paper, random platforms: the reader shares the point objects)
     and for hand-made chains that share points in every way (and some that only look alike). Reusing
     the wrong distance (a joint at the last end given the first start's) fails here."""
+    from reference.platform_docs import random_doc
+
     import vibmodel
     from vibmodel import config
-    from reference.platform_docs import random_doc
     chains = list(_shared_point_chains())
     for platform in [vibmodel.hexapod_platform(), vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02))]:
         chains += list(config.from_dict(config.to_dict(platform)).chains)

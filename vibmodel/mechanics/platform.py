@@ -321,7 +321,8 @@ def full_rank_certain(rows: list, f2: float) -> bool:
         return False
     u0, u1, u2, u3, u4, u5 = lu.diagonal().tolist()
     det = abs(u0 * u1 * u2 * u3 * u4 * u5)
-    return det >= FULL_RANK_MARGIN * max(1.0, math.sqrt(f2)) * f2 * f2 * math.sqrt(f2)
+    norm = math.sqrt(f2)
+    return det >= FULL_RANK_MARGIN * max(1.0, norm) * f2 * f2 * norm
 
 
 def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
@@ -413,7 +414,8 @@ def assemble(platform: Platform) -> Model:
     factored, ratios, columns, columns_of = _factored(local.chains)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    G_c = np.array(list(zip(*columns))) if columns else np.zeros((6, 0))    # all chains' columns, C order
+    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
+    G_c = Gt.T.copy()
     rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
