@@ -334,41 +334,29 @@ def _joint(d: Any, path: str) -> Joint:
 # Every check below is one of the slow path's, as a predicate; any doubt returns None and the
 # slow path (_chain) validates again and raises its usual, field-named error.
 #: joint type -> the field of its axes (:data:`_AXES_KEY`), for the types :func:`_joint` accepts
-_FAST_AXES_KEY = {jt: key for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
-_JOINT_TYPE_NAME = {jt: jt for jt in _FAST_AXES_KEY}     # a file's type string → this module's equal one
+#: a file's joint type string → this module's equal string (a model holds one copy) and the field of its axes
+_FAST_JOINT_KINDS = {jt: (jt, key) for jt, key in _AXES_KEY.items() if jt in JOINT_TYPES}
 
 
 # Frozen dataclasses assign each field through ``object.__setattr__`` inside ``__init__``, reached
-# through the type's call machinery (~1.3 µs for a Bar); the constructors below make the same calls
-# directly, every field in declaration order (~0.8 µs), which gives the same object (fields, type,
-# ==, hash, repr). They never touch ``obj.__dict__``: on CPython 3.11 that materialises the instance
-# dictionary and makes every later attribute load ~20 ns slower (the assembly reads these objects
-# many times; a chain is the exception, see _new_chain). Only for values the fast path has validated
-# exactly as ``__init__`` would receive them (Joint.__post_init__ checks only the joint type, which
-# the fast path has checked).
+# through the type's call machinery (~1.0 µs for a Bar); the fast path sets the same fields directly
+# (the bars in _fast_bars, the joints in _fast_joint, _new_chain, _new_round_section), every field in declaration
+# order, which gives the same object (fields, type, ==, hash, repr). A slotted class's fields are set
+# through their slot descriptors' ``__set__`` (what ``object.__setattr__`` finds and calls after looking
+# the name up in the type: 0.5 instead of 0.75 µs for a Bar). They never touch ``obj.__dict__``: on
+# CPython 3.11 that materialises the instance dictionary and makes every later attribute load ~20 ns
+# slower (the assembly reads these objects many times; a chain is the exception, see _new_chain).
+# Only for values the fast path has validated exactly as ``__init__`` would receive them
+# (Joint.__post_init__ checks only the joint type, which the fast path has checked).
 _new, _set = object.__new__, object.__setattr__
 
 
-def _new_bar(start: tuple, end: tuple, material: Material, section: Section, stiffness_length: float | None) -> Bar:
-    """``Bar(start, end, material, section, stiffness_length)``."""
-    bar = _new(Bar)
-    _set(bar, "start", start)
-    _set(bar, "end", end)
-    _set(bar, "material", material)
-    _set(bar, "section", section)
-    _set(bar, "stiffness_length", stiffness_length)
-    _set(bar, "rigid", False)
-    return bar
+def _slot_setters(cls: type) -> tuple:
+    """The ``__set__`` of each field's slot descriptor of the slotted dataclass ``cls``, in field order."""
+    return tuple(cls.__dict__[f].__set__ for f in cls.__dataclass_fields__)
 
 
-def _new_joint(jt: str, at: tuple, axes: tuple, name: str | None) -> Joint:
-    """``Joint(jt, at, axes, name)`` of a validated joint type."""
-    joint = _new(Joint)
-    _set(joint, "type", jt)
-    _set(joint, "at", at)
-    _set(joint, "axes", axes)
-    _set(joint, "name", name)
-    return joint
+_BAR_SETTERS, _JOINT_SETTERS = _slot_setters(Bar), _slot_setters(Joint)
 
 
 def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
@@ -409,25 +397,28 @@ def _direction3(v: Any) -> tuple[tuple[float, float, float], float] | None:
 def _fast_section(d: Any, made: dict) -> Section | None:
     """The section of a table without a ``y`` hint whose numbers are plainly valid, else None.
 
-    ``made`` holds the sections already built in this file by their table's items: a section given
-    again (the usual case: several bars of one cross-section) is the same immutable object."""
+    ``made`` holds the sections already built in this file by their table's kind and numbers: a
+    section given again (the usual case: several bars of one cross-section) is the same immutable
+    object. Only floats make a key (True == 1.0 must not find a section), and no zero: a tube of inner
+    diameter 0.0 and one of -0.0 are equal keys but not the same section (its ``shape`` keeps the sign)."""
     if type(d) is not dict:
         return None
-    key: tuple | None = None
     if len(d) == 1:
         ((kind, v),) = d.items()
         if type(v) is float:
-            key = (kind, v)
-        elif type(v) is list and len(v) == 2 and type(v[0]) is float and type(v[1]) is float:
-            key = (kind, v[0], v[1])
-    if key is not None:            # floats only: True == 1.0 must not find a section
-        got = made.get(key)
-        if got is not None:
+            key: tuple | None = (kind, v)
+        elif type(v) is list and len(v) == 2:
+            a, b = v
+            key = (kind, a, b) if type(a) is float and type(b) is float and b else None
+        else:
+            key = None
+        if key is not None:
+            got = made.get(key)
+            if got is None:
+                got = _new_section(d)
+                if got is not None:
+                    made[key] = got
             return got
-        sec = _new_section(d)
-        if sec is not None:
-            made[key] = sec
-        return sec
     return _new_section(d)
 
 
@@ -499,7 +490,7 @@ def _identical3(a: tuple, b: tuple) -> bool:
                 and (a2 or sign(1.0, a2) == sign(1.0, b2)))
 
 
-def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
+def _fast_joint(d: Any, points: Sequence[tuple]) -> Joint | None:
     """The joint of a plainly valid table, else None. A joint at one of the chain's bar ``points``
     (bit for bit) shares that point's tuple, and its type is the module's own string: a model kept
     in memory holds each point once."""
@@ -509,44 +500,48 @@ def _fast_joint(d: Any, points: Sequence[tuple] = ()) -> Joint | None:
         jt, at = d["type"], d["at"]
         if type(jt) is not str or type(at) is not list:
             return None
-        key = _FAST_AXES_KEY[jt]
-        jt = _JOINT_TYPE_NAME[jt]
+        jt, key = _FAST_JOINT_KINDS[jt]
         p0, p1, p2 = at                         # ValueError unless three items
     except (KeyError, ValueError):              # (KeyError: a missing field or an unknown joint type)
         return None
     if not (type(p0) is float and type(p1) is float and type(p2) is float and math.isfinite(p0 + p1 + p2)):
         return None
-    fields = 2                                  # the allowed fields present: type, at, then axes and name
+    # the allowed fields present, counted against len(d) (the slow path's _no_unknown): type, at, then
+    # the axes and the name; a field given as None (a Python document) is not counted, so it declines
+    fields = 2
     axes: tuple | None = ()
-    if key == "axes":
-        if "axes" in d:
-            axes = _fast_axes(d["axes"], 3 if jt == "spherical" else 2)
+    if key is not None:
+        v = d.get(key)
+        if v is not None:
             fields += 1
-        elif jt != "spherical":
+            if key == "axes":
+                axes = _fast_axes(v, 3 if jt == "spherical" else 2)
+            else:
+                x = _direction3(v)
+                axes = None if x is None else (x[0],)
+            if axes is None:
+                return None
+        elif jt != "spherical":                 # its axes default to the global ones; the others need theirs
             return None
-    elif key is not None:
-        x = _direction3(d[key]) if key in d else None
-        axes = None if x is None else (x[0],)
-        fields += 1
-    if axes is None:
-        return None
-    name = None
-    if "name" in d:
-        name = d["name"]
+    name = d.get("name")
+    if name is not None:
         if type(name) is not str or not name.strip() or len(name) > MAX_NAME_CHARS:
             return None
         fields += 1
-    if len(d) != fields:                        # another field (the slow path's _no_unknown)
+    if len(d) != fields:
         return None
-    return _new_joint(jt, _shared_point((p0, p1, p2), points), axes, name)
-
-
-def _shared_point(p: tuple, points: Sequence[tuple]) -> tuple:
-    """The tuple of ``points`` equal to ``p`` bit for bit, else ``p`` itself."""
-    for q in points:
-        if q == p:
-            return q if 0.0 not in p or _identical3(q, p) else p
-    return p
+    at = (p0, p1, p2)
+    for q in points:                            # the first equal point, when it is the same bit for bit
+        if q == at:
+            at = q if 0.0 not in at or _identical3(q, at) else at
+            break
+    set_type, set_at, set_axes, set_name = _JOINT_SETTERS
+    joint = _new(Joint)                         # Joint(jt, at, axes, name), see _slot_setters
+    set_type(joint, jt)
+    set_at(joint, at)
+    set_axes(joint, axes)
+    set_name(joint, name)
+    return joint
 
 
 def _fast_axes(v: Any, n: int) -> tuple | None:
@@ -573,25 +568,35 @@ def _fast_axes(v: Any, n: int) -> tuple | None:
     return None if size < 1e-9 else axes
 
 
-def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | None:
-    """The bars of an elastic chain whose every field is plainly valid, else None (``sections``: see
+def _fast_bars(bars_d: list, materials: dict, sections: dict) -> tuple[list[Bar], list[tuple]] | None:
+    """The bars of an elastic chain whose every field is plainly valid and the chain's points (the first
+    bar's start, then each bar's end: the tuples the bars hold), else None (``sections``: see
     :func:`_fast_section`)."""
     bars: list[Bar] = []
+    points: list[tuple] = []
     prev: tuple | None = None
     prev_norm = 0.0
-    hypot, isfinite = math.hypot, math.isfinite
+    dist, hypot, isfinite = math.dist, math.hypot, math.isfinite
+    set_start, set_end, set_material, set_section, set_stiffness_length, set_rigid = _BAR_SETTERS
     for b in bars_d:
         if type(b) is not dict:
             return None
         try:
             # the four required fields and at most a stiffness length (len(b) tells there is no other)
-            start, end, mname, sec_d = b["from"], b["to"], b["material"], b["section"]
-            Ls = b["stiffness_length"] if len(b) == 5 else None
-            if (Ls is None and len(b) != 4) or type(start) is not list or type(end) is not list:
-                return None                     # (a stiffness length None too: the slow path refuses it)
+            start, end, sec_d = b["from"], b["to"], b["section"]
+            mat = materials[b["material"]]      # (TypeError: an unhashable name)
+            if len(b) == 4:
+                Ls = None
+            else:
+                Ls = b["stiffness_length"] if len(b) == 5 else None
+                # a float within the plain bounds (None too is refused, as the slow path does)
+                if type(Ls) is not float or not PLAIN_MIN <= Ls <= PLAIN_MAX:
+                    return None
+            if type(start) is not list or type(end) is not list:
+                return None
             s0, s1, s2 = start                  # ValueError unless three items
             e0, e1, e2 = end
-        except (KeyError, ValueError):
+        except (KeyError, ValueError, TypeError):
             return None
         # a finite sum of floats has no NaN nor infinity among its terms (an overflowing one only
         # sends a valid bar to the slow path)
@@ -599,31 +604,40 @@ def _fast_bars(bars_d: list, materials: dict, sections: dict) -> list[Bar] | Non
                 and type(e1) is float and type(e2) is float and isfinite(s0 + s1 + s2 + e0 + e1 + e2)):
             return None
         s, e = (s0, s1, s2), (e0, e1, e2)
-        L = math.dist(e, s)                     # = hypot(end − start), the bar's length as Bar.length computes it
+        L = dist(e, s)                          # = hypot(end − start), the bar's length as Bar.length computes it
         joined = s == prev                      # the previous bar's end: its norm is known
         s_norm = prev_norm if joined else hypot(s0, s1, s2)
         prev_norm = hypot(e0, e1, e2)
-        scale = max(s_norm, prev_norm, L)
-        if L <= 1e-12 * max(scale, 1e-300):
+        # the slow path's max(|start|, |end|, L) of these finite lengths, without max's call
+        scale = s_norm if s_norm >= prev_norm else prev_norm
+        if L > scale:
+            scale = L
+        # the slow path's zero-length test L <= 1e-12 max(scale, 1e-300), declining every bar of at most
+        # 1e-300 m; and the length the compliances take within the plain bounds (the material's and the
+        # section's moduli, areas and moments are: _fast_materials, the materials from_dict gives,
+        # _new_section), so that the compliance coefficients are plainly valid too
+        if L <= 1e-12 * scale or not (PLAIN_MIN <= L <= PLAIN_MAX if Ls is None else L > 1e-300):
             return None
-        if prev is not None and not joined and not _points_match(prev, s, scale):
+        if prev is None:
+            points.append(s)
+        elif not joined and not _points_match(prev, s, scale):
             return None
-        if Ls is not None and not (type(Ls) is float and 0.0 < Ls < math.inf):
-            return None
-        mat = materials.get(mname) if type(mname) is str else None
         sec = _fast_section(sec_d, sections)
-        if mat is None or sec is None:
+        if sec is None:
             return None
-        # the material's and the section's moduli, areas and moments are within the plain bounds
-        # (_fast_materials, the materials from_dict gives, _new_section): so are the compliance
-        # coefficients when the stiffness length is
-        if not PLAIN_MIN <= (L if Ls is None else Ls) <= PLAIN_MAX:
-            return None
-        if joined and prev is not None and (0.0 not in s or _identical3(prev, s)):
+        if joined and (0.0 not in s or _identical3(prev, s)):      # (joined: prev is a tuple)
             s = prev                            # the previous bar's end, bit for bit: one tuple
-        bars.append(_new_bar(s, e, mat, sec, Ls))
+        bar = _new(Bar)                         # Bar(s, e, mat, sec, Ls), see _slot_setters
+        set_start(bar, s)
+        set_end(bar, e)
+        set_material(bar, mat)
+        set_section(bar, sec)
+        set_stiffness_length(bar, Ls)
+        set_rigid(bar, False)
+        bars.append(bar)
+        points.append(e)
         prev = e
-    return bars
+    return bars, points
 
 
 def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | None:
@@ -640,11 +654,11 @@ def _fast_chain(d: Any, materials: dict, index: int, sections: dict) -> Chain | 
             or not 0 < len(bars_d) <= MAX_BARS_PER_CHAIN or type(joints_d) is not list \
             or len(joints_d) > MAX_JOINTS_PER_CHAIN:
         return None
-    bars = _fast_bars(bars_d, materials, sections)
-    if bars is None:
+    got = _fast_bars(bars_d, materials, sections)
+    if got is None:
         return None
+    bars, points = got
     joints, names = [], []
-    points = [bars[0].start] + [b.end for b in bars]
     for k, j in enumerate(joints_d):
         joint = _fast_joint(j, points)
         if joint is None:

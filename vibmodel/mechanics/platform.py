@@ -415,7 +415,7 @@ def assemble(platform: Platform) -> Model:
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
     Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
-    G_c = Gt.T.copy()
+    G_c = Gt.T.copy()             # (zip(*columns, strict=True) transposes in Python, but its keyword costs more)
     rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
