@@ -4,6 +4,11 @@
   screw mass matrix out (``_centred_mass_matrix``); it must be the array of the general expressions
   (:func:`~vibmodel.mechanics.body.mass_matrix_entries` at the centre) to the bit, signed zeros and
   the NaNs of a non-finite mass included.
+* :meth:`~vibmodel.mechanics.chains.Chain.geometry` takes the distance of a point object it meets again
+  (the file reader shares a bar's end with the next bar's start and with the joints there); it must be
+  the definition's result (every point's ``math.dist`` from O, in order) on read and hand-made chains.
+* The centred checks keep the attachment distances' min and max as they go; with chains attached at the
+  centre itself they must still be :func:`~vibmodel.mechanics.conditioning._attach_distances`'.
 """
 from __future__ import annotations
 
