@@ -307,7 +307,8 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     Linv, info = lapack.dtrtri(L, lower=1)
     if info != 0:  # pragma: no cover - L is a Cholesky factor of a checked positive definite matrix
         raise np.linalg.LinAlgError("singular mass factor")
-    W = Linv @ model.ref_factor
+    # ndarray.dot: the same BLAS products as @, without the matmul ufunc's dispatch (a few µs cold)
+    W = Linv.dot(model.ref_factor)
     rows = W.tolist()
     check_resolved(W, _NO_VALUES, k, rows)       # never hand LAPACK a NaN (its XERBLA prints on stdout)
     sigma, left = _left_singular(W, any(map(any, rows)))
@@ -316,9 +317,9 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     sv = sigma.tolist()
     _check_values(sigma, k, sv)
     Q = model.ref_to_coordinates
-    phi = Linv.T @ left
+    phi = Linv.T.dot(left)
     if not _is_identity(Q):
-        phi = Q @ phi
+        phi = Q.dot(phi)
     if sv != sorted(sv, reverse=True):          # dgejsv's order is descending already (sv is finite)
         order = sorted(range(len(sv)), key=lambda i: -sv[i])  # stable, descending
         sigma, phi = sigma[order], phi[:, order]
@@ -334,7 +335,7 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
     return Modes(
         eigenpulsations=sigma,
         shapes=phi,
-        shapes_delta=phi.copy() if _is_identity(model.U) else model.U @ phi,
+        shapes_delta=phi.copy() if _is_identity(model.U) else model.U.dot(phi),
         coordinates=tuple(model.coordinates),
         blocks=coupling_blocks([M, K], model.coordinates, coupling_rtol),
         degenerate=degenerate_groups(sv, degeneracy_rtol),
