@@ -4,6 +4,11 @@
   screw mass matrix out (``_centred_mass_matrix``); it must be the array of the general expressions
   (:func:`~vibmodel.mechanics.body.mass_matrix_entries` at the centre) to the bit, signed zeros and
   the NaNs of a non-finite mass included.
+* :meth:`~vibmodel.mechanics.chains.Chain.geometry` takes the distance of a point object it meets again
+  (the file reader shares a bar's end with the next bar's start and with the joints there); it must be
+  the definition's result (every point's ``math.dist`` from O, in order) on read and hand-made chains.
+* The centred checks keep the attachment distances' min and max as they go; with chains attached at the
+  centre itself they must still be :func:`~vibmodel.mechanics.conditioning._attach_distances`'.
 """
 from __future__ import annotations
 
@@ -83,9 +88,10 @@ def test_chain_geometry_reuses_shared_points_exactly():
     for chains read from files (hexapod, paper, random platforms: the reader shares the point objects)
     and for hand-made chains that share points in every way (and some that only look alike). Reusing
     the wrong distance (a joint at the last end given the first start's) fails here."""
+    from reference.platform_docs import random_doc
+
     import vibmodel
     from vibmodel import config
-    from reference.platform_docs import random_doc
     chains = list(_shared_point_chains())
     for platform in [vibmodel.hexapod_platform(), vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02))]:
         chains += list(config.from_dict(config.to_dict(platform)).chains)

@@ -321,7 +321,8 @@ def full_rank_certain(rows: list, f2: float) -> bool:
         return False
     u0, u1, u2, u3, u4, u5 = lu.diagonal().tolist()
     det = abs(u0 * u1 * u2 * u3 * u4 * u5)
-    return det >= FULL_RANK_MARGIN * max(1.0, math.sqrt(f2)) * f2 * f2 * math.sqrt(f2)
+    norm = math.sqrt(f2)
+    return det >= FULL_RANK_MARGIN * max(1.0, norm) * f2 * f2 * norm
 
 
 def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
@@ -413,7 +414,8 @@ def assemble(platform: Platform) -> Model:
     factored, ratios, columns, columns_of = _factored(local.chains)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    G_c = np.array(list(zip(*columns, strict=True))) if columns else np.zeros((6, 0))    # all chains' columns, C order
+    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
+    G_c = Gt.T.copy()             # (zip(*columns, strict=True) transposes in Python, but its keyword costs more)
     rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
     mech_c = _mechanism(local.chains, factored, length)
@@ -450,7 +452,7 @@ def assemble(platform: Platform) -> Model:
     if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
         Mr = _frozen(Mr)
         for a in (Kr, mechanism, Gr, c):                  # made above, float, owning their data (or frozen already)
-            a.setflags(False)                             # write=False, positional (a keyword costs a slower call)
+            a.setflags(write=False)
         eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
     else:
         U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
@@ -475,7 +477,7 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     flags = a.flags                                       # one flags object (each access makes one)
     if a.dtype is _FLOAT64 or a.dtype == np.float64:
         if flags.owndata and flags.writeable:
-            a.setflags(False)                             # write=False
+            a.setflags(write=False)
             return a
         if not flags.writeable and a.base is None:
             return a                                      # frozen already (an array shared by two fields)
