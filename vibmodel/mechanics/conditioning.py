@@ -453,9 +453,9 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
                 if first > r_max:
                     r_max = first
             if not ch.rigid:
-                f = min(lengths)
-                if f < short:               # short = min(short, f)
-                    short = f
+                shortest = min(lengths)
+                if shortest < short:        # short = min(short, shortest)
+                    short = shortest
     except (TypeError, ValueError):          # not numbers: the general checks raise their own errors
         return None
     if not (math.isfinite(total) and far <= 1e99):
