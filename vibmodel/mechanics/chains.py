@@ -386,20 +386,17 @@ class Chain:
     # -- geometry ---------------------------------------------------------------------------
     def characteristic_length(self) -> float:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
-        return length_from_farthest(self.geometry()[0])   # the one cached geometry pass (no second cache entry)
+        return length_from_farthest(self.geometry()[0])
 
     def geometry(self) -> tuple:
-        """``(farthest, total, lengths, first)``, computed once (the chain is immutable): the largest and
-        the sum of the distances from O of the chain's points in :func:`_farthest`'s order (bar starts,
-        bar ends, joints; ``None`` and 0 without points), m — the sum is finite exactly when every point
-        is —, each bar's length ``|end − start|`` (``Bar.length``'s float), m, and the distance of
-        the first bar's start from O (``None`` without bars), m. One pass over the points for the
-        checks, the scaling length and the compliances."""
-        cache = self.__dict__
-        geo = cache.get("_geometry")
-        if geo is None:
-            geo = cache["_geometry"] = _geometry(self.bars, self.joints)
-        return geo
+        """``(farthest, total, lengths, first)``: the largest and the sum of the distances from O of the
+        chain's points in :func:`_farthest`'s order (bar starts, bar ends, joints; ``None`` and 0 without
+        points), m — the sum is finite exactly when every point is —, each bar's length ``|end − start|``
+        (``Bar.length``'s float), m, and the distance of the first bar's start from O (``None`` without
+        bars), m. One pass over the points for the checks, the scaling length and the compliances; not
+        cached (the assembly makes it once per chain and hands it on, so a model kept in memory holds
+        no copy: ≈ 0.24 KiB a chain)."""
+        return _geometry(self.bars, self.joints)
 
     def joint_screws(self) -> np.ndarray:
         """All released screws side by side, ``U = [U_J1 U_J2 …]`` (6 × n_released), eq. (11)."""

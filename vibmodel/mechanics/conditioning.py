@@ -367,17 +367,18 @@ def chain_factor(chain: Chain) -> tuple[np.ndarray, float | None]:
     return (np.array(cols).T.copy() if cols else np.zeros((6, 0))), ratio
 
 
-def chain_factor_basis(chain: Chain) -> tuple[list, float | None, list | None]:
+def chain_factor_basis(chain: Chain, geometry: tuple | None = None) -> tuple[list, float | None, list | None]:
     """``(columns of G, ratio, B)``: :func:`chain_factor` with ``G`` as a list of 6-tuples and, when
     the closed form of :func:`~vibmodel.mechanics.chains.closed_form_basis` applied about the origin,
-    the scaled carried-wrench basis ``B`` it used (columns), else None.
+    the scaled carried-wrench basis ``B`` it used (columns), else None. ``geometry``: the chain's
+    :meth:`~vibmodel.mechanics.chains.Chain.geometry` when the caller has it.
 
     With the closed form, ``Bᵀ C B`` is summed bar by bar in floats
     (:func:`carried_factor`) and no SVD nor 6×6 compliance is computed;
     otherwise the chain's SVD basis and compliance are used.
     """
     p = chain.bars[0].start
-    farthest, _, lengths, first = chain.geometry()
+    farthest, _, lengths, first = chain.geometry() if geometry is None else geometry
     far = first > 10.0 * max(lengths)       # |p| (math.dist from O: math.hypot(*p)'s float) against the longest bar
     origin = (float(p[0]), float(p[1]), float(p[2])) if far else (0.0, 0.0, 0.0)
     length = _farthest(chain, origin) if far else length_from_farthest(farthest)   # characteristic_length
@@ -424,11 +425,21 @@ def check_compliance(platform: Platform, ratios: Sequence[float | None]) -> None
 
 
 
-def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] | None:
-    """``(geometry scale, r_min, r_max, characteristic length)`` from the chains' cached
-    :meth:`~vibmodel.mechanics.chains.Chain.geometry` when the centre of mass is at O (distances from
-    the centre are then distances from O) and every point is certainly within range; else None (the
-    general checks then decide, and name the culprit).
+def chain_geometries(platform: Platform) -> tuple | None:
+    """Each chain's :meth:`~vibmodel.mechanics.chains.Chain.geometry`, in platform order, or None when a
+    point is not a 3-vector of numbers (the general checks then raise their own, field-named errors)."""
+    try:
+        return tuple([ch.geometry() for ch in platform.chains])
+    except (TypeError, ValueError):
+        return None
+
+
+def _centred_geometry(platform: Platform, geometries: Sequence[tuple] | None = None) -> tuple[float, float, float, float] | None:
+    """``(geometry scale, r_min, r_max, characteristic length)`` from the chains'
+    :meth:`~vibmodel.mechanics.chains.Chain.geometry` (``geometries``: :func:`chain_geometries`, when
+    the caller has them) when the centre of mass is at O (distances from the centre are then distances
+    from O) and every point is certainly within range; else None (the general checks then decide, and
+    name the culprit).
 
     The certificate: every distance from O finite (their sum is) and at most 1e99 m, so every
     coordinate is finite and within ±1e100 m (``|x_k| ≤ |x|``, with a decade of margin for the rounding
@@ -437,27 +448,32 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     maxima and minima of finite values do not depend on the order)."""
     if any(platform.body.centre):
         return None
+    if geometries is None:
+        geometries = chain_geometries(platform)
+        if geometries is None:              # a point that is not numbers
+            return None
+    return _centred_figures(platform.chains, geometries)
+
+
+def _centred_figures(chains: Sequence[Chain], geometries: Sequence[tuple]) -> tuple[float, float, float, float] | None:
+    """:func:`_centred_geometry` of a platform centred at O, from its ``chains`` and their geometry passes."""
     far, total, short = 0.0, 0.0, math.inf
     r_min, r_max = math.inf, 0.0            # of the positive attachment distances
-    try:
-        for ch in platform.chains:
-            f, t, lengths, first = ch.geometry()
-            if first is None:
-                return None
-            total += t
-            if f > far:                     # far = max(far, f), without the call (the same comparison)
-                far = f
-            if first > 0:
-                if first < r_min:
-                    r_min = first
-                if first > r_max:
-                    r_max = first
-            if not ch.rigid:
-                shortest = min(lengths)
-                if shortest < short:        # short = min(short, shortest)
-                    short = shortest
-    except (TypeError, ValueError):          # not numbers: the general checks raise their own errors
-        return None
+    for ch, (f, t, lengths, first) in zip(chains, geometries, strict=True):
+        if first is None:
+            return None
+        total += t
+        if f > far:                         # far = max(far, f), without the call (the same comparison)
+            far = f
+        if first > 0:
+            if first < r_min:
+                r_min = first
+            if first > r_max:
+                r_max = first
+        if not ch.rigid:
+            shortest = min(lengths)
+            if shortest < short:            # short = min(short, shortest)
+                short = shortest
     if not (math.isfinite(total) and far <= 1e99):
         return None
     if not math.isfinite(short):                       # only rigid chains: the joints' spread
@@ -470,9 +486,10 @@ def _centred_geometry(platform: Platform) -> tuple[float, float, float, float] |
     return scale, r_min, r_max, max(far, 1e-3)
 
 
-def check_platform(platform: Platform) -> tuple[float, tuple, float, float, float]:
+def check_platform(platform: Platform, geometries: Sequence[tuple] | None = None) -> tuple[float, tuple, float, float, float]:
     """Checks that need no factorisation; returns ``(geometry_scale, gyration, inertia_ratio, mass_cond,
-    length)``, ``length`` the platform's characteristic length (m).
+    length)``, ``length`` the platform's characteristic length (m). ``geometries``: the chains'
+    :func:`chain_geometries`, when the caller has them.
 
     Raises
     ------
@@ -481,7 +498,7 @@ def check_platform(platform: Platform) -> tuple[float, tuple, float, float, floa
         point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
         principal moments spread beyond 1e12 (``body.inertia``).
     """
-    centred = _centred_geometry(platform)
+    centred = _centred_geometry(platform, geometries)
     if centred is None:
         points = _raw_points(platform)
         check_coordinates(platform, points)

@@ -18,7 +18,14 @@ from scipy.linalg import lapack
 from ..errors import LockedError
 from .body import Body
 from .chains import RANK_TOL, Chain, scaling, svd_full
-from .conditioning import Condition, chain_factor_basis, check_compliance, check_platform, require_finite
+from .conditioning import (
+    Condition,
+    chain_factor_basis,
+    chain_geometries,
+    check_compliance,
+    check_platform,
+    require_finite,
+)
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -254,22 +261,22 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
-def _factored(chains: Sequence[Chain]) -> tuple[tuple, tuple, list, tuple]:
+def _factored(chains: Sequence[Chain], geometries: Sequence[tuple] | None = None) -> tuple[tuple, tuple, list, tuple]:
     """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
     of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
     platform order, and each chain's number of columns (None for rigid chains; 0 for an elastic chain
-    that got none) — one pass."""
+    that got none) — one pass (``geometries``: the chains' geometry passes, when the caller has them)."""
     factored: list = []
     ratios: list = []
     columns: list = []
     sizes: list = []
-    for ch in chains:
+    for i, ch in enumerate(chains):
         if ch.rigid:
             factored.append(None)
             ratios.append(None)
             sizes.append(None)
         else:
-            f = chain_factor_basis(ch)
+            f = chain_factor_basis(ch, None if geometries is None else geometries[i])
             factored.append(f)
             ratios.append(f[1])
             columns += f[0]
@@ -400,9 +407,11 @@ def assemble(platform: Platform) -> Model:
     LockedError
         If the rigid chains leave no admissible motion.
     """
-    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform)  # InputError naming the field
     centre = platform.body.centre
     at_centre = not any(centre)     # the usual case: T = I, the transforms below are skipped (exact)
+    # one geometry pass per chain, for the checks and the chain factors (the chains keep no copy)
+    geometries = chain_geometries(platform) if at_centre else None
+    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform, geometries)  # InputError naming the field
     # the read-only origin when the centre is (+0, +0, +0) to the bit (np.array would give the same array)
     c = _ORIGIN if at_centre and math.copysign(3.0, centre[0]) + math.copysign(2.0, centre[1]) \
         + math.copysign(1.0, centre[2]) == 6.0 else np.array(centre, dtype=float)
@@ -411,7 +420,7 @@ def assemble(platform: Platform) -> Model:
         length = local.characteristic_length()
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
-    factored, ratios, columns, columns_of = _factored(local.chains)
+    factored, ratios, columns, columns_of = _factored(local.chains, geometries)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
     Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
