@@ -168,15 +168,26 @@ def _in_thread(fn, stack: int):
     return out["value"]
 
 
-def test_a_thread_reads_with_toml_rs_only_when_its_stack_is_known_to_suffice():
+def test_a_thread_other_than_the_main_one_reads_with_rtoml():
+    """Its stack size is not known (``threading.stack_size`` tells that of the threads started after it
+    was set), whatever was set: a large size set after the thread started must not let ``toml-rs`` in."""
     text = vibmodel.dumps(vibmodel.hexapod_platform())
-    need = (text.count("[") + text.count("{")) * config.TOML_RS_STACK_PER_LEVEL
-    assert _in_thread(lambda: config.parse_toml(text)[1], 256 * 2**10)          # too small for the bound
-    assert not _in_thread(lambda: config.parse_toml(text)[1], need + 2**20)      # large enough
-    t = threading.Thread(target=lambda: out.append(config.parse_toml(text)[1]))  # the platform's default: unknown
+    assert _in_thread(lambda: config.parse_toml(text)[1], 256 * 2**10)
+    assert _in_thread(lambda: config.parse_toml(text)[1], 64 * 2**20)
     out: list = []
+    started = threading.Event()
+
+    def late():
+        started.wait()
+        out.append(config.parse_toml(text)[1])
+    t = threading.Thread(target=late)      # the platform's default stack
     t.start()
-    t.join()
+    threading.stack_size(64 * 2**20)        # set after the thread started: says nothing of its stack
+    try:
+        started.set()
+        t.join()
+    finally:
+        threading.stack_size(0)
     assert out == [True]
 
 

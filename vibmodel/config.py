@@ -863,13 +863,13 @@ DEFAULT_MAIN_STACK = 8 * 2**20 if os.name == "posix" else 2**20
 def parse_toml(text: str) -> tuple[dict, bool]:
     """The document of TOML ``text`` and whether ``rtoml`` parsed it.
 
-    Two parsers in Rust read TOML 1.1: ``toml-rs`` (63 µs for the hexapod's file) and ``rtoml``
+    Two parsers in Rust read TOML 1.1: ``toml-rs`` (61 µs for the hexapod's file) and ``rtoml``
     (104 µs; measured 2026-12-18; the standard library's ``tomllib`` takes 1236 µs). ``toml-rs``
     recurses without a depth limit, so a file nested thousands of levels deep would overflow the
     thread's stack and crash the process; ``rtoml`` refuses nesting beyond ~80 levels with an
     error. ``toml-rs`` therefore reads only a text whose count of ``[`` and ``{`` — a bound on its
-    nesting depth — times :data:`TOML_RS_STACK_PER_LEVEL` fits in the stack of the calling thread
-    (:func:`_thread_stack`); every other text, and every text ``toml-rs`` refuses, goes to ``rtoml``,
+    nesting depth — times :data:`TOML_RS_STACK_PER_LEVEL` fits in the known stack of the calling
+    thread (:func:`_thread_stack`: the main thread's; another thread's is not known); every other text, and every text ``toml-rs`` refuses, goes to ``rtoml``,
     whose error message is the one raised (:class:`~vibmodel.errors.InputError`).
     """
     if _openings(text) * TOML_RS_STACK_PER_LEVEL <= _thread_stack():
@@ -894,11 +894,12 @@ def _openings(text: str) -> int:
 
 def _thread_stack() -> int:
     """The stack size of the calling thread when it is known, else 0 (bytes): the main thread's
-    limit (``RLIMIT_STACK``, :data:`DEFAULT_MAIN_STACK` when unlimited or unreadable), or the size
-    set with ``threading.stack_size`` for the threads started since (a thread started with the
-    platform's default is not known: 0)."""
+    limit (``RLIMIT_STACK``, :data:`DEFAULT_MAIN_STACK` when unlimited or unreadable). Another
+    thread's is not known: ``threading.stack_size`` tells the size of the threads started *after* it
+    was set, not the calling one's, and the platform's default differs (glibc: the limit; musl:
+    128 KiB), so a thread reads with ``rtoml``."""
     if threading.current_thread() is not threading.main_thread():
-        return threading.stack_size()
+        return 0
     if resource is None:                # pragma: no cover - Windows
         return DEFAULT_MAIN_STACK
     soft = resource.getrlimit(resource.RLIMIT_STACK)[0]
