@@ -42,13 +42,14 @@ class Body:
         """
         m = float(self.mass)
         c = self.centre
-        if type(c) is tuple and c == _ORIGIN and math.copysign(3.0, c[0]) + math.copysign(2.0, c[1]) \
-                + math.copysign(1.0, c[2]) == 6.0:      # (+0, +0, +0) to the bit: the usual centred body
+        if at_positive_origin(c):           # the usual centred body
             return _centred_mass_matrix(m, self.inertia)
         return np.array(mass_matrix_entries(m, self.inertia, tuple(float(v) for v in c)), dtype=float)
 
 
-_ORIGIN = (0.0, 0.0, 0.0)
+def at_positive_origin(c: Vector) -> bool:
+    """The point ``c`` (3 numbers, m) is (+0, +0, +0) to the bit (``== 0`` alone admits −0.0)."""
+    return not any(c) and math.copysign(3.0, c[0]) + math.copysign(2.0, c[1]) + math.copysign(1.0, c[2]) == 6.0
 
 
 def _centred_mass_matrix(m: float, J: Any) -> np.ndarray:

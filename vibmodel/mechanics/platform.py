@@ -16,7 +16,7 @@ import numpy as np
 from scipy.linalg import lapack
 
 from ..errors import LockedError
-from .body import Body
+from .body import Body, at_positive_origin
 from .chains import RANK_TOL, Chain, scaling, svd_full
 from .conditioning import (
     Condition,
@@ -413,8 +413,7 @@ def assemble(platform: Platform) -> Model:
     geometries = chain_geometries(platform) if at_centre else None
     scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform, geometries)  # InputError naming the field
     # the read-only origin when the centre is (+0, +0, +0) to the bit (np.array would give the same array)
-    c = _ORIGIN if at_centre and math.copysign(3.0, centre[0]) + math.copysign(2.0, centre[1]) \
-        + math.copysign(1.0, centre[2]) == 6.0 else np.array(centre, dtype=float)
+    c = _ORIGIN if at_centre and at_positive_origin(centre) else np.array(centre, dtype=float)
     local = platform if at_centre else translated(platform, -c)
     if not at_centre:
         length = local.characteristic_length()
