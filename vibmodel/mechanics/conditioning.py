@@ -184,10 +184,11 @@ def _attach_distances(platform: Platform) -> tuple[float, float]:
     return (min(positive), max(positive)) if positive else (0.0, 0.0)
 
 
-def _mass_figures(platform: Platform, centred: tuple | None = None) -> tuple[tuple, float, float]:
-    """``(gyration ratios, inertia ratio, mass condition)`` (see :class:`Condition`); ``centred``:
-    :func:`_centred_geometry` of the platform when the caller has it (its attachment distances and
-    characteristic length are then not recomputed)."""
+def _mass_figures(platform: Platform, figures: tuple | None = None) -> tuple[tuple, float, float]:
+    """``(gyration ratios, inertia ratio, mass condition)`` (see :class:`Condition`); ``figures``:
+    ``(geometry scale, r_min, r_max, characteristic length)`` of the platform when the caller has them
+    (:func:`_centred_geometry`'s, or the general checks'), else the attachment distances and the
+    characteristic length are computed here."""
     body = platform.body
     (j00, j01, j02), (j10, j11, j12), (j20, j21, j22) = body.inertia
     if j01 == 0 and j02 == 0 and j10 == 0 and j12 == 0 and j20 == 0 and j21 == 0:   # principal axes: the moments
@@ -197,11 +198,11 @@ def _mass_figures(platform: Platform, centred: tuple | None = None) -> tuple[tup
         big = float(np.max(np.abs(Jm))) or 1.0
         J = [float(v) * big for v in np.linalg.eigvalsh(Jm / big)]
     m = float(body.mass)
-    if centred is None:
+    if figures is None:
         r_min, r_max = _attach_distances(platform)
         length = platform.characteristic_length()
     else:
-        _, r_min, r_max, length = centred
+        _, r_min, r_max, length = figures
     ell = max(length, r_max)
     # ratios of square roots: no intermediate overflows for any finite positive m, J (5e-324 included)
     lo = math.sqrt(J[0]) / math.sqrt(m) / r_min if r_min > 0 else 1.0
@@ -498,16 +499,16 @@ def check_platform(platform: Platform, geometries: Sequence[tuple] | None = None
         point), radii of gyration outside 1e±6 of the attachment distances (``body.mass``) or
         principal moments spread beyond 1e12 (``body.inertia``).
     """
-    centred = _centred_geometry(platform, geometries)
-    if centred is None:
+    figures = _centred_geometry(platform, geometries)     # (scale, r_min, r_max, length)
+    if figures is None:
         points = _raw_points(platform)
         check_coordinates(platform, points)
         scale, far_path, short_path = geometry_scale(platform, points)
         if not scale <= GEOMETRY_SCALE_LIMIT:
             raise NumericalRangeError(*_geometry_culprit(platform, scale, far_path, short_path))
-    else:
-        scale = centred[0]
-    gyr, inertia_ratio, mass_cond = _mass_figures(platform, centred)
+        figures = (scale, *_attach_distances(platform), platform.characteristic_length())
+    scale = figures[0]
+    gyr, inertia_ratio, mass_cond = _mass_figures(platform, figures)
     if not inertia_ratio <= INERTIA_RATIO_LIMIT:
         raise NumericalRangeError("body.inertia", f"principal moments differ by {inertia_ratio:.3g} "
                                                   f"(limit {INERTIA_RATIO_LIMIT:g})")
@@ -517,7 +518,7 @@ def check_platform(platform: Platform, geometries: Sequence[tuple] | None = None
                                                f"{bad:.3g} times the distance of the chain attachments (allowed "
                                                f"1e-6 … 1e6): mass and inertia disagree beyond what double "
                                                "precision resolves")
-    return scale, gyr, inertia_ratio, mass_cond, platform.characteristic_length() if centred is None else centred[3]
+    return scale, gyr, inertia_ratio, mass_cond, figures[3]
 
 
 def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:

@@ -17,7 +17,7 @@ from scipy.linalg import lapack
 
 from ..errors import LockedError
 from .body import Body, at_positive_origin
-from .chains import RANK_TOL, Chain, scaling, svd_full
+from .chains import RANK_TOL, Chain, length_from_farthest, scaling, svd_full
 from .conditioning import (
     Condition,
     chain_factor_basis,
@@ -73,7 +73,7 @@ class Platform:
 
     def characteristic_length(self) -> float:
         """Largest chain characteristic length, m (scales rotations against translations)."""
-        return max([c.characteristic_length() for c in self.chains] + [1e-3])
+        return length_of_geometries([c.geometry() for c in self.chains])
 
     def rigid_chains(self) -> tuple:
         """The chains flagged rigid."""
@@ -261,6 +261,12 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     return basis / D[:, None]
 
 
+def length_of_geometries(geometries: Sequence[tuple]) -> float:
+    """:meth:`Platform.characteristic_length` (m) from its chains' geometry passes
+    (:meth:`~vibmodel.mechanics.chains.Chain.geometry`): the largest chain length, at least 1e-3 m."""
+    return max([length_from_farthest(g[0]) for g in geometries] + [1e-3])
+
+
 def _factored(chains: Sequence[Chain], geometries: Sequence[tuple] | None = None) -> tuple[tuple, tuple, list, tuple]:
     """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
     of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
@@ -415,8 +421,9 @@ def assemble(platform: Platform) -> Model:
     # the read-only origin when the centre is (+0, +0, +0) to the bit (np.array would give the same array)
     c = _ORIGIN if at_centre and at_positive_origin(centre) else np.array(centre, dtype=float)
     local = platform if at_centre else translated(platform, -c)
-    if not at_centre:
-        length = local.characteristic_length()
+    if not at_centre:               # the moved chains' own geometry pass, for their length and factors
+        geometries = tuple([ch.geometry() for ch in local.chains])
+        length = length_of_geometries(geometries)
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (conditioning.chain_factor), then carried to c
     factored, ratios, columns, columns_of = _factored(local.chains, geometries)
