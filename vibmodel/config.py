@@ -365,9 +365,10 @@ _BAR_SETTERS, _JOINT_SETTERS = _slot_setters(Bar), _slot_setters(Joint)
 
 
 def _new_chain(name: str, bars: tuple, joints: tuple) -> Chain:
-    """``Chain(name, bars, joints, False)``, written into its instance dictionary: a chain keeps its
-    caches there (``characteristic_length``, ``geometry``, the cached properties), so the first
-    assembly materialises that dictionary anyway and writing it here costs later loads nothing."""
+    """``Chain(name, bars, joints, False)``, written into its instance dictionary (a chain has no slots:
+    its cached properties — the screws, the SVD bases of a chain without the closed form — live
+    there too). Against four ``object.__setattr__`` calls the pipeline time is the same within noise
+    (4 interleaved A/B pairs, 2026-12-18)."""
     chain = _new(Chain)
     d = chain.__dict__
     d["name"], d["bars"], d["joints"], d["rigid"] = name, bars, joints, False
