@@ -106,7 +106,7 @@ def _scaled_hexapod(scale: float, seed: int, kind: type = float) -> vibmodel.Pla
 @pytest.mark.parametrize("scale, kind", [(1e-3, float), (1.0, float), (1.0, np.float64), (7.5e4, float),
                                          (1e60, np.float64), (1e98, float)])
 def test_centred_checks_equal_the_general_ones(scale, kind):
-    """The figures from the chains' cached geometry are those of the general functions, bit for bit
+    """The figures from the chains' geometry passes are those of the general functions, bit for bit
     (a fresh copy of the platform for each route, so no cache is shared)."""
     fast = cd.check_platform(_scaled_hexapod(scale, 1, kind))
     general = _scaled_hexapod(scale, 1, kind)

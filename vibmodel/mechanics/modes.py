@@ -326,9 +326,9 @@ def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol:
         sv = sigma.tolist()
     # Deterministic sign: each column's largest-magnitude component (the first of equal ones) positive;
     # a zero largest component keeps its sign.
-    cols, flip = phi.T.tolist(), 0
-    for j, hi, lo in zip(range(n), map(max, cols), map(min, cols), strict=True):
-        if (-lo > hi) if hi != -lo else _largest_is_negative(cols[j]):      # a tie: the first one decides
+    flip = 0
+    for j, col in enumerate(phi.T.tolist()):
+        if _largest_is_negative(col):
             flip |= 1 << j
     if flip:
         phi *= _SIGN_ROWS[flip, :n]   # one broadcast product (x·1.0 = x, x·(−1.0) = −x exactly)
