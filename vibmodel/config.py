@@ -845,11 +845,11 @@ def loads(text: str) -> Platform:
     vibmodel.errors.InputError: schema: ...
     """
     doc, by_rtoml = parse_toml(text)
-    if by_rtoml:
-        return from_dict(doc)
     try:
         return from_dict(doc)
     except InputError:
+        if by_rtoml:
+            raise
         return from_dict(_rtoml_document(text))
 
 
