@@ -33,11 +33,14 @@ class Material:
         Shear modulus, Pa (isotropic: ``G = E / (2 (1 + ν))``).
     name : str
         Label used in platform files.
+    density : float
+        Mass density ρ, kg/m³; 0 (the default): massless bars, the paper's idealisation.
     """
 
     E: float
     G: float
     name: str = "material"
+    density: float = 0.0
 
     @classmethod
     def from_poisson(cls, E: float, nu: float, name: str = "material") -> Material:

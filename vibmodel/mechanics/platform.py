@@ -64,12 +64,16 @@ class Platform:
     reading : str
         ``"consistent"``, ``"published"`` or ``"custom"`` — which reading of the paper built it
         (informational).
+    strut_order : int or None
+        Polynomial order of the bars with mass (beam p-elements); ``None``: chosen per bar so that
+        every mode below five times the highest platform mode is converged to 1e-6.
     """
 
     body: Body
     chains: tuple
     name: str = "platform"
     reading: str = "custom"
+    strut_order: int | None = None
 
     def characteristic_length(self) -> float:
         """Largest chain characteristic length, m (scales rotations against translations)."""
