@@ -53,6 +53,10 @@ class Modes:
         Number of zero-stiffness motions.
     situation : str
     reading : str
+    kinds : tuple of str
+        Per mode: ``"platform"``, ``"strut <chain>"`` (a mode whose kinetic energy is mostly in that
+        chain's bars) or ``"zero"`` (a motion without strain energy). Empty: every mode is a platform
+        mode but the mechanism motions (see :attr:`labels`).
     """
 
     eigenpulsations: np.ndarray
@@ -64,6 +68,16 @@ class Modes:
     mechanism_dof: int
     situation: str = ""
     reading: str = ""
+    kinds: tuple = ()
+
+    @property
+    def labels(self) -> tuple:
+        """:attr:`kinds`, or for the paper's idealisation ``"platform"`` for each mode and ``"zero"`` for
+        the mechanism motions (the last ``mechanism_dof`` modes)."""
+        if self.kinds:
+            return tuple(self.kinds)
+        n, k = len(self.eigenpulsations), self.mechanism_dof
+        return ("platform",) * (n - k) + ("zero",) * k
 
     @property
     def frequencies(self) -> np.ndarray:
@@ -89,6 +103,7 @@ class Modes:
             "mechanism_dof": int(self.mechanism_dof),
             "situation": self.situation,
             "reading": self.reading,
+            "kinds": list(self.labels),
         }
 
     def plot(self, ax: Axes | None = None) -> Axes:

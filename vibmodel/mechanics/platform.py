@@ -39,6 +39,8 @@ from .screws import (
     screw_transform_inverse,
 )
 from .statics import StaticResult, static
+from .strut_modes import strut_modes
+from .struts import StrutAssembly, assemble_struts, needs_strut_model, platform_pulsation_max
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
            "WRENCH_LABELS", "WRENCH_UNITS"]
@@ -87,7 +89,7 @@ class Platform:
         """The elastic chains."""
         return tuple(c for c in self.chains if not c.rigid)
 
-    def model(self) -> Model:
+    def model(self, strut_order: int | None = None) -> Model:
         """Assemble the :class:`Model` (eqs. 15, 22–25).
 
         Examples
@@ -98,7 +100,13 @@ class Platform:
         (6, ('theta_X', 'theta_Y', 'theta_Z'))
         >>> vibmodel.paper_platform(0.2, rigid_chain=1).model().dof      # one rigid chain: its joint motions
         4
+
+        ``strut_order`` (bars with mass only): bubbles per field of every bar's beam p-element instead
+        of the automatic choice (``Platform.strut_order``, else resolved up to 5× the highest
+        platform mode).
         """
+        if needs_strut_model(self.chains):
+            return strut_model(self, strut_order if strut_order is not None else self.strut_order)
         return assemble(self)
 
 
@@ -144,6 +152,12 @@ class Model:
     condition : Condition or None
         The assembly's conditioning figures (geometry scale, gyration and inertia ratios, mass
         condition, each chain's compliance ratio; see :mod:`vibmodel.mechanics.conditioning`).
+    struts : StrutAssembly or None
+        Set when bars have mass or joints have springs or dampers (:mod:`vibmodel.mechanics.struts`):
+        the joint dampers, the base-motion inertia, who carries the kinetic energy, the joint
+        recovery; ``None`` for the paper's idealisation.
+    quasi_static : Model or None
+        With ``struts``: the same platform with massless bars (statics, mechanisms).
     """
 
     platform: Platform
@@ -163,6 +177,8 @@ class Model:
     ref_factor: np.ndarray
     ref_to_coordinates: np.ndarray
     condition: Condition | None = None
+    struts: StrutAssembly | None = None
+    quasi_static: Model | None = None
 
     @property
     def dof(self) -> int:
@@ -213,7 +229,7 @@ class Model:
         >>> modes.blocks
         (('theta_X', 'delta_Y'), ('theta_Y', 'delta_X'), ('theta_Z',), ('delta_Z',))
         """
-        return modes(self, **kwargs)
+        return modes(self, **kwargs) if self.struts is None else strut_modes(self, **kwargs)
 
     def static(self, wrench: Vector) -> StaticResult:
         """Static response to a wrench ``[FX FY FZ MX MY MZ]`` at O (N, N·m; eqs. 20–22); see
@@ -230,7 +246,7 @@ class Model:
         >>> [round(float(w[2]), 6) for w in result.chain_wrenches.values()]
         [-3.333333, -3.333333, -3.333333]
         """
-        return static(self, wrench)
+        return static(self if self.quasi_static is None else self.quasi_static, wrench)
 
     def dynamic_matrix(self) -> np.ndarray:
         """Coefficient matrix ``M_r⁻¹ K_r`` of ``q̈ + M_r⁻¹ K_r q = …`` (Appendix C), by a solve."""
@@ -503,3 +519,50 @@ def _frozen(a: np.ndarray) -> np.ndarray:
     out = np.array(a, dtype=float)
     out.setflags(write=False)
     return out
+
+
+#: the band the p-elements resolve by default, in multiples of the highest platform pulsation
+STRUT_BAND = 5.0
+
+
+def strut_model(platform: Platform, order: int | None = None) -> Model:
+    """The :class:`Model` of a platform whose bars have mass or whose joints have springs or dampers.
+
+    The quasi-static model (massless bars) comes first: it gives the statics, the mechanisms and the
+    highest platform pulsation ``p_max``; the bars' p-elements then resolve every wave up to
+    ``STRUT_BAND · p_max`` unless ``order`` fixes their bubbles per field.
+    """
+    scale, gyration, inertia_ratio, mass_condition, _ = check_platform(platform)
+    quasi = _strut_arrays(platform, assemble_struts(platform, massless=True), None)
+    band = STRUT_BAND * platform_pulsation_max(quasi.struts) if order is None else None
+    heavy = any(b.material is not None and b.material.density > 0 for c in platform.chains for b in c.bars)
+    if not heavy:
+        return replace(quasi, condition=Condition(scale, gyration, inertia_ratio, mass_condition, ()))
+    model = _strut_arrays(platform, assemble_struts(platform, omega_max=band, order=order), quasi)
+    return replace(model, condition=Condition(scale, gyration, inertia_ratio, mass_condition, ()))
+
+
+def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> Model:
+    """A :class:`Model` from a :class:`~vibmodel.mechanics.struts.StrutAssembly` (its arrays read-only)."""
+    G = a.factor
+    chain_K = [None if ch.rigid or all(b.rigid for b in ch.bars) else
+               assemble_struts(replace(platform, chains=(ch,)), massless=True) for ch in platform.chains]
+    factors = [None if k is None or k.coordinates[:6] != DELTA_LABELS else _psd_factor(k.stiffness) for k in chain_K]
+    cols = [f for f in factors if f is not None]
+    chain_factor = np.hstack(cols) if cols else np.zeros((6, 0))
+    eta_K = chain_factor @ chain_factor.T
+    mech = a.mechanism if quasi is None else quasi.mechanism
+    arrays = [_frozen(x) for x in (a.U, a.mass, a.stiffness, platform.body.mass_matrix(), eta_K, chain_factor, mech, G,
+                                   np.zeros(3), np.eye(a.mass.shape[0]))]
+    U, M, K, eta_M, eta_K, chain_factor, mech, G, c, Q = arrays
+    require_finite("chains", "the assembled mass and stiffness matrices", M, K)
+    return Model(platform, a.coordinates, a.units, U, M, K, eta_M, eta_K,
+                 tuple(None if f is None else f.shape[1] for f in factors), chain_factor, mech, G, c, M, G, Q,
+                 None, a, quasi)
+
+
+def _psd_factor(K: np.ndarray) -> np.ndarray:
+    """``G`` with ``G Gᵀ = K`` for a symmetric PSD ``K`` (its positive eigen-directions), SI."""
+    lam, V = np.linalg.eigh(K)
+    keep = lam > 1e-13 * max(float(np.abs(lam).max()) if lam.size else 0.0, 1e-300)
+    return V[:, keep] * np.sqrt(lam[keep])[None, :]

@@ -95,7 +95,11 @@ def static(model: Model, wrench: Vector) -> StaticResult:
                 wrenches[chain.name] = s * (ETA @ (S @ (delta / s)))
                 total += wrenches[chain.name]
         reaction = F - total if model.platform.rigid_chains() else None
-        joints = {c.name: s * c.joint_motions(delta / s) for c in model.platform.chains}
+        if model.struts is None:
+            joints = {c.name: s * c.joint_motions(delta / s) for c in model.platform.chains}
+        else:                          # springs in the joints: the assembly's own static recovery
+            joints = {c.name: s * (X @ (q / s)) for c, X in zip(model.platform.chains, model.struts.joint_recovery,
+                                                                strict=True)}
     parts = [q, delta, *wrenches.values(), *joints.values()] + ([] if reaction is None else [reaction])
     if not all(np.all(np.isfinite(a)) for a in parts):
         raise InputError("wrench", f"gives displacements or chain wrenches beyond the double range "

@@ -1,0 +1,77 @@
+r"""Free vibrations of a model with real struts: platform modes, strut-local modes, zero modes.
+
+``K φ = p² M φ`` is solved by one symmetric-definite eigen-solve (LAPACK ``dsygvd`` on the scaled
+pencil); the zero-energy motions are counted from the scaled stiffness itself and come out as exact
+zeros. Each mode is labelled by who carries its kinetic energy ``φᵀ M φ = Σ ‖L_cᵀ φ‖² = 1``: the body
+(``"platform"``) or the chain with the largest share (``"strut <chain>"``); ``"zero"`` for a motion that
+strains nothing (a mechanism of the platform, or a leg spinning about its own axis once bars have
+mass) — a genuine zero-frequency mode, never an instability.
+"""
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import scipy.linalg as sla
+from scipy.sparse import csr_matrix
+from scipy.sparse.csgraph import connected_components
+
+from .modes import COUPLING_RTOL, DEGENERACY_RTOL, Modes, coupling_blocks, degenerate_groups
+
+if TYPE_CHECKING:
+    from .platform import Model
+
+def mode_kinds(model: Model, shapes: np.ndarray, pulsations: np.ndarray) -> tuple[str, ...]:
+    """``"platform"``, ``"strut <chain>"`` or ``"zero"`` for every mode (columns of ``shapes``)."""
+    assert model.struts is not None
+    names = [name for name, _ in model.struts.kinetic]
+    shares = np.array([np.sum((L.T @ shapes) ** 2, axis=0) for _, L in model.struts.kinetic])
+    out = []
+    for j, p in enumerate(pulsations):
+        if p == 0.0:
+            out.append("zero")
+            continue
+        who = names[int(np.argmax(shares[:, j]))]
+        out.append("platform" if who == "body" else f"strut {who}")
+    return tuple(out)
+
+
+def strut_modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL,
+                coupling_rtol: float = COUPLING_RTOL) -> Modes:
+    """Eigenpulsations (1/s, descending), mass-normalised shapes and kinds of a real-strut model."""
+    assert model.struts is not None
+    M, K = model.mass, model.stiffness
+    n = M.shape[0]
+    d = 1.0 / np.sqrt(np.diag(M))                      # unit mass diagonal: the pencil's scaling
+    lam, V = sla.eigh(K * d[:, None] * d[None, :], M * d[:, None] * d[None, :], driver="gvd")
+    zeros = model.mechanism_dof + model.struts.internal_zeros
+    lam[:zeros] = 0.0
+    p = np.sqrt(np.clip(lam, 0.0, None))[::-1].copy()
+    phi = (V * d[:, None])[:, ::-1]
+    big = np.argmax(np.abs(phi), axis=0)
+    phi = phi * np.where(phi[big, np.arange(n)] < 0, -1.0, 1.0)[None, :]
+    kinds = mode_kinds(model, phi, p)
+    mech = model.mechanism_dof
+    return Modes(eigenpulsations=p, shapes=phi, shapes_delta=model.U @ phi, coordinates=tuple(model.coordinates),
+                 blocks=_blocks(M, K, model.coordinates, coupling_rtol),
+                 degenerate=degenerate_groups(p.tolist(), degeneracy_rtol), mechanism_dof=mech,
+                 situation=model.situation, reading=model.platform.reading, kinds=kinds)
+
+
+def _blocks(M: np.ndarray, K: np.ndarray, labels: tuple, rtol: float) -> tuple:
+    """:func:`~vibmodel.mechanics.modes.coupling_blocks` of ``M`` and ``K``, vectorised for large models
+    (connected components of the same coupling pattern)."""
+    if len(labels) <= 12:
+        return coupling_blocks([M, K], labels, rtol)
+    link = np.zeros(M.shape, dtype=bool)
+    for X in (M, K):
+        a = np.abs(X)
+        dg = np.diag(a)
+        ref = np.sqrt(np.outer(dg, dg))
+        ref = np.where(ref > 0, ref, a.max())
+        link |= a > rtol * ref
+    _, comp = connected_components(csr_matrix(link), directed=False)
+    groups: dict = {}
+    for i, c in enumerate(comp):
+        groups.setdefault(int(c), []).append(labels[i])
+    return tuple(tuple(g) for g in sorted(groups.values(), key=lambda g: labels.index(g[0])))

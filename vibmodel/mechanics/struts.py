@@ -1,0 +1,496 @@
+r"""Real struts: chains whose bars have mass or whose joints have springs and dampers.
+
+The paper's condensation (eq. 12) holds for massless bars and ideal joints. With a density on a
+material or a ``stiffness``/``damping`` on a joint the chain keeps its own coordinates:
+
+* ``Δ`` — the platform's displacement screw at O;
+* for every chain, the joint coordinates ``ξ`` of all its released freedoms, and, between two elastic
+  bars of the chain, the screw at O of the rigid piece that joins them;
+* the bubble amplitudes of every bar with mass (:mod:`vibmodel.mechanics.beam`).
+
+Every node is a screw about O, so a rigid motion is the same screw everywhere and a rigid bar simply
+passes its screw on. Walking a chain from the body: the screw drops by ``U_J ξ_J`` across each joint
+(``U_J``: its released screws, eq. 11); an elastic bar joins the screw at its start to the screw at its
+end through its element (the cantilever of eqs. 6–9 in relative form for a massless bar, the beam
+p-element for a bar with mass); the base is 0. A chain without an elastic bar is a kinematic
+constraint, ``Δ = Σ U_J ξ_J`` (eq. 22), resolved by a null-space basis (one rigid chain: its joint
+coordinates themselves). Joint springs add ``½ ξᵀ S ξ``, dampers ``ξ̇ᵀ D ξ̇``; the body adds ``ηM``.
+
+Coordinates that carry no mass are condensed statically (exact: they have no inertia), leaving the
+platform coordinates first and the chains' internal coordinates after them. Base motion is written in
+coordinates relative to the rigidly moving base, so it enters as the inertia load ``−B_b Δ̈_b``,
+``B_b = Pᵀ M R`` with ``R`` the rigid-body field of ``Δ_b``.
+
+Where each joint sits matters once bars have mass: a joint is placed at the chain's bar-boundary point
+(first bar's start, the junctions, last bar's end) nearest to its ``at`` (ties: the body side).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from ..errors import InputError, LockedError
+from .bars import Bar
+from .beam import beam_element, bubbles_for
+from .chains import Chain, signal_name
+from .screws import DELTA_LABELS, DELTA_UNITS, screw_transform_inverse
+
+#: relative size below which a mass or stiffness eigenvalue of a scaled block counts as zero
+NULL_RTOL = 1e-11
+#: eigenvalues of a diagonally scaled stiffness below this fraction of the largest are zero energy
+ZERO_RTOL = 1e-12
+
+
+def needs_strut_model(chains: Sequence[Chain]) -> bool:
+    """True when a bar has mass or a joint a spring or damper (the paper's condensation does not apply)."""
+    for ch in chains:
+        if any(j.is_sprung() or j.type == "flexure" for j in ch.joints):
+            return True
+        if not ch.rigid and any(not b.rigid and b.material is not None and b.material.density > 0 for b in ch.bars):
+            return True
+    return False
+
+
+def joint_slots(chain: Chain) -> list[int]:
+    """For each joint, the index of the bar-boundary point it sits at (0: first bar's start, ``k``: the
+    end of bar ``k − 1``), the nearest to its ``at`` (ties: the body side)."""
+    bars = chain.bars
+    points = [bars[0].start] + [b.end for b in bars] if bars else [(0.0, 0.0, 0.0)]
+    out = []
+    for j in chain.joints:
+        d = [math.dist(p, j.at) for p in points]
+        out.append(int(np.argmin(d)))
+    return out
+
+
+@dataclass
+class _Space:
+    """Bookkeeping of the redundant coordinate vector ``z`` while a platform is assembled."""
+
+    size: int = 6                               # Δ comes first
+    labels: list | None = None
+    units: list | None = None
+    owners: list | None = None                  # -1 for Δ, else the chain's index
+    owner: int = -1                             # the chain being walked
+
+    def take(self, n: int, labels: Sequence[str], units: Sequence[str]) -> np.ndarray:
+        idx = np.arange(self.size, self.size + n)
+        self.size += n
+        assert self.labels is not None and self.units is not None and self.owners is not None
+        self.labels += list(labels)
+        self.units += list(units)
+        self.owners += [self.owner] * n
+        return idx
+
+
+@dataclass(frozen=True)
+class _Term:
+    """A quadratic-form contribution ``½ (A z)ᵀ X (A z)``; ``A`` given as ``{z indices: block}``."""
+
+    rows: dict                          # {index tuple: (k, len) block}
+    matrix: np.ndarray                  # (k, k)
+    kind: str                           # "K", "M" or "C"
+    owner: int                          # chain index, or -1 for the body
+    rigid: np.ndarray | None = None     # mass terms: (k, 6), the term's coordinates under a rigid motion Δ_b
+    factor: np.ndarray | None = None    # stiffness terms: (k, r) with matrix = factor factorᵀ
+
+
+def _screw_form(size: int, base: dict) -> np.ndarray:
+    """A (6, size) linear form from ``{index_array: (6, len) block}``."""
+    F = np.zeros((6, size))
+    for idx, block in base.items():
+        F[:, list(idx)] += block
+    return F
+
+
+def _chain_terms(ch: Chain, ci: int, space: _Space, omega_max: float | None, order: int | None,
+                 path: str, massless: bool) -> tuple[list, dict, np.ndarray | None]:
+    """The energy terms of one chain, its joint-coordinate indices, and (for a chain without an elastic
+    bar) its constraint form ``Σ U ξ`` (6, nz) — built on ``space``."""
+    slots = joint_slots(ch)
+    xi: dict = {}
+    across: dict = {}                                   # boundary -> list of (index array, U block)
+    for k, (j, s) in enumerate(zip(ch.joints, slots, strict=True)):
+        labels = [signal_name(f"{ch.name}_{j.name or f'j{k}'}_{c}") for c in j.coordinate_labels()]
+        idx = space.take(j.freedoms(), labels, j.coordinate_units())
+        xi[k] = idx
+        across.setdefault(s, []).append((tuple(idx), j.screws()))
+    terms: list = []
+    for k, j in enumerate(ch.joints):
+        for kind in ("K", "C"):
+            mat = j.spring_matrix() if kind == "K" else j.damper_matrix()
+            if np.any(mat):
+                terms.append(_Term(_select(space, xi[k]), mat, kind, ci,
+                                   factor=_sqrt_psd(mat) if kind == "K" else None))
+    elastic = [i for i, b in enumerate(ch.bars) if not (ch.rigid or b.rigid)]
+    if not elastic:
+        drop = {idx: U for group in across.values() for idx, U in group}
+        return terms, xi, ("constraint", drop)
+    # segment screws as {index tuple: block} forms in z; segment 0's top is Δ, the last one's bottom 0
+    top: dict = {(0, 1, 2, 3, 4, 5): np.eye(6)}
+    cursor = 0
+    for e_pos, bi in enumerate(elastic):
+        bottom = dict(top)
+        for b in range(cursor, bi + 1):                  # boundaries of this segment: cursor … bi
+            for idx, U in across.get(b, []):
+                bottom[idx] = bottom.get(idx, 0) - U
+        start = bottom
+        if e_pos + 1 < len(elastic):                     # a free screw for the next segment's bottom
+            idx = tuple(space.take(6, [signal_name(f"{ch.name}_n{e_pos + 1}_{c}") for c in DELTA_LABELS],
+                                   DELTA_UNITS))
+            nxt_bottom = {idx: np.eye(6)}
+            end = dict(nxt_bottom)
+            for b in range(bi + 1, elastic[e_pos + 1] + 1):
+                for jdx, U in across.get(b, []):
+                    end[jdx] = end.get(jdx, 0) + U
+        else:
+            end = {}
+            for b in range(bi + 1, len(ch.bars) + 1):
+                for jdx, U in across.get(b, []):
+                    end[jdx] = end.get(jdx, 0) + U
+        terms += _bar_terms(ch.bars[bi], ci, space, start, end, omega_max, order, f"{path}.bars[{bi}]", massless)
+        top = end
+        cursor = bi + 1
+    return terms, xi, None
+
+
+def _select(space: _Space, idx: np.ndarray) -> dict:
+    return {tuple(idx): np.eye(len(idx))}
+
+
+def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_max: float | None,
+               order: int | None, path: str, massless: bool) -> list:
+    """Stiffness (and mass) terms of one elastic bar between the screw forms ``start`` and ``end``."""
+    assert bar.material is not None and bar.section is not None
+    rho = 0.0 if massless else float(bar.material.density)
+    if rho <= 0.0:
+        K = np.linalg.inv(bar.compliance())           # 6×6 SPD; relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
+        rel = dict(start)
+        for idx, blk in end.items():
+            rel[idx] = rel.get(idx, 0) - blk
+        K = 0.5 * (K + K.T)
+        return [_Term(rel, K, "K", ci, factor=np.linalg.cholesky(K))]
+    if bar.stiffness_length is not None:
+        raise InputError(f"{path}.stiffness_length", "cannot be combined with a material density")
+    E, G, A, Ix, Iy, Iz, L = bar.stiffness_properties()
+    n = order if order is not None else bubbles_for(E, G, A, Ix, Iy, Iz, rho, L, omega_max or 0.0)
+    el = beam_element(E, G, A, Ix, Iy, Iz, rho, L, n)
+    R = bar.rotation()
+    Ta, Tb = screw_transform_inverse(R, bar.start), screw_transform_inverse(R, bar.end)
+    bub = tuple(space.take(4 * n, [signal_name(f"b{k}") for k in range(4 * n)], ["1"] * (4 * n)))
+    local: dict = {}
+    for idx, blk in start.items():
+        local[idx] = np.vstack([Ta @ blk, np.zeros((6 + 4 * n, blk.shape[1]))])
+    for idx, blk in end.items():
+        prev = local.get(idx, np.zeros((12 + 4 * n, blk.shape[1])))
+        local[idx] = prev + np.vstack([np.zeros((6, blk.shape[1])), Tb @ blk, np.zeros((4 * n, blk.shape[1]))])
+    local[bub] = np.vstack([np.zeros((12, 4 * n)), np.eye(4 * n)])
+    rigid = np.vstack([Ta, Tb, np.zeros((4 * n, 6))])      # a rigid motion: the node screws in local axes
+    return [_Term(local, el.stiffness, "K", ci, factor=el.factor), _Term(local, el.mass, "M", ci, rigid)]
+
+
+def _compact(term: _Term) -> tuple[np.ndarray, np.ndarray]:
+    """The term's map on the coordinates it touches: ``(columns, A)`` with ``A`` of shape (k, len(columns))."""
+    cols = sorted({c for idx in term.rows for c in idx})
+    where = {c: i for i, c in enumerate(cols)}
+    A = np.zeros((term.matrix.shape[0], len(cols)))
+    for idx, blk in term.rows.items():
+        A[:, [where[c] for c in idx]] += blk
+    return np.array(cols, dtype=int), A
+
+
+@dataclass(frozen=True)
+class StrutAssembly:
+    """The assembled strut model (SI units), before it becomes a :class:`~vibmodel.mechanics.platform.Model`.
+
+    Attributes
+    ----------
+    coordinates, units : tuple of str
+        Platform coordinates first (``theta_X … delta_Z``, or a rigid chain's joint coordinates), then
+        the chains' internal coordinates that carry mass.
+    platform_dof : int
+        How many of ``coordinates`` are the platform's.
+    U : ndarray (6, n)
+        ``Δ = U q``.
+    mass, stiffness, damping : ndarray (n, n)
+        ``M q̈ + D q̇ + K q = Uᵀ η F − B_b Δ̈_b``; ``damping`` holds the joint dampers (zero without).
+    base_inertia : ndarray (n, 6)
+        ``B_b``.
+    kinetic : tuple of (str, ndarray (n, k))
+        ``("body", L_0), ("<chain>", L_c) …`` with ``M = Σ L Lᵀ``: who carries the kinetic energy.
+    joint_recovery : tuple of ndarray
+        For each chain, the static map from ``q`` to its joint coordinates ``ξ`` (rad, m).
+    factor : ndarray (n, r)
+        ``stiffness = factor factorᵀ``, exact (the elements' own strain factors, condensed).
+    internal_zeros : int
+        Independent motions of the chains' internal coordinates, the platform held, without strain
+        energy (zero-frequency modes that are not platform mechanisms).
+    """
+
+    coordinates: tuple
+    units: tuple
+    platform_dof: int
+    U: np.ndarray
+    mass: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    base_inertia: np.ndarray
+    kinetic: tuple
+    joint_recovery: tuple
+    factor: np.ndarray
+    internal_zeros: int
+    mechanism: np.ndarray | None = None
+
+
+def assemble_struts(platform, omega_max: float | None = None, order: int | None = None,  # noqa: ANN001
+                    massless: bool = False) -> StrutAssembly:
+    """Assemble ``platform`` with its bars' mass and its joints' springs and dampers (module docstring).
+
+    ``omega_max`` (1/s): the highest pulsation the p-elements must resolve (:func:`bubbles_for`);
+    ``order``: a fixed number of bubbles per field instead; ``massless``: ignore every density (the
+    quasi-static model: statics, mechanisms, the platform modes that choose the discretisation).
+    """
+    space = _Space(6, list(DELTA_LABELS), list(DELTA_UNITS), [-1] * 6)
+    terms: list = [_Term({(0, 1, 2, 3, 4, 5): np.eye(6)}, platform.body.mass_matrix(), "M", -1, np.eye(6))]
+    constraints = []
+    xis = []
+    for ci, ch in enumerate(platform.chains):
+        space.owner = ci
+        t, xi, cons = _chain_terms(ch, ci, space, omega_max, order, f"chains[{ci}]", massless)
+        terms += t
+        xis.append(xi)
+        if cons is not None:
+            constraints.append((ci, cons[1]))
+    nz = space.size
+    K, M, C = np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros((nz, nz))
+    Rb = np.zeros((nz, 6))
+    owners: dict = {}
+    factors = []
+    for term in terms:
+        cols, A = _compact(term)
+        X = {"K": K, "M": M, "C": C}[term.kind]
+        X[np.ix_(cols, cols)] += A.T @ term.matrix @ A
+        if term.kind == "M":
+            Afull = np.zeros((A.shape[0], nz))
+            Afull[:, cols] = A
+            owners.setdefault(term.owner, []).append((Afull, term.matrix))
+            Rb[cols] += A.T @ (term.matrix @ term.rigid)
+        if term.factor is not None:
+            g = np.zeros((nz, term.factor.shape[1]))
+            g[cols] = A.T @ term.factor
+            factors.append(g)
+    Gz = np.hstack(factors) if factors else np.zeros((nz, 0))
+    P, p_labels, p_units, p_dof = _constraint_basis(platform, constraints, nz, space)
+    labels = p_labels + space.labels[6:] if P is None else p_labels + _internal_labels(space, constraints)
+    units = p_units + (space.units[6:] if P is None else _internal_units(space, constraints))
+    coord_owner = list(space.owners)
+    if P is not None:
+        K, M, C, Rb, Gz = P.T @ K @ P, P.T @ M @ P, P.T @ C @ P, P.T @ Rb, P.T @ Gz
+        owners = {o: [(A @ P, X) for A, X in v] for o, v in owners.items()}
+        used = {c for _, drop in constraints for idx in drop for c in idx}
+        coord_owner = [-1] * (len(labels) - (nz - 6 - len(used))) + [o for c, o in enumerate(space.owners)
+                                                                      if c >= 6 and c not in used]
+    U_full = np.zeros((6, len(labels)))
+    U_full[:, :p_dof] = np.eye(6) if P is None else P[:6, :p_dof]
+    xi_maps = [_xi_map(xi, nz, P) for xi in xis]
+    mech = _free_motions(Gz, U_full) if massless else None
+    return _condensed(mech, platform, labels, units, p_dof, U_full, (K, M, C, Rb, Gz), owners, xi_maps, coord_owner)
+
+
+def _constraint_basis(platform, constraints: list, nz: int, space: _Space):  # noqa: ANN001, ANN202
+    """The null-space map ``z = P w`` of the rigid chains' constraints ``Δ = Σ U ξ`` (None: no constraint),
+    the platform coordinates' labels and units, and their number."""
+    if not constraints:
+        return None, list(DELTA_LABELS), list(DELTA_UNITS), 6
+    cols = [0, 1, 2, 3, 4, 5]
+    for _, drop in constraints:
+        for idx in drop:
+            cols += list(idx)
+    rows = []
+    for _, drop in constraints:
+        row = np.zeros((6, nz))
+        row[:, :6] = np.eye(6)
+        for idx, U in drop.items():
+            row[:, list(idx)] -= U
+        rows.append(row)
+    Cm = np.vstack(rows)[:, cols]
+    ell = platform.characteristic_length()
+    scale = np.ones(len(cols))
+    scale[3:6] = 1.0 / ell
+    for k, c in enumerate(cols[6:], start=6):
+        scale[k] = 1.0 / ell if space.units[c] == "m" else 1.0
+    rowscale = np.tile([1.0, 1.0, 1.0, 1.0 / ell, 1.0 / ell, 1.0 / ell], len(constraints))
+    Ch = Cm / scale[None, :] * rowscale[:, None]            # dimensionless: ẑ = z · scale
+    _, s, Vt = np.linalg.svd(Ch)
+    r = int(np.sum(s > 1e-9 * max(1.0, s[0])))
+    N = (Vt[r:].T) * (1.0 / scale)[:, None]                          # back to unscaled coordinates
+    if N.shape[1] == 0:
+        names = ", ".join(platform.chains[ci].name for ci, _ in constraints)
+        raise LockedError(f"the rigid chain(s) {names} leave the solid no admissible motion: it is locked")
+    single = len(constraints) == 1 and _single_rigid(constraints[0][1])
+    if single:                                              # one rigid chain: its joint coordinates
+        idx = [c for idx in constraints[0][1] for c in idx]
+        U = np.hstack([constraints[0][1][i] for i in constraints[0][1]])
+        N = np.zeros((len(cols), len(idx)))
+        N[:6] = U
+        N[6:] = np.eye(len(idx))
+        p_labels = [space.labels[c] for c in idx]
+        p_units = [space.units[c] for c in idx]
+        moving = len(idx)
+    else:                  # the platform's motions first; joint motions that leave Δ at rest after them
+        _, sd, Vt = np.linalg.svd(N[:6] * np.array([1.0, 1.0, 1.0, 1.0 / ell, 1.0 / ell, 1.0 / ell])[:, None])
+        moving = int(np.sum(sd > 1e-9 * max(1.0, sd[0]))) if sd.size else 0
+        N = N @ Vt.T
+        N[:6, moving:] = 0.0                       # exactly at rest (rounding aside)
+        p_labels = [f"q{i + 1}" for i in range(moving)] + [f"idle{i + 1}" for i in range(N.shape[1] - moving)]
+        p_units = ["1"] * N.shape[1]
+    others = [c for c in range(nz) if c not in set(cols)]
+    P = np.zeros((nz, N.shape[1] + len(others)))
+    P[np.ix_(cols, range(N.shape[1]))] = N
+    P[others, N.shape[1] + np.arange(len(others))] = 1.0
+    return P, p_labels, p_units, moving
+
+
+def _single_rigid(drop: dict) -> bool:
+    """One rigid chain whose released screws are independent (its ξ are then the coordinates)."""
+    U = np.hstack(list(drop.values()))
+    return U.shape[1] <= 6 and np.linalg.matrix_rank(U, tol=1e-9 * max(1.0, np.abs(U).max())) == U.shape[1]
+
+
+def _internal_labels(space: _Space, constraints: list) -> list:
+    used = {c for _, drop in constraints for idx in drop for c in idx}
+    return [lab for c, lab in enumerate(space.labels) if c >= 6 and c not in used]
+
+
+def _internal_units(space: _Space, constraints: list) -> list:
+    used = {c for _, drop in constraints for idx in drop for c in idx}
+    return [u for c, u in enumerate(space.units) if c >= 6 and c not in used]
+
+
+def _xi_map(xi: dict, nz: int, P: np.ndarray | None) -> np.ndarray:
+    idx = [c for k in sorted(xi) for c in xi[k]]
+    S = np.zeros((len(idx), nz))
+    S[np.arange(len(idx)), idx] = 1.0
+    return S if P is None else S @ P
+
+
+def _massive(M: np.ndarray, p_dof: int) -> tuple[np.ndarray, np.ndarray]:
+    """``(B, Z)``: a basis of the platform coordinates and the internal directions that carry mass, and
+    one of the internal directions that carry none (``M Z = 0``), together spanning every coordinate."""
+    n = M.shape[0]
+    d = np.diag(M)
+    idx = np.flatnonzero(d[p_dof:] > 0.0) + p_dof
+    none = np.setdiff1d(np.arange(p_dof, n), idx)
+    B = np.zeros((n, p_dof))
+    B[np.arange(p_dof), np.arange(p_dof)] = 1.0
+    Z = np.zeros((n, len(none)))
+    Z[none, np.arange(len(none))] = 1.0
+    if idx.size == 0:
+        return B, Z
+    w = 1.0 / np.sqrt(d[idx])
+    Mh = M[np.ix_(idx, idx)] * w[:, None] * w[None, :]
+    if _clearly_definite(Mh):                       # the usual case: the coordinates themselves
+        Bm = np.zeros((n, idx.size))
+        Bm[idx, np.arange(idx.size)] = 1.0
+        return np.hstack([B, Bm]), Z
+    lam, V = np.linalg.eigh(Mh)
+    heavy = lam > NULL_RTOL * lam[-1]
+    Bm, Zm = np.zeros((n, int(heavy.sum()))), np.zeros((n, int((~heavy).sum())))
+    Bm[idx] = V[:, heavy] * w[:, None]
+    Zm[idx] = V[:, ~heavy] * w[:, None]
+    return np.hstack([B, Bm]), np.hstack([Z, Zm])
+
+
+def _condensed(mechanism: np.ndarray | None, platform, labels: list, units: list, p_dof: int, U: np.ndarray, arrays: tuple,  # noqa: ANN001
+               owners: dict, xi_maps: list, coord_owner: list) -> StrutAssembly:
+    """Static condensation of the massless directions ``Z`` (exact: they carry no inertia), ``q → B q + Z s(q)``."""
+    K, M, C, Rb, Gz = arrays
+    B, Z = _massive(M, p_dof)
+    simple = np.all((B == 0.0) | (B == 1.0))
+    if simple:
+        kept = [int(np.flatnonzero(B[:, k])[0]) for k in range(B.shape[1])]
+        kept_labels, kept_units = [labels[i] for i in kept], [units[i] for i in kept]
+    else:
+        extra = B.shape[1] - p_dof
+        kept_labels = labels[:p_dof] + [f"r{k + 1}" for k in range(extra)]
+        kept_units = units[:p_dof] + ["1"] * extra
+    T = B
+    if Z.shape[1]:
+        Kzz, Kzb = Z.T @ K @ Z, Z.T @ K @ B
+        if np.any(Z.T @ C @ Z) or np.any(Z.T @ C @ B):
+            raise InputError("damping", "a joint damper acts on a coordinate without mass (massless bars on both "
+                                        "sides): give the bars' material a density, or use a damping ratio")
+        lam, V = np.linalg.eigh(0.5 * (Kzz + Kzz.T))
+        pos = lam > NULL_RTOL * max(1.0, float(np.abs(lam).max()) if lam.size else 1.0)
+        T = B - Z @ ((V[:, pos] / lam[pos]) @ (V[:, pos].T @ Kzb))     # the massless directions' static response
+    sym = lambda A: 0.5 * (A + A.T)  # noqa: E731
+    kinetic = tuple((("body" if o < 0 else platform.chains[o].name),
+                     np.hstack([(A @ T).T @ _sqrt_psd(X) for A, X in v])) for o, v in sorted(owners.items()))
+    Kr = sym(T.T @ K @ T)
+    kept_owner = [coord_owner[int(np.argmax(np.abs(B[:, k])))] for k in range(B.shape[1])]
+    return StrutAssembly(tuple(kept_labels), tuple(kept_units), p_dof, U @ T, sym(T.T @ M @ T), Kr,
+                         sym(T.T @ C @ T), T.T @ Rb, kinetic, tuple(S_xi @ T for S_xi in xi_maps),
+                         T.T @ Gz, _internal_zeros(Kr, p_dof, kept_owner), mechanism)
+
+
+def _free_motions(Gz: np.ndarray, U: np.ndarray) -> np.ndarray:
+    r"""Basis (6, k) of the platform motions ``Δ = U w`` that strain nothing: ``Gzᵀ w = 0`` for some ``w``
+    (the strains of every element and spring vanish), decided on the uncondensed strains with each
+    coordinate and each strain normalised (rank tolerance 1e-9, as the chains' own span test)."""
+    A = Gz.T
+    cn = np.linalg.norm(A, axis=0)
+    cn = np.where(cn > 0, cn, 1.0)
+    A = A / cn[None, :]
+    rn = np.linalg.norm(A, axis=1)
+    A = A[rn > 0] / rn[rn > 0][:, None]
+    if A.shape[0] == 0:
+        null = np.eye(Gz.shape[0])
+    else:
+        _, sv, Vt = np.linalg.svd(A)
+        r = int(np.sum(sv > 1e-9 * sv[0]))
+        null = Vt[r:].T
+    motion = U @ (null / cn[:, None])
+    if motion.shape[1] == 0:
+        return np.zeros((6, 0))
+    u, sm, _ = np.linalg.svd(motion, full_matrices=False)
+    return u[:, sm > 1e-9 * max(float(sm[0]), 1e-300)] if sm.size and sm[0] > 0 else np.zeros((6, 0))
+
+
+def _internal_zeros(K: np.ndarray, p_dof: int, owner: list) -> int:
+    """Motions of the chains' internal coordinates, the platform held, that strain nothing (a leg
+    spinning about its own axis): the null spaces of each chain's internal stiffness block."""
+    count = 0
+    for ci in sorted(set(owner[p_dof:])):
+        idx = [k for k in range(p_dof, len(owner)) if owner[k] == ci]
+        block = K[np.ix_(idx, idx)]
+        d = np.sqrt(np.clip(np.diag(block), 0.0, None))
+        d = np.where(d > 0, d, 1.0)
+        lam = np.linalg.eigvalsh(block / d[:, None] / d[None, :])
+        count += int(np.sum(lam <= ZERO_RTOL * max(float(lam[-1]), 1e-300)))
+    return count
+
+
+def _clearly_definite(A: np.ndarray) -> bool:
+    """A unit-diagonal symmetric ``A`` is positive definite with its smallest pivot ratio above 1e-10
+    (one Cholesky factorisation; the eigen-decomposition decides otherwise)."""
+    try:
+        L = np.linalg.cholesky(A)
+    except np.linalg.LinAlgError:
+        return False
+    return float(np.min(np.diag(L))) ** 2 > 1e2 * NULL_RTOL
+
+
+def _sqrt_psd(X: np.ndarray) -> np.ndarray:
+    """``Y`` with ``Y Yᵀ = X`` for a symmetric PSD ``X``."""
+    lam, V = np.linalg.eigh(0.5 * (X + X.T))
+    return V * np.sqrt(np.clip(lam, 0.0, None))[None, :]
+
+
+def platform_pulsation_max(assembly: StrutAssembly) -> float:
+    """The highest eigenpulsation (1/s) of a quasi-static (massless-bar) assembly."""
+    w = sla.eigh(assembly.stiffness, assembly.mass, eigvals_only=True)
+    return float(math.sqrt(max(float(w[-1]), 0.0))) if w.size else 0.0
