@@ -66,11 +66,19 @@ def parse_damping(damping: DampingSpec) -> Damping:
 
 
 def damping_matrix(model: Model, damping: DampingSpec) -> np.ndarray:
-    r"""Symmetric damping matrix ``C`` in the generalised coordinates.
+    r"""Symmetric damping matrix ``C`` in the generalised coordinates: the joints' own dampers (real
+    struts) plus the structural damping of ``damping``.
 
     Modal: ``C = M Φ diag(2 ζ_k p_k) Φᵀ M`` with mass-normalised ``Φ`` (so mode k has ratio ζ_k);
     Rayleigh: ``C = α M + β K``.
     """
+    joints = 0.0 if model.struts is None else np.asarray(model.struts.damping)
+    return joints + structural_damping(model, damping)
+
+
+def structural_damping(model: Model, damping: DampingSpec) -> np.ndarray:
+    r""":func:`damping_matrix` without the joints' own dampers: modal ``C = M Φ diag(2 ζ_k p_k) Φᵀ M`` or
+    Rayleigh ``C = α M + β K``."""
     d = parse_damping(damping)
     n = model.dof
     if d.kind == "none":

@@ -25,7 +25,12 @@ from .damping import DampingSpec, damping_matrix
 if TYPE_CHECKING:
     import control
 
-OUTPUT_GROUPS = ("displacement", "rate", "acceleration", "coordinates", "joints", "chain_wrenches")
+OUTPUT_GROUPS = ("displacement", "rate", "acceleration", "absolute_acceleration", "coordinates", "joints",
+                 "chain_wrenches")
+#: the inputs of rigid base motion (rad/s², m/s²) and the outputs of the platform's absolute acceleration
+BASE_INPUTS = tuple(f"base_{s}_ddot" for s in DELTA_LABELS)
+ABSOLUTE_OUTPUTS = tuple(f"abs_{s}_ddot" for s in DELTA_LABELS)
+BASE_UNITS = ("rad/s2", "rad/s2", "rad/s2", "m/s2", "m/s2", "m/s2")
 
 
 @dataclass(frozen=True)
@@ -62,6 +67,61 @@ class PointOutput:
     point: tuple
 
 
+def base_inertia(model: Model) -> np.ndarray:
+    r"""``B_b`` (n × 6) of ``M q̈ + C q̇ + K q = Uᵀ η F − B_b Δ̈_b``: the inertia load of a rigid base motion
+    ``Δ_b`` (rad, m) on coordinates relative to the moving base — ``Uᵀ ηM`` for massless bars (only the
+    platform has mass), ``Pᵀ M R`` with the bars' own mass (see :mod:`vibmodel.mechanics.struts`)."""
+    if model.struts is not None:
+        return np.asarray(model.struts.base_inertia)
+    return np.asarray(model.U).T @ np.asarray(model.eta_M)
+
+
+def _input_kinds(inputs: object) -> list:
+    """``inputs`` as a list of ``"wrench"``, ``"base"`` and PointLoad items."""
+    if isinstance(inputs, str):
+        if inputs not in ("wrench", "base"):
+            raise InputError("inputs", f"must be 'wrench', 'base' or a list of PointLoad / 'wrench' / 'base', "
+                                       f"got {inputs!r}")
+        return [inputs]
+    items = list(inputs)  # type: ignore[call-overload]
+    if not items:
+        raise InputError("inputs", "must not be empty")
+    for i, it in enumerate(items):
+        if not (isinstance(it, PointLoad) or it in ("wrench", "base")):
+            raise InputError(f"inputs[{i}]", f"must be a PointLoad, 'wrench' or 'base', got {it!r}")
+    return items
+
+
+def generalized_inputs(model: Model, inputs: object) -> tuple[np.ndarray, list[str], list[str], np.ndarray]:
+    r"""``(G, names, units, E)``: generalised load per unit input (n × m) — ``Uᵀ η B_w`` for loads (eq. 25),
+    ``−B_b`` for the base accelerations ``base_theta_X_ddot … base_delta_Z_ddot`` — and ``E`` (6 × m), the
+    base acceleration per unit input (the absolute acceleration is ``U q̈ + E u``)."""
+    items = _input_kinds(inputs)
+    loads = [it for it in items if isinstance(it, PointLoad)]
+    cols, names, units, E = [], [], [], []
+    wrench_to_q = np.asarray(model.U).T @ ETA
+    for it in items:
+        if it == "wrench":
+            cols.append(wrench_to_q)
+            names += list(WRENCH_LABELS)
+            units += list(WRENCH_UNITS)
+            E.append(np.zeros((6, 6)))
+        elif it == "base":
+            cols.append(-base_inertia(model))
+            names += list(BASE_INPUTS)
+            units += list(BASE_UNITS)
+            E.append(np.eye(6))
+        elif it is loads[0]:
+            Bw, nm, un = input_matrix(model, loads)
+            cols.append(wrench_to_q @ Bw)
+            names += nm
+            units += un
+            E.append(np.zeros((6, len(nm))))
+    if len(set(names)) != len(names):
+        raise InputError("inputs", f"input names must be unique, got {names}")
+    return np.hstack(cols), names, units, np.hstack(E)
+
+
 def input_matrix(model: Model | None, inputs: str | Sequence[PointLoad]) -> tuple[np.ndarray, list[str], list[str]]:
     """``(B_w, names, units)``: wrench at O per unit of each input (6 × n_inputs)."""
     if isinstance(inputs, str):
@@ -93,7 +153,7 @@ def _rows(Cq: np.ndarray, labels: Sequence[str], ni: int, Cv: np.ndarray | None 
     return (Cq, np.zeros((k, n)) if Cv is None else Cv, np.zeros((k, ni)) if D is None else D, list(labels))
 
 
-def output_rows(model: Model, group: str, A: np.ndarray, B: np.ndarray) -> list[OutputRows]:
+def output_rows(model: Model, group: str, A: np.ndarray, B: np.ndarray, E: np.ndarray | None = None) -> list[OutputRows]:
     """The output rows of ``group`` (see :func:`statespace`) for the state matrices ``A``, ``B``.
 
     Accelerations use the second block row of ``A`` and ``B`` (``q̈ = A₂₁ q + A₂₂ q̇ + B₂ u``);
@@ -107,6 +167,16 @@ def output_rows(model: Model, group: str, A: np.ndarray, B: np.ndarray) -> list[
         return [_rows(np.zeros((6, n)), [f"{s}_dot" for s in DELTA_LABELS], ni, Cv=U)]
     if group == "acceleration":
         return [_rows(U @ A[n:, :n], [f"{s}_ddot" for s in DELTA_LABELS], ni, Cv=U @ A[n:, n:], D=U @ B[n:])]
+    if group == "absolute_acceleration":
+        base = np.zeros((6, ni)) if E is None else E
+        return [_rows(U @ A[n:, :n], list(ABSOLUTE_OUTPUTS), ni, Cv=U @ A[n:, n:], D=U @ B[n:] + base)]
+    if group == "joints" and model.struts is not None:
+        rows, at = [], 0
+        for chain, X in zip(model.platform.chains, model.struts.joint_recovery, strict=True):
+            if X.shape[0]:
+                rows.append(_rows(X, [f"joint_{lab}" for lab in chain.coordinate_labels()], ni))
+            at += X.shape[0]
+        return rows
     if group == "coordinates":
         return [_rows(np.eye(n), model.coordinates, ni)]
     if group == "joints":
@@ -137,11 +207,15 @@ def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
     Parameters
     ----------
     model : Model
-    inputs : "wrench" or sequence of PointLoad
+    inputs : "wrench", "base", or a sequence of PointLoad, "wrench" and "base"
         ``"wrench"``: the 6 components ``F_X F_Y F_Z M_X M_Y M_Z`` of the wrench at O (N, N·m).
+        ``"base"``: the rigid base accelerations ``base_theta_X_ddot … base_delta_Z_ddot`` (rad/s², m/s²,
+        about O); the motion outputs are then relative to the base, and the platform's absolute
+        accelerations ``abs_theta_X_ddot …`` are added to the outputs. Mixed lists combine them.
     outputs : sequence of str
         Groups among ``"displacement"`` (``theta_X … delta_Z``, rad / m), ``"rate"`` (``*_dot``),
-        ``"acceleration"`` (``*_ddot``, with the ``D`` feedthrough), ``"coordinates"`` (the
+        ``"acceleration"`` (``*_ddot``, with the ``D`` feedthrough), ``"absolute_acceleration"``
+        (``abs_*_ddot``: relative plus base acceleration), ``"coordinates"`` (the
         generalised coordinates ``q``), ``"joints"`` (every chain's joint motions, eq. 24) and
         ``"chain_wrenches"`` (each elastic chain's wrench ``K_chain Δ``, force first).
     damping : None, float, sequence, dict or Damping
@@ -179,14 +253,15 @@ def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
     n = model.dof
     M, K = model.mass, model.stiffness
     C = damping_matrix(model, damping)
-    Bw, in_names, _ = input_matrix(model, inputs)
+    G, in_names, _, E = generalized_inputs(model, inputs)     # generalised load per input, eq. (25)
+    if E.any() and "absolute_acceleration" not in outputs:
+        outputs.append("absolute_acceleration")
     cho = sla.cho_factor(M)
     Minv = lambda X: sla.cho_solve(cho, X)  # noqa: E731 — solves, never an inverse
-    G = model.U.T @ ETA @ Bw                 # generalised load per input, eq. (25)
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv(K), -Minv(C)]])
-    B = np.vstack([np.zeros((n, Bw.shape[1])), Minv(G)])
-    blocks = [r for g in outputs for r in output_rows(model, g, A, B)]
-    blocks += point_rows(model, points, "rate" in outputs, Bw.shape[1])
+    B = np.vstack([np.zeros((n, G.shape[1])), Minv(G)])
+    blocks = [r for g in outputs for r in output_rows(model, g, A, B, E)]
+    blocks += point_rows(model, points, "rate" in outputs, G.shape[1])
     rows_C = [np.hstack([Cq, Cv]) for Cq, Cv, _, _ in blocks]
     rows_D = [Dm for _, _, Dm, _ in blocks]
     names = [name for _, _, _, labels in blocks for name in labels]
@@ -216,6 +291,8 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Seq
         out[s] = f"{axes[kind]} {axis}"
         out[f"{s}_dot"] = f"rate of the {axes[kind]} {axis}"
         out[f"{s}_ddot"] = f"acceleration of the {axes[kind]} {axis}"
+        out[f"abs_{s}_ddot"] = f"absolute acceleration of the {axes[kind]} {axis}"
+        out[f"base_{s}_ddot"] = f"acceleration of the base's {axes[kind].replace('the solid', 'the base')} {axis}"
     for s in WRENCH_LABELS:
         out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
     if not isinstance(inputs, str):
@@ -245,6 +322,7 @@ def signal_units(model: Model, sys: control.StateSpace) -> dict:
     for s, u in zip(DELTA_LABELS, DELTA_UNITS, strict=True):
         units[f"{s}_dot"] = f"{u}/s"
         units[f"{s}_ddot"] = f"{u}/s2"
+        units[f"abs_{s}_ddot"] = units[f"base_{s}_ddot"] = f"{u}/s2"
     for c, u in zip(model.coordinates, model.units, strict=True):
         units[c] = u
         units[f"{c}_dot"] = "1/s" if u == "1" else f"{u}/s"
