@@ -19,7 +19,7 @@ import pytest
 import vibmodel
 from vibmodel.mechanics import conditioning as cd
 from vibmodel.mechanics import platform as pf
-from vibmodel.mechanics.chains import RANK_TOL, _farthest
+from vibmodel.mechanics.chains import RANK_TOL
 from vibmodel.mechanics.conditioning import NumericalRangeError
 
 
@@ -112,10 +112,10 @@ def test_centred_checks_equal_the_general_ones(scale, kind):
     general = _scaled_hexapod(scale, 1, kind)
     assert cd._centred_geometry(_scaled_hexapod(scale, 1, kind)) is not None
     gyr, inertia_ratio, mass_cond = cd._mass_figures(general)           # attachments and length recomputed
-    length = max([_farthest(c, (0.0, 0.0, 0.0)) for c in general.chains] + [1e-3])
+    length = max([c.length_about((0.0, 0.0, 0.0)) for c in general.chains] + [1e-3])
     assert fast == (cd.geometry_scale(general)[0], gyr, inertia_ratio, mass_cond, length)
     for c in general.chains:
-        assert c.characteristic_length() == _farthest(c, (0.0, 0.0, 0.0))
+        assert c.characteristic_length() == c.length_about((0.0, 0.0, 0.0))
         assert c.geometry()[2] == tuple(b.length for b in c.bars)
 
 
@@ -178,12 +178,13 @@ def test_require_finite_raises_exactly_for_non_finite_entries(shape):
 
 @pytest.mark.parametrize("direction", ["random", "vertical", "near_vertical", "hinted"])
 def test_carried_factor_is_the_matrix_product(direction):
-    """``Bᵀ C B`` summed inline bar by bar (frames, compliance entries and the 1×1 / 2×2 factor written
-    out) against the plain matrix route: ``C = Σ T_b c_b T_bᵀ`` from ``Bar.transform`` and
+    """``Bᵀ C B`` summed bar by bar in floats (``chain_factor.carried_compliance``) and its 1×1 / 2×2
+    factor in floats (``chain_factor.small_factor``) against the plain matrix route: ``C = Σ T_b c_b T_bᵀ`` from ``Bar.transform`` and
     ``Bar.local_compliance`` (numpy), ``G = B L⁻ᵀ`` with numpy's Cholesky; random, vertical, nearly
     vertical (the frame's second branch) and hinted bars, one and two carried wrenches."""
     from vibmodel.mechanics.bars import Bar, Material, Section
-    from vibmodel.mechanics.chains import Chain, closed_form_basis
+    from vibmodel.mechanics.chain_factor import carried_compliance, closed_form_basis, small_factor
+    from vibmodel.mechanics.chains import Chain
     from vibmodel.mechanics.joints import Joint
     rng = np.random.default_rng(11)
     steel = Material(2.1e11, 8.0e10, "steel")
@@ -201,7 +202,7 @@ def test_carried_factor_is_the_matrix_product(direction):
         ch = Chain("c", bars, (Joint("spherical", tuple(P)), other))
         B = closed_form_basis(ch, (0.0, 0.0, 0.0), ch.characteristic_length())
         assert B is not None
-        G, ratio = cd.carried_factor(ch, B, (0.0, 0.0, 0.0))
+        G, ratio = small_factor(B, carried_compliance(ch, B, (0.0, 0.0, 0.0)))
         Bm = np.array(B).T
         C = sum(b.transform() @ b.local_compliance() @ b.transform().T for b in bars)
         Cr = Bm.T @ C @ Bm

@@ -14,8 +14,7 @@ import pytest
 from reference import frame_fe as fe
 
 import vibmodel
-from vibmodel.mechanics import chains as chm
-from vibmodel.mechanics import conditioning as cd
+from vibmodel.mechanics import chain_factor as cf
 from vibmodel.mechanics.bars import Bar, Material, Section
 from vibmodel.mechanics.chains import Chain
 from vibmodel.mechanics.joints import Joint
@@ -40,7 +39,7 @@ def test_two_force_member_is_the_analytic_axial_stiffness():
         e = (Q - P) / np.linalg.norm(Q - P)
         k = 1.0 / sum(b.effective_length / (b.material.E * b.section.A) for b in ch.bars)
         w = np.concatenate([np.cross(P, e), e])
-        cols, ratio, B = cd.chain_factor_basis(ch)
+        cols, ratio, B = cf.chain_factor_basis(ch)
         assert B is not None                                  # the closed form was used
         G = np.array(cols).T
         K = G @ G.T
@@ -63,17 +62,17 @@ def test_closed_form_spans_the_svd_complement(seed):
     bars = (Bar(tuple(P), tuple(M), STEEL, Section.circle(0.01)), Bar(tuple(M), tuple(Q), STEEL, Section.rectangle(0.01, 0.02)))
     ch = Chain("c", bars, (Joint("spherical", tuple(P), sph_axes), Joint(kind, tuple(Q), axes)))
     L = ch.characteristic_length()
-    B = chm.closed_form_basis(ch, (0.0, 0.0, 0.0), L)
+    B = cf.closed_form_basis(ch, (0.0, 0.0, 0.0), L)
     assert B is not None
     B = np.array(B).T
-    D, _, N = ch._bases                                        # the SVD path
+    D, N = ch.constraint_basis_scaled()                        # the SVD path
     assert B.shape == N.shape
     np.testing.assert_allclose((B / D[:, None]).T @ (B / D[:, None]), np.eye(B.shape[1]), atol=1e-14)
     np.testing.assert_allclose((D[:, None] * ch.joint_screws()).T @ (B / D[:, None]), 0.0, atol=1e-14)
     Bs = D[:, None] * N
     C = ch.compliance()
     K_svd = Bs @ np.linalg.solve(Bs.T @ C @ Bs, Bs.T)
-    cols, _, _ = cd.chain_factor_basis(ch)
+    cols, _, _ = cf.chain_factor_basis(ch)
     G = np.array(cols).T
     np.testing.assert_allclose(G @ G.T, K_svd, rtol=0, atol=1e-11 * np.abs(K_svd).max())
 
@@ -84,9 +83,9 @@ def test_degenerate_universal_falls_back_to_the_svd():
     P, Q = (0.2, 0.0, 0.0), (0.3, 0.0, -0.5)
     along = tuple(np.subtract(Q, P) / np.linalg.norm(np.subtract(Q, P)))
     ch = leg(P, Q, along, (0.0, 1.0, 0.0))
-    assert chm.closed_form_basis(ch, (0.0, 0.0, 0.0), ch.characteristic_length()) is None
+    assert cf.closed_form_basis(ch, (0.0, 0.0, 0.0), ch.characteristic_length()) is None
     ch2 = leg(P, Q, (1.0, 0.0, 0.0), (0.0, 1.0, 0.0))
-    assert chm.closed_form_basis(ch2, (0.0, 0.0, 0.0), ch2.characteristic_length()) is not None
+    assert cf.closed_form_basis(ch2, (0.0, 0.0, 0.0), ch2.characteristic_length()) is not None
 
 
 def test_hexapod_matches_frame_fe():

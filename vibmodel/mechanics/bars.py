@@ -18,7 +18,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from ..errors import InputError
-from .screws import Vector, frame_from_x, screw_transform
+from .screws import Vector, frame_axes, frame_from_x, screw_transform
 
 
 @dataclass(frozen=True)
@@ -224,6 +224,22 @@ class Bar:
         """Local axes ``R = [x y z]`` (columns), ``x`` from ``start`` to ``end``."""
         hint = None if self.section is None else self.section.y
         return frame_from_x(np.subtract(self.end, self.start), hint)
+
+    def frame(self) -> tuple:
+        """The unit axes ``(x, y, z)`` of the bar's local frame as three 3-tuples of floats
+        (:func:`~vibmodel.mechanics.screws.frame_axes` of ``end − start`` with the section's y hint);
+        raises ``ValueError`` naming the bar axis when the ends coincide or are not finite."""
+        s, e = self.start, self.end
+        return frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if self.section is None else self.section.y)
+
+    def screw_columns(self) -> list:
+        """The six columns of :meth:`transform` as 6-tuples of floats (its local unit screws at O):
+        ``[a; r × a]`` for the rotations and ``[0; a]`` for the translations along the axes ``a`` of
+        :meth:`frame` (docs/method.md §2), ``r`` the bar's start, m."""
+        r0, r1, r2 = (float(v) for v in self.start)
+        axes = self.frame()
+        out = [(a0, a1, a2, r1 * a2 - r2 * a1, r2 * a0 - r0 * a2, r0 * a1 - r1 * a0) for a0, a1, a2 in axes]
+        return out + [(0.0, 0.0, 0.0, a0, a1, a2) for a0, a1, a2 in axes]
 
     def transform(self) -> np.ndarray:
         """Screw transform ``T`` of the bar's local frame (origin ``start``; eq. 9)."""

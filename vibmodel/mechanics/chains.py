@@ -17,15 +17,14 @@ from __future__ import annotations
 import itertools
 import math
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import cached_property
 
 import numpy as np
 from scipy.linalg import lapack
 
-from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, Bar, compliance_coefficients
-from .joints import _LABELS, Joint
-from .screws import ETA, Vector, frame_axes, unit_floats
+from .bars import COMPLIANCE_ENTRIES, COMPLIANCE_SIGNS, compliance_coefficients
+from .screws import ETA, Vector
 
 RANK_TOL = 1e-9
 _O3 = (0.0, 0.0, 0.0)                   # the origin O, m
@@ -61,17 +60,6 @@ def cholesky_lower(A: np.ndarray) -> np.ndarray:
     if info != 0:
         raise np.linalg.LinAlgError("matrix is not positive definite")
     return c
-
-
-def _screw_columns(bar: Bar) -> list:
-    """The six columns of the bar's screw transform ``T`` (its local unit screws at O), as float tuples:
-    ``[a; r × a]`` for the rotations and ``[0; a]`` for the translations along the axes ``a`` of its
-    frame (docs/method.md §2), ``r`` its start."""
-    s, e = bar.start, bar.end
-    axes = frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), None if bar.section is None else bar.section.y)
-    r0, r1, r2 = (float(v) for v in bar.start)
-    out = [(a0, a1, a2, r1 * a2 - r2 * a1, r2 * a0 - r0 * a2, r0 * a1 - r1 * a0) for a0, a1, a2 in axes]
-    return out + [(0.0, 0.0, 0.0, a0, a1, a2) for a0, a1, a2 in axes]
 
 
 _ENTRY_ROWS = np.array([p for p, _ in COMPLIANCE_ENTRIES])
@@ -140,196 +128,8 @@ def span_basis(V: np.ndarray, tol: float = RANK_TOL) -> tuple[np.ndarray, np.nda
 
 def length_from_farthest(far: float | None) -> float:
     """The characteristic length (m) of a chain whose farthest point lies ``far`` m from O (``None``:
-    a chain without points): ``far``, at least 1e-3 m, 1 m without points — :func:`_farthest` about O."""
+    a chain without points): ``far``, at least 1e-3 m, 1 m without points — :meth:`Chain.length_about` O."""
     return 1.0 if far is None else max(1e-3, far)
-
-
-def _farthest(chain: Chain, origin: tuple[float, float, float]) -> float:
-    """Largest distance of the chain's points (bar ends, joints) from ``origin``, at least 1e-3 m
-    (1 m for a chain without points): its characteristic length about ``origin``."""
-    pts = [b.start for b in chain.bars] + [b.end for b in chain.bars] + [j.at for j in chain.joints]
-    if not pts:
-        return 1.0
-    return max(1e-3, max(map(math.dist, pts, itertools.repeat(origin, len(pts)))))
-
-
-# -- closed-form constraint basis --------------------------------------------------------------
-#: margins of the closed form (far above RANK_TOL, so the SVD would decide the same rank)
-SPHERICAL_DET_MIN = 0.3
-GAMMA_SIGMA_MIN = 1e-3
-
-
-def _cross(a: tuple, b: tuple) -> tuple[float, float, float]:
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _dot(a: tuple, b: tuple) -> float:
-    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
-
-
-def _sub(a: Vector, o: tuple) -> tuple[float, float, float]:
-    return (float(a[0]) - o[0], float(a[1]) - o[1], float(a[2]) - o[2])
-
-
-def _unit3(v: tuple) -> tuple[float, float, float]:
-    n = math.sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2])
-    return (v[0] / n, v[1] / n, v[2] / n)
-
-
-def _spherical_certain(axes: tuple) -> bool:
-    """The spherical joint's axes (default: the global ones) span the rotations with a wide margin:
-    the determinant of the unit axes is at least :data:`SPHERICAL_DET_MIN` in magnitude."""
-    if not axes:
-        return True
-    if len(axes) != 3:
-        return False
-    try:
-        (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = ((float(x[0]), float(x[1]), float(x[2])) for x in axes)
-    except (TypeError, ValueError):
-        return False
-    det = a0 * (b1 * c2 - b2 * c1) + a1 * (b2 * c0 - b0 * c2) + a2 * (b0 * c1 - b1 * c0)
-    norms = math.hypot(a0, a1, a2) * math.hypot(b0, b1, b2) * math.hypot(c0, c1, c2)
-    return abs(det) >= SPHERICAL_DET_MIN * norms and math.isfinite(norms) and norms > 0
-
-
-def _force_directions(gam: list) -> list | None:
-    """Orthonormal basis of the forces ``f`` with ``f · g = 0`` for every ``g`` of ``gam`` (one or two
-    3-vectors), or None when ``gam`` is not independent with the margin :data:`GAMMA_SIGMA_MIN`."""
-    if len(gam) == 1:
-        g0, g1, g2 = gam[0]
-        n = math.sqrt(g0 * g0 + g1 * g1 + g2 * g2)
-        if not n >= GAMMA_SIGMA_MIN:
-            return None
-        g0, g1, g2 = g0 / n, g1 / n, g2 / n
-        a0, a1, a2 = abs(g0), abs(g1), abs(g2)
-        # u = g × e_k for the axis e_k least aligned with g, normalised; then g × u
-        if a0 <= a1 and a0 <= a2:
-            u0, u1, u2 = 0.0, g2, -g1
-        elif a1 <= a2:
-            u0, u1, u2 = -g2, 0.0, g0
-        else:
-            u0, u1, u2 = g1, -g0, 0.0
-        n = math.sqrt(u0 * u0 + u1 * u1 + u2 * u2)
-        u0, u1, u2 = u0 / n, u1 / n, u2 / n
-        return [(u0, u1, u2), (g1 * u2 - g2 * u1, g2 * u0 - g0 * u2, g0 * u1 - g1 * u0)]
-    (g0, g1, g2), (h0, h1, h2) = gam
-    a, b, d = g0 * g0 + g1 * g1 + g2 * g2, g0 * h0 + g1 * h1 + g2 * h2, h0 * h0 + h1 * h1 + h2 * h2
-    hi = 0.5 * (a + d) + math.hypot(0.5 * (a - d), b)          # the Gram matrix's eigenvalues, closed form
-    lo = (a * d - b * b) / hi if hi > 0 else 0.0
-    if not lo >= GAMMA_SIGMA_MIN * GAMMA_SIGMA_MIN:
-        return None
-    f0, f1, f2 = g1 * h2 - g2 * h1, g2 * h0 - g0 * h2, g0 * h1 - g1 * h0
-    n = math.sqrt(f0 * f0 + f1 * f1 + f2 * f2)
-    return [(f0 / n, f1 / n, f2 / n)]
-
-
-def closed_form_basis(chain: Chain, origin: tuple[float, float, float], length: float) -> list | None:
-    r"""The scaled carried-wrench basis ``B = D N`` of ``chain`` about ``origin`` in closed form, as
-    columns (6-tuples), or None when the chain is not of the form it covers or its rank is not certain.
-
-    Covered: one spherical joint at ``P`` (it releases the three rotations about ``P``, so the
-    orthogonal complement of its scaled screws is ``{Z f = [(P × f)/ℓ; f]}``, forces through ``P``)
-    and one or two further released screws (revolute, universal, prismatic, cylindrical joints), each
-    of which restricts ``f`` to ``f · γ = 0`` with ``γ = ((Q − P) × a)/(ℓ n)`` for a rotation about
-    ``a`` at ``Q`` (``n`` its scaled column's norm) and ``γ = a`` for a translation: ``γ = Zᵀ x`` for the
-    normalised scaled column ``x``. When the spherical axes span the rotations with
-    |det| ≥ :data:`SPHERICAL_DET_MIN` and the ``γ`` have smallest singular value ≥ :data:`GAMMA_SIGMA_MIN`,
-    the normalised screws have σ_min ≳ 1e-5 ≫ RANK_TOL · σ_max, so :func:`span_basis` decides the same
-    rank and the basis spans the same space (orthonormal in scaled coordinates, a rotation of the SVD's).
-    """
-    sph = None
-    others = []                         # the releasing joints besides the spherical one, in order
-    for j in chain.joints:
-        t = j.type
-        if t in _CLOSED_FORM_OTHERS:
-            others.append(j)
-        elif t == "spherical":
-            if sph is not None:
-                return None
-            sph = j
-        elif t != "clamped":
-            return None
-    if sph is None or (sph.axes and not _spherical_certain(sph.axes)):    # no axes: the global ones, certain
-        return None
-    inv = 1.0 / length
-    o0, o1, o2 = origin
-    p0, p1, p2 = float(sph.at[0]) - o0, float(sph.at[1]) - o1, float(sph.at[2]) - o2
-    gam = []
-    for j in others:
-        try:
-            rot, tra = _closed_directions(j)
-        except ValueError:
-            return None
-        q0, q1, q2 = float(j.at[0]) - o0, float(j.at[1]) - o1, float(j.at[2]) - o2
-        d0, d1, d2 = q0 - p0, q1 - p1, q2 - p2
-        for a0, a1, a2 in rot:
-            w0, w1, w2 = q1 * a2 - q2 * a1, q2 * a0 - q0 * a2, q0 * a1 - q1 * a0      # Q × a
-            k = inv / math.sqrt(a0 * a0 + a1 * a1 + a2 * a2 + (w0 * w0 + w1 * w1 + w2 * w2) * inv * inv)
-            gam.append(((d1 * a2 - d2 * a1) * k, (d2 * a0 - d0 * a2) * k, (d0 * a1 - d1 * a0) * k))
-        gam += tra
-    if not 1 <= len(gam) <= 2:
-        return None
-    forces = _force_directions(gam)
-    if forces is None:
-        return None
-    # w = Z f = [(P × f)/ℓ; f], orthonormalised (Gram-Schmidt on one or two 6-vectors), then B = D w
-    f0, f1, f2 = forces[0]
-    w0, w1, w2 = (p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv
-    n = math.sqrt(w0 * w0 + w1 * w1 + w2 * w2 + f0 * f0 + f1 * f1 + f2 * f2)
-    w0, w1, w2, w3, w4, w5 = w0 / n, w1 / n, w2 / n, f0 / n, f1 / n, f2 / n
-    out = [(w0, w1, w2, w3 * inv, w4 * inv, w5 * inv)]
-    if len(forces) == 2:
-        f0, f1, f2 = forces[1]
-        v0, v1, v2 = (p1 * f2 - p2 * f1) * inv, (p2 * f0 - p0 * f2) * inv, (p0 * f1 - p1 * f0) * inv
-        t = v0 * w0 + v1 * w1 + v2 * w2 + f0 * w3 + f1 * w4 + f2 * w5
-        v0, v1, v2, v3, v4, v5 = v0 - t * w0, v1 - t * w1, v2 - t * w2, f0 - t * w3, f1 - t * w4, f2 - t * w5
-        n = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2 + v3 * v3 + v4 * v4 + v5 * v5)
-        out.append((v0 / n, v1 / n, v2 / n, v3 / n * inv, v4 / n * inv, v5 / n * inv))
-    return out
-
-
-def _closed_directions(j: Joint) -> tuple[list, list]:
-    """``Joint._directions`` of a revolute, universal, prismatic or cylindrical joint (unit axes as
-    float triples; the same expressions as :func:`~vibmodel.mechanics.screws.unit_floats`)."""
-    axes = []
-    for v in j.axes:
-        a, b, c = v
-        if type(a) is not float or type(b) is not float or type(c) is not float:
-            a, b, c = unit_floats(v, f"{j.type} joint axis")
-        else:
-            n = math.sqrt(a * a + b * b + c * c)
-            if not math.isfinite(n) or n == 0.0:
-                raise ValueError(f"{j.type} joint axis must be a finite non-zero 3-vector, got {[a, b, c]}")
-            a, b, c = a / n, b / n, c / n
-        axes.append((a, b, c))
-    t = j.type
-    if t == "prismatic":
-        return [], axes[:1]
-    if t == "cylindrical":
-        return axes[:1], axes[:1]
-    return (axes[:2] if t == "universal" else axes[:1]), []
-
-
-#: the joints besides one spherical joint that the closed form covers (a clamped joint releases nothing)
-_CLOSED_FORM_OTHERS = frozenset({"revolute", "universal", "prismatic", "cylindrical"})
-
-
-def _bar_frame(s: Vector, e: Vector, hint: Vector | None) -> tuple:
-    """:func:`~vibmodel.mechanics.screws.frame_axes` of the bar from ``s`` to ``e``, the usual
-    hint-free case inline (the same expressions, so the same bits)."""
-    if hint is not None:
-        return frame_axes((e[0] - s[0], e[1] - s[1], e[2] - s[2]), hint)
-    a, b, c = float(e[0] - s[0]), float(e[1] - s[1]), float(e[2] - s[2])
-    n = math.sqrt(a * a + b * b + c * c)
-    if not math.isfinite(n) or n == 0.0:
-        return frame_axes((a, b, c), None)                   # raises, naming the bar axis
-    x0, x1, x2 = a / n, b / n, c / n
-    y0, y1, y2 = -x1, x0, 0.0                                # e_Z × x
-    if math.sqrt(y0 * y0 + y1 * y1) < 1e-12:
-        y0, y1, y2 = -x1 * x0, 1.0 - x1 * x1, -x1 * x2
-    n = math.sqrt(y0 * y0 + y1 * y1 + y2 * y2)
-    y0, y1, y2 = y0 / n, y1 / n, y2 / n
-    return (x0, x1, x2), (y0, y1, y2), (x1 * y2 - x2 * y1, x2 * y0 - x0 * y2, x0 * y1 - x1 * y0)
 
 
 _NO_POINT = object()                    # stands for "no point" where a point object is compared by identity
@@ -388,9 +188,29 @@ class Chain:
         """Largest distance of the chain's points from O (m), at least 1e-3 m; used for scaling."""
         return length_from_farthest(self.geometry()[0])
 
+    def length_about(self, origin: tuple[float, float, float]) -> float:
+        """The characteristic length of the chain about ``origin`` (m): the largest distance of its
+        points (bar starts, bar ends, joints) from ``origin``, at least 1e-3 m (1 m for a chain
+        without points). About O it is :meth:`characteristic_length`."""
+        pts = [b.start for b in self.bars] + [b.end for b in self.bars] + [j.at for j in self.joints]
+        if not pts:
+            return 1.0
+        return max(1e-3, max(map(math.dist, pts, itertools.repeat(origin, len(pts)))))
+
+    def translated(self, shift: Vector) -> Chain:
+        """The same chain with every point (bar ends, joints) moved by ``shift`` (3 floats, m)."""
+        t0, t1, t2 = (float(v) for v in shift)
+        mv = lambda p: (float(p[0]) + t0, float(p[1]) + t1, float(p[2]) + t2)  # noqa: E731
+        return replace(self, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in self.bars),
+                       joints=tuple(replace(j, at=mv(j.at)) for j in self.joints))
+
+    def about(self, point: Vector) -> Chain:
+        """The chain seen from ``point`` (m): every point moved by ``−point``, so ``point`` is at O."""
+        return self.translated([-float(v) for v in point])
+
     def geometry(self) -> tuple:
         """``(farthest, total, lengths, first)``: the largest and the sum of the distances from O of the
-        chain's points in :func:`_farthest`'s order (bar starts, bar ends, joints; ``None`` and 0 without
+        chain's points in :meth:`length_about`'s order (bar starts, bar ends, joints; ``None`` and 0 without
         points), m — the sum is finite exactly when every point is —, each bar's length ``|end − start|``
         (``Bar.length``'s float), m, and the distance of the first bar's start from O (``None`` without
         bars), m. One pass over the points for the checks, the scaling length and the compliances; not
@@ -418,9 +238,9 @@ class Chain:
             prefix = f"{self.name}_{j.name or f'j{i}'}_"
             probe = prefix + "x"
             if probe.isascii() and probe.isidentifier():    # every label is already a valid name
-                labels += [prefix + c for c in _LABELS[j.type]]
+                labels += [prefix + c for c in j.coordinate_labels()]
             else:
-                labels += [signal_name(prefix + c) for c in _LABELS[j.type]]
+                labels += [signal_name(prefix + c) for c in j.coordinate_labels()]
         return labels
 
     def coordinate_units(self) -> list[str]:
@@ -435,15 +255,17 @@ class Chain:
         """Number of independent platform motions the chain's joints allow (rank of ``U``)."""
         return self._bases[1].shape[1]
 
-    def motion_basis(self) -> np.ndarray:
-        """Orthonormal (in scaled coordinates) basis of ``span U``, returned in unscaled Δ (6 × mobility)."""
-        D, rng, _ = self._bases
-        return rng / D[:, None]
 
     def constraint_basis_scaled(self) -> tuple[np.ndarray, np.ndarray]:
         """``(D, N)``: scaling and orthonormal complement ``N`` of ``span(D U)`` (6 × (6 − mobility))."""
         D, _, N = self._bases
         return D, N.copy()
+
+    def carried_wrench_basis(self) -> np.ndarray:
+        """``B = D N`` (6 × (6 − mobility)): the scaled basis of the wrenches the chain carries, from
+        :meth:`constraint_basis_scaled` (a new array; its columns are orthonormal in scaled coordinates)."""
+        D, _, N = self._bases
+        return D[:, None] * N
 
     @cached_property
     def _bases(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -482,7 +304,7 @@ class Chain:
         cols: list = []
         vals: list = []
         for b in bars:
-            cols += _screw_columns(b)
+            cols += b.screw_columns()
             f = compliance_coefficients(*b.stiffness_properties())
             vals += [fk * sk for fk, sk in zip(f, COMPLIANCE_SIGNS, strict=True)]
         n = 6 * len(bars)
@@ -500,10 +322,9 @@ class Chain:
         """See :meth:`stiffness_factor`."""
         if self.rigid:
             raise ValueError(f"chain {self.name!r} is rigid: it has no finite stiffness")
-        D, N = self.constraint_basis_scaled()
-        if N.shape[1] == 0:
+        B = self.carried_wrench_basis()
+        if B.shape[1] == 0:
             return np.zeros((6, 0))
-        B = D[:, None] * N
         Cr = B.T @ self._compliance @ B
         # numpy's LAPACK calls: scipy's threaded trsm costs milliseconds on tiny matrices under load
         Lc = cholesky_lower(0.5 * (Cr + Cr.T))              # Cr = Lc Lcᵀ

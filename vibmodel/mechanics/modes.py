@@ -13,7 +13,7 @@ import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 import scipy.linalg as sla
@@ -23,10 +23,41 @@ from .chains import cholesky_lower
 from .conditioning import NumericalRangeError
 from .screws import IDENTITY6
 
-if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
+if TYPE_CHECKING:  # matplotlib is imported by plot() alone
     from matplotlib.axes import Axes
 
-    from .platform import Model
+
+class _Reading(Protocol):
+    @property
+    def reading(self) -> str: ...
+
+
+class ModalModel(Protocol):
+    """What :func:`modes` reads of a :class:`~vibmodel.mechanics.platform.Model` (a structural type:
+    platform.py calls this module, so this module does not import platform.py back)."""
+
+    @property
+    def mass(self) -> np.ndarray: ...
+    @property
+    def stiffness(self) -> np.ndarray: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def mechanism_dof(self) -> int: ...
+    @property
+    def ref_mass(self) -> np.ndarray: ...
+    @property
+    def ref_factor(self) -> np.ndarray: ...
+    @property
+    def ref_to_coordinates(self) -> np.ndarray: ...
+    @property
+    def U(self) -> np.ndarray: ...
+    @property
+    def coordinates(self) -> tuple: ...
+    @property
+    def situation(self) -> str: ...
+    @property
+    def platform(self) -> _Reading: ...
 
 DEGENERACY_RTOL = 1e-6
 COUPLING_RTOL = 1e-9
@@ -281,12 +312,13 @@ def _is_identity(Q: np.ndarray) -> bool:
 _EYE_BYTES = np.eye(6).tobytes()
 
 
-def modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
+def modes(model: ModalModel, degeneracy_rtol: float = DEGENERACY_RTOL, coupling_rtol: float = COUPLING_RTOL) -> Modes:
     """Eigenpulsations and mass-normalised mode shapes of ``model`` (eqs. 17–19; 25 with a rigid chain).
 
     Parameters
     ----------
     model : Model
+        The assembled model (any object with the attributes of :class:`ModalModel`).
     degeneracy_rtol : float
         Relative gap below which eigenpulsations are reported as degenerate.
     coupling_rtol : float

@@ -17,15 +17,9 @@ from scipy.linalg import lapack
 
 from ..errors import LockedError
 from .body import Body, at_positive_origin
+from .chain_factor import chain_factor_basis
 from .chains import RANK_TOL, Chain, length_from_farthest, scaling, svd_full
-from .conditioning import (
-    Condition,
-    chain_factor_basis,
-    chain_geometries,
-    check_compliance,
-    check_platform,
-    require_finite,
-)
+from .conditioning import Condition, chain_geometries, check_compliance, check_platform, require_finite
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -246,9 +240,9 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     D = scaling(length)
     rows = []
     for c in chains:
-        Dc, _, N = c._bases                               # read only: no copy
-        if N.shape[1]:
-            rows.append((Dc[:, None] * N).T / D[None, :])
+        B = c.carried_wrench_basis()
+        if B.shape[1]:
+            rows.append(B.T / D[None, :])
     if not rows:
         return np.eye(6)
     A = rows[0] if len(rows) == 1 else np.concatenate(rows)
@@ -272,7 +266,7 @@ def length_of_geometries(geometries: Sequence[tuple]) -> float:
 
 
 def _factored(chains: Sequence[Chain], geometries: Sequence[tuple] | None = None) -> tuple[tuple, tuple, list, tuple]:
-    """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
+    """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.chain_factor.chain_factor_basis`
     of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
     platform order, and each chain's number of columns (None for rigid chains; 0 for an elastic chain
     that got none) — one pass (``geometries``: the chains' geometry passes, when the caller has them)."""
@@ -288,9 +282,9 @@ def _factored(chains: Sequence[Chain], geometries: Sequence[tuple] | None = None
         else:
             f = chain_factor_basis(ch, None if geometries is None else geometries[i])
             factored.append(f)
-            ratios.append(f[1])
-            columns += f[0]
-            sizes.append(len(f[0]))
+            ratios.append(f.ratio)
+            columns += f.columns
+            sizes.append(len(f.columns))
     return tuple(factored), tuple(ratios), columns, tuple(sizes)
 
 
@@ -344,14 +338,14 @@ def full_rank_certain(rows: list, f2: float) -> bool:
 
 def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
     """:func:`intersect_motion_spaces` of all ``chains``, deciding the usual full rank (no mechanism)
-    from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
+    from the closed-form carried-wrench bases the chain factors used (``factored[i].basis``) where they
     exist — by :func:`full_rank_certain` when they are six wrenches, else by the singular values; a
     rank-deficient (or uncertain) stack is decided again by :func:`intersect_motion_spaces` itself."""
     square, f2 = [], 0.0              # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
     for f in factored:
-        if f is None or f[2] is None:     # a rigid chain, or a basis from the SVD: the general route
+        if f is None or f.basis is None:     # a rigid chain, or a basis from the SVD: the general route
             break
-        for b0, b1, b2, b3, b4, b5 in f[2]:
+        for b0, b1, b2, b3, b4, b5 in f.basis:
             b3, b4, b5 = b3 * length, b4 * length, b5 * length
             f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
             square.append((b0, b1, b2, b3, b4, b5))
@@ -361,10 +355,9 @@ def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np
     inv = 1.0 / length
     rows: list = []
     for ch, f in zip(chains, factored, strict=True):
-        B = None if f is None else f[2]
+        B = None if f is None else f.basis
         if B is None:
-            Dc, _, N = ch._bases
-            rows += ((Dc[:, None] * N).T * scaling(inv)[None, :]).tolist()    # (D_c N)ᵀ D⁻¹, D⁻¹ = diag(1, ℓ)
+            rows += (ch.carried_wrench_basis().T * scaling(inv)[None, :]).tolist()    # (D_c N)ᵀ D⁻¹, D⁻¹ = diag(1, ℓ)
         else:
             rows += [(b0, b1, b2, b3 / inv, b4 / inv, b5 / inv) for b0, b1, b2, b3, b4, b5 in B]
     if len(rows) >= 6:
@@ -394,13 +387,10 @@ def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, t
 
 def translated(platform: Platform, shift: Vector) -> Platform:
     """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
-    t0, t1, t2 = (float(v) for v in np.asarray(shift, dtype=float).reshape(3))
-    mv = lambda p: (float(p[0]) + t0, float(p[1]) + t1, float(p[2]) + t2)  # noqa: E731
-    chains = tuple(
-        replace(c, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in c.bars),
-                joints=tuple(replace(j, at=mv(j.at)) for j in c.joints))
-        for c in platform.chains)
-    body = replace(platform.body, centre=mv(platform.body.centre))
+    t = tuple(float(v) for v in np.asarray(shift, dtype=float).reshape(3))
+    chains = tuple(c.translated(t) for c in platform.chains)
+    centre = platform.body.centre
+    body = replace(platform.body, centre=tuple(float(centre[k]) + t[k] for k in range(3)))
     return replace(platform, chains=chains, body=body)
 
 
@@ -429,7 +419,7 @@ def assemble(platform: Platform) -> Model:
         geometries = tuple([ch.geometry() for ch in local.chains])
         length = length_of_geometries(geometries)
     M_c = local.body.mass_matrix()
-    # each chain factored about its own first point (conditioning.chain_factor), then carried to c
+    # each chain factored about its own first point (chain_factor.chain_factor_basis), then carried to c
     factored, ratios, columns, columns_of = _factored(local.chains, geometries)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)

@@ -100,16 +100,6 @@ def screw_transform_inverse(R: Vector, r: Vector) -> np.ndarray:
     return np.concatenate([top, bottom], axis=-2)
 
 
-def translate_displacement(delta: Vector, point: Vector) -> np.ndarray:
-    """Displacement ``[θ; δ_P]`` of the point ``P = point`` from the screw ``Δ = [θ; δ_O]`` at O.
-
-    ``δ_P = δ_O + θ × P`` (the rigid-body field). Returns a 6-vector (rotation first).
-    """
-    delta = np.asarray(delta, dtype=float)
-    th, d = delta[..., :3], delta[..., 3:]
-    return np.concatenate([th, d + np.cross(th, np.asarray(point, dtype=float))], axis=-1)
-
-
 def point_wrench(force: Vector, point: Vector, moment: Vector | None = None) -> np.ndarray:
     """Wrench at O of a force applied at ``point`` (plus an optional couple): ``[f; P × f + c]`` (eq. 27).
 

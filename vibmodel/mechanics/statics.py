@@ -2,15 +2,37 @@ r"""Statics (eqs. 20–22): ``K_r q = U_rᵀ η F``, ``Δ = U_r q``; chain wrenc
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import Protocol
 
 import numpy as np
 
 from ..errors import InputError, MechanismError
+from .modes import Modes
 from .screws import DELTA_LABELS, ETA, Vector
 
-if TYPE_CHECKING:  # the Model's methods call this module: a type-only reference keeps the import one-way
-    from .platform import Model
+
+class _Chains(Protocol):
+    @property
+    def chains(self) -> tuple: ...
+    def rigid_chains(self) -> tuple: ...
+
+
+class StaticModel(Protocol):
+    """What :func:`static` reads of a :class:`~vibmodel.mechanics.platform.Model` (a structural type:
+    platform.py calls this module, so this module does not import platform.py back)."""
+
+    @property
+    def U(self) -> np.ndarray: ...
+    @property
+    def mechanism(self) -> np.ndarray: ...
+    @property
+    def mechanism_dof(self) -> int: ...
+    @property
+    def chain_stiffness(self) -> tuple: ...
+    @property
+    def platform(self) -> _Chains: ...
+    def modes(self) -> Modes: ...
+    def generalized_load(self, wrench: Vector) -> np.ndarray: ...
 
 
 @dataclass(frozen=True)
@@ -49,7 +71,7 @@ class StaticResult:
         }
 
 
-def _solve_unit(model: Model, F: np.ndarray) -> np.ndarray:
+def _solve_unit(model: StaticModel, F: np.ndarray) -> np.ndarray:
     """``q`` for the wrench ``F`` (``|F| ≤ 1``) by modal superposition, ``q = Σ φ_j φ_jᵀ U_rᵀηF / p_j²``.
 
     The mass-normalised shapes and eigenpulsations come from the factored Jacobi SVD (see
@@ -63,7 +85,7 @@ def _solve_unit(model: Model, F: np.ndarray) -> np.ndarray:
     return md.shapes @ ((g / p) / p)
 
 
-def static(model: Model, wrench: Vector) -> StaticResult:
+def static(model: StaticModel, wrench: Vector) -> StaticResult:
     """Static displacement under the wrench ``F = [FX FY FZ MX MY MZ]`` at O (eqs. 20–22).
 
     Raises

@@ -4,7 +4,7 @@ r"""The model build as a CasADi function of chosen platform parameters (the para
 
 * a *structural* part computed here once, in floats, for the platform's geometry: each elastic
   chain's scaled constraint basis ``B = D N`` (about the chain's first point, as
-  :func:`vibmodel.mechanics.conditioning.chain_factor` does for far chains), the screw columns of its
+  :func:`vibmodel.mechanics.chain_factor.chain_factor_basis` does for far chains), the screw columns of its
   bars, the rigid-chain motion basis ``U`` of the nominal :class:`~vibmodel.mechanics.platform.Model`,
   the joint screws' pseudo-inverse (eq. 24), the load matrix ``Uᵀ η B_w`` and the point-output rows;
 * a *numeric* part written with the same formula functions the numeric model uses
@@ -49,8 +49,7 @@ from ..mechanics.bars import (
     tube_properties,
 )
 from ..mechanics.body import mass_matrix_entries
-from ..mechanics.chains import RANK_TOL, Chain, _screw_columns, scaling, signal_name
-from ..mechanics.conditioning import _local
+from ..mechanics.chains import RANK_TOL, Chain, scaling, signal_name
 from ..mechanics.platform import Model, Platform
 from ..mechanics.screws import DELTA_LABELS, ETA, WRENCH_LABELS, screw_transform, screw_transform_inverse, skew
 from .damping import parse_damping
@@ -383,13 +382,13 @@ def _chain_compliance(ca: Any, chain: Chain, ci: int, vals: dict, B: np.ndarray 
 
     The reduced form projects each bar's carried wrenches on its own axes first (in floats, at export),
     so a leg that carries only its axial force sees its axial compliance alone, not the difference of
-    bending terms ~10³ times larger (the numeric model's ``conditioning.chain_factor`` does the same)."""
+    bending terms ~10³ times larger (the numeric model's ``chain_factor.chain_factor_basis`` does the same)."""
     r = 6 if B is None else B.shape[1]
     C = ca.SX(r, r)
     for bi, bar in enumerate(chain.bars):
         if bar.rigid:
             continue
-        T = np.array(_screw_columns(bar)).T
+        T = np.array(bar.screw_columns()).T
         P = _sparse(ca, T if B is None else T.T @ B)
         c = _local_compliance(ca, bar, ci, bi, vals)
         C += ca.mtimes(ca.mtimes(P, c), P.T) if B is None else ca.mtimes(ca.mtimes(P.T, c), P)
@@ -423,9 +422,9 @@ def _forward(ca: Any, L: Any, Bt: Any, n: int) -> Any:
 def _chain_factor(ca: Any, chain: Chain, ci: int, vals: dict) -> tuple[Any, Any, list, list]:
     """``(G_O, C_O, checks, labels)``: stiffness factor at O (``ηK_chain = G_O G_Oᵀ``, eq. 12) and
     compliance at O of an elastic chain, both SX; computed about the chain's first point ``p`` (its
-    own lever arms, as :func:`~vibmodel.mechanics.conditioning.chain_factor`), carried to O."""
+    own lever arms, as :func:`~vibmodel.mechanics.chain_factor.chain_factor_basis`), carried to O."""
     p = np.asarray(chain.bars[0].start, dtype=float)
-    local = _local(chain, chain.bars[0].start)
+    local = chain.about(chain.bars[0].start)
     Cp = _chain_compliance(ca, local, ci, vals)
     T = screw_transform(np.eye(3), p)                     # Δ_O = T Δ_p, C_O = T C_p Tᵀ
     C_O = ca.mtimes(ca.mtimes(_sparse(ca, T), Cp), _sparse(ca, T.T))
