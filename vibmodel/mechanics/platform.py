@@ -394,85 +394,83 @@ def translated(platform: Platform, shift: Vector) -> Platform:
     return replace(platform, chains=chains, body=body)
 
 
+def _about_centre(platform: Platform, at_centre: bool) -> tuple[Platform, np.ndarray, tuple | None, float,
+                                                               tuple[float, tuple, float, float]]:
+    """``(local, c, geometries, length, figures)``: the platform checked by
+    :func:`~vibmodel.mechanics.conditioning.check_platform` (``figures``: its geometry scale, gyration
+    ratios, inertia ratio and mass condition), its centre of mass ``c`` (m), the platform moved so that
+    ``c`` is at O (itself when ``at_centre``), the moved chains' geometry passes and characteristic
+    length (m). Raises the checks' :class:`~vibmodel.errors.InputError` naming the field."""
+    centre = platform.body.centre
+    geometries = chain_geometries(platform) if at_centre else None     # one pass per chain, handed on
+    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform, geometries)
+    figures = (scale, gyration, inertia_ratio, mass_condition)
+    if at_centre:   # the read-only origin when the centre is (+0, +0, +0) to the bit (else the same values)
+        c = _ORIGIN if at_positive_origin(centre) else np.array(centre, dtype=float)
+        return platform, c, geometries, length, figures
+    c = np.array(centre, dtype=float)
+    local = translated(platform, -c)
+    geometries = tuple([ch.geometry() for ch in local.chains])
+    return local, c, geometries, length_of_geometries(geometries), figures
+
+
+def _rigid_reduction(U_c: np.ndarray, M_c: np.ndarray, G_c: np.ndarray, T: np.ndarray | None) -> tuple:
+    """``(U, M_r, G_r, K_r)`` with rigid chains: ``Δ_O = U q`` (``U = T U_c``), ``M_r = U_cᵀ M_c U_c``
+    (symmetrised), ``G_r = U_cᵀ G_c``, ``K_r = G_r G_rᵀ`` — the reduced matrices about the centre."""
+    Mr = U_c.T @ M_c @ U_c
+    Gr = U_c.T @ G_c
+    return (U_c if T is None else T @ U_c), 0.5 * (Mr + Mr.T), Gr, Gr @ Gr.T
+
+
 def assemble(platform: Platform) -> Model:
     """Build the :class:`Model` of ``platform`` (eqs. 15, 22–25).
 
     Everything is assembled about the centre of mass ``c`` (where ``ηM`` is block-diagonal and the
     lever arms are those of the platform itself), then carried to O with the screw transform
     ``T = T(I, c)``: ``Δ_O = T Δ_c``, ``ηK_O = T⁻ᵀ ηK_c T⁻¹``. Results therefore do not depend on
-    where the file puts O.
+    where the file puts O. With the centre at O (the usual case) ``T = I`` and the transforms are
+    skipped, so the matrices are exactly those assembled about the centre.
 
     Raises
     ------
     LockedError
         If the rigid chains leave no admissible motion.
     """
-    centre = platform.body.centre
-    at_centre = not any(centre)     # the usual case: T = I, the transforms below are skipped (exact)
-    # one geometry pass per chain, for the checks and the chain factors (the chains keep no copy)
-    geometries = chain_geometries(platform) if at_centre else None
-    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform, geometries)  # InputError naming the field
-    # the read-only origin when the centre is (+0, +0, +0) to the bit (np.array would give the same array)
-    c = _ORIGIN if at_centre and at_positive_origin(centre) else np.array(centre, dtype=float)
-    local = platform if at_centre else translated(platform, -c)
-    if not at_centre:               # the moved chains' own geometry pass, for their length and factors
-        geometries = tuple([ch.geometry() for ch in local.chains])
-        length = length_of_geometries(geometries)
+    at_centre = not any(platform.body.centre)
+    local, c, geometries, length, figures = _about_centre(platform, at_centre)
     M_c = local.body.mass_matrix()
     # each chain factored about its own first point (chain_factor.chain_factor_basis), then carried to c
     factored, ratios, columns, columns_of = _factored(local.chains, geometries)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
-    G_c = Gt.T.copy()             # (zip(*columns, strict=True) transposes in Python, but its keyword costs more)
+    G_c = (np.array(columns) if columns else np.zeros((0, 6))).T.copy()    # all chains' columns, one array
     rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
-    mech_c = _mechanism(local.chains, factored, length)
+    mechanism = _mechanism(local.chains, factored, length)
     if at_centre:
-        T = Tinv = None
-        G_O, eta_M = G_c, M_c
+        T, eta_M, G_O = None, M_c, G_c
     else:
         T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
-        wrench_to_O = Tinv.T                              # w_O = T⁻ᵀ w_c
-        G_O = wrench_to_O @ G_c
-        eta_M = Tinv.T @ M_c @ Tinv
+        eta_M, G_O = Tinv.T @ M_c @ Tinv, Tinv.T @ G_c    # w_O = T⁻ᵀ w_c
+        mechanism = T @ mechanism
     if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
         eta_M = 0.5 * (eta_M + eta_M.T)
-    eta_K = G_O.dot(G_O.T)          # G_O @ G_O.T (the same BLAS product), through the cheaper method call
+    eta_K = G_O @ G_O.T
     if rigid:
-        U_c = np.array(U_c, dtype=float)
-        U = U_c if T is None else T @ U_c                 # q → Δ at O
-        ref_mass, ref_factor, Q = U_c.T @ M_c @ U_c, U_c.T @ G_c, np.eye(U_c.shape[1])
-        Mr, Gr = ref_mass, ref_factor
-        Mr = 0.5 * (Mr + Mr.T)
-        ref_mass = Mr
-        Kr = Gr @ Gr.T
-    else:
-        U = IDENTITY6                                     # q = Δ at O; q̃ = Δ at c (one read-only identity)
-        Mr, Gr = eta_M, G_O
-        if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
-            ref_mass, ref_factor, Q = eta_M, G_c, U
-        else:
-            ref_mass, ref_factor, Q = 0.5 * (M_c + M_c.T), G_c, T
-        Kr = eta_K                                        # G_O G_Oᵀ, the same product
-    mechanism = mech_c if T is None else T @ mech_c
-    # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
-    shared = T is None and not rigid
-    if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
-        Mr = _frozen(Mr)
-        for a in (Kr, mechanism, Gr, c):                  # made above, float, owning their data (or frozen already)
-            a.setflags(write=False)
-        eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
-    else:
-        U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
-            _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
+        U, Mr, Gr, Kr = _rigid_reduction(np.array(U_c, dtype=float), M_c, G_c, T)
+        ref_mass, Q = Mr, np.eye(Mr.shape[0])
+    else:               # q = Δ at O (one read-only identity); q̃ = Δ at c
+        U, Mr, Gr, Kr = IDENTITY6, eta_M, G_O, eta_K
+        ref_mass, Q = (eta_M, U) if T is None else (0.5 * (M_c + M_c.T), T)
+    ref_factor = Gr if rigid else G_c
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q, G_c = map(
+        _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q, G_c))
     # Kr = Gr Grᵀ in floats: a NaN or infinite entry of Gr makes a diagonal entry Σ g² of Kr non-finite,
     # so Kr's check covers Gr (same error, same message)
-    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr,
-                   *(() if shared else (ref_mass, ref_factor, U, Q)))
-    condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
-    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c if G_c is ref_factor else _frozen(G_c),
-                 mechanism, Gr, c, ref_mass, ref_factor, Q, condition)
+    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, ref_mass, ref_factor, U, Q)
+    condition = Condition(*figures, ratios)
+    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c, mechanism, Gr, c,
+                 ref_mass, ref_factor, Q, condition)
 
 
 def _symmetric3(J: Sequence) -> bool:
