@@ -17,15 +17,9 @@ from scipy.linalg import lapack
 
 from ..errors import LockedError
 from .body import Body, at_positive_origin
+from .chain_factor import chain_factor_basis
 from .chains import RANK_TOL, Chain, length_from_farthest, scaling, svd_full
-from .conditioning import (
-    Condition,
-    chain_factor_basis,
-    chain_geometries,
-    check_compliance,
-    check_platform,
-    require_finite,
-)
+from .conditioning import Condition, chain_geometries, check_compliance, check_platform, require_finite
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -262,9 +256,9 @@ def intersect_motion_spaces(chains: Sequence[Chain], length: float) -> np.ndarra
     D = scaling(length)
     rows = []
     for c in chains:
-        Dc, _, N = c._bases                               # read only: no copy
-        if N.shape[1]:
-            rows.append((Dc[:, None] * N).T / D[None, :])
+        B = c.carried_wrench_basis()
+        if B.shape[1]:
+            rows.append(B.T / D[None, :])
     if not rows:
         return np.eye(6)
     A = rows[0] if len(rows) == 1 else np.concatenate(rows)
@@ -288,7 +282,7 @@ def length_of_geometries(geometries: Sequence[tuple]) -> float:
 
 
 def _factored(chains: Sequence[Chain], geometries: Sequence[tuple] | None = None) -> tuple[tuple, tuple, list, tuple]:
-    """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.conditioning.chain_factor_basis`
+    """``(factored, ratios, columns, sizes)``: :func:`~vibmodel.mechanics.chain_factor.chain_factor_basis`
     of every elastic chain (None for rigid ones), their compliance ratios, all their factor columns in
     platform order, and each chain's number of columns (None for rigid chains; 0 for an elastic chain
     that got none) — one pass (``geometries``: the chains' geometry passes, when the caller has them)."""
@@ -304,9 +298,9 @@ def _factored(chains: Sequence[Chain], geometries: Sequence[tuple] | None = None
         else:
             f = chain_factor_basis(ch, None if geometries is None else geometries[i])
             factored.append(f)
-            ratios.append(f[1])
-            columns += f[0]
-            sizes.append(len(f[0]))
+            ratios.append(f.ratio)
+            columns += f.columns
+            sizes.append(len(f.columns))
     return tuple(factored), tuple(ratios), columns, tuple(sizes)
 
 
@@ -360,14 +354,14 @@ def full_rank_certain(rows: list, f2: float) -> bool:
 
 def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np.ndarray:
     """:func:`intersect_motion_spaces` of all ``chains``, deciding the usual full rank (no mechanism)
-    from the closed-form carried-wrench bases the chain factors used (``factored[i][2]``) where they
+    from the closed-form carried-wrench bases the chain factors used (``factored[i].basis``) where they
     exist — by :func:`full_rank_certain` when they are six wrenches, else by the singular values; a
     rank-deficient (or uncertain) stack is decided again by :func:`intersect_motion_spaces` itself."""
     square, f2 = [], 0.0              # the rows below up to rounding, (D_c N)ᵀ D⁻¹: moments × ℓ; and ‖·‖_F²
     for f in factored:
-        if f is None or f[2] is None:     # a rigid chain, or a basis from the SVD: the general route
+        if f is None or f.basis is None:     # a rigid chain, or a basis from the SVD: the general route
             break
-        for b0, b1, b2, b3, b4, b5 in f[2]:
+        for b0, b1, b2, b3, b4, b5 in f.basis:
             b3, b4, b5 = b3 * length, b4 * length, b5 * length
             f2 += b0 * b0 + b1 * b1 + b2 * b2 + b3 * b3 + b4 * b4 + b5 * b5
             square.append((b0, b1, b2, b3, b4, b5))
@@ -377,10 +371,9 @@ def _mechanism(chains: Sequence[Chain], factored: Sequence, length: float) -> np
     inv = 1.0 / length
     rows: list = []
     for ch, f in zip(chains, factored, strict=True):
-        B = None if f is None else f[2]
+        B = None if f is None else f.basis
         if B is None:
-            Dc, _, N = ch._bases
-            rows += ((Dc[:, None] * N).T * scaling(inv)[None, :]).tolist()    # (D_c N)ᵀ D⁻¹, D⁻¹ = diag(1, ℓ)
+            rows += (ch.carried_wrench_basis().T * scaling(inv)[None, :]).tolist()    # (D_c N)ᵀ D⁻¹, D⁻¹ = diag(1, ℓ)
         else:
             rows += [(b0, b1, b2, b3 / inv, b4 / inv, b5 / inv) for b0, b1, b2, b3, b4, b5 in B]
     if len(rows) >= 6:
@@ -410,14 +403,39 @@ def _rigid_coordinates(platform: Platform, length: float) -> tuple[np.ndarray, t
 
 def translated(platform: Platform, shift: Vector) -> Platform:
     """The same platform with every point moved by ``shift`` (m): bars, joints, centre of mass."""
-    t0, t1, t2 = (float(v) for v in np.asarray(shift, dtype=float).reshape(3))
-    mv = lambda p: (float(p[0]) + t0, float(p[1]) + t1, float(p[2]) + t2)  # noqa: E731
-    chains = tuple(
-        replace(c, bars=tuple(replace(b, start=mv(b.start), end=mv(b.end)) for b in c.bars),
-                joints=tuple(replace(j, at=mv(j.at)) for j in c.joints))
-        for c in platform.chains)
-    body = replace(platform.body, centre=mv(platform.body.centre))
+    t = tuple(float(v) for v in np.asarray(shift, dtype=float).reshape(3))
+    chains = tuple(c.translated(t) for c in platform.chains)
+    centre = platform.body.centre
+    body = replace(platform.body, centre=tuple(float(centre[k]) + t[k] for k in range(3)))
     return replace(platform, chains=chains, body=body)
+
+
+def _about_centre(platform: Platform, at_centre: bool) -> tuple[Platform, np.ndarray, tuple | None, float,
+                                                               tuple[float, tuple, float, float]]:
+    """``(local, c, geometries, length, figures)``: the platform checked by
+    :func:`~vibmodel.mechanics.conditioning.check_platform` (``figures``: its geometry scale, gyration
+    ratios, inertia ratio and mass condition), its centre of mass ``c`` (m), the platform moved so that
+    ``c`` is at O (itself when ``at_centre``), the moved chains' geometry passes and characteristic
+    length (m). Raises the checks' :class:`~vibmodel.errors.InputError` naming the field."""
+    centre = platform.body.centre
+    geometries = chain_geometries(platform) if at_centre else None     # one pass per chain, handed on
+    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform, geometries)
+    figures = (scale, gyration, inertia_ratio, mass_condition)
+    if at_centre:   # the read-only origin when the centre is (+0, +0, +0) to the bit (else the same values)
+        c = _ORIGIN if at_positive_origin(centre) else np.array(centre, dtype=float)
+        return platform, c, geometries, length, figures
+    c = np.array(centre, dtype=float)
+    local = translated(platform, -c)
+    geometries = tuple([ch.geometry() for ch in local.chains])
+    return local, c, geometries, length_of_geometries(geometries), figures
+
+
+def _rigid_reduction(U_c: np.ndarray, M_c: np.ndarray, G_c: np.ndarray, T: np.ndarray | None) -> tuple:
+    """``(U, M_r, G_r, K_r)`` with rigid chains: ``Δ_O = U q`` (``U = T U_c``), ``M_r = U_cᵀ M_c U_c``
+    (symmetrised), ``G_r = U_cᵀ G_c``, ``K_r = G_r G_rᵀ`` — the reduced matrices about the centre."""
+    Mr = U_c.T @ M_c @ U_c
+    Gr = U_c.T @ G_c
+    return (U_c if T is None else T @ U_c), 0.5 * (Mr + Mr.T), Gr, Gr @ Gr.T
 
 
 def assemble(platform: Platform) -> Model:
@@ -426,79 +444,49 @@ def assemble(platform: Platform) -> Model:
     Everything is assembled about the centre of mass ``c`` (where ``ηM`` is block-diagonal and the
     lever arms are those of the platform itself), then carried to O with the screw transform
     ``T = T(I, c)``: ``Δ_O = T Δ_c``, ``ηK_O = T⁻ᵀ ηK_c T⁻¹``. Results therefore do not depend on
-    where the file puts O.
+    where the file puts O. With the centre at O (the usual case) ``T = I`` and the transforms are
+    skipped, so the matrices are exactly those assembled about the centre.
 
     Raises
     ------
     LockedError
         If the rigid chains leave no admissible motion.
     """
-    centre = platform.body.centre
-    at_centre = not any(centre)     # the usual case: T = I, the transforms below are skipped (exact)
-    # one geometry pass per chain, for the checks and the chain factors (the chains keep no copy)
-    geometries = chain_geometries(platform) if at_centre else None
-    scale, gyration, inertia_ratio, mass_condition, length = check_platform(platform, geometries)  # InputError naming the field
-    # the read-only origin when the centre is (+0, +0, +0) to the bit (np.array would give the same array)
-    c = _ORIGIN if at_centre and at_positive_origin(centre) else np.array(centre, dtype=float)
-    local = platform if at_centre else translated(platform, -c)
-    if not at_centre:               # the moved chains' own geometry pass, for their length and factors
-        geometries = tuple([ch.geometry() for ch in local.chains])
-        length = length_of_geometries(geometries)
+    at_centre = not any(platform.body.centre)
+    local, c, geometries, length, figures = _about_centre(platform, at_centre)
     M_c = local.body.mass_matrix()
-    # each chain factored about its own first point (conditioning.chain_factor), then carried to c
+    # each chain factored about its own first point (chain_factor.chain_factor_basis), then carried to c
     factored, ratios, columns, columns_of = _factored(local.chains, geometries)
     if 0 in columns_of:     # a chain with a factor has its compliance ratio within the limit: nothing to refuse
         check_compliance(platform, ratios)
-    Gt = np.array(columns) if columns else np.zeros((0, 6))      # G_cᵀ: one array for all chains' columns
-    G_c = Gt.T.copy()             # (zip(*columns, strict=True) transposes in Python, but its keyword costs more)
+    G_c = (np.array(columns) if columns else np.zeros((0, 6))).T.copy()    # all chains' columns, one array
     rigid = None in factored                              # a rigid chain has no factor (_factored)
     U_c, labels, units = _rigid_coordinates(local, length) if rigid else (None, DELTA_LABELS, DELTA_UNITS)
-    mech_c = _mechanism(local.chains, factored, length)
+    mechanism = _mechanism(local.chains, factored, length)
     if at_centre:
-        T = Tinv = None
-        G_O, eta_M = G_c, M_c
+        T, eta_M, G_O = None, M_c, G_c
     else:
         T, Tinv = screw_transform(np.eye(3), c), screw_transform_inverse(np.eye(3), c)
-        wrench_to_O = Tinv.T                              # w_O = T⁻ᵀ w_c
-        G_O = wrench_to_O @ G_c
-        eta_M = Tinv.T @ M_c @ Tinv
+        eta_M, G_O = Tinv.T @ M_c @ Tinv, Tinv.T @ G_c    # w_O = T⁻ᵀ w_c
+        mechanism = T @ mechanism
     if not (at_centre and _symmetric3(local.body.inertia)):   # else ηM = M_c is symmetric to the bit already
         eta_M = 0.5 * (eta_M + eta_M.T)
-    eta_K = G_O.dot(G_O.T)          # G_O @ G_O.T (the same BLAS product), through the cheaper method call
+    eta_K = G_O @ G_O.T
     if rigid:
-        U_c = np.array(U_c, dtype=float)
-        U = U_c if T is None else T @ U_c                 # q → Δ at O
-        ref_mass, ref_factor, Q = U_c.T @ M_c @ U_c, U_c.T @ G_c, np.eye(U_c.shape[1])
-        Mr, Gr = ref_mass, ref_factor
-        Mr = 0.5 * (Mr + Mr.T)
-        ref_mass = Mr
-        Kr = Gr @ Gr.T
-    else:
-        U = IDENTITY6                                     # q = Δ at O; q̃ = Δ at c (one read-only identity)
-        Mr, Gr = eta_M, G_O
-        if T is None:       # at the centre ηM, M_c and G_O, G_c are the same matrices: shared (read-only)
-            ref_mass, ref_factor, Q = eta_M, G_c, U
-        else:
-            ref_mass, ref_factor, Q = 0.5 * (M_c + M_c.T), G_c, T
-        Kr = eta_K                                        # G_O G_Oᵀ, the same product
-    mechanism = mech_c if T is None else T @ mech_c
-    # U, Q are exact identities and ref_mass, ref_factor the same arrays as Mr, Gr when all-elastic at the centre
-    shared = T is None and not rigid
-    if shared:          # ηM, ηK, ref_mass, ref_factor, Q are Mr, Kr, Mr, Gr, U themselves: each frozen once
-        Mr = _frozen(Mr)
-        for a in (Kr, mechanism, Gr, c):                  # made above, float, owning their data (or frozen already)
-            a.setflags(write=False)
-        eta_M, eta_K, ref_mass, ref_factor, Q = Mr, Kr, Mr, Gr, U
-    else:
-        U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q = map(
-            _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q))
+        U, Mr, Gr, Kr = _rigid_reduction(np.array(U_c, dtype=float), M_c, G_c, T)
+        ref_mass, Q = Mr, np.eye(Mr.shape[0])
+    else:               # q = Δ at O (one read-only identity); q̃ = Δ at c
+        U, Mr, Gr, Kr = IDENTITY6, eta_M, G_O, eta_K
+        ref_mass, Q = (eta_M, U) if T is None else (0.5 * (M_c + M_c.T), T)
+    ref_factor = Gr if rigid else G_c
+    U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q, G_c = map(
+        _frozen, (U, Mr, Kr, eta_M, eta_K, mechanism, Gr, c, ref_mass, ref_factor, Q, G_c))
     # Kr = Gr Grᵀ in floats: a NaN or infinite entry of Gr makes a diagonal entry Σ g² of Kr non-finite,
     # so Kr's check covers Gr (same error, same message)
-    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr,
-                   *(() if shared else (ref_mass, ref_factor, U, Q)))
-    condition = Condition(scale, gyration, inertia_ratio, mass_condition, ratios)
-    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c if G_c is ref_factor else _frozen(G_c),
-                 mechanism, Gr, c, ref_mass, ref_factor, Q, condition)
+    require_finite("chains", "the assembled mass and stiffness matrices", Mr, Kr, ref_mass, ref_factor, U, Q)
+    condition = Condition(*figures, ratios)
+    return Model(platform, labels, units, U, Mr, Kr, eta_M, eta_K, columns_of, G_c, mechanism, Gr, c,
+                 ref_mass, ref_factor, Q, condition)
 
 
 def _symmetric3(J: Sequence) -> bool:
