@@ -522,6 +522,7 @@ def strut_model(platform: Platform, order: int | None = None) -> Model:
     """
     scale, gyration, inertia_ratio, mass_condition, _ = check_platform(platform)
     quasi = _strut_arrays(platform, assemble_struts(platform, massless=True), None)
+    assert quasi.struts is not None
     band = STRUT_BAND * platform_pulsation_max(quasi.struts) if order is None else None
     heavy = any(b.material is not None and b.material.density > 0 for c in platform.chains for b in c.bars)
     if not heavy:
@@ -539,7 +540,7 @@ def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> 
     cols = [f for f in factors if f is not None]
     chain_factor = np.hstack(cols) if cols else np.zeros((6, 0))
     eta_K = chain_factor @ chain_factor.T
-    mech = a.mechanism if quasi is None else quasi.mechanism
+    mech = quasi.mechanism if quasi is not None else a.mechanism if a.mechanism is not None else np.zeros((6, 0))
     arrays = [_frozen(x) for x in (a.U, a.mass, a.stiffness, platform.body.mass_matrix(), eta_K, chain_factor, mech, G,
                                    np.zeros(3), np.eye(a.mass.shape[0]))]
     U, M, K, eta_M, eta_K, chain_factor, mech, G, c, Q = arrays

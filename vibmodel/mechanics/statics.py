@@ -2,7 +2,7 @@ r"""Statics (eqs. 20–22): ``K_r q = U_rᵀ η F``, ``Δ = U_r q``; chain wrenc
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
@@ -31,6 +31,8 @@ class StaticModel(Protocol):
     def chain_stiffness(self) -> tuple: ...
     @property
     def platform(self) -> _Chains: ...
+    @property
+    def struts(self) -> Any: ...
     def modes(self) -> Modes: ...
     def generalized_load(self, wrench: Vector) -> np.ndarray: ...
 

@@ -28,7 +28,8 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 import scipy.linalg as sla
@@ -36,6 +37,7 @@ import scipy.linalg as sla
 from ..errors import InputError, LockedError
 from .bars import Bar
 from .beam import beam_element, bubbles_for
+from .body import Body
 from .chains import Chain, signal_name
 from .screws import DELTA_LABELS, DELTA_UNITS, screw_transform_inverse
 
@@ -43,6 +45,17 @@ from .screws import DELTA_LABELS, DELTA_UNITS, screw_transform_inverse
 NULL_RTOL = 1e-11
 #: eigenvalues of a diagonally scaled stiffness below this fraction of the largest are zero energy
 ZERO_RTOL = 1e-12
+
+
+class PlatformLike(Protocol):
+    """What the assembly reads of a :class:`~vibmodel.mechanics.platform.Platform` (a structural type:
+    platform.py calls this module)."""
+
+    @property
+    def body(self) -> Body: ...
+    @property
+    def chains(self) -> tuple: ...
+    def characteristic_length(self) -> float: ...
 
 
 def needs_strut_model(chains: Sequence[Chain]) -> bool:
@@ -72,15 +85,14 @@ class _Space:
     """Bookkeeping of the redundant coordinate vector ``z`` while a platform is assembled."""
 
     size: int = 6                               # Δ comes first
-    labels: list | None = None
-    units: list | None = None
-    owners: list | None = None                  # -1 for Δ, else the chain's index
+    labels: list = field(default_factory=list)
+    units: list = field(default_factory=list)
+    owners: list = field(default_factory=list)  # -1 for Δ, else the chain's index
     owner: int = -1                             # the chain being walked
 
     def take(self, n: int, labels: Sequence[str], units: Sequence[str]) -> np.ndarray:
         idx = np.arange(self.size, self.size + n)
         self.size += n
-        assert self.labels is not None and self.units is not None and self.owners is not None
         self.labels += list(labels)
         self.units += list(units)
         self.owners += [self.owner] * n
@@ -108,58 +120,66 @@ def _screw_form(size: int, base: dict) -> np.ndarray:
 
 
 def _chain_terms(ch: Chain, ci: int, space: _Space, omega_max: float | None, order: int | None,
-                 path: str, massless: bool) -> tuple[list, dict, np.ndarray | None]:
-    """The energy terms of one chain, its joint-coordinate indices, and (for a chain without an elastic
-    bar) its constraint form ``Σ U ξ`` (6, nz) — built on ``space``."""
-    slots = joint_slots(ch)
-    xi: dict = {}
-    across: dict = {}                                   # boundary -> list of (index array, U block)
-    for k, (j, s) in enumerate(zip(ch.joints, slots, strict=True)):
-        labels = [signal_name(f"{ch.name}_{j.name or f'j{k}'}_{c}") for c in j.coordinate_labels()]
-        idx = space.take(j.freedoms(), labels, j.coordinate_units())
-        xi[k] = idx
-        across.setdefault(s, []).append((tuple(idx), j.screws()))
-    terms: list = []
-    for k, j in enumerate(ch.joints):
-        for kind in ("K", "C"):
-            mat = j.spring_matrix() if kind == "K" else j.damper_matrix()
-            if np.any(mat):
-                terms.append(_Term(_select(space, xi[k]), mat, kind, ci,
-                                   factor=_sqrt_psd(mat) if kind == "K" else None))
+                 path: str, massless: bool) -> tuple[list, dict, dict | None]:
+    """The energy terms of one chain and its joint-coordinate indices, built on ``space``; for a chain
+    without an elastic bar, its constraint ``{ξ indices: U}`` (``Δ = Σ U ξ``) instead of bar terms."""
+    xi, across = _joint_coordinates(ch, space)
+    terms = _joint_terms(ch, ci, xi)
     elastic = [i for i, b in enumerate(ch.bars) if not (ch.rigid or b.rigid)]
     if not elastic:
-        drop = {idx: U for group in across.values() for idx, U in group}
-        return terms, xi, ("constraint", drop)
-    # segment screws as {index tuple: block} forms in z; segment 0's top is Δ, the last one's bottom 0
-    top: dict = {(0, 1, 2, 3, 4, 5): np.eye(6)}
-    cursor = 0
-    for e_pos, bi in enumerate(elastic):
-        bottom = dict(top)
-        for b in range(cursor, bi + 1):                  # boundaries of this segment: cursor … bi
-            for idx, U in across.get(b, []):
-                bottom[idx] = bottom.get(idx, 0) - U
-        start = bottom
-        if e_pos + 1 < len(elastic):                     # a free screw for the next segment's bottom
-            idx = tuple(space.take(6, [signal_name(f"{ch.name}_n{e_pos + 1}_{c}") for c in DELTA_LABELS],
-                                   DELTA_UNITS))
-            nxt_bottom = {idx: np.eye(6)}
-            end = dict(nxt_bottom)
-            for b in range(bi + 1, elastic[e_pos + 1] + 1):
-                for jdx, U in across.get(b, []):
-                    end[jdx] = end.get(jdx, 0) + U
-        else:
-            end = {}
-            for b in range(bi + 1, len(ch.bars) + 1):
-                for jdx, U in across.get(b, []):
-                    end[jdx] = end.get(jdx, 0) + U
+        return terms, xi, {idx: U for group in across.values() for idx, U in group}
+    # segment s lies between elastic bars s and s + 1 (s = 0: the body side, s = m: the base side)
+    m = len(elastic)
+    spans = [(0, elastic[0])] + [(elastic[s - 1] + 1, elastic[s]) for s in range(1, m)] + [(elastic[-1] + 1, len(ch.bars))]
+    drops = [_joint_sum(across, lo, hi) for lo, hi in spans]
+    free: list[dict] = [{}] + [{tuple(space.take(6, [signal_name(f"{ch.name}_n{s}_{c}") for c in DELTA_LABELS], DELTA_UNITS)):
+                      np.eye(6)} for s in range(1, m)]
+    for k, bi in enumerate(elastic):                     # bar k joins segment k's bottom to segment k+1's top
+        start = _combine({(0, 1, 2, 3, 4, 5): np.eye(6)}, drops[0], -1.0) if k == 0 else free[k]
+        end = drops[m] if k == m - 1 else _combine(free[k + 1], drops[k + 1], 1.0)
         terms += _bar_terms(ch.bars[bi], ci, space, start, end, omega_max, order, f"{path}.bars[{bi}]", massless)
-        top = end
-        cursor = bi + 1
     return terms, xi, None
 
 
-def _select(space: _Space, idx: np.ndarray) -> dict:
-    return {tuple(idx): np.eye(len(idx))}
+def _joint_coordinates(ch: Chain, space: _Space) -> tuple[dict, dict]:
+    """Each joint's coordinate indices in ``space``, and per bar boundary the (indices, screws ``U_J``) of
+    the joints that sit there (:func:`joint_slots`)."""
+    xi: dict = {}
+    across: dict = {}
+    for k, (j, slot) in enumerate(zip(ch.joints, joint_slots(ch), strict=True)):
+        labels = [signal_name(f"{ch.name}_{j.name or f'j{k}'}_{c}") for c in j.coordinate_labels()]
+        xi[k] = space.take(j.freedoms(), labels, j.coordinate_units())
+        across.setdefault(slot, []).append((tuple(xi[k]), j.screws()))
+    return xi, across
+
+
+def _joint_terms(ch: Chain, ci: int, xi: dict) -> list:
+    """The joints' springs (``½ ξᵀ S ξ``) and dampers as energy terms."""
+    terms = []
+    for k, j in enumerate(ch.joints):
+        S, D = j.spring_matrix(), j.damper_matrix()
+        if np.any(S):
+            terms.append(_Term({tuple(xi[k]): np.eye(len(xi[k]))}, S, "K", ci, factor=_sqrt_psd(S)))
+        if np.any(D):
+            terms.append(_Term({tuple(xi[k]): np.eye(len(xi[k]))}, D, "C", ci))
+    return terms
+
+
+def _joint_sum(across: dict, lo: int, hi: int) -> dict:
+    """``Σ U_J ξ_J`` over the joints at the boundaries ``lo … hi``, as a linear form."""
+    out: dict = {}
+    for b in range(lo, hi + 1):
+        for idx, U in across.get(b, []):
+            out[idx] = out.get(idx, 0) + U
+    return out
+
+
+def _combine(a: dict, b: dict, sign: float) -> dict:
+    """The linear form ``a + sign · b``."""
+    out = dict(a)
+    for idx, blk in b.items():
+        out[idx] = out.get(idx, 0) + sign * blk
+    return out
 
 
 def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_max: float | None,
@@ -169,9 +189,7 @@ def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_m
     rho = 0.0 if massless else float(bar.material.density)
     if rho <= 0.0:
         K = np.linalg.inv(bar.compliance())           # 6×6 SPD; relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
-        rel = dict(start)
-        for idx, blk in end.items():
-            rel[idx] = rel.get(idx, 0) - blk
+        rel = _combine(start, end, -1.0)
         K = 0.5 * (K + K.T)
         return [_Term(rel, K, "K", ci, factor=np.linalg.cholesky(K))]
     if bar.stiffness_length is not None:
@@ -224,6 +242,11 @@ class StrutAssembly:
         ``("body", L_0), ("<chain>", L_c) …`` with ``M = Σ L Lᵀ``: who carries the kinetic energy.
     joint_recovery : tuple of ndarray
         For each chain, the static map from ``q`` to its joint coordinates ``ξ`` (rad, m).
+    joint_compliance : tuple of ndarray
+        For each chain, the static feedthrough of forces on its joint coordinates to those coordinates
+        (m/N, rad/(N·m)): non-zero where a joint coordinate carries no mass and was condensed. A force
+        ``f`` on chain ``c``'s joint coordinates loads ``q`` with ``joint_recovery[c]ᵀ f`` (virtual work) and
+        moves them by ``joint_recovery[c] q + joint_compliance[c] f``.
     factor : ndarray (n, r)
         ``stiffness = factor factorᵀ``, exact (the elements' own strain factors, condensed).
     internal_zeros : int
@@ -241,12 +264,13 @@ class StrutAssembly:
     base_inertia: np.ndarray
     kinetic: tuple
     joint_recovery: tuple
+    joint_compliance: tuple
     factor: np.ndarray
     internal_zeros: int
     mechanism: np.ndarray | None = None
 
 
-def assemble_struts(platform, omega_max: float | None = None, order: int | None = None,  # noqa: ANN001
+def assemble_struts(platform: PlatformLike, omega_max: float | None = None, order: int | None = None,  # noqa: ANN001
                     massless: bool = False) -> StrutAssembly:
     """Assemble ``platform`` with its bars' mass and its joints' springs and dampers (module docstring).
 
@@ -264,7 +288,7 @@ def assemble_struts(platform, omega_max: float | None = None, order: int | None 
         terms += t
         xis.append(xi)
         if cons is not None:
-            constraints.append((ci, cons[1]))
+            constraints.append((ci, cons))
     nz = space.size
     K, M, C = np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros((nz, nz))
     Rb = np.zeros((nz, 6))
@@ -301,7 +325,8 @@ def assemble_struts(platform, omega_max: float | None = None, order: int | None 
     return _condensed(mech, platform, labels, units, p_dof, U_full, (K, M, C, Rb, Gz), owners, xi_maps, coord_owner)
 
 
-def _constraint_basis(platform, constraints: list, nz: int, space: _Space):  # noqa: ANN001, ANN202
+def _constraint_basis(platform: PlatformLike, constraints: list, nz: int,
+                      space: _Space) -> tuple[np.ndarray | None, list, list, int]:
     """The null-space map ``z = P w`` of the rigid chains' constraints ``Δ = Σ U ξ`` (None: no constraint),
     the platform coordinates' labels and units, and their number."""
     if not constraints:
@@ -405,8 +430,8 @@ def _massive(M: np.ndarray, p_dof: int) -> tuple[np.ndarray, np.ndarray]:
     return np.hstack([B, Bm]), np.hstack([Z, Zm])
 
 
-def _condensed(mechanism: np.ndarray | None, platform, labels: list, units: list, p_dof: int, U: np.ndarray, arrays: tuple,  # noqa: ANN001
-               owners: dict, xi_maps: list, coord_owner: list) -> StrutAssembly:
+def _condensed(mechanism: np.ndarray | None, platform: PlatformLike, labels: list, units: list, p_dof: int,
+               U: np.ndarray, arrays: tuple, owners: dict, xi_maps: list, coord_owner: list) -> StrutAssembly:
     """Static condensation of the massless directions ``Z`` (exact: they carry no inertia), ``q → B q + Z s(q)``."""
     K, M, C, Rb, Gz = arrays
     B, Z = _massive(M, p_dof)
@@ -419,6 +444,7 @@ def _condensed(mechanism: np.ndarray | None, platform, labels: list, units: list
         kept_labels = labels[:p_dof] + [f"r{k + 1}" for k in range(extra)]
         kept_units = units[:p_dof] + ["1"] * extra
     T = B
+    flex = np.zeros((K.shape[0], K.shape[0]))               # Z Kzz⁺ Zᵀ: the massless directions' compliance
     if Z.shape[1]:
         Kzz, Kzb = Z.T @ K @ Z, Z.T @ K @ B
         if np.any(Z.T @ C @ Z) or np.any(Z.T @ C @ B):
@@ -426,7 +452,9 @@ def _condensed(mechanism: np.ndarray | None, platform, labels: list, units: list
                                         "sides): give the bars' material a density, or use a damping ratio")
         lam, V = np.linalg.eigh(0.5 * (Kzz + Kzz.T))
         pos = lam > NULL_RTOL * max(1.0, float(np.abs(lam).max()) if lam.size else 1.0)
-        T = B - Z @ ((V[:, pos] / lam[pos]) @ (V[:, pos].T @ Kzb))     # the massless directions' static response
+        Kzz_pinv = (V[:, pos] / lam[pos]) @ V[:, pos].T
+        T = B - Z @ (Kzz_pinv @ Kzb)                   # the massless directions' static response
+        flex = Z @ Kzz_pinv @ Z.T
     sym = lambda A: 0.5 * (A + A.T)  # noqa: E731
     kinetic = tuple((("body" if o < 0 else platform.chains[o].name),
                      np.hstack([(A @ T).T @ _sqrt_psd(X) for A, X in v])) for o, v in sorted(owners.items()))
@@ -434,7 +462,7 @@ def _condensed(mechanism: np.ndarray | None, platform, labels: list, units: list
     kept_owner = [coord_owner[int(np.argmax(np.abs(B[:, k])))] for k in range(B.shape[1])]
     return StrutAssembly(tuple(kept_labels), tuple(kept_units), p_dof, U @ T, sym(T.T @ M @ T), Kr,
                          sym(T.T @ C @ T), T.T @ Rb, kinetic, tuple(S_xi @ T for S_xi in xi_maps),
-                         T.T @ Gz, _internal_zeros(Kr, p_dof, kept_owner), mechanism)
+                         tuple(sym(S_xi @ flex @ S_xi.T) for S_xi in xi_maps), T.T @ Gz, _internal_zeros(Kr, p_dof, kept_owner), mechanism)
 
 
 def _free_motions(Gz: np.ndarray, U: np.ndarray) -> np.ndarray:
