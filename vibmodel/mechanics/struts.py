@@ -322,6 +322,8 @@ def assemble_struts(platform: PlatformLike, omega_max: float | None = None, orde
     U_full[:, :p_dof] = np.eye(6) if P is None else P[:6, :p_dof]
     xi_maps = [_xi_map(xi, nz, P) for xi in xis]
     mech = _free_motions(Gz, U_full) if massless else None
+    if massless:                       # the quasi-static model: statics and mechanisms, no dampers
+        C = np.zeros_like(C)
     return _condensed(mech, platform, labels, units, p_dof, U_full, (K, M, C, Rb, Gz), owners, xi_maps, coord_owner)
 
 

@@ -51,7 +51,9 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
                      legs: str = "UPS", actuator: str = "locked", strut_diameter: float = 0.02,
                      cylinder_diameters: tuple[float, float] | None = None, E: float = 2.1e11, G: float = 8e10,
                      mass: float = 20.0, inertia: Vector | None = None,
-                     centre: Vector = (0.0, 0.0, 0.0), rigid_leg: int | None = None) -> Platform:
+                     centre: Vector = (0.0, 0.0, 0.0), rigid_leg: int | None = None, density: float = 0.0,
+                     actuator_stiffness: float | None = None, actuator_damping: float = 0.0,
+                     flexure: Vector | None = None) -> Platform:
     """A 6-6 Gough–Stewart platform.
 
     The defaults (also those of ``vibmodel hexapod-config``) give a non-singular hexapod: base and
@@ -85,6 +87,14 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
         Centre of mass, m.
     rigid_leg : int or None
         1-based index of a leg made rigid.
+    density : float
+        Density of the struts' steel, kg/m³ (0: massless bars, the paper's idealisation; 7850: steel).
+    actuator_stiffness, actuator_damping : float or None
+        With a stiffness (N/m), the mid-stroke prismatic joint is an actuator with that stiffness ``k_a``
+        and damping (N·s/m) in series with the bars (``actuator`` is then ignored).
+    flexure : 6 floats or None
+        Flexure joints at both ends of every leg instead of the spherical/universal joints: stiffnesses
+        ``[torsion, bending, bending, axial, shear, shear]`` about / along the leg axis (N·m/rad, N/m).
     """
     if legs not in ("UPS", "SPS"):
         raise InputError("legs", f"must be 'UPS' or 'SPS', got {legs!r}")
@@ -99,7 +109,9 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
             raise InputError(name, f"must be within 1e-100 … {hi:g} (SI), got {v}")
     d = strut_diameter
     do, di = cylinder_diameters if cylinder_diameters is not None else (2 * d, 1.5 * d)
-    steel = Material(E, G, name="steel")
+    if not (np.isfinite(density) and density >= 0):
+        raise InputError("density", f"must be finite and >= 0, got {density}")
+    steel = Material(E, G, name="steel", density=float(density))
     rod, cyl = Section.circle(d), Section.tube(do, di)
     chains = []
     for i, (P, B) in enumerate(hexapod_points(base_radius, platform_radius, height,
@@ -109,10 +121,18 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
         u1 = np.cross(n, [0.0, 0.0, 1.0])
         u1 /= np.linalg.norm(u1)
         u2 = np.cross(n, u1)
-        joints = [Joint("spherical", _t(P), name=f"P{i + 1}")]
-        if actuator == "free":
+        k6 = None if flexure is None else tuple(float(v) for v in flexure)
+        top = (Joint("spherical", _t(P), name=f"P{i + 1}") if k6 is None else
+               Joint("flexure", _t(P), (_t(n), _t(u1)), name=f"P{i + 1}", stiffness=k6))
+        joints = [top]
+        if actuator_stiffness is not None:
+            joints.append(Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}", stiffness=(float(actuator_stiffness),),
+                                damping=(float(actuator_damping),) if actuator_damping else ()))
+        elif actuator == "free":
             joints.append(Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}"))
-        if legs == "UPS":
+        if k6 is not None:
+            joints.append(Joint("flexure", _t(B), (_t(n), _t(u1)), name=f"B{i + 1}", stiffness=k6))
+        elif legs == "UPS":
             joints.append(Joint("universal", _t(B), (_t(u1), _t(u2)), name=f"B{i + 1}"))
         else:
             joints.append(Joint("spherical", _t(B), name=f"B{i + 1}"))
