@@ -20,7 +20,8 @@ quadrature. The error falls faster than any power of ``1/n`` (p-convergence), so
 wavelength give eigenvalues to 1e-10.
 
 Local coordinates of an element, in order: the start node's ``[θx θy θz δx δy δz]`` (local axes, at
-the start point), the end node's, then ``n`` bubbles each of ``u``, ``φ``, ``v``, ``w``.
+the start point), the end node's, then ``n`` bubbles each of ``u``, ``φ``, ``v``, ``w`` (each bubble
+scaled to a unit mean square on ``[−1, 1]``, so that its mass is of the order of the bar's).
 """
 from __future__ import annotations
 
@@ -108,12 +109,19 @@ def beam_element(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, 
     shapes = {"u": np.hstack([lin, _bubbles_first(x, n)]), "p": np.hstack([lin, _bubbles_first(x, n)]),
               "v": np.hstack([her, _bubbles_second(x, n)])}
     shapes["w"] = shapes["v"] * np.concatenate([[1.0, -1.0, 1.0, -1.0], np.ones(n)])   # w′ = −θy
+    # each bubble scaled to unit mean square on [−1, 1]: the higher ones would otherwise carry masses
+    # down to ~1e-6 of the nodes' and spoil the pencil's conditioning (the model is the same)
+    unit = {f: np.concatenate([np.ones(N.shape[1] - n), 1.0 / np.sqrt(0.5 * (N[:, N.shape[1] - n:] ** 2).T @ wq)])
+            for f, N in shapes.items()}
     density = {"u": rho * A, "p": rho * (Iy + Iz), "v": rho * A, "w": rho * A}
     mass = np.zeros((size, size))
     for f, N in shapes.items():
         ii = idx[f]
-        mass[np.ix_(ii, ii)] += density[f] * jac * (N.T * wq) @ N
+        Nu = N * unit[f][None, :]
+        mass[np.ix_(ii, ii)] += density[f] * jac * (Nu.T * wq) @ Nu
     factor = _strain_factor(E * A, G * Ix, E * Iz, E * Iy, L, n, idx, size)
+    for f in shapes:
+        factor[idx[f]] *= unit[f][:, None]
     stiffness = factor @ factor.T
     return BeamElement(0.5 * (stiffness + stiffness.T), 0.5 * (mass + mass.T), factor, n)
 

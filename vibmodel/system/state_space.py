@@ -296,7 +296,7 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Seq
     for s in WRENCH_LABELS:
         out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
     if not isinstance(inputs, str):
-        for ld in inputs:
+        for ld in (it for it in inputs if isinstance(it, PointLoad)):
             d = ", ".join(f"{v:g}" for v in unit(ld.direction, f"load {ld.name} direction"))
             p = ", ".join(f"{float(v):g}" for v in ld.point)
             out[ld.name] = f"point load {ld.name}: force along ({d}) at the point ({p}) m"
