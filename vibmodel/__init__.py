@@ -10,7 +10,9 @@ Stable public API::
     r = vibmodel.closed_form(model, vibmodel.paper_loads(4), t)   # exact response on the times t (s)
 """
 from .analysis.montecarlo import monte_carlo
+from .analysis.frequency import frequency_response
 from .analysis.response import closed_form
+from .analysis.transfer import transmissibility
 from .analysis.sweep import sweep
 from .config import dumps, load, loads, save
 from .errors import InputError, LockedError, MechanismError, VibmodelError
@@ -26,6 +28,7 @@ from .system import Loads, PointLoad, PointOutput, statespace
 __all__ = [
     "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "closed_form", "hexapod_platform", "statespace", "PointLoad",
     "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
-    "InputError", "MechanismError", "LockedError", "VibmodelError", "sweep", "monte_carlo",
+    "InputError", "MechanismError", "LockedError", "VibmodelError", "sweep", "monte_carlo", "transmissibility",
+    "frequency_response",
 ]
 __version__ = "0.1.0"

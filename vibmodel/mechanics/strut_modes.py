@@ -2,14 +2,15 @@ r"""Free vibrations of a model with real struts: platform modes, strut-local mod
 
 ``K φ = p² M φ`` is solved by one symmetric-definite eigen-solve (LAPACK ``dsygvd`` on the scaled
 pencil); the zero-energy motions are counted from the scaled stiffness itself and come out as exact
-zeros. Each mode is labelled by who carries its kinetic energy ``φᵀ M φ = Σ ‖L_cᵀ φ‖² = 1``: the body
-(``"platform"``) or the chain with the largest share (``"strut <chain>"``); ``"zero"`` for a motion that
+zeros. Each mode is labelled by who carries its kinetic energy ``φᵀ M φ = Σ ‖L_cᵀ φ‖² = 1``: the body, when
+it carries at least half of it (``"platform"``), else the chain with the largest share
+(``"strut <chain>"``; a collective mode of all legs names the leg with the largest share); ``"zero"`` for a motion that
 strains nothing (a mechanism of the platform, or a leg spinning about its own axis once bars have
 mass) — a genuine zero-frequency mode, never an instability.
 """
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 import scipy.linalg as sla
@@ -18,8 +19,23 @@ from scipy.sparse.csgraph import connected_components
 
 from .modes import COUPLING_RTOL, DEGENERACY_RTOL, Modes, coupling_blocks, degenerate_groups
 
-if TYPE_CHECKING:
-    from .platform import Model
+
+
+class Model(Protocol):
+    """What the modes read of a :class:`~vibmodel.mechanics.platform.Model` (a structural type: platform.py
+    calls this module)."""
+
+    mass: np.ndarray
+    stiffness: np.ndarray
+    U: np.ndarray
+    coordinates: tuple
+    struts: Any
+    platform: Any
+
+    @property
+    def mechanism_dof(self) -> int: ...
+    @property
+    def situation(self) -> str: ...
 
 def mode_kinds(model: Model, shapes: np.ndarray, pulsations: np.ndarray) -> tuple[str, ...]:
     """``"platform"``, ``"strut <chain>"`` or ``"zero"`` for every mode (columns of ``shapes``)."""
@@ -31,8 +47,12 @@ def mode_kinds(model: Model, shapes: np.ndarray, pulsations: np.ndarray) -> tupl
         if p == 0.0:
             out.append("zero")
             continue
-        who = names[int(np.argmax(shares[:, j]))]
-        out.append("platform" if who == "body" else f"strut {who}")
+        body = shares[names.index("body"), j] if "body" in names else 0.0
+        legs = [k for k, nm in enumerate(names) if nm != "body"]
+        if body >= 0.5 or not legs:
+            out.append("platform")
+        else:
+            out.append(f"strut {names[legs[int(np.argmax(shares[legs, j]))]]}")
     return tuple(out)
 
 

@@ -483,11 +483,12 @@ def _free_motions(Gz: np.ndarray, U: np.ndarray) -> np.ndarray:
         _, sv, Vt = np.linalg.svd(A)
         r = int(np.sum(sv > 1e-9 * sv[0]))
         null = Vt[r:].T
-    motion = U @ (null / cn[:, None])
-    if motion.shape[1] == 0:
+    if null.shape[1] == 0:
         return np.zeros((6, 0))
-    u, sm, _ = np.linalg.svd(motion, full_matrices=False)
-    return u[:, sm > 1e-9 * max(float(sm[0]), 1e-300)] if sm.size and sm[0] > 0 else np.zeros((6, 0))
+    # the platform part of each (unit, scaled) null vector: O(1) for a mechanism, rounding for a joint
+    # motion that leaves the platform at rest (a leg's spin)
+    u, sm, _ = np.linalg.svd((U / cn[None, :]) @ null, full_matrices=False)
+    return u[:, sm > 1e-9]
 
 
 def _internal_zeros(K: np.ndarray, p_dof: int, owner: list) -> int:
