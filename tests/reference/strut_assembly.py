@@ -140,7 +140,7 @@ class Assembly:
     """Assembled matrices in the generalised coordinates (FE units, before any reduction).
 
     ``K = Kh + Kl`` (massive elements; massless elements and joint springs), ``M``, ``C`` (sparse);
-    base couplings ``*g`` (N×6 dense, per unit base screw); sparse factors ``Kl = FlᵀFl``,
+    base couplings ``*g`` (N×6 dense, per unit base screw); sparse factors ``Kh = FhᵀFh``, ``Kl = FlᵀFl``,
     ``C = HlᵀHl``; dense loop-closure rows ``Ac x + Ab Δ_b = 0``; ``G`` the dense rows of the massive
     dependent nodes and of the platform; ``out`` the platform node's rows; ``pinned`` the coordinates
     that are free nodes of massive elements; ``trans`` marks translation coordinates.
@@ -154,6 +154,7 @@ class Assembly:
     Klg: np.ndarray
     Mg: np.ndarray
     Cg: np.ndarray
+    Fh: sp.csr_matrix
     Fl: sp.csr_matrix
     Hl: sp.csr_matrix
     Ac: np.ndarray
@@ -215,24 +216,25 @@ class _Builder:
         nodes = [start] + [self.free_node() for _ in range(ne - 1)]
         nodes.append(end if end is not None else self.free_node())
         T = sla.block_diag(bar.axes, bar.axes, bar.axes, bar.axes)
-        if bar.rho > 0:
-            L = bar.length / ne
-            Ke = T.T @ local_stiffness(L, bar.E, bar.G, bar.A, bar.Ix, bar.Iy, bar.Iz) @ T
-            Me = T.T @ local_mass(L, bar.rho, bar.A, bar.Iy, bar.Iz) @ T
+        massive = bar.rho > 0
+        # the stiffness as K = FᵀF, F = chol(k_ss)ᵀ Λ D: k_ss the local cantilever block (clamped end),
+        # Λ to local axes, D the start's motion relative to the rigid motion of the end. In local axes
+        # each row of F is one strain (axial, torsion, a bending pair), so energies computed as |F x|²
+        # keep their digits (no large axial entries cancelling in a bending mode); a massless bar's
+        # stiffness_length enters k_ss only (the geometry stays in D)
+        L = bar.length / ne if massive or bar.stiffness_length is None else bar.stiffness_length
+        kss = local_stiffness(L, bar.E, bar.G, bar.A, bar.Ix, bar.Iy, bar.Iz)[:6, :6]
+        F = np.linalg.cholesky(kss).T @ T[:6, :6] @ np.hstack([np.eye(6), -transport(-d)])
+        if massive:
+            Me = T.T @ local_mass(bar.length / ne, bar.rho, bar.A, bar.Iy, bar.Iz) @ T
             for e in nodes:
                 if e.free:
                     self.pinned += list(e.cols)
                 else:
                     self.massive.append(e)
             for a, b in zip(nodes[:-1], nodes[1:], strict=True):
-                self.elements.append((a, b, 0.5 * (Ke + Ke.T), 0.5 * (Me + Me.T), None))
+                self.elements.append((a, b, F.T @ F, 0.5 * (Me + Me.T), F))
         else:
-            # one exact element; its stiffness from the cantilever block, K = FᵀF with F = chol(Kss)ᵀ D
-            # (D: start relative to the rigid motion of the end), also when stiffness_length ≠ length
-            L = bar.length if bar.stiffness_length is None else bar.stiffness_length
-            kss = (T.T @ local_stiffness(L, bar.E, bar.G, bar.A, bar.Ix, bar.Iy, bar.Iz) @ T)[:6, :6]
-            c = np.linalg.cholesky(0.5 * (kss + kss.T))
-            F = c.T @ np.hstack([np.eye(6), -transport(-d)])
             self.elements.append((nodes[0], nodes[1], F.T @ F, None, F))
         return nodes[-1]
 
@@ -263,6 +265,7 @@ class _Builder:
         kh, kl, m, cc = _Triplets(), _Triplets(), _Triplets(), _Triplets()
         Khg, Klg, Mg, Cg = (np.zeros((N, 6)) for _ in range(4))
         frows: list = []
+        hfrows: list = []
         for a, b, Ke, Me, Fe in self.elements:
             cols, inv = np.unique(np.concatenate([a.cols, b.cols]), return_inverse=True)
             Te = np.zeros((12, len(cols)))
@@ -277,6 +280,7 @@ class _Builder:
             else:
                 kh.add(cols, cols, Te.T @ Ke @ Te)
                 Khg[cols] += Te.T @ Ke @ Be
+                hfrows.append((cols, Fe @ Te))
                 m.add(cols, cols, Te.T @ Me @ Te)
                 Mg[cols] += Te.T @ Me @ Be
         hrows: list = []
@@ -290,8 +294,8 @@ class _Builder:
         G, _ = _dense_rows(self.massive + [plat], N)
         out, _ = _dense_rows([plat], N)
         sym = lambda t: (lambda a: 0.5 * (a + a.T))(t.matrix((N, N))).tocsr()  # noqa: E731
-        return Assembly(sym(kh), sym(kl), sym(m), sym(cc), Khg, Klg, Mg, Cg, _factor_matrix(frows, N),
-                        _factor_matrix(hrows, N), Ac, Ab, G, out, np.array(sorted(set(self.pinned)), int),
+        return Assembly(sym(kh), sym(kl), sym(m), sym(cc), Khg, Klg, Mg, Cg, _factor_matrix(hfrows, N),
+                        _factor_matrix(frows, N), _factor_matrix(hrows, N), Ac, Ab, G, out, np.array(sorted(set(self.pinned)), int),
                         np.array(self.trans), spec.centre, spec.length_scale)
 
 

@@ -73,6 +73,17 @@ def _normalised_svd(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     return U, s, Vt, inv, r
 
 
+def _complement(Y: np.ndarray) -> np.ndarray:
+    """Coordinate axes completing the columns of ``Y`` to a basis: all axes but the ``Y.shape[1]`` ones
+    a column-pivoted QR of ``Yᵀ`` picks (so the kept coordinates are not mixed, and a stiff spring
+    on one of them does not spread its magnitude over the others)."""
+    n, m = Y.shape
+    if m == 0:
+        return np.eye(n)
+    _, _, piv = sla.qr(Y.T, pivoting=True, mode="economic")
+    return np.eye(n)[:, np.sort(piv[m:])]
+
+
 def _row_scale(n_rows: int, length: float) -> np.ndarray:
     """Divide the translation rows of 6-row node blocks by the length scale (dimensionless rows)."""
     return np.tile(np.r_[np.full(3, 1.0 / length), np.ones(3)], n_rows // 6)
@@ -97,14 +108,16 @@ def _pad(A: sp.spmatrix, n: int) -> sp.csr_matrix:
 class System:
     """The reduced platform (sparse matrices, dense couplings).
 
-    Eigen: ``Kr``, ``Mr`` (massless directions condensed). Harmonic: ``K``, ``M``, ``C`` on the kept
+    Eigen: ``Kr = FrᵀFr``, ``Mr`` (massless directions condensed). Harmonic: ``K = FᵀF``, ``M``, ``C`` on the kept
     coordinates and their base couplings ``Kg``, ``Mg``, ``Cg`` (per unit base screw); the platform
     screw about O is ``S (out y + outg Δ_b)``.
     """
 
     Kr: sp.csr_matrix
     Mr: sp.csr_matrix
+    Fr: sp.csr_matrix
     K: sp.csr_matrix
+    F: sp.csr_matrix
     M: sp.csr_matrix
     C: sp.csr_matrix
     Kg: np.ndarray
@@ -135,7 +148,8 @@ def reduce_system(a: Assembly) -> System:
     # 2. massless directions: the null space of the massive nodes' rows (x_P = 0 there)
     g = (_row_scale(a.G.shape[0], lc)[:, None] * a.G[:, R]) @ W1
     _, _, Vt, inv, r = _normalised_svd(g[np.any(g != 0.0, axis=1)])
-    Ws, Wm = W1 @ (inv[:, None] * Vt[:r].T), W1 @ (inv[:, None] * Vt[r:].T)
+    Ym = inv[:, None] * Vt[r:].T
+    Ws, Wm = W1 @ _complement(Ym), W1 @ Ym
     Ts = _embed(N, P, R, Ws)
     # 3. static condensation of the massless directions through the light factor Kl = FlᵀFl
     Uf, _, Vtf, invf, rf = _normalised_svd(np.asarray(a.Fl[:, R] @ Wm))
@@ -150,13 +164,16 @@ def reduce_system(a: Assembly) -> System:
     Kh_s = (Ts.T @ a.Kh @ Ts).tocsr()
     Mr = (Ts.T @ a.M @ Ts).tocsr()
     Kr = Kh_s + light
+    gl = sp.coo_matrix(Gnz)
+    Fr = sp.vstack([a.Fh @ Ts, sp.csr_matrix((gl.data, (gl.row, nz[gl.col])), shape=(Gnz.shape[0], ns))])
     # 4. harmonic coordinates: drop the massless directions free of every spring and damper
     N0 = invf[:, None] * Vtf[rf:].T
     _, _, Vth, invh, rh = _normalised_svd(np.asarray(a.Hl[:, R] @ (Wm @ N0)))
-    Bm = np.hstack([invf[:, None] * Vtf[:rf].T, N0 @ (invh[:, None] * Vth[:rh].T)])
+    Bm = _complement(N0 @ (invh[:, None] * Vth[rh:].T))     # all but the spring- and damper-free
     nm = Bm.shape[1]
     Th = _embed(N, P, R, np.hstack([Ws, Wm @ Bm]))
     K = _pad(Kh_s, nm) + Th.T @ a.Kl @ Th
+    F = sp.vstack([sp.hstack([a.Fh @ Ts, sp.csr_matrix((a.Fh.shape[0], nm))]), a.Fl @ Th]).tocsr()
     M = _pad(Mr, nm)
     C = Th.T @ a.C @ Th
     zero = np.zeros((nm, 6))
@@ -166,7 +183,8 @@ def reduce_system(a: Assembly) -> System:
     out = np.asarray((Th.T @ a.out.T).T)
     outg = a.out[:, R] @ X1
     sym = lambda m: (0.5 * (m + m.T)).tocsr()  # noqa: E731
-    return System(sym(Kr), sym(Mr), sym(K), sym(M), sym(C), Kg, Mg, Cg, out, outg, screw_of_centre(a.centre))
+    return System(sym(Kr), sym(Mr), Fr.tocsr(), sym(K), F, sym(M), sym(C), Kg, Mg, Cg, out, outg,
+                  screw_of_centre(a.centre))
 
 
 # ----------------------------------------------------------------------------- solutions
@@ -184,10 +202,12 @@ def count_below(K: sp.spmatrix, M: sp.spmatrix, lam: float) -> int:
     return int(np.sum(lu.U.diagonal() < 0))
 
 
-def _refined(K, M, vec) -> np.ndarray:
-    """Rayleigh quotients of the columns of ``vec``: each ω² exact to second order in its vector's
-    error (so the eigensolver's absolute error eps·λ_max does not reach the low modes)."""
-    return np.einsum("ij,ij->j", vec, K @ vec) / np.einsum("ij,ij->j", vec, M @ vec)
+def _refined(F, M, vec) -> np.ndarray:
+    """Rayleigh quotients ``|F φ|² / φᵀMφ`` of the columns of ``vec`` (``K = FᵀF``): each ω² exact to
+    second order in its vector's error, so the eigensolver's absolute error eps·λ_max does not reach
+    the low modes, and the energy taken from the strains, so it keeps its digits on fine meshes."""
+    fv = F @ vec
+    return np.einsum("ij,ij->j", fv, fv) / np.einsum("ij,ij->j", vec, M @ vec)
 
 
 SLICE_MODES = 32          # at most this many modes per shift-invert run
@@ -205,7 +225,7 @@ def eigenpulsations(sys_: System, count: int | None = None, upto: float | None =
     n = K.shape[0]
     if n <= DENSE_MAX:
         _, vec = sla.eigh(K.toarray(), M.toarray())
-        lam = np.sort(_refined(K, M, vec))
+        lam = np.sort(_refined(sys_.Fr, M, vec))
         if upto is not None:
             lam = lam[:int(np.sum(lam <= upto**2 * (1.0 + 1e-9)))]
         return np.sqrt(np.clip(lam if count is None else lam[:count], 0.0, None))
@@ -234,7 +254,7 @@ def eigenpulsations(sys_: System, count: int | None = None, upto: float | None =
         k = min(c + 6, n - 2)
         lam, vec = spla.eigsh(K.tocsc(), k=k, M=M.tocsc(), sigma=0.5 * (a + b), which="LM", tol=0.0)
         near = np.argsort(np.abs(lam - 0.5 * (a + b)))[:c]
-        got = _refined(K, M, vec[:, near])
+        got = _refined(sys_.Fr, M, vec[:, near])
         slack = 1e-8 * top
         if np.any(got < a - slack) or np.any(got > b + slack):
             raise RuntimeError(f"the eigensolver missed modes in [{a:.6g}, {b:.6g}] (1/s²)")
@@ -253,8 +273,9 @@ def transmissibility(sys_: System, omega) -> np.ndarray:
         f = -(sys_.Kg - w * w * sys_.Mg + 1j * w * sys_.Cg)
         lu = spla.splu(Z)
         x = lu.solve(f)
-        for _ in range(2):
-            x = x + lu.solve(f - Z @ x)
+        D = -w * w * sys_.M + 1j * w * sys_.C
+        for _ in range(2):       # residual with the stiffness through its strains (module doc)
+            x = x + lu.solve(f - sys_.F.T @ (sys_.F @ x) - D @ x)
         out[i] = sys_.S @ (sys_.out @ x + sys_.outg)
     return out
 
@@ -349,10 +370,11 @@ class Reference:
         use = levels[-self.depth:]
         k = int(np.sum(self.below_cut(use[-1]) <= self.cut))
         per = [self.below_cut(n, k) for n in use]
-        if any(len(p) < k for p in per):
-            raise RuntimeError("a coarser mesh has fewer modes than the finest")
-        per = np.array([p[:k] for p in per])
         cut = self.cut
+        if any(len(p) < k for p in per):          # a coarse mesh cannot hold them all: refine
+            return ModesResult(per[-1][:k], 0, cut, np.full(k, np.inf), np.full(k, np.nan), tuple(use),
+                               np.zeros((0, k)))
+        per = np.array([p[:k] for p in per])
         zero = per[-1] ** 2 <= ZERO_TOL * cut**2
         n_zero = int(np.sum(zero))
         if not np.all(zero[:n_zero]):
