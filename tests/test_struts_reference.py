@@ -198,10 +198,15 @@ def locked_modes(factor: float | None) -> np.ndarray:
 
 
 def test_locked_joints_converge_to_the_clamped_chain():
-    welded = sf.Reference(ss.spec_from_toml(locked_paper(None))).modes()
-    ref = welded.omega[welded.n_zero:]
+    """Measured on the reference (8 elements per bar): at 10⁶ × the chain's stiffness the modes lie
+    4e-7 … 2e-6 from the welded chain's, and 10× closer at 10⁴ than at 10³ (ratios 9.95 … 9.99)."""
+    stiff = sf.Reference(ss.spec_from_toml(locked_paper(1e6))).modes()
+    assert np.max(stiff.error) <= REF_TOL
+    ref = stiff.omega[stiff.n_zero:]
     mine = locked_modes(1e6)[: len(ref)]
-    assert np.max(np.abs(mine - ref) / ref) <= 2 * MODE_RTOL
+    assert np.max(np.abs(mine - ref) / ref) <= MODE_RTOL          # a stiff joint, modelled as accurately
+    welded = sf.Reference(ss.spec_from_toml(locked_paper(None))).modes()
+    assert np.max(np.abs(mine - welded.omega[: len(ref)]) / ref) <= 5e-6
     # the error of a finite stiffness is ∝ 1/k (on one discretisation: the implementation against itself)
     base = locked_modes(None)[: len(ref)]
     e3 = np.abs(locked_modes(1e3)[: len(ref)] - base) / base
