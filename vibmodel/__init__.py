@@ -9,11 +9,11 @@ Stable public API::
     sys = vibmodel.statespace(model, inputs="wrench")     # control.StateSpace with named signals
     r = vibmodel.closed_form(model, vibmodel.paper_loads(4), t)   # exact response on the times t (s)
 """
-from .analysis.montecarlo import monte_carlo
 from .analysis.frequency import frequency_response
+from .analysis.montecarlo import monte_carlo
 from .analysis.response import closed_form
-from .analysis.transfer import transmissibility
 from .analysis.sweep import sweep
+from .analysis.transfer import transmissibility
 from .config import dumps, load, loads, save
 from .errors import InputError, LockedError, MechanismError, VibmodelError
 from .mechanics.bars import Bar, Material, Section

@@ -20,7 +20,6 @@ from scipy.sparse.csgraph import connected_components
 from .modes import COUPLING_RTOL, DEGENERACY_RTOL, Modes, coupling_blocks, degenerate_groups
 
 
-
 class Model(Protocol):
     """What the modes read of a :class:`~vibmodel.mechanics.platform.Model` (a structural type: platform.py
     calls this module)."""
