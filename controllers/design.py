@@ -43,8 +43,10 @@ from .actuators import JointActuator
 from .closedloop import split
 from .decentralised import DecentralisedParam, design_decentralised
 from .dynamic import design_dynamic, dynamic_starts
+from .iff import design_struts
 from .nlp import Problem
 from .result import Design, finish
+from .root_locus import STRUT_STRUCTURES
 from .static import design_static
 
 STRUCTURES = ("decentralised", "static", "dynamic")
@@ -108,16 +110,20 @@ def _order(plant: Any, order: int | None) -> int:
 def design(plant: Any, structure: str = "decentralised", objective: str = "min-damping", order: int | None = None,
            min_damping: float = 0.02, max_force: float | None = None, loads: Any = None, robust: Sequence[Any] = (),
            gain_bounds: tuple = (1e-4, 1e4), max_iter: int = 300, target: float = 0.15,
-           warm_start: Sequence[Design] = ()) -> Design:
+           warm_start: Sequence[Design] = (), mass_scales: Sequence[float] | None = None,
+           corner: float | None = None) -> Any:
     r"""Design a collocated controller for ``plant`` with CasADi/IPOPT.
 
     Parameters
     ----------
     plant : Plant
         From :func:`controllers.plant` with collocated rate sensors (``joint_rate`` / ``point_rate``).
-    structure : {"decentralised", "static", "dynamic"}
+    structure : {"decentralised", "static", "dynamic", "iff", "iff-hpf", "dvf"}
         Joint dampers / full static matrix on the joint rates / proper dynamic controller
-        (module docstring). Every structure works with both objectives.
+        (module docstring; every one works with both objectives); or, for a
+        :class:`controllers.StrutPlant`, one decentralised gain on the actuated struts
+        (:func:`controllers.iff.design_struts`: integral force feedback, IFF through a high-pass,
+        direct velocity feedback — maximum worst-case smallest damping ratio).
     objective : {"min-damping", "h2"}
     order : int, optional
         Order of the dynamic controller (default: number of actuators), any ``>= 1``.
@@ -141,10 +147,14 @@ def design(plant: Any, structure: str = "decentralised", objective: str = "min-d
         ``"dynamic"`` only: designs (any structure, same measurements and controls) whose
         controllers are realised at ``order`` and used as the starts instead of the default ones
         (the decentralised and the static design of the same objective, computed here).
+    mass_scales : sequence of float, optional
+        Strut structures: body mass and inertia factors of the robust set (default 0.5, 1, 2).
+    corner : float, optional
+        ``iff-hpf``: the high-pass corner ``ω_c`` (1/s); default optimised.
 
     Returns
     -------
-    Design
+    Design, or StrutDesign for the strut structures
 
     Raises
     ------
@@ -152,6 +162,11 @@ def design(plant: Any, structure: str = "decentralised", objective: str = "min-d
         Unknown structure/objective, missing sensors, or an infeasible problem (e.g. a force limit
         no controller of this structure can meet), with a one-line reason.
     """
+    if structure in STRUT_STRUCTURES:
+        if objective != "min-damping":
+            raise InputError("objective", f"the strut structures maximise the smallest damping ratio: use "
+                             f"'min-damping', got {objective!r}")
+        return design_struts(plant, structure, mass_scales=mass_scales, robust=robust, corner=corner)
     t0 = time.perf_counter()
     warm_start = tuple(warm_start)
     _check_args(structure, objective, min_damping, max_force, loads, gain_bounds, warm_start)
