@@ -132,3 +132,30 @@ def test_bad_choices_are_field_errors():
         strut_plant(hexapod_platform().model())
     with pytest.raises(InputError, match="objective"):
         design(strut_plant(m), "iff", "h2")
+
+
+def test_damp_files_through_the_python_api(tmp_path):
+    import json
+
+    from controllers.strut_report import run_strut_damp
+    plat = hexapod_platform(actuator_stiffness=1e7)
+    s = run_strut_damp(plat, tmp_path, "dvf", structural_damping=0.0, mass_scales=(1.0,))
+    on_disk = json.loads((tmp_path / "damp.json").read_text())
+    assert on_disk["gain"] == s["gain"] and on_disk["gain_unit"] == "N.s/m"
+    assert {"nominal_min_damping_ratio", "worst_case_min_damping_ratio", "modes", "zero_frequency_poles"} <= set(on_disk)
+    # the written controller closes the loop to the damping it reports (independent: the strut-level model)
+    from test_controllers_iff_struts import dvf_poles
+    lam = dvf_poles(plat, 1e7, s["gain"])
+    lam = lam[np.abs(lam) > 1e-6 * s["modes"][0]["omega"]]
+    assert float(np.min(-lam.real / np.abs(lam))) == pytest.approx(s["nominal_min_damping_ratio"], rel=1e-8)
+    assert (tmp_path / "root_locus.png").read_bytes()[:4] == b"\x89PNG"
+    npz = np.load(tmp_path / "controller.npz")
+    assert list(npz["inputs"]) == [f"v_L{i}" for i in range(1, 7)]
+
+
+def test_damp_cli_strut_structure_needs_sprung_prismatic_joints(tmp_path, capsys):
+    from vibmodel.cli import main
+    assert main(["damp", "paper:iv", "--structure", "iff", "-o", str(tmp_path / "o")]) == 2
+    assert "actuators" in capsys.readouterr().err
+    assert main(["damp", "paper:iv", "--structure", "iff", "--mass-scales", "1,-2", "-o", str(tmp_path / "o")]) == 2
+    assert "--mass-scales" in capsys.readouterr().err

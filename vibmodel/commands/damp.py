@@ -40,6 +40,8 @@ from .core import load_platform
 MASS_FACTORS = (0.5, 1.0, 2.0)
 STRUCTURAL_DAMPING = 0.005
 STRUCTURES = ("static", "decentralised", "dynamic")
+#: decentralised designs on the platform's sprung prismatic joints (controllers.design_struts)
+STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf")
 OBJECTIVES = ("h2", "min-damping")
 SENSORS = ("platform-points", "rates")
 
@@ -89,7 +91,7 @@ class DampOptions:
     def validated(self) -> DampOptions:
         """Self, or InputError naming the option (checked before any long computation)."""
         _choice("--actuators", self.actuators, ("joints", "points"))
-        _choice("--structure", self.structure, STRUCTURES)
+        _choice("--structure", self.structure, STRUCTURES + STRUT_STRUCTURES)
         _choice("--objective", self.objective, OBJECTIVES)
         if self.sensors is not None:
             _choice("--sensors", self.sensors, SENSORS)
@@ -348,9 +350,10 @@ def add_design_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--actuators", choices=("joints", "points"), default="joints",
                    help="joints: a force in every prismatic joint of the elastic chains (N); points: a vertical "
                    "and a tangential force at each load point (6 forces, N) (default: joints)")
-    p.add_argument("--structure", choices=STRUCTURES, default="static",
+    p.add_argument("--structure", choices=STRUCTURES + STRUT_STRUCTURES, default="static",
                    help="controller structure: static gain u = -K y, decentralised joint dampers, or dynamic "
-                   "of order --order (default: static)")
+                   "of order --order; or on the sprung prismatic joints (actuator stiffness): iff "
+                   "u = (g/s) N (N the strut tension), iff-hpf u = g/(s + w_c) N, dvf u = -c dx/dt (default: static)")
     p.add_argument("--objective", choices=OBJECTIVES, default="h2",
                    help="h2: smallest H2 norm from the loads to the platform motion with every mode damped "
                    ">= --min-damping; min-damping: largest smallest damping ratio (default: h2)")
@@ -389,9 +392,36 @@ def register(sub: Any) -> None:
     p.add_argument("--ssp", default=None, help="also write plant + controller as an SSP 1.0 archive (.ssp) at this "
                    "path (see vibmodel ssp; communication step 1e-4 s)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of one line")
+    p.add_argument("--mass-scales", default="0.5,1,2",
+                   help="iff/iff-hpf/dvf: body mass and inertia factors of the robust set, comma-separated "
+                   "(default: 0.5,1,2; 1 = nominal only)")
+    p.add_argument("--corner", type=float, default=None,
+                   help="iff-hpf: high-pass corner pulsation w_c, 1/s (default: optimised)")
+
+
+def _strut_cmd(args: argparse.Namespace) -> int:
+    from controllers.strut_report import run_strut_damp
+    try:
+        scales = [float(v) for v in str(args.mass_scales).split(",")]
+    except ValueError:
+        raise InputError("--mass-scales", f"must be comma-separated numbers, got {args.mass_scales!r}") from None
+    if not scales or not all(math.isfinite(v) and v > 0 for v in scales):
+        raise InputError("--mass-scales", f"every factor must be > 0, got {args.mass_scales!r}")
+    _number("--corner", args.corner, 0.0, math.inf, optional=True, open_low=True, open_high=True)
+    _number("--structural-damping", args.structural_damping, 0.0, 1.0, open_high=True)
+    out = preflight_folder(Path(args.output))
+    s = run_strut_damp(load_platform(args.file), out, args.structure, args.structural_damping, scales, args.corner)
+    print(json.dumps(s, indent=2) if args.json else
+          f"{args.structure}: gain {s['gain']:.6g} {s['gain_unit']}, worst-case min damping ratio "
+          f"{s['worst_case_min_damping_ratio']:.4f} (mass scale {s['worst_case_scale']:g}; nominal "
+          f"{s['nominal_min_damping_ratio']:.4f}), {len(s['zero_frequency_poles'])} zero-frequency poles; "
+          f"wrote {args.output}")
+    return 0
 
 
 def _cmd(args: argparse.Namespace) -> int:
+    if args.structure in STRUT_STRUCTURES:
+        return _strut_cmd(args)
     opts = design_options(args)
     out = preflight_folder(Path(args.output))
     ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
