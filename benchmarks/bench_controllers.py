@@ -11,7 +11,14 @@ Run: ``python benchmarks/bench_controllers.py [--rounds N] [--all]``. Prints ``B
   goal ≥ 0.10 and not below the baseline;
 * ``damp_ipopt_iterations`` — IPOPT iterations of the default design, baseline the pinned design's.
 
+* ``iff_hexapod_design`` — median wall time (s) of an IFF design (``controllers.design_struts``: plant,
+  robust set 0.5/1/2, gain search, root locus) of the ``hexapod-config`` hexapod with sprung
+  actuators (``k_a = 1e7`` N/m), the model built beforehand; baseline: the closed-loop eigenvalue
+  computations the design needs (its ``evaluations`` plus its root-locus gains, each a
+  ``numpy.linalg.eigvals`` of the closed-loop matrix), timed in the same run; goal ≤ 2 s and ≤ 3×.
+
 ``--all`` also prints the table of every structure × objective of ``controllers.design``.
+``--iff`` runs the IFF benchmark alone.
 """
 from __future__ import annotations
 
@@ -110,12 +117,48 @@ def structure_table() -> None:
               f"{min_peak(jr[10.0], d.controller):8.1f}  {d.status}", flush=True)
 
 
+def iff_benchmark(rounds: int) -> Any:
+    """``iff_hexapod_design`` (module docstring); also prints the model time and the design's figures."""
+    from controllers import design_struts, strut_plant
+    from controllers.root_locus import closed_loop_matrix, controller_matrices
+    from vibmodel.commands.core import hexapod_defaults
+    from vibmodel.presets.hexapod import hexapod_platform
+    t0 = time.perf_counter()
+    model = hexapod_platform(**{**hexapod_defaults(), "actuator_stiffness": 1e7}).model()
+    t_model = time.perf_counter() - t0
+    times, base = [], []
+    for _ in range(rounds):          # interleaved: the baseline sees the same machine load
+        t0 = time.perf_counter()
+        d = design_struts(strut_plant(model), "iff")
+        times.append(time.perf_counter() - t0)
+        P = strut_plant(model)
+        A = closed_loop_matrix(P, "iff", controller_matrices(P, "iff", d.gain))
+        n = d.evaluations + len(d.root_locus.gains)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            np.linalg.eigvals(A)
+        base.append(time.perf_counter() - t0)
+    t_med, b_med = statistics.median(times), statistics.median(base)
+    print(f"# IFF hexapod: model {t_model:.3f} s (not in the design time); designs (s) "
+          f"{', '.join(f'{t:.3f}' for t in times)}; {d.evaluations} + {len(d.root_locus.gains)} closed-loop eigvals; "
+          f"gain {d.gain:.6g} 1/s, worst-case zeta {d.worst_case_min_damping_ratio:.4f}, "
+          f"{len(d.zero_frequency_poles)} zero-frequency poles")
+    bench("iff_hexapod_design", t_med, "s", b_med, "<= 2 s and <= 3x its closed-loop eigenvalue computations",
+          t_med <= 2.0 and t_med <= 3.0 * b_med)
+    return d
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--rounds", type=int, default=5, help="rounds of the default design (default: 5)")
     ap.add_argument("--all", action="store_true", help="also time every structure x objective")
+    ap.add_argument("--iff", action="store_true", help="run the IFF benchmark only")
     args = ap.parse_args()
+    if args.iff:
+        iff_benchmark(args.rounds)
+        return
     main_benchmarks(args.rounds)
+    iff_benchmark(args.rounds)
     if args.all:
         structure_table()
 

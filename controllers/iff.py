@@ -242,7 +242,7 @@ def strut_controller(plant: StrutPlant, structure: str, gain: float, corner: flo
 
 def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales: Sequence[float] | None = None,
                   robust: Sequence[StrutPlant] = (), corner: float | None = None, per_decade: int = 12,
-                  locus_points: int = 40) -> StrutDesign:
+                  locus_points: int = 20) -> StrutDesign:
     r"""Design one decentralised gain for every actuated strut (module docstring).
 
     Parameters

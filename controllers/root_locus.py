@@ -80,6 +80,15 @@ def closed_loop_matrix(plant: StrutPlant, structure: str, ctrl: Matrices) -> np.
 
 def poles(plant: StrutPlant, structure: str, gain: float, corner: float | None = None) -> np.ndarray:
     """Closed-loop poles (1/s) of ``plant`` under ``structure`` with ``gain``."""
+    if structure in ("iff", "iff-hpf"):      # affine in g: no controller assembly in the search loop
+        if structure == "iff-hpf" and (corner is None or not corner > 0):
+            raise InputError("corner", f"iff-hpf needs a corner pulsation > 0 (1/s), got {corner}")
+        A0, A1 = plant.force_feedback_blocks
+        A = A0 + gain * A1
+        if structure == "iff-hpf" and corner is not None:
+            na = len(plant.actuators)
+            A[-na:, -na:] -= corner * np.eye(na)
+        return np.linalg.eigvals(A)
     return np.linalg.eigvals(closed_loop_matrix(plant, structure, controller_matrices(plant, structure, gain, corner)))
 
 
@@ -176,7 +185,7 @@ def _track(prev: np.ndarray, new: np.ndarray) -> np.ndarray:
 
 
 def root_locus(plant: StrutPlant, structure: str, chosen: float, corner: float | None = None,
-               decades: float = 3.0, per_decade: int = 40) -> RootLocus:
+               decades: float = 3.0, per_decade: int = 20) -> RootLocus:
     """Poles for gains ``chosen · 10^[−decades, decades]`` (``per_decade`` a decade, ``chosen`` included),
     tracked from the open loop; every mode's branch found by matching the open-loop poles (Im ≥ 0) in
     ascending pulsation."""

@@ -275,6 +275,17 @@ class StrutPlant:
                     x=(np.hstack([self.R, Z]), self.Ca), v=(np.hstack([Z, self.R]), np.zeros_like(self.Ca)))
 
     @cached_property
+    def force_feedback_blocks(self) -> tuple[np.ndarray, np.ndarray]:
+        """``(A₀, A₁)`` with the closed loop of ``ẇ = N − ω_c w``, ``u = g w`` equal to
+        ``A₀ + g A₁ − ω_c E_w`` (``E_w`` the identity on ``w``): ``A₀ = [[A, 0], [C_N, 0]]``,
+        ``A₁ = [[0, B_u], [0, D_Nu]]`` — the closed loop is affine in ``g``."""
+        m = self.matrices
+        nx, na = m["A"].shape[0], len(self.actuators)
+        A0 = np.block([[m["A"], np.zeros((nx, na))], [m["N"][0], np.zeros((na, na))]])
+        A1 = np.block([[np.zeros((nx, nx)), m["Bu"]], [np.zeros((na, nx)), m["N"][1]]])
+        return A0, A1
+
+    @cached_property
     def sys(self) -> control.StateSpace:
         """Named ``control.StateSpace``: inputs ``disturbances + u_*``, outputs ``N_*, x_*, v_*`` and
         ``theta_X … delta_Z``."""
