@@ -166,10 +166,10 @@ def bubbles_for(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, r
 
     The largest of the phase angles ``κL`` of the axial (``κ = ω √(ρ/E)``), torsional
     (``κ = ω √(ρ Ip / (G Ix))``) and bending (``κ = (ω² ρA / (E I))^{1/4}``) waves at ``ω_max`` sets
-    ``n = ⌈κL⌉ + 5`` (at most 60): the measured p-convergence of single bars (docs/model.md) puts every
+    ``n = ⌈κL⌉ + 3`` (4 … 60): the measured p-convergence of single bars (docs/model.md) puts every
     eigenvalue with ``κL`` within the range to better than 1e-9 relative.
     """
     Ip = Iy + Iz
     kl = max(omega_max * math.sqrt(rho / E), omega_max * math.sqrt(rho * Ip / (G * Ix)),
              (omega_max**2 * rho * A / (E * min(Iy, Iz))) ** 0.25) * L
-    return int(min(60, math.ceil(kl) + 5))
+    return int(min(60, max(4, math.ceil(kl) + 3)))

@@ -137,7 +137,8 @@ def _chain_terms(ch: Chain, ci: int, space: _Space, omega_max: float | None, ord
     for k, bi in enumerate(elastic):                     # bar k joins segment k's bottom to segment k+1's top
         start = _combine({(0, 1, 2, 3, 4, 5): np.eye(6)}, drops[0], -1.0) if k == 0 else free[k]
         end = drops[m] if k == m - 1 else _combine(free[k + 1], drops[k + 1], 1.0)
-        terms += _bar_terms(ch.bars[bi], ci, space, start, end, omega_max, order, f"{path}.bars[{bi}]", massless)
+        terms += _bar_terms(ch.bars[bi], ci, space, start, end, omega_max, order, f"{path}.bars[{bi}]", massless,
+                            f"{ch.name}_bar{bi}")
     return terms, xi, None
 
 
@@ -183,7 +184,7 @@ def _combine(a: dict, b: dict, sign: float) -> dict:
 
 
 def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_max: float | None,
-               order: int | None, path: str, massless: bool) -> list:
+               order: int | None, path: str, massless: bool, prefix: str = "bar") -> list:
     """Stiffness (and mass) terms of one elastic bar between the screw forms ``start`` and ``end``."""
     assert bar.material is not None and bar.section is not None
     rho = 0.0 if massless else float(bar.material.density)
@@ -199,7 +200,8 @@ def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_m
     el = beam_element(E, G, A, Ix, Iy, Iz, rho, L, n)
     R = bar.rotation()
     Ta, Tb = screw_transform_inverse(R, bar.start), screw_transform_inverse(R, bar.end)
-    bub = tuple(space.take(4 * n, [signal_name(f"b{k}") for k in range(4 * n)], ["1"] * (4 * n)))
+    names = [signal_name(f"{prefix}_{field}{j + 1}") for field in ("u", "phi", "v", "w") for j in range(n)]
+    bub = tuple(space.take(4 * n, names, ["1"] * (4 * n)))
     local: dict = {}
     for idx, blk in start.items():
         local[idx] = np.vstack([Ta @ blk, np.zeros((6 + 4 * n, blk.shape[1]))])
