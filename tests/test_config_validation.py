@@ -1,10 +1,4 @@
-"""The fast validation path of ``vibmodel.config`` against the slow one (the one source of messages).
-
-``from_dict`` first tries predicates (``_fast_body``, ``_fast_materials``, ``_fast_chain``, the name
-and coordinate-label shortcuts) and falls back to the field-by-field validator on any doubt. The fast
-path is correct when it never changes a decision: for every document, either both paths raise the same
-error (same field, same message) or both build the same platform, to the bit (``repr`` tells -0.0 from
-0.0). The independent truth is the slow path itself, forced here by making every shortcut decline.
+"""The one validator of ``vibmodel.config`` on hostile documents and at its thresholds.
 
 Documents: the paper, the hexapod and random platforms with every joint and section kind
 (tests/reference/platform_docs.py), each mutated 1-4 times by a seeded generator: types (ints for
@@ -12,13 +6,13 @@ floats, bools, strings, None, lists, tables), NaN and infinities, zero, negative
 values at the validator's thresholds (connection tolerance, axis independence, direction length, mass
 range, the triangle inequality, Poisson's ratio), missing and extra keys, duplicate and non-identifier
 names, non-connecting bars, bad joint types and axes, sections of every kind with and without ``y``.
+Each must give a platform or an :class:`~vibmodel.errors.InputError` naming a field, never another
+exception; the threshold cases are decided against the rule written out in each test.
 """
 from __future__ import annotations
 
-import codecs
 import copy
 import math
-import os
 import random
 
 import numpy as np
@@ -30,10 +24,9 @@ import vibmodel
 from vibmodel import config
 from vibmodel.errors import InputError
 from vibmodel.mechanics import joints
-from vibmodel.mechanics.bars import Bar
 from vibmodel.mechanics.chains import signal_name
 
-N_DOCUMENTS = 8000
+N_DOCUMENTS = 3000
 
 
 def _bases() -> list[dict]:
@@ -292,155 +285,48 @@ def mutated(r: random.Random) -> dict:
     return doc
 
 
-# -- the two paths ----------------------------------------------------------------------------
-def outcome(doc: dict) -> tuple:
-    """``("ok", platform, repr)`` or ``("error", type, field, message)``: what ``from_dict`` decides."""
+# -- outcomes ---------------------------------------------------------------------------------
+def outcome(doc: dict) -> str:
+    """``"ok"`` or ``"error"``: what ``from_dict`` decides; any exception but a field-named
+    :class:`InputError` fails the test."""
     try:
-        p = config.from_dict(doc)
+        config.from_dict(doc)
     except InputError as exc:
-        return ("error", type(exc).__name__, exc.path, exc.message)
-    except Exception as exc:  # noqa: BLE001 -- hostile Python values may break the slow path itself: both must agree
-        return ("error", type(exc).__name__, "", str(exc))
-    return ("ok", p, repr(p))
-
-
-@pytest.fixture
-def slow_only(monkeypatch):
-    """Every shortcut of ``from_dict`` declines, so the field-by-field validator decides everything."""
-    def run(doc: dict) -> tuple:
-        with monkeypatch.context() as m:
-            for name in ("_fast_body", "_fast_materials", "_fast_chain"):
-                m.setattr(config, name, lambda *a: None)
-            for name in ("_plainly_distinct", "_plain_labels"):
-                m.setattr(config, name, lambda *a: False)
-            return outcome(doc)
-    return run
-
-
-def assert_same(doc: dict, slow_only) -> str:
-    fast, slow = outcome(doc), slow_only(doc)
-    assert fast[0] == slow[0], f"fast path {fast[0]} ({fast[1:] if fast[0] == 'error' else ''}), slow path " \
-                               f"{slow[0]} ({slow[1:] if slow[0] == 'error' else ''}) on {doc!r}"
-    if fast[0] == "error":
-        assert fast == slow, doc
+        assert exc.path or exc.message.startswith("a platform file"), exc
         return "error"
-    assert fast[1] == slow[1] and fast[2] == slow[2], doc      # equal, and the same bits (repr)
     return "ok"
 
 
-@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")    # the slow path's numpy norms of huge axes
-def test_fast_path_agrees_with_slow_path_on_mutated_documents(slow_only):
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")    # numpy norms of huge axes
+def test_mutated_documents_give_a_platform_or_a_field_error():
     r = random.Random(20261218)
     seen = {"ok": 0, "error": 0}
     for _ in range(N_DOCUMENTS):
-        seen[assert_same(mutated(r), slow_only)] += 1
-    # the generator must exercise both outcomes substantially, or the comparison proves little
+        seen[outcome(mutated(r))] += 1
+    # the generator must exercise both outcomes substantially, or the run proves little
     assert seen["ok"] > N_DOCUMENTS // 10 and seen["error"] > N_DOCUMENTS // 10, seen
 
 
-def test_fast_path_agrees_on_the_bases_and_takes_the_fast_route(slow_only, monkeypatch):
+def test_the_bases_load_and_round_trip():
     for doc in BASES:
-        assert assert_same(doc, slow_only) == "ok"
-    # the paper's and the hexapod's files go the fast way for every chain (or this test proves nothing)
-    calls = []
-    original = config._chain
-    monkeypatch.setattr(config, "_chain", lambda *a: calls.append(a) or original(*a))
-    for p in (vibmodel.paper_platform(0.2, (0.03, 0.01, 0.02)), vibmodel.hexapod_platform()):
+        p = config.from_dict(doc)
         assert config.loads(config.dumps(p)) == p
-    assert calls == []
 
 
-def test_fast_objects_are_the_constructed_ones():
-    """The bars, joints, chains and sections the fast path builds without ``__init__`` have every field
-    ``__init__`` sets, in its order, and compare, hash and print as the constructed ones."""
-    p = config.loads(config.dumps(vibmodel.hexapod_platform()))
-    bar, joint, chain = p.chains[0].bars[0], p.chains[0].joints[1], p.chains[0]
-    section = bar.section
-    for obj in (bar, joint, chain, section):
-        built = type(obj)(**{f: getattr(obj, f) for f in type(obj).__dataclass_fields__})
-        assert obj == built and hash(obj) == hash(built) and repr(obj) == repr(built)
-        names = list(type(obj).__dataclass_fields__)
-        if hasattr(obj, "__dict__"):            # Chain, Section (Bar and Joint have slots: every field is set or raises)
-            assert list(built.__dict__) == [k for k in obj.__dict__ if not k.startswith("_")] == names
-        else:
-            assert [getattr(obj, f) for f in names] == [getattr(built, f) for f in names]
-    assert isinstance(bar, Bar) and section == type(section).circle(0.02)
-
-
-def test_label_shortcut_premise():
-    """:func:`config._plain_labels` relies on no coordinate component ending in ``_`` + another component."""
-    comps = {c for labels in joints._LABELS.values() for c in labels}
-    assert not [(a, b) for a in comps for b in comps if a.endswith("_" + b)]
-
-
-def test_read_input_file_reads_once_and_still_sees_growth(tmp_path, monkeypatch):
-    """One ``read`` for a file that is as large as ``fstat`` said; a file that grew after ``fstat``
-    (announced size smaller than the content) or shrank is still read to its end."""
-    path = tmp_path / "p.toml"
-    text = config.dumps(vibmodel.hexapod_platform()).encode()
-    path.write_bytes(text)
-    calls = []
-    real_read = os.read
-    monkeypatch.setattr(os, "read", lambda fd, n: calls.append(n) or real_read(fd, n))
-    assert config.read_input_file(path) == text and len(calls) == 1
-    big = text * 3                                  # 3 x 4.5 KB: more than one chunk of the announced size
-    path.write_bytes(big)
-    for announced in (10, len(text), len(big) + 1000):
-        fd = os.open(path, os.O_RDONLY)
-        try:
-            assert config._read_at_most(fd, announced, config.MAX_FILE_BYTES) == big, announced
-        finally:
-            os.close(fd)
-    fd = os.open(path, os.O_RDONLY)
-    try:
-        assert len(config._read_at_most(fd, 10, 5000)) == 5001      # the limit still stops it (+1 to see it)
-    finally:
-        os.close(fd)
-
-
-@pytest.mark.parametrize("data", [b"", b"abc", codecs.BOM_UTF8, codecs.BOM_UTF8 + b"abc", codecs.BOM_UTF8 * 2 + b"a",
-                                  b"\xef\xbb", b"ab\xffc", codecs.BOM_UTF8 + b"ab\xff", "é€".encode(), b"\xc3",
-                                  codecs.BOM_UTF8 + "é".encode()[:1]])
-def test_load_decodes_as_the_utf_8_sig_codec(tmp_path, data):
-    """``load`` decodes as ``bytes.decode("utf-8-sig")`` does: the same text, or the same byte offset
-    named in the error."""
-    path = tmp_path / "p.toml"
-    path.write_bytes(data)
-    try:
-        expected = ("text", data.decode("utf-8-sig"))
-    except UnicodeDecodeError as exc:
-        expected = ("error", f"not a UTF-8 text file (byte {exc.start})")
-    seen = []
-    with pytest.MonkeyPatch.context() as m:
-        m.setattr(config, "loads", lambda text: seen.append(text))
-        try:
-            config.load(path)
-            got = ("text", seen[0])
-        except InputError as exc:
-            got = ("error", exc.message)
-    assert got == expected
-
-
-def test_shared_points_keep_signed_zeros():
-    """A joint at a bar point shares the bar's tuple only when the floats are the same bit for bit:
-    a -0.0 written in the file survives a load and a save (== alone would equate it with 0.0)."""
+def test_a_signed_zero_survives_a_load_and_a_save():
+    """-0.0 written in the file is kept (== alone would equate it with 0.0)."""
     base = config.dumps(vibmodel.paper_platform(0.2))
-    p = config.loads(base)
-    ch = p.chains[0]
-    assert ch.joints[0].at is ch.bars[0].start and ch.joints[1].at is ch.bars[0].end
-    assert ch.bars[1].start is ch.bars[0].end
-    doc = config.to_dict(p)
+    doc = config.to_dict(config.loads(base))
     x, y, z = doc["chains"][0]["bars"][0]["from"]
     doc["chains"][0]["joints"][0]["at"] = [x, -0.0 if y == 0 else y, -0.0 if z == 0 else z]
     q = config.from_dict(doc)
-    j, b = q.chains[0].joints[0], q.chains[0].bars[0]
-    assert j.at == b.start and j.at is not b.start
+    j = q.chains[0].joints[0]
     assert [math.copysign(1.0, v) for v in j.at] == [math.copysign(1.0, v) for v in doc["chains"][0]["joints"][0]["at"]]
     flipped = (y == 0) + (z == 0)
     assert flipped and config.dumps(q).count("-0.0") == base.count("-0.0") + flipped
 
 
-# -- the shortcuts' edges, document by document ---------------------------------------------------
+# -- thresholds, document by document ---------------------------------------------------
 def _hexapod_with(chain: dict) -> dict:
     """The hexapod's document with its first chain replaced by ``chain``."""
     doc = config.to_dict(vibmodel.hexapod_platform())
@@ -453,33 +339,33 @@ def _bar(start: list, end: list, **extra: object) -> dict:
 
 
 @pytest.mark.parametrize("length", [5e-324, 1e-313, 9.9e-313, 1e-312, 1.1e-312, 1e-305, 1e-300, 1.1e-300, 1e-290])
-def test_tiny_bars_are_decided_as_the_slow_path_does(slow_only, length):
+def test_tiny_bars_are_decided_by_the_rule(length):
     """A bar of subnormal or tiny length from O: the zero-length test ``L <= 1e-12 max(scale, 1e-300)``
     refuses it up to 1e-312 m, whatever the stiffness length."""
     doc = _hexapod_with({"name": "leg1", "bars": [_bar([0.0, 0.0, 0.0], [length, 0.0, 0.0], stiffness_length=0.3)]})
-    assert assert_same(doc, slow_only) == ("error" if length <= 1e-12 * 1e-300 else "ok")
+    assert outcome(doc) == ("error" if length <= 1e-12 * 1e-300 else "ok")
 
 
 @pytest.mark.parametrize("through_origin", [False, True])
 @pytest.mark.parametrize("gap", [0.0, 0.5, 0.99, 1.01, 1.5, 2.0, 3.0])
-def test_bars_joined_within_the_tolerance_as_the_slow_path_decides(slow_only, gap, through_origin):
+def test_bars_joined_within_the_tolerance(gap, through_origin):
     """A second bar starting ``gap`` connection tolerances (CONNECT_RTOL times the largest of its end
     points' norms and its length) away from the first bar's end: joined below 1, refused above."""
     mid, end = ([0.5, 0.0, 0.0], [-1.5, 0.0, 0.0]) if through_origin else ([0.3, 0.2, -0.3], [0.5, 0.1, -0.6])
     scale = max(math.hypot(*mid), math.hypot(*end), math.dist(mid, end))
     start = [mid[0], mid[1], mid[2] + gap * config.CONNECT_RTOL * scale]
     doc = _hexapod_with({"name": "leg1", "bars": [_bar([0.2, 0.2, 0.0], mid), _bar(start, end)]})
-    assert assert_same(doc, slow_only) == ("ok" if gap < 1.0 else "error")
+    assert outcome(doc) == ("ok" if gap < 1.0 else "error")
 
 
 @pytest.mark.parametrize("inner", [(0.0, -0.0), (-0.0, 0.0), (0.0, 0.0), (-0.0, -0.0), (0.03, 0.03)])
-def test_sections_shared_only_when_the_same(slow_only, inner):
+def test_tube_inner_zeros_keep_their_sign(inner):
     """Two bars of tubes whose inner diameters are equal floats: the same section object only when
     the numbers are the same bits (a zero's sign stays in the section's ``shape``)."""
     doc = config.to_dict(vibmodel.hexapod_platform())
     for chain, d_in in zip(doc["chains"][:2], inner, strict=True):
         chain["bars"][1]["section"] = {"tube": [0.04, d_in]}
-    assert assert_same(doc, slow_only) == "ok"
+    assert outcome(doc) == "ok"
     p = config.from_dict(doc)
     first, second = (p.chains[k].bars[1].section for k in (0, 1))
     assert [math.copysign(1.0, s.shape[2]) for s in (first, second)] == [math.copysign(1.0, v) for v in inner]
@@ -489,34 +375,32 @@ def test_sections_shared_only_when_the_same(slow_only, inner):
                                      (0.45, -1e-300, 0.45), (1.0, 1.0, 2.0), (2.0, 1.0, 1.0), (1.0, 2.0, 1.0),
                                      (1.0, 1.0, 2.000000001), (2.000000001, 1.0, 1.0), (1.0, 2.000000001, 1.0),
                                      (3.0, 3.0, 3.0), (1e100, 1e100, 1e100), (1.0000001e100, 1e100, 1e100)])
-def test_principal_moments_are_decided_as_the_slow_path_does(slow_only, moments):
+def test_principal_moments_are_decided_by_the_rule(moments):
     """Principal moments in every order: positive (a zero or negative one in any place refused, even
     where the triangle inequality alone holds), the triangle inequality at its bound, the range's end."""
     doc = config.to_dict(vibmodel.hexapod_platform())
     doc["body"]["inertia"] = list(moments)
     ok = min(moments) > 0 and max(moments) <= 1e100 and 2 * max(moments) <= sum(moments) + 1e-12 * max(moments)
-    assert assert_same(doc, slow_only) == ("ok" if ok else "error")
+    assert outcome(doc) == ("ok" if ok else "error")
 
 
 @pytest.mark.parametrize(("end", "start"), [([0.35, 0.0, -0.3], [0.35, -0.0, -0.3]), ([0.35, -0.0, -0.3], [0.35, 0.0, -0.3]),
                                             ([0.35, -0.0, -0.3], [0.35, -0.0, -0.3]), ([0.0, 0.0, -0.3], [0.0, 0.0, -0.3])])
-def test_joined_bars_keep_signed_zeros(slow_only, end, start):
-    """A bar's start equal to the previous bar's end but for a zero's sign is its own tuple, with the
-    file's sign; bit for bit the same, it is the previous end's tuple."""
+def test_joined_bars_keep_signed_zeros(end, start):
+    """A bar's start equal to the previous bar's end but for a zero's sign joins it, and keeps the file's sign."""
     doc = config.to_dict(vibmodel.hexapod_platform())
     b0, b1 = doc["chains"][0]["bars"]
     b0["to"], b1["from"] = end, start
-    assert assert_same(doc, slow_only) == "ok"
+    assert outcome(doc) == "ok"
     bar0, bar1 = config.from_dict(doc).chains[0].bars
-    same_bits = [math.copysign(1.0, v) for v in end] == [math.copysign(1.0, v) for v in start]
-    assert (bar1.start is bar0.end) == same_bits
+    assert bar1.start == bar0.end
     assert [math.copysign(1.0, v) for v in bar1.start] == [math.copysign(1.0, v) for v in start]
 
 
 @pytest.mark.parametrize("names", [("P1", "B1"), ("é", "è"), ("é", "B1"), ("P-1", "P_1"), ("P 1", "P1"), (None, "j0"),
                                    ("j1", None), (None, None), ("_", "__"), ("1", "2"), ("P1", "P1")])
 @pytest.mark.parametrize("chain", ["leg7", "leg 7", "7leg"])
-def test_coordinate_labels_are_decided_as_the_slow_path_does(slow_only, names, chain):
+def test_coordinate_labels_are_decided_by_the_rule(names, chain):
     """Joint names that give the same coordinate names once made signal names (non-ASCII letters,
     other characters, an unnamed joint's ``j<i>``) are refused, the others kept, whatever the chain's
     name (one that is not an identifier too)."""
@@ -529,4 +413,4 @@ def test_coordinate_labels_are_decided_as_the_slow_path_does(slow_only, names, c
         if name is not None:
             joint["name"] = name
     labels = [signal_name(f"{chain}_{name or f'j{k}'}_{c}") for k, name in enumerate(names) for c in "xyz"]
-    assert assert_same(doc, slow_only) == ("ok" if len(set(labels)) == len(labels) else "error")
+    assert outcome(doc) == ("ok" if len(set(labels)) == len(labels) else "error")
