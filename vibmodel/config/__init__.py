@@ -8,16 +8,16 @@ and type limits, one TOML parser), ``validation`` turns a parsed document into a
 from __future__ import annotations
 
 from .fields import (
-    DIRECTION_MAX,
-    DIRECTION_MIN,
-    MASS_RANGE,
-    MAX_BARS_PER_CHAIN,
-    MAX_CHAINS,
-    MAX_COEFFICIENT,
-    MAX_JOINTS_PER_CHAIN,
-    MAX_MATERIALS,
-    MAX_NAME_CHARS,
-    path_indices,
+           DIRECTION_MAX,
+           DIRECTION_MIN,
+           MASS_RANGE,
+           MAX_BARS_PER_CHAIN,
+           MAX_CHAINS,
+           MAX_COEFFICIENT,
+           MAX_JOINTS_PER_CHAIN,
+           MAX_MATERIALS,
+           MAX_NAME_CHARS,
+           path_indices,
 )
 from .reading import MAX_FILE_BYTES, load, loads, parse_toml, read_input_file
 from .validation import CONNECT_RTOL, SCHEMA, STRUT_ORDERS, from_dict

@@ -17,8 +17,7 @@ MAX_NAME_CHARS = 200
 MASS_RANGE = (1e-100, 1e100)                      # kg (and the largest inertia entry, kg·m²)
 #: length of an axis, normal or local y (only its direction counts: its squares stay normal doubles)
 DIRECTION_MIN, DIRECTION_MAX = 1e-100, 1e100
-#: the largest joint stiffness or damping entry and material density (SI): products with lengths,
-#: masses and frequencies stay finite
+#: the largest joint stiffness or damping entry and material density (SI): products stay finite
 MAX_COEFFICIENT = 1e100
 
 

@@ -14,6 +14,9 @@ from .fields import MAX_COEFFICIENT, bounded, no_unknown, number, require, strin
 AXES_FIELD = {"spherical": ("axes", (0, 3)), "universal": ("axes", (2,)), "flexure": ("axes", (0, 1, 2)),
               "revolute": ("axis", (1,)), "prismatic": ("axis", (1,)), "cylindrical": ("axis", (1,)),
               "planar": ("normal", (1,)), "clamped": (None, (0,))}
+#: joint type -> the fields its table may have
+JOINT_FIELDS = {jt: frozenset({"type", "at", "name", "stiffness", "damping"} | ({key} if key else set()))
+                for jt, (key, _) in AXES_FIELD.items()}
 #: relative asymmetry a flexure's 6×6 stiffness or damping may have
 SYMMETRY_RTOL = 1e-9
 
@@ -25,7 +28,7 @@ def joint(d: Any, path: str) -> Joint:
     if not isinstance(jt, str) or jt not in JOINT_TYPES:
         raise InputError(f"{path}.type", f"unknown joint type {quote(jt)}; expected one of {sorted(JOINT_TYPES)}")
     key, counts = AXES_FIELD[jt]
-    no_unknown(d, {"type", "at", "name", "stiffness", "damping"} | ({key} if key else set()), path)
+    no_unknown(d, JOINT_FIELDS[jt], path)
     at = vector(require(d, "at", path), f"{path}.at")
     if key == "axis" or key == "normal":
         axes: tuple = (vector(require(d, key, path), f"{path}.{key}", nonzero=True),)

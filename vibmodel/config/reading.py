@@ -83,8 +83,7 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
     InputError
         Naming the file, when it is missing, a directory, not regular, unreadable or too large.
     """
-    # The path is named whole: the operating system bounds its length (PATH_MAX), and the caller
-    # recognises its own argument by it (load_platform does not prefix it a second time).
+    # named whole: the system bounds its length, and the caller recognises its own argument by it
     name = os.fspath(path)
     try:
         fd = os.open(path, os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_CLOEXEC", 0))
@@ -114,9 +113,8 @@ def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, w
 
 
 def read_at_most(fd: int, size: int, limit: int) -> bytes:
-    """Up to ``limit + 1`` bytes of ``fd``, read in chunks of the expected ``size`` (+ 1, to see the
-    end): no buffer of ``limit`` bytes (8 MiB) for a 5 KB file. A read that brings the announced
-    ``size`` and not the extra byte is the last; a file that grew or shrank meanwhile reads on."""
+    """Up to ``limit + 1`` bytes of ``fd``, in chunks of the announced ``size`` + 1 (no 8 MiB buffer for a
+    5 KB file); a file that grew or shrank meanwhile reads on."""
     chunks, total = [], 0
     while total <= limit:
         want = min(max(size, 4096) + 1, limit + 1 - total)

@@ -14,30 +14,16 @@ from ..mechanics.bars import Bar, Material, Section, check_bar_numbers
 from ..mechanics.body import Body
 from ..mechanics.chains import Chain, signal_name
 from ..mechanics.platform import Platform
-from .fields import (
-    MASS_RANGE,
-    MAX_BARS_PER_CHAIN,
-    MAX_CHAINS,
-    MAX_COEFFICIENT,
-    MAX_JOINTS_PER_CHAIN,
-    MAX_MATERIALS,
-    MAX_NAME_CHARS,
-    bounded,
-    key_path,
-    listed,
-    no_unknown,
-    number,
-    require,
-    string,
-    table,
-    vector,
-)
+from . import fields as limits
+from .fields import bounded, key_path, listed, no_unknown, number, require, string, table, vector
 from .joint_fields import joint
 
 SCHEMA = "vibmodel/1"
 #: bars connect end to end when their points agree to this fraction of the bar's scale
 CONNECT_RTOL = 1e-9
 TOP_FIELDS = frozenset({"schema", "name", "reading", "strut_order", "body", "materials", "chains"})
+CHAIN_FIELDS = frozenset({"name", "rigid", "joints", "bars"})
+BAR_FIELDS = frozenset({"from", "to", "material", "section", "stiffness_length"})
 READINGS = ("consistent", "published", "custom")
 #: the admissible polynomial orders of the beam p-elements of bars with mass
 STRUT_ORDERS = (2, 64)
@@ -67,7 +53,7 @@ def from_dict(doc: Any) -> Platform:
     chains_d = require(doc, "chains", "")
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
-    listed(chains_d, "chains", MAX_CHAINS, "chains")
+    listed(chains_d, "chains", limits.MAX_CHAINS, "chains")
     chains_ = tuple(chain(c, f"chains[{i}]", materials_, i) for i, c in enumerate(chains_d))
     check_names(chains_)
     return Platform(body_, chains_, name, reading, strut_order=order)
@@ -87,8 +73,9 @@ def body(d: dict, path: str = "body") -> Body:
     3×3 matrix), centre of mass (m)."""
     no_unknown(d, {"mass", "inertia", "centre"}, path)
     m = number(require(d, "mass", path), f"{path}.mass", positive=True)
-    if not MASS_RANGE[0] <= m <= MASS_RANGE[1]:
-        raise InputError(f"{path}.mass", f"must be within {MASS_RANGE[0]:g} … {MASS_RANGE[1]:g} kg, got {m!r}")
+    lo, hi = limits.MASS_RANGE
+    if not lo <= m <= hi:
+        raise InputError(f"{path}.mass", f"must be within {lo:g} … {hi:g} kg, got {m!r}")
     J = require(d, "inertia", path)
     Jm = inertia(J, f"{path}.inertia")
     c = vector(d.get("centre", [0.0, 0.0, 0.0]), f"{path}.centre")
@@ -102,19 +89,15 @@ def body(d: dict, path: str = "body") -> Body:
 
 def inertia(J: Any, path: str) -> tuple:
     """The inertia matrix (rows) of principal moments or a symmetric 3×3 matrix: positive definite,
-    entries at most MASS_RANGE[1], moments obeying the triangle inequality."""
+    entries at most limits.MASS_RANGE[1], moments obeying the triangle inequality."""
     if isinstance(J, list) and len(J) == 3 and all(isinstance(r, list) for r in J):
-        Jm = [list(vector(r, f"{path}[{i}]")) for i, r in enumerate(J)]
-        atol = 1e-15 * max(abs(x) for row in Jm for x in row)
-        if any(abs(Jm[i][j] - Jm[j][i]) > atol + 1e-12 * abs(Jm[j][i]) for i in range(3) for j in range(3)):
-            raise InputError(path, f"must be symmetric, got {quote(J)}")
-        Jm = [[0.5 * (Jm[i][j] + Jm[j][i]) for j in range(3)] for i in range(3)]
+        Jm = symmetric3(J, path)
     else:
         diag = vector(J, path)
         Jm = [[diag[i] if i == j else 0.0 for j in range(3)] for i in range(3)]
     big = max(abs(x) for row in Jm for x in row)
-    if big > MASS_RANGE[1]:
-        raise InputError(path, f"entries must be at most {MASS_RANGE[1]:g} kg·m², got {quote(J)}")
+    if big > limits.MASS_RANGE[1]:
+        raise InputError(path, f"entries must be at most {limits.MASS_RANGE[1]:g} kg·m², got {quote(J)}")
     if Jm[0][1] == Jm[0][2] == Jm[1][2] == 0.0:        # principal axes given: the moments themselves
         ev = sorted((Jm[0][0], Jm[1][1], Jm[2][2]))
     else:   # of J / max|J|: LAPACK's eigensolver fails to converge on entries near 1e308
@@ -126,16 +109,25 @@ def inertia(J: Any, path: str) -> tuple:
     return tuple(map(tuple, Jm))
 
 
+def symmetric3(J: list, path: str) -> list[list[float]]:
+    """The 3×3 matrix of rows ``J``, symmetric to rounding, symmetrised."""
+    Jm = [list(vector(r, f"{path}[{i}]")) for i, r in enumerate(J)]
+    atol = 1e-15 * max(abs(x) for row in Jm for x in row)
+    if any(abs(Jm[i][j] - Jm[j][i]) > atol + 1e-12 * abs(Jm[j][i]) for i in range(3) for j in range(3)):
+        raise InputError(path, f"must be symmetric, got {quote(J)}")
+    return [[0.5 * (Jm[i][j] + Jm[j][i]) for j in range(3)] for i in range(3)]
+
+
 def materials(d: Any, path: str) -> dict[str, Material]:
     """The named materials: ``E`` (Pa), ``G`` (Pa) or ``nu``, optional ``density`` (kg/m³)."""
     table(d, path, "a table of named materials")
-    if len(d) > MAX_MATERIALS:
-        raise InputError(path, f"defines {len(d)} materials; at most {MAX_MATERIALS} are supported")
+    if len(d) > limits.MAX_MATERIALS:
+        raise InputError(path, f"defines {len(d)} materials; at most {limits.MAX_MATERIALS} are supported")
     out = {}
     for name, m in d.items():
         p = key_path(path, name)
-        if len(name) > MAX_NAME_CHARS:
-            raise InputError(p, f"material name must be at most {MAX_NAME_CHARS} characters, got {len(name)}")
+        if len(name) > limits.MAX_NAME_CHARS:
+            raise InputError(p, f"material name must be at most {limits.MAX_NAME_CHARS} characters, got {len(name)}")
         table(m, p, "a table with E and G (or nu)")
         no_unknown(m, {"E", "G", "nu", "density"}, p)
         E = number(require(m, "E", p), f"{p}.E", positive=True)
@@ -150,7 +142,7 @@ def materials(d: Any, path: str) -> dict[str, Material]:
             G = E / (2 * (1 + nu))
         else:
             raise InputError(f"{p}.G", "missing required field (or give nu)")
-        rho = bounded(m["density"], f"{p}.density", MAX_COEFFICIENT) if "density" in m else 0.0
+        rho = bounded(m["density"], f"{p}.density") if "density" in m else 0.0
         out[name] = Material(E, G, name, rho)
     return out
 
@@ -194,8 +186,8 @@ def section_of_kind(d: dict, kind: str, path: str, y: tuple[float, ...] | None) 
         b, h = number_pair(d, "rectangle", "[b, h]", path)
         return Section.rectangle(b, h, y=y)
     no_unknown(d, {"A", "Ix", "Iy", "Iz", "y"}, path)
-    vals = [number(require(d, k, path), f"{path}.{k}", positive=True) for k in ("A", "Ix", "Iy", "Iz")]
-    return Section(*vals, y=y)
+    A, Ix, Iy, Iz = (number(require(d, k, path), f"{path}.{k}", positive=True) for k in ("A", "Ix", "Iy", "Iz"))
+    return Section(A, Ix, Iy, Iz, y=y)
 
 
 def number_pair(d: dict, key: str, form: str, path: str, second_may_be_zero: bool = False) -> tuple[float, float]:
@@ -218,7 +210,7 @@ def points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
 def chain(d: Any, path: str, materials_: dict, index: int) -> Chain:
     """The chain of table ``d``: name, rigid flag, joints and bars (body side first)."""
     table(d, path)
-    no_unknown(d, {"name", "rigid", "joints", "bars"}, path)
+    no_unknown(d, CHAIN_FIELDS, path)
     name = string(d.get("name", f"chain{index + 1}"), f"{path}.name")
     rigid = d.get("rigid", False)
     if not isinstance(rigid, bool):
@@ -226,8 +218,8 @@ def chain(d: Any, path: str, materials_: dict, index: int) -> Chain:
     bars_d = require(d, "bars", path)
     if not isinstance(bars_d, list) or not bars_d:
         raise InputError(f"{path}.bars", "must list at least one bar (a chain must reach the base)")
-    listed(bars_d, f"{path}.bars", MAX_BARS_PER_CHAIN, "bars")
-    joints_d = listed(d.get("joints", []), f"{path}.joints", MAX_JOINTS_PER_CHAIN, "joints")
+    listed(bars_d, f"{path}.bars", limits.MAX_BARS_PER_CHAIN, "bars")
+    joints_d = listed(d.get("joints", []), f"{path}.joints", limits.MAX_JOINTS_PER_CHAIN, "joints")
     bars: list[Bar] = []
     for i, b in enumerate(bars_d):
         bars.append(bar(b, f"{path}.bars[{i}]", materials_, rigid, bars[-1].end if bars else None))
@@ -238,7 +230,7 @@ def chain(d: Any, path: str, materials_: dict, index: int) -> Chain:
 def bar(b: Any, p: str, materials_: dict, rigid: bool, previous_end: tuple | None) -> Bar:
     """The bar of table ``b``: ends (m), material, section, optional ``stiffness_length`` (m)."""
     table(b, p)
-    no_unknown(b, {"from", "to", "material", "section", "stiffness_length"}, p)
+    no_unknown(b, BAR_FIELDS, p)
     start = vector(require(b, "from", p), f"{p}.from")
     end = vector(require(b, "to", p), f"{p}.to")
     axis = (end[0] - start[0], end[1] - start[1], end[2] - start[2])
@@ -250,19 +242,24 @@ def bar(b: Any, p: str, materials_: dict, rigid: bool, previous_end: tuple | Non
         raise InputError(f"{p}.from", f"must equal the previous bar's 'to' {quote(list(previous_end))} "
                                       f"(bars must connect end to end towards the base), got {quote(list(start))}")
     Ls = number(b["stiffness_length"], f"{p}.stiffness_length", positive=True) if "stiffness_length" in b else None
-    mname = b.get("material") if rigid else require(b, "material", p)
-    if mname is not None and (not isinstance(mname, str) or mname not in materials_):
-        raise InputError(f"{p}.material", f"unknown material {quote(mname)}; defined: {quote(sorted(materials_))}")
-    mat = None if mname is None else materials_[mname]
+    mat = bar_material(b, p, materials_, rigid)
     if Ls is not None and mat is not None and mat.density > 0:
         raise InputError(f"{p}.stiffness_length", f"cannot be combined with a material density (material "
-                                                  f"{quote(mname)} has density {mat.density!r} kg/m³)")
+                                                  f"{quote(b['material'])} has density {mat.density!r} kg/m³)")
     sec_d = b.get("section") if rigid else require(b, "section", p)
     sec = None if sec_d is None else section(sec_d, f"{p}.section", axis)
     out = Bar(start, end, mat, sec, stiffness_length=Ls)
     if not rigid:
         check_bar_numbers(out, p)
     return out
+
+
+def bar_material(b: dict, p: str, materials_: dict, rigid: bool) -> Material | None:
+    """The material a bar names (optional for a bar of a rigid chain)."""
+    name = b.get("material") if rigid else require(b, "material", p)
+    if name is not None and (not isinstance(name, str) or name not in materials_):
+        raise InputError(f"{p}.material", f"unknown material {quote(name)}; defined: {quote(sorted(materials_))}")
+    return None if name is None else materials_[name]
 
 
 def check_names(chains: Sequence[Chain]) -> None:
