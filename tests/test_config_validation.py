@@ -414,3 +414,31 @@ def test_coordinate_labels_are_decided_by_the_rule(names, chain):
             joint["name"] = name
     labels = [signal_name(f"{chain}_{name or f'j{k}'}_{c}") for k, name in enumerate(names) for c in "xyz"]
     assert outcome(doc) == ("ok" if len(set(labels)) == len(labels) else "error")
+
+
+# -- sections whose sizes leave the doubles ----------------------------------------------------
+@pytest.mark.parametrize("section", [{"rectangle": [1e-200, 1e-200]}, {"rectangle": [1e-200, 1.0]},
+                                     {"rectangle": [1e-170, 1e170]}, {"rectangle": [1e200, 1e200]},
+                                     {"circle": 1e-200}, {"circle": 1e100}, {"tube": [1e-100, 0.0]},
+                                     {"tube": [1e200, 1e199]}])
+@pytest.mark.parametrize("rigid", [False, True])
+def test_a_section_that_under_or_overflows_is_named(section, rigid):
+    """Its area or moments (b·h, b·h³/12, π d⁴/64, the rectangle's torsion ratio c/a …) round to 0 or
+    overflow: an error naming the section, rigid chain or not (issue 20's leak: ZeroDivisionError)."""
+    doc = config.to_dict(vibmodel.paper_platform(0.2))
+    doc["chains"][0]["rigid"] = rigid
+    doc["chains"][0]["bars"][0]["section"] = section
+    with pytest.raises(InputError) as info:
+        config.from_dict(doc)
+    assert info.value.path == "chains[0].bars[0].section", info.value
+    assert "overflow" in info.value.message
+
+
+def test_the_cli_names_the_1e_200_rectangle(tmp_path, capsys):
+    from vibmodel.cli import main
+    path = tmp_path / "tiny.toml"
+    path.write_text(config.dumps(vibmodel.paper_platform(0.2)).replace(
+        "section = { circle = 0.01 }", "section = { rectangle = [1e-200, 1e-200] }", 1))
+    assert main(["modes", str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0 and "tiny.toml: chains[0].bars[0].section:" in err and "numerically" not in err, err
