@@ -29,7 +29,7 @@ MODULES = modules_with_examples()
 
 
 def test_the_public_api_has_examples():
-    for name in ("vibmodel.config", "vibmodel.mechanics.platform", "vibmodel.mechanics.screws",
+    for name in ("vibmodel.config.reading", "vibmodel.mechanics.platform", "vibmodel.mechanics.screws",
                  "vibmodel.system.state_space", "vibmodel.presets.paper", "vibmodel.analysis.sweep.execution"):
         assert name in MODULES, name
 
