@@ -1,4 +1,4 @@
-"""Platform files: round trip, validation with field paths, CLI exit codes (design.md contracts)."""
+"""Platform files: round trip, validation with field paths, CLI exit codes (docs/file-format.md)."""
 import json
 import subprocess
 import sys
@@ -40,7 +40,7 @@ def run(*args):
     return subprocess.run([sys.executable, "-m", "vibmodel.cli", *args], capture_output=True, text=True)
 
 
-def test_design_md_example_loads():
+def test_a_one_chain_file_loads():
     plat = config.loads(GOOD)
     assert plat.chains[0].mobility() == 4
     md = plat.model().modes()
