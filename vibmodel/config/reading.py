@@ -1,8 +1,8 @@
 """Reading platform files: regular files of bounded size only, UTF-8, one TOML parser (``rtoml``).
 
 Why ``rtoml`` and not the standard library's ``tomllib``: for the hexapod's file ``tomllib`` takes
-~2.8 ms, 60 times a bare 6×6 ``eigh`` (measured 2026-12-25, Python 3.11), which alone exceeds the
-budget of load + model + modes (25 times that ``eigh``); ``rtoml`` (Rust) takes ~0.24 ms. It refuses
+58–61 times a bare 6×6 ``eigh`` (2.8 ms against 46 µs; Python 3.11, 2026-12-25), beyond the budget of
+load + model + modes together (25 times that ``eigh``); ``rtoml`` (Rust) takes ~5 times. It refuses
 nesting deeper than its recursion limit (~80 levels) with an error instead of recursing on, so a
 hostile file nested a million levels deep is refused, never a crash.
 """
