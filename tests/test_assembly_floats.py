@@ -85,7 +85,7 @@ def _shared_point_chains():
 
 def test_chain_geometry_reuses_shared_points_exactly():
     """The distance of a point object met again is reused; the result is the definition's, bit for bit,
-    for chains read from files (hexapod, paper, random platforms: equal points, separate objects)
+    for chains read from files (hexapod, paper, random platforms: the reader shares the point objects)
     and for hand-made chains that share points in every way (and some that only look alike). Reusing
     the wrong distance (a joint at the last end given the first start's) fails here."""
     from reference.platform_docs import random_doc
@@ -104,7 +104,7 @@ def test_chain_geometry_reuses_shared_points_exactly():
         want = _geometry_by_definition(ch)
         assert repr(got) == repr(want), ch.name
         shared += any(j.at is b.start or j.at is b.end for j in ch.joints for b in ch.bars)
-    assert shared >= 4                        # the shared-object branches are exercised (hand-made chains)
+    assert shared >= 10                       # the shared-object branches are exercised
 
 
 @pytest.mark.parametrize("at_origin", [0, 1, 3])

@@ -89,6 +89,11 @@ def vector(v: Any, path: str, nonzero: bool = False) -> tuple[float, float, floa
     return out
 
 
+def shared_point(p: tuple, points: Iterable[tuple]) -> tuple:
+    """The first of ``points`` equal to ``p`` bit for bit (== equates 0.0 and -0.0), else ``p`` (memory)."""
+    return next((q for q in points if q == p and (0.0 not in p or repr(q) == repr(p))), p)
+
+
 def string(v: Any, path: str) -> str:
     """A non-empty name of at most MAX_NAME_CHARS characters."""
     if not isinstance(v, str) or not v.strip():

@@ -2,13 +2,14 @@
 from __future__ import annotations
 
 import math
+import sys
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError, quote
 from ..mechanics.joints import JOINT_TYPES, Joint
-from .fields import MAX_COEFFICIENT, bounded, no_unknown, number, require, string, table, vector
+from .fields import MAX_COEFFICIENT, bounded, no_unknown, number, require, shared_point, string, table, vector
 
 #: joint type -> the field of its axes (None: it has none) and the numbers of axes it takes
 AXES_FIELD = {"spherical": ("axes", (0, 3)), "universal": ("axes", (2,)), "flexure": ("axes", (0, 1, 2)),
@@ -17,19 +18,18 @@ AXES_FIELD = {"spherical": ("axes", (0, 3)), "universal": ("axes", (2,)), "flexu
 #: joint type -> the fields its table may have
 JOINT_FIELDS = {jt: frozenset({"type", "at", "name", "stiffness", "damping"} | ({key} if key else set()))
                 for jt, (key, _) in AXES_FIELD.items()}
-#: relative asymmetry a flexure's 6×6 stiffness or damping may have
-SYMMETRY_RTOL = 1e-9
+SYMMETRY_RTOL = 1e-9        # relative asymmetry a flexure's 6×6 stiffness or damping may have
 
 
-def joint(d: Any, path: str) -> Joint:
-    """The joint of table ``d`` (a platform file's ``chains[i].joints[k]``)."""
+def joint(d: Any, path: str, points: tuple = ()) -> Joint:
+    """The joint of table ``d`` (``chains[i].joints[k]``); at one of its chain's bar ``points``, its tuple."""
     table(d, path)
     jt = require(d, "type", path)
     if not isinstance(jt, str) or jt not in JOINT_TYPES:
         raise InputError(f"{path}.type", f"unknown joint type {quote(jt)}; expected one of {sorted(JOINT_TYPES)}")
     key, counts = AXES_FIELD[jt]
     no_unknown(d, JOINT_FIELDS[jt], path)
-    at = vector(require(d, "at", path), f"{path}.at")
+    at = shared_point(vector(require(d, "at", path), f"{path}.at"), points)
     if key == "axis" or key == "normal":
         axes: tuple = (vector(require(d, key, path), f"{path}.{key}", nonzero=True),)
     elif key == "axes" and (key in d or 0 not in counts):
@@ -37,13 +37,13 @@ def joint(d: Any, path: str) -> Joint:
     else:
         axes = ()
     name = string(d["name"], f"{path}.name") if "name" in d else None
-    n = JOINT_TYPES[jt][0] + JOINT_TYPES[jt][1]
+    n = sum(JOINT_TYPES[jt])
     if jt == "flexure" and "stiffness" not in d:
         raise InputError(f"{path}.stiffness", "missing required field (a flexure is held by its stiffness: "
                                               "6 numbers or a 6×6 matrix)")
     stiffness = coefficients(d["stiffness"], f"{path}.stiffness", jt, n) if "stiffness" in d else ()
     damping = coefficients(d["damping"], f"{path}.damping", jt, n) if "damping" in d else ()
-    return Joint(jt, at, axes, name, stiffness, damping)
+    return Joint(sys.intern(jt), at, axes, name, stiffness, damping)     # (one type string in memory)
 
 
 def joint_axes(v: Any, path: str, jt: str, counts: tuple[int, ...]) -> tuple:

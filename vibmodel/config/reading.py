@@ -72,16 +72,10 @@ def load(path: str | os.PathLike[str]) -> Platform:
 
 
 def read_input_file(path: str | os.PathLike[str], limit: int = MAX_FILE_BYTES, what: str = "platform file") -> bytes:
-    """The bytes of a *regular* file of at most ``limit`` bytes.
+    """The bytes of a *regular* file of at most ``limit`` bytes, else an InputError naming the file.
 
-    Devices, FIFOs and sockets are refused before a single byte is read (``/dev/zero`` would never
-    end, a FIFO would block): the file is opened non-blocking and checked with ``fstat``. The size
-    is checked before reading and again while reading (the file may grow meanwhile).
-
-    Raises
-    ------
-    InputError
-        Naming the file, when it is missing, a directory, not regular, unreadable or too large.
+    Devices, FIFOs and sockets are refused before a byte is read (``/dev/zero`` would never end, a FIFO
+    would block): opened non-blocking, checked with ``fstat``; the size is checked before and while reading.
     """
     # named whole: the system bounds its length, and the caller recognises its own argument by it
     name = os.fspath(path)

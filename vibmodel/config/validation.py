@@ -15,7 +15,7 @@ from ..mechanics.body import Body
 from ..mechanics.chains import Chain, signal_name
 from ..mechanics.platform import Platform
 from . import fields as limits
-from .fields import bounded, key_path, listed, no_unknown, number, require, string, table, vector
+from .fields import bounded, key_path, listed, no_unknown, number, require, shared_point, string, table, vector
 from .joint_fields import joint
 
 SCHEMA = "vibmodel/1"
@@ -30,13 +30,8 @@ STRUT_ORDERS = (2, 64)
 
 
 def from_dict(doc: Any) -> Platform:
-    """Validate a parsed platform file and build the :class:`~vibmodel.mechanics.platform.Platform`.
-
-    Raises
-    ------
-    InputError
-        At the first invalid field, named by its path (``chains[1].bars[0].section.circle``).
-    """
+    """Validate a parsed platform file and build the :class:`~vibmodel.mechanics.platform.Platform`;
+    an :class:`~vibmodel.errors.InputError` names the first invalid field by its path."""
     if not isinstance(doc, dict):
         raise InputError("", "a platform file must be a TOML table")
     schema = require(doc, "schema", "")
@@ -54,17 +49,17 @@ def from_dict(doc: Any) -> Platform:
     if not isinstance(chains_d, list) or not chains_d:
         raise InputError("chains", "must list at least one chain")
     listed(chains_d, "chains", limits.MAX_CHAINS, "chains")
-    chains_ = tuple(chain(c, f"chains[{i}]", materials_, i) for i, c in enumerate(chains_d))
+    sections: dict[str, Section] = {}
+    chains_ = tuple(chain(c, f"chains[{i}]", materials_, i, sections) for i, c in enumerate(chains_d))
     check_names(chains_)
     return Platform(body_, chains_, name, reading, strut_order=order)
 
 
 def strut_order(v: Any) -> int:
     """The ``strut_order`` field: an integer within :data:`STRUT_ORDERS`."""
-    lo, hi = STRUT_ORDERS
-    if isinstance(v, bool) or not isinstance(v, int) or not lo <= v <= hi:
-        raise InputError("strut_order", f"must be an integer {lo} … {hi} (the polynomial order of the bars "
-                                        f"with mass), got {quote(v)}")
+    if isinstance(v, bool) or not isinstance(v, int) or not STRUT_ORDERS[0] <= v <= STRUT_ORDERS[1]:
+        raise InputError("strut_order", "must be an integer 2 … 64 (the polynomial order of the bars with mass), "
+                                        f"got {quote(v)}")
     return v
 
 
@@ -88,8 +83,8 @@ def body(d: dict, path: str = "body") -> Body:
 
 
 def inertia(J: Any, path: str) -> tuple:
-    """The inertia matrix (rows) of principal moments or a symmetric 3×3 matrix: positive definite,
-    entries at most limits.MASS_RANGE[1], moments obeying the triangle inequality."""
+    """The inertia (rows) of 3 principal moments or a symmetric 3×3: positive definite, entries at most
+    MASS_RANGE[1], the moments obeying the triangle inequality."""
     if isinstance(J, list) and len(J) == 3 and all(isinstance(r, list) for r in J):
         Jm = symmetric3(J, path)
     else:
@@ -191,8 +186,7 @@ def section_of_kind(d: dict, kind: str, path: str, y: tuple[float, ...] | None) 
 
 
 def number_pair(d: dict, key: str, form: str, path: str, second_may_be_zero: bool = False) -> tuple[float, float]:
-    """The two numbers of a ``tube`` / ``rectangle`` section entry (m), the first > 0, the second > 0
-    (or >= 0 when ``second_may_be_zero``)."""
+    """The two numbers of a ``tube`` / ``rectangle`` entry (m): > 0 (the second >= 0 if it may be zero)."""
     no_unknown(d, {key, "y"}, path)
     v = d[key]
     if not isinstance(v, list) or len(v) != 2:
@@ -207,8 +201,9 @@ def points_match(a: Sequence[float], b: Sequence[float], scale: float) -> bool:
     return math.dist(a, b) <= CONNECT_RTOL * max(scale, 1e-12)
 
 
-def chain(d: Any, path: str, materials_: dict, index: int) -> Chain:
-    """The chain of table ``d``: name, rigid flag, joints and bars (body side first)."""
+def chain(d: Any, path: str, materials_: dict, index: int, sections: dict) -> Chain:
+    """The chain of table ``d``: name, rigid flag, joints and bars (body side first); ``sections``: the
+    file's sections by their table's ``repr`` (several bars of one cross-section share one object)."""
     table(d, path)
     no_unknown(d, CHAIN_FIELDS, path)
     name = string(d.get("name", f"chain{index + 1}"), f"{path}.name")
@@ -222,12 +217,13 @@ def chain(d: Any, path: str, materials_: dict, index: int) -> Chain:
     joints_d = listed(d.get("joints", []), f"{path}.joints", limits.MAX_JOINTS_PER_CHAIN, "joints")
     bars: list[Bar] = []
     for i, b in enumerate(bars_d):
-        bars.append(bar(b, f"{path}.bars[{i}]", materials_, rigid, bars[-1].end if bars else None))
-    joints = tuple(joint(j, f"{path}.joints[{i}]") for i, j in enumerate(joints_d))
+        bars.append(bar(b, f"{path}.bars[{i}]", materials_, rigid, bars[-1].end if bars else None, sections))
+    points = (bars[0].start,) + tuple(b.end for b in bars)
+    joints = tuple(joint(j, f"{path}.joints[{i}]", points) for i, j in enumerate(joints_d))
     return Chain(name, tuple(bars), joints, rigid)
 
 
-def bar(b: Any, p: str, materials_: dict, rigid: bool, previous_end: tuple | None) -> Bar:
+def bar(b: Any, p: str, materials_: dict, rigid: bool, previous_end: tuple | None, sections: dict) -> Bar:
     """The bar of table ``b``: ends (m), material, section, optional ``stiffness_length`` (m)."""
     table(b, p)
     no_unknown(b, BAR_FIELDS, p)
@@ -241,17 +237,31 @@ def bar(b: Any, p: str, materials_: dict, rigid: bool, previous_end: tuple | Non
     if previous_end is not None and not points_match(previous_end, start, scale):
         raise InputError(f"{p}.from", f"must equal the previous bar's 'to' {quote(list(previous_end))} "
                                       f"(bars must connect end to end towards the base), got {quote(list(start))}")
+    start = start if previous_end is None else shared_point(start, (previous_end,))
     Ls = number(b["stiffness_length"], f"{p}.stiffness_length", positive=True) if "stiffness_length" in b else None
     mat = bar_material(b, p, materials_, rigid)
     if Ls is not None and mat is not None and mat.density > 0:
         raise InputError(f"{p}.stiffness_length", f"cannot be combined with a material density (material "
                                                   f"{quote(b['material'])} has density {mat.density!r} kg/m³)")
-    sec_d = b.get("section") if rigid else require(b, "section", p)
-    sec = None if sec_d is None else section(sec_d, f"{p}.section", axis)
+    sec = bar_section(b, p, rigid, axis, sections)
     out = Bar(start, end, mat, sec, stiffness_length=Ls)
     if not rigid:
         check_bar_numbers(out, p)
     return out
+
+
+def bar_section(b: dict, p: str, rigid: bool, axis: tuple, sections: dict) -> Section | None:
+    """The section of a bar (optional in a rigid chain): the one made before for an equal table."""
+    d = b.get("section") if rigid else require(b, "section", p)
+    key = repr(d) if isinstance(d, dict) and "y" not in d else None     # (y: checked against each bar's axis)
+    if key not in sections:
+        if d is None:
+            return None
+        sec = section(d, f"{p}.section", axis)
+        if key is None:
+            return sec
+        sections[key] = sec
+    return sections[key]
 
 
 def bar_material(b: dict, p: str, materials_: dict, rigid: bool) -> Material | None:

@@ -128,9 +128,7 @@ def dumps(platform: Platform) -> str:
     for c in doc["chains"]:
         out += ["", "[[chains]]", f"name = {toml_value(c['name'])}", f"rigid = {toml_value(c['rigid'])}"]
         for key in ("joints", "bars"):
-            out.append(f"{key} = [")
-            out += [f"  {toml_value(item)}," for item in c[key]]
-            out.append("]")
+            out += [f"{key} = ["] + [f"  {toml_value(item)}," for item in c[key]] + ["]"]
     return "\n".join(out) + "\n"
 
 
