@@ -96,7 +96,7 @@ def ups_flexure_hexapod() -> str:
         M, bars = _leg_bars(P, B, {"circle": 0.012}, {"tube": [0.025, 0.019]})
         a = unit(B - P)
         chains.append({"name": f"leg{i + 1}", "bars": bars, "joints": [
-            {"type": "flexure", "at": P.tolist(), "axes": [a], "stiffness": flex, "damping": 0.01},
+            {"type": "flexure", "at": P.tolist(), "axes": [a], "stiffness": flex, "damping": [0.01] * 6},
             {"type": "prismatic", "at": M.tolist(), "axis": a, "stiffness": 2.0e7, "damping": 150.0},
             {"type": "flexure", "at": B.tolist(), "axes": [a, [0.0, 0.0, 1.0]], "stiffness": flex}]})
     return toml_text({"name": "UPS flexure hexapod", "body": {"mass": 8.0, "inertia": [0.08, 0.08, 0.12]},

@@ -14,6 +14,7 @@ CASES = {
     "parameter_studies.py": (["{out}"], ["d1_sweep.csv", "d1_sweep.png", "figure9_consistent.png"]),
     "active_damping.py": (["{out}"], ["bode.svg", "controller.fmu", "plant.fmu"]),
     "parametric_doe.py": (["{out}"], ["parametric.fmu", "doe.csv", "doe.png"]),
+    "real_struts.py": (["-o", "{out}/transmissibility.png"], ["transmissibility.png"]),
 }
 
 

@@ -71,10 +71,9 @@ def harmonic_response(model: Model, omega: ArrayLike, G: np.ndarray, Yq: np.ndar
     ``G`` (n, m) generalised loads per input, ``Yq``, ``Yv`` (p, n) output rows on ``q`` and ``q̇``.
     """
     w = check_pulsations(omega)
-    P = pencil(model, damping)
-    if P.classical:
+    if model.struts is None or not np.any(model.struts.damping):      # classical: no pencil to build
         return _modal(model, w, G, Yq, Yv, damping)
-    return _first_order(P, w, G, Yq, Yv)
+    return _first_order(pencil(model, damping), w, G, Yq, Yv)
 
 
 def _modal(model: Model, w: np.ndarray, G: np.ndarray, Yq: np.ndarray, Yv: np.ndarray,

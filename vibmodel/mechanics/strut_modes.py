@@ -1,8 +1,10 @@
 r"""Free vibrations of a model with real struts: platform modes, strut-local modes, zero modes.
 
-``K φ = p² M φ`` is solved by one symmetric-definite eigen-solve (LAPACK ``dsygvd`` on the scaled
-pencil); the zero-energy motions are counted from the scaled stiffness itself and come out as exact
-zeros. Each mode is labelled by who carries its kinetic energy ``φᵀ M φ = Σ ‖L_cᵀ φ‖² = 1``: the body, when
+``K φ = p² M φ`` is solved in its factored form: with the exact strain factor ``K = G Gᵀ`` and
+``M = L Lᵀ`` (both scaled to a unit mass diagonal), the shapes are ``φ = L⁻ᵀ v`` with ``v`` the
+eigenvectors of ``W Wᵀ``, ``W = L⁻¹ G``, and each ``p = ‖Wᵀ v‖`` is taken through the factor (a Rayleigh
+quotient, accurate to second order); the zero-energy motions are counted from the platform's mechanisms and
+each chain's internal stiffness and come out as exact zeros. Each mode is labelled by who carries its kinetic energy ``φᵀ M φ = Σ ‖L_cᵀ φ‖² = 1``: the body, when
 it carries at least half of it (``"platform"``), else the chain with the largest share
 (``"strut <chain>"``; a collective mode of all legs names the leg with the largest share); ``"zero"`` for a motion that
 strains nothing (a mechanism of the platform, or a leg spinning about its own axis once bars have
@@ -62,11 +64,20 @@ def strut_modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL,
     M, K = model.mass, model.stiffness
     n = M.shape[0]
     d = 1.0 / np.sqrt(np.diag(M))                      # unit mass diagonal: the pencil's scaling
-    lam, V = sla.eigh(K * d[:, None] * d[None, :], M * d[:, None] * d[None, :], driver="gvd")
+    L = np.linalg.cholesky(M * d[:, None] * d[None, :])
+    W = sla.solve_triangular(L, np.asarray(model.ref_factor) * d[:, None], lower=True)
+    _, V = np.linalg.eigh(W @ W.T)
+    # each p from its own vector through the factor, p = ‖Wᵀ v‖ (K = G Gᵀ, M = L Lᵀ, W = L⁻¹ G): a Rayleigh
+    # quotient, so its error is second order in the vector's (ε·p_max/p, squared), where the eigenvalue
+    # of the pencil would carry ε·p_max²/p² — the low modes keep their digits beside the very high ones
+    # that stiff joints and short bars bring
+    p = np.linalg.norm(W.T @ V, axis=0)
+    order = np.argsort(-p, kind="stable")
+    p, V = p[order], V[:, order]
     zeros = model.mechanism_dof + model.struts.internal_zeros
-    lam[:zeros] = 0.0
-    p = np.sqrt(np.clip(lam, 0.0, None))[::-1].copy()
-    phi = (V * d[:, None])[:, ::-1]
+    if zeros:
+        p[n - zeros:] = 0.0
+    phi = sla.solve_triangular(L.T, V, lower=False) * d[:, None]
     big = np.argmax(np.abs(phi), axis=0)
     phi = phi * np.where(phi[big, np.arange(n)] < 0, -1.0, 1.0)[None, :]
     kinds = mode_kinds(model, phi, p)
