@@ -75,6 +75,28 @@ def defective_sys() -> control.StateSpace:
                       inputs=["u1", "u2"], outputs=["y1", "y2"], states=[f"s{i}" for i in range(7)])
 
 
+def base_motion_sys() -> control.StateSpace:
+    """A hexapod on flexures with sprung actuators under wrench and base-acceleration inputs, its absolute
+    accelerations among the outputs (the real-strut issue)."""
+    from vibmodel.presets.hexapod import hexapod_platform
+    plat = hexapod_platform(flexure=(236.0, 33.0, 33.0, 1.2e8, 1e7, 1e7), actuator_stiffness=3e7)
+    return _statespace(plat.model(), inputs=["wrench", "base"], outputs=("displacement", "rate"), damping=0.02)
+
+
+def strut_mass_sys() -> control.StateSpace:
+    """One steel bar (two bubbles per field) under a platform on a sprung, damped spherical joint: the
+    bar's own coordinates are states, the joint damper makes the damping non-classical."""
+    from vibmodel.mechanics.bars import Bar, Material, Section
+    from vibmodel.mechanics.body import Body
+    from vibmodel.mechanics.chains import Chain
+    from vibmodel.mechanics.joints import Joint
+    from vibmodel.mechanics.platform import Platform
+    bar = Bar((0.05, 0.0, 0.0), (0.1, 0.05, -0.4), Material(2.1e11, 8e10, "steel", 7850.0), Section.circle(0.01))
+    top = Joint("spherical", (0.05, 0.0, 0.0), stiffness=(40.0, 60.0, 80.0), damping=(0.02,))
+    plat = Platform(Body.from_principal(0.5, (1e-3, 1e-3, 2e-3)), (Chain("c", (bar,), (top,)),))
+    return _statespace(plat.model(strut_order=2), inputs=["wrench", "base"], outputs=("displacement",), damping=0.01)
+
+
 MODELS = {
     "six_dof": lambda: mechanical_system(),
     "paper_i": lambda: paper_sys(1),
@@ -82,6 +104,8 @@ MODELS = {
     "hexapod": hexapod_sys,
     "stiff": stiff_sys,
     "controller": controller_like_sys,
+    "base_motion": base_motion_sys,
+    "strut_mass": strut_mass_sys,
 }
 
 
