@@ -14,7 +14,7 @@ import pytest
 from ci_tools import need_module
 
 import vibmodel
-from vibmodel.analysis.sweep.paths import Target, apply_value, resolve
+from vibmodel.analysis.sweep.paths import apply_value, resolve
 from vibmodel.errors import InputError
 from vibmodel.mechanics.bars import Section
 from vibmodel.system import PointLoad, PointOutput, statespace
@@ -94,9 +94,6 @@ def numeric_platform(platform: vibmodel.Platform, values: dict) -> tuple[vibmode
             bars = tuple(replace(b, section=sec) if k == bi else b for k, b in enumerate(chain.bars))
             platform = replace(platform, chains=tuple(replace(c, bars=bars) if k == ci else c
                                                       for k, c in enumerate(platform.chains)))
-        elif ".material." in path:
-            target = Target(path, path[-1], _bars(platform, path))
-            platform = apply_value(platform, target, float(v))
         else:
             platform = apply_value(platform, resolve(platform, path), float(v))
     return platform, zeta

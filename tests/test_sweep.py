@@ -234,7 +234,7 @@ def test_chunking_does_not_change_sweep_and_progress_reports():
     ("chains[0].bars[*].section.diameter", [0.01], "unknown parameter path"),
     ("chains[5].bars[*].section.circle", [0.01], "chain index 5 out of range"),
     ("chains[0].bars[2].section.circle", [0.01], "bar index 2 out of range"),
-    ("materials.titanium.E", [1e11], "no bar uses material 'titanium'"),
+    ("materials.titanium.E", [1e11], "no elastic bar uses material 'titanium'"),
     ("chains[0].bars[*].section.circle", [], "empty range"),
     ("chains[0].bars[*].section.circle", [0.01, -0.01], "must be > 0, got -0.01"),
     ("body.mass", [0.0], "must be > 0, got 0"),

@@ -269,8 +269,9 @@ def monte_carlo(platform: Platform, distributions: Mapping[str, Distribution], n
         raise InputError("forcing", f"must be positive pulsations (1/s), got {w.tolist()}")
     targets = tuple(resolve(platform, k) for k in distributions)
     for t in targets:
-        if t.structural:
-            raise InputError(t.path, "structural parameter: not available in Monte Carlo")
+        if not t.batchable:
+            why = "structural parameter" if t.structural else "solved one configuration at a time"
+            raise InputError(t.path, f"{why}: not available in Monte Carlo (it runs on the batched kernel)")
     dists = tuple(distributions.values())
     for t, d in zip(targets, dists, strict=True):
         if not (hasattr(d, "sample") or hasattr(d, "rvs")):

@@ -21,24 +21,20 @@ eigen-decomposition (modal damping, ``omega``) is the FMU runtime's. The whole b
 O (the numeric model assembles about the centre of mass and carries the result to O; both give the
 same matrices to rounding, which the tests check).
 
-Parameter paths (named as the sweep API names them, :mod:`vibmodel.analysis.sweep.paths`):
-``body.mass`` (kg), ``body.inertia`` (3×3, kg·m²; ``body.inertia[k]`` a diagonal entry, ``[*]`` all
-three linked), ``body.centre`` (3, m; ``body.centre[k]``), ``chains[i].bars[j].section.circle`` (m),
-``….section.tube`` (outer, inner diameter, m), ``….section.A`` (m²), ``….section.Ix|Iy|Iz`` (m⁴),
-``….stiffness_length`` (m), ``materials.<name>.E|G``, ``chains[i].material.E|G``,
-``chains[i].bars[j].material.E|G`` (Pa), ``damping.zeta`` (1), ``damping.alpha`` (1/s),
-``damping.beta`` (s); ``*`` for ``i``/``j`` links every addressed field to one parameter.
+Parameter paths are those of the one grammar the sweeps share, :mod:`vibmodel.system.paths`
+(resolved to start values and field keys by :mod:`vibmodel.system.parameters`): the body's mass,
+inertia and centre, the bars' sections, stiffness lengths and moduli, and ``damping.zeta|alpha|beta``;
+``*`` links every addressed field to one parameter. The joint springs and dashpots and the material
+densities are parsed but not yet tunable here (refused, naming the path).
 """
 from __future__ import annotations
 
-import re
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from ..config import path_indices
 from ..errors import InputError
 from ..mechanics.bars import (
     COMPLIANCE_ENTRIES,
@@ -54,58 +50,11 @@ from ..mechanics.conditioning import _local
 from ..mechanics.platform import Model, Platform
 from ..mechanics.screws import DELTA_LABELS, ETA, WRENCH_LABELS, screw_transform, screw_transform_inverse, skew
 from .damping import parse_damping
+from .parameters import ParameterInfo, TunableParameter, resolve_parameters
 from .state_space import OUTPUT_GROUPS, PointLoad, PointOutput, input_matrix
 
 #: the contract's output names, in order
 OUTPUT_NAMES = ("M", "F", "G", "Cq", "Cv", "Ca", "zeta", "alpha", "beta", "checks")
-
-_BAR = re.compile(r"^chains\[(\d+|\*)\]\.bars\[(\d+|\*)\]\.(section\.(?:circle|tube|A|Ix|Iy|Iz)|stiffness_length"
-                  r"|material\.(?:E|G))$")
-_CHAIN_MATERIAL = re.compile(r"^chains\[(\d+|\*)\]\.material\.(E|G)$")
-_MATERIAL = re.compile(r"^materials\.([^.\[\]]+)\.(E|G)$")
-_INERTIA = re.compile(r"^body\.inertia(?:\[([0-2]|\*)\])?$")
-_CENTRE = re.compile(r"^body\.centre(?:\[([0-2])\])?$")
-_STRUCTURAL = re.compile(r"^(chains\[(\d+|\*)\]\.(rigid|joints.*|bars\[(\d+|\*)\]\.(from|to|rigid)|name)"
-                         r"|geometry\..*|body\.name|name)$")
-
-KNOWN = ("body.mass", "body.inertia", "body.inertia[k]", "body.centre", "body.centre[k]",
-         "chains[i].bars[j].section.circle|tube|A|Ix|Iy|Iz", "chains[i].bars[j].stiffness_length",
-         "chains[i].bars[j].material.E|G", "chains[i].material.E|G", "materials.<name>.E|G",
-         "damping.zeta", "damping.alpha", "damping.beta")
-
-
-@dataclass(frozen=True)
-class ParameterInfo:
-    """One tunable parameter of a parametric model (mirrors ``fmu.Parameter``; vibmodel.system
-    does not import fmu).
-
-    Attributes
-    ----------
-    name : str
-        The path, e.g. ``"body.mass"``; the FMI variable's name root.
-    shape : tuple of int
-        ``()`` scalar, ``(2,)``, ``(3,)`` or ``(3, 3)``.
-    start : tuple of float
-        The platform's values, row-major.
-    unit : str
-        FMI unit name (``"kg"``, ``"kg.m2"``, ``"m"``, ``"m2"``, ``"m4"``, ``"Pa"``, ``"1"``, ``"1/s"``, ``"s"``).
-    description : str
-    rule : str
-        ``"positive"``, ``"nonnegative"`` or ``"finite"`` (each scalar is always also finite).
-    """
-
-    name: str
-    shape: tuple[int, ...]
-    start: tuple[float, ...]
-    unit: str
-    description: str
-    rule: str = "positive"
-
-    @property
-    def size(self) -> int:
-        """Number of scalars."""
-        return int(np.prod(self.shape)) if self.shape else 1
-
 
 @dataclass(frozen=True)
 class ParametricBuild:
@@ -141,163 +90,8 @@ class ParametricBuild:
         return {k: np.array(out[k], dtype=float) for k in OUTPUT_NAMES}
 
 
-# ------------------------------------------------------------------ resolving parameter paths
-@dataclass(frozen=True)
-class _Param:
-    """A resolved parameter: its metadata and the model fields it sets (keys, see :func:`_fields`)."""
-
-    info: ParameterInfo
-    kind: str                                   # scalar, circle, tube, mass, inertia, centre, damping
-    targets: tuple = ()                         # field keys (one scalar parameter: all linked)
-
-
-def _elastic_bar(platform: Platform, ci: int, bi: int, path: str) -> Bar:
-    chain = platform.chains[ci]
-    bar = chain.bars[bi]
-    if chain.rigid or bar.rigid or bar.material is None or bar.section is None:
-        raise InputError(path, f"chains[{ci}].bars[{bi}] is rigid (or in a rigid chain): it has no stiffness to tune")
-    return bar
-
-
-def _same(values: Sequence[float], path: str, what: str) -> float:
-    """The one value of linked fields; refuse linking fields whose values differ."""
-    v0 = float(values[0])
-    if any(float(v) != v0 for v in values):
-        raise InputError(path, f"links {what} with different values {sorted(set(map(float, values)))}: "
-                               "a linked parameter needs one start value")
-    return v0
-
-
-_SECTION_UNITS = {"A": "m2", "Ix": "m4", "Iy": "m4", "Iz": "m4"}
-
-
-def _bar_parameter(platform: Platform, path: str, pairs: Sequence[tuple[int, int]], what: str) -> _Param:
-    """A parameter on bar fields: ``what`` is ``section.circle|tube|A|…``, ``stiffness_length`` or ``E``/``G``."""
-    bars = [(ci, bi, _elastic_bar(platform, ci, bi, path)) for ci, bi in pairs]
-    if not bars:
-        raise InputError(path, "addresses no bar")
-    if what in ("E", "G"):
-        start = _same([getattr(b.material, what) for _, _, b in bars], path, f"moduli {what}")
-        info = ParameterInfo(path, (), (start,), "Pa", f"{'Young' if what == 'E' else 'shear'} modulus {what}")
-        return _Param(info, "scalar", tuple((ci, bi, what) for ci, bi, _ in bars))
-    if what == "stiffness_length":
-        start = _same([b.effective_length for _, _, b in bars], path, "stiffness lengths")
-        info = ParameterInfo(path, (), (start,), "m", "stiffness length L of the bar(s)")
-        return _Param(info, "scalar", tuple((ci, bi, "L") for ci, bi, _ in bars))
-    kind = what.removeprefix("section.")
-    if kind in ("circle", "tube"):
-        shapes = [b.section.shape for _, _, b in bars if b.section is not None]
-        for (ci, bi, _), s in zip(bars, shapes, strict=True):
-            if s[0] != kind:
-                raise InputError(path, f"chains[{ci}].bars[{bi}] has a {s[0]} section, not a {kind}: "
-                                       "tune its own section fields")
-        if kind == "circle":
-            starts: tuple[float, ...] = (_same([s[1] for s in shapes], path, "diameters"),)
-            info = ParameterInfo(path, (), starts, "m", "diameter of the solid circular section(s)")
-        else:
-            starts = (_same([s[1] for s in shapes], path, "outer diameters"),
-                      _same([s[2] for s in shapes], path, "inner diameters"))
-            info = ParameterInfo(path, (2,), starts, "m", "outer and inner diameters of the tube section(s)",
-                                 rule="nonnegative")
-        return _Param(info, kind, tuple((ci, bi, k) for ci, bi, _ in bars for k in ("A", "Ix", "Iy", "Iz")))
-    start = _same([getattr(b.section, kind) for _, _, b in bars], path, f"section properties {kind}")
-    info = ParameterInfo(path, (), (start,), _SECTION_UNITS[kind], f"section property {kind}")
-    return _Param(info, "scalar", tuple((ci, bi, kind) for ci, bi, _ in bars))
-
-
-def _body_parameter(platform: Platform, path: str) -> _Param | None:
-    body = platform.body
-    J = [[float(v) for v in row] for row in body.inertia]
-    if path == "body.mass":
-        return _Param(ParameterInfo(path, (), (float(body.mass),), "kg", "mass of the solid"), "mass", (("m",),))
-    if m := _INERTIA.match(path):
-        if m.group(1) is None:
-            info = ParameterInfo(path, (3, 3), tuple(v for row in J for v in row), "kg.m2",
-                                 "central inertia tensor of the solid (axes of OXYZ)", rule="finite")
-            return _Param(info, "inertia", tuple(("J", i, j) for i in range(3) for j in range(3)))
-        ks = (0, 1, 2) if m.group(1) == "*" else (int(m.group(1)),)
-        start = _same([J[k][k] for k in ks], path, "moments of inertia")
-        info = ParameterInfo(path, (), (start,), "kg.m2", "diagonal entr" + ("ies" if len(ks) > 1 else "y")
-                             + " of the central inertia tensor")
-        return _Param(info, "scalar", tuple(("J", k, k) for k in ks))
-    if m := _CENTRE.match(path):
-        c = [float(v) for v in body.centre]
-        if m.group(1) is None:
-            info = ParameterInfo(path, (3,), tuple(c), "m", "centre of mass of the solid in OXYZ", rule="finite")
-            return _Param(info, "centre", tuple(("c", k) for k in range(3)))
-        k = int(m.group(1))
-        info = ParameterInfo(path, (), (c[k],), "m", f"coordinate {'XYZ'[k]} of the centre of mass", rule="finite")
-        return _Param(info, "scalar", (("c", k),))
-    return None
-
-
-def _damping_parameter(path: str, damping: Any) -> _Param:
-    d = parse_damping(damping)
-    name = path.removeprefix("damping.")
-    if name == "zeta":
-        if d.kind == "rayleigh":
-            raise InputError(path, "the damping is Rayleigh (alpha, beta): tune damping.alpha / damping.beta")
-        z = d.zeta or (0.0,)
-        start = _same(list(z), path, "modal damping ratios") if len(z) > 1 else float(z[0])
-        info = ParameterInfo(path, (), (start,), "1", "modal damping ratio of every mode", rule="nonnegative")
-    else:
-        if d.kind == "modal" and any(d.zeta):
-            raise InputError(path, "the damping is modal (zeta): tune damping.zeta")
-        start = float(getattr(d, name))
-        unit, what = ("1/s", "mass-proportional") if name == "alpha" else ("s", "stiffness-proportional")
-        info = ParameterInfo(path, (), (start,), unit, f"Rayleigh {what} damping coefficient", rule="nonnegative")
-    return _Param(info, "damping", ((name,),))
-
-
-def resolve_parameter(platform: Platform, path: str, damping: Any = None) -> _Param:
-    """Resolve one parameter path; raises :class:`InputError` naming it (unknown or structural)."""
-    if not isinstance(path, str) or not path.strip():
-        raise InputError("parameters", f"a parameter must be a non-empty path string, got {path!r}")
-    p = path.strip()
-    nch = len(platform.chains)
-    if m := _BAR.match(p):
-        pairs = [(ci, bi) for ci in path_indices(m.group(1), nch, "chain", p)
-                 for bi in path_indices(m.group(2), len(platform.chains[ci].bars), "bar", p)]
-        if m.group(1) == "*" or m.group(2) == "*":      # wildcards skip rigid bars and chains
-            pairs = [(ci, bi) for ci, bi in pairs if not (platform.chains[ci].rigid or platform.chains[ci].bars[bi].rigid)]
-        what = m.group(3).removeprefix("material.")
-        return _bar_parameter(platform, p, pairs, what)
-    if m := _CHAIN_MATERIAL.match(p):
-        pairs = [(ci, bi) for ci in path_indices(m.group(1), nch, "chain", p) for bi, b in enumerate(platform.chains[ci].bars)
-                 if not (b.rigid or platform.chains[ci].rigid)]
-        return _bar_parameter(platform, p, pairs, m.group(2))
-    if m := _MATERIAL.match(p):
-        name = m.group(1)
-        pairs = [(ci, bi) for ci, c in enumerate(platform.chains) for bi, b in enumerate(c.bars)
-                 if b.material is not None and b.material.name == name and not (b.rigid or c.rigid)]
-        if not pairs:
-            names = sorted({b.material.name for c in platform.chains for b in c.bars if b.material is not None})
-            raise InputError(p, f"no elastic bar uses material {name!r}; materials: {names}")
-        return _bar_parameter(platform, p, pairs, m.group(2))
-    if (body := _body_parameter(platform, p)) is not None:
-        return body
-    if p in ("damping.zeta", "damping.alpha", "damping.beta"):
-        return _damping_parameter(p, damping)
-    if _STRUCTURAL.match(p):
-        raise InputError(p, "is a structural parameter (it changes the platform's geometry, joints or rigid "
-                            "chains): it cannot be tuned inside an FMU; re-export for each value")
-    raise InputError(p, f"unknown parameter path; expected one of {', '.join(KNOWN)}")
-
-
-def resolve_parameters(platform: Platform, paths: Sequence[str], damping: Any = None) -> tuple[_Param, ...]:
-    """Resolve every path; refuse duplicates and two parameters that set the same field."""
-    params = tuple(resolve_parameter(platform, p, damping) for p in paths)
-    owner: dict = {}
-    for prm in params:
-        for key in prm.targets:
-            if key in owner:
-                raise InputError(prm.info.name, f"sets a field that {owner[key]} also sets")
-            owner[key] = prm.info.name
-    return params                       # (a circle and an A of one bar overlap through the keys A, Ix, Iy, Iz)
-
-
 # ------------------------------------------------------------------ the symbolic build
-def _fields(params: Sequence[_Param], p: Any) -> tuple[dict, list, list]:
+def _fields(params: Sequence[TunableParameter], p: Any) -> tuple[dict, list, list]:
     """Field values (floats or SX) of every tunable key, and the checks with their labels."""
     vals: dict = {}
     checks: list = []

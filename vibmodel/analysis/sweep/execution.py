@@ -2,7 +2,8 @@ r"""Running a sweep: chunks of values through the batched kernel or one by one, 
 
 Numeric paths run through the batched kernel (:mod:`vibmodel.analysis.batched`, no Python loop per
 configuration); ``chains[i].rigid`` changes the structure and is solved configuration by
-configuration with ``Platform.model().modes()``. Work is cut into chunks that any
+configuration with ``Platform.model().modes()``, as are the joint springs and dashpots and the
+material densities (the kernel holds the bars' stiffness, the body and the scale). Work is cut into chunks that any
 :class:`concurrent.futures.Executor` (threads, processes, ``distributed.Client.get_executor()``)
 can run; results do not depend on the executor.
 """
@@ -139,48 +140,24 @@ def sweep(platform: Platform, parameter: str | Mapping[str, float], values: Arra
     InputError
         Unknown path, empty or non-finite values, values ≤ 0 where not allowed, unknown tracking.
     """
-    if tracking not in TRACKINGS:
-        raise InputError("tracking", f"must be one of {list(TRACKINGS)}, got {tracking!r}")
-    if method not in ("auto", "batched", "loop"):
-        raise InputError("method", f"must be 'auto', 'batched' or 'loop', got {method!r}")
-    if int(chunk_size) < 1:
-        raise InputError("chunk_size", f"must be >= 1, got {chunk_size}")
+    _check_options(tracking, method, chunk_size)
     v = as_values(values)
     targets = resolve_all(platform, parameter)
     for t in targets:
         check_values(t, v)
-    structural = any(t.structural for t in targets)
-    if method == "batched" and structural:
-        raise InputError(targets[0].path, "structural parameter: use method='loop' (or 'auto')")
-    use_loop = structural or method == "loop"
+    use_loop = _use_loop(targets, method)
     vectors = tracking == "mac"
     ranges = chunk_ranges(v.size, chunk_size)
     if use_loop:
         loop_tasks = [(platform, targets, v[a:b], keep_poisson, scale_inertia, vectors) for a, b in ranges]
-        parts = run_chunks(loop_chunk, loop_tasks, executor, progress)
-        rows = [r for part in parts for r in (part[0] if vectors else part)]
-        n = max(len(r) for r in rows)
-        p = np.full((v.size, n), np.nan)
-        for i, r in enumerate(rows):
-            p[i, :len(r)] = r
-        if vectors:
-            if any(len(r) != n for r in rows):
-                raise InputError("tracking", "mac tracking needs the same number of modes at every value")
-            shapes = np.array([s for part in parts for s in part[1]])
-            masses = np.array([m for part in parts for m in part[2]])
-        situation = platform.model().situation if not structural else "varies"
+        p, shapes, masses = _loop_results(run_chunks(loop_chunk, loop_tasks, executor, progress), v.size, vectors)
     else:
         kernel = batched.compile_kernel(platform)
         base = batched.base_state(platform)
         tasks = [(kernel, base, targets, v[a:b], keep_poisson, scale_inertia, vectors) for a, b in ranges]
-        parts = run_chunks(batched_chunk, tasks, executor, progress)
-        if vectors:
-            p = np.concatenate([x[0] for x in parts])
-            shapes = np.concatenate([x[1] for x in parts])
-            masses = np.concatenate([x[2] for x in parts])
-        else:
-            p = np.concatenate(parts)
-        situation = platform.model().situation
+        p, shapes, masses = _batched_results(run_chunks(batched_chunk, tasks, executor, progress), vectors)
+    varies = any(t.structural or t.kind.startswith("joint_") for t in targets)
+    situation = "varies" if varies else platform.model().situation
     if vectors:
         order, mac = mac_order(shapes, masses)
     else:
@@ -190,6 +167,43 @@ def sweep(platform: Platform, parameter: str | Mapping[str, float], values: Arra
     return Sweep(parameter=targets[0].path, values=v, eigenpulsations=p, order=order, tracking=tracking,
                  situation=situation, reading=platform.reading, platform_name=platform.name,
                  factors={t.path: t.factor for t in targets}, label=label, mac=mac,
-                 method="loop" if use_loop else "batched")
+                 method="loop" if use_loop else "batched", unit=targets[0].unit)
 
 
+def _check_options(tracking: str, method: str, chunk_size: int) -> None:
+    if tracking not in TRACKINGS:
+        raise InputError("tracking", f"must be one of {list(TRACKINGS)}, got {tracking!r}")
+    if method not in ("auto", "batched", "loop"):
+        raise InputError("method", f"must be 'auto', 'batched' or 'loop', got {method!r}")
+    if int(chunk_size) < 1:
+        raise InputError("chunk_size", f"must be >= 1, got {chunk_size}")
+
+
+def _use_loop(targets: Sequence[Target], method: str) -> bool:
+    """Whether the configurations are solved one by one; refuses ``method="batched"`` where it cannot be."""
+    one_by_one = [t for t in targets if not t.batchable]
+    if method == "batched" and one_by_one:
+        why = "structural parameter" if one_by_one[0].structural else "solved one configuration at a time"
+        raise InputError(one_by_one[0].path, f"{why}: use method='loop' (or 'auto')")
+    return method == "loop" or bool(one_by_one)
+
+
+def _loop_results(parts: list, n_values: int, vectors: bool) -> tuple[np.ndarray, Any, Any]:
+    """``(eigenpulsations, shapes, masses)`` of the loop chunks; rows with fewer modes padded by NaN."""
+    rows = [r for part in parts for r in (part[0] if vectors else part)]
+    n = max(len(r) for r in rows)
+    p = np.full((n_values, n), np.nan)
+    for i, r in enumerate(rows):
+        p[i, :len(r)] = r
+    if not vectors:
+        return p, None, None
+    if any(len(r) != n for r in rows):
+        raise InputError("tracking", "mac tracking needs the same number of modes at every value")
+    return p, np.array([s for part in parts for s in part[1]]), np.array([m for part in parts for m in part[2]])
+
+
+def _batched_results(parts: list, vectors: bool) -> tuple[np.ndarray, Any, Any]:
+    """``(eigenpulsations, shapes, masses)`` of the batched chunks, concatenated."""
+    if not vectors:
+        return np.concatenate(parts), None, None
+    return tuple(np.concatenate([x[k] for x in parts]) for k in range(3))  # type: ignore[return-value]

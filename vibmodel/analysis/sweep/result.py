@@ -42,6 +42,8 @@ class Sweep:
         MAC of each tracked mode between consecutive values (``"mac"`` tracking).
     method : str
         ``"batched"`` or ``"loop"``.
+    unit : str
+        SI unit of the values (default: the one :func:`~vibmodel.system.paths.path_unit` gives the path).
     """
 
     parameter: str
@@ -56,6 +58,7 @@ class Sweep:
     label: str = ""
     mac: np.ndarray | None = None
     method: str = "batched"
+    unit: str = ""
 
     @property
     def n_modes(self) -> int:
@@ -88,7 +91,7 @@ class Sweep:
             "min_mac": None if self.mac is None or self.mac.size == 0 else float(np.min(self.mac)),
             "n_values": int(self.values.size),
             "n_modes": self.n_modes,
-            "units": {"values": path_unit(self.parameter), "eigenpulsations": "1/s"},
+            "units": {"values": self.unit or path_unit(self.parameter), "eigenpulsations": "1/s"},
             "situation": self.situation,
             "reading": self.reading,
             "platform": self.platform_name,
