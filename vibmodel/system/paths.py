@@ -294,7 +294,7 @@ def resolve_path(platform: Platform, path: str, use: str | None = None) -> Param
     >>> from vibmodel.system.paths import resolve_path
     >>> p = resolve_path(vibmodel.paper_platform(0.2), "chains[1].bars[*].section.circle")
     >>> p.kind, p.bars, p.unit
-    ('circle', ((1, 0), (1, 1), (1, 2)), 'm')
+    ('circle', ((1, 0), (1, 1)), 'm')
     """
     p = _text(path)
     for pattern, build in _RULES:
