@@ -32,7 +32,7 @@ from ..errors import InputError
 from ..mechanics.platform import Model
 from ..system import DampingSpec, Loads
 from .frequency import frf_matrix
-from .response import ModalSystem, forcing_phasors, modal_system, signal_index
+from .modal import ModalSystem, forcing_phasors, modal_system, signal_index
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

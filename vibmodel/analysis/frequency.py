@@ -23,7 +23,7 @@ from scipy import optimize
 from ..errors import InputError
 from ..mechanics.platform import Model
 from ..system import DampingSpec, Loads, PointLoad, PointOutput, signal_units
-from .response import ModalSystem, modal_system, signal_index
+from .modal import ModalSystem, modal_system, signal_index
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
