@@ -259,43 +259,57 @@ def _damping(ca: Any, damping: Any, vals: dict) -> tuple[Any, Any, Any]:
             ca.SX(vals.get(("beta",), d.beta)))
 
 
+def _joint_blocks(ca: Any, model: Model, U: Any, chain_data: dict) -> tuple[list, list]:
+    """Output blocks and names of the ``joints`` group: each chain's joint motions (eq. 24)."""
+    n = model.dof
+    blocks: list = []
+    names: list = []
+    for ci, chain in enumerate(model.platform.chains):
+        k = chain.joint_screws().shape[1]
+        if not k:
+            continue
+        C_O, G_O = chain_data.get(ci, (None, None))
+        J = _joint_rows(ca, chain, C_O, None if G_O is None else ca.mtimes(G_O, G_O.T))
+        blocks.append((ca.mtimes(J, U), ca.SX(k, n), ca.SX(k, n)))
+        names += [f"joint_{lab}" for lab in chain.coordinate_labels()]
+    return blocks, names
+
+
+def _wrench_blocks(ca: Any, model: Model, U: Any, chain_data: dict) -> tuple[list, list]:
+    """Output blocks and names of the ``chain_wrenches`` group: ``η K_chain U q`` of each elastic chain."""
+    Z6 = ca.SX(6, model.dof)
+    blocks: list = []
+    names: list = []
+    for ci, chain in enumerate(model.platform.chains):
+        if chain.rigid:
+            continue
+        _, G_O = chain_data[ci]
+        Kc = ca.mtimes(G_O, G_O.T)
+        blocks.append((ca.mtimes(ca.mtimes(_sparse(ca, ETA), Kc), U), Z6, Z6))
+        names += [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS]
+    return blocks, names
+
+
 def _output_rows(ca: Any, model: Model, groups: Sequence[str], chain_data: dict) -> tuple[list, list]:
     """``[(Cq, Cv, Ca), …]`` blocks and names of the output groups, as :func:`statespace` orders them."""
     n = model.dof
     U = _sparse(ca, model.U)
     Z6 = ca.SX(6, n)
+    motion = {"displacement": ((U, Z6, Z6), ""), "rate": ((Z6, U, Z6), "_dot"), "acceleration": ((Z6, Z6, U), "_ddot")}
     blocks: list = []
     names: list = []
     for g in groups:
-        if g == "displacement":
-            blocks.append((U, Z6, Z6))
-            names += list(DELTA_LABELS)
-        elif g == "rate":
-            blocks.append((Z6, U, Z6))
-            names += [f"{s}_dot" for s in DELTA_LABELS]
-        elif g == "acceleration":
-            blocks.append((Z6, Z6, U))
-            names += [f"{s}_ddot" for s in DELTA_LABELS]
+        if g in motion:
+            block, suffix = motion[g]
+            blocks.append(block)
+            names += [f"{s}{suffix}" for s in DELTA_LABELS]
         elif g == "coordinates":
             blocks.append((ca.SX.eye(n), ca.SX(n, n), ca.SX(n, n)))
             names += list(model.coordinates)
-        elif g == "joints":
-            for ci, chain in enumerate(model.platform.chains):
-                k = chain.joint_screws().shape[1]
-                if not k:
-                    continue
-                C_O, G_O = chain_data.get(ci, (None, None))
-                J = _joint_rows(ca, chain, C_O, None if G_O is None else ca.mtimes(G_O, G_O.T))
-                blocks.append((ca.mtimes(J, U), ca.SX(k, n), ca.SX(k, n)))
-                names += [f"joint_{lab}" for lab in chain.coordinate_labels()]
         else:
-            for ci, chain in enumerate(model.platform.chains):
-                if chain.rigid:
-                    continue
-                _, G_O = chain_data[ci]
-                Kc = ca.mtimes(G_O, G_O.T)
-                blocks.append((ca.mtimes(ca.mtimes(_sparse(ca, ETA), Kc), U), Z6, Z6))
-                names += [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS]
+            more, more_names = (_joint_blocks if g == "joints" else _wrench_blocks)(ca, model, U, chain_data)
+            blocks += more
+            names += more_names
     return blocks, names
 
 
@@ -326,29 +340,61 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
         parameters setting the same field, or the damping when it has one ratio per mode.
     """
     import casadi as ca  # deliberately lazy: CasADi is needed only for parametric FMUs
+    groups = _output_groups(outputs)
+    paths = _parameter_paths(parameters)
+    model = platform.model()                       # validates the nominal platform; gives U and the coordinates
+    params = resolve_parameters(platform, paths, damping)
+    p = ca.SX.sym("p", sum(prm.info.size for prm in params))
+    vals, checks, labels = _fields(params, p)
+    zeta, alpha, beta = _damping(ca, damping, vals)
+    U = _sparse(ca, model.U)
+    M = ca.mtimes(ca.mtimes(U.T, _body_mass(ca, platform, vals)), U)
+    chain_data, factors = _chain_factors(ca, platform, vals, checks, labels)
+    F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
+    Bw, _, _ = input_matrix(model, inputs)
+    G = ca.SX(ca.DM(np.asarray(model.U).T @ ETA @ Bw))
+    blocks, names = _output_rows(ca, model, groups, chain_data)
+    for block, block_names in _point_rows(ca, model, points, "rate" in groups):
+        blocks.append(block)
+        names += block_names
+    Cq, Cv, Ca = (ca.vertcat(*[b[k] for b in blocks]) for k in range(3))
+    chk = ca.vertcat(*checks) if checks else ca.SX(0, 1)
+    outs = [ca.densify(X) for X in (M, F, G, Cq, Cv, Ca, zeta, alpha, beta, chk)]
+    fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], list(OUTPUT_NAMES))
+    return ParametricBuild(fn, tuple(prm.info for prm in params), tuple(labels), tuple(model.coordinates),
+                           tuple(names))
+
+
+def _output_groups(outputs: str | Sequence[str]) -> list[str]:
     groups = [outputs] if isinstance(outputs, str) else list(outputs)
     for i, g in enumerate(groups):
         if g not in OUTPUT_GROUPS:
             raise InputError(f"outputs[{i}]", f"unknown output group {g!r}; expected one of {list(OUTPUT_GROUPS)}")
+    return groups
+
+
+def _parameter_paths(parameters: str | Sequence[str]) -> Sequence[str]:
+    """The paths of ``parameters`` (a sequence, or one comma-separated string); refuses none."""
     if isinstance(parameters, str):
         parameters = [s for s in parameters.split(",") if s.strip()]
     if not parameters:
         raise InputError("parameters", "no parameter path given")
-    model = platform.model()                       # validates the nominal platform; gives U and the coordinates
-    params = resolve_parameters(platform, parameters, damping)
-    n_p = sum(prm.info.size for prm in params)
-    p = ca.SX.sym("p", n_p)
-    vals, checks, labels = _fields(params, p)
-    zeta, alpha, beta = _damping(ca, damping, vals)
+    return parameters
+
+
+def _body_mass(ca: Any, platform: Platform, vals: dict) -> Any:
+    """The solid's mass matrix ``ηM`` at O (eq. 14) from the tunable mass, inertia and centre, SX 6×6."""
     body = platform.body
     m = vals.get(("m",), float(body.mass))
     J = [[vals.get(("J", i, j), float(body.inertia[i][j])) for j in range(3)] for i in range(3)]
     J = [[0.5 * (J[i][j] + J[j][i]) for j in range(3)] for i in range(3)]      # the symmetric part (as config)
     c = [vals.get(("c", k), float(body.centre[k])) for k in range(3)]
-    eta_M = ca.vertcat(*[ca.horzcat(*[ca.SX(v) if isinstance(v, float) else v for v in row])
-                         for row in mass_matrix_entries(m, J, c)])
-    U = _sparse(ca, model.U)
-    M = ca.mtimes(ca.mtimes(U.T, eta_M), U)
+    return ca.vertcat(*[ca.horzcat(*[ca.SX(v) if isinstance(v, float) else v for v in row])
+                        for row in mass_matrix_entries(m, J, c)])
+
+
+def _chain_factors(ca: Any, platform: Platform, vals: dict, checks: list, labels: list) -> tuple[dict, list]:
+    """``({chain: (C_O, G_O)}, [G_O, …])`` of the elastic chains; their pivot checks appended to ``checks``."""
     chain_data: dict = {}
     factors = []
     for ci, chain in enumerate(platform.chains):
@@ -359,24 +405,19 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
         factors.append(G_O)
         checks += piv
         labels += lab
-    F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
-    Bw, _, _ = input_matrix(model, inputs)
-    G = ca.SX(ca.DM(np.asarray(model.U).T @ ETA @ Bw))
-    blocks, names = _output_rows(ca, model, groups, chain_data)
+    return chain_data, factors
+
+
+def _point_rows(ca: Any, model: Model, points: Sequence[PointOutput], rates: bool) -> list[tuple[tuple, list]]:
+    """``[((Cq, Cv, Ca), names), …]`` of the point outputs: displacement, and velocity with ``rates``."""
     n = model.dof
+    out = []
     for pt in points:
         Tp = np.hstack([-skew(np.asarray(pt.point, dtype=float)), np.eye(3)]) @ np.asarray(model.U)
-        blocks.append((_sparse(ca, Tp), ca.SX(3, n), ca.SX(3, n)))
-        names += [f"{pt.name}_d{a}" for a in "XYZ"]
-        if "rate" in groups:
-            blocks.append((ca.SX(3, n), _sparse(ca, Tp), ca.SX(3, n)))
-            names += [f"{pt.name}_v{a}" for a in "XYZ"]
-    Cq, Cv, Ca = (ca.vertcat(*[b[k] for b in blocks]) for k in range(3))
-    chk = ca.vertcat(*checks) if checks else ca.SX(0, 1)
-    outs = [ca.densify(X) for X in (M, F, G, Cq, Cv, Ca, zeta, alpha, beta, chk)]
-    fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], list(OUTPUT_NAMES))
-    return ParametricBuild(fn, tuple(prm.info for prm in params), tuple(labels), tuple(model.coordinates),
-                           tuple(names))
+        out.append(((_sparse(ca, Tp), ca.SX(3, n), ca.SX(3, n)), [f"{pt.name}_d{a}" for a in "XYZ"]))
+        if rates:
+            out.append(((ca.SX(3, n), _sparse(ca, Tp), ca.SX(3, n)), [f"{pt.name}_v{a}" for a in "XYZ"]))
+    return out
 
 
 def state_space_matrices(values: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
