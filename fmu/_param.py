@@ -151,6 +151,29 @@ def _text(field: str, value: object) -> str:
     return value
 
 
+def _is_shape(shape: object) -> bool:
+    """Whether ``shape`` is a tuple of positive integers (bools excluded)."""
+    return isinstance(shape, tuple) and all(isinstance(d, int) and not isinstance(d, bool) and d >= 1 for d in shape)
+
+
+def _breaks(rule: str, v: float) -> bool:
+    """Whether the start value ``v`` breaks ``rule`` (every value must also be finite)."""
+    return not math.isfinite(v) or (rule == "positive" and not v > 0) or (rule == "nonnegative" and not v >= 0)
+
+
+def _checked_start(field: str, p: Parameter) -> tuple[float, ...]:
+    """The start values of ``p`` as floats: as many as its shape holds, each within its rule."""
+    start = tuple(float(v) for v in p.start)
+    if len(start) != p.size:
+        raise ValueError(f"{field}.start: expected {p.size} values for shape {p.shape}, got {len(start)}")
+    if p.rule not in RULES:
+        raise ValueError(f"{field}.rule: expected one of {sorted(RULES)}, got {p.rule!r}")
+    for k, v in enumerate(start):
+        if _breaks(p.rule, v):
+            raise ValueError(f"{field}.start[{k}]: {v!r} breaks the rule {p.rule!r} (and must be finite)")
+    return start
+
+
 def _check_parameter(i: int, p: object) -> Parameter:
     field = f"parametric.parameters[{i}]"
     if not isinstance(p, Parameter):
@@ -158,17 +181,9 @@ def _check_parameter(i: int, p: object) -> Parameter:
     _text(f"{field}.name", p.name)
     if any(ch.isspace() for ch in p.name) or '"' in p.name:
         raise ValueError(f"{field}.name: {p.name!r} contains white space or a quote")
-    if not isinstance(p.shape, tuple) or not all(isinstance(d, int) and not isinstance(d, bool) and d >= 1
-                                                 for d in p.shape):
+    if not _is_shape(p.shape):
         raise ValueError(f"{field}.shape: expected a tuple of positive integers, got {p.shape!r}")
-    start = tuple(float(v) for v in p.start)
-    if len(start) != p.size:
-        raise ValueError(f"{field}.start: expected {p.size} values for shape {p.shape}, got {len(start)}")
-    if p.rule not in RULES:
-        raise ValueError(f"{field}.rule: expected one of {sorted(RULES)}, got {p.rule!r}")
-    for k, v in enumerate(start):
-        if not math.isfinite(v) or (p.rule == "positive" and not v > 0) or (p.rule == "nonnegative" and not v >= 0):
-            raise ValueError(f"{field}.start[{k}]: {v!r} breaks the rule {p.rule!r} (and must be finite)")
+    start = _checked_start(field, p)
     if p.unit is not None:
         try:
             parse_unit(p.unit)
@@ -398,6 +413,30 @@ def _variables(params: list[Parameter], n: int, fmi_version: int, base_vr: int) 
     return tuple(out)
 
 
+def _checked_fields(model: object) -> tuple[list[Parameter], tuple[str, ...]]:
+    """The checked parameters and check labels of ``model`` (a :class:`ParametricModel`)."""
+    if not isinstance(model, ParametricModel):
+        raise ValueError(f"parametric: expected a fmu.ParametricModel, got {type(model).__name__}")
+    if not isinstance(model.parameters, tuple | list) or not model.parameters:
+        raise ValueError("parametric.parameters: expected a non-empty tuple of fmu.Parameter")
+    params = [_check_parameter(i, p) for i, p in enumerate(model.parameters)]
+    labels = tuple(model.check_labels)
+    for i, s in enumerate(labels):
+        _text(f"parametric.check_labels[{i}]", s)
+    return params, labels
+
+
+def _check_unique(params: list[Parameter], variables: tuple, taken: set[str]) -> None:
+    """Refuse two parameters of one name, and a variable name used twice or by a signal of ``sys``."""
+    if len({p.name for p in params}) != len(params):
+        raise ValueError("parametric.parameters: names must be unique")
+    seen: set[str] = set()
+    for v in variables:
+        if v.name in taken or v.name in seen:
+            raise ValueError(f"parametric.parameters: the name {v.name!r} is used twice (or by a signal of sys)")
+        seen.add(v.name)
+
+
 def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray],
                      fmi_version: int, base_vr: int, taken: set[str]) -> ParamSpec:
     """Validate ``model`` against the nominal system matrices ``(A, B, C, D)`` of ``sys``.
@@ -409,14 +448,7 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
     ValueError
         Naming the offending field (``parametric...``).
     """
-    if not isinstance(model, ParametricModel):
-        raise ValueError(f"parametric: expected a fmu.ParametricModel, got {type(model).__name__}")
-    if not isinstance(model.parameters, tuple | list) or not model.parameters:
-        raise ValueError("parametric.parameters: expected a non-empty tuple of fmu.Parameter")
-    params = [_check_parameter(i, p) for i, p in enumerate(model.parameters)]
-    labels = tuple(model.check_labels)
-    for i, s in enumerate(labels):
-        _text(f"parametric.check_labels[{i}]", s)
+    params, labels = _checked_fields(model)
     A, B, C, _ = sys_mats
     nx, nu, ny = A.shape[0], B.shape[1], C.shape[0]
     if nx % 2:
@@ -426,13 +458,7 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
     np_total = sum(p.size for p in params)
     r = _check_function(f, np_total, n, nu, ny, len(labels))
     variables = _variables(params, n, fmi_version, base_vr)
-    if len({p.name for p in params}) != len(params):
-        raise ValueError("parametric.parameters: names must be unique")
-    seen: set[str] = set()
-    for v in variables:
-        if v.name in taken or v.name in seen:
-            raise ValueError(f"parametric.parameters: the name {v.name!r} is used twice (or by a signal of sys)")
-        seen.add(v.name)
+    _check_unique(params, variables, taken)
     start = np.array([v for p in params for v in p.start])
     try:
         nominal = build(evaluate(f, start, (n, nu, ny)), labels)

@@ -5,11 +5,12 @@ Every string is escaped; numbers are written with ``repr`` (round-trip exact).
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Sequence
 from importlib import metadata
 
 import numpy as np
 
+from ._param import ParamSpec
 from ._realize import KIND_DENSE, KIND_PAIR, Realisation
 from ._runtime import source_files
 from ._spec import ModelSpec, Variable
@@ -121,21 +122,31 @@ def _param_dependencies(spec: ModelSpec, var: Variable, initial: bool) -> list[i
     inputs = spec.of_kind("input")
     if var.kind == "state":
         return [spec.of_kind("start")[var.index].vr]
-    if var.kind == "derivative" and var.index < n:       # dq/dt = q_dot exactly
+    kinematic = var.kind == "derivative" and var.index < n
+    if kinematic:                                        # dq/dt = q_dot exactly
         deps = [states[n + var.index]]
     elif var.kind == "derivative":
         deps = list(states) + [u for u, g in zip(inputs, ps.g_cols, strict=True) if g]
     elif var.kind == "output":
-        i, full = var.index, ps.ca_rows[var.index]
-        deps = [states[j] for j in range(n) if full or ps.cq[i, j]]
-        deps += [states[n + j] for j in range(n) if full or ps.cv[i, j]]
-        deps += [u for k, (u, g) in enumerate(zip(inputs, ps.g_cols, strict=True)) if (g and full) or ps.d0[i, k]]
+        deps = _param_output_dependencies(ps, states, inputs, var.index)
     else:
         raise AssertionError(var.kind)
     vrs = sorted(d.vr for d in deps)
-    if initial and not (var.kind == "derivative" and var.index < n):
+    if initial and not kinematic:
         vrs += [v.vr for v in ps.variables if v.kind == "parameter"]
     return vrs
+
+
+def _param_output_dependencies(ps: ParamSpec, states: Sequence[Variable], inputs: Sequence[Variable],
+                               i: int) -> list[Variable]:
+    """States and inputs output ``i`` of a parametric FMU depends on: the structural non-zeros of its
+    rows of ``Cq``, ``Cv``, ``D0``, and of ``G`` too when its ``Ca`` row is not zero (all states then)."""
+    n = ps.n
+    full = ps.ca_rows[i]
+    deps = [states[j] for j in range(n) if full or ps.cq[i, j]]
+    deps += [states[n + j] for j in range(n) if full or ps.cv[i, j]]
+    deps += [u for k, (u, g) in enumerate(zip(inputs, ps.g_cols, strict=True)) if (g and full) or ps.d0[i, k]]
+    return deps
 
 
 def _dependency_vrs(spec: ModelSpec, var: Variable, initial: bool) -> list[int]:
@@ -208,19 +219,34 @@ def model_description_fmi2(spec: ModelSpec, real: Realisation, runtime: str) -> 
                  ("maxOutputDerivativeOrder", 0), ("canRunAsynchronuously", False)], 2, close=False),
              "    <SourceFiles>", *files, "    </SourceFiles>", "  </CoSimulation>"]
     lines += _unit_definitions(spec, 2)
-    units = spec.units()
-    if units:
-        lines.append("  <TypeDefinitions>")
-        for u in units:
-            lines.append(_element("SimpleType", [("name", type_name(u))], 4, close=False))
-            lines.append(_element("Real", [("quantity", QUANTITIES.get(u)), ("unit", u)], 6))
-            lines.append("    </SimpleType>")
-        lines.append("  </TypeDefinitions>")
-    lines.append("  <LogCategories>")
-    lines += [_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES]
-    lines.append("  </LogCategories>")
+    lines += _type_definitions_fmi2(spec.units())
+    lines += _log_categories()
     lines.append(_default_experiment_line(real))
-    lines.append("  <ModelVariables>")
+    lines += _model_variables_fmi2(spec, index)
+    lines += _model_structure_fmi2(spec, index)
+    lines += ["</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def _type_definitions_fmi2(units: Sequence[str]) -> list[str]:
+    if not units:
+        return []
+    lines = ["  <TypeDefinitions>"]
+    for u in units:
+        lines.append(_element("SimpleType", [("name", type_name(u))], 4, close=False))
+        lines.append(_element("Real", [("quantity", QUANTITIES.get(u)), ("unit", u)], 6))
+        lines.append("    </SimpleType>")
+    return lines + ["  </TypeDefinitions>"]
+
+
+def _log_categories() -> list[str]:
+    return ["  <LogCategories>", *[_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES],
+            "  </LogCategories>"]
+
+
+def _model_variables_fmi2(spec: ModelSpec, index: dict[int, int]) -> list[str]:
+    """``<ModelVariables>`` of FMI 2: the signals, states and derivatives, then the tunable parameters."""
+    lines = ["  <ModelVariables>"]
     for v in spec.variables:
         lines.append(f"    <!-- index {index[v.vr]} -->")
         lines.append(_element("ScalarVariable", [("name", v.name), ("valueReference", v.vr),
@@ -241,7 +267,12 @@ def model_description_fmi2(spec: ModelSpec, real: Realisation, runtime: str) -> 
                                        ("start", _starts(pv.start))], 6))
         lines.append("    </ScalarVariable>")
     lines.append("  </ModelVariables>")
-    lines.append("  <ModelStructure>")
+    return lines
+
+
+def _model_structure_fmi2(spec: ModelSpec, index: dict[int, int]) -> list[str]:
+    """``<ModelStructure>`` of FMI 2: outputs, derivatives and initial unknowns with their dependencies."""
+    lines = ["  <ModelStructure>"]
 
     def unknown(v: Variable, initial: bool) -> str:
         deps = " ".join(str(vr + 1) for vr in _dependency_vrs(spec, v, initial))
@@ -259,8 +290,7 @@ def model_description_fmi2(spec: ModelSpec, real: Realisation, runtime: str) -> 
                                            ("dependencies", " ".join(str(vr + 1) for vr in _parameter_vrs(spec)))], 6)
                       for o in omegas]
             lines.append(f"    </{tag}>")
-    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
-    return "\n".join(lines)
+    return lines + ["  </ModelStructure>"]
 
 
 def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> str:
@@ -285,11 +315,17 @@ def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> 
         lines += [_element("Float64Type", [("name", type_name(u)), ("quantity", QUANTITIES.get(u)),
                                            ("unit", u)], 4) for u in units]
         lines.append("  </TypeDefinitions>")
-    lines.append("  <LogCategories>")
-    lines += [_element("Category", [("name", n), ("description", d)], 4) for n, d in LOG_CATEGORIES]
-    lines.append("  </LogCategories>")
+    lines += _log_categories()
     lines.append(_default_experiment_line(real))
-    lines.append("  <ModelVariables>")
+    lines += _model_variables_fmi3(spec)
+    lines += _model_structure_fmi3(spec)
+    lines += ["</fmiModelDescription>", ""]
+    return "\n".join(lines)
+
+
+def _model_variables_fmi3(spec: ModelSpec) -> list[str]:
+    """``<ModelVariables>`` of FMI 3: the signals, states and derivatives, then the (array) parameters."""
+    lines = ["  <ModelVariables>"]
     states = spec.of_kind("state")
     for v in spec.variables:
         attrs = [("name", v.name), ("valueReference", v.vr), ("description", v.description),
@@ -308,8 +344,12 @@ def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> 
         lines.append(_element("Float64", attrs, 4, close=False))
         lines += [_element("Dimension", [("start", d)], 6) for d in pv.shape]
         lines.append("    </Float64>")
-    lines.append("  </ModelVariables>")
-    lines.append("  <ModelStructure>")
+    return lines + ["  </ModelVariables>"]
+
+
+def _model_structure_fmi3(spec: ModelSpec) -> list[str]:
+    """``<ModelStructure>`` of FMI 3: outputs, derivatives and initial unknowns with their dependencies."""
+    lines = ["  <ModelStructure>"]
     for tag, kinds, initial in (("Output", ("output",), False),
                                 ("ContinuousStateDerivative", ("derivative",), False),
                                 ("InitialUnknown", ("output", "state", "derivative"), True)):
@@ -321,8 +361,7 @@ def model_description_fmi3(spec: ModelSpec, real: Realisation, runtime: str) -> 
         if o.kind == "omega":   # calculated parameters are initial unknowns (FMI 3.0, 2.4.8)
             deps = " ".join(str(vr) for vr in _parameter_vrs(spec))
             lines.append(_element("InitialUnknown", [("valueReference", o.vr), ("dependencies", deps)], 4))
-    lines += ["  </ModelStructure>", "</fmiModelDescription>", ""]
-    return "\n".join(lines)
+    return lines + ["  </ModelStructure>"]
 
 
 def build_description_fmi3(spec: ModelSpec) -> str:

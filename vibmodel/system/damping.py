@@ -42,19 +42,7 @@ def parse_damping(damping: DampingSpec) -> Damping:
     """Normalise ``damping``: ``None``, a float ζ, a sequence of ζ, ``("rayleigh", α, β)``, a dict or a Damping."""
     if damping is None:
         return Damping()
-    if isinstance(damping, Damping):
-        d = damping
-    elif isinstance(damping, dict):
-        if "alpha" in damping or "beta" in damping:
-            d = Damping("rayleigh", (), float(damping.get("alpha", 0.0)), float(damping.get("beta", 0.0)))
-        else:
-            z = np.atleast_1d(np.asarray(damping.get("zeta", 0.0), dtype=float))
-            d = Damping("modal", tuple(z))
-    elif isinstance(damping, tuple) and len(damping) == 3 and damping[0] == "rayleigh":
-        d = Damping("rayleigh", (), float(damping[1]), float(damping[2]))
-    else:
-        z = np.atleast_1d(np.asarray(damping, dtype=float))
-        d = Damping("modal", tuple(float(v) for v in z))
+    d = _as_damping(damping)
     for i, zi in enumerate(d.zeta):
         if not np.isfinite(zi) or zi < 0:
             raise InputError(f"damping.zeta[{i}]", f"must be finite and >= 0, got {zi}")
@@ -63,6 +51,19 @@ def parse_damping(damping: DampingSpec) -> Damping:
         if not np.isfinite(v) or v < 0:
             raise InputError(f"damping.{name}", f"must be finite and >= 0, got {v}")
     return d
+
+
+def _as_damping(damping: DampingSpec) -> Damping:
+    """The :class:`Damping` a non-None ``damping`` describes (not yet checked)."""
+    if isinstance(damping, Damping):
+        return damping
+    if isinstance(damping, dict):
+        if "alpha" in damping or "beta" in damping:
+            return Damping("rayleigh", (), float(damping.get("alpha", 0.0)), float(damping.get("beta", 0.0)))
+        return Damping("modal", tuple(np.atleast_1d(np.asarray(damping.get("zeta", 0.0), dtype=float))))
+    if isinstance(damping, tuple) and len(damping) == 3 and damping[0] == "rayleigh":
+        return Damping("rayleigh", (), float(damping[1]), float(damping[2]))
+    return Damping("modal", tuple(float(v) for v in np.atleast_1d(np.asarray(damping, dtype=float))))
 
 
 def damping_matrix(model: Model, damping: DampingSpec) -> np.ndarray:

@@ -209,15 +209,7 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Seq
 
     Point loads say their point (m) and direction; wrench inputs their component at O.
     """
-    out: dict[str, str] = {}
-    axes = {"theta": "rotation of the solid about", "delta": "displacement of O along"}
-    for s in DELTA_LABELS:
-        kind, axis = s.split("_")
-        out[s] = f"{axes[kind]} {axis}"
-        out[f"{s}_dot"] = f"rate of the {axes[kind]} {axis}"
-        out[f"{s}_ddot"] = f"acceleration of the {axes[kind]} {axis}"
-    for s in WRENCH_LABELS:
-        out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
+    out = _motion_and_wrench_descriptions()
     if not isinstance(inputs, str):
         for ld in inputs:
             d = ", ".join(f"{v:g}" for v in unit(ld.direction, f"load {ld.name} direction"))
@@ -227,15 +219,34 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Seq
         out[c] = f"generalised coordinate {c}"
         out[f"{c}_dot"] = f"rate of the generalised coordinate {c}"
     for name in sys.output_labels:
-        if name not in out and name[-3:-1] in ("_d", "_v"):
-            what = "displacement" if name[-2] == "d" else "velocity"
-            out[name] = f"{what} of the point {name[:-3]} along {name[-1]}"
-        elif name not in out and name.startswith("joint_"):
-            out[name] = f"joint motion {name[6:]}"
-        elif name not in out:
-            out[name] = f"chain wrench component {name}"
+        if name not in out:
+            out[name] = _output_description(name)
     names = set(sys.input_labels) | set(sys.output_labels) | set(sys.state_labels)
     return {k: v for k, v in out.items() if k in names}
+
+
+def _motion_and_wrench_descriptions() -> dict[str, str]:
+    """Descriptions of the solid's motion signals (and their rates) and of the wrench inputs at O."""
+    out: dict[str, str] = {}
+    axes = {"theta": "rotation of the solid about", "delta": "displacement of O along"}
+    for s in DELTA_LABELS:
+        kind, axis = s.split("_")
+        out[s] = f"{axes[kind]} {axis}"
+        out[f"{s}_dot"] = f"rate of the {axes[kind]} {axis}"
+        out[f"{s}_ddot"] = f"acceleration of the {axes[kind]} {axis}"
+    for s in WRENCH_LABELS:
+        out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
+    return out
+
+
+def _output_description(name: str) -> str:
+    """The description of a point, joint or chain-wrench output, from its name."""
+    if name[-3:-1] in ("_d", "_v"):
+        what = "displacement" if name[-2] == "d" else "velocity"
+        return f"{what} of the point {name[:-3]} along {name[-1]}"
+    if name.startswith("joint_"):
+        return f"joint motion {name[6:]}"
+    return f"chain wrench component {name}"
 
 
 def signal_units(model: Model, sys: control.StateSpace) -> dict:
