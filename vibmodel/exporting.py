@@ -198,13 +198,8 @@ def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, 
     md = fmpy.read_model_description(str(fmu_path))
     ins = [v.name for v in md.modelVariables if v.causality == "input"]
     outs = [v.name for v in md.modelVariables if v.causality == "output"]
-    n = int(round(t_end / step))
-    t = np.arange(n + 1) * step
-    u = fmu_input_table(ins, loads, t)
-    table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in ins])
-    table["time"] = t
-    for name, row in zip(ins, u, strict=True):
-        table[name] = row
+    t = np.arange(int(round(t_end / step)) + 1) * step
+    table = _input_array(ins, loads, t)
     # the FMU's log lines, caught from fmpy's default logger (it prints them): passing fmpy a
     # ``logger=`` would re-point its process-wide native logging proxy at a callback freed when the
     # call returns, and the next FMU that logs in this process would crash
@@ -217,10 +212,25 @@ def simulate_fmu_loads(fmu_path: str | os.PathLike, loads: Loads, t_end: float, 
     except Exception as e:             # fmpy's FMICallException: the FMU answered Error
         if not start_values:
             raise
-        names = ", ".join(f"{k} = {v!r}" for k, v in (start_values or {}).items())
-        messages = [line.split("] ", 1)[-1] for line in printed.getvalue().splitlines() if line.startswith("[")]
-        detail = "; ".join(m for m in messages if m) or str(e)
-        raise InputError("--set", f"the FMU refused the parameter values ({names}): {detail}") from None
+        raise _refusal(start_values, printed.getvalue(), e) from None
+
+
+def _input_array(ins: Sequence[str], loads: Loads, t: np.ndarray) -> np.ndarray:
+    """fmpy's structured input array: ``time`` and every input of the FMU sampled at ``t``."""
+    u = fmu_input_table(ins, loads, t)
+    table = np.zeros(t.size, dtype=[("time", np.float64)] + [(name, np.float64) for name in ins])
+    table["time"] = t
+    for name, row in zip(ins, u, strict=True):
+        table[name] = row
+    return table
+
+
+def _refusal(start_values: Mapping[str, Any], log: str, error: Exception) -> InputError:
+    """The :class:`InputError` of an FMU refusing parameter values: the values and its log messages."""
+    names = ", ".join(f"{k} = {v!r}" for k, v in start_values.items())
+    messages = [line.split("] ", 1)[-1] for line in log.splitlines() if line.startswith("[")]
+    detail = "; ".join(m for m in messages if m) or str(error)
+    return InputError("--set", f"the FMU refused the parameter values ({names}): {detail}")
 
 
 # ------------------------------------------------------------------------------------ SSP
@@ -344,39 +354,15 @@ def ssd_text(name: str, signals: dict[str, tuple[list, list]], connections: Sequ
              f'<ssd:SystemStructureDescription {ns} version="1.0" name={quoteattr(name)} '
              f'generationTool="vibmodel {_version()}" description={quoteattr(description)}>',
              f'  <ssd:System name={quoteattr(name)} description={quoteattr(description)}>']
-    used = set()
+    used: set = set()
     if parameters:
         lines.append("    <ssd:Connectors>")
-        for p in parameters:
-            pu = _parameter_unit(p, units)
-            unit = f" unit={quoteattr(pu[0])}" if pu else ""
-            lines.append(f'      <ssd:Connector name={quoteattr(p.name)} kind="parameter" '
-                         f'description={quoteattr(p.description)}><ssc:Real{unit}/></ssd:Connector>')
+        lines += [_parameter_connector(p, units, 6) for p in parameters]
         lines += ["    </ssd:Connectors>", "    <ssd:ParameterBindings>",
                   f'      <ssd:ParameterBinding source="{SSV_NAME}"/>', "    </ssd:ParameterBindings>"]
     lines.append("    <ssd:Elements>")
     for comp, (ins, outs) in signals.items():
-        lines += [f'      <ssd:Component name={quoteattr(comp)} source="resources/{comp}.fmu" '
-                  'implementation="CoSimulation">', "        <ssd:Connectors>"]
-        for kind, vs in (("input", ins), ("output", outs)):
-            for v in vs:
-                u = _unit_of(v)
-                used.add(u)
-                unit = f" unit={quoteattr(u)}" if u else ""
-                lines.append(f'          <ssd:Connector name={quoteattr(v.name)} kind="{kind}"><ssc:Real{unit}/>'
-                             "</ssd:Connector>")
-        mine = (bound or {}).get(comp, ())
-        for p in mine:
-            pu = _parameter_unit(p, units)
-            unit = f" unit={quoteattr(pu[0])}" if pu else ""
-            lines.append(f'          <ssd:Connector name={quoteattr(p.name)} kind="parameter" '
-                         f'description={quoteattr(p.description)}><ssc:Real{unit}/></ssd:Connector>')
-        lines.append("        </ssd:Connectors>")
-        if mine:
-            lines += ["        <ssd:ParameterBindings>",
-                      f'          <ssd:ParameterBinding source={quoteattr(component_ssv_name(comp))}/>',
-                      "        </ssd:ParameterBindings>"]
-        lines.append("      </ssd:Component>")
+        lines += _component_xml(comp, ins, outs, (bound or {}).get(comp, ()), units, used)
     lines.append("    </ssd:Elements>")
     if connections:
         lines.append("    <ssd:Connections>")
@@ -384,6 +370,43 @@ def ssd_text(name: str, signals: dict[str, tuple[list, list]], connections: Sequ
                   f'endElement={quoteattr(c)} endConnector={quoteattr(d)}/>' for a, b, c, d in connections]
         lines.append("    </ssd:Connections>")
     lines.append("  </ssd:System>")
+    lines += _units_xml(used, parameters, units)
+    lines += _experiment_xml(step, stop_time)
+    lines.append("</ssd:SystemStructureDescription>")
+    return "\n".join(lines) + "\n"
+
+
+def _parameter_connector(p: SSPParameter, units: dict[str, dict[str, float]], indent: int) -> str:
+    pu = _parameter_unit(p, units)
+    unit = f" unit={quoteattr(pu[0])}" if pu else ""
+    return (" " * indent + f'<ssd:Connector name={quoteattr(p.name)} kind="parameter" '
+            f'description={quoteattr(p.description)}><ssc:Real{unit}/></ssd:Connector>')
+
+
+def _component_xml(comp: str, ins: list, outs: list, mine: Sequence[SSPParameter], units: dict[str, dict[str, float]],
+                   used: set) -> list[str]:
+    """One ``<ssd:Component>``: its Real connectors (their units added to ``used``), and the parameter
+    connectors and binding of the parameters ``mine`` of its FMU."""
+    lines = [f'      <ssd:Component name={quoteattr(comp)} source="resources/{comp}.fmu" '
+             'implementation="CoSimulation">', "        <ssd:Connectors>"]
+    for kind, vs in (("input", ins), ("output", outs)):
+        for v in vs:
+            u = _unit_of(v)
+            used.add(u)
+            unit = f" unit={quoteattr(u)}" if u else ""
+            lines.append(f'          <ssd:Connector name={quoteattr(v.name)} kind="{kind}"><ssc:Real{unit}/>'
+                         "</ssd:Connector>")
+    lines += [_parameter_connector(p, units, 10) for p in mine]
+    lines.append("        </ssd:Connectors>")
+    if mine:
+        lines += ["        <ssd:ParameterBindings>",
+                  f'          <ssd:ParameterBinding source={quoteattr(component_ssv_name(comp))}/>',
+                  "        </ssd:ParameterBindings>"]
+    return lines + ["      </ssd:Component>"]
+
+
+def _units_xml(used: set, parameters: Sequence[SSPParameter], units: dict[str, dict[str, float]]) -> list[str]:
+    """``<ssd:Units>``: the connectors' units, then the parameters' units not among them."""
     defs = [_unit_xml(u, units[u]) for u in sorted(x for x in used if x and x in units)]
     extra = {}
     for p in parameters:
@@ -391,18 +414,19 @@ def ssd_text(name: str, signals: dict[str, tuple[list, list]], connections: Sequ
         if pu and pu[0] not in used:
             extra[pu[0]] = pu
     defs += [_unit_xml(*pu) for pu in extra.values()]
-    if defs:
-        lines += ["  <ssd:Units>"] + [f"    {d}" for d in defs] + ["  </ssd:Units>"]
-    if step is not None or stop_time is not None:
-        stop = f" stopTime={quoteattr(repr(float(stop_time)))}" if stop_time is not None else ""
-        lines.append(f'  <ssd:DefaultExperiment startTime="0.0"{stop}>')
-        if step is not None:   # libcosim reads its fixed step from this annotation
-            lines += ['    <ssd:Annotations><ssc:Annotation type="com.opensimulationplatform"><osp:Algorithm>'
-                      f'<osp:FixedStepAlgorithm baseStepSize={quoteattr(repr(float(step)))}/></osp:Algorithm>'
-                      "</ssc:Annotation></ssd:Annotations>"]
-        lines.append("  </ssd:DefaultExperiment>")
-    lines.append("</ssd:SystemStructureDescription>")
-    return "\n".join(lines) + "\n"
+    return ["  <ssd:Units>"] + [f"    {d}" for d in defs] + ["  </ssd:Units>"] if defs else []
+
+
+def _experiment_xml(step: float | None, stop_time: float | None) -> list[str]:
+    if step is None and stop_time is None:
+        return []
+    stop = f" stopTime={quoteattr(repr(float(stop_time)))}" if stop_time is not None else ""
+    lines = [f'  <ssd:DefaultExperiment startTime="0.0"{stop}>']
+    if step is not None:   # libcosim reads its fixed step from this annotation
+        lines += ['    <ssd:Annotations><ssc:Annotation type="com.opensimulationplatform"><osp:Algorithm>'
+                  f'<osp:FixedStepAlgorithm baseStepSize={quoteattr(repr(float(step)))}/></osp:Algorithm>'
+                  "</ssc:Annotation></ssd:Annotations>"]
+    return lines + ["  </ssd:DefaultExperiment>"]
 
 
 def ssv_text(name: str, parameters: Sequence[SSPParameter], units: dict[str, dict[str, float]]) -> str:

@@ -441,6 +441,24 @@ def _envelope_period(t: np.ndarray, env: np.ndarray) -> tuple[float, float]:
     return depth, float(2 * np.pi / best.omega)
 
 
+def _pair_band(b: Beat, peaks: Sequence[Component]) -> tuple[float, float]:
+    """The band (1/s) around a spectral pair: up to its neighbouring peaks, at most one gap beyond it."""
+    others = [c.omega for c in peaks if c.omega < b.omega1 or c.omega > b.omega2]
+    dw = b.omega2 - b.omega1
+    below = [w for w in others if w < b.omega1]
+    above = [w for w in others if w > b.omega2]
+    lo = max([b.omega1 - dw] + [(w + b.omega1) / 2 for w in below])
+    hi = min([b.omega2 + dw] + [(w + b.omega2) / 2 for w in above])
+    return lo, hi
+
+
+def _envelope_confirms(b: Beat, depth: float, tp: float) -> bool:
+    """Whether the envelope confirms a spectral pair: depth ≥ half the expected ``a₂/a₁`` and its
+    period within 10 % of the spectral one."""
+    expected = min(b.amplitude1, b.amplitude2) / max(b.amplitude1, b.amplitude2)
+    return bool(depth >= 0.5 * expected and np.isfinite(tp) and abs(tp / b.period - 1) < 0.1)
+
+
 def detect_beats(t: ArrayLike, y: ArrayLike, names: Sequence[str] | None = None, rel_gap: float = REL_GAP, min_ratio: float = MIN_RATIO,
                  significance: float = SIGNIFICANCE, label: str = "", atol: float = 0.0,
                  batch_rtol: float = 1e-9) -> BeatingReport:
@@ -483,17 +501,8 @@ def detect_beats(t: ArrayLike, y: ArrayLike, names: Sequence[str] | None = None,
             peaks = []
         comps[name] = peaks
         for b in _pairs(name, peaks, rel_gap, min_ratio, significance, np.inf):
-            # band: between the pair and its neighbouring peaks (at most one gap beyond the pair)
-            others = [c.omega for c in peaks if c.omega < b.omega1 or c.omega > b.omega2]
-            dw = b.omega2 - b.omega1
-            below = [w for w in others if w < b.omega1]
-            above = [w for w in others if w > b.omega2]
-            lo = max([b.omega1 - dw] + [(w + b.omega1) / 2 for w in below])
-            hi = min([b.omega2 + dw] + [(w + b.omega2) / 2 for w in above])
-            env = band_envelope(t, row, lo, hi)
-            depth, tp = _envelope_period(t, env)
-            expected = min(b.amplitude1, b.amplitude2) / max(b.amplitude1, b.amplitude2)
-            if depth >= 0.5 * expected and np.isfinite(tp) and abs(tp / b.period - 1) < 0.1:
+            depth, tp = _envelope_period(t, band_envelope(t, row, *_pair_band(b, peaks)))
+            if _envelope_confirms(b, depth, tp):
                 beats.append(Beat(name, b.omega1, b.omega2, b.amplitude1, b.amplitude2, ("spectrum", "spectrum"),
                                   b.period, depth, tp, True))
     return BeatingReport(tuple(beats), comps, "detected", float(T), rel_gap, min_ratio, significance, (), label)

@@ -366,42 +366,62 @@ def resonances(model: Model | None, inputs: str | Sequence[PointLoad] = "wrench"
     pg = np.array([p[g[0]] for g in groups])
     rows = []
     for inp, out in pairs:
-        i = ms.input_index([inp])[0]
-        o = ms.output_index([out])[0]
-        res = np.array([abs(sum((Aq[o, k] + 1j * p[k] * Av[o, k]) * Bm[k, i] for k in g)) for g in groups])
-        # round-off floor: a residue below 1e-9 of the largest possible product is a decoupled pair
-        floor = RESIDUE_RTOL * np.max(np.abs(Aq[o] + 1j * p * Av[o])) * np.max(np.abs(Bm[:, i]))
-        res = np.where(res > floor, res, 0.0)
-        stat = res / pg**2 if pg.size else res
-        total = stat.sum()
-        if total == 0:
+        rows += _pair_rows(ms, (Aq, Av, Bm), groups, pg, inp, out)
+    margins = _margins(loads, groups, pg)
+    fr = FrequencyResponse(default_grid(p) if omega is None else check_grid(omega), np.zeros((0, 0, 0)),
+                           ms.input_names, ms.output_names, p.copy())
+    fr = FrequencyResponse(fr.omega, frf_matrix(ms, fr.omega), ms.input_names, ms.output_names, p.copy())
+    return Resonances(tuple(rows), tuple(margins), p.copy(), bool(np.any(ms.c > 0)), ms.situation, ms.reading, fr)
+
+
+def _pair_rows(ms: ModalSystem, factors: tuple[np.ndarray, np.ndarray, np.ndarray], groups: list, pg: np.ndarray,
+               inp: str, out: str) -> list[ResonanceRow]:
+    """The resonance rows of one input/output pair: each mode group that takes part in its static gain."""
+    Aq, Av, Bm = factors
+    p = ms.p
+    i = ms.input_index([inp])[0]
+    o = ms.output_index([out])[0]
+    res = np.array([abs(sum((Aq[o, k] + 1j * p[k] * Av[o, k]) * Bm[k, i] for k in g)) for g in groups])
+    # round-off floor: a residue below 1e-9 of the largest possible product is a decoupled pair
+    floor = RESIDUE_RTOL * np.max(np.abs(Aq[o] + 1j * p * Av[o])) * np.max(np.abs(Bm[:, i]))
+    res = np.where(res > floor, res, 0.0)
+    stat = res / pg**2 if pg.size else res
+    total = stat.sum()
+    if total == 0:
+        return []
+    mag = _pair_mag(ms, o, i)
+    part = stat / total
+    live = [gi for gi in range(len(groups)) if part[gi] >= PARTICIPATION_FLOOR]
+    rows = []
+    for n_live, gi in enumerate(live):
+        g, pk = groups[gi], pg[gi]
+        if np.all(ms.c[list(g)] == 0):
+            rows.append(ResonanceRow(inp, out, tuple(g), pk, pk, np.inf, True, part[gi], res[gi], 0.0))
             continue
-        mag = _pair_mag(ms, o, i)
-        part = stat / total
-        live = [gi for gi in range(len(groups)) if part[gi] >= PARTICIPATION_FLOOR]
-        for n_live, gi in enumerate(live):
-            g, pk = groups[gi], pg[gi]
-            cs = ms.c[list(g)]
-            if np.all(cs == 0):
-                rows.append(ResonanceRow(inp, out, tuple(g), pk, pk, np.inf, True, part[gi], res[gi], 0.0))
-                continue
-            # search band: up to the geometric midpoints with the neighbouring modes of this pair
-            lower = pg[live[n_live + 1]] if n_live + 1 < len(live) else 0.0
-            upper = pg[live[n_live - 1]] if n_live > 0 else np.inf
-            lo = np.sqrt(pk * lower) if lower > 0 else pk / 3
-            hi = np.sqrt(pk * upper) if np.isfinite(upper) else pk * 3
-            wk, gain, bw = _peak(mag, lo, hi, pk)
-            rows.append(ResonanceRow(inp, out, tuple(g), pk, wk, gain, False, part[gi], res[gi], bw))
+        lo, hi = _search_band(pg, live, n_live, pk)
+        wk, gain, bw = _peak(mag, lo, hi, pk)
+        rows.append(ResonanceRow(inp, out, tuple(g), pk, wk, gain, False, part[gi], res[gi], bw))
+    return rows
+
+
+def _search_band(pg: np.ndarray, live: list[int], n_live: int, pk: float) -> tuple[float, float]:
+    """The band searched for a peak: up to the geometric midpoints with the neighbouring live modes."""
+    lower = pg[live[n_live + 1]] if n_live + 1 < len(live) else 0.0
+    upper = pg[live[n_live - 1]] if n_live > 0 else np.inf
+    lo = np.sqrt(pk * lower) if lower > 0 else pk / 3
+    hi = np.sqrt(pk * upper) if np.isfinite(upper) else pk * 3
+    return lo, hi
+
+
+def _margins(loads: Loads | None, groups: list, pg: np.ndarray) -> list[ForcingMargin]:
+    """The margin of each forcing pulsation of ``loads`` to the nearest eigenpulsation."""
     margins = []
     if loads is not None and pg.size:
         for w in loads.frequencies:
             j = int(np.argmin(np.abs(pg - w)))
             margins.append(ForcingMargin(float(w), float(pg[j]), int(groups[j][0]), float(w - pg[j]),
                                          float((w - pg[j]) / pg[j])))
-    fr = FrequencyResponse(default_grid(p) if omega is None else check_grid(omega), np.zeros((0, 0, 0)),
-                           ms.input_names, ms.output_names, p.copy())
-    fr = FrequencyResponse(fr.omega, frf_matrix(ms, fr.omega), ms.input_names, ms.output_names, p.copy())
-    return Resonances(tuple(rows), tuple(margins), p.copy(), bool(np.any(ms.c > 0)), ms.situation, ms.reading, fr)
+    return margins
 
 
 def _peak(mag: Callable[[float], float], lo: float, hi: float, pk: float) -> tuple[float, float, float]:

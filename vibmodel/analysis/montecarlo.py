@@ -220,6 +220,34 @@ class MonteCarlo:
 
 
 # ---------------------------------------------------------------------------------- the driver
+def _checked_options(distributions: object, n: int, band: float, forcing: Sequence[float]) -> tuple[int, np.ndarray]:
+    """``(n, forcing pulsations)`` once the options are checked; an :class:`InputError` names the bad one."""
+    if not isinstance(distributions, Mapping) or not distributions:
+        raise InputError("distributions", "give at least one {path: distribution}")
+    if int(n) != n or n < 1:
+        raise InputError("n", f"must be an integer >= 1, got {n}")
+    if not (np.isfinite(band) and 0 <= band < 1):
+        raise InputError("band", f"must be in [0, 1), got {band}")
+    w = np.atleast_1d(np.asarray(forcing, dtype=float))
+    if w.size == 0 or np.any(~np.isfinite(w)) or np.any(w <= 0):
+        raise InputError("forcing", f"must be positive pulsations (1/s), got {w.tolist()}")
+    return int(n), w
+
+
+def _checked_targets(platform: Platform, distributions: Mapping[str, Distribution]) -> tuple[tuple[Target, ...], tuple]:
+    """The targets (batchable paths) and the distributions, in the order given."""
+    targets = tuple(resolve(platform, k) for k in distributions)
+    for t in targets:
+        if not t.batchable:
+            why = "structural parameter" if t.structural else "solved one configuration at a time"
+            raise InputError(t.path, f"{why}: not available in Monte Carlo (it runs on the batched kernel)")
+    dists = tuple(distributions.values())
+    for t, d in zip(targets, dists, strict=True):
+        if not (hasattr(d, "sample") or hasattr(d, "rvs")):
+            raise InputError(t.path, f"not a distribution (needs .sample or .rvs): {d!r}")
+    return targets, dists
+
+
 def monte_carlo(platform: Platform, distributions: Mapping[str, Distribution], n: int, *,
                 forcing: Sequence[float], seed: int = 0, executor: Executor | None = None,
                 chunk_size: int = 16 * BLOCK, band: float = 0.05, percentiles: Sequence[float] = (5.0, 50.0, 95.0),
@@ -257,25 +285,8 @@ def monte_carlo(platform: Platform, distributions: Mapping[str, Distribution], n
     -------
     MonteCarlo
     """
-    if not isinstance(distributions, Mapping) or not distributions:
-        raise InputError("distributions", "give at least one {path: distribution}")
-    if int(n) != n or n < 1:
-        raise InputError("n", f"must be an integer >= 1, got {n}")
-    n = int(n)
-    if not (np.isfinite(band) and 0 <= band < 1):
-        raise InputError("band", f"must be in [0, 1), got {band}")
-    w = np.atleast_1d(np.asarray(forcing, dtype=float))
-    if w.size == 0 or np.any(~np.isfinite(w)) or np.any(w <= 0):
-        raise InputError("forcing", f"must be positive pulsations (1/s), got {w.tolist()}")
-    targets = tuple(resolve(platform, k) for k in distributions)
-    for t in targets:
-        if not t.batchable:
-            why = "structural parameter" if t.structural else "solved one configuration at a time"
-            raise InputError(t.path, f"{why}: not available in Monte Carlo (it runs on the batched kernel)")
-    dists = tuple(distributions.values())
-    for t, d in zip(targets, dists, strict=True):
-        if not (hasattr(d, "sample") or hasattr(d, "rvs")):
-            raise InputError(t.path, f"not a distribution (needs .sample or .rvs): {d!r}")
+    n, w = _checked_options(distributions, n, band, forcing)
+    targets, dists = _checked_targets(platform, distributions)
     kernel = batched.compile_kernel(platform)
     base = batched.base_state(platform)
     n_blocks = -(-n // BLOCK)
