@@ -316,7 +316,7 @@ class Resonances:
         return axes
 
 
-def _groups(p: np.ndarray, degenerate: Sequence[Sequence[int]]) -> list[tuple[int, ...]]:
+def mode_groups(p: np.ndarray, degenerate: Sequence[Sequence[int]]) -> list[tuple[int, ...]]:
     """Mode-index groups of equal eigenpulsations (every mode in exactly one group), descending p."""
     groups: list[tuple[int, ...]] = []
     used: set[int] = set()
@@ -362,7 +362,7 @@ def resonances(model: Model | None, inputs: str | Sequence[PointLoad] = "wrench"
     if pairs is None:
         pairs = [(i, o) for i in ms.input_names for o in ms.output_names]
     Aq, Av, Bm = _modal_factors(ms)
-    groups = [g for g in _groups(p, ms.degenerate) if p[g[0]] > 0]
+    groups = [g for g in mode_groups(p, ms.degenerate) if p[g[0]] > 0]
     pg = np.array([p[g[0]] for g in groups])
     rows = []
     for inp, out in pairs:

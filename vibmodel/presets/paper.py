@@ -76,6 +76,41 @@ def _per_chain(value: float | Sequence[float], name: str) -> tuple[float, ...]:
     return tuple(float(v) for v in np.broadcast_to(arr, (3,)))
 
 
+def _check_case(reading: str, rigid_chain: int | None, l: float, m: float) -> None:
+    if reading not in READINGS:
+        raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
+    if rigid_chain is not None and rigid_chain not in (1, 2, 3):
+        raise InputError("rigid_chain", f"must be 1, 2, 3 or None, got {rigid_chain!r}")
+    for label, v in (("l", l), ("m", m)):
+        if not np.isfinite(v) or v <= 0:
+            raise InputError(label, f"must be > 0, got {v}")
+        if not 1e-100 <= v <= 1e100:      # squares of lengths and products with the mass stay finite
+            raise InputError(label, f"must be within 1e-100 … 1e100 (SI), got {v}")
+
+
+def _paper_chain(i: int, points: Sequence[Vector], mat: Material, d: float, published_l: float | None,
+                 rigid: bool) -> Chain:
+    """Chain ``A_iB_iC_i`` (0-based ``i``): a spherical joint at A, a prismatic one at B along BC, two bars
+    of diameter ``d`` (m); with ``published_l`` the published stiffness lengths ``l`` and ``2l`` (m)."""
+    A, B, C = (np.array([float(v) for v in P]) for P in points)
+    try:
+        sec = Section.circle(d)
+    except OverflowError:
+        raise InputError(f"d[{i}]", f"is too large, got {d}") from None
+    RA = frame_from_x(B - A)
+    bars = (
+        Bar(_t(A), _t(B), mat, sec, stiffness_length=published_l),
+        Bar(_t(B), _t(C), mat, sec, stiffness_length=None if published_l is None else 2 * published_l),
+    )
+    joints = (
+        Joint("spherical", _t(A), tuple(_t(a) for a in RA.T), name=f"A{i + 1}"),
+        Joint("prismatic", _t(B), (_t((C - B) / np.linalg.norm(C - B)),), name=f"B{i + 1}"),
+    )
+    for j, bar in enumerate(bars):
+        check_bar_numbers(bar, f"chains[{i}].bars[{j}]")
+    return Chain(f"A{i + 1}B{i + 1}C{i + 1}", bars, joints, rigid=rigid)
+
+
 def paper_platform(l: float = 0.2, d: float | Sequence[float] = (0.01, 0.01, 0.01), rigid_chain: int | None = None,
                    reading: str = "consistent", m: float = 10.0, E: float | Sequence[float] = 2.1e11,
                    G: float | Sequence[float] = 8e10) -> Platform:
@@ -106,42 +141,17 @@ def paper_platform(l: float = 0.2, d: float | Sequence[float] = (0.01, 0.01, 0.0
 
     (the paper prints 80.86, 48.64, 14.69, 10.86: agreement to its last printed digit).
     """
-    if reading not in READINGS:
-        raise InputError("reading", f"must be one of {list(READINGS)}, got {reading!r}")
-    if rigid_chain is not None and rigid_chain not in (1, 2, 3):
-        raise InputError("rigid_chain", f"must be 1, 2, 3 or None, got {rigid_chain!r}")
-    for label, v in (("l", l), ("m", m)):
-        if not np.isfinite(v) or v <= 0:
-            raise InputError(label, f"must be > 0, got {v}")
-        if not 1e-100 <= v <= 1e100:      # squares of lengths and products with the mass stay finite
-            raise InputError(label, f"must be within 1e-100 … 1e100 (SI), got {v}")
+    _check_case(reading, rigid_chain, l, m)
     ds, Es, Gs = _per_chain(d, "d"), _per_chain(E, "E"), _per_chain(G, "G")
     for label, vals in (("d", ds), ("E", Es), ("G", Gs)):
         for i, v in enumerate(vals):
             if not np.isfinite(v) or v <= 0:
                 raise InputError(f"{label}[{i}]", f"must be > 0, got {v}")
-    published = reading == "published"
+    same = len(set(Es)) == 1 and len(set(Gs)) == 1
     chains = []
-    for i, (A, B, C) in enumerate(paper_points(l)):
-        A, B, C = (np.array([float(v) for v in P]) for P in (A, B, C))
-        same = len(set(Es)) == 1 and len(set(Gs)) == 1
+    for i, points in enumerate(paper_points(l)):
         mat = Material(Es[i], Gs[i], name="steel" if same else f"steel{i + 1}")
-        try:
-            sec = Section.circle(ds[i])
-        except OverflowError:
-            raise InputError(f"d[{i}]", f"is too large, got {ds[i]}") from None
-        RA = frame_from_x(B - A)
-        bars = (
-            Bar(_t(A), _t(B), mat, sec, stiffness_length=l if published else None),
-            Bar(_t(B), _t(C), mat, sec, stiffness_length=2 * l if published else None),
-        )
-        joints = (
-            Joint("spherical", _t(A), tuple(_t(a) for a in RA.T), name=f"A{i + 1}"),
-            Joint("prismatic", _t(B), (_t((C - B) / np.linalg.norm(C - B)),), name=f"B{i + 1}"),
-        )
-        for j, bar in enumerate(bars):
-            check_bar_numbers(bar, f"chains[{i}].bars[{j}]")
-        chains.append(Chain(f"A{i + 1}B{i + 1}C{i + 1}", bars, joints, rigid=(rigid_chain == i + 1)))
+        chains.append(_paper_chain(i, points, mat, ds[i], l if reading == "published" else None, rigid_chain == i + 1))
     body = Body.from_principal(m, paper_inertia(m, l))
     ds_txt = ", ".join(f"{v:g}" for v in ds)
     situ = "all elastic" if rigid_chain is None else f"chain {rigid_chain} rigid"

@@ -1,8 +1,8 @@
 r"""The platform report: one self-contained HTML file a vibration or control engineer can trust.
 
 :func:`build_report` computes everything (JSON-ready numbers, inline SVG figures, PNG time
-histories); :func:`render_html` lays it out with :mod:`vibmodel.report.style`; :func:`write_report`
-writes it atomically. Sections (ids): ``summary``, ``reading``, ``modes``, ``mode-shapes``,
+histories); :func:`vibmodel.report.render.render_html` lays it out with :mod:`vibmodel.report.style`;
+:func:`~vibmodel.report.render.write_report` writes it atomically. Sections (ids): ``summary``, ``reading``, ``modes``, ``mode-shapes``,
 ``resonances``, ``bode``, ``time-histories``, ``beating``.
 
 The report is computed with a small modal damping, :data:`DEFAULT_DAMPING` (0.5 % of critical in
@@ -23,14 +23,14 @@ from typing import Any
 import numpy as np
 
 from ..analysis.beating import compare, detect_beats, predict_beats
-from ..analysis.frequency import ForcingMargin, _groups, default_grid, frf_matrix, resonances
+from ..analysis.frequency import ForcingMargin, default_grid, frf_matrix, mode_groups, resonances
 from ..analysis.response import closed_form, modal_system
 from ..io import atomic_write_json, atomic_write_text
 from ..presets.paper import paper_case
 from ..system import Loads
 from . import modeshape
 from .beating_table import beating_table
-from .style import esc, figure, page, png_img, section, table
+from .render import write_report
 from .svgplot import PALETTE, Curve, Marker, bode_svg
 
 #: modal damping ratio of every mode used by the report unless told otherwise (0.5 % of critical)
@@ -107,7 +107,7 @@ def bode_grid(p: np.ndarray, zeta: np.ndarray) -> np.ndarray:
 # building blocks of build_report
 # ----------------------------------------------------------------------------------------------
 def _mode_groups(md: Any) -> list[tuple[int, ...]]:
-    return [g for g in _groups(md.eigenpulsations, md.degenerate) if md.eigenpulsations[g[0]] > 0]
+    return [g for g in mode_groups(md.eigenpulsations, md.degenerate) if md.eigenpulsations[g[0]] > 0]
 
 
 def _block_of(dominant: list[tuple[str, float]], blocks: tuple) -> list[str] | None:
@@ -322,54 +322,89 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     svgs = _bode_svgs(b)
     say("beating")
     pmax = max(float(md.eigenpulsations.max()), float(loads.frequencies.max()) if loads.frequencies.size else 0.0)
-    pred = predict_beats(model, loads, window=beat_window, modal=ms)
-    tb = np.arange(0.0, beat_window, np.pi / (4 * max(pmax, 1.0)))
-    long = closed_form(model, loads, tb, modal=ms)
-    det = detect_beats(tb, long.outputs, long.output_names)
-    cmp_ = compare(pred, det)
+    pred, det = _beats(model, loads, ms, beat_window, pmax)
     say("time histories")
     t_win = _beat_window(pred, t_end, beat_window)
     h = min(np.pi / (8 * max(pmax, 1.0)), t_win / 2000)
     t = np.arange(0.0, t_win + h / 2, h)
     resp = closed_form(model, loads, t, modal=ms)
-    axes = resp.plot(title=f"{loads.name}, {model.situation} ({platform.reading} reading), ζ = {100 * zr:g} %")
-    figs = {"time_histories": _png(axes[0].figure)}
-    beat_png = _beat_figure(resp, pred)
-    if beat_png:
-        figs["beating"] = beat_png
-    res, units = b["res"], b["units"]
-    H, ins, out_names = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
+    figs = _response_figures(resp, pred, f"{loads.name}, {model.situation} ({platform.reading} reading), "
+                                         f"ζ = {100 * zr:g} %")
     data = {
-        "summary": {"name": platform.name, "situation": model.situation, "dof": model.dof,
-                    "coordinates": list(model.coordinates), "units": list(model.units),
-                    "mass": float(platform.body.mass),
-                    "chains": [{"name": c.name, "rigid": bool(c.rigid)} for c in platform.chains],
-                    "damping": zeta, "damping_is_default": damping == DEFAULT_DAMPING, "loads": loads.to_dict()},
+        "summary": _summary(platform, model, loads, zeta, damping == DEFAULT_DAMPING),
         "reading": {"reading": platform.reading, "note": READING_NOTES.get(platform.reading, "")},
         "modes": md.to_dict(),
         "mode_shapes": {"size_m": shapes["size"], "drawn_fraction": shapes["drawn_fraction"],
                         "modes": [{k: v for k, v in m.items() if k != "svg"} for m in shapes["modes"]]},
-        "resonances": {"damping": zeta, "rows": [_row_dict(r, units) for r in res.rows],
-                       "participation": [{"input": r.input, "output": r.output, "modes": list(r.modes),
-                                          "participation": float(r.participation)} for r in b["every"].rows],
-                       "per_mode": [_row_dict(r, units) for r in b["chosen"]],
-                       "forcing_margins": [m.to_dict() for m in _margins(md, loads)]},
-        "bode": {"default_pairs": [[r.input, r.output] for r in b["chosen"]],
-                 "omega": [float(f"{w:.6g}") for w in b["grid"]],
-                 "channels": {f"{i}|{o}": {"unit": channel_unit(units[o], input_unit(i)),
-                                           "magnitude_db": _rounded(20 * np.log10(np.abs(H[out_names.index(o), ins.index(i)])
-                                                                                  + 1e-300)),
-                                           "phase_deg": _rounded(np.degrees(np.angle(H[out_names.index(o), ins.index(i)])))}
-                              for i in ins for o in out_names}},
-        "time_histories": {"t_end": float(t[-1]), "damping": zr, "outputs": list(resp.output_names),
-                           "units": {n: resp.units.get(n, "") for n in resp.output_names},
-                           "max_abs": {n: float(np.max(np.abs(resp.outputs[i]))) for i, n in enumerate(resp.output_names)}},
-        "beating": {"predicted": pred.to_dict(), "detected": det.to_dict(),
-                    "agree": not cmp_["missed"] and not cmp_["spurious"],
-                    "missed": len(cmp_["missed"]), "spurious": len(cmp_["spurious"]), "window_shown_s": float(t[-1])},
+        "resonances": _resonance_data(b, md, loads, zeta),
+        "bode": _bode_data(b),
+        "time_histories": _time_data(resp, zr),
+        "beating": _beating_data(pred, det, float(t[-1])),
     }
     return {"data": _finite(data), "figures": figs, "svg": {"bode": svgs, "shapes": [m["svg"] for m in shapes["modes"]]},
-            "objects": {"resonances": res, "predicted": pred, "detected": det}}
+            "objects": {"resonances": b["res"], "predicted": pred, "detected": det}}
+
+
+def _time_data(resp: Any, zr: float) -> dict:
+    names = resp.output_names
+    return {"t_end": float(resp.t[-1]), "damping": zr, "outputs": list(names),
+            "units": {n: resp.units.get(n, "") for n in names},
+            "max_abs": {n: float(np.max(np.abs(resp.outputs[i]))) for i, n in enumerate(names)}}
+
+
+def _beating_data(pred: Any, det: Any, shown: float) -> dict:
+    """Predicted and detected beats, whether they agree, and the window shown (s)."""
+    cmp_ = compare(pred, det)
+    return {"predicted": pred.to_dict(), "detected": det.to_dict(), "agree": not cmp_["missed"] and not cmp_["spurious"],
+            "missed": len(cmp_["missed"]), "spurious": len(cmp_["spurious"]), "window_shown_s": shown}
+
+
+def _response_figures(resp: Any, pred: Any, title: str) -> dict[str, str]:
+    """The time histories' PNG, and the beating one when a beat is predicted."""
+    axes = resp.plot(title=title)
+    figs = {"time_histories": _png(axes[0].figure)}
+    beat_png = _beat_figure(resp, pred)
+    if beat_png:
+        figs["beating"] = beat_png
+    return figs
+
+
+def _summary(platform: Any, model: Any, loads: Loads, zeta: float, default_damping: bool) -> dict:
+    return {"name": platform.name, "situation": model.situation, "dof": model.dof,
+            "coordinates": list(model.coordinates), "units": list(model.units), "mass": float(platform.body.mass),
+            "chains": [{"name": c.name, "rigid": bool(c.rigid)} for c in platform.chains],
+            "damping": zeta, "damping_is_default": default_damping, "loads": loads.to_dict()}
+
+
+def _beats(model: Any, loads: Loads, ms: Any, window: float, pmax: float) -> tuple[Any, Any]:
+    """Predicted beats, and those detected in the exact response over ``window`` (s) sampled at
+    ``π/(4 p_max)``."""
+    pred = predict_beats(model, loads, window=window, modal=ms)
+    tb = np.arange(0.0, window, np.pi / (4 * max(pmax, 1.0)))
+    long = closed_form(model, loads, tb, modal=ms)
+    return pred, detect_beats(tb, long.outputs, long.output_names)
+
+
+def _resonance_data(b: dict, md: Any, loads: Loads, zeta: float) -> dict:
+    units = b["units"]
+    return {"damping": zeta, "rows": [_row_dict(r, units) for r in b["res"].rows],
+            "participation": [{"input": r.input, "output": r.output, "modes": list(r.modes),
+                               "participation": float(r.participation)} for r in b["every"].rows],
+            "per_mode": [_row_dict(r, units) for r in b["chosen"]],
+            "forcing_margins": [m.to_dict() for m in _margins(md, loads)]}
+
+
+def _bode_data(b: dict) -> dict:
+    """The Bode channels of every input/output pair: unit, magnitude (dB) and phase (deg), rounded."""
+    units = b["units"]
+    H, ins, out_names = b["H"], list(b["ms"].input_names), list(b["ms"].output_names)
+    return {"default_pairs": [[r.input, r.output] for r in b["chosen"]],
+            "omega": [float(f"{w:.6g}") for w in b["grid"]],
+            "channels": {f"{i}|{o}": {"unit": channel_unit(units[o], input_unit(i)),
+                                      "magnitude_db": _rounded(20 * np.log10(np.abs(H[out_names.index(o), ins.index(i)])
+                                                                             + 1e-300)),
+                                      "phase_deg": _rounded(np.degrees(np.angle(H[out_names.index(o), ins.index(i)])))}
+                         for i in ins for o in out_names}}
 
 
 def _rounded(v: np.ndarray) -> list[float | None]:
@@ -397,167 +432,6 @@ def _margins(md: Any, loads: Any) -> list[Any]:
         j = int(pos[np.argmin(np.abs(p[pos] - w))])
         out.append(ForcingMargin(float(w), float(p[j]), j, float(w - p[j]), float((w - p[j]) / p[j])))
     return out
-
-
-# ----------------------------------------------------------------------------------------------
-# HTML
-# ----------------------------------------------------------------------------------------------
-def _fmt(v: Any, spec: str = ".4g", none: str = "—") -> str:
-    return none if v is None else format(v, spec)
-
-
-def _summary_html(d: dict) -> str:
-    s = d["summary"]
-    z = s["damping"]
-    damp = ("none (undamped, as the paper)" if not z else
-            f"{100 * z:g} % of critical in every mode" + (" (report default; --damping overrides)"
-                                                          if s["damping_is_default"] else ""))
-    rows = [["name", s["name"]], ["situation", s["situation"]], ["degrees of freedom", s["dof"]],
-            ["coordinates", ", ".join(f"{c} ({u})" for c, u in zip(s["coordinates"], s["units"], strict=True))],
-            ["shell mass (kg)", s["mass"]],
-            ["chains", ", ".join(f"{c['name']}{' (rigid)' if c['rigid'] else ''}" for c in s["chains"])],
-            ["structural damping", damp], ["loads", s["loads"]["name"]]]
-    return section("summary", "Model summary", table(["field", "value"], rows, left=2))
-
-
-def _modes_html(d: dict) -> str:
-    md, z, shapes = d["modes"], d["summary"]["damping"], d["mode_shapes"]["modes"]
-    deg = {i: g for g in md["degenerate"] for i in g}
-    rows = []
-    for i, (p, f) in enumerate(zip(md["eigenpulsations"], md["frequencies_hz"], strict=True)):
-        dom = ", ".join(f"{n} ({100 * s:.0f} %)" for n, s in shapes[i]["dominant"])
-        rows.append([i + 1, f"{p:.6g}", f"{f:.5g}", f"{p * math.sqrt(max(1 - z * z, 0)):.6g}",
-                     ("with " + ", ".join(str(j + 1) for j in deg[i] if j != i)) if i in deg else "no", dom])
-    blocks = "; ".join("{" + ", ".join(b) + "}" for b in md["blocks"])
-    mech = (f"<p>Mechanism (zero-frequency) motions: {md['mechanism_dof']}.</p>" if md["mechanism_dof"] else
-            "<p>No mechanism: every eigenpulsation is non-zero.</p>")
-    body = (table(["mode", "p, undamped (1/s)", "f, undamped (Hz)", f"p√(1−ζ²), ζ = {100 * z:g} % (1/s)",
-                   "degenerate", "dominant coordinates (share of kinetic energy)"], rows, left=1)
-            + f"<p>Decoupled blocks (coordinates that no mass or stiffness term couples): {esc(blocks)}.</p>" + mech)
-    return section("modes", "Modes", body)
-
-
-def _shapes_html(d: dict, svgs: list[str]) -> str:
-    ms = d["mode_shapes"]
-    figs = [figure(svg, modeshape.mode_caption(m["mode"], m["eigenpulsation"],
-                                               [(n, s) for n, s in m["dominant"]], m["block"]), cls="mode-shape")
-            for m, svg in zip(ms["modes"], svgs, strict=True)]
-    intro = ("<p>Each picture shows the platform (blue) and its chains (orange; rigid chains dark grey) displaced "
-             "in the mode, over the undeformed structure (grey, dashed). Every mode is drawn at one scale rule: "
-             f"its largest point displacement is {100 * ms['drawn_fraction']:g} % of the structure's size "
-             f"({ms['size_m']:.3g} m). Bars are drawn straight between their displaced ends. The pictures "
-             "oscillate; drag one to turn the view. <button id='mode-play' type='button'>pause</button></p>")
-    return section("mode-shapes", "Mode shapes", intro + "<div class='grid'>" + "".join(figs) + "</div>")
-
-
-def _resonances_html(d: dict) -> str:
-    r = d["resonances"]
-    z = r["damping"]
-    rows = []
-    for x in r["per_mode"]:
-        inf = x["peak_gain"] is None
-        rows.append([",".join(str(m + 1) for m in x["modes"]), f"{x['eigenpulsation']:.5g}",
-                     f"{x['eigenpulsation'] / (2 * math.pi):.4g}", f"{x['input']} → {x['output']}",
-                     _fmt(x["peak_frequency"], ".5g"),
-                     "∞ (undamped)" if inf else f"{x['peak_gain']:.4g} {x['unit']}",
-                     "∞" if inf else f"{x['peak_gain_db']:.1f}", _fmt(x["bandwidth"], ".3g", "0" if inf else "—"),
-                     _fmt(x["Q"], ".1f", "∞" if inf else "—"), "∞" if not z else f"{1 / (2 * z):.1f}"])
-    body = ("<p>One row per mode, on the channel where its peak stands highest above the channel's static level "
-            f"(the mode's largest share of a channel's static compliance). Damping ζ = {100 * z:g} % in every mode. Every channel's rows are in the JSON "
-            f"({len(r['participation'])} channel/mode participations).</p>")
-    body += (table(["mode(s)", "p, undamped (1/s)", "f (Hz)", "channel", "peak ω (1/s)", "peak gain",
-                    "peak (dB re 1 unit)", "half-power bandwidth Δω (1/s)", "Q = ω/Δω", "1/(2ζ)"], rows, left=0,
-                   cls="resonance-table")
-             if rows else "<p>No resonance: the platform has no non-zero eigenpulsation.</p>")
-    m = r["forcing_margins"]
-    if m:
-        body += "<h3>Forcing margins</h3>" + table(
-            ["forcing ω (1/s)", "nearest p (1/s)", "mode", "gap (1/s)", "relative gap"],
-            [[f"{x['omega']:.5g}", f"{x['nearest_eigenpulsation']:.5g}", x["mode"] + 1, f"{x['gap']:+.4g}",
-              f"{x['relative_gap']:+.2%}"] for x in m])
-    return section("resonances", "Resonances", body)
-
-
-def _bode_html(d: dict, svgs: dict) -> str:
-    chosen = d["bode"]["default_pairs"]
-    opts = "<option value='default' selected>default view</option>" + "".join(
-        f"<option value='{esc(k)}'>{esc(lbl)}</option>" for k, (lbl, _) in svgs["pairs"].items())
-    explain = ("<p class='note'>Default view: for each mode, the channel where its peak stands highest above the "
-               "channel's static level (the same channels as "
-               "the resonance table: " + esc(", ".join(f"{i} → {o}" for i, o in dict.fromkeys(map(tuple, chosen))))
-               + "), so every resonance appears once at its clearest; one diagram per unit. Choose any of the "
-               f"{len(svgs['pairs'])} input → output channels (wrench at O → displacement at O) below (or open the "
-               "page with #channel=F_X|delta_X). Magnitude in dB "
-               "re 1 channel unit, phase in degrees; bottom axis pulsation ω (1/s), top axis frequency (Hz); "
-               "triangles mark the damped peaks, dotted lines the resonances.</p>")
-    sel = f"<p><label>channel: <select id='bode-select'>{opts}</select></label></p>"
-    default = "<div class='bode-view' data-pair='default'>" + "".join(figure(s) for s in svgs["default"]) + "</div>"
-    pairs = "".join(f"<div class='bode-view' data-pair='{esc(k)}' hidden>{figure(s)}</div>"
-                    for k, (_, s) in svgs["pairs"].items())
-    return section("bode", "Bode diagrams", explain + sel + default + pairs)
-
-
-#: page script of the channel selector; ``#channel=<input>|<output>`` in the address opens that channel
-BODE_JS = """
-(function(){var s=document.getElementById('bode-select');if(!s)return;
-function show(){document.querySelectorAll('.bode-view').forEach(function(v){v.hidden=(v.dataset.pair!==s.value);});}
-s.addEventListener('change',show);
-var h=decodeURIComponent(location.hash||'');
-if(h.indexOf('#channel=')===0){var k=h.slice(9);if(s.querySelector('option[value="'+k+'"]')){s.value=k;show();}}})();
-"""
-
-
-def _time_html(d: dict, figs: dict) -> str:
-    th = d["time_histories"]
-    zr = ("undamped, as the paper's Section 6.9 (give --damping to damp the responses too)" if not th["damping"]
-          else f"ζ = {100 * th['damping']:g} % in every mode")
-    return section("time-histories", "Time histories",
-                   f"<p>Closed-form response (modal superposition) to the loads from rest, {zr}, "
-                   f"0 ≤ t ≤ {th['t_end']:.4g} s"
-                   + (" (long enough for 3 beat periods)" if d["beating"]["predicted"]["beating"] else "") + ".</p>"
-                   + png_img(figs["time_histories"], "time histories"))
-
-
-def _beating_html(d: dict, figs: dict) -> str:
-    b = d["beating"]
-    pb = [x for x in b["predicted"]["beats"] if x["observable"]]
-    body = (f"<p>Beating predicted: <b>{'yes' if pb else 'no'}</b>. A linear model beats only when two close "
-            "frequencies (forcing pulsations or eigenpulsations) reach one output with comparable amplitudes; "
-            f"predicted and detected beats {'agree' if b['agree'] else 'DISAGREE'} over a "
-            f"{b['predicted']['window']:g} s record.</p>")
-    if pb:
-        body += "<h3>Predicted</h3>" + table(
-            ["output", "ω₁ (1/s)", "ω₂ (1/s)", "sources", "beat period (s)", "depth"],
-            [[x["output"], f"{x['omega1']:.5g}", f"{x['omega2']:.5g}", " + ".join(x["sources"]), f"{x['period']:.4g}",
-              f"{x['depth']:.3f}"] for x in pb])
-    det = b["detected"]["beats"]
-    if det:
-        body += "<h3>Detected (spectral pairs + Hilbert envelope)</h3>" + table(
-            ["output", "beat period (s)", "envelope period (s)", "depth"],
-            [[x["output"], f"{x['period']:.4g}", _fmt(x["envelope_period"]), f"{x['depth']:.3f}"] for x in det])
-    elif pb:
-        body += "<p>No beat was detected in the sampled response.</p>"
-    if "beating" in figs:
-        body += figure(png_img(figs["beating"], "beating outputs with envelopes"),
-                       "Beating outputs over ≥ 3 beat periods; red: the envelope of the beating pair.")
-    return section("beating", "Beating", body)
-
-
-def render_html(report: dict) -> str:
-    """The report as one HTML document (inline CSS/SVG/JS, data: images, embedded JSON; no external references)."""
-    d, figs, svg = report["data"], report["figures"], report["svg"]
-    s = d["summary"]
-    reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
-    parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
-             _bode_html(d, svg["bode"]), _time_html(d, figs), _beating_html(d, figs)]
-    return page(f"vibmodel report — {s['name']}", parts,
-                subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",
-                scripts=(BODE_JS, modeshape.ANIMATION_JS), data=d)
-
-
-def write_report(path: Any, report: dict) -> Path:
-    """Write the HTML atomically; returns the path."""
-    return atomic_write_text(path, render_html(report))
 
 
 def step_report(out: Any, log: Callable[[str], None], progress: Callable[[int, int], None] | None = None) -> dict:
