@@ -45,6 +45,29 @@ def _random_starts(prob: Problem, g: np.ndarray, gref: np.ndarray | None, nu: in
     return [gr * rng.standard_normal((nu, ny)) * 10 ** rng.uniform(*spread) for _ in range(int(n_random))]
 
 
+def _best_refined(prob: Problem, starts: list, max_iter: int) -> tuple[tuple[np.ndarray, Refined] | None, int]:
+    """The best refinement of the feasible ``starts`` (lowest score; the first of equals) and the
+    iterations spent on all of them."""
+    best: tuple[np.ndarray, Refined] | None = None
+    iters = 0
+    for K0 in starts:
+        K, r = refine_static(prob, K0, max_iter)
+        iters += r.iterations
+        if best is None or r.score < best[1].score:
+            best = (K, r)
+    return best, iters
+
+
+def _no_feasible_start(prob: Problem, cands: list, z_best: float) -> InputError:
+    """The error of a design none of whose ``cands`` meets the limits (``z_best``: their best damping)."""
+    what = f"damping >= {prob.min_damping:g}" if prob.objective == "h2" else "stability"
+    if prob.max_force is not None:
+        what += f" and forces <= {prob.max_force:g} N"
+    return InputError("min_damping" if prob.max_force is None else "max_force",
+                      f"no static gain of the {len(cands)} scanned/random starts gives {what} on every plant "
+                      f"(best damping among them {z_best:.4g}); relax the limit")
+
+
 def design_static(prob: Problem, nu: int, ny: int, grid: np.ndarray, max_iter: int, gref: np.ndarray | None = None,
                   n_random: int = 200, n_starts: int = 3, seed: int = 0, spread: tuple = (-3.0, 0.0)) -> Outcome:
     """The best refined static gain over the deterministic starts (module docstring)."""
@@ -57,23 +80,9 @@ def design_static(prob: Problem, nu: int, ny: int, grid: np.ndarray, max_iter: i
     scored = sorted((ev(K)[1], i) for i, K in enumerate(cands[1:], 1))
     n_keep = int(n_starts) if prob.objective == "min-damping" else min(int(n_starts), 1)
     starts = [K_diag] + [cands[i] for s, i in scored[:n_keep] if np.isfinite(s)]
-    best: tuple[np.ndarray, Refined] | None = None
-    iters = 0
-    for K0 in starts:
-        if not ev(K0)[0]:
-            continue
-        K, r = refine_static(prob, K0, max_iter)
-        iters += r.iterations
-        if best is None or r.score < best[1].score:
-            best = (K, r)
+    best, iters = _best_refined(prob, [K0 for K0 in starts if ev(K0)[0]], max_iter)
     if best is None:
-        z_best = max(ev(K)[2] for K in cands)
-        what = f"damping >= {prob.min_damping:g}" if prob.objective == "h2" else "stability"
-        if prob.max_force is not None:
-            what += f" and forces <= {prob.max_force:g} N"
-        raise InputError("min_damping" if prob.max_force is None else "max_force",
-                         f"no static gain of the {len(cands)} scanned/random starts gives {what} on every plant "
-                         f"(best damping among them {z_best:.4g}); relax the limit")
+        raise _no_feasible_start(prob, cands, max(ev(K)[2] for K in cands))
     K, r = best
     return Outcome(static_matrices(K, nu, ny), {"K": K.tolist(), "unit": "N.s/m"}, iters, r.status, ev(K_diag)[2],
                    certificate=None if prob.objective == "min-damping" else prob.min_damping)

@@ -11,6 +11,7 @@ import os
 import subprocess
 from pathlib import Path
 
+import ci_tools
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -88,3 +89,47 @@ def test_function_level_import_scan_sees_imports(tmp_path):
         "import os\n\ndef f():\n    import json\n\nclass C:\n    def m(self):\n        from . import x\n")
     found = function_level_imports(tmp_path / "pkg")
     assert found == ["pkg/probe.py:4 json", "pkg/probe.py:8 ."]
+
+
+#: the largest cyclomatic complexity of a function, counted as radon counts it (every ``and``/``or``,
+#: comprehension ``if`` and conditional expression adds one; ruff's C901 does not count them)
+MAX_COMPLEXITY = 15
+
+
+def complex_functions(directory: Path, limit: int = MAX_COMPLEXITY) -> list[str]:
+    """``file:line name complexity`` of every function or method below ``directory`` above ``limit``."""
+    complexity = ci_tools.need_module("radon.complexity")
+
+    def functions(blocks: list, nested: bool = False) -> list:
+        # radon lists the functions and the methods of top-level classes (each with its closures); the
+        # methods of a nested class only inside it
+        out = []
+        for b in blocks:
+            if hasattr(b, "methods"):
+                out += functions((b.methods if nested else []) + b.inner_classes, True)
+            else:
+                out += [b, *functions(b.closures, True)]
+        return out
+    return [f"{path.relative_to(directory.parent)}:{b.lineno} {b.fullname} {b.complexity}"
+            for path in sorted(directory.rglob("*.py")) for b in functions(complexity.cc_visit(path.read_text()))
+            if b.complexity > limit]
+
+
+@pytest.mark.parametrize("package", PACKAGES)
+def test_functions_are_simple(package):
+    bad = complex_functions(ROOT / package)
+    assert bad == [], (f"functions of {package} above complexity {MAX_COMPLEXITY} (radon, and/or counted; split "
+                       "them into well-named steps):\n" + "\n".join(bad))
+
+
+def test_complexity_scan_counts_boolean_operators(tmp_path):
+    """The scanner itself: 15 decisions pass; an ``and`` or an ``or`` more fails, in a function or a method."""
+    body = "".join(f"    if y{i}:\n        pass\n" for i in range(14))          # 1 + 14 = 15
+    method = "".join("    " + line + "\n" for line in (body + "    x = z or z\n").splitlines())
+    src = (f"def ok():\n{body}\n\ndef too(z):\n{body}    if z and z:\n        pass\n\n\n"
+           f"class C:\n    def m(self, z):\n{method}")
+    (tmp_path / "pkg").mkdir()
+    (tmp_path / "pkg" / "probe.py").write_text(src)
+    lines = src.splitlines()
+    too, m = lines.index("def too(z):") + 1, lines.index("    def m(self, z):") + 1
+    assert complex_functions(tmp_path / "pkg") == [f"pkg/probe.py:{too} too 17", f"pkg/probe.py:{m} C.m 16"]
