@@ -88,10 +88,6 @@ class Plant:
     model: Model = field(repr=False)
     units: dict = field(default_factory=dict, repr=False)
 
-    def subsystem(self, inputs: Sequence[str], outputs: Sequence[str]) -> control.StateSpace:
-        """The sub-system from the named ``inputs`` to the named ``outputs``."""
-        return self.sys[list(outputs), list(inputs)]
-
     @property
     def nd(self) -> int:
         """Number of disturbance inputs."""

@@ -11,7 +11,6 @@ import numpy as np
 
 from vibmodel.errors import InputError
 
-from .closedloop import closed_loop
 from .nlp import load_terms
 
 
@@ -110,30 +109,6 @@ def load_signal(loads: Any, names: Sequence[str], t: np.ndarray) -> np.ndarray:
     for k, a, w in terms.sinusoids:
         U[k] += a * np.sin(w * t)
     return U
-
-
-def time_responses(plant_open: Any, plant: Any, controller: control.StateSpace, cases: dict,
-                   t_end: float = 2.0, dt: float = 5e-4) -> list:
-    """For each load case ``{name: loads}``: peak and RMS of every performance output, open vs
-    closed loop, and the actuator-force peaks (N) (``control.forced_response`` from rest)."""
-    t = np.arange(0.0, t_end + dt / 2, dt)
-    cl = closed_loop(plant, controller)
-    ol = plant_open.sys[list(plant.performance), list(plant.disturbances)]
-    nz = len(plant.performance)
-    rows = []
-    for case, loads in cases.items():
-        U = load_signal(loads, plant.disturbances, t)
-        yo = np.atleast_2d(control.forced_response(ol, t, U).outputs)
-        yc = np.atleast_2d(control.forced_response(cl, t, U).outputs)
-        po, pc = np.max(np.abs(yo), axis=1), np.max(np.abs(yc[:nz]), axis=1)
-        ro, rc = np.sqrt(np.mean(yo ** 2, axis=1)), np.sqrt(np.mean(yc[:nz] ** 2, axis=1))
-        f = yc[nz:nz + len(plant.controls)]
-        rows.append(dict(case=case, outputs=list(plant.performance), open_peak=po.tolist(), closed_peak=pc.tolist(),
-                         open_rms=ro.tolist(), closed_rms=rc.tolist(),
-                         peak_reduction_db=float(20 * np.log10(np.max(po) / np.max(pc))),
-                         rms_reduction_db=float(20 * np.log10(np.linalg.norm(ro) / np.linalg.norm(rc))),
-                         force_peak=np.max(np.abs(f), axis=1).tolist()))
-    return rows
 
 
 def modal_participation(plant: Any) -> list:

@@ -21,7 +21,7 @@ two peaks to be resolved.
 """
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -191,7 +191,7 @@ def _check_thresholds(rel_gap: float, min_ratio: float, significance: float) -> 
 
 
 def _pairs(output: str, comps: Sequence[Component], rel_gap: float, min_ratio: float, significance: float,
-           window: float, envelope: Callable[[Component, Component], tuple[float, float]] | None = None) -> list[Beat]:
+           window: float) -> list[Beat]:
     """Beating pairs among ``comps`` (list of Component) of one output."""
     osc = [c for c in comps if c.omega > 0 and np.isfinite(c.amplitude)]
     if len(osc) < 2:
