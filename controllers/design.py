@@ -151,6 +151,21 @@ def design(plant: Any, structure: str = "decentralised", objective: str = "min-d
     InputError
         Unknown structure/objective, missing sensors, or an infeasible problem (e.g. a force limit
         no controller of this structure can meet), with a one-line reason.
+
+    Examples
+    --------
+    Joint dampers on the three prismatic joints of the paper's case (iv), under its point loads, with
+    0.5 % structural damping: the least-damped closed-loop mode gets 2.3 % of critical.
+
+    >>> import vibmodel, controllers
+    >>> from vibmodel.presets.paper import paper_point_loads
+    >>> model = vibmodel.paper_platform(0.2, d=(0.03, 0.01, 0.02)).model()
+    >>> p = controllers.plant(model, disturbances=paper_point_loads(0.2), damping=0.005)
+    >>> p.controls, p.measurements
+    (('u_B1', 'u_B2', 'u_B3'), ('xi_B1_dot', 'xi_B2_dot', 'xi_B3_dot'))
+    >>> d = controllers.design(p, "decentralised", "min-damping")
+    >>> d.success, round(d.min_damping_ratio, 3), d.gains["unit"], len(d.gains["g"])
+    (True, 0.023, 'N.s/m', 3)
     """
     t0 = time.perf_counter()
     warm_start = tuple(warm_start)

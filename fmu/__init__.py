@@ -88,6 +88,22 @@ def export(sys: object, path: str | os.PathLike[str], fmi_version: int | str = 2
     FMUBuildError
         If the runtime binaries are missing and cannot be built, or the file cannot be
         written; nothing is written then.
+
+    Examples
+    --------
+    A damped oscillator ``ẍ + 2 ẋ + 4 x = F`` (ζ = 0.5), co-simulated in fmpy under a unit step
+    of ``F``: it settles at the static deflection ``F/k = 0.25``.
+
+    >>> import control, fmpy, numpy as np, pathlib, tempfile, fmu
+    >>> sys = control.ss([[0, 1], [-4, -2]], [[0], [1]], [[1, 0]], [[0]], inputs=["F"], outputs=["x"],
+    ...                  states=["x", "v"])
+    >>> path = fmu.export(sys, pathlib.Path(tempfile.mkdtemp()) / "oscillator.fmu", units={"F": "N", "x": "m"})
+    >>> path.name, [v.name for v in fmpy.read_model_description(str(path)).modelVariables][:3]
+    ('oscillator.fmu', ['time', 'F', 'x'])
+    >>> u = np.array([(0.0, 1.0), (30.0, 1.0)], dtype=[("time", float), ("F", float)])
+    >>> r = fmpy.simulate_fmu(str(path), stop_time=30.0, output_interval=0.01, input=u, fmi_type="CoSimulation")
+    >>> round(float(r["x"][-1]), 6)
+    0.25
     """
     fmi = _version(fmi_version)
     target = Path(path)

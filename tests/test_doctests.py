@@ -30,7 +30,8 @@ MODULES = modules_with_examples()
 
 def test_the_public_api_has_examples():
     for name in ("vibmodel.config", "vibmodel.mechanics.platform", "vibmodel.mechanics.screws",
-                 "vibmodel.system.state_space", "vibmodel.presets.paper", "vibmodel.analysis.sweep.execution"):
+                 "vibmodel.system.state_space", "vibmodel.presets.paper", "vibmodel.analysis.sweep.execution",
+                 "vibmodel.system.paths", "fmu", "controllers.design"):
         assert name in MODULES, name
 
 
