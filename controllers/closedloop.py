@@ -9,15 +9,16 @@ With the plant ``ẋ = A x + B_d d + B_u u``, ``y = C_y x + D_yd d`` (measured, 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Any
 
 import control
 import numpy as np
 
 from vibmodel.errors import InputError
 
+from .plant import Plant
 
-def split(plant: Any, measurements: Sequence[str] | None = None) -> dict:
+
+def split(plant: Plant, measurements: Sequence[str] | None = None) -> dict:
     """Plant matrices for the chosen ``measurements`` (default all): returns a dict of arrays."""
     s = plant.sys
     outs = list(s.output_labels)
@@ -52,7 +53,7 @@ def closed_loop_matrices(P: dict, Ac: np.ndarray, Bc: np.ndarray, Cc: np.ndarray
     return Acl, Bcl, Czcl, Dzcl, Cu, Du
 
 
-def closed_loop(plant: Any, controller: control.StateSpace) -> control.StateSpace:
+def closed_loop(plant: Plant, controller: control.StateSpace) -> control.StateSpace:
     """Named closed loop: inputs the disturbances, outputs the performance outputs, then the
     actuator forces ``u_*`` and the measurements; states the plant's then ``xc_*``."""
     meas = list(controller.input_labels)

@@ -30,13 +30,14 @@ from .nlp import (
     quiet,
     refine,
 )
+from .plant import Plant
 from .result import Outcome
 
 
 class DecentralisedParam:
     """``θ = ln(g/g_ref) → (A_c, B_c, C_c, D_c)``: joint dampers and point velocity feedback."""
 
-    def __init__(self, plant: Any, ny: int, omega_ref: float) -> None:
+    def __init__(self, plant: Plant, ny: int, omega_ref: float) -> None:
         H = np.asarray(plant.actuator_stiffness, dtype=float)
         self.joint = [isinstance(a, JointActuator) for a in plant.actuators]
         for i, (a, j) in enumerate(zip(plant.actuators, self.joint, strict=True)):

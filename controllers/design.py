@@ -44,6 +44,7 @@ from .closedloop import split
 from .decentralised import DecentralisedParam, design_decentralised
 from .dynamic import design_dynamic, dynamic_starts
 from .nlp import Problem
+from .plant import Plant
 from .result import Design, finish
 from .static import design_static
 
@@ -51,7 +52,7 @@ STRUCTURES = ("decentralised", "static", "dynamic")
 OBJECTIVES = ("min-damping", "h2")
 
 
-def collocated_measurements(plant: Any) -> list:
+def collocated_measurements(plant: Plant) -> list:
     """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured."""
     out = []
     for u, a in zip(plant.controls, plant.actuators, strict=True):
@@ -85,7 +86,7 @@ def _check_args(structure: str, objective: str, min_damping: float, max_force: f
         raise InputError("gain_bounds", f"must satisfy 0 < low < high, got {gain_bounds}")
 
 
-def _problem(plant: Any, robust: Sequence[Any], meas: list, objective: str, min_damping: float,
+def _problem(plant: Plant, robust: Sequence[Plant], meas: list, objective: str, min_damping: float,
              max_force: float | None, loads: Any) -> Problem:
     plants = [plant] + list(robust)
     for i, p in enumerate(plants[1:]):
@@ -98,15 +99,15 @@ def _problem(plant: Any, robust: Sequence[Any], meas: list, objective: str, min_
     return Problem(Ps, objective, float(min_damping), max_force, loads, tuple(plant.disturbances), omega_ref)
 
 
-def _order(plant: Any, order: int | None) -> int:
+def _order(plant: Plant, order: int | None) -> int:
     n = len(plant.controls) if order is None else int(order)
     if n < 1:
         raise InputError("order", f"must be >= 1, got {order}")
     return n
 
 
-def design(plant: Any, structure: str = "decentralised", objective: str = "min-damping", order: int | None = None,
-           min_damping: float = 0.02, max_force: float | None = None, loads: Any = None, robust: Sequence[Any] = (),
+def design(plant: Plant, structure: str = "decentralised", objective: str = "min-damping", order: int | None = None,
+           min_damping: float = 0.02, max_force: float | None = None, loads: Any = None, robust: Sequence[Plant] = (),
            gain_bounds: tuple = (1e-4, 1e4), max_iter: int = 300, target: float = 0.15,
            warm_start: Sequence[Design] = ()) -> Design:
     r"""Design a collocated controller for ``plant`` with CasADi/IPOPT.

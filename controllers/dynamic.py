@@ -19,7 +19,7 @@ from scipy.signal import place_poles
 from vibmodel.errors import InputError
 
 from .nlp import AffineParam, Matrices, Problem, refine
-from .result import Outcome
+from .result import Design, Outcome
 
 #: padding poles of a controller realised at a higher order: this factor × the fastest plant pole (1/s)
 FAST_POLE_FACTOR = 3.0
@@ -69,7 +69,7 @@ def placement_controller(P: dict, target: float, observer_factor: float = 1.5,
     return A - Bu @ K - L @ Cy, L, -K
 
 
-def dynamic_starts(given: Sequence[Any], P0: dict, meas: Sequence[str], controls: Sequence[str], order: int,
+def dynamic_starts(given: Sequence[Design], P0: dict, meas: Sequence[str], controls: Sequence[str], order: int,
                    target: float) -> list:
     """The start matrices of order ``order``: each design of ``given`` realised (InputError on other
     signals), each static gain with each dynamic start's in-band poles, and pole placement at full order."""

@@ -49,6 +49,7 @@ from vibmodel.errors import InputError
 
 from .closedloop import split
 from .nlp import h2_norm, ipopt_minimize, load_terms, min_damping_ratio, peak_force_bound
+from .plant import Plant
 from .result import Design, static_controller
 
 #: default actuator-force penalty ρ (m²/N²): 1 N of force weighs like 0.1 mm of platform motion
@@ -61,7 +62,7 @@ MAX_MODAL_COND = 1e6
 MARGIN = 1e-6
 
 
-def platform_measurements(plant: Any) -> list:
+def platform_measurements(plant: Plant) -> list:
     """The ``s_*`` platform-point measurements of ``plant``; InputError unless they fix the state."""
     meas = [m for m in plant.measurements if m.startswith("s_")]
     if not meas:
@@ -335,7 +336,7 @@ def _check_args(min_damping: float, control_weight: float, max_force: float | No
         raise InputError("peak_band", f"need 0 < peak_band < 0.5 and peak_points >= 1, got {peak_band}, {peak_points}")
 
 
-def design_plants(plant: Any, robust: Sequence[Any]) -> tuple[list, list]:
+def design_plants(plant: Plant, robust: Sequence[Plant]) -> tuple[list, list]:
     """``(measurements, [split(p) for p in plant + robust])``; InputError on mismatched signals or feedthrough."""
     meas = platform_measurements(plant)
     plants = [plant] + list(robust)
@@ -377,7 +378,7 @@ def _infeasible(prob: H2Problem, x: np.ndarray, status: str, peak_reduction_db: 
                       f"(IPOPT: {status}; last point: min damping {zs:.4f})")
 
 
-def h2_design(plant: Any, robust: Sequence[Any] = (), min_damping: float = 0.10,
+def h2_design(plant: Plant, robust: Sequence[Plant] = (), min_damping: float = 0.10,
               control_weight: float = DEFAULT_CONTROL_WEIGHT, max_force: float | None = None, loads: Any = None,
               peak_reduction_db: float | None = None, peak_band: float = 0.03, peak_points: int = 5,
               gain_bound: float = 3.0, max_iter: int = 100) -> Design:

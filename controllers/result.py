@@ -13,6 +13,7 @@ from vibmodel.errors import InputError
 
 from .closedloop import closed_loop, closed_loop_matrices
 from .nlp import Matrices, h2_norm, min_damping_ratio, peak_force_bound
+from .plant import Plant
 
 
 @dataclass(frozen=True)
@@ -72,7 +73,7 @@ class Design:
                                     C=np.asarray(K.C).tolist(), D=np.asarray(K.D).tolist(),
                                     inputs=list(K.input_labels), outputs=list(K.output_labels)))
 
-    def plot(self, plant: Any, ax: Any = None) -> Any:
+    def plot(self, plant: Plant, ax: Any = None) -> Any:
         """Closed-loop poles of ``plant`` with this controller in the s-plane (returns the axes)."""
         import matplotlib.pyplot as plt
         ax = ax or plt.figure().gca()

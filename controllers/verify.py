@@ -12,6 +12,7 @@ import numpy as np
 from vibmodel.errors import InputError
 
 from .nlp import load_terms
+from .plant import Plant
 
 
 def damping_table(sys: control.StateSpace) -> list:
@@ -66,7 +67,7 @@ def pair_peak_reductions(open_loop: control.StateSpace, closed: control.StateSpa
     return rows
 
 
-def best_achievable_reduction(plant: Any, omega_peaks: Any = None, band: float = 0.03, n: int = 301) -> list:
+def best_achievable_reduction(plant: Plant, omega_peaks: Any = None, band: float = 0.03, n: int = 301) -> list:
     r"""Upper bound on the peak reduction any linear controller on ``plant.controls`` can reach.
 
     Whatever the controller (feedback of any measurement, dynamic, even non-causal with full
@@ -111,7 +112,7 @@ def load_signal(loads: Any, names: Sequence[str], t: np.ndarray) -> np.ndarray:
     return U
 
 
-def modal_participation(plant: Any) -> list:
+def modal_participation(plant: Plant) -> list:
     r"""Modal controllability of the open loop from the actuators: for each mode ``k`` (ω_k, 1/s)
     the norm ``‖φ_kᵀ b‖`` of its modal input from the controls (mass-normalised shapes; units
     1/(kg^½)) relative to the largest over modes, and the PBH rank test ``rank [λI − A, B_u]``."""

@@ -413,8 +413,8 @@ def _variables(params: list[Parameter], n: int, fmi_version: int, base_vr: int) 
     return tuple(out)
 
 
-def _checked_fields(model: object) -> tuple[list[Parameter], tuple[str, ...]]:
-    """The checked parameters and check labels of ``model`` (a :class:`ParametricModel`)."""
+def _checked_fields(model: object) -> tuple[ParametricModel, list[Parameter], tuple[str, ...]]:
+    """``model`` (a :class:`ParametricModel`), its checked parameters and its check labels."""
     if not isinstance(model, ParametricModel):
         raise ValueError(f"parametric: expected a fmu.ParametricModel, got {type(model).__name__}")
     if not isinstance(model.parameters, tuple | list) or not model.parameters:
@@ -423,7 +423,7 @@ def _checked_fields(model: object) -> tuple[list[Parameter], tuple[str, ...]]:
     labels = tuple(model.check_labels)
     for i, s in enumerate(labels):
         _text(f"parametric.check_labels[{i}]", s)
-    return params, labels
+    return model, params, labels
 
 
 def _check_unique(params: list[Parameter], variables: tuple, taken: set[str]) -> None:
@@ -448,13 +448,13 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
     ValueError
         Naming the offending field (``parametric...``).
     """
-    params, labels = _checked_fields(model)
+    pm, params, labels = _checked_fields(model)
     A, B, C, _ = sys_mats
     nx, nu, ny = A.shape[0], B.shape[1], C.shape[0]
     if nx % 2:
         raise ValueError(f"parametric: sys must have 2n states (q then q_dot; n = 0 for a static gain), got {nx}")
     n = nx // 2
-    f = _sx_function(model.function)
+    f = _sx_function(pm.function)
     np_total = sum(p.size for p in params)
     r = _check_function(f, np_total, n, nu, ny, len(labels))
     variables = _variables(params, n, fmi_version, base_vr)
@@ -466,8 +466,7 @@ def check_parametric(model: object, sys_mats: tuple[np.ndarray, np.ndarray, np.n
         raise ValueError(f"parametric: the start values give no valid model: {exc}") from None
     _consistent(nominal, sys_mats)
     g, cq, cv, ca, d0 = _structure(f, np_total, (n, nu, ny))
-    model = dataclasses.replace(model, parameters=tuple(params), check_labels=labels)
-    return ParamSpec(model=model, n=n, r=r, nc=len(labels), body=_file_body(_dense(f, ny, nu), params, start, labels),
+    return ParamSpec(model=dataclasses.replace(pm, parameters=tuple(params), check_labels=labels), n=n, r=r, nc=len(labels), body=_file_body(_dense(f, ny, nu), params, start, labels),
                      omega=tuple(float(w) for w in nominal.omega), variables=variables,
                      g_cols=tuple(bool(x) for x in np.asarray(g.any(axis=0)).ravel()), cq=cq, cv=cv,
                      ca_rows=tuple(bool(x) for x in np.asarray(ca.any(axis=1)).ravel()), d0=d0)

@@ -27,7 +27,7 @@ from typing import Any
 import control
 import numpy as np
 
-from controllers import closed_loop
+from controllers import Plant, closed_loop
 from controllers.verify import best_achievable_reduction, damping_table, load_signal, peak_reductions
 
 from .style import esc, figure, page, section, table
@@ -52,7 +52,7 @@ def frequency_grid(resonances: Sequence[float], n: int = 1500) -> np.ndarray:
     return np.unique(np.concatenate(parts))
 
 
-def channels(plant: Any, omega: np.ndarray) -> list[tuple[str, str]]:
+def channels(plant: Plant, omega: np.ndarray) -> list[tuple[str, str]]:
     """For every disturbance, the performance output in which it shows most (largest open-loop peak
     of |G|) among the outputs not shown yet, so that each channel shows another output."""
     G = np.abs(_freq_response(plant.sys[list(plant.performance), list(plant.disturbances)], omega)).max(axis=0)
@@ -75,21 +75,21 @@ def finite_or_none(obj: Any) -> Any:
     return obj
 
 
-def loop_transfer(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> np.ndarray:
+def loop_transfer(plant: Plant, controller: control.StateSpace, omega: np.ndarray) -> np.ndarray:
     """``L(jω) = −C(jω) G_yu(jω)`` at the plant input (n_ω × n_u × n_u), negative-feedback convention."""
     Gyu = _freq_response(plant.sys[list(controller.input_labels), list(plant.controls)], omega)
     Cw = _freq_response(controller, omega)
     return -Cw @ Gyu
 
 
-def _loop_ss(plant: Any, controller: control.StateSpace) -> control.StateSpace:
+def _loop_ss(plant: Plant, controller: control.StateSpace) -> control.StateSpace:
     G = plant.sys[list(controller.input_labels), list(plant.controls)]
     raw = [control.ss(*(np.asarray(m, dtype=float) for m in (s.A, s.B, s.C, s.D))) if s.nstates else
            control.ss([], [], [], np.asarray(s.D, dtype=float)) for s in (G, controller)]
     return -1 * control.series(raw[0], raw[1])
 
 
-def margins(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> dict:
+def margins(plant: Plant, controller: control.StateSpace, omega: np.ndarray) -> dict:
     """Disk margin, per-loop gain/phase margins (other loops closed) and the input-sensitivity peak."""
     L = loop_transfer(plant, controller, omega)
     nu = L.shape[1]
@@ -111,7 +111,7 @@ def margins(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> di
                 sensitivity_peak=float(sv[k]), sensitivity_peak_omega=float(omega[k]), loops=loops)
 
 
-def force_peaks(plant: Any, controller: control.StateSpace, loads: Any, t_end: float = 0.5,
+def force_peaks(plant: Plant, controller: control.StateSpace, loads: Any, t_end: float = 0.5,
                 dt: float = 2e-4) -> list[float]:
     """Peak of each actuator force (N) over ``t_end`` s from rest under ``loads`` (``control.forced_response``)."""
     t = np.arange(0.0, t_end + dt / 2, dt)
@@ -121,7 +121,7 @@ def force_peaks(plant: Any, controller: control.StateSpace, loads: Any, t_end: f
     return [float(v) for v in np.max(np.abs(y[iu]), axis=1)]
 
 
-def robust_rows(plants: Sequence[Any], masses: Sequence[float], controller: control.StateSpace) -> list[dict]:
+def robust_rows(plants: Sequence[Plant], masses: Sequence[float], controller: control.StateSpace) -> list[dict]:
     """Per design plant: mass (kg), smallest closed-loop ζ, largest real part (1/s), smallest peak reduction (dB)."""
     rows = []
     for q, m in zip(plants, masses, strict=True):
@@ -134,7 +134,7 @@ def robust_rows(plants: Sequence[Any], masses: Sequence[float], controller: cont
     return rows
 
 
-def analyse(plants: Sequence[Any], masses: Sequence[float], nominal: int, design: Any, loads: Any) -> dict:
+def analyse(plants: Sequence[Plant], masses: Sequence[float], nominal: int, design: Any, loads: Any) -> dict:
     """Every number of the damping report (JSON-ready), for the design plants ``plants`` (shell
     masses ``masses`` in kg, ``plants[nominal]`` the nominal one) and the designed ``design``."""
     p = plants[nominal]
@@ -168,7 +168,7 @@ def analyse(plants: Sequence[Any], masses: Sequence[float], nominal: int, design
 
 
 # --------------------------------------------------------------------------------- figures
-def bode_figure(plant: Any, closed: control.StateSpace, output: str, inp: str, omega: np.ndarray,
+def bode_figure(plant: Plant, closed: control.StateSpace, output: str, inp: str, omega: np.ndarray,
                 resonances: Sequence[float]) -> str:
     """Inline SVG Bode diagram of ``inp → output``, open vs closed loop (dB re 1 unit, degrees, 1/s and Hz)."""
     unit = f"{plant.units.get(output, '')}/{plant.units.get(inp, '')}"
@@ -179,7 +179,7 @@ def bode_figure(plant: Any, closed: control.StateSpace, output: str, inp: str, o
                     title=f"{inp} → {output}")
 
 
-def controller_figures(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> list[str]:
+def controller_figures(plant: Plant, controller: control.StateSpace, omega: np.ndarray) -> list[str]:
     """The controller's own frequency response, one SVG diagram per measurement unit: for each
     actuator the measurement of that unit with the largest gain (N per unit)."""
     Cw = _freq_response(controller, omega)
@@ -254,7 +254,7 @@ def _table_sections(a: dict) -> list[str]:
             section("robust", "Robust set", robust), section("forces", "Actuator forces under the loads", forces)]
 
 
-def render(a: dict, design: Any, plant: Any, title: str, structural_damping: float) -> str:
+def render(a: dict, design: Any, plant: Plant, title: str, structural_damping: float) -> str:
     """The self-contained HTML page of the analysis ``a`` (:func:`analyse`) of ``design`` on ``plant``."""
     omega = frequency_grid(a["resonances"])
     cl = closed_loop(plant, design.controller)

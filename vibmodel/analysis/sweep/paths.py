@@ -191,14 +191,17 @@ def _joint_setter(kind: str, index: tuple[int, ...], v: float) -> Callable[[Join
     empty), or entry ``index[0]`` of one number per freedom."""
     field = kind.removeprefix("joint_")
 
-    def setter(j: Joint) -> Joint:
+    def values(j: Joint) -> tuple[float, ...]:
         if not index:
-            return replace(j, **{field: (v,)})
+            return (v,)
         n = len(j.coordinate_labels())
         old = getattr(j, field)
         entries = [float(old[0])] * n if len(old) == 1 else [float(x) for x in old] or [0.0] * n
         entries[index[0]] = v
-        return replace(j, **{field: tuple(entries)})
+        return tuple(entries)
+
+    def setter(j: Joint) -> Joint:
+        return replace(j, stiffness=values(j)) if field == "stiffness" else replace(j, damping=values(j))
     return setter
 
 
