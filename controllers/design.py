@@ -38,6 +38,7 @@ from typing import Any
 import numpy as np
 
 from vibmodel.errors import InputError
+from vibmodel.mechanics.platform import Model
 
 from .actuators import JointActuator
 from .closedloop import split
@@ -45,15 +46,17 @@ from .decentralised import DecentralisedParam, design_decentralised
 from .dynamic import design_dynamic, dynamic_starts
 from .iff import design_struts
 from .nlp import Problem
+from .plant import Plant
 from .result import Design, finish
 from .root_locus import STRUT_STRUCTURES
 from .static import design_static
+from .struts import StrutPlant
 
 STRUCTURES = ("decentralised", "static", "dynamic")
 OBJECTIVES = ("min-damping", "h2")
 
 
-def collocated_measurements(plant: Any) -> list:
+def collocated_measurements(plant: Plant) -> list:
     """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured."""
     out = []
     for u, a in zip(plant.controls, plant.actuators, strict=True):
@@ -87,7 +90,7 @@ def _check_args(structure: str, objective: str, min_damping: float, max_force: f
         raise InputError("gain_bounds", f"must satisfy 0 < low < high, got {gain_bounds}")
 
 
-def _problem(plant: Any, robust: Sequence[Any], meas: list, objective: str, min_damping: float,
+def _problem(plant: Plant, robust: Sequence[Plant], meas: list, objective: str, min_damping: float,
              max_force: float | None, loads: Any) -> Problem:
     plants = [plant] + list(robust)
     for i, p in enumerate(plants[1:]):
@@ -100,15 +103,16 @@ def _problem(plant: Any, robust: Sequence[Any], meas: list, objective: str, min_
     return Problem(Ps, objective, float(min_damping), max_force, loads, tuple(plant.disturbances), omega_ref)
 
 
-def _order(plant: Any, order: int | None) -> int:
+def _order(plant: Plant, order: int | None) -> int:
     n = len(plant.controls) if order is None else int(order)
     if n < 1:
         raise InputError("order", f"must be >= 1, got {order}")
     return n
 
 
-def design(plant: Any, structure: str = "decentralised", objective: str = "min-damping", order: int | None = None,
-           min_damping: float = 0.02, max_force: float | None = None, loads: Any = None, robust: Sequence[Any] = (),
+def design(plant: Plant | StrutPlant, structure: str = "decentralised", objective: str = "min-damping",
+           order: int | None = None, min_damping: float = 0.02, max_force: float | None = None, loads: Any = None,
+           robust: Sequence[Plant] | Sequence[StrutPlant] = (),
            gain_bounds: tuple = (1e-4, 1e4), max_iter: int = 300, target: float = 0.15,
            warm_start: Sequence[Design] = (), mass_scales: Sequence[float] | None = None,
            corner: float | None = None) -> Any:
@@ -161,12 +165,35 @@ def design(plant: Any, structure: str = "decentralised", objective: str = "min-d
     InputError
         Unknown structure/objective, missing sensors, or an infeasible problem (e.g. a force limit
         no controller of this structure can meet), with a one-line reason.
+
+    Examples
+    --------
+    Joint dampers on the three prismatic joints of the paper's case (iv), under its point loads, with
+    0.5 % structural damping: the least-damped closed-loop mode gets 2.3 % of critical.
+
+    >>> import vibmodel, controllers
+    >>> from vibmodel.presets.paper import paper_point_loads
+    >>> model = vibmodel.paper_platform(0.2, d=(0.03, 0.01, 0.02)).model()
+    >>> p = controllers.plant(model, disturbances=paper_point_loads(0.2), damping=0.005)
+    >>> p.controls, p.measurements
+    (('u_B1', 'u_B2', 'u_B3'), ('xi_B1_dot', 'xi_B2_dot', 'xi_B3_dot'))
+    >>> d = controllers.design(p, "decentralised", "min-damping")
+    >>> d.success, round(d.min_damping_ratio, 3), d.gains["unit"], len(d.gains["g"])
+    (True, 0.023, 'N.s/m', 3)
     """
     if structure in STRUT_STRUCTURES:
         if objective != "min-damping":
             raise InputError("objective", f"the strut structures maximise the smallest damping ratio: use "
                              f"'min-damping', got {objective!r}")
-        return design_struts(plant, structure, mass_scales=mass_scales, robust=robust, corner=corner)
+        if not isinstance(plant, (StrutPlant, Model)) or not all(isinstance(r, StrutPlant) for r in robust):
+            raise InputError("plant", f"the {structure!r} structure needs a strut plant (controllers.strut_plant), "
+                                      f"got {type(plant).__name__}")
+        return design_struts(plant, structure, mass_scales=mass_scales,
+                             robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner)
+    if not isinstance(plant, Plant) or not all(isinstance(r, Plant) for r in robust):
+        raise InputError("plant", f"the {structure!r} structure needs a plant of controllers.plant, "
+                                  f"got {type(plant).__name__}")
+    robust = [r for r in robust if isinstance(r, Plant)]
     t0 = time.perf_counter()
     warm_start = tuple(warm_start)
     _check_args(structure, objective, min_damping, max_force, loads, gain_bounds, warm_start)

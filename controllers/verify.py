@@ -11,8 +11,8 @@ import numpy as np
 
 from vibmodel.errors import InputError
 
-from .closedloop import closed_loop
 from .nlp import load_terms
+from .plant import Plant
 
 
 def damping_table(sys: control.StateSpace) -> list:
@@ -67,7 +67,7 @@ def pair_peak_reductions(open_loop: control.StateSpace, closed: control.StateSpa
     return rows
 
 
-def best_achievable_reduction(plant: Any, omega_peaks: Any = None, band: float = 0.03, n: int = 301) -> list:
+def best_achievable_reduction(plant: Plant, omega_peaks: Any = None, band: float = 0.03, n: int = 301) -> list:
     r"""Upper bound on the peak reduction any linear controller on ``plant.controls`` can reach.
 
     Whatever the controller (feedback of any measurement, dynamic, even non-causal with full
@@ -112,31 +112,7 @@ def load_signal(loads: Any, names: Sequence[str], t: np.ndarray) -> np.ndarray:
     return U
 
 
-def time_responses(plant_open: Any, plant: Any, controller: control.StateSpace, cases: dict,
-                   t_end: float = 2.0, dt: float = 5e-4) -> list:
-    """For each load case ``{name: loads}``: peak and RMS of every performance output, open vs
-    closed loop, and the actuator-force peaks (N) (``control.forced_response`` from rest)."""
-    t = np.arange(0.0, t_end + dt / 2, dt)
-    cl = closed_loop(plant, controller)
-    ol = plant_open.sys[list(plant.performance), list(plant.disturbances)]
-    nz = len(plant.performance)
-    rows = []
-    for case, loads in cases.items():
-        U = load_signal(loads, plant.disturbances, t)
-        yo = np.atleast_2d(control.forced_response(ol, t, U).outputs)
-        yc = np.atleast_2d(control.forced_response(cl, t, U).outputs)
-        po, pc = np.max(np.abs(yo), axis=1), np.max(np.abs(yc[:nz]), axis=1)
-        ro, rc = np.sqrt(np.mean(yo ** 2, axis=1)), np.sqrt(np.mean(yc[:nz] ** 2, axis=1))
-        f = yc[nz:nz + len(plant.controls)]
-        rows.append(dict(case=case, outputs=list(plant.performance), open_peak=po.tolist(), closed_peak=pc.tolist(),
-                         open_rms=ro.tolist(), closed_rms=rc.tolist(),
-                         peak_reduction_db=float(20 * np.log10(np.max(po) / np.max(pc))),
-                         rms_reduction_db=float(20 * np.log10(np.linalg.norm(ro) / np.linalg.norm(rc))),
-                         force_peak=np.max(np.abs(f), axis=1).tolist()))
-    return rows
-
-
-def modal_participation(plant: Any) -> list:
+def modal_participation(plant: Plant) -> list:
     r"""Modal controllability of the open loop from the actuators: for each mode ``k`` (ω_k, 1/s)
     the norm ``‖φ_kᵀ b‖`` of its modal input from the controls (mass-normalised shapes; units
     1/(kg^½)) relative to the largest over modes, and the PBH rank test ``rank [λI − A, B_u]``."""

@@ -2,11 +2,11 @@
 import numpy as np
 import pytest
 
-from vibmodel.errors import InputError
-from vibmodel.system import InputLoad, Loads, Sinusoid
-from vibmodel.presets.paper import paper_case
 from vibmodel.analysis.beating import compare, detect_beats, predict_beats
 from vibmodel.analysis.response import closed_form
+from vibmodel.errors import InputError
+from vibmodel.presets.paper import paper_case
+from vibmodel.system import InputLoad, Loads, Sinusoid
 
 FS = 400.0
 

@@ -5,11 +5,11 @@ stiffness method with releases; OpenSeesPy). Agreement to 1e-6 relative is requi
 """
 import numpy as np
 import pytest
-
-import vibmodel
 from reference import frame_fe as fe
 from reference import opensees_platform as ose
 from reference.platform_docs import hexapod_doc, mixed_doc, platform_doc, random_chain
+
+import vibmodel
 
 TOL = 1e-6
 PAPER_CASES = {"i": (0.2, (0.01, 0.01, 0.01)), "ii": (0.5, (0.01, 0.01, 0.01)),

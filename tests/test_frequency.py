@@ -6,12 +6,11 @@ import numpy as np
 import pytest
 
 from vibmodel import paper_platform
-from vibmodel.errors import InputError
-from vibmodel.presets.paper import paper_case
-from vibmodel.mechanics.screws import ETA
 from vibmodel.analysis.frequency import frequency_response, resonances
+from vibmodel.errors import InputError
+from vibmodel.mechanics.screws import ETA
+from vibmodel.presets.paper import paper_case, paper_point_loads
 from vibmodel.system import statespace
-from vibmodel.presets.paper import paper_point_loads
 
 
 def grid_spanning(p):

@@ -6,12 +6,13 @@ import sys
 
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from reference.platform_docs import hexapod_doc, mixed_doc
 from scipy.spatial.transform import Rotation
 
 import vibmodel
 from vibmodel import config
-from reference.platform_docs import hexapod_doc, mixed_doc
 
 
 def _transform_doc(doc, R, t):

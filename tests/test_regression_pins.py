@@ -15,9 +15,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from reference import frame_fe as fe
 
 import vibmodel
-from reference import frame_fe as fe
 from vibmodel.presets.paper import PAPER_CASES, paper_figure
 
 PINS = json.loads((Path(__file__).parent / "data" / "pre_refactor_pins.json").read_text())

@@ -13,12 +13,11 @@ import pytest
 import scipy.integrate as si
 
 from vibmodel import paper_platform
-from vibmodel.errors import InputError
-from vibmodel.system import InputLoad, Loads, Sinusoid
-from vibmodel.presets.paper import paper_case, paper_loads
-from vibmodel.mechanics.platform import Platform
 from vibmodel.analysis.response import closed_form, modal_system, phi1, phi2, simulate
-from vibmodel.system import statespace
+from vibmodel.errors import InputError
+from vibmodel.mechanics.platform import Platform
+from vibmodel.presets.paper import paper_case, paper_loads
+from vibmodel.system import InputLoad, Loads, Sinusoid, statespace
 
 
 def rel_err(a, b):

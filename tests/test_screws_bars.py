@@ -1,7 +1,8 @@
 """Screw conventions (design.md: rotation first for Δ, force first for F) and the bar of Appendix A."""
 import numpy as np
 import pytest
-from hypothesis import given, settings, strategies as st
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from vibmodel.mechanics.bars import Bar, Material, Section, local_compliance, local_stiffness
 from vibmodel.mechanics.screws import ETA, frame_from_x, point_wrench, screw_transform, screw_transform_inverse, skew

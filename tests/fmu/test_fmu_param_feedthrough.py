@@ -23,8 +23,6 @@ from test_fmu_parametric import Slave, chain_function, chain_sys, fmi_values, no
 
 import fmu
 
-
-
 # ---- D0 on a model with modes -----------------------------------------------------------------------
 
 def chain_with_d0(n: int) -> ca.Function:

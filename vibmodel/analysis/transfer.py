@@ -20,6 +20,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import scipy.linalg as sla
@@ -141,7 +142,7 @@ def transmissibility(model: Model, omega: ArrayLike, damping: DampingSpec = None
     return np.eye(6)[None, :, :] + (w**2)[:, None, None] * H
 
 
-def frf(model: Model, omega: ArrayLike, inputs: object = "wrench", outputs: Sequence[str] = ("displacement",),
+def frf(model: Model, omega: ArrayLike, inputs: Any = "wrench", outputs: Sequence[str] = ("displacement",),
         damping: DampingSpec = None, points: Sequence[PointOutput] = ()) -> tuple[np.ndarray, list[str], list[str]]:
     """Frequency responses of every output of ``statespace(model, inputs, outputs, damping, points)`` to every
     input: ``(H, output_names, input_names)``, ``H`` complex ``(len(omega), n_out, n_in)`` in the signals'

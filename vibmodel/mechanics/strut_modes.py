@@ -26,13 +26,20 @@ class Model(Protocol):
     """What the modes read of a :class:`~vibmodel.mechanics.platform.Model` (a structural type: platform.py
     calls this module)."""
 
-    mass: np.ndarray
-    stiffness: np.ndarray
-    U: np.ndarray
-    coordinates: tuple
-    struts: Any
-    platform: Any
-
+    @property
+    def mass(self) -> np.ndarray: ...
+    @property
+    def stiffness(self) -> np.ndarray: ...
+    @property
+    def ref_factor(self) -> np.ndarray: ...
+    @property
+    def U(self) -> np.ndarray: ...
+    @property
+    def coordinates(self) -> tuple: ...
+    @property
+    def struts(self) -> Any: ...
+    @property
+    def platform(self) -> Any: ...
     @property
     def mechanism_dof(self) -> int: ...
     @property

@@ -156,35 +156,34 @@ def _rows(Cq: np.ndarray, labels: Sequence[str], ni: int, Cv: np.ndarray | None 
 def output_rows(model: Model, group: str, A: np.ndarray, B: np.ndarray, E: np.ndarray | None = None) -> list[OutputRows]:
     """The output rows of ``group`` (see :func:`statespace`) for the state matrices ``A``, ``B``.
 
-    Accelerations use the second block row of ``A`` and ``B`` (``q̈ = A₂₁ q + A₂₂ q̇ + B₂ u``);
-    joint motions are eq. 24 (``ξ = J Δ``); chain wrenches ``η K_chain Δ`` (force first).
+    Accelerations use the second block row of ``A`` and ``B`` (``q̈ = A₂₁ q + A₂₂ q̇ + B₂ u``), absolute
+    ones add the base acceleration ``E u``; joint motions are eq. 24 (``ξ = J Δ``; with real struts the
+    assembly's own recovery); chain wrenches ``η K_chain Δ`` (force first).
     """
     n, ni = model.dof, B.shape[1]
     U = np.asarray(model.U)
-    if group == "displacement":
-        return [_rows(U, DELTA_LABELS, ni)]
-    if group == "rate":
-        return [_rows(np.zeros((6, n)), [f"{s}_dot" for s in DELTA_LABELS], ni, Cv=U)]
-    if group == "acceleration":
-        return [_rows(U @ A[n:, :n], [f"{s}_ddot" for s in DELTA_LABELS], ni, Cv=U @ A[n:, n:], D=U @ B[n:])]
-    if group == "absolute_acceleration":
-        base = np.zeros((6, ni)) if E is None else E
-        return [_rows(U @ A[n:, :n], list(ABSOLUTE_OUTPUTS), ni, Cv=U @ A[n:, n:], D=U @ B[n:] + base)]
-    if group == "joints" and model.struts is not None:
-        rows, at = [], 0
-        for chain, X in zip(model.platform.chains, model.struts.joint_recovery, strict=True):
-            if X.shape[0]:
-                rows.append(_rows(X, [f"joint_{lab}" for lab in chain.coordinate_labels()], ni))
-            at += X.shape[0]
-        return rows
-    if group == "coordinates":
-        return [_rows(np.eye(n), model.coordinates, ni)]
-    if group == "joints":
-        mats = [(chain, chain.joint_motion_matrix()) for chain in model.platform.chains]
-        return [_rows(J @ U, [f"joint_{lab}" for lab in chain.coordinate_labels()], ni)
-                for chain, J in mats if J.shape[0]]
+    if group in ("acceleration", "absolute_acceleration"):
+        base = np.zeros((6, ni)) if E is None or group == "acceleration" else E
+        names = [f"{s}_ddot" for s in DELTA_LABELS] if group == "acceleration" else list(ABSOLUTE_OUTPUTS)
+        return [_rows(U @ A[n:, :n], names, ni, Cv=U @ A[n:, n:], D=U @ B[n:] + base)]
+    simple = {"displacement": lambda: [_rows(U, DELTA_LABELS, ni)],
+              "rate": lambda: [_rows(np.zeros((6, n)), [f"{s}_dot" for s in DELTA_LABELS], ni, Cv=U)],
+              "coordinates": lambda: [_rows(np.eye(n), model.coordinates, ni)],
+              "joints": lambda: _joint_rows(model, ni)}
+    if group in simple:
+        return simple[group]()
     return [_rows(ETA @ Sk @ U, [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS], ni)
             for chain, Sk in zip(model.platform.chains, model.chain_stiffness, strict=True) if Sk is not None]
+
+
+def _joint_rows(model: Model, ni: int) -> list[OutputRows]:
+    """Every chain's joint motions (rad, m): eq. 24, or the real-strut assembly's static recovery."""
+    U = np.asarray(model.U)
+    if model.struts is not None:
+        maps = list(zip(model.platform.chains, model.struts.joint_recovery, strict=True))
+    else:
+        maps = [(chain, chain.joint_motion_matrix() @ U) for chain in model.platform.chains]
+    return [_rows(X, [f"joint_{lab}" for lab in chain.coordinate_labels()], ni) for chain, X in maps if X.shape[0]]
 
 
 def point_rows(model: Model, points: Sequence[PointOutput], rate: bool, ni: int) -> list[OutputRows]:
@@ -284,6 +283,24 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Seq
 
     Point loads say their point (m) and direction; wrench inputs their component at O.
     """
+    out = _motion_and_wrench_descriptions()
+    if not isinstance(inputs, str):
+        for ld in (it for it in inputs if isinstance(it, PointLoad)):
+            d = ", ".join(f"{v:g}" for v in unit(ld.direction, f"load {ld.name} direction"))
+            p = ", ".join(f"{float(v):g}" for v in ld.point)
+            out[ld.name] = f"point load {ld.name}: force along ({d}) at the point ({p}) m"
+    for c in model.coordinates:
+        out[c] = f"generalised coordinate {c}"
+        out[f"{c}_dot"] = f"rate of the generalised coordinate {c}"
+    for name in sys.output_labels:
+        if name not in out:
+            out[name] = _output_description(name)
+    names = set(sys.input_labels) | set(sys.output_labels) | set(sys.state_labels)
+    return {k: v for k, v in out.items() if k in names}
+
+
+def _motion_and_wrench_descriptions() -> dict[str, str]:
+    """Descriptions of the solid's motion signals (and their rates) and of the wrench inputs at O."""
     out: dict[str, str] = {}
     axes = {"theta": "rotation of the solid about", "delta": "displacement of O along"}
     for s in DELTA_LABELS:
@@ -295,24 +312,17 @@ def signal_descriptions(model: Model, sys: control.StateSpace, inputs: str | Seq
         out[f"base_{s}_ddot"] = f"acceleration of the base's {axes[kind].replace('the solid', 'the base')} {axis}"
     for s in WRENCH_LABELS:
         out[s] = f"{'force' if s.startswith('F') else 'moment'} {s[-1]} of the wrench at O"
-    if not isinstance(inputs, str):
-        for ld in (it for it in inputs if isinstance(it, PointLoad)):
-            d = ", ".join(f"{v:g}" for v in unit(ld.direction, f"load {ld.name} direction"))
-            p = ", ".join(f"{float(v):g}" for v in ld.point)
-            out[ld.name] = f"point load {ld.name}: force along ({d}) at the point ({p}) m"
-    for c in model.coordinates:
-        out[c] = f"generalised coordinate {c}"
-        out[f"{c}_dot"] = f"rate of the generalised coordinate {c}"
-    for name in sys.output_labels:
-        if name not in out and name[-3:-1] in ("_d", "_v"):
-            what = "displacement" if name[-2] == "d" else "velocity"
-            out[name] = f"{what} of the point {name[:-3]} along {name[-1]}"
-        elif name not in out and name.startswith("joint_"):
-            out[name] = f"joint motion {name[6:]}"
-        elif name not in out:
-            out[name] = f"chain wrench component {name}"
-    names = set(sys.input_labels) | set(sys.output_labels) | set(sys.state_labels)
-    return {k: v for k, v in out.items() if k in names}
+    return out
+
+
+def _output_description(name: str) -> str:
+    """The description of a point, joint or chain-wrench output, from its name."""
+    if name[-3:-1] in ("_d", "_v"):
+        what = "displacement" if name[-2] == "d" else "velocity"
+        return f"{what} of the point {name[:-3]} along {name[-1]}"
+    if name.startswith("joint_"):
+        return f"joint motion {name[6:]}"
+    return f"chain wrench component {name}"
 
 
 def signal_units(model: Model, sys: control.StateSpace) -> dict:
