@@ -534,9 +534,7 @@ def strut_model(platform: Platform, order: int | None = None) -> Model:
 def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> Model:
     """A :class:`Model` from a :class:`~vibmodel.mechanics.struts.StrutAssembly` (its arrays read-only)."""
     G = a.factor
-    chain_K = [None if ch.rigid or all(b.rigid for b in ch.bars) else
-               assemble_struts(replace(platform, chains=(ch,)), massless=True) for ch in platform.chains]
-    factors = [None if k is None or k.coordinates[:6] != DELTA_LABELS else _psd_factor(k.stiffness) for k in chain_K]
+    factors = _chain_factors(platform)
     cols = [f for f in factors if f is not None]
     chain_factor = np.hstack(cols) if cols else np.zeros((6, 0))
     eta_K = chain_factor @ chain_factor.T
@@ -550,8 +548,14 @@ def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> 
                  None, a, quasi)
 
 
-def _psd_factor(K: np.ndarray) -> np.ndarray:
-    """``G`` with ``G Gᵀ = K`` for a symmetric PSD ``K`` (its positive eigen-directions), SI."""
-    lam, V = np.linalg.eigh(K)
-    keep = lam > 1e-13 * max(float(np.abs(lam).max()) if lam.size else 0.0, 1e-300)
-    return V[:, keep] * np.sqrt(lam[keep])[None, :]
+def _chain_factors(platform: Platform) -> list:
+    """Each elastic chain's stiffness factor at O, ``ηK_chain = G Gᵀ`` (6, r), from its own quasi-static
+    assembly (bars massless, springs in; the exact strain factor, condensed); None for a chain without
+    an elastic bar (a kinematic constraint, as a rigid chain)."""
+    out: list = []
+    for ch in platform.chains:
+        if ch.rigid or all(b.rigid for b in ch.bars):
+            out.append(None)
+            continue
+        out.append(assemble_struts(replace(platform, chains=(ch,)), massless=True).factor)
+    return out

@@ -272,18 +272,58 @@ class StrutAssembly:
     mechanism: np.ndarray | None = None
 
 
-def assemble_struts(platform: PlatformLike, omega_max: float | None = None, order: int | None = None,  # noqa: ANN001
+@dataclass
+class _Quadratics:
+    """The summed energy terms in the redundant coordinates ``z`` (then in ``w``, ``z = P w``)."""
+
+    K: np.ndarray
+    M: np.ndarray
+    C: np.ndarray
+    Rb: np.ndarray                      # base-motion inertia ``Pᵀ M R``
+    Gz: np.ndarray                      # strain factor, ``K = Gz Gzᵀ``
+    owners: dict                        # owner → [(A, X)]: each mass term's map and matrix
+
+    def reduced(self, P: np.ndarray) -> _Quadratics:
+        """The same terms in the coordinates ``w`` of ``z = P w``."""
+        return _Quadratics(P.T @ self.K @ P, P.T @ self.M @ P, P.T @ self.C @ P, P.T @ self.Rb, P.T @ self.Gz,
+                           {o: [(A @ P, X) for A, X in v] for o, v in self.owners.items()})
+
+
+def assemble_struts(platform: PlatformLike, omega_max: float | None = None, order: int | None = None,
                     massless: bool = False) -> StrutAssembly:
     """Assemble ``platform`` with its bars' mass and its joints' springs and dampers (module docstring).
 
     ``omega_max`` (1/s): the highest pulsation the p-elements must resolve (:func:`bubbles_for`);
-    ``order``: a fixed number of bubbles per field instead; ``massless``: ignore every density (the
-    quasi-static model: statics, mechanisms, the platform modes that choose the discretisation).
+    ``order``: a fixed number of bubbles per field instead; ``massless``: ignore every density and
+    damper (the quasi-static model: statics, mechanisms, the platform modes that choose the
+    discretisation).
     """
+    space, terms, xis, constraints = _walk_chains(platform, omega_max, order, massless)
+    q = _sum_terms(terms, space.size)
+    P, p_labels, p_units, p_dof = _constraint_basis(platform, constraints, space)
+    used = {c for _, drop in constraints for idx in drop for c in idx}
+    internal = [c for c in range(6, space.size) if c not in used]
+    labels = p_labels + [space.labels[c] for c in internal]
+    units = p_units + [space.units[c] for c in internal]
+    owner = [-1] * len(p_labels) + [space.owners[c] for c in internal]
+    U = np.zeros((6, len(labels)))
+    U[:, :p_dof] = np.eye(6) if P is None else P[:6, :p_dof]
+    if P is not None:
+        q = q.reduced(P)
+    xi_maps = [_xi_map(xi, space.size, P) for xi in xis]
+    mech = _free_motions(q.Gz, U) if massless else None
+    if massless:                       # the quasi-static model: statics and mechanisms, no dampers
+        q.C = np.zeros_like(q.C)
+    return _condensed(mech, platform, (labels, units, owner), p_dof, U, q, xi_maps)
+
+
+def _walk_chains(platform: PlatformLike, omega_max: float | None, order: int | None,
+                 massless: bool) -> tuple[_Space, list, list, list]:
+    """Every chain's coordinates and energy terms (the body's mass first), their joint-coordinate
+    indices, and the rigid chains' constraints ``(chain index, {ξ indices: U})``."""
     space = _Space(6, list(DELTA_LABELS), list(DELTA_UNITS), [-1] * 6)
     terms: list = [_Term({(0, 1, 2, 3, 4, 5): np.eye(6)}, platform.body.mass_matrix(), "M", -1, np.eye(6))]
-    constraints = []
-    xis = []
+    constraints, xis = [], []
     for ci, ch in enumerate(platform.chains):
         space.owner = ci
         t, xi, cons = _chain_terms(ch, ci, space, omega_max, order, f"chains[{ci}]", massless)
@@ -291,113 +331,93 @@ def assemble_struts(platform: PlatformLike, omega_max: float | None = None, orde
         xis.append(xi)
         if cons is not None:
             constraints.append((ci, cons))
-    nz = space.size
-    K, M, C = np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros((nz, nz))
-    Rb = np.zeros((nz, 6))
-    owners: dict = {}
+    return space, terms, xis, constraints
+
+
+def _sum_terms(terms: list, nz: int) -> _Quadratics:
+    """Every term's quadratic form scattered into the (nz, nz) matrices, with the base-motion inertia and
+    the strain factor."""
+    q = _Quadratics(np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros((nz, nz)), np.zeros((nz, 6)),
+                    np.zeros((nz, 0)), {})
     factors = []
     for term in terms:
         cols, A = _compact(term)
-        X = {"K": K, "M": M, "C": C}[term.kind]
+        X = {"K": q.K, "M": q.M, "C": q.C}[term.kind]
         X[np.ix_(cols, cols)] += A.T @ term.matrix @ A
         if term.kind == "M":
             Afull = np.zeros((A.shape[0], nz))
             Afull[:, cols] = A
-            owners.setdefault(term.owner, []).append((Afull, term.matrix))
-            Rb[cols] += A.T @ (term.matrix @ term.rigid)
+            q.owners.setdefault(term.owner, []).append((Afull, term.matrix))
+            q.Rb[cols] += A.T @ (term.matrix @ term.rigid)
         if term.factor is not None:
             g = np.zeros((nz, term.factor.shape[1]))
             g[cols] = A.T @ term.factor
             factors.append(g)
-    Gz = np.hstack(factors) if factors else np.zeros((nz, 0))
-    P, p_labels, p_units, p_dof = _constraint_basis(platform, constraints, nz, space)
-    labels = p_labels + space.labels[6:] if P is None else p_labels + _internal_labels(space, constraints)
-    units = p_units + (space.units[6:] if P is None else _internal_units(space, constraints))
-    coord_owner = list(space.owners)
-    if P is not None:
-        K, M, C, Rb, Gz = P.T @ K @ P, P.T @ M @ P, P.T @ C @ P, P.T @ Rb, P.T @ Gz
-        owners = {o: [(A @ P, X) for A, X in v] for o, v in owners.items()}
-        used = {c for _, drop in constraints for idx in drop for c in idx}
-        coord_owner = [-1] * (len(labels) - (nz - 6 - len(used))) + [o for c, o in enumerate(space.owners)
-                                                                      if c >= 6 and c not in used]
-    U_full = np.zeros((6, len(labels)))
-    U_full[:, :p_dof] = np.eye(6) if P is None else P[:6, :p_dof]
-    xi_maps = [_xi_map(xi, nz, P) for xi in xis]
-    mech = _free_motions(Gz, U_full) if massless else None
-    if massless:                       # the quasi-static model: statics and mechanisms, no dampers
-        C = np.zeros_like(C)
-    return _condensed(mech, platform, labels, units, p_dof, U_full, (K, M, C, Rb, Gz), owners, xi_maps, coord_owner)
+    if factors:
+        q.Gz = np.hstack(factors)
+    return q
 
 
-def _constraint_basis(platform: PlatformLike, constraints: list, nz: int,
+def _constraint_basis(platform: PlatformLike, constraints: list,
                       space: _Space) -> tuple[np.ndarray | None, list, list, int]:
     """The null-space map ``z = P w`` of the rigid chains' constraints ``Δ = Σ U ξ`` (None: no constraint),
-    the platform coordinates' labels and units, and their number."""
+    the labels and units of the platform's coordinates (first in ``w``), and how many move the platform."""
     if not constraints:
         return None, list(DELTA_LABELS), list(DELTA_UNITS), 6
-    cols = [0, 1, 2, 3, 4, 5]
-    for _, drop in constraints:
-        for idx in drop:
-            cols += list(idx)
-    rows = []
-    for _, drop in constraints:
-        row = np.zeros((6, nz))
-        row[:, :6] = np.eye(6)
-        for idx, U in drop.items():
-            row[:, list(idx)] -= U
-        rows.append(row)
-    Cm = np.vstack(rows)[:, cols]
-    ell = platform.characteristic_length()
-    scale = np.ones(len(cols))
-    scale[3:6] = 1.0 / ell
-    for k, c in enumerate(cols[6:], start=6):
-        scale[k] = 1.0 / ell if space.units[c] == "m" else 1.0
-    rowscale = np.tile([1.0, 1.0, 1.0, 1.0 / ell, 1.0 / ell, 1.0 / ell], len(constraints))
-    Ch = Cm / scale[None, :] * rowscale[:, None]            # dimensionless: ẑ = z · scale
-    _, s, Vt = np.linalg.svd(Ch)
-    r = int(np.sum(s > 1e-9 * max(1.0, s[0])))
-    N = (Vt[r:].T) * (1.0 / scale)[:, None]                          # back to unscaled coordinates
-    if N.shape[1] == 0:
-        names = ", ".join(platform.chains[ci].name for ci, _ in constraints)
-        raise LockedError(f"the rigid chain(s) {names} leave the solid no admissible motion: it is locked")
-    single = len(constraints) == 1 and _single_rigid(constraints[0][1])
-    if single:                                              # one rigid chain: its joint coordinates
-        idx = [c for idx in constraints[0][1] for c in idx]
-        U = np.hstack([constraints[0][1][i] for i in constraints[0][1]])
-        N = np.zeros((len(cols), len(idx)))
-        N[:6] = U
-        N[6:] = np.eye(len(idx))
-        p_labels = [space.labels[c] for c in idx]
-        p_units = [space.units[c] for c in idx]
-        moving = len(idx)
-    else:                  # the platform's motions first; joint motions that leave Δ at rest after them
-        _, sd, Vt = np.linalg.svd(N[:6] * np.array([1.0, 1.0, 1.0, 1.0 / ell, 1.0 / ell, 1.0 / ell])[:, None])
-        moving = int(np.sum(sd > 1e-9 * max(1.0, sd[0]))) if sd.size else 0
-        N = N @ Vt.T
-        N[:6, moving:] = 0.0                       # exactly at rest (rounding aside)
-        p_labels = [f"q{i + 1}" for i in range(moving)] + [f"idle{i + 1}" for i in range(N.shape[1] - moving)]
-        p_units = ["1"] * N.shape[1]
-    others = [c for c in range(nz) if c not in set(cols)]
-    P = np.zeros((nz, N.shape[1] + len(others)))
+    cols = [0, 1, 2, 3, 4, 5] + [c for _, drop in constraints for idx in drop for c in idx]
+    if len(constraints) == 1 and _single_rigid(constraints[0][1]):     # one rigid chain: its ξ themselves
+        idx = cols[6:]
+        N = np.vstack([np.hstack(list(constraints[0][1].values())), np.eye(len(idx))])
+        labels, units, moving = [space.labels[c] for c in idx], [space.units[c] for c in idx], len(idx)
+    else:
+        N, moving = _moving_first(_null_space(platform, constraints, cols, space), platform.characteristic_length())
+        if N.shape[1] == 0:
+            names = ", ".join(platform.chains[ci].name for ci, _ in constraints)
+            raise LockedError(f"the rigid chain(s) {names} leave the solid no admissible motion: it is locked")
+        labels = [f"q{i + 1}" for i in range(moving)] + [f"idle{i + 1}" for i in range(N.shape[1] - moving)]
+        units = ["1"] * N.shape[1]
+    others = [c for c in range(space.size) if c not in set(cols)]
+    P = np.zeros((space.size, N.shape[1] + len(others)))
     P[np.ix_(cols, range(N.shape[1]))] = N
     P[others, N.shape[1] + np.arange(len(others))] = 1.0
-    return P, p_labels, p_units, moving
+    return P, labels, units, moving
+
+
+def _null_space(platform: PlatformLike, constraints: list, cols: list, space: _Space) -> np.ndarray:
+    """Basis of ``{(Δ, ξ): Δ = Σ U ξ for every rigid chain}`` on the columns ``cols`` (by an SVD of the
+    dimensionless rows: translations divided by the platform's length ℓ; rank tolerance 1e-9)."""
+    rows = []
+    where = {c: k for k, c in enumerate(cols)}
+    for _, drop in constraints:
+        row = np.zeros((6, len(cols)))
+        row[:, :6] = np.eye(6)
+        for idx, U in drop.items():
+            row[:, [where[c] for c in idx]] -= U
+        rows.append(row)
+    ell = platform.characteristic_length()
+    scale = np.array([1.0] * 3 + [1.0 / ell] * 3 + [1.0 / ell if space.units[c] == "m" else 1.0 for c in cols[6:]])
+    rowscale = np.tile([1.0, 1.0, 1.0, 1.0 / ell, 1.0 / ell, 1.0 / ell], len(constraints))
+    _, s, Vt = np.linalg.svd(np.vstack(rows) / scale[None, :] * rowscale[:, None])   # ẑ = z · scale
+    r = int(np.sum(s > 1e-9 * max(1.0, s[0])))
+    return (Vt[r:].T) * (1.0 / scale)[:, None]
+
+
+def _moving_first(N: np.ndarray, ell: float) -> tuple[np.ndarray, int]:
+    """``N`` rotated so that its first columns move the platform and the rest leave Δ at rest (a rigid
+    chain's redundant joint motions), and how many move it."""
+    if N.shape[1] == 0:
+        return N, 0
+    _, sd, Vt = np.linalg.svd(N[:6] * np.array([1.0, 1.0, 1.0, 1.0 / ell, 1.0 / ell, 1.0 / ell])[:, None])
+    moving = int(np.sum(sd > 1e-9 * max(1.0, sd[0]))) if sd.size else 0
+    N = N @ Vt.T
+    N[:6, moving:] = 0.0                       # exactly at rest (rounding aside)
+    return N, moving
 
 
 def _single_rigid(drop: dict) -> bool:
     """One rigid chain whose released screws are independent (its ξ are then the coordinates)."""
     U = np.hstack(list(drop.values()))
     return U.shape[1] <= 6 and np.linalg.matrix_rank(U, tol=1e-9 * max(1.0, np.abs(U).max())) == U.shape[1]
-
-
-def _internal_labels(space: _Space, constraints: list) -> list:
-    used = {c for _, drop in constraints for idx in drop for c in idx}
-    return [lab for c, lab in enumerate(space.labels) if c >= 6 and c not in used]
-
-
-def _internal_units(space: _Space, constraints: list) -> list:
-    used = {c for _, drop in constraints for idx in drop for c in idx}
-    return [u for c, u in enumerate(space.units) if c >= 6 and c not in used]
 
 
 def _xi_map(xi: dict, nz: int, P: np.ndarray | None) -> np.ndarray:
@@ -434,39 +454,49 @@ def _massive(M: np.ndarray, p_dof: int) -> tuple[np.ndarray, np.ndarray]:
     return np.hstack([B, Bm]), np.hstack([Z, Zm])
 
 
-def _condensed(mechanism: np.ndarray | None, platform: PlatformLike, labels: list, units: list, p_dof: int,
-               U: np.ndarray, arrays: tuple, owners: dict, xi_maps: list, coord_owner: list) -> StrutAssembly:
+def _condensed(mechanism: np.ndarray | None, platform: PlatformLike, names: tuple, p_dof: int, U: np.ndarray,
+               q: _Quadratics, xi_maps: list) -> StrutAssembly:
     """Static condensation of the massless directions ``Z`` (exact: they carry no inertia), ``q → B q + Z s(q)``."""
-    K, M, C, Rb, Gz = arrays
-    B, Z = _massive(M, p_dof)
-    simple = np.all((B == 0.0) | (B == 1.0))
-    if simple:
-        kept = [int(np.flatnonzero(B[:, k])[0]) for k in range(B.shape[1])]
-        kept_labels, kept_units = [labels[i] for i in kept], [units[i] for i in kept]
-    else:
-        extra = B.shape[1] - p_dof
-        kept_labels = labels[:p_dof] + [f"r{k + 1}" for k in range(extra)]
-        kept_units = units[:p_dof] + ["1"] * extra
-    T = B
-    flex = np.zeros((K.shape[0], K.shape[0]))               # Z Kzz⁺ Zᵀ: the massless directions' compliance
-    if Z.shape[1]:
-        Kzz, Kzb = Z.T @ K @ Z, Z.T @ K @ B
-        if np.any(Z.T @ C @ Z) or np.any(Z.T @ C @ B):
-            raise InputError("damping", "a joint damper acts on a coordinate without mass (massless bars on both "
-                                        "sides): give the bars' material a density, or use a damping ratio")
-        lam, V = np.linalg.eigh(0.5 * (Kzz + Kzz.T))
-        pos = lam > NULL_RTOL * max(1.0, float(np.abs(lam).max()) if lam.size else 1.0)
-        Kzz_pinv = (V[:, pos] / lam[pos]) @ V[:, pos].T
-        T = B - Z @ (Kzz_pinv @ Kzb)                   # the massless directions' static response
-        flex = Z @ Kzz_pinv @ Z.T
+    labels, units, owner = names
+    B, Z = _massive(q.M, p_dof)
+    kept_labels, kept_units = _kept_names(B, p_dof, labels, units)
+    T, flex = _static_response(q, B, Z)
     sym = lambda A: 0.5 * (A + A.T)  # noqa: E731
     kinetic = tuple((("body" if o < 0 else platform.chains[o].name),
-                     np.hstack([(A @ T).T @ _sqrt_psd(X) for A, X in v])) for o, v in sorted(owners.items()))
-    Kr = sym(T.T @ K @ T)
-    kept_owner = [coord_owner[int(np.argmax(np.abs(B[:, k])))] for k in range(B.shape[1])]
-    return StrutAssembly(tuple(kept_labels), tuple(kept_units), p_dof, U @ T, sym(T.T @ M @ T), Kr,
-                         sym(T.T @ C @ T), T.T @ Rb, kinetic, tuple(S_xi @ T for S_xi in xi_maps),
-                         tuple(sym(S_xi @ flex @ S_xi.T) for S_xi in xi_maps), T.T @ Gz, _internal_zeros(Kr, p_dof, kept_owner), mechanism)
+                     np.hstack([(A @ T).T @ _sqrt_psd(X) for A, X in v])) for o, v in sorted(q.owners.items()))
+    Kr = sym(T.T @ q.K @ T)
+    kept_owner = [owner[int(np.argmax(np.abs(B[:, k])))] for k in range(B.shape[1])]
+    return StrutAssembly(tuple(kept_labels), tuple(kept_units), p_dof, U @ T, sym(T.T @ q.M @ T), Kr,
+                         sym(T.T @ q.C @ T), T.T @ q.Rb, kinetic, tuple(S_xi @ T for S_xi in xi_maps),
+                         tuple(sym(S_xi @ flex @ S_xi.T) for S_xi in xi_maps), T.T @ q.Gz,
+                         _internal_zeros(Kr, p_dof, kept_owner), mechanism)
+
+
+def _kept_names(B: np.ndarray, p_dof: int, labels: list, units: list) -> tuple[list, list]:
+    """Labels and units of the kept coordinates: their own when ``B`` selects coordinates, ``r<k>`` for
+    combinations (massive directions of a mass-singular group)."""
+    if np.all((B == 0.0) | (B == 1.0)):
+        kept = [int(np.flatnonzero(B[:, k])[0]) for k in range(B.shape[1])]
+        return [labels[i] for i in kept], [units[i] for i in kept]
+    extra = B.shape[1] - p_dof
+    return labels[:p_dof] + [f"r{k + 1}" for k in range(extra)], units[:p_dof] + ["1"] * extra
+
+
+def _static_response(q: _Quadratics, B: np.ndarray, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(T, Z Kzz⁺ Zᵀ)``: the map of the kept coordinates onto all of them, the massless directions
+    following statically (zero-energy ones, which strain nothing, dropped), and those directions' own
+    compliance (the feedthrough of forces on them)."""
+    n = q.K.shape[0]
+    if not Z.shape[1]:
+        return B, np.zeros((n, n))
+    if np.any(Z.T @ q.C @ Z) or np.any(Z.T @ q.C @ B):
+        raise InputError("damping", "a joint damper acts on a coordinate without mass (massless bars on both "
+                                    "sides): give the bars' material a density, or use a damping ratio")
+    Kzz = Z.T @ q.K @ Z
+    lam, V = np.linalg.eigh(0.5 * (Kzz + Kzz.T))
+    pos = lam > NULL_RTOL * max(1.0, float(np.abs(lam).max()) if lam.size else 1.0)
+    Kzz_pinv = (V[:, pos] / lam[pos]) @ V[:, pos].T
+    return B - Z @ (Kzz_pinv @ (Z.T @ q.K @ B)), Z @ Kzz_pinv @ Z.T
 
 
 def _free_motions(Gz: np.ndarray, U: np.ndarray) -> np.ndarray:
