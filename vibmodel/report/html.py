@@ -32,6 +32,7 @@ from . import modeshape
 from .beating_table import beating_table
 from .render import write_report
 from .svgplot import PALETTE, Curve, Marker, bode_svg
+from .transmissibility import transmissibility_data, transmissibility_json, transmissibility_svg
 
 #: modal damping ratio of every mode used by the report unless told otherwise (0.5 % of critical)
 DEFAULT_DAMPING = 0.005
@@ -320,6 +321,8 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     say("resonances and Bode diagrams")
     b = _bode(model, zeta or None, md)
     svgs = _bode_svgs(b)
+    say("transmissibility")
+    trans = transmissibility_data(model, md, zeta or None)
     say("beating")
     pmax = max(float(md.eigenpulsations.max()), float(loads.frequencies.max()) if loads.frequencies.size else 0.0)
     pred, det = _beats(model, loads, ms, beat_window, pmax)
@@ -340,8 +343,10 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         "bode": _bode_data(b),
         "time_histories": _time_data(resp, zr),
         "beating": _beating_data(pred, det, float(t[-1])),
+        "transmissibility": transmissibility_json(trans),
     }
-    return {"data": _finite(data), "figures": figs, "svg": {"bode": svgs, "shapes": [m["svg"] for m in shapes["modes"]]},
+    return {"data": _finite(data), "figures": figs, "svg": {"bode": svgs, "shapes": [m["svg"] for m in shapes["modes"]],
+                                                           "transmissibility": transmissibility_svg(trans)},
             "objects": {"resonances": b["res"], "predicted": pred, "detected": det}}
 
 

@@ -11,6 +11,7 @@ from typing import Any
 from ..io import atomic_write_text
 from . import modeshape
 from .style import esc, figure, page, png_img, section, table
+from .transmissibility import transmissibility_html
 
 
 def _fmt(v: Any, spec: str = ".4g", none: str = "—") -> str:
@@ -160,7 +161,8 @@ def render_html(report: dict) -> str:
     s = d["summary"]
     reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
     parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
-             _bode_html(d, svg["bode"]), _time_html(d, figs), _beating_html(d, figs)]
+             _bode_html(d, svg["bode"]), transmissibility_html(d["transmissibility"], svg["transmissibility"]),
+             _time_html(d, figs), _beating_html(d, figs)]
     return page(f"vibmodel report — {s['name']}", parts,
                 subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",
                 scripts=(BODE_JS, modeshape.ANIMATION_JS), data=d)
