@@ -44,7 +44,7 @@ from .actuators import JointActuator
 from .closedloop import split
 from .decentralised import DecentralisedParam, design_decentralised
 from .dynamic import design_dynamic, dynamic_starts
-from .iff import design_struts
+from .iff import StrutDesign, design_struts
 from .nlp import Problem
 from .plant import Plant
 from .result import Design, finish
@@ -108,6 +108,48 @@ def _order(plant: Plant, order: int | None) -> int:
     if n < 1:
         raise InputError("order", f"must be >= 1, got {order}")
     return n
+
+
+def _design_struts(plant: Plant | StrutPlant, structure: str, objective: str,
+                   robust: Sequence[Plant] | Sequence[StrutPlant], mass_scales: Sequence[float] | None,
+                   corner: float | None) -> StrutDesign:
+    """:func:`design` for a strut structure: check the objective and the plants, then
+    :func:`controllers.iff.design_struts`."""
+    if objective != "min-damping":
+        raise InputError("objective", f"the strut structures maximise the smallest damping ratio: use "
+                         f"'min-damping', got {objective!r}")
+    if not isinstance(plant, (StrutPlant, Model)) or not all(isinstance(r, StrutPlant) for r in robust):
+        raise InputError("plant", f"the {structure!r} structure needs a strut plant (controllers.strut_plant), "
+                                  f"got {type(plant).__name__}")
+    return design_struts(plant, structure, mass_scales=mass_scales,
+                         robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner)
+
+
+def _joint_plants(plant: Plant | StrutPlant, robust: Sequence[Plant] | Sequence[StrutPlant],
+                  structure: str) -> tuple[Plant, list[Plant]]:
+    """``(plant, robust)`` checked to be plants of :func:`controllers.plant` (the joint structures)."""
+    if not isinstance(plant, Plant) or not all(isinstance(r, Plant) for r in robust):
+        raise InputError("plant", f"the {structure!r} structure needs a plant of controllers.plant, "
+                                  f"got {type(plant).__name__}")
+    return plant, [r for r in robust if isinstance(r, Plant)]
+
+
+def _log_gain_grid(gain_bounds: tuple) -> np.ndarray:
+    """Natural logs of the start grid of relative gains: 8 points a decade across ``gain_bounds``."""
+    lo, hi = gain_bounds
+    return np.log(np.logspace(np.log10(lo), np.log10(hi), 8 * int(round(np.log10(hi / lo))) + 1))
+
+
+def _default_starts(plant: Plant, objective: str, **kw: Any) -> list[Design]:
+    """The default starts of a dynamic design: the static and the decentralised design of the same
+    objective (``kw``: their :func:`design` options), those that are feasible."""
+    given = []
+    for stc in ("static", "decentralised"):
+        try:
+            given.append(design(plant, stc, objective, **kw))
+        except InputError:
+            pass
+    return given
 
 
 def design(plant: Plant | StrutPlant, structure: str = "decentralised", objective: str = "min-damping",
@@ -182,18 +224,8 @@ def design(plant: Plant | StrutPlant, structure: str = "decentralised", objectiv
     (True, 0.023, 'N.s/m', 3)
     """
     if structure in STRUT_STRUCTURES:
-        if objective != "min-damping":
-            raise InputError("objective", f"the strut structures maximise the smallest damping ratio: use "
-                             f"'min-damping', got {objective!r}")
-        if not isinstance(plant, (StrutPlant, Model)) or not all(isinstance(r, StrutPlant) for r in robust):
-            raise InputError("plant", f"the {structure!r} structure needs a strut plant (controllers.strut_plant), "
-                                      f"got {type(plant).__name__}")
-        return design_struts(plant, structure, mass_scales=mass_scales,
-                             robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner)
-    if not isinstance(plant, Plant) or not all(isinstance(r, Plant) for r in robust):
-        raise InputError("plant", f"the {structure!r} structure needs a plant of controllers.plant, "
-                                  f"got {type(plant).__name__}")
-    robust = [r for r in robust if isinstance(r, Plant)]
+        return _design_struts(plant, structure, objective, robust, mass_scales, corner)
+    plant, robust = _joint_plants(plant, robust, structure)
     t0 = time.perf_counter()
     warm_start = tuple(warm_start)
     _check_args(structure, objective, min_damping, max_force, loads, gain_bounds, warm_start)
@@ -201,8 +233,7 @@ def design(plant: Plant | StrutPlant, structure: str = "decentralised", objectiv
     prob = _problem(plant, robust, meas, objective, min_damping, max_force, loads)
     n_c = _order(plant, order) if structure == "dynamic" else 0
     par = DecentralisedParam(plant, len(meas), prob.omega_ref)
-    lo, hi = gain_bounds
-    grid = np.log(np.logspace(np.log10(lo), np.log10(hi), 8 * int(round(np.log10(hi / lo))) + 1))
+    grid = _log_gain_grid(gain_bounds)
     if structure == "decentralised":
         out = design_decentralised(prob, par, gain_bounds, grid, max_iter)
     elif structure == "static":
@@ -210,13 +241,8 @@ def design(plant: Plant | StrutPlant, structure: str = "decentralised", objectiv
     else:
         given, before = list(warm_start), 0
         if not given:
-            kw: dict[str, Any] = dict(min_damping=min_damping, max_force=max_force, loads=loads, robust=robust,
-                                      gain_bounds=gain_bounds, max_iter=max_iter)
-            for stc in ("static", "decentralised"):
-                try:
-                    given.append(design(plant, stc, objective, **kw))
-                except InputError:
-                    pass
+            given = _default_starts(plant, objective, min_damping=min_damping, max_force=max_force, loads=loads,
+                                    robust=robust, gain_bounds=gain_bounds, max_iter=max_iter)
             before = sum(g.iterations for g in given)
         starts = dynamic_starts(given, prob.Ps[0], meas, plant.controls, n_c, target)
         out = design_dynamic(prob, starts, min(int(max_iter), 40), before)

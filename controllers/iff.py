@@ -240,6 +240,35 @@ def strut_controller(plant: StrutPlant, structure: str, gain: float, corner: flo
                       states=[f"xc_{i}" for i in range(Ac.shape[0])], name=f"controller_{structure}")
 
 
+def _checked_strut_plant(plant: StrutPlant | Model, structure: str, corner: float | None) -> StrutPlant:
+    """``plant`` as a StrutPlant (a Model gets :func:`controllers.strut_plant`'s defaults), with
+    ``structure`` and ``corner`` (1/s) checked."""
+    if isinstance(plant, Model):
+        plant = strut_plant(plant)
+    if not isinstance(plant, StrutPlant):
+        raise InputError("plant", f"must be a StrutPlant (controllers.strut_plant), got {type(plant).__name__}")
+    if structure not in STRUT_STRUCTURES:
+        raise InputError("structure", f"must be one of {list(STRUT_STRUCTURES)}, got {structure!r}")
+    if corner is not None and not (math.isfinite(corner) and corner > 0):
+        raise InputError("corner", f"must be a pulsation > 0 (1/s), got {corner}")
+    return plant
+
+
+def _robust_set(plant: StrutPlant, robust: Sequence[StrutPlant],
+                mass_scales: Sequence[float] | None) -> tuple[list[StrutPlant], tuple[float, ...]]:
+    """``(plants, scales)`` of the robust set: ``plant`` and the explicit ``robust`` plants (same actuated
+    struts), or, without them, ``plant`` at each body mass factor of ``mass_scales`` (default MASS_SCALES)."""
+    if robust:
+        for i, r in enumerate(robust):
+            if not isinstance(r, StrutPlant) or [a.label for a in r.actuators] != [a.label for a in plant.actuators]:
+                raise InputError(f"robust[{i}]", "must be a StrutPlant with the same actuated struts")
+        return [plant, *robust], tuple(float(r.scale) for r in [plant, *robust])
+    scales = tuple(float(s) for s in (MASS_SCALES if mass_scales is None else mass_scales))
+    if not scales:
+        raise InputError("mass_scales", "needs at least one factor")
+    return [plant if s == plant.scale else plant.scaled(s) for s in scales], scales
+
+
 def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales: Sequence[float] | None = None,
                   robust: Sequence[StrutPlant] = (), corner: float | None = None, per_decade: int = 12,
                   locus_points: int = 20) -> StrutDesign:
@@ -269,24 +298,8 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
     StrutDesign
     """
     t0 = time.perf_counter()
-    if isinstance(plant, Model):
-        plant = strut_plant(plant)
-    if not isinstance(plant, StrutPlant):
-        raise InputError("plant", f"must be a StrutPlant (controllers.strut_plant), got {type(plant).__name__}")
-    if structure not in STRUT_STRUCTURES:
-        raise InputError("structure", f"must be one of {list(STRUT_STRUCTURES)}, got {structure!r}")
-    if corner is not None and not (math.isfinite(corner) and corner > 0):
-        raise InputError("corner", f"must be a pulsation > 0 (1/s), got {corner}")
-    if robust:
-        for i, r in enumerate(robust):
-            if not isinstance(r, StrutPlant) or [a.label for a in r.actuators] != [a.label for a in plant.actuators]:
-                raise InputError(f"robust[{i}]", "must be a StrutPlant with the same actuated struts")
-        plants, scales = [plant, *robust], tuple(float(r.scale) for r in [plant, *robust])
-    else:
-        scales = tuple(float(s) for s in (MASS_SCALES if mass_scales is None else mass_scales))
-        if not scales:
-            raise InputError("mass_scales", "needs at least one factor")
-        plants = [plant if s == plant.scale else plant.scaled(s) for s in scales]
+    plant = _checked_strut_plant(plant, structure, corner)
+    plants, scales = _robust_set(plant, robust, mass_scales)
     nominal = plant
     s = _Search(plants, structure, zero_threshold(nominal))
     gain, corner = _search(s, corner, per_decade)

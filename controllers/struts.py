@@ -140,6 +140,18 @@ def strut_actuators(model: Model, actuators: Sequence[Any] | None = None) -> tup
     if model.struts is None:
         raise InputError("actuators", "the platform has no joint with stiffness: give each actuated prismatic "
                          "joint its actuator stiffness (Joint.stiffness, N/m)")
+    picked = _picked_joints(model, actuators)
+    chains = model.platform.chains
+    names = [chains[c].joints[j].name or f"j{j}" for c, j, _ in picked]
+    # a joint name shared by several picked struts gets its chain's name as a prefix
+    labels = [signal_name(nm if names.count(nm) == 1 else f"{chains[c].name}_{nm}")
+              for (c, _, _), nm in zip(picked, names, strict=True)]
+    return tuple(_strut_actuator(model, c, j, row, label) for (c, j, row), label in zip(picked, labels, strict=True))
+
+
+def _picked_joints(model: Model, actuators: Sequence[Any] | None) -> list[tuple[int, int, int]]:
+    """``(chain, joint, row)`` of the actuated prismatic joints: every one with a spring
+    (``actuators=None``), or each named one, once."""
     cands = _sprung_prismatic(model)
     chains = model.platform.chains
     if actuators is None:
@@ -147,22 +159,24 @@ def strut_actuators(model: Model, actuators: Sequence[Any] | None = None) -> tup
         if not picked:
             raise InputError("actuators", "the platform has no prismatic joint with stiffness (an actuator is a "
                              "prismatic joint with its k_a as Joint.stiffness)")
-    else:
-        picked = [_match(model, s, i, cands) for i, s in enumerate(actuators)]
-        if not picked:
-            raise InputError("actuators", "must name at least one prismatic joint")
-        if len(set(picked)) != len(picked):
-            raise InputError("actuators", "names the same joint twice")
-    names = [chains[c].joints[j].name or f"j{j}" for c, j, _ in picked]
-    out = []
-    for (c, j, row), nm in zip(picked, names, strict=True):
-        jt = chains[c].joints[j]
-        k = float(jt.spring_matrix()[0, 0])
-        if not (k > 0.0 and math.isfinite(k)):
-            raise InputError(f"chains[{c}].joints[{j}].stiffness", f"an actuated strut needs k_a > 0 N/m, got {k}")
-        label = signal_name(nm if names.count(nm) == 1 else f"{chains[c].name}_{nm}")
-        out.append(StrutActuator(c, j, row, label, k, float(jt.damper_matrix()[0, 0]), _extension_sign(chains[c], jt)))
-    return tuple(out)
+        return picked
+    picked = [_match(model, s, i, cands) for i, s in enumerate(actuators)]
+    if not picked:
+        raise InputError("actuators", "must name at least one prismatic joint")
+    if len(set(picked)) != len(picked):
+        raise InputError("actuators", "names the same joint twice")
+    return picked
+
+
+def _strut_actuator(model: Model, c: int, j: int, row: int, label: str) -> StrutActuator:
+    """The actuator on joint ``j`` of chain ``c`` (``row``: its coordinate among the chain's massless
+    ones), with its stiffness ``k_a`` (N/m, checked > 0 and finite) and damping (N·s/m)."""
+    chains = model.platform.chains
+    jt = chains[c].joints[j]
+    k = float(jt.spring_matrix()[0, 0])
+    if not (k > 0.0 and math.isfinite(k)):
+        raise InputError(f"chains[{c}].joints[{j}].stiffness", f"an actuated strut needs k_a > 0 N/m, got {k}")
+    return StrutActuator(c, j, row, label, k, float(jt.damper_matrix()[0, 0]), _extension_sign(chains[c], jt))
 
 
 def strut_maps(model: Model, acts: Sequence[StrutActuator]) -> tuple[np.ndarray, np.ndarray]:

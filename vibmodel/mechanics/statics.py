@@ -87,6 +87,31 @@ def _solve_unit(model: StaticModel, F: np.ndarray) -> np.ndarray:
     return md.shapes @ ((g / p) / p)
 
 
+def _mechanism_error(model: StaticModel) -> MechanismError:
+    """The error naming each zero-stiffness motion of ``model`` by its non-negligible components
+    (scaled to a largest entry of 1)."""
+    free = "; ".join(
+        "[" + ", ".join(f"{lab}={v:+.3g}" for lab, v in zip(DELTA_LABELS, z / np.max(np.abs(z)), strict=True) if abs(v) > 1e-9) + "]"
+        for z in model.mechanism.T)
+    return MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
+                          free_motions=np.array(model.mechanism))
+
+
+def _chain_wrenches(model: StaticModel, delta: np.ndarray, s: float) -> list[tuple[str, np.ndarray]]:
+    """``(name, wrench)`` of each elastic chain in order: ``η K_chain Δ`` (N, N·m), evaluated on ``Δ / s`` and
+    scaled back by ``s``."""
+    return [(chain.name, s * (ETA @ (S @ (delta / s))))
+            for chain, S in zip(model.platform.chains, model.chain_stiffness, strict=True) if S is not None]
+
+
+def _joint_motions(model: StaticModel, q: np.ndarray, delta: np.ndarray, s: float) -> dict:
+    """Each chain's joint motions (rad, m), evaluated on ``q / s`` or ``Δ / s`` and scaled back by ``s``."""
+    if model.struts is None:
+        return {c.name: s * c.joint_motions(delta / s) for c in model.platform.chains}
+    # springs in the joints: the assembly's own static recovery
+    return {c.name: s * (X @ (q / s)) for c, X in zip(model.platform.chains, model.struts.joint_recovery, strict=True)}
+
+
 def static(model: StaticModel, wrench: Vector) -> StaticResult:
     """Static displacement under the wrench ``F = [FX FY FZ MX MY MZ]`` at O (eqs. 20–22).
 
@@ -101,29 +126,18 @@ def static(model: StaticModel, wrench: Vector) -> StaticResult:
     if F.shape != (6,) or not np.all(np.isfinite(F)):
         raise InputError("wrench", f"must be 6 finite numbers [FX FY FZ MX MY MZ], got {np.ravel(F).tolist()}")
     if model.mechanism_dof:
-        free = "; ".join(
-            "[" + ", ".join(f"{lab}={v:+.3g}" for lab, v in zip(DELTA_LABELS, z / np.max(np.abs(z)), strict=True) if abs(v) > 1e-9) + "]"
-            for z in model.mechanism.T)
-        raise MechanismError(f"the platform is a mechanism with {model.mechanism_dof} free motion(s): {free}",
-                             free_motions=np.array(model.mechanism))
+        raise _mechanism_error(model)
     # linear in F: solve for F / s (s its largest entry) and scale back, so that a wrench of 1e308
     # either gives representable results or a clear error, never inf − inf = NaN
     s = float(np.max(np.abs(F))) or 1.0
     with np.errstate(over="ignore", invalid="ignore"):
         q = s * _solve_unit(model, F / s)
         delta = model.U @ q
-        wrenches: dict = {}
-        total = np.zeros(6)
-        for chain, S in zip(model.platform.chains, model.chain_stiffness, strict=True):
-            if S is not None:
-                wrenches[chain.name] = s * (ETA @ (S @ (delta / s)))
-                total += wrenches[chain.name]
+        named = _chain_wrenches(model, delta, s)
+        wrenches = dict(named)
+        total = sum((w for _, w in named), np.zeros(6))   # every chain's, even one whose name another repeats
         reaction = F - total if model.platform.rigid_chains() else None
-        if model.struts is None:
-            joints = {c.name: s * c.joint_motions(delta / s) for c in model.platform.chains}
-        else:                          # springs in the joints: the assembly's own static recovery
-            joints = {c.name: s * (X @ (q / s)) for c, X in zip(model.platform.chains, model.struts.joint_recovery,
-                                                                strict=True)}
+        joints = _joint_motions(model, q, delta, s)
     parts = [q, delta, *wrenches.values(), *joints.values()] + ([] if reaction is None else [reaction])
     if not all(np.all(np.isfinite(a)) for a in parts):
         raise InputError("wrench", f"gives displacements or chain wrenches beyond the double range "

@@ -46,6 +46,61 @@ def hexapod_points(base_radius: float, platform_radius: float, height: float,
     return legs
 
 
+def _check_choices_and_sizes(legs: str, actuator: str, sizes: tuple[tuple[str, float], ...]) -> None:
+    """Raise InputError unless ``legs`` and ``actuator`` are known and every named size (SI) is > 0 and
+    within the range whose squares (and a section's ``d⁴``) stay finite."""
+    if legs not in ("UPS", "SPS"):
+        raise InputError("legs", f"must be 'UPS' or 'SPS', got {legs!r}")
+    if actuator not in ("locked", "free"):
+        raise InputError("actuator", f"must be 'locked' or 'free', got {actuator!r}")
+    for name, v in sizes:
+        if not np.isfinite(v) or v <= 0:
+            raise InputError(name, f"must be > 0, got {v}")
+        hi = 1e50 if name == "strut_diameter" else 1e100   # squares (and a section's d⁴) stay finite
+        if not 1e-100 <= v <= hi:
+            raise InputError(name, f"must be within 1e-100 … {hi:g} (SI), got {v}")
+
+
+def _leg_axes(P: np.ndarray, B: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(n, u1, u2)``: the unit leg axis from ``P`` to ``B`` and two unit axes ⟂ it (``u1`` horizontal)."""
+    n = (B - P) / np.linalg.norm(B - P)
+    u1 = np.cross(n, [0.0, 0.0, 1.0])
+    u1 /= np.linalg.norm(u1)
+    return n, u1, np.cross(n, u1)
+
+
+def _platform_joint(i: int, P: np.ndarray, n: np.ndarray, u1: np.ndarray,
+                    k6: tuple[float, ...] | None) -> Joint:
+    """Leg ``i``'s (0-based) platform joint ``P<i+1>``: spherical, or a flexure of stiffnesses ``k6``."""
+    if k6 is None:
+        return Joint("spherical", _t(P), name=f"P{i + 1}")
+    return Joint("flexure", _t(P), (_t(n), _t(u1)), name=f"P{i + 1}", stiffness=k6)
+
+
+def _base_joint(i: int, B: np.ndarray, n: np.ndarray, u1: np.ndarray, u2: np.ndarray, legs: str,
+                k6: tuple[float, ...] | None) -> Joint:
+    """Leg ``i``'s (0-based) base joint ``B<i+1>``: a flexure of stiffnesses ``k6``, else universal
+    (axes ``u1``, ``u2``) for ``"UPS"`` legs or spherical for ``"SPS"``."""
+    if k6 is not None:
+        return Joint("flexure", _t(B), (_t(n), _t(u1)), name=f"B{i + 1}", stiffness=k6)
+    if legs == "UPS":
+        return Joint("universal", _t(B), (_t(u1), _t(u2)), name=f"B{i + 1}")
+    return Joint("spherical", _t(B), name=f"B{i + 1}")
+
+
+def _actuator_joint(i: int, Mid: np.ndarray, n: np.ndarray, actuator: str, stiffness: float | None,
+                    damping: float) -> Joint | None:
+    """Leg ``i``'s (0-based) mid-stroke prismatic joint ``L<i+1>`` along ``n``: sprung (``stiffness`` N/m,
+    ``damping`` N·s/m) when a stiffness is given, free for ``actuator="free"``; None for a locked actuator
+    (no joint: the leg is one elastic strut)."""
+    if stiffness is not None:
+        return Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}", stiffness=(float(stiffness),),
+                     damping=(float(damping),) if damping else ())
+    if actuator == "free":
+        return Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}")
+    return None
+
+
 def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, height: float = 0.6,
                      base_half_angle: float = np.radians(15), platform_half_angle: float = np.radians(15),
                      legs: str = "UPS", actuator: str = "locked", strut_diameter: float = 0.02,
@@ -96,46 +151,26 @@ def hexapod_platform(base_radius: float = 0.5, platform_radius: float = 0.3, hei
         Flexure joints at both ends of every leg instead of the spherical/universal joints: stiffnesses
         ``[torsion, bending, bending, axial, shear, shear]`` about / along the leg axis (N·m/rad, N/m).
     """
-    if legs not in ("UPS", "SPS"):
-        raise InputError("legs", f"must be 'UPS' or 'SPS', got {legs!r}")
-    if actuator not in ("locked", "free"):
-        raise InputError("actuator", f"must be 'locked' or 'free', got {actuator!r}")
-    for name, v in (("base_radius", base_radius), ("platform_radius", platform_radius), ("height", height),
-                    ("strut_diameter", strut_diameter), ("mass", mass), ("E", E), ("G", G)):
-        if not np.isfinite(v) or v <= 0:
-            raise InputError(name, f"must be > 0, got {v}")
-        hi = 1e50 if name == "strut_diameter" else 1e100   # squares (and a section's d⁴) stay finite
-        if not 1e-100 <= v <= hi:
-            raise InputError(name, f"must be within 1e-100 … {hi:g} (SI), got {v}")
+    _check_choices_and_sizes(legs, actuator, (("base_radius", base_radius), ("platform_radius", platform_radius),
+                                              ("height", height), ("strut_diameter", strut_diameter),
+                                              ("mass", mass), ("E", E), ("G", G)))
     d = strut_diameter
     do, di = cylinder_diameters if cylinder_diameters is not None else (2 * d, 1.5 * d)
     if not (np.isfinite(density) and density >= 0):
         raise InputError("density", f"must be finite and >= 0, got {density}")
     steel = Material(E, G, name="steel", density=float(density))
     rod, cyl = Section.circle(d), Section.tube(do, di)
+    k6 = None if flexure is None else tuple(float(v) for v in flexure)
     chains = []
     for i, (P, B) in enumerate(hexapod_points(base_radius, platform_radius, height,
                                               base_half_angle, platform_half_angle)):
         Mid = 0.5 * (P + B)
-        n = (B - P) / np.linalg.norm(B - P)
-        u1 = np.cross(n, [0.0, 0.0, 1.0])
-        u1 /= np.linalg.norm(u1)
-        u2 = np.cross(n, u1)
-        k6 = None if flexure is None else tuple(float(v) for v in flexure)
-        top = (Joint("spherical", _t(P), name=f"P{i + 1}") if k6 is None else
-               Joint("flexure", _t(P), (_t(n), _t(u1)), name=f"P{i + 1}", stiffness=k6))
-        joints = [top]
-        if actuator_stiffness is not None:
-            joints.append(Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}", stiffness=(float(actuator_stiffness),),
-                                damping=(float(actuator_damping),) if actuator_damping else ()))
-        elif actuator == "free":
-            joints.append(Joint("prismatic", _t(Mid), (_t(n),), name=f"L{i + 1}"))
-        if k6 is not None:
-            joints.append(Joint("flexure", _t(B), (_t(n), _t(u1)), name=f"B{i + 1}", stiffness=k6))
-        elif legs == "UPS":
-            joints.append(Joint("universal", _t(B), (_t(u1), _t(u2)), name=f"B{i + 1}"))
-        else:
-            joints.append(Joint("spherical", _t(B), name=f"B{i + 1}"))
+        n, u1, u2 = _leg_axes(P, B)
+        joints = [_platform_joint(i, P, n, u1, k6)]
+        mid = _actuator_joint(i, Mid, n, actuator, actuator_stiffness, actuator_damping)
+        if mid is not None:
+            joints.append(mid)
+        joints.append(_base_joint(i, B, n, u1, u2, legs, k6))
         bars = (Bar(_t(P), _t(Mid), steel, rod), Bar(_t(Mid), _t(B), steel, cyl))
         chains.append(Chain(f"leg{i + 1}", bars, tuple(joints), rigid=(rigid_leg == i + 1)))
     if inertia is None:

@@ -198,6 +198,39 @@ def point_rows(model: Model, points: Sequence[PointOutput], rate: bool, ni: int)
     return out
 
 
+def _output_groups(outputs: str | Sequence[str]) -> list[str]:
+    """``outputs`` as a new list of group names, each checked to be one of OUTPUT_GROUPS."""
+    groups = [outputs] if isinstance(outputs, str) else list(outputs)
+    for i, g in enumerate(groups):
+        if g not in OUTPUT_GROUPS:
+            raise InputError(f"outputs[{i}]", f"unknown output group {g!r}; expected one of {list(OUTPUT_GROUPS)}")
+    return groups
+
+
+def _first_order(M: np.ndarray, K: np.ndarray, C: np.ndarray, G: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` of ``M q̈ + C q̇ + K q = G u`` in the states ``[q, q̇]``: ``A = [[0, I], [−M⁻¹K, −M⁻¹C]]``,
+    ``B = [[0], [M⁻¹G]]``."""
+    n = M.shape[0]
+    cho = sla.cho_factor(M)
+    Minv = lambda X: sla.cho_solve(cho, X)  # noqa: E731 — solves, never an inverse
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv(K), -Minv(C)]])
+    B = np.vstack([np.zeros((n, G.shape[1])), Minv(G)])
+    return A, B
+
+
+def _stacked_outputs(blocks: Sequence[OutputRows]) -> tuple[np.ndarray, np.ndarray, list[str]]:
+    """``(C, D, names)`` of the output rows ``blocks`` stacked (``C`` on ``[q, q̇]``); at least one output,
+    no name twice."""
+    rows_C = [np.hstack([Cq, Cv]) for Cq, Cv, _, _ in blocks]
+    rows_D = [Dm for _, _, Dm, _ in blocks]
+    names = [name for _, _, _, labels in blocks for name in labels]
+    if not rows_C:
+        raise InputError("outputs", "must request at least one output")
+    if len(set(names)) != len(names):
+        raise InputError("outputs", "duplicate output names; check point names")
+    return np.vstack(rows_C), np.vstack(rows_D), names
+
+
 def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
                outputs: str | Sequence[str] = ("displacement", "rate"), damping: DampingSpec = None,
                points: Sequence[PointOutput] = ()) -> control.StateSpace:
@@ -245,32 +278,18 @@ def statespace(model: Model, inputs: str | Sequence[PointLoad] = "wrench",
     """
     if not isinstance(model, Model):
         raise InputError("model", f"must be a vibmodel Model, got {type(model).__name__}")
-    outputs = [outputs] if isinstance(outputs, str) else list(outputs)
-    for i, g in enumerate(outputs):
-        if g not in OUTPUT_GROUPS:
-            raise InputError(f"outputs[{i}]", f"unknown output group {g!r}; expected one of {list(OUTPUT_GROUPS)}")
-    n = model.dof
-    M, K = model.mass, model.stiffness
+    outputs = _output_groups(outputs)
     C = damping_matrix(model, damping)
     G, in_names, _, E = generalized_inputs(model, inputs)     # generalised load per input, eq. (25)
     if E.any() and "absolute_acceleration" not in outputs:
         outputs.append("absolute_acceleration")
-    cho = sla.cho_factor(M)
-    Minv = lambda X: sla.cho_solve(cho, X)  # noqa: E731 — solves, never an inverse
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv(K), -Minv(C)]])
-    B = np.vstack([np.zeros((n, G.shape[1])), Minv(G)])
+    A, B = _first_order(model.mass, model.stiffness, C, G)
     blocks = [r for g in outputs for r in output_rows(model, g, A, B, E)]
     blocks += point_rows(model, points, "rate" in outputs, G.shape[1])
-    rows_C = [np.hstack([Cq, Cv]) for Cq, Cv, _, _ in blocks]
-    rows_D = [Dm for _, _, Dm, _ in blocks]
-    names = [name for _, _, _, labels in blocks for name in labels]
-    if not rows_C:
-        raise InputError("outputs", "must request at least one output")
-    if len(set(names)) != len(names):
-        raise InputError("outputs", "duplicate output names; check point names")
+    Cy, Dy, names = _stacked_outputs(blocks)
     states = list(model.coordinates) + [f"{c}_dot" for c in model.coordinates]
     import control  # deliberately lazy: python-control takes ~1 s to import (docs/architecture.md)
-    sys_ = control.ss(A, B, np.vstack(rows_C), np.vstack(rows_D), inputs=in_names, outputs=names,
+    sys_ = control.ss(A, B, Cy, Dy, inputs=in_names, outputs=names,
                       states=states, name=signal_name(model.platform.name))
     # the metadata protocol of fmu.export: units and descriptions travel with the system
     sys_.signal_units = signal_units(model, sys_)
