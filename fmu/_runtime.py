@@ -6,8 +6,9 @@ binaries serves every FMU.  They are looked up, in this order:
 1. shipped with the package (``fmu/runtime/bin``), if its manifest matches the current sources;
 2. the user cache (``$VIBMODEL_FMU_CACHE`` or the platform's cache directory), one folder per
    source hash;
-3. built there with zig (the ``ziglang`` wheel, a complete cross toolchain), under a file lock so
-   that parallel processes (pytest-xdist workers, several exports) build once and never race.
+3. built there with zig (the ``ziglang`` wheel, a complete cross toolchain, installed by the optional
+   extra ``vibmodel[build]``; exporting from the shipped binaries needs no compiler), under a file lock
+   so that parallel processes (pytest-xdist workers, several exports) build once and never race.
 """
 from __future__ import annotations
 
@@ -198,8 +199,9 @@ def terminate_raises() -> Iterator[None]:
 def zig_command() -> list[str]:
     """The zig C compiler command (``python -m ziglang cc``)."""
     if importlib.util.find_spec("ziglang") is None:
-        raise FMUBuildError("no runtime binaries for this version of the FMU runtime, and the 'ziglang' "
-                            "package (which builds them) is not installed: pip install ziglang")
+        raise FMUBuildError("no runtime binaries for this version of the FMU runtime (the shipped ones in "
+                            f"{SHIPPED_DIR} do not match its sources, or VIBMODEL_FMU_NO_SHIPPED is set), and zig, "
+                            "which rebuilds them, is an optional extra: pip install 'vibmodel[build]'")
     return [sys.executable, "-m", "ziglang", "cc"]
 
 

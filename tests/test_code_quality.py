@@ -17,12 +17,15 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGES = ("vibmodel", "fmu", "controllers")
 #: top-level modules that may be imported inside a function: heavy or optional and needed only by some
 #: calls (timings in docs/architecture.md); everything else is imported at the top of its module.
-LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distributed", "fmpy",
-                # these import python-control / casadi at their top (the CLI loads every command at start)
+LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distributed", "fmpy", "tqdm",
+                # import python-control / CasADi at their top: `damp --help`, `ssp --help` and `demo --help`
+                # (whose stages include damp's) would pay seconds for them
                 "controllers", "fmu", "vibmodel.report.damping",
                 # each exists on one platform only: imported where it is used
                 "msvcrt", "fcntl")
-
+#: file → modules that only that file may import inside a function: the entry point imports NumPy only once
+#: a command runs, so that `vibmodel --version` and `vibmodel --help` start without it
+LAZY_ALLOWED_IN = {"vibmodel/cli.py": ("numpy",)}
 
 def run(cmd: list[str]) -> subprocess.CompletedProcess:
     env = dict(os.environ, PYTHONPATH=str(ROOT) + os.pathsep + os.environ.get("PYTHONPATH", ""))
@@ -75,8 +78,9 @@ def function_level_imports(directory: Path) -> list[str]:
 @pytest.mark.parametrize("package", PACKAGES)
 def test_only_heavy_optional_imports_are_lazy(package):
     def allowed(entry: str) -> bool:
-        module = entry.split()[1]
-        return any(module == m or module.startswith(m + ".") for m in LAZY_ALLOWED)
+        where, module = entry.split()
+        here = LAZY_ALLOWED + LAZY_ALLOWED_IN.get(where.rsplit(":", 1)[0], ())
+        return any(module == m or module.startswith(m + ".") for m in here)
     bad = [e for e in function_level_imports(ROOT / package) if not allowed(e)]
     assert bad == [], f"imports inside functions of {package} (move them to the top of the module):\n" + "\n".join(bad)
 

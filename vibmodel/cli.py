@@ -1,8 +1,13 @@
 """The ``vibmodel`` command line.
 
-Every sub-command lives in a module of :mod:`vibmodel.commands` that exposes
-``register(subparsers)``; this file only dispatches and turns input errors into one line on
-stderr with exit status 2 (never a traceback).
+Every sub-command is one entry of :data:`vibmodel.commands.COMMANDS` (name, the function that adds its
+parser, summary); this file only builds the parser of the command being run, dispatches, and turns input
+errors into one line on stderr with exit status 2 (never a traceback).
+
+Start-up is kept short: the top-level ``--help`` and ``--version`` are built from the table alone (no
+command module, no NumPy is imported); a command imports only its own module, and that module imports
+its heavy dependencies (python-control, SciPy's optimisers, fmpy, tqdm, matplotlib, CasADi) inside the
+functions that use them (docs/architecture.md, "Imports inside functions").
 """
 from __future__ import annotations
 
@@ -12,31 +17,14 @@ import os
 import re
 import sys
 import warnings
-import zipfile
+from collections.abc import Sequence
 from typing import NoReturn
 
-import numpy as np
-
 from . import __version__
+from .commands import COMMANDS, Command
 from .commands.common import HelpFormatter
 from .errors import VibmodelError, quote
 from .io import Terminated, sigterm_raises
-
-#: modules that register sub-commands, in help order
-COMMAND_MODULES = (
-    "vibmodel.commands.core",
-    "vibmodel.commands.fmu_cmd",
-    "vibmodel.commands.sweep",
-    "vibmodel.commands.response",
-    "vibmodel.commands.report",
-    "vibmodel.commands.damp",
-    "vibmodel.commands.ssp_cmd",
-    "vibmodel.commands.demo",
-)
-
-
-#: examples for sub-commands whose module does not give one itself (see commands.common.add_command)
-FALLBACK_EXAMPLES = {"damp": "vibmodel damp paper:iv -o damping_out"}
 
 
 class _Parser(argparse.ArgumentParser):
@@ -44,23 +32,32 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _complete_help(sub: argparse._SubParsersAction) -> None:
-    """Give every sub-command a description, an example and listed defaults (for modules that
-    register their parser without :func:`vibmodel.commands.common.add_command`)."""
-    helps = {a.dest: a.help for a in sub._choices_actions}
-    for name, p in sub.choices.items():
-        if not p.description:
-            p.description = helps.get(name)
-        if not p.epilog and name in FALLBACK_EXAMPLES:
-            p.epilog = f"example:\n  {FALLBACK_EXAMPLES[name]}"
-        p.formatter_class = HelpFormatter
-        for a in p._actions:  # an option listed without help still shows its choices and default
-            if a.help is None and a.option_strings and a.choices:
-                a.help = "one of: " + ", ".join(map(str, a.choices))
+def _complete_help(p: argparse.ArgumentParser) -> None:
+    """Every option of a sub-command listed without help still shows its choices and default."""
+    p.formatter_class = HelpFormatter
+    for a in p._actions:
+        if a.help is None and a.option_strings and a.choices:
+            a.help = "one of: " + ", ".join(map(str, a.choices))
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with every registered sub-command."""
+def add_subcommand(sub: argparse._SubParsersAction, command: Command) -> argparse.ArgumentParser:
+    """Import the module of ``command`` and add its full parser to ``sub``."""
+    module, _, function = command.target.partition(":")
+    getattr(importlib.import_module(f"vibmodel.commands.{module}"), function)(sub)
+    parser = sub.choices[command.name]
+    _complete_help(parser)
+    return parser
+
+
+def invoked_command(argv: Sequence[str]) -> str | None:
+    """The sub-command named in ``argv``: its first word that is not an option (the top-level parser has
+    no option taking a value), or ``None``."""
+    return next((a for a in argv if not a.startswith("-")), None)
+
+
+def build_parser(command: str | None = "*") -> argparse.ArgumentParser:
+    """The argument parser: the full parser of ``command`` (every command's with ``"*"``, the default),
+    and for every other command a placeholder that only lists it with its summary in ``vibmodel --help``."""
     parser = _Parser(prog="vibmodel", description="Small vibrations of a rigid solid hung by kinematic chains, "
                                                   "in screw coordinates: modes, statics, responses, FMUs, reports, "
                                                   "active damping.",
@@ -75,9 +72,11 @@ def build_parser() -> argparse.ArgumentParser:
 
     parser.set_defaults(func=usage, command=None)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name in COMMAND_MODULES:
-        importlib.import_module(name).register(sub)
-    _complete_help(sub)
+    for c in COMMANDS:
+        if command in ("*", c.name):
+            add_subcommand(sub, c)
+        else:
+            sub.add_parser(c.name, help=c.summary, add_help=False)
     return parser
 
 
@@ -119,12 +118,13 @@ def error_status(exc: BaseException) -> tuple[int, str]:
         return 2, "input too large: out of memory"
     if isinstance(exc, RecursionError):
         return 2, "input nested too deeply"
-    if isinstance(exc, zipfile.BadZipFile):
+    zipfile, np = sys.modules.get("zipfile"), sys.modules.get("numpy")  # an exception of theirs means imported
+    if zipfile is not None and isinstance(exc, zipfile.BadZipFile):
         return 2, f"FILE: not a valid FMU (zip archive): {one_line(str(exc), 120)}"
     module = type(exc).__module__.split(".")[0]
     if module in ("fmu", "slycot", "casadi", "control") or (isinstance(exc, ValueError) and _field_of(exc)):
         return 2, one_line(str(exc)) if _field_of(exc) else f"{type(exc).__name__}: {one_line(str(exc))}"
-    if isinstance(exc, (ArithmeticError, np.linalg.LinAlgError)):
+    if isinstance(exc, ArithmeticError) or (np is not None and isinstance(exc, np.linalg.LinAlgError)):
         return 2, f"input: numerically invalid ({type(exc).__name__}: {one_line(str(exc), 120)})"
     return 1, (f"internal error: {type(exc).__name__}: {one_line(str(exc), 200)} "
                "(set VIBMODEL_DEBUG=1 for a traceback)")
@@ -138,8 +138,12 @@ def main(argv: list[str] | None = None) -> int:
     SIGTERM (temporary output files are removed first). NumPy's floating-point warnings are not
     printed: every result is checked for finiteness where it is produced.
     """
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    argv = sys.argv[1:] if argv is None else list(argv)
+    args = build_parser(invoked_command(argv)).parse_args(argv)
+    if args.command is None:
+        return int(args.func(args))
+    import numpy as np  # a command runs: NumPy is needed anyway, --version and --help need none
+
     try:
         with sigterm_raises(), warnings.catch_warnings(), np.errstate(all="ignore"):
             warnings.simplefilter("ignore", RuntimeWarning)

@@ -21,7 +21,6 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import secrets
 import signal
 import stat
 import threading
@@ -142,7 +141,7 @@ def _existing_ancestor(p: Path) -> Path:
 
 def _temp_path(directory: Path, name: str) -> Path:
     """A fresh name ``directory/.name.<random>.tmp`` next to the target (same filesystem: rename is atomic)."""
-    return directory / f".{name[:200]}.{secrets.token_hex(6)}.tmp"
+    return directory / f".{name[:200]}.{os.urandom(6).hex()}.tmp"
 
 
 def _open_new(tmp: Path) -> int:

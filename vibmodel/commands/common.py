@@ -15,6 +15,7 @@ from typing import Any
 
 from ..errors import InputError, quote
 from ..io import preflight_output
+from . import BY_NAME
 
 #: the ``FILE`` argument's help, shared by every command that takes a platform
 PLATFORM_HELP = ("platform file (TOML, schema vibmodel/1), or a preset paper:<case>[:<reading>][:rigid<k>] with "
@@ -40,18 +41,17 @@ class HelpFormatter(argparse.RawDescriptionHelpFormatter):
         return f"{text} (default: {default})"
 
 
-def add_command(sub: Any, name: str, summary: str, example: str, func: Callable[[argparse.Namespace], int],
+def add_command(sub: Any, name: str, example: str, func: Callable[[argparse.Namespace], int],
                 details: str = "") -> argparse.ArgumentParser:
-    """A sub-command parser with a one-line ``summary``, optional ``details`` and an ``example``.
+    """A sub-command parser with the one-line summary of its :data:`~vibmodel.commands.COMMANDS` entry,
+    optional ``details`` and an ``example``.
 
     Parameters
     ----------
     sub : argparse._SubParsersAction
         The top-level parser's sub-parsers.
     name : str
-        The sub-command, e.g. ``"modes"``.
-    summary : str
-        One line: what the command does (shown in ``vibmodel --help`` and first in ``vibmodel NAME --help``).
+        The sub-command, e.g. ``"modes"`` (an entry of :data:`vibmodel.commands.COMMANDS`).
     example : str
         A complete command line (or several, one per line) shown under ``example:``.
     func : callable
@@ -59,6 +59,7 @@ def add_command(sub: Any, name: str, summary: str, example: str, func: Callable[
     details : str
         Further paragraphs of the description.
     """
+    summary = BY_NAME[name].summary
     lines = "\n".join(f"  {e}" for e in example.strip().splitlines())
     p = sub.add_parser(name, help=summary, description=summary + (f"\n\n{details}" if details else ""),
                        epilog=f"example:\n{lines}", formatter_class=HelpFormatter)

@@ -184,9 +184,9 @@ def _cmd_static(args: argparse.Namespace) -> int:
     return 0
 
 
-def _register_paper_config(sub: Any) -> None:
-    p = add_command(sub, "paper-config", "write the paper's platform (Section 6, Appendix B) as a platform file",
-                    "vibmodel paper-config --l 0.2 --d 0.03,0.01,0.02 --rigid-chain 1 -o case_iv_b.toml",
+def register_paper_config(sub: Any) -> None:
+    """Add ``paper-config``."""
+    p = add_command(sub, "paper-config", "vibmodel paper-config --l 0.2 --d 0.03,0.01,0.02 --rigid-chain 1 -o case_iv_b.toml",
                     _cmd_paper_config)
     p.add_argument("--l", type=positive, default=0.2, help="characteristic length l, m")
     p.add_argument("--d", default="0.01,0.01,0.01", help="bar diameters d1,d2,d3 (or one for all), m")
@@ -200,10 +200,10 @@ def _register_paper_config(sub: Any) -> None:
     p.add_argument("-o", "--output", help="output file (default: stdout)")
 
 
-def _register_hexapod_config(sub: Any) -> None:
+def register_hexapod_config(sub: Any) -> None:
+    """Add ``hexapod-config``."""
     d = hexapod_defaults()
-    p = add_command(sub, "hexapod-config", "write a 6-6 Gough–Stewart hexapod (UPS or SPS legs) as a platform file",
-                    "vibmodel hexapod-config --height 0.5 --legs SPS -o hexapod.toml\nvibmodel modes hexapod.toml",
+    p = add_command(sub, "hexapod-config", "vibmodel hexapod-config --height 0.5 --legs SPS -o hexapod.toml\nvibmodel modes hexapod.toml",
                     _cmd_hexapod_config,
                     details="The defaults are those of the Python API vibmodel.hexapod_platform(): "
                             "a non-singular hexapod with six non-zero eigenpulsations.")
@@ -223,16 +223,16 @@ def _register_hexapod_config(sub: Any) -> None:
     p.add_argument("-o", "--output", help="output file (default: stdout)")
 
 
-def register(sub: Any) -> None:
-    """Register ``paper-config``, ``hexapod-config``, ``modes`` and ``static``."""
-    _register_paper_config(sub)
-    _register_hexapod_config(sub)
-    p = add_command(sub, "modes", "eigenpulsations (1/s), frequencies (Hz), mode shapes and decoupled blocks",
-                    "vibmodel modes paper:iv\nvibmodel modes platform.toml --json", _cmd_modes)
+def register_modes(sub: Any) -> None:
+    """Add ``modes``."""
+    p = add_command(sub, "modes", "vibmodel modes paper:iv\nvibmodel modes platform.toml --json", _cmd_modes)
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
-    p = add_command(sub, "static", "static displacement, chain wrenches and joint motions under a wrench at O",
-                    "vibmodel static paper:i --wrench 0,0,-10,0,0,0", _cmd_static)
+
+
+def register_static(sub: Any) -> None:
+    """Add ``static``."""
+    p = add_command(sub, "static", "vibmodel static paper:i --wrench 0,0,-10,0,0,0", _cmd_static)
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--wrench", required=True, metavar="FX,FY,FZ,MX,MY,MZ",
                    help="the wrench at O: forces in N, moments in N·m")

@@ -14,6 +14,7 @@ import io
 import json
 import math
 import os
+import sys
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -379,8 +380,7 @@ def design_options(args: argparse.Namespace) -> DampOptions:
 
 def register(sub: Any) -> None:
     """Add the ``damp`` sub-command."""
-    p = add_command(sub, "damp", "design an active-damping controller (CasADi/IPOPT), verify it and write its report",
-                    EXAMPLE, _cmd, details="Writes controller.npz, controller.fmu, closed_loop.npz, damp_report.html "
+    p = add_command(sub, "damp", EXAMPLE, _cmd, details="Writes controller.npz, controller.fmu, closed_loop.npz, damp_report.html "
                     "and damp.json into the output folder. The loads are the paper's F1 F2 F3 (eq. 27, 29) at the "
                     "body points of the first three chains; the robust set scales the shell mass by 0.5, 1 and 2.")
     p.add_argument("file", help=PLATFORM_HELP + "; needs at least 3 chains")
@@ -396,6 +396,8 @@ def _cmd(args: argparse.Namespace) -> int:
     out = preflight_folder(Path(args.output))
     ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
     s = run_damp(load_platform(args.file), out, opts, ssp=ssp)
+    if s["margins"].get("disk_margin_note"):
+        print(f"vibmodel damp: warning: disk margin {s['margins']['disk_margin_note']}", file=sys.stderr)
     print(json.dumps(s, indent=2) if args.json else
           f"worst-case min damping ratio {s['worst_case_min_damping_ratio']:.4f} "
           f"(shell mass {s['worst_case_mass']:g} kg; nominal {s['nominal_min_damping_ratio']:.4f}), smallest peak "

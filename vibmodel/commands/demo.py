@@ -19,7 +19,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from tqdm import tqdm
 
 from ..io import atomic_write_json, atomic_write_text
 from ..presets.paper import PUBLISHED, paper_platform
@@ -138,6 +137,7 @@ class _ClockBar:
 
 def run_stage(stage: Stage, index: int, out: Path, log: Callable[[str], None], stream: Any = None) -> dict:
     """Announce ``stage``, run it under a tqdm progress bar on ``stream`` (stderr), return its summary."""
+    from tqdm import tqdm  # the progress bars only: `demo --help` does without
     stream = stream or sys.stderr
     print(f"[{index}/{len(STAGES)}] {stage.title}: {stage.what} (typically {stage.typical_s:g} s) ...",
           file=stream, flush=True)
@@ -217,8 +217,7 @@ def summary_table(stages: list[dict]) -> str:
 
 def register(sub: Any) -> None:
     """Register ``demo``."""
-    p = add_command(sub, "demo", "the main job: reproduce the paper, build and simulate the FMU, write the report",
-                    "vibmodel demo -o out\nvibmodel demo -o out --json > summary.json", _cmd_demo,
+    p = add_command(sub, "demo", "vibmodel demo -o out\nvibmodel demo -o out --json > summary.json", _cmd_demo,
                     details="Six stages, each announced and shown with a progress bar on stderr; the report's path "
                             "and a summary table go to stdout.")
     p.add_argument("-o", "--output", default="out", help="output folder")

@@ -111,10 +111,9 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     return 0
 
 
-def register(sub: Any) -> None:
-    """Register ``fmu`` and ``simulate``."""
-    p = add_command(sub, "fmu", "export the platform as a validated FMU (co-simulation + model exchange, FMI 2 or 3)",
-                    "vibmodel fmu paper:i -o platform.fmu --inputs paper-points --damping 0.01", _cmd_fmu)
+def register_fmu(sub: Any) -> None:
+    """Add ``fmu``."""
+    p = add_command(sub, "fmu", "vibmodel fmu paper:i -o platform.fmu --inputs paper-points --damping 0.01", _cmd_fmu)
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("-o", "--output", required=True, help="the .fmu to write (its folder must exist)")
     p.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version")
@@ -129,8 +128,10 @@ def register(sub: Any) -> None:
                         "(default: none, a plain FMU)")
     p.add_argument("--json", action="store_true", help="print the FMU's signals as JSON on stdout")
 
-    p = add_command(sub, "simulate", "co-simulate an FMU in fmpy under the paper's harmonic loads (eq. 29)",
-                    "vibmodel fmu paper:1 -o p.fmu --inputs paper-points\n"
+
+def register_simulate(sub: Any) -> None:
+    """Add ``simulate``."""
+    p = add_command(sub, "simulate", "vibmodel fmu paper:1 -o p.fmu --inputs paper-points\n"
                     "vibmodel simulate p.fmu --loads paper:1 --t-end 2 -o p.csv --plot p.png", _cmd_simulate)
     p.add_argument("fmu", help="an FMU written by 'vibmodel fmu'")
     p.add_argument("--loads", required=True, metavar="paper:N", help="the paper's load case N = 1..7 (eq. 29)")

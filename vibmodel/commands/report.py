@@ -16,8 +16,7 @@ from .response import _damping, load_platform
 
 def register(sub: Any) -> None:
     """Register ``report``."""
-    p = add_command(sub, "report", "self-contained HTML report: modes, mode shapes, resonances, Bode, responses, beating",
-                    "vibmodel report paper:iv --loads paper:4 -o report_iv.html\n"
+    p = add_command(sub, "report", "vibmodel report paper:iv --loads paper:4 -o report_iv.html\n"
                     "vibmodel report platform.toml --damping 0.02 -o report.html --json > report.json",
                     _cmd,
                     details=f"Bode diagrams and resonances use {100 * DEFAULT_DAMPING:g} % modal damping unless "

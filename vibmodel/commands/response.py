@@ -52,8 +52,7 @@ def add_platform_load_arguments(p: argparse.ArgumentParser) -> None:
 
 def register(sub: Any) -> None:
     """Register ``response``."""
-    p = add_command(sub, "response", "closed-form forced response to the paper's harmonic loads (eq. 29), from rest",
-                    "vibmodel response paper:iv --loads paper:4 --t-end 2 -o response.png", _cmd)
+    p = add_command(sub, "response", "vibmodel response paper:iv --loads paper:4 --t-end 2 -o response.png", _cmd)
     add_platform_load_arguments(p)
     p.add_argument("--t-end", type=positive, default=1.0, help="end time, s")
     p.add_argument("--points", type=int, default=2001, help="number of time points (>= 2), count")

@@ -87,8 +87,7 @@ vibmodel ssp paper:iv --controller damp_out/controller.npz -o closed_loop.ssp"""
 
 def register(sub: Any) -> None:
     """Add the ``ssp`` sub-command."""
-    p = add_command(sub, "ssp", "write plant + active-damping controller as an SSP 1.0 archive (two FMI 2 FMUs, "
-                    "their connections, the design's parameter set)", EXAMPLE, _cmd,
+    p = add_command(sub, "ssp", EXAMPLE, _cmd,
                     details="The archive holds SystemStructure.ssd, resources/plant.fmu, resources/controller.fmu "
                     "and resources/design.ssv (and, for a static controller, resources/controller.ssv: its gains, "
                     "bound to the controller FMU's tunable parameters of the same names). Plant sensor outputs feed "

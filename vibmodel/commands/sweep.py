@@ -21,8 +21,6 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from ..analysis.sweep import parse_range, sweep
 from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
@@ -41,6 +39,7 @@ class ProgressBar:
 
     def __call__(self, done: int, total: int) -> None:
         if self.bar is None:
+            from tqdm import tqdm  # the bar only: a sweep without progress display does without
             self.bar = tqdm(total=total, desc=self.label, unit="chunk", file=self.stream, mininterval=0.2)
         self.bar.n = done
         self.bar.refresh()
@@ -153,8 +152,7 @@ def _report(args: argparse.Namespace, summary: dict) -> None:
 
 def register(sub: Any) -> None:
     """Register ``sweep``."""
-    p = add_command(sub, "sweep", "eigenpulsations against a parameter; regenerate the paper's Figures 7-10",
-                    "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
+    p = add_command(sub, "sweep", "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
                     "--log -o sweep_out\nvibmodel sweep --figure 7 --reading published -o figures", _cmd_sweep)
     p.add_argument("file", nargs="?", help=PLATFORM_HELP)
     p.add_argument("--param", action="append", default=[], metavar="PATH[=FACTOR]",

@@ -89,6 +89,23 @@ def _loop_ss(plant: Any, controller: control.StateSpace) -> control.StateSpace:
     return -1 * control.series(raw[0], raw[1])
 
 
+#: why a MIMO disk margin is missing from a report (python-control needs SLICOT's ab13md for it)
+NO_SLYCOT = "not computed: the MIMO disk margin needs slycot (SLICOT), pip install 'vibmodel[robust]'"
+
+
+def disk_margins(loop: control.StateSpace, omega: np.ndarray) -> dict:
+    """The balanced disk margin of the loop transfer ``loop`` over ``omega`` (1/s): ``disk_margin`` α,
+    ``disk_gain_margin`` (×) and ``_db``, ``disk_phase_margin_deg``; for a MIMO loop without slycot (an
+    optional extra) all four are None and ``disk_margin_note`` says why (None alone would read as ∞)."""
+    try:
+        dm, dgm, dpm = control.disk_margins(loop, omega, skew=0.0)
+    except control.ControlMIMONotImplemented:   # MIMO and slycot is not installed
+        return dict(disk_margin=None, disk_gain_margin_db=None, disk_gain_margin=None, disk_phase_margin_deg=None,
+                    disk_margin_note=NO_SLYCOT)
+    return dict(disk_margin=float(dm), disk_gain_margin_db=float(dgm), disk_gain_margin=float(10 ** (dgm / 20)),
+                disk_phase_margin_deg=float(dpm))
+
+
 def margins(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> dict:
     """Disk margin, per-loop gain/phase margins (other loops closed) and the input-sensitivity peak."""
     L = loop_transfer(plant, controller, omega)
@@ -97,7 +114,7 @@ def margins(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> di
     S = np.linalg.inv(Ident[None] + L)
     sv = np.linalg.svd(S, compute_uv=False)[:, 0]
     k = int(np.argmax(sv))
-    dm, dgm, dpm = control.disk_margins(_loop_ss(plant, controller), omega, skew=0.0)
+    disk = disk_margins(_loop_ss(plant, controller), omega)
     loops = []
     for i in range(nu):
         o = [j for j in range(nu) if j != i]
@@ -106,9 +123,7 @@ def margins(plant: Any, controller: control.StateSpace, omega: np.ndarray) -> di
         gm, pm, _, wpc, wgc, _ = control.stability_margins(control.frd(Li, omega))
         loops.append(dict(actuator=plant.controls[i], gain_margin=float(gm), phase_margin_deg=float(pm),
                           phase_crossover=float(wpc), gain_crossover=float(wgc)))
-    return dict(disk_margin=float(dm), disk_gain_margin_db=float(dgm), disk_gain_margin=float(10 ** (dgm / 20)),
-                disk_phase_margin_deg=float(dpm),
-                sensitivity_peak=float(sv[k]), sensitivity_peak_omega=float(omega[k]), loops=loops)
+    return dict(**disk, sensitivity_peak=float(sv[k]), sensitivity_peak_omega=float(omega[k]), loops=loops)
 
 
 def force_peaks(plant: Any, controller: control.StateSpace, loads: Any, t_end: float = 0.5,
@@ -225,10 +240,12 @@ def _margin_section(a: dict) -> str:
     m = a["margins"]
     rows = [[r["actuator"], _num(r["gain_margin"], ".3g"), _num(r["phase_margin_deg"], ".1f"),
              _num(r["gain_crossover"], ".1f")] for r in m["loops"]]
-    return (f"<p>Balanced disk margin α = {_num(m['disk_margin'], '.3f')}: the loop stays stable for any "
+    disk = (f"Balanced disk margin {esc(m['disk_margin_note'])}; " if m.get("disk_margin_note") else
+            f"Balanced disk margin α = {_num(m['disk_margin'], '.3f')}: the loop stays stable for any "
             f"simultaneous gain change at every actuator within ×1/{_num(m['disk_gain_margin'], '.3f')} … "
             f"×{_num(m['disk_gain_margin'], '.3f')} ({_num(m['disk_gain_margin_db'], '.2f')} dB) or phase change "
-            f"within ±{_num(m['disk_phase_margin_deg'], '.1f')}° (∞: no limit); peak of the input sensitivity "
+            f"within ±{_num(m['disk_phase_margin_deg'], '.1f')}° (∞: no limit); ")
+    return (f"<p>{disk}peak of the input sensitivity "
             f"‖S‖∞ = {m['sensitivity_peak']:.3f} at ω = {m['sensitivity_peak_omega']:.1f} 1/s.</p>"
             + table(["loop (others closed)", "gain margin (×)", "phase margin (deg)", "gain crossover (1/s)"], rows,
                     "per-loop margins (∞: no crossover; a gain margin < 1 is a reduction margin: the loop "
