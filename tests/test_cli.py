@@ -57,7 +57,7 @@ def test_every_help_has_description_example_and_units(name):
             continue
         formatted = sub.formatter_class(prog=sub.prog)._get_help_string(a) % {"default": a.default}
         helps[a.option_strings[-1]] = formatted
-        numeric = a.type in (int, float) or getattr(a.type, "__name__", "") in ("positive", "nonnegative") or \
+        numeric = a.type in (int, float) or hasattr(a.type, "interval") or \
             isinstance(a.default, (int, float)) and not isinstance(a.default, bool)
         if numeric:
             assert "default" in formatted or UNIT.search(formatted), f"{name} {a.option_strings}: {formatted!r}"
@@ -95,12 +95,12 @@ MISTAKES = [
     (["static", "paper:i", "--wrench", "1,2,3"], r"--wrench: needs 6 values"),
     (["response", "paper:1", "--loads", "paper:8"], r"loads\.case"),
     (["response", "paper:1", "--loads", "case1"], r"--loads"),
-    (["response", "paper:1", "--damping", "-0.1"], r"--damping: must be >= 0"),
-    (["response", "paper:1", "--t-end", "-1"], r"--t-end: must be a finite number > 0"),
-    (["fmu", "paper:i", "-o", "{tmp}/x.fmu", "--damping", "nan"], r"--damping: must be a finite number >= 0"),
+    (["response", "paper:1", "--damping", "-0.1"], r"--damping: must be a finite number in \[0, 100\]"),
+    (["response", "paper:1", "--t-end", "-1"], r"--t-end: must be a finite number in \(0, 1e\+09\] s"),
+    (["fmu", "paper:i", "-o", "{tmp}/x.fmu", "--damping", "nan"], r"--damping: must be a finite number in \[0, 100\] dimensionless"),
     (["simulate", "{tmp}/none.fmu", "--loads", "paper:1", "-o", "{tmp}/o.csv"], r"FMU: file not found"),
     (["sweep", "paper:i", "--values", "1:2:3"], r"--param"),
-    (["hexapod-config", "--height", "0"], r"--height: must be a finite number > 0"),
+    (["hexapod-config", "--height", "0"], r"--height: must be a finite number in \[1e-06, 1000\] m"),
     (["nonsense"], r"invalid choice: 'nonsense'"),
 ]
 

@@ -352,9 +352,9 @@ def test_response_points_bounded_under_2_gib():
 
 
 @pytest.mark.parametrize("argv, field", [
-    (["paper-config", "--l", "1e308"], "l"),
-    (["paper-config", "--l", "1e-300"], "l"),
-    (["hexapod-config", "--strut-diameter", "1e300"], "strut_diameter"),
+    (["paper-config", "--l", "1e308"], "--l"),
+    (["paper-config", "--l", "1e-300"], "--l"),
+    (["hexapod-config", "--strut-diameter", "1e300"], "--strut-diameter"),
 ])
 def test_preset_options_out_of_range_exit_2(argv, field, capfd):
     """Preset options beyond the double range were `internal error` (exit 1) or an unnamed

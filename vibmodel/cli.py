@@ -139,7 +139,10 @@ def main(argv: list[str] | None = None) -> int:
     printed: every result is checked for finiteness where it is produced.
     """
     argv = sys.argv[1:] if argv is None else list(argv)
-    args = build_parser(invoked_command(argv)).parse_args(argv)
+    try:
+        args = build_parser(invoked_command(argv)).parse_args(argv)
+    except SystemExit as e:  # --help, --version (0) and usage errors (2; argparse printed the one line)
+        return e.code if isinstance(e.code, int) else 0 if e.code is None else 2
     if args.command is None:
         return int(args.func(args))
     import numpy as np  # a command runs: NumPy is needed anyway, --version and --help need none

@@ -7,8 +7,13 @@
   atomically in the target's own folder; the link itself is left in place.
 * A **character device or FIFO** (``/dev/null``, ``/dev/stdout``, a named pipe) cannot be replaced
   by a rename without destroying it, so it is written **directly, non-atomically** (opened for
-  writing without creating or truncating anything else). Directories, sockets and block devices
-  are refused with an :class:`~vibmodel.errors.InputError`.
+  writing without creating or truncating anything else); a FIFO that no process reads is refused
+  instead of blocking forever. Directories, sockets, block devices and symbolic-link loops are
+  refused with an :class:`~vibmodel.errors.InputError` naming the option.
+* The temporary file is ``.NAME.<12 hex digits>.part`` beside the target, locked (``flock``) while it
+  is written. One left behind by a process killed with ``SIGKILL`` (no clean-up can run then) is
+  removed by the next write to the same target: a leftover whose lock can be taken has no living
+  writer. (On a system without ``fcntl`` leftovers are not removed.)
 * The temporary file is removed on every failure, including ``SIGINT`` and ``SIGTERM`` arriving
   during the write (in the main thread ``SIGTERM`` is turned into an exception for the duration
   of the write, so the clean-up runs before the process ends with status 143).
@@ -19,8 +24,10 @@ writing, so commands can refuse a bad ``-o`` before long work.
 from __future__ import annotations
 
 import contextlib
+import errno
 import json
 import os
+import re
 import signal
 import stat
 import threading
@@ -30,8 +37,13 @@ from typing import IO, Any
 
 from .errors import InputError, quote
 
+try:
+    import fcntl
+except ImportError:  # pragma: no cover - Windows: no flock, leftovers are not cleaned
+    fcntl = None  # type: ignore[assignment]
+
 __all__ = ["atomic_writer", "atomic_write_bytes", "atomic_write_text", "atomic_write_json", "preflight_output",
-           "resolve_output", "Terminated"]
+           "resolve_output", "is_stream", "clean_leftovers", "Terminated"]
 
 
 class Terminated(BaseException):
@@ -76,21 +88,31 @@ def resolve_output(path: str | os.PathLike[str]) -> Path:
 
 
 def _kind(path: Path) -> str:
-    """``"missing"``, ``"regular"``, ``"stream"`` (character device or FIFO), ``"directory"`` or ``"other"``."""
+    """``"missing"``, ``"regular"``, ``"stream"`` (character device), ``"fifo"``, ``"directory"``, ``"loop"``
+    (a symbolic-link loop or a path through a non-directory) or ``"other"``."""
     try:
         mode = os.stat(path).st_mode
     except FileNotFoundError:
         return "missing"
+    except OSError:     # ELOOP, ENOTDIR, ENAMETOOLONG: no file can be written there
+        return "loop"
     if stat.S_ISREG(mode):
         return "regular"
-    if stat.S_ISCHR(mode) or stat.S_ISFIFO(mode):
+    if stat.S_ISFIFO(mode):
+        return "fifo"
+    if stat.S_ISCHR(mode):
         return "stream"
     if stat.S_ISDIR(mode):
         return "directory"
     return "other"
 
 
-def preflight_output(path: str | os.PathLike[str], field: str = "--output", directory: bool = False) -> Path:
+def is_stream(path: str | os.PathLike[str]) -> bool:
+    """Whether writing ``path`` writes a character device or FIFO directly (``/dev/null``, a named pipe)."""
+    return _kind(resolve_output(path)) in ("stream", "fifo")
+
+
+def preflight_output(path: str | os.PathLike[str], field: str = "-o/--output", directory: bool = False) -> Path:
     """Check, before any long computation, that ``path`` can be written; return the resolved path.
 
     Parameters
@@ -110,6 +132,9 @@ def preflight_output(path: str | os.PathLike[str], field: str = "--output", dire
     """
     target = resolve_output(path)
     kind = _kind(target)
+    if kind == "loop":
+        raise InputError(field, f"cannot be resolved (a symbolic-link loop, a path through a file, or a name too "
+                                f"long): {quote(os.fspath(path))}")
     if directory:
         if kind not in ("missing", "directory"):
             raise InputError(field, f"is not a directory, got {quote(os.fspath(path))}")
@@ -119,7 +144,7 @@ def preflight_output(path: str | os.PathLike[str], field: str = "--output", dire
             raise InputError(field, f"is a directory, not a file: {quote(os.fspath(path))}")
         if kind == "other":
             raise InputError(field, f"is a socket or block device, refusing to write to {quote(os.fspath(path))}")
-        if kind == "stream":
+        if kind in ("stream", "fifo"):
             if not os.access(target, os.W_OK):
                 raise InputError(field, f"permission denied: {quote(os.fspath(path))}")
             return target
@@ -140,8 +165,53 @@ def _existing_ancestor(p: Path) -> Path:
 
 
 def _temp_path(directory: Path, name: str) -> Path:
-    """A fresh name ``directory/.name.<random>.tmp`` next to the target (same filesystem: rename is atomic)."""
-    return directory / f".{name[:200]}.{os.urandom(6).hex()}.tmp"
+    """A fresh name ``directory/.name.<random>.part`` next to the target (same filesystem: rename is atomic)."""
+    return directory / f".{name[:200]}.{os.urandom(6).hex()}.part"
+
+
+_PART = re.compile(r"^\.(?P<name>.+)\.[0-9a-f]{12}\.part$")
+
+
+def _try_lock(fd: int) -> bool:
+    """Take an exclusive ``flock`` on ``fd`` without waiting; True on success (always False without fcntl)."""
+    if fcntl is None:
+        return False
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        return False
+    return True
+
+
+def clean_leftovers(target: Path) -> list[Path]:
+    """Remove the ``.NAME.<hex>.part`` files of ``target`` left by killed writers; returns them.
+
+    A leftover is a regular file (never followed if it is a link) whose lock can be taken: a living
+    writer holds the lock of its own temporary file until it renames or removes it.
+    """
+    removed: list[Path] = []
+    prefix = f".{target.name[:200]}."
+    try:
+        names = [n for n in os.listdir(target.parent) if n.startswith(prefix) and n.endswith(".part")]
+    except OSError:
+        return removed
+    for n in names:
+        m = _PART.match(n)
+        if not m or m["name"] != target.name[:200]:
+            continue
+        p = target.parent / n
+        try:
+            fd = os.open(p, os.O_RDONLY | getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_CLOEXEC", 0))
+        except OSError:
+            continue
+        try:
+            if stat.S_ISREG(os.fstat(fd).st_mode) and _try_lock(fd):
+                with contextlib.suppress(FileNotFoundError):
+                    os.unlink(p)
+                removed.append(p)
+        finally:
+            os.close(fd)
+    return removed
 
 
 def _open_new(tmp: Path) -> int:
@@ -151,26 +221,33 @@ def _open_new(tmp: Path) -> int:
 
 
 @contextlib.contextmanager
-def _direct_writer(target: Path) -> Iterator[IO[bytes]]:
-    # O_WRONLY without O_CREAT/O_TRUNC: a device or FIFO stays what it is (non-atomic by nature)
-    fd = os.open(target, os.O_WRONLY)
+def _direct_writer(target: Path, field: str) -> Iterator[IO[bytes]]:
+    # O_WRONLY without O_CREAT/O_TRUNC: a device or FIFO stays what it is (non-atomic by nature);
+    # O_NONBLOCK: opening a FIFO that nobody reads fails at once (ENXIO) instead of blocking forever
+    try:
+        fd = os.open(target, os.O_WRONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as e:
+        raise InputError(field, f"cannot write to {quote(str(target))}: "
+                                + ("a FIFO that no process reads" if e.errno == errno.ENXIO else e.strerror or "")) from None
+    os.set_blocking(fd, True)
     with os.fdopen(fd, "wb") as fh:
         yield fh
 
 
 @contextlib.contextmanager
-def atomic_writer(path: str | os.PathLike[str], field: str = "--output") -> Iterator[IO[bytes]]:
+def atomic_writer(path: str | os.PathLike[str], field: str = "-o/--output") -> Iterator[IO[bytes]]:
     """Context manager yielding a binary file; on success it becomes ``path`` (see the module doc).
 
     On any exception (and on ``SIGTERM``/``SIGINT``) the temporary file is removed and the
     previous content of ``path`` is untouched.
     """
     target = preflight_output(path, field)
-    if _kind(target) == "stream":
-        with _direct_writer(target) as fh:
+    if _kind(target) in ("stream", "fifo"):
+        with _direct_writer(target, field) as fh:
             yield fh
         return
     target.parent.mkdir(parents=True, exist_ok=True)
+    clean_leftovers(target)
     with sigterm_raises():
         tmp: Path | None = None
         try:
@@ -178,15 +255,25 @@ def atomic_writer(path: str | os.PathLike[str], field: str = "--output") -> Iter
                 tmp = _temp_path(target.parent, target.name)
                 try:
                     fd = _open_new(tmp)
-                    break
                 except FileExistsError:  # pragma: no cover - 48 random bits
                     tmp = None
-            with os.fdopen(fd, "wb") as fh:
-                yield fh
-                fh.flush()
-                os.fsync(fh.fileno())
-            _keep_mode(target, tmp)
-            os.replace(tmp, target)
+                    continue
+                # locked while written (clean_leftovers spares it); a cleaner that took the lock between
+                # the creation and here has removed the file: then start again under a new name
+                if _try_lock(fd) or fcntl is None:
+                    with contextlib.suppress(FileNotFoundError):
+                        if os.path.samestat(os.fstat(fd), os.stat(tmp)):
+                            break
+                os.close(fd)
+            try:        # the lock (and so the descriptor) is kept until the rename is done
+                with os.fdopen(fd, "wb", closefd=False) as fh:
+                    yield fh
+                    fh.flush()
+                    os.fsync(fh.fileno())
+                _keep_mode(target, tmp)
+                os.replace(tmp, target)
+            finally:
+                os.close(fd)
         except BaseException:
             if tmp is not None:
                 with contextlib.suppress(FileNotFoundError):
@@ -202,18 +289,19 @@ def _keep_mode(target: Path, tmp: Path) -> None:
     os.chmod(tmp, mode)
 
 
-def atomic_write_bytes(path: str | os.PathLike[str], data: bytes) -> Path:
-    """Write ``data`` to ``path`` (atomically for regular files, see the module doc); returns ``path``."""
-    with atomic_writer(path) as fh:
+def atomic_write_bytes(path: str | os.PathLike[str], data: bytes, field: str = "-o/--output") -> Path:
+    """Write ``data`` to ``path`` (atomically for regular files, see the module doc); returns ``path``.
+    A problem with the target is an :class:`InputError` naming ``field``."""
+    with atomic_writer(path, field) as fh:
         fh.write(data)
     return Path(path)
 
 
-def atomic_write_text(path: str | os.PathLike[str], text: str) -> Path:
+def atomic_write_text(path: str | os.PathLike[str], text: str, field: str = "-o/--output") -> Path:
     """Write UTF-8 ``text`` to ``path`` atomically."""
-    return atomic_write_bytes(path, text.encode("utf-8"))
+    return atomic_write_bytes(path, text.encode("utf-8"), field)
 
 
-def atomic_write_json(path: str | os.PathLike[str], obj: Any) -> Path:
+def atomic_write_json(path: str | os.PathLike[str], obj: Any, field: str = "-o/--output") -> Path:
     """Write ``obj`` as indented JSON atomically (``NaN``/``inf`` are refused: not JSON)."""
-    return atomic_write_text(path, json.dumps(obj, indent=2, allow_nan=False) + "\n")
+    return atomic_write_text(path, json.dumps(obj, indent=2, allow_nan=False) + "\n", field)

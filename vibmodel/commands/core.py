@@ -16,7 +16,7 @@ from ..io import atomic_write_text
 from ..mechanics.platform import DELTA_LABELS
 from ..presets.hexapod import hexapod_platform
 from ..presets.paper import PUBLISHED, paper_case, paper_platform
-from .common import PLATFORM_HELP, add_command, check_output_file, floats, positive
+from .common import ANGLE, LENGTH, MASS, MODULUS, PLATFORM_HELP, WRENCH, Reals, add_command, check_output_file
 
 #: the readings of the paper's example
 READINGS = ("consistent", "published")
@@ -93,9 +93,7 @@ def _write_or_print(text: str, output: str | None) -> None:
 
 
 def _cmd_paper_config(args: argparse.Namespace) -> int:
-    d = floats(args.d, "--d", 3)
-    E = floats(args.E, "--E", 3)
-    G = floats(args.G, "--G", 3)
+    d, E, G = args.d, args.E, args.G
     plat = paper_platform(args.l, d if len(d) == 3 else d * 3, rigid_chain=args.rigid_chain, reading=args.reading,
                           m=args.m, E=E if len(E) == 3 else E * 3, G=G if len(G) == 3 else G * 3)
     _write_or_print(config.dumps(plat), args.output)
@@ -173,10 +171,7 @@ def format_static(res: Any, model: Any) -> str:
 
 def _cmd_static(args: argparse.Namespace) -> int:
     model = load_platform(args.file).model()
-    F = floats(args.wrench, "--wrench")
-    if len(F) != 6:
-        raise InputError("--wrench", f"needs 6 values FX,FY,FZ,MX,MY,MZ, got {len(F)}")
-    res = model.static(np.array(F))
+    res = model.static(np.array(args.wrench))
     if args.json:
         print(json.dumps(res.to_dict(), indent=2, allow_nan=False))
     else:
@@ -188,15 +183,15 @@ def register_paper_config(sub: Any) -> None:
     """Add ``paper-config``."""
     p = add_command(sub, "paper-config", "vibmodel paper-config --l 0.2 --d 0.03,0.01,0.02 --rigid-chain 1 -o case_iv_b.toml",
                     _cmd_paper_config)
-    p.add_argument("--l", type=positive, default=0.2, help="characteristic length l, m")
-    p.add_argument("--d", default="0.01,0.01,0.01", help="bar diameters d1,d2,d3 (or one for all), m")
+    p.add_argument("--l", type=LENGTH, default=0.2, help="characteristic length l, m")
+    p.add_argument("--d", type=Reals(LENGTH, (1, 3)), default="0.01,0.01,0.01", help="bar diameters d1,d2,d3 (or one for all), m")
     p.add_argument("--rigid-chain", type=int, choices=(1, 2, 3), default=None,
                    help="make chain 1, 2 or 3 rigid (default: all elastic)")
     p.add_argument("--reading", choices=READINGS, default="consistent",
                    help="consistent: geometric bar lengths; published: the paper's swapped stiffness lengths")
-    p.add_argument("--m", type=positive, default=10.0, help="shell mass, kg")
-    p.add_argument("--E", default="2.1e11", help="Young's modulus (or E1,E2,E3 per chain), Pa")
-    p.add_argument("--G", default="8e10", help="shear modulus (or G1,G2,G3 per chain), Pa")
+    p.add_argument("--m", type=MASS, default=10.0, help="shell mass, kg")
+    p.add_argument("--E", type=Reals(MODULUS, (1, 3)), default="2.1e11", help="Young's modulus (or E1,E2,E3 per chain), Pa")
+    p.add_argument("--G", type=Reals(MODULUS, (1, 3)), default="8e10", help="shear modulus (or G1,G2,G3 per chain), Pa")
     p.add_argument("-o", "--output", help="output file (default: stdout)")
 
 
@@ -207,19 +202,19 @@ def register_hexapod_config(sub: Any) -> None:
                     _cmd_hexapod_config,
                     details="The defaults are those of the Python API vibmodel.hexapod_platform(): "
                             "a non-singular hexapod with six non-zero eigenpulsations.")
-    p.add_argument("--base-radius", type=positive, default=d["base_radius"], help="base joint circle radius, m")
-    p.add_argument("--platform-radius", type=positive, default=d["platform_radius"],
+    p.add_argument("--base-radius", type=LENGTH, default=d["base_radius"], help="base joint circle radius, m")
+    p.add_argument("--platform-radius", type=LENGTH, default=d["platform_radius"],
                    help="platform joint circle radius, m")
-    p.add_argument("--height", type=positive, default=d["height"], help="platform height above the base, m")
-    p.add_argument("--base-half-angle", type=float, default=round(float(np.degrees(d["base_half_angle"])), 9),
+    p.add_argument("--height", type=LENGTH, default=d["height"], help="platform height above the base, m")
+    p.add_argument("--base-half-angle", type=ANGLE, default=round(float(np.degrees(d["base_half_angle"])), 9),
                    help="half-separation of each base joint pair, degrees")
-    p.add_argument("--platform-half-angle", type=float,
+    p.add_argument("--platform-half-angle", type=ANGLE,
                    default=round(float(np.degrees(d["platform_half_angle"])), 9),
                    help="half-separation of each platform joint pair, degrees")
     p.add_argument("--legs", choices=("UPS", "SPS"), default=d["legs"],
                    help="base joint universal (UPS) or spherical (SPS)")
-    p.add_argument("--strut-diameter", type=positive, default=d["strut_diameter"], help="piston-rod diameter, m")
-    p.add_argument("--mass", type=positive, default=d["mass"], help="platform mass, kg")
+    p.add_argument("--strut-diameter", type=LENGTH, default=d["strut_diameter"], help="piston-rod diameter, m")
+    p.add_argument("--mass", type=MASS, default=d["mass"], help="platform mass, kg")
     p.add_argument("-o", "--output", help="output file (default: stdout)")
 
 
@@ -234,6 +229,6 @@ def register_static(sub: Any) -> None:
     """Add ``static``."""
     p = add_command(sub, "static", "vibmodel static paper:i --wrench 0,0,-10,0,0,0", _cmd_static)
     p.add_argument("file", help=PLATFORM_HELP)
-    p.add_argument("--wrench", required=True, metavar="FX,FY,FZ,MX,MY,MZ",
+    p.add_argument("--wrench", type=WRENCH, required=True, metavar="FX,FY,FZ,MX,MY,MZ",
                    help="the wrench at O: forces in N, moments in N·m")
     p.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")

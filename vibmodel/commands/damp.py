@@ -25,7 +25,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..exporting import SSPParameter, gain_name, static_gain_parametric, write_ssp
-from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text, preflight_output
 from ..presets.paper import (
     actuator_points_at,
     eq29_loads,
@@ -34,7 +34,7 @@ from ..presets.paper import (
     platform_load_points,
     point_loads_at,
 )
-from .common import PLATFORM_HELP, add_command
+from .common import PLATFORM_HELP, Count, Real, add_command, write_via_file
 from .core import load_platform
 
 #: mass factors of the robust set (shell mass × 0.5, 1, 2)
@@ -125,20 +125,20 @@ def _number(field: str, value: Any, lo: float, hi: float, optional: bool = False
 
 def preflight_folder(path: Path) -> Path:
     """Check, before the design, that ``path`` is (or can be created as) a writable folder."""
+    preflight_output(path, "-o/--output", directory=True)     # loops, files, permissions: named errors
     p = Path(os.path.abspath(path))
-    if p.exists() and not p.is_dir():
-        raise InputError("--output", f"is not a folder: {str(path)[:80]}")
     anc = p
     while not anc.exists() and anc != anc.parent:
         anc = anc.parent
     if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
-        raise InputError("--output", f"cannot create or write the folder {str(path)[:80]} "
+        raise InputError("-o/--output", f"cannot create or write the folder {str(path)[:80]} "
                          f"({str(anc)[:80]} is not a writable folder)")
     return p
 
 
 def preflight_ssp(path: Path, field: str) -> Path:
     """Check, before the design, that ``path`` names a ``.ssp`` file in a writable folder."""
+    preflight_output(path, field)
     p = Path(os.path.abspath(path))
     if p.suffix != ".ssp":
         raise InputError(field, f"must end in .ssp (libcosim unpacks only such archives), got {str(path)[:80]}")
@@ -289,9 +289,10 @@ def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
     for s in K.state_labels:      # a dynamic controller's states have no physical unit of their own
         desc[s] = "controller state"
     parametric = None if K.nstates else static_gain_parametric(D, list(K.input_labels), list(K.output_labels), units)
-    fmu.export(K, path, fmi_version=2, model_name="controller", units=units, descriptions=desc, parametric=parametric,
-               description=f"vibmodel active damping controller ({d.structure}, {d.objective}, {K.nstates} states): "
-               "u = C x_c + D y, the gains in controller.npz and in the table of damp_report.html")
+    write_via_file(path, lambda tmp: fmu.export(
+        K, tmp, fmi_version=2, model_name="controller", units=units, descriptions=desc, parametric=parametric,
+        description=f"vibmodel active damping controller ({d.structure}, {d.objective}, {K.nstates} states): "
+        "u = C x_c + D y, the gains in controller.npz and in the table of damp_report.html"))
 
 
 def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) -> None:
@@ -359,17 +360,17 @@ def add_design_arguments(p: argparse.ArgumentParser) -> None:
                    help="platform-points: displacement (m) and velocity (m/s) of the three load points (static "
                    "H2 only); rates: the collocated joint rates (m/s) or point velocities (m/s) "
                    "(default: platform-points for static h2, rates otherwise)")
-    p.add_argument("--order", type=int, default=None,
-                   help="number of states of a dynamic controller, >= 1 (default: number of actuators)")
-    p.add_argument("--max-force", type=float, default=None,
+    p.add_argument("--order", type=Count(1, 100, "states"), default=None,
+                   help="number of states of a dynamic controller (default: number of actuators)")
+    p.add_argument("--max-force", type=Real("N", 0.0, 1e12, lo_open=True), default=None,
                    help="limit on every actuator's steady-state peak force under the paper's loads (eq. 29), N "
                    "(default: no limit)")
-    p.add_argument("--peak-reduction-db", type=float, default=18.0,
-                   help="required reduction of every resonance peak, dB, 0..200 (static h2 design) (default: 18)")
-    p.add_argument("--min-damping", type=float, default=0.10,
-                   help="damping ratio every closed-loop mode keeps in the h2 designs, 0..0.9 (default: 0.10)")
-    p.add_argument("--structural-damping", type=float, default=STRUCTURAL_DAMPING,
-                   help="modal structural damping ratio of the plant (open-loop reference), 0..1 (default: 0.005)")
+    p.add_argument("--peak-reduction-db", type=Real("dB", 0.0, 200.0), default=18.0,
+                   help="required reduction of every resonance peak (static h2 design)")
+    p.add_argument("--min-damping", type=Real("dimensionless", 0.0, 0.9, hi_open=True), default=0.10,
+                   help="damping ratio every closed-loop mode keeps in the h2 designs")
+    p.add_argument("--structural-damping", type=Real("dimensionless", 0.0, 1.0, hi_open=True),
+                   default=STRUCTURAL_DAMPING, help="modal structural damping ratio of the plant (open-loop reference)")
 
 
 def design_options(args: argparse.Namespace) -> DampOptions:

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from ..io import atomic_write_json, atomic_write_text
+from ..io import atomic_write_json, atomic_write_text, preflight_output
 from ..presets.paper import PUBLISHED, paper_platform
 from .common import add_command
 from .damp import step_damping
@@ -225,6 +225,7 @@ def register(sub: Any) -> None:
 
 
 def _cmd_demo(args: argparse.Namespace) -> int:
+    preflight_output(args.output, "-o/--output", directory=True)
     out = Path(args.output)
     summary = run_demo(out)
     stages = summary.pop("_stages")

@@ -14,9 +14,20 @@ from scipy.linalg import expm
 
 from ..errors import InputError
 from ..exporting import build_platform_fmu, fmu_parameters, parse_set_values, simulate_fmu_loads
-from ..io import atomic_write_bytes, atomic_write_text
+from ..io import atomic_write_bytes, atomic_write_text, is_stream
 from ..presets.paper import paper_case, paper_platform, parse_loads_spec, platform_point_loads
-from .common import INPUTS_HELP, PLATFORM_HELP, add_command, check_output_file, nonnegative, positive
+from .common import (
+    DAMPING,
+    DURATION,
+    INPUTS_HELP,
+    MAX_SAMPLES,
+    PLATFORM_HELP,
+    STEP,
+    add_command,
+    check_implied,
+    check_output_file,
+    write_via_file,
+)
 from .core import load_platform
 
 
@@ -27,7 +38,7 @@ def write_csv(path: str | Path, result: Any) -> Path:
     return atomic_write_text(path, "\n".join(lines) + "\n")
 
 
-def plot_result(result: Any, path: str | Path, title: str = "") -> Path:
+def plot_result(result: Any, path: str | Path, title: str = "", field: str = "--plot") -> Path:
     """θ and δ time histories of a simulation result → PNG (atomic)."""
 
     import matplotlib
@@ -47,22 +58,29 @@ def plot_result(result: Any, path: str | Path, title: str = "") -> Path:
     buf = _io.BytesIO()
     fig.savefig(buf, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
-    return atomic_write_bytes(path, buf.getvalue())
+    return atomic_write_bytes(path, buf.getvalue(), field)
 
 
 def _cmd_fmu(args: argparse.Namespace) -> int:
     check_output_file(args.output, "-o/--output")
-    if not args.output.endswith(".fmu"):
+    if not args.output.endswith(".fmu") and not is_stream(args.output):
         raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
     platform = load_platform(args.file)
     inputs = platform_point_loads(platform) if args.inputs == "paper-points" else args.inputs
     parameters = parse_parameter_list(args.parameters)
-    path, sys_ = build_platform_fmu(platform, args.output, fmi_version=int(args.fmi), damping=args.damping,
-                                    inputs=inputs, parameters=parameters)
+
+    def build(tmp: Path) -> tuple[Any, list[str]]:
+        _, sys_ = build_platform_fmu(platform, tmp, fmi_version=int(args.fmi), damping=args.damping, inputs=inputs,
+                                     parameters=parameters)
+        tunable = sorted(k for k, v in fmu_parameters(tmp).items() if v.variability == "tunable") if parameters else []
+        return sys_, tunable
+
+    sys_, tunable = write_via_file(args.output, build)
+    path = Path(args.output)
     info: dict[str, Any] = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
                             "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}
     if parameters:
-        info["parameters"] = sorted(k for k, v in fmu_parameters(path).items() if v.variability == "tunable")
+        info["parameters"] = tunable
     tail = f", {len(info['parameters'])} tunable parameters" if parameters else ""
     print(json.dumps(info, indent=2) if args.json else f"wrote {path} (FMI {args.fmi}, {info['states']} states{tail})")
     return 0
@@ -97,6 +115,9 @@ def _check_fmu_file(path: str) -> None:
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    if args.step > args.t_end:
+        raise InputError("--step", f"must not exceed --t-end ({args.t_end:g} s), got {args.step:g} s")
+    check_implied("--step", args.t_end / args.step, MAX_SAMPLES, "samples (--t-end / --step)")
     _check_fmu_file(args.fmu)
     check_output_file(args.output, "-o/--output")
     if args.plot:
@@ -117,7 +138,7 @@ def register_fmu(sub: Any) -> None:
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("-o", "--output", required=True, help="the .fmu to write (its folder must exist)")
     p.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version")
-    p.add_argument("--damping", type=nonnegative, default=None, metavar="ZETA",
+    p.add_argument("--damping", type=DAMPING, default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped)")
     p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench", help=INPUTS_HELP)
     p.add_argument("--parameters", metavar="PATH[,PATH...]", default=None,
@@ -135,8 +156,8 @@ def register_simulate(sub: Any) -> None:
                     "vibmodel simulate p.fmu --loads paper:1 --t-end 2 -o p.csv --plot p.png", _cmd_simulate)
     p.add_argument("fmu", help="an FMU written by 'vibmodel fmu'")
     p.add_argument("--loads", required=True, metavar="paper:N", help="the paper's load case N = 1..7 (eq. 29)")
-    p.add_argument("--t-end", type=positive, default=1.0, help="end time, s")
-    p.add_argument("--step", type=positive, default=1e-3, help="communication step (fmpy's output_interval), s")
+    p.add_argument("--t-end", type=DURATION, default=1.0, help="end time, s")
+    p.add_argument("--step", type=STEP, default=1e-3, help="communication step (fmpy's output_interval), s")
     p.add_argument("-o", "--output", required=True, help="result CSV (time in s, signals in SI units)")
     p.add_argument("--plot", help="also write a PNG of θ (rad) and δ (m)")
     p.add_argument("--set", action="append", metavar="NAME=VALUE", default=None,

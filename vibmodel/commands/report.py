@@ -3,15 +3,18 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from ..presets.paper import parse_loads_spec
 from ..report import build_report, write_report
 from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
-from .common import PLATFORM_HELP, add_command, check_output_file, positive
-from .response import _damping, load_platform
+from .common import DAMPING, DURATION, MAX_RECORD_SAMPLES, PLATFORM_HELP, add_command, check_implied, check_output_file
+from .response import load_platform
 
 
 def register(sub: Any) -> None:
@@ -25,16 +28,27 @@ def register(sub: Any) -> None:
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--loads", default="paper:1", metavar="paper:N",
                    help="load case of the responses: the paper's eq. 29 loads of load case N = 1..7")
-    p.add_argument("--damping", default=None, metavar="ZETA",
+    p.add_argument("--damping", type=DAMPING, default=None, metavar="ZETA",
                    help=f"modal damping ratio ζ of every mode, dimensionless; 0 = undamped (default: "
                         f"{DEFAULT_DAMPING:g} for Bode and resonances, responses undamped)")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,
                    help="reading of a paper: preset (default: the one in FILE, else consistent)")
     p.add_argument("-o", "--output", default="report.html", help="HTML file to write (its folder must exist)")
-    p.add_argument("--t-end", type=positive, default=1.0,
+    p.add_argument("--t-end", type=DURATION, default=1.0,
                    help="shortest time-history length, s (extended to 3 beat periods when a beat is predicted)")
-    p.add_argument("--beat-window", type=positive, default=60.0, help="record length for the beating analysis, s")
+    p.add_argument("--beat-window", type=DURATION, default=60.0, help="record length for the beating analysis, s")
     p.add_argument("--json", action="store_true", help="also print the report's numbers as JSON on stdout")
+
+
+def check_beat_window(platform: Any, case: Any, window: float) -> None:
+    """Refuse, before anything is allocated, a ``--beat-window`` (s) whose records exceed
+    :data:`~vibmodel.commands.common.MAX_RECORD_SAMPLES`: the report samples the beat record at π / (4 ω_max)
+    and the time histories (at most as long) at π / (8 ω_max), ω_max the largest of the
+    eigenpulsations and the load pulsations (1/s; at least 1)."""
+    w = [float(np.max(platform.model().modes().eigenpulsations, initial=0.0))]
+    w += [float(x) for x in np.ravel(case.loads.frequencies)]
+    check_implied("--beat-window", window * 8 * max(max(w), 1.0) / math.pi, MAX_RECORD_SAMPLES,
+                  "time-history samples (--beat-window × 8 ω_max / π)")
 
 
 def _cmd(args: argparse.Namespace) -> int:
@@ -43,7 +57,8 @@ def _cmd(args: argparse.Namespace) -> int:
     progress = (lambda m: print(f"report: {m} ...", file=sys.stderr, flush=True)) if tty else None
     platform = load_platform(args.file, args.reading)
     case = parse_loads_spec(args.loads)
-    given = _damping(args.damping)
+    check_beat_window(platform, case, args.beat_window)
+    given = args.damping
     rep = build_report(platform, case, damping=DEFAULT_DAMPING if given is None else given,
                        response_damping=given, t_end=args.t_end, beat_window=args.beat_window, progress=progress)
     write_report(Path(args.output), rep)

@@ -13,11 +13,10 @@ from ..analysis.response import closed_form
 from ..errors import InputError
 from ..io import atomic_write_bytes
 from ..presets.paper import parse_loads_spec
-from .common import PLATFORM_HELP, add_command, check_output_file, positive
+from .common import DAMPING, DURATION, PLATFORM_HELP, POINTS, add_command, check_output_file
 from .core import load_platform as _load
 
-#: limits of the time grid (memory of the JSON output; phase resolution of sin(ω t) in double precision)
-MAX_POINTS = 1_000_000
+#: limit of the time grid: phase resolution of sin(ω t) in double precision
 MAX_PHASE = 1e10
 
 
@@ -26,25 +25,12 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     return _load(spec, reading=reading)
 
 
-def _damping(value: Any) -> float | None:
-    """The ``--damping`` value as a modal ratio ζ (``None``: undamped)."""
-    if value is None:
-        return None
-    try:
-        z = float(value)
-    except ValueError:
-        raise InputError("--damping", f"must be a number (modal ratio ζ), got {value!r}") from None
-    if not np.isfinite(z) or z < 0:
-        raise InputError("--damping", f"must be >= 0, got {z}")
-    return z
-
-
 def add_platform_load_arguments(p: argparse.ArgumentParser) -> None:
     """The platform and load arguments of ``response``: FILE, --loads, --damping, --reading."""
     p.add_argument("file", help=PLATFORM_HELP)
     p.add_argument("--loads", default="paper:1", metavar="paper:N",
                    help="load case: the paper's eq. 29 loads of load case N = 1..7")
-    p.add_argument("--damping", default=None, metavar="ZETA",
+    p.add_argument("--damping", type=DAMPING, default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped, as the paper)")
     p.add_argument("--reading", choices=("consistent", "published"), default=None,
                    help="reading of a paper: preset (default: the one in FILE, else consistent)")
@@ -54,8 +40,8 @@ def register(sub: Any) -> None:
     """Register ``response``."""
     p = add_command(sub, "response", "vibmodel response paper:iv --loads paper:4 --t-end 2 -o response.png", _cmd)
     add_platform_load_arguments(p)
-    p.add_argument("--t-end", type=positive, default=1.0, help="end time, s")
-    p.add_argument("--points", type=int, default=2001, help="number of time points (>= 2), count")
+    p.add_argument("--t-end", type=DURATION, default=1.0, help="end time, s")
+    p.add_argument("--points", type=POINTS, default=2001, help="number of time points, count")
     p.add_argument("--json", action="store_true", help="print the response as JSON on stdout")
     p.add_argument("-o", "--output", default=None, help="also write a PNG figure of the time histories")
 
@@ -63,10 +49,6 @@ def register(sub: Any) -> None:
 def _cmd(args: argparse.Namespace) -> int:
     if args.output:
         check_output_file(args.output)
-    if args.points < 2:
-        raise InputError("--points", f"must be >= 2, got {args.points}")
-    if args.points > MAX_POINTS:
-        raise InputError("--points", f"must be at most {MAX_POINTS}, got {args.points}")
     platform = load_platform(args.file, args.reading)
     case = parse_loads_spec(args.loads)
     model = platform.model()
@@ -78,7 +60,7 @@ def _cmd(args: argparse.Namespace) -> int:
         raise InputError("--t-end", f"{args.t_end!r} s gives phases ω·t up to {omega * args.t_end:.3g} rad; double "
                                     f"precision resolves sin(ω·t) only up to {MAX_PHASE:g} rad")
     t = np.linspace(0.0, args.t_end, args.points)
-    r = closed_form(model, case.loads, t, outputs=outs, damping=_damping(args.damping))
+    r = closed_form(model, case.loads, t, outputs=outs, damping=args.damping)
     if args.output:
 
         import matplotlib

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
-from .common import PLATFORM_HELP, add_command, positive
+from .common import DURATION, PLATFORM_HELP, Real, add_command
 from .core import load_platform
 from .damp import (
     MASS_FACTORS,
@@ -99,9 +99,8 @@ def register(sub: Any) -> None:
     add_design_arguments(p)
     p.add_argument("--controller", default=None,
                    help="controller.npz written by vibmodel damp (default: design one with the options above)")
-    p.add_argument("--step", type=positive, default=1e-4,
-                   help="communication step of the default experiment, s (default: 0.0001)")
-    p.add_argument("--stop-time", type=positive, default=0.5,
-                   help="stop time of the default experiment, s (default: 0.5)")
+    p.add_argument("--step", type=Real("s", 0.0, 1.0, lo_open=True), default=1e-4,
+                   help="communication step of the default experiment, s")
+    p.add_argument("--stop-time", type=DURATION, default=0.5, help="stop time of the default experiment, s")
     p.add_argument("-o", "--output", required=True, help="the .ssp archive to write (written atomically)")
     p.add_argument("--json", action="store_true", help="print a JSON summary instead of one line")

@@ -13,6 +13,7 @@ from __future__ import annotations
 import argparse
 import io
 import json
+import math
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -22,10 +23,10 @@ from pathlib import Path
 from typing import Any
 
 from ..analysis.sweep import parse_range, sweep
-from ..errors import InputError
-from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from ..errors import InputError, quote
+from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text, preflight_output
 from ..presets.paper import FIGURES, paper_figure
-from .common import PLATFORM_HELP, add_command
+from .common import CHUNK, PLATFORM_HELP, SWEEP_VALUES, WORKERS, Count, add_command
 from .core import load_platform
 
 
@@ -102,13 +103,17 @@ def _param_spec(items: list[str]) -> dict[str, float]:
     for it in items:
         path, _, factor = it.partition("=")
         try:
-            spec[path.strip()] = float(factor) if factor else 1.0
+            value = float(factor) if factor else 1.0
         except ValueError:
-            raise InputError("--param", f"expected PATH or PATH=FACTOR, got {it!r}") from None
+            raise InputError("--param", f"expected PATH or PATH=FACTOR, got {quote(it)}") from None
+        if not (math.isfinite(value) and value != 0):
+            raise InputError("--param", f"FACTOR must be a finite non-zero number, got {quote(it)}")
+        spec[path.strip()] = value
     return spec
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    preflight_output(args.output, "-o/--output", directory=True)
     out = Path(args.output)
     if args.figure is not None:
         if args.file or args.param or args.values:
@@ -158,19 +163,19 @@ def register(sub: Any) -> None:
     p.add_argument("--param", action="append", default=[], metavar="PATH[=FACTOR]",
                    help="parameter path, e.g. chains[0].bars[*].section.circle, body.mass, materials.steel.E; "
                         "repeat with PATH=FACTOR to link paths (default: none; required with FILE)")
-    p.add_argument("--values", metavar="START:STOP:N",
+    p.add_argument("--values", type=SWEEP_VALUES, metavar="START:STOP:N",
                    help="the swept values, in the parameter's SI unit (m, kg, Pa, …), N points")
     p.add_argument("--log", action="store_true", help="geometric spacing of --values")
     p.add_argument("--figure", type=int, choices=(7, 8, 9, 10),
                    help="regenerate the paper's Figure 7 (d), 8 (l), 9 (m) or 10 (E), number (default: none)")
     p.add_argument("--reading", choices=("published", "consistent"), help="with --figure (default: both)")
-    p.add_argument("--points", type=int, default=200, help="values per curve with --figure, count")
+    p.add_argument("--points", type=Count(2, 20_000, "values"), default=200, help="values per curve with --figure, count")
     p.add_argument("--tracking", choices=("sorted", "mac"), default="sorted",
                    help="sorted by value (the paper) or tracked by mode-shape continuity (MAC)")
     p.add_argument("--keep-poisson", action="store_true", help="scale G with E (and E with G)")
     p.add_argument("--scale-inertia", action="store_true", help="scale the inertia with body.mass")
-    p.add_argument("--chunk-size", type=int, default=4096, help="configurations per chunk, count")
-    p.add_argument("--workers", type=int, default=0, help="local worker processes, count (0: in this process)")
+    p.add_argument("--chunk-size", type=CHUNK, default=4096, help="configurations per chunk, count")
+    p.add_argument("--workers", type=WORKERS, default=0, help="local worker processes, count (0: in this process)")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: none)")
     p.add_argument("-o", "--output", default="sweep_out", help="output folder")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
