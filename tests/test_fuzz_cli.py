@@ -4,12 +4,19 @@ may come out; the counts per outcome class are printed (``pytest -s``) for the r
 
 Budget: ~3,000 mutated files in-process (CLI ``main()``), 400 through the API, 40 in subprocesses —
 about a minute on one core. ``VIBMODEL_FUZZ_EXAMPLES`` scales the in-process count.
+
+The option fuzzer (issue 24, tests/fuzz_options.py): every option of every sub-command with hostile values
+and hostile output paths, seeded; 300 runs in-process (~25 s) and 8 in fresh interpreters under a 2 GiB
+address-space limit. ``VIBMODEL_FUZZ_OPTIONS`` scales the in-process count; benchmarks/fuzz_cli.py
+``--options N`` runs more.
 """
 from __future__ import annotations
 
 import os
+import random
 from collections import Counter
 
+import fuzz_options
 import pytest
 from fuzz_platform import (
     ALLOWED,
@@ -25,6 +32,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 N_CLI = int(os.environ.get("VIBMODEL_FUZZ_EXAMPLES", "3000"))
+N_OPTIONS = int(os.environ.get("VIBMODEL_FUZZ_OPTIONS", "300"))
 BASES = base_documents()
 COMMON = dict(deadline=None, database=None, derandomize=True, print_blob=True,
               suppress_health_check=list(HealthCheck))
@@ -95,3 +103,32 @@ def test_fuzz_cli_subprocess_sample(tmp_path, chunk):
 
     one()
     _report(f"cli-subprocess[{chunk}]", counts)
+
+
+def _option_failures(runs):
+    return [(r.cls, r.argv, r.status, r.err[:300], r.out[:200]) for r in runs if r.cls not in fuzz_options.ALLOWED]
+
+
+def test_fuzz_options_in_process(tmp_path):
+    """Every option of every sub-command (read from the parser) with hostile values and paths: exit 2
+    naming the option (or another field), or exit 0 with finite output; never exit 1, a traceback or a
+    run over a minute. Seeded: the same runs every time."""
+    fmu = fuzz_options.small_fmu(tmp_path)
+    cases = fuzz_options.cases(random.Random(24), N_OPTIONS, tmp_path, fmu)
+    runs = [fuzz_options.run_in_process(c, o, argv, tmp_path) for c, o, argv in cases]
+    counts = Counter(r.cls for r in runs)
+    _report("options-in-process", counts)
+    assert _option_failures(runs) == []
+    covered = {(c, o) for c, o, _ in cases}
+    assert {c for c, _ in covered} == set(fuzz_options.BASE)          # every command reached
+    assert counts["ok"] > N_OPTIONS // 20 and counts["error-option"] > N_OPTIONS // 2
+
+
+def test_fuzz_options_subprocess_sample(tmp_path):
+    """A sample in fresh interpreters under a 2 GiB address-space limit (memory bounded, nothing hidden)."""
+    fmu = fuzz_options.small_fmu(tmp_path)
+    cheap = ("paper-config", "hexapod-config", "modes", "static", "response", "simulate", "report")
+    cases = fuzz_options.cases(random.Random(2024), 8, tmp_path, fmu, commands=cheap)
+    runs = [fuzz_options.run_subprocess(o, argv, tmp_path) for c, o, argv in cases]
+    _report("options-subprocess", Counter(r.cls for r in runs))
+    assert _option_failures(runs) == []

@@ -29,7 +29,7 @@ from .io import Terminated, sigterm_raises
 
 class _Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:  # one line, exit 2 (argparse's own convention)
-        self.exit(2, f"{self.prog}: error: {message}\n")
+        self.exit(2, f"{self.prog}: error: {one_line(message)}\n")  # a hostile value may be megabytes long
 
 
 def _complete_help(p: argparse.ArgumentParser) -> None:

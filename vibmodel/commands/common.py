@@ -8,9 +8,10 @@ help text).
 from __future__ import annotations
 
 import argparse
+import contextlib
 import math
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -235,6 +236,19 @@ WORKERS = Count(0, 256, "processes")
 CHUNK = Count(1, 1_000_000, "configurations")
 positive = Real("(unit of the option)", 0.0, lo_open=True)   # kept for callers of the former helpers
 nonnegative = Real("(unit of the option)", 0.0)
+
+
+@contextlib.contextmanager
+def naming(option: str, values: Iterable[str]) -> Iterator[None]:
+    """Within the block, an :class:`InputError` whose field is one of ``values`` (a parameter path the user
+    typed as the value of ``option``) is re-raised naming ``option`` first: ``--param: 'x': unknown …``."""
+    values = set(values)
+    try:
+        yield
+    except InputError as e:
+        if e.path not in values:
+            raise
+        raise InputError(option, f"{quote(e.path)}: {e.message}") from None
 
 
 def check_implied(option: str, n: float, limit: float, what: str) -> None:

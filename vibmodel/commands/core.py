@@ -67,6 +67,8 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     not contradict a reading written in ``spec``. Examples: ``paper:iv``, ``paper:1:published:rigid``.
     A problem in a platform file is reported with the file's name in front of the field path.
     """
+    if not spec.strip():
+        raise InputError("FILE", "is empty; give a platform file (TOML) or a preset paper:<case>")
     if not spec.startswith("paper:"):
         try:
             return config.load(spec)

@@ -26,6 +26,7 @@ from .common import (
     add_command,
     check_implied,
     check_output_file,
+    naming,
     write_via_file,
 )
 from .core import load_platform
@@ -75,7 +76,8 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
         tunable = sorted(k for k, v in fmu_parameters(tmp).items() if v.variability == "tunable") if parameters else []
         return sys_, tunable
 
-    sys_, tunable = write_via_file(args.output, build)
+    with naming("--parameters", parameters or ()):
+        sys_, tunable = write_via_file(args.output, build)
     path = Path(args.output)
     info: dict[str, Any] = {"fmu": str(path), "fmi_version": int(args.fmi), "inputs": list(sys_.input_labels),
                             "outputs": list(sys_.output_labels), "states": len(sys_.state_labels)}

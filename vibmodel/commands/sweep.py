@@ -6,7 +6,8 @@
   situations (a) and (b), both readings unless one is chosen; writes ``figure<N>_<reading>.{csv,json,png}``.
 
 ``--workers N`` runs the chunks on N local processes; ``--scheduler ADDRESS`` on a Dask cluster
-(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr. Every file is written atomically.
+(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr when it is a terminal.
+Every file is written atomically.
 """
 from __future__ import annotations
 
@@ -26,7 +27,7 @@ from ..analysis.sweep import parse_range, sweep
 from ..errors import InputError, quote
 from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text, preflight_output
 from ..presets.paper import FIGURES, paper_figure
-from .common import CHUNK, PLATFORM_HELP, SWEEP_VALUES, WORKERS, Count, add_command
+from .common import CHUNK, PLATFORM_HELP, SWEEP_VALUES, WORKERS, Count, add_command, naming
 from .core import load_platform
 
 
@@ -56,7 +57,10 @@ def executor_from_args(args: argparse.Namespace) -> Iterator[Any]:
             from distributed import Client
         except ImportError:  # pragma: no cover
             raise InputError("--scheduler", "needs the 'distributed' package (pip install dask[distributed])") from None
-        client = Client(args.scheduler)
+        try:    # a malformed or unreachable address is the user's: one line naming the option
+            client = Client(args.scheduler, timeout="3s")
+        except (ValueError, TypeError, OSError, TimeoutError) as e:
+            raise InputError("--scheduler", f"cannot connect to {quote(args.scheduler)}: {str(e)[:200]}") from None
         try:
             yield client.get_executor()
         finally:
@@ -137,11 +141,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     platform = load_platform(args.file)
     values = parse_range(args.values, log=args.log)
     spec = _param_spec(args.param)
-    with executor_from_args(args) as ex:
+    with executor_from_args(args) as ex, naming("--param", spec):
         sw = sweep(platform, spec if len(spec) > 1 or list(spec.values()) != [1.0] else next(iter(spec)),
                    values, executor=ex, chunk_size=args.chunk_size, tracking=args.tracking,
                    keep_poisson=args.keep_poisson, scale_inertia=args.scale_inertia,
-                   progress=ProgressBar("sweep"))
+                   progress=ProgressBar("sweep") if sys.stderr.isatty() else None)
     files = write_sweep(sw, out)
     _report(args, {"parameter": sw.parameter, "n_values": int(sw.values.size), "n_modes": sw.n_modes,
                    "situation": sw.situation, "output": str(out), "files": files})
