@@ -1,6 +1,11 @@
 """Long fuzz run of the CLI on mutated platform files; prints the count per outcome class.
 
     python benchmarks/fuzz_cli.py [--files N] [--seed S] [--subprocess K] [--show F]
+    python benchmarks/fuzz_cli.py --options N [--seed S] [--subprocess K]     # the option fuzzer
+
+With ``--options N`` it runs the option fuzzer of tests/fuzz_options.py instead (every option and the
+FILE argument of every sub-command, hostile values and paths; N runs in-process, K in fresh
+interpreters under a 2 GiB address-space limit; allowed classes ok, error-option, error-field).
 
 Each file is a valid platform (paper, hexapod, offset centre of mass) with 1–3 random mutations
 (hostile values, scaled numbers, deleted or unknown keys, broken connections, flipped rigid flags,
@@ -42,7 +47,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--subprocess", type=int, default=200)
     ap.add_argument("--show", type=int, default=3)
     ap.add_argument("--save", default=None, help="folder to keep the files of failing runs")
+    ap.add_argument("--options", type=int, default=0, help="run the option fuzzer with this many runs instead")
     a = ap.parse_args(argv)
+    if a.options:
+        return fuzz_options_campaign(a.options, a.seed, a.subprocess, a.show)
     ch = RandomChooser(random.Random(a.seed))
     bases = base_documents()
     counts: Counter = Counter()
@@ -75,6 +83,36 @@ def main(argv: list[str] | None = None) -> int:
           f'ratio={bad / max(1, sum(counts.values())):.6f} goal="0 runs outside ok/error-field/error-physics" '
           f'pass={"yes" if bad == 0 else "no"}')
     return 0 if bad == 0 else 1
+
+
+def fuzz_options_campaign(n: int, seed: int, n_sub: int, show: int) -> int:
+    """The option fuzzer (tests/fuzz_options.py): ``n`` runs in-process and ``n_sub`` in subprocesses."""
+    from pathlib import Path
+
+    import fuzz_options as fo
+    rng = random.Random(seed)
+    counts: Counter = Counter()
+    bad: list = []
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="vibmodel-fuzz-options-") as tmp:
+        folder = Path(tmp)
+        fmu = fo.small_fmu(folder)
+        for i, (c, o, argv_i) in enumerate(fo.cases(rng, n + n_sub, folder, fmu)):
+            r = fo.run_in_process(c, o, argv_i, folder) if i < n else fo.run_subprocess(o, argv_i, folder)
+            counts[r.cls] += 1
+            if r.cls not in fo.ALLOWED and len(bad) < show * 10:
+                bad.append(r)
+    dt = time.perf_counter() - t0
+    print("FUZZ options " + ", ".join(f"{k}={v}" for k, v in sorted(counts.items())) + f"  ({sum(counts.values())} "
+          f"runs, {dt:.0f} s, seed {seed})")
+    for r in bad:
+        print(f"--- {r.cls}: {' '.join(x[:80] for x in r.argv)} -> {r.status}\nstderr: {r.err[:400]}")
+    total = sum(counts.values())
+    nbad = sum(v for k, v in counts.items() if k not in fo.ALLOWED)
+    print(f'BENCH name=fuzz_options_disallowed value={nbad:.1f} unit=runs baseline={total:.1f} '
+          f'ratio={nbad / max(1, total):.6f} goal="0 runs outside ok/error-option/error-field" '
+          f'pass={"yes" if nbad == 0 else "no"}')
+    return 0 if nbad == 0 else 1
 
 
 if __name__ == "__main__":
