@@ -256,7 +256,7 @@ def test_bad_inputs_cli_and_options(tmp_path, capsys):
     with pytest.raises(InputError, match="structural"):
         monte_carlo(paper_platform(), {"chains[0].rigid": Uniform(0, 1)}, 10, forcing=PAPER_OMEGA)
     assert main(["sweep", "paper:i", "--param", "body.mas", "--values", "1:2:3", "-o", str(tmp_path)]) == 2
-    assert "body.mas: unknown parameter path" in capsys.readouterr().err
+    assert "--param: 'body.mas': unknown parameter path" in capsys.readouterr().err
     assert main(["sweep", "paper:i", "--param", "body.mass", "--values=-1:2:3", "-o", str(tmp_path)]) == 2
     assert "body.mass: must be > 0, got -1" in capsys.readouterr().err
 
