@@ -6,13 +6,15 @@
   situations (a) and (b), both readings unless one is chosen; writes ``figure<N>_<reading>.{csv,json,png}``.
 
 ``--workers N`` runs the chunks on N local processes; ``--scheduler ADDRESS`` on a Dask cluster
-(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr. Every file is written atomically.
+(``distributed.Client(ADDRESS).get_executor()``). A tqdm progress bar is drawn on stderr when it is a terminal.
+Every file is written atomically.
 """
 from __future__ import annotations
 
 import argparse
 import io
 import json
+import math
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -21,13 +23,11 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from tqdm import tqdm
-
 from ..analysis.sweep import parse_range, sweep
-from ..errors import InputError
-from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
+from ..errors import InputError, quote
+from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text, preflight_output
 from ..presets.paper import FIGURES, paper_figure
-from .common import PLATFORM_HELP, add_command
+from .common import CHUNK, PLATFORM_HELP, SWEEP_VALUES, WORKERS, Count, add_command, naming
 from .core import load_platform
 
 
@@ -41,6 +41,7 @@ class ProgressBar:
 
     def __call__(self, done: int, total: int) -> None:
         if self.bar is None:
+            from tqdm import tqdm  # the bar only: a sweep without progress display does without
             self.bar = tqdm(total=total, desc=self.label, unit="chunk", file=self.stream, mininterval=0.2)
         self.bar.n = done
         self.bar.refresh()
@@ -56,7 +57,10 @@ def executor_from_args(args: argparse.Namespace) -> Iterator[Any]:
             from distributed import Client
         except ImportError:  # pragma: no cover
             raise InputError("--scheduler", "needs the 'distributed' package (pip install dask[distributed])") from None
-        client = Client(args.scheduler)
+        try:    # a malformed or unreachable address is the user's: one line naming the option
+            client = Client(args.scheduler, timeout="3s")
+        except (ValueError, TypeError, OSError, TimeoutError) as e:
+            raise InputError("--scheduler", f"cannot connect to {quote(args.scheduler)}: {str(e)[:200]}") from None
         try:
             yield client.get_executor()
         finally:
@@ -103,13 +107,17 @@ def _param_spec(items: list[str]) -> dict[str, float]:
     for it in items:
         path, _, factor = it.partition("=")
         try:
-            spec[path.strip()] = float(factor) if factor else 1.0
+            value = float(factor) if factor else 1.0
         except ValueError:
-            raise InputError("--param", f"expected PATH or PATH=FACTOR, got {it!r}") from None
+            raise InputError("--param", f"expected PATH or PATH=FACTOR, got {quote(it)}") from None
+        if not (math.isfinite(value) and value != 0):
+            raise InputError("--param", f"FACTOR must be a finite non-zero number, got {quote(it)}")
+        spec[path.strip()] = value
     return spec
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
+    preflight_output(args.output, "-o/--output", directory=True)
     out = Path(args.output)
     if args.figure is not None:
         if args.file or args.param or args.values:
@@ -133,11 +141,11 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     platform = load_platform(args.file)
     values = parse_range(args.values, log=args.log)
     spec = _param_spec(args.param)
-    with executor_from_args(args) as ex:
+    with executor_from_args(args) as ex, naming("--param", spec):
         sw = sweep(platform, spec if len(spec) > 1 or list(spec.values()) != [1.0] else next(iter(spec)),
                    values, executor=ex, chunk_size=args.chunk_size, tracking=args.tracking,
                    keep_poisson=args.keep_poisson, scale_inertia=args.scale_inertia,
-                   progress=ProgressBar("sweep"))
+                   progress=ProgressBar("sweep") if sys.stderr.isatty() else None)
     files = write_sweep(sw, out)
     _report(args, {"parameter": sw.parameter, "n_values": int(sw.values.size), "n_modes": sw.n_modes,
                    "situation": sw.situation, "output": str(out), "files": files})
@@ -153,26 +161,25 @@ def _report(args: argparse.Namespace, summary: dict) -> None:
 
 def register(sub: Any) -> None:
     """Register ``sweep``."""
-    p = add_command(sub, "sweep", "eigenpulsations against a parameter; regenerate the paper's Figures 7-10",
-                    "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
+    p = add_command(sub, "sweep", "vibmodel sweep paper:i --param 'chains[*].bars[*].section.circle' --values 0.001:0.05:200 "
                     "--log -o sweep_out\nvibmodel sweep --figure 7 --reading published -o figures", _cmd_sweep)
     p.add_argument("file", nargs="?", help=PLATFORM_HELP)
     p.add_argument("--param", action="append", default=[], metavar="PATH[=FACTOR]",
                    help="parameter path, e.g. chains[0].bars[*].section.circle, body.mass, materials.steel.E; "
                         "repeat with PATH=FACTOR to link paths (default: none; required with FILE)")
-    p.add_argument("--values", metavar="START:STOP:N",
+    p.add_argument("--values", type=SWEEP_VALUES, metavar="START:STOP:N",
                    help="the swept values, in the parameter's SI unit (m, kg, Pa, …), N points")
     p.add_argument("--log", action="store_true", help="geometric spacing of --values")
     p.add_argument("--figure", type=int, choices=(7, 8, 9, 10),
                    help="regenerate the paper's Figure 7 (d), 8 (l), 9 (m) or 10 (E), number (default: none)")
     p.add_argument("--reading", choices=("published", "consistent"), help="with --figure (default: both)")
-    p.add_argument("--points", type=int, default=200, help="values per curve with --figure, count")
+    p.add_argument("--points", type=Count(2, 20_000, "values"), default=200, help="values per curve with --figure, count")
     p.add_argument("--tracking", choices=("sorted", "mac"), default="sorted",
                    help="sorted by value (the paper) or tracked by mode-shape continuity (MAC)")
     p.add_argument("--keep-poisson", action="store_true", help="scale G with E (and E with G)")
     p.add_argument("--scale-inertia", action="store_true", help="scale the inertia with body.mass")
-    p.add_argument("--chunk-size", type=int, default=4096, help="configurations per chunk, count")
-    p.add_argument("--workers", type=int, default=0, help="local worker processes, count (0: in this process)")
+    p.add_argument("--chunk-size", type=CHUNK, default=4096, help="configurations per chunk, count")
+    p.add_argument("--workers", type=WORKERS, default=0, help="local worker processes, count (0: in this process)")
     p.add_argument("--scheduler", help="Dask scheduler address, e.g. tcp://host:8786 (default: none)")
     p.add_argument("-o", "--output", default="sweep_out", help="output folder")
     p.add_argument("--json", action="store_true", help="print a JSON summary on stdout")
