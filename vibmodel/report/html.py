@@ -311,8 +311,13 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         case = paper_case(1)
     loads = case if isinstance(case, Loads) else case.loads
     say("model and modes")
-    model = platform.model()
-    md = model.modes()
+    full = platform.model()
+    # bars with mass: the resonances, Bode diagrams, time histories and beats of the platform come from
+    # the quasi-static model (massless bars, springs kept); the strut modes from the full one (their own
+    # table and the transmissibility section)
+    model = full if full.quasi_static is None else full.quasi_static
+    full_md = full.modes()
+    md = full_md if model is full else model.modes()
     outs = ("coordinates",) if platform.rigid_chains() else ("displacement",)
     zr = float(response_damping) if response_damping else 0.0
     ms = modal_system(model, loads.system_inputs(), outs, zr or None)
@@ -322,7 +327,7 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     b = _bode(model, zeta or None, md)
     svgs = _bode_svgs(b)
     say("transmissibility")
-    trans = transmissibility_data(model, md, zeta or None)
+    trans = transmissibility_data(full, full_md, zeta or None)
     say("beating")
     pmax = max(float(md.eigenpulsations.max()), float(loads.frequencies.max()) if loads.frequencies.size else 0.0)
     pred, det = _beats(model, loads, ms, beat_window, pmax)
@@ -344,10 +349,20 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         "time_histories": _time_data(resp, zr),
         "beating": _beating_data(pred, det, float(t[-1])),
         "transmissibility": transmissibility_json(trans),
+        "struts": _strut_table(full, full_md),
     }
     return {"data": _finite(data), "figures": figs, "svg": {"bode": svgs, "shapes": [m["svg"] for m in shapes["modes"]],
                                                            "transmissibility": transmissibility_svg(trans)},
             "objects": {"resonances": b["res"], "predicted": pred, "detected": det}}
+
+
+def _strut_table(full: Any, md: Any, limit: int = 24) -> dict:
+    """The lowest modes of the model with bar mass (1/s, Hz, kind), or an empty table without."""
+    if full.quasi_static is None:
+        return {"rows": [], "dof": full.dof}
+    order = np.argsort(md.eigenpulsations)[:limit]
+    return {"dof": full.dof, "rows": [{"omega": float(md.eigenpulsations[i]), "hz": float(md.eigenpulsations[i]) / (2 * math.pi),
+                                       "kind": md.labels[i]} for i in order]}
 
 
 def _time_data(resp: Any, zr: float) -> dict:

@@ -161,7 +161,7 @@ def render_html(report: dict) -> str:
     s = d["summary"]
     reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
     parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
-             _bode_html(d, svg["bode"]), transmissibility_html(d["transmissibility"], svg["transmissibility"]),
+             _bode_html(d, svg["bode"]), transmissibility_html(d["transmissibility"], svg["transmissibility"], d.get("struts")),
              _time_html(d, figs), _beating_html(d, figs)]
     return page(f"vibmodel report — {s['name']}", parts,
                 subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",

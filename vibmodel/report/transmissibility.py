@@ -54,12 +54,21 @@ def transmissibility_json(d: dict) -> dict:
             "first_strut_mode": d["first_strut"]}
 
 
-def transmissibility_html(d: dict, svg: str) -> str:
-    """The report section."""
+def transmissibility_html(d: dict, svg: str, struts: dict | None = None) -> str:
+    """The report section (with the lowest modes of a model whose bars have mass, when given)."""
     first = d.get("first_strut_mode")
     note = ("<p class='note'>Rigid base motion (a screw about O, rotation first) to the platform's absolute "
             "motion, the six direct channels, dimensionless: <i>T</i>(ω) = I + ω² U (K − ω²M + iωC)⁻¹ B<sub>b</sub>, "
             "<i>T</i>(0) = I. Grey dotted lines: platform modes; red: strut modes"
             + (f" (the first at {first:.4g} 1/s, {first / (2 * np.pi):.4g} Hz)" if first else " (none: massless bars)")
             + ".</p>")
-    return section("transmissibility", "Transmissibility", note + figure(svg))
+    rows = (struts or {}).get("rows", [])
+    table = ""
+    if rows:
+        body = "".join(f"<tr><td>{k + 1}</td><td>{r['omega']:.6g}</td><td>{r['hz']:.6g}</td><td>{r['kind']}</td></tr>"
+                       for k, r in enumerate(rows))
+        table = (f"<p class='note'>Bars with mass: the model has {struts['dof']} coordinates; its lowest modes "
+                 "(the resonances, Bode diagrams and time histories above use the platform's quasi-static model: "
+                 "massless bars, joint springs kept):</p><table><tr><th>#</th><th>p (1/s)</th><th>f (Hz)</th>"
+                 f"<th>kind</th></tr>{body}</table>")
+    return section("transmissibility", "Transmissibility", note + figure(svg) + table)
