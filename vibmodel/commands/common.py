@@ -28,7 +28,9 @@ PLATFORM_HELP = ("platform file (TOML, schema vibmodel/1), or a preset paper:<ca
 #: the ``--inputs`` choices, explained once
 INPUTS_HELP = ("input signals: 'wrench' = the six components F_X,F_Y,F_Z (N), M_X,M_Y,M_Z (N·m) of the wrench at O; "
                "'paper-points' = the paper's three point loads (eq. 27): F1 along X at chain 1's platform point, "
-               "F2 along Y at chain 2's, F3 along Z at chain 3's (N; needs >= 3 chains)")
+               "F2 along Y at chain 2's, F3 along Z at chain 3's (N; needs >= 3 chains); 'base' = the rigid base "
+               "accelerations base_theta_X_ddot … base_delta_Z_ddot (rad/s², m/s²; the outputs gain abs_*_ddot); "
+               "'wrench,base' = both")
 
 
 class HelpFormatter(argparse.RawDescriptionHelpFormatter):

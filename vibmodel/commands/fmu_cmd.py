@@ -67,7 +67,7 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
     if not args.output.endswith(".fmu") and not is_stream(args.output):
         raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
     platform = load_platform(args.file)
-    inputs = platform_point_loads(platform) if args.inputs == "paper-points" else args.inputs
+    inputs: Any = platform_point_loads(platform) if args.inputs == "paper-points" else args.inputs.split(",")
     parameters = parse_parameter_list(args.parameters)
 
     def build(tmp: Path) -> tuple[Any, list[str]]:
@@ -142,7 +142,8 @@ def register_fmu(sub: Any) -> None:
     p.add_argument("--fmi", choices=("2", "3"), default="2", help="FMI version")
     p.add_argument("--damping", type=DAMPING, default=None, metavar="ZETA",
                    help="modal damping ratio ζ of every mode, dimensionless (default: undamped)")
-    p.add_argument("--inputs", choices=("wrench", "paper-points"), default="wrench", help=INPUTS_HELP)
+    p.add_argument("--inputs", choices=("wrench", "paper-points", "base", "wrench,base"), default="wrench",
+                   help=INPUTS_HELP)
     p.add_argument("--parameters", metavar="PATH[,PATH...]", default=None,
                    help="platform-file fields to expose as tunable FMI parameters (the FMU rebuilds its model "
                         "when they change; starts: the file's values; SI units: kg, kg.m2, m, m2, m4, Pa; "

@@ -127,6 +127,7 @@ def _emit(args: argparse.Namespace, cols: dict, meta: dict, curves: list, md: An
 
 
 def _png(omega: np.ndarray, curves: list, struts: list[float]) -> bytes:
+    """Magnitude (dB re 1 SI unit per unit) of ``curves`` against pulsation (1/s) and frequency (Hz)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -137,7 +138,8 @@ def _png(omega: np.ndarray, curves: list, struts: list[float]) -> bytes:
         ax.axvline(w, color="#b22", ls=":", lw=1, label="strut modes" if k == 0 else None)
     ax.set_xlabel("pulsation ω (1/s)")
     ax.set_ylabel("magnitude (dB re 1 SI unit per unit)")
-    top = ax.secondary_xaxis("top", functions=(lambda w: w / (2 * np.pi), lambda f: 2 * np.pi * f))
+    two_pi = 2 * np.pi
+    top = ax.secondary_xaxis("top", functions=(lambda w: np.asarray(w) / two_pi, lambda f: np.asarray(f) * two_pi))
     top.set_xlabel("frequency (Hz)")
     ax.legend(fontsize=7)
     fig.tight_layout()

@@ -20,5 +20,5 @@ MAX_MATERIALS, MAX_NAME_CHARS, MAX_COEFFICIENT = fields.MAX_MATERIALS, fields.MA
 
 __all__ = ["CONNECT_RTOL", "DIRECTION_MAX", "DIRECTION_MIN", "MASS_RANGE", "MAX_BARS_PER_CHAIN", "MAX_CHAINS",
            "MAX_COEFFICIENT", "MAX_FILE_BYTES", "MAX_JOINTS_PER_CHAIN", "MAX_MATERIALS", "MAX_NAME_CHARS", "SCHEMA",
-           "STRUT_ORDERS", "dumps", "fields", "from_dict", "load", "loads", "parse_toml", "path_indices",
+           "STRUT_ORDERS", "dumps", "from_dict", "load", "loads", "parse_toml", "path_indices",
            "read_input_file", "save", "to_dict"]

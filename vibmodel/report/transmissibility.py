@@ -67,7 +67,8 @@ def transmissibility_html(d: dict, svg: str, struts: dict | None = None) -> str:
     if rows:
         body = "".join(f"<tr><td>{k + 1}</td><td>{r['omega']:.6g}</td><td>{r['hz']:.6g}</td><td>{r['kind']}</td></tr>"
                        for k, r in enumerate(rows))
-        table = (f"<p class='note'>Bars with mass: the model has {struts['dof']} coordinates; its lowest modes "
+        dof = (struts or {}).get("dof")
+        table = (f"<p class='note'>Bars with mass: the model has {dof} coordinates; its lowest modes "
                  "(the resonances, Bode diagrams and time histories above use the platform's quasi-static model: "
                  "massless bars, joint springs kept):</p><table><tr><th>#</th><th>p (1/s)</th><th>f (Hz)</th>"
                  f"<th>kind</th></tr>{body}</table>")
