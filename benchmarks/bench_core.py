@@ -20,7 +20,7 @@ sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "tests"))
 
 import vibmodel  # noqa: E402
 
-GOAL = 15.0
+GOAL = 25.0   # the lean-core issue: clarity bought with the difference (it was 15)
 
 
 def measure(name: str, platform: vibmodel.Platform, directory: str, rounds: int) -> float:
