@@ -258,7 +258,8 @@ def test_bad_inputs_cli_and_options(tmp_path, capsys):
     assert main(["sweep", "paper:i", "--param", "body.mas", "--values", "1:2:3", "-o", str(tmp_path)]) == 2
     assert "--param: 'body.mas': unknown parameter path" in capsys.readouterr().err
     assert main(["sweep", "paper:i", "--param", "body.mass", "--values=-1:2:3", "-o", str(tmp_path)]) == 2
-    assert "body.mass: must be > 0, got -1" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "body.mass" in err and "must be > 0, got -1" in err and "--param" in err
 
 
 # ------------------------------------------------------------------------------------ CLI

@@ -278,6 +278,10 @@ def floats(text: str, name: str, n: int | None = None) -> tuple[float, ...]:
     return vals
 
 
+#: paths are quoted whole up to this length (a temporary folder's path alone passes 80 characters)
+PATH_QUOTE = 1000
+
+
 def check_output_file(path: str, option: str = "-o/--output") -> None:
     """Before any work: ``path`` must be a writable file in an existing folder.
 
@@ -292,7 +296,7 @@ def check_output_file(path: str, option: str = "-o/--output") -> None:
     target = preflight_output(path, option)     # loops, directories, sockets, permissions: named errors
     folder = target.parent
     if not folder.is_dir():
-        raise InputError(option, f"folder {quote(str(folder))} of {quote(path)} does not exist; create it first")
+        raise InputError(option, f"folder {quote(str(folder), PATH_QUOTE)} of {quote(path, PATH_QUOTE)} does not exist; create it first")
 
 
 def write_via_file(path: str | Path, build: Callable[[Path], Any], option: str = "-o/--output") -> Any:

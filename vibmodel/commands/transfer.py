@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ..analysis.transfer import frf, transmissibility
 from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_text
 from ..mechanics.screws import DELTA_LABELS
@@ -77,7 +78,6 @@ def _strut_modes(md: Any) -> list[float]:
 
 
 def _frf(args: argparse.Namespace) -> int:
-    from ..analysis.transfer import frf
     model, md, omega = _setup(args)
     inputs = ["base"] if args.input.startswith("base_") else ["wrench"]
     outputs = ("displacement", "rate", "acceleration")
@@ -95,7 +95,6 @@ def _frf(args: argparse.Namespace) -> int:
 
 
 def _trans(args: argparse.Namespace) -> int:
-    from ..analysis.transfer import transmissibility
     model, md, omega = _setup(args)
     T = transmissibility(model, omega, damping=args.damping)
     cols: dict = {"omega_rad_s": omega, "frequency_hz": omega / (2 * np.pi)}

@@ -43,7 +43,7 @@ def joint(d: Any, path: str, points: tuple = ()) -> Joint:
                                               "6 numbers or a 6×6 matrix)")
     stiffness = coefficients(d["stiffness"], f"{path}.stiffness", jt, n) if "stiffness" in d else ()
     damping = coefficients(d["damping"], f"{path}.damping", jt, n) if "damping" in d else ()
-    return Joint(sys.intern(jt), at, axes, name, stiffness, damping)     # (one type string in memory)
+    return Joint(sys.intern(str(jt)), at, axes, name, stiffness, damping)     # (one type string in memory)
 
 
 def joint_axes(v: Any, path: str, jt: str, counts: tuple[int, ...]) -> tuple:

@@ -311,13 +311,7 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         case = paper_case(1)
     loads = case if isinstance(case, Loads) else case.loads
     say("model and modes")
-    full = platform.model()
-    # bars with mass: the resonances, Bode diagrams, time histories and beats of the platform come from
-    # the quasi-static model (massless bars, springs kept); the strut modes from the full one (their own
-    # table and the transmissibility section)
-    model = full if full.quasi_static is None else full.quasi_static
-    full_md = full.modes()
-    md = full_md if model is full else model.modes()
+    full, full_md, model, md = _models(platform)
     outs = ("coordinates",) if platform.rigid_chains() else ("displacement",)
     zr = float(response_damping) if response_damping else 0.0
     ms = modal_system(model, loads.system_inputs(), outs, zr or None)
@@ -354,6 +348,17 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     return {"data": _finite(data), "figures": figs, "svg": {"bode": svgs, "shapes": [m["svg"] for m in shapes["modes"]],
                                                            "transmissibility": transmissibility_svg(trans)},
             "objects": {"resonances": b["res"], "predicted": pred, "detected": det}}
+
+
+def _models(platform: Any) -> tuple[Any, Any, Any, Any]:
+    """``(full, its modes, model, its modes)``: with bars of mass, the resonances, Bode diagrams, time
+    histories and beats of the platform come from the quasi-static ``model`` (massless bars, springs
+    kept), the strut modes from the ``full`` one (their table and the transmissibility section)."""
+    full = platform.model()
+    full_md = full.modes()
+    if full.quasi_static is None:
+        return full, full_md, full, full_md
+    return full, full_md, full.quasi_static, full.quasi_static.modes()
 
 
 def _strut_table(full: Any, md: Any, limit: int = 24) -> dict:
