@@ -59,12 +59,16 @@ class PlatformLike(Protocol):
 
 
 def needs_strut_model(chains: Sequence[Chain]) -> bool:
-    """True when a bar has mass or a joint a spring or damper (the paper's condensation does not apply)."""
+    """True when a bar has mass or a joint a spring, a damper or the flexure type (the paper's condensation
+    does not apply). Plain attribute tests first: this runs on every ``Platform.model()``."""
     for ch in chains:
-        if any(j.is_sprung() or j.type == "flexure" for j in ch.joints):
-            return True
-        if not ch.rigid and any(not b.rigid and b.material is not None and b.material.density > 0 for b in ch.bars):
-            return True
+        for j in ch.joints:
+            if j.type == "flexure" or ((j.stiffness or j.damping) and j.is_sprung()):
+                return True
+        if not ch.rigid:
+            for b in ch.bars:
+                if not b.rigid and b.material is not None and b.material.density > 0:
+                    return True
     return False
 
 
