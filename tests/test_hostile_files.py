@@ -67,10 +67,28 @@ def test_fifo_stays_a_fifo(tmp_path, capfd):
     fifo = tmp_path / "pipe"
     os.mkfifo(fifo)
     got = []
-    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    # the read end is open before the writer starts (a FIFO without a reader is refused, not waited on)
+    rfd = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    os.set_blocking(rfd, True)
+
+    def read_all() -> None:
+        chunks = []
+        while True:
+            try:
+                b = os.read(rfd, 65536)
+            except BlockingIOError:
+                continue
+            if not b and chunks:
+                break
+            if b:
+                chunks.append(b)
+        got.append(b"".join(chunks))
+
+    reader = threading.Thread(target=read_all, daemon=True)
     reader.start()
     rc, out, err = run(["paper-config", "-o", fifo], capfd)
     reader.join(10)
+    os.close(rfd)
     assert rc == 0, err
     assert stat.S_ISFIFO(os.stat(fifo).st_mode)
     assert got and got[0].decode() == PAPER

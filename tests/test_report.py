@@ -136,7 +136,8 @@ def test_dom_has_the_promised_figures_and_tables(doms, reports, name):
         assert dom.find("section", id=sec), sec
     # a dB magnitude axis with a physical unit, and a phase axis in degrees
     db = [text(e) for e in dom.find("text", cls="db-axis")]
-    assert db and all(re.fullmatch(r"magnitude \(dB re 1 (rad|m)/(N|\(N·m\))\)", t) for t in db), db
+    # (the transmissibility diagram is dimensionless: motion per motion)
+    assert db and all(re.fullmatch(r"magnitude \(dB re 1 ((rad|m)/(N|\(N·m\))|1)\)", t) for t in db), db
     assert [text(e) for e in dom.find("text", cls="phase-axis")][0] == "phase (deg)"
     # frequency in 1/s and in Hz on every diagram
     bode = dom.find("svg", cls="bode")
