@@ -19,7 +19,6 @@ motion of the base strains nothing, so the platform follows it (unless it is a m
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,39 +29,26 @@ from ..errors import InputError
 from ..mechanics.platform import Model
 from ..mechanics.screws import DELTA_LABELS
 from ..system import DampingSpec, PointOutput, modal_damping, statespace
-from ..system.damping import parse_damping, structural_damping
+from ..system.damping import damping_matrix
 from ..system.state_space import base_inertia, generalized_inputs
+from .frequency import check_grid
 
 #: condition number of the eigenvector matrix above which the non-classical route solves directly
 EIGVEC_COND_LIMIT = 1e8
 
 
 def check_pulsations(omega: ArrayLike, path: str = "omega") -> np.ndarray:
-    """``omega`` as a 1-D float array of finite, non-negative pulsations (1/s); an :class:`InputError` otherwise."""
+    """``omega`` as a 1-D float array of finite, non-negative pulsations (1/s): one axis, then the analyses'
+    own grid check (:func:`~vibmodel.analysis.frequency.check_grid`); an :class:`InputError` otherwise."""
     w = np.atleast_1d(np.asarray(omega, dtype=float))
-    if w.ndim != 1 or w.size == 0:
-        raise InputError(path, f"must be a non-empty 1-D sequence of pulsations (1/s), got shape {w.shape}")
-    if not np.all(np.isfinite(w)) or np.any(w < 0):
-        raise InputError(path, "pulsations must be finite and >= 0 (1/s)")
-    return w
+    if w.ndim != 1:
+        raise InputError(path, f"must be a 1-D sequence of pulsations (1/s), got shape {w.shape}")
+    return check_grid(w, path)
 
 
-@dataclass(frozen=True)
-class Pencil:
-    """``(M, C, K)`` of a model with its damping, and whether ``C`` keeps the undamped modes."""
-
-    mass: np.ndarray
-    damping: np.ndarray
-    stiffness: np.ndarray
-    classical: bool
-
-
-def pencil(model: Model, damping: DampingSpec = None) -> Pencil:
-    """The second-order matrices of ``model`` (SI) with ``damping`` (as :func:`vibmodel.statespace` takes)."""
-    joints = None if model.struts is None else np.asarray(model.struts.damping)
-    has_joints = joints is not None and bool(np.any(joints))
-    C = structural_damping(model, damping) + (joints if has_joints else 0.0)
-    return Pencil(np.asarray(model.mass), np.asarray(C), np.asarray(model.stiffness), not has_joints)
+def _has_joint_dampers(model: Model) -> bool:
+    """Whether the joints' own dampers act (the damping is then not classical)."""
+    return model.struts is not None and bool(np.any(model.struts.damping))
 
 
 def harmonic_response(model: Model, omega: ArrayLike, G: np.ndarray, Yq: np.ndarray, Yv: np.ndarray,
@@ -72,16 +58,16 @@ def harmonic_response(model: Model, omega: ArrayLike, G: np.ndarray, Yq: np.ndar
     ``G`` (n, m) generalised loads per input, ``Yq``, ``Yv`` (p, n) output rows on ``q`` and ``q̇``.
     """
     w = check_pulsations(omega)
-    if model.struts is None or not np.any(model.struts.damping):      # classical: no pencil to build
+    if not _has_joint_dampers(model):          # classical damping: modal superposition
         return _modal(model, w, G, Yq, Yv, damping)
-    return _first_order(pencil(model, damping), w, G, Yq, Yv)
+    return _first_order(model, damping, w, G, Yq, Yv)
 
 
 def _modal(model: Model, w: np.ndarray, G: np.ndarray, Yq: np.ndarray, Yv: np.ndarray,
            damping: DampingSpec) -> np.ndarray:
     md = model.modes()
     p, phi = np.asarray(md.eigenpulsations), np.asarray(md.shapes)
-    c = modal_damping(parse_damping(damping) if damping is not None else None, p)
+    c = modal_damping(damping, p)
     left_q, left_v, right = Yq @ phi, Yv @ phi, phi.T @ G
     den = p[None, :] ** 2 - w[:, None] ** 2 + 1j * w[:, None] * c[None, :]
     with np.errstate(divide="ignore", invalid="ignore"):
@@ -92,10 +78,12 @@ def _modal(model: Model, w: np.ndarray, G: np.ndarray, Yq: np.ndarray, Yv: np.nd
     return np.einsum("fpk,fk,km->fpm", left, h, right)
 
 
-def _first_order(P: Pencil, w: np.ndarray, G: np.ndarray, Yq: np.ndarray, Yv: np.ndarray) -> np.ndarray:
-    n = P.mass.shape[0]
-    cho = sla.cho_factor(P.mass)
-    A = np.block([[np.zeros((n, n)), np.eye(n)], [-sla.cho_solve(cho, P.stiffness), -sla.cho_solve(cho, P.damping)]])
+def _first_order(model: Model, damping: DampingSpec, w: np.ndarray, G: np.ndarray, Yq: np.ndarray,
+                 Yv: np.ndarray) -> np.ndarray:
+    n = model.dof
+    cho = sla.cho_factor(np.asarray(model.mass))
+    C = damping_matrix(model, damping)                  # the joints' dampers and the structural damping
+    A = np.block([[np.zeros((n, n)), np.eye(n)], [-sla.cho_solve(cho, np.asarray(model.stiffness)), -sla.cho_solve(cho, C)]])
     B = np.vstack([np.zeros_like(G), sla.cho_solve(cho, G)])
     Cy = np.hstack([Yq, Yv])
     lam, V = np.linalg.eig(A)

@@ -34,7 +34,7 @@ from .screws import (
 )
 from .statics import StaticResult, static
 from .strut_modes import strut_modes
-from .struts import StrutAssembly, assemble_struts, needs_strut_model, platform_pulsation_max
+from .struts import StrutAssembly, assemble_struts, has_bar_mass, needs_strut_model, platform_pulsation_max
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
            "WRENCH_LABELS", "WRENCH_UNITS"]
@@ -520,31 +520,32 @@ def strut_model(platform: Platform, order: int | None = None) -> Model:
     highest platform pulsation ``p_max``; the bars' p-elements then resolve every wave up to
     ``STRUT_BAND · p_max`` unless ``order`` fixes their bubbles per field.
     """
-    scale, gyration, inertia_ratio, mass_condition, _ = check_platform(platform)
-    quasi = _strut_arrays(platform, assemble_struts(platform, massless=True), None)
+    condition = Condition(*check_platform(platform)[:4], ())
+    quasi = replace(_strut_arrays(platform, assemble_struts(platform, massless=True), None), condition=condition)
+    if not has_bar_mass(platform.chains):
+        return quasi
     assert quasi.struts is not None
     band = STRUT_BAND * platform_pulsation_max(quasi.struts) if order is None else None
-    heavy = any(b.material is not None and b.material.density > 0 for c in platform.chains for b in c.bars)
-    if not heavy:
-        return replace(quasi, condition=Condition(scale, gyration, inertia_ratio, mass_condition, ()))
     model = _strut_arrays(platform, assemble_struts(platform, omega_max=band, order=order), quasi)
-    return replace(model, condition=Condition(scale, gyration, inertia_ratio, mass_condition, ()))
+    return replace(model, condition=condition)
 
 
 def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> Model:
     """A :class:`Model` from a :class:`~vibmodel.mechanics.struts.StrutAssembly` (its arrays read-only)."""
-    G = a.factor
-    factors = _chain_factors(platform)
-    cols = [f for f in factors if f is not None]
-    chain_factor = np.hstack(cols) if cols else np.zeros((6, 0))
-    eta_K = chain_factor @ chain_factor.T
-    mech = quasi.mechanism if quasi is not None else a.mechanism if a.mechanism is not None else np.zeros((6, 0))
-    arrays = [_frozen(x) for x in (a.U, a.mass, a.stiffness, platform.body.mass_matrix(), eta_K, chain_factor, mech, G,
-                                   np.zeros(3), np.eye(a.mass.shape[0]))]
+    if quasi is None:             # the quasi-static model: the chains' factors and the mechanisms are its own
+        factors = _chain_factors(platform)
+        cols = [f for f in factors if f is not None]
+        chain_factor = np.hstack(cols) if cols else np.zeros((6, 0))
+        columns = tuple(None if f is None else f.shape[1] for f in factors)
+        eta_K = chain_factor @ chain_factor.T
+        mech = a.mechanism if a.mechanism is not None else np.zeros((6, 0))
+    else:                         # the model with bar mass: the same statics, taken from the quasi-static one
+        chain_factor, columns, eta_K, mech = quasi.chain_factor, quasi.chain_columns, quasi.eta_K, quasi.mechanism
+    arrays = [_frozen(x) for x in (a.U, a.mass, a.stiffness, platform.body.mass_matrix(), eta_K, chain_factor, mech,
+                                   a.factor, np.zeros(3), np.eye(a.mass.shape[0]))]
     U, M, K, eta_M, eta_K, chain_factor, mech, G, c, Q = arrays
     require_finite("chains", "the assembled mass and stiffness matrices", M, K)
-    return Model(platform, a.coordinates, a.units, U, M, K, eta_M, eta_K,
-                 tuple(None if f is None else f.shape[1] for f in factors), chain_factor, mech, G, c, M, G, Q,
+    return Model(platform, a.coordinates, a.units, U, M, K, eta_M, eta_K, columns, chain_factor, mech, G, c, M, G, Q,
                  None, a, quasi)
 
 

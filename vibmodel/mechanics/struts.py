@@ -65,6 +65,13 @@ def needs_strut_model(chains: Sequence[Chain]) -> bool:
         for j in ch.joints:
             if j.type == "flexure" or ((j.stiffness or j.damping) and j.is_sprung()):
                 return True
+    return has_bar_mass(chains)
+
+
+def has_bar_mass(chains: Sequence[Chain]) -> bool:
+    """True when an elastic bar of an elastic chain has a material of positive density (rigid bars are
+    massless)."""
+    for ch in chains:
         if not ch.rigid:
             for b in ch.bars:
                 if not b.rigid and b.material is not None and b.material.density > 0:
