@@ -1,4 +1,4 @@
-r"""Model → ``control.StateSpace`` with named signals (design.md "Signals").
+r"""Model → ``control.StateSpace`` with named signals (their names and units: README, "Conventions").
 
 The second-order equations ``M q̈ + C q̇ + K q = U_rᵀ η B_w u`` (eqs. 17, 25) become
 
