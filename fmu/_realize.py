@@ -8,7 +8,7 @@
   nearly defective clusters); the runtime steps it with a scaling-and-squaring Padé
   exponential (Al-Mohy and Higham 2009, exact power norms).
 
-Eigenvalues of kinds 1 and 2 are refined by one Newton step whose residual is computed with
+Eigenvalues of kinds 1 and 2 are refined by two Newton steps whose residuals are computed with
 error-free transformations, and stored as a double-double ``hi + lo``: the runtime's phase ``ω h``
 then stays exact even when ``ω h`` is 10⁸ radians, which a plain double eigenvalue cannot give
 (its own round-off ``ε |λ|`` is multiplied by ``h``).
@@ -71,7 +71,7 @@ class Realisation:
         return out
 
 
-# ---- error-free transformations (Dekker / Knuth), vectorised ------------------------------------
+# ---- error-free transformations (Dekker / Knuth; Ozaki et al. for products), vectorised ----------
 
 _SPLIT = 134217729.0  # 2**27 + 1
 
@@ -95,74 +95,114 @@ def _two_prod(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
-def _dot2(terms: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
-    """Sum of products ``Σ a_k b_k`` in doubled precision (Ogita–Rump–Oishi Dot2), elementwise."""
-    s = np.zeros_like(terms[0][0])
-    c = np.zeros_like(s)
-    for a, b in terms:
-        p, e = _two_prod(a, b)
-        s, q = _two_sum(s, p)
-        c = c + (q + e)
-    hi, lo = _two_sum(s, c)
-    return hi, lo
+def _slices(X: np.ndarray, axis: int, n: int) -> list[np.ndarray]:
+    """Error-free split ``X = Σ X_k`` (Ozaki, Ogita, Oishi and Rump 2012): each slice's entries share,
+    row by row (``axis=1``) or column by column (``axis=0``), one exponent grid coarse enough that a
+    product of two slices over ``n`` terms is computed exactly in double precision."""
+    beta = int(np.ceil((53 + np.log2(max(n, 2))) / 2))
+    out = []
+    R = X.copy()
+    for _ in range(4):                               # 4 × ~21 bits: every bit of a double (and more)
+        mu = np.max(np.abs(R), axis=axis, keepdims=True)
+        if not np.any(mu):
+            break
+        sigma = np.where(mu > 0, 2.0 ** (np.ceil(np.log2(np.where(mu > 0, mu, 1.0))) + beta), 0.0)
+        S = (R + sigma) - sigma
+        out.append(S)
+        R = R - S
+    return out or [np.zeros_like(X)]
 
 
-def _residual(A: np.ndarray, lam: complex, v: np.ndarray) -> np.ndarray:
-    """``A v − λ v`` for complex ``λ, v`` with the products evaluated in doubled precision."""
-    n = A.shape[0]
-    vr, vi = np.real(v), np.imag(v)
-    lr, li = np.full(n, lam.real), np.full(n, lam.imag)
-    re_terms = [(A[:, j], np.full(n, vr[j])) for j in range(n)] + [(-lr, vr), (li, vi)]
-    im_terms = [(A[:, j], np.full(n, vi[j])) for j in range(n)] + [(-lr, vi), (-li, vr)]
-    rh, rl = _dot2(re_terms)
-    ih, il = _dot2(im_terms)
-    return (rh + rl) + 1j * (ih + il)
+def _matmul2(A: np.ndarray, V: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``A V`` in doubled precision ``hi + lo``: the exact products of the slices, summed error-free."""
+    n = A.shape[1]
+    hi = np.zeros((A.shape[0], V.shape[1]))
+    lo = np.zeros_like(hi)
+    for Ak in _slices(A, 1, n):
+        for Vl in _slices(V, 0, n):
+            hi, e = _two_sum(hi, Ak @ Vl)             # each product exact (the slices' grids)
+            lo = lo + e
+    return _two_sum(hi, lo)
 
 
-def refine_eigenpair(A: np.ndarray, lam: complex, v: np.ndarray) -> tuple[complex, complex, np.ndarray]:
-    """Newton steps on ``(A − λI) v = 0, eᵀv = 1``; returns ``(λ_hi, λ_lo, v)`` (1/s).
+def _residuals(A: np.ndarray, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
+    """``A v_k − λ_k v_k`` for every column ``v_k`` of ``V`` (complex), the products in doubled precision."""
+    ar, ai = _matmul2(A, np.real(V))
+    br, bi = _matmul2(A, np.imag(V))
+    lr, li = np.real(lam)[None, :], np.imag(lam)[None, :]
+    vr, vi = np.real(V), np.imag(V)
+    parts_re = [ar, ai, *_two_prod(-lr, vr), *_two_prod(li, vi)]
+    parts_im = [br, bi, *_two_prod(-lr, vi), *_two_prod(-li, vr)]
 
-    The residual is computed in doubled precision, so the corrections are accurate to about
-    ``ε²κ²|λ|``; ``λ_hi + λ_lo`` represents the eigenvalue of the stored ``A`` far beyond double,
-    and ``v`` is accurate to the working precision even for eigenvalues far smaller than ``‖A‖``
-    (where the eigensolver's backward error ``ε‖A‖`` would spoil it).
+    def total(parts: list[np.ndarray]) -> np.ndarray:
+        s, c = np.zeros_like(parts[0]), np.zeros_like(parts[0])
+        for x in parts:
+            s, e = _two_sum(s, x)
+            c = c + e
+        return s + c
+
+    return total(parts_re) + 1j * total(parts_im)
+
+
+def refine_eigenpairs(A: np.ndarray, lam: np.ndarray, V: np.ndarray, which: np.ndarray) -> tuple[
+        np.ndarray, np.ndarray, np.ndarray]:
+    """Newton steps on ``(A − λI) v = 0, eᵀv = 1`` for the eigenpairs ``which`` of the complete
+    eigen-decomposition ``A V = V diag(λ)``; returns ``(λ_hi, λ_lo, v)`` (1/s), one column per pair.
+
+    Each step solves the bordered Newton system in the eigenbasis (``W = V⁻¹`` once, O(n²) per pair
+    instead of one O(n³) factorisation each); the residual is computed in doubled precision, so the
+    corrections are accurate to about ``ε²κ²|λ|``: ``λ_hi + λ_lo`` represents the eigenvalue of the
+    stored ``A`` far beyond double, and ``v`` is accurate to the working precision even for
+    eigenvalues far smaller than ``‖A‖``. A pair whose correction is not small (a cluster, a
+    multiple eigenvalue) keeps its double values, as a simple eigenvalue's Newton step would be
+    meaningless there; within a cluster of relative width 1e-8 no component is corrected.
     """
-    v = np.asarray(v, dtype=complex)
-    lo = 0j
+    W = np.linalg.solve(V, np.eye(V.shape[0], dtype=complex))
+    hi = lam[which].astype(complex)
+    lo = np.zeros_like(hi)
+    Vk = V[:, which].astype(complex)
+    ok = np.ones(hi.size, dtype=bool)
     for _ in range(2):
-        hi, lo, v = _newton(A, complex(lam), v)
-        lam = hi
-    return complex(lam), lo, v
+        hi, lo, Vk, ok = _newton_all(A, lam, V, W, which, hi, Vk, ok, lo)
+    return hi, lo, Vk
 
 
-def _newton(A: np.ndarray, lam: complex, v: np.ndarray) -> tuple[complex, complex, np.ndarray]:
-    n = A.shape[0]
-    k = int(np.argmax(np.abs(v)))
-    v = v / v[k]
-    r = _residual(A, lam, v)
-    M = np.zeros((n + 1, n + 1), dtype=complex)
-    M[:n, :n] = A - lam * np.eye(n)
-    M[:n, n] = -v
-    M[n, k] = 1.0
-    try:
-        d = np.linalg.solve(M, np.concatenate([-r, [0.0]]))
-    except np.linalg.LinAlgError:
-        return complex(lam), 0j, v
-    dl = complex(d[n])
-    if not np.isfinite(dl) or abs(dl) > 1e-8 * max(abs(lam), 1e-300) + 1e-300 or not np.all(np.isfinite(d)):
-        return complex(lam), 0j, v   # not a simple eigenvalue: keep the double values
-    hr, lr_ = _two_sum(np.array(lam.real), np.array(dl.real))
-    hi_, li_ = _two_sum(np.array(lam.imag), np.array(dl.imag))
-    return complex(float(hr), float(hi_)), complex(float(lr_), float(li_)), v + d[:n]
+def _newton_all(A: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarray, which: np.ndarray, mu: np.ndarray,
+                Vk: np.ndarray, ok: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                                                                          np.ndarray]:
+    m = mu.size
+    cols = np.arange(m)
+    p = np.argmax(np.abs(Vk), axis=0)
+    Vk = Vk / Vk[p, cols][None, :]
+    rho = W @ _residuals(A, mu, Vk)                   # the residuals in the eigenbasis
+    s = (W @ Vk)[which, cols]                          # v ≈ s · V[:, i]
+    gap = lam[:, None] - mu[None, :]
+    near = np.abs(gap) <= 1e-8 * np.maximum(np.abs(mu)[None, :], 1e-300)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        X = np.where(near, 0.0, -rho / np.where(near, 1.0, gap))
+    dl = rho[which, cols] / s
+    # the component along v itself: the normalisation e_pᵀ d = 0
+    X[which, cols] = -(V[p, :] * X.T).sum(axis=1) / V[p, which]
+    D = V @ X
+    small = np.isfinite(dl) & np.all(np.isfinite(D), axis=0) & (np.abs(dl) <= 1e-8 * np.maximum(np.abs(mu), 1e-300)) \
+        & (np.linalg.norm(D, axis=0) <= 1e-6 * np.linalg.norm(Vk, axis=0))
+    ok = ok & small
+    hr, lr = _two_sum(np.real(mu), np.where(ok, np.real(dl), 0.0))
+    hi_, li = _two_sum(np.imag(mu), np.where(ok, np.imag(dl), 0.0))
+    new_lo = np.where(ok, lr + 1j * li, 0.0)
+    return hr + 1j * hi_, new_lo, np.where(ok[None, :], Vk + D, Vk), ok
 
 
 def _eig_conditions(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    lam, VL, VR = sla.eig(A, left=True, right=True)
-    num = np.linalg.norm(VL, axis=0) * np.linalg.norm(VR, axis=0)
-    den = np.abs(np.einsum("ij,ij->j", VL.conj(), VR))
-    with np.errstate(divide="ignore"):
-        cond = np.where(den > 0, num / np.maximum(den, 1e-300), np.inf)
-    return lam, VR, cond
+    """Eigenvalues, right eigenvectors and each eigenvalue's condition number ``‖w_i‖ ‖v_i‖``, the
+    left eigenvectors ``w_i`` being the rows of ``V⁻¹`` (normalised so that ``w_iᵀ v_i = 1``)."""
+    lam, VR = sla.eig(A)
+    try:
+        W = np.linalg.solve(VR, np.eye(A.shape[0], dtype=complex))
+    except np.linalg.LinAlgError:
+        return lam, VR, np.full(lam.shape, np.inf)
+    cond = np.linalg.norm(W, axis=1) * np.linalg.norm(VR, axis=0)
+    return lam, VR, np.where(np.isfinite(cond), cond, np.inf)
 
 
 def _pairs(lam: np.ndarray) -> list[tuple[int, int | None]]:
@@ -183,23 +223,33 @@ def _pairs(lam: np.ndarray) -> list[tuple[int, int | None]]:
     return out
 
 
-def _modal(A: np.ndarray) -> tuple[np.ndarray, list[Block]]:
-    """Real modal basis of the block ``A`` (all eigenvalues simple and well conditioned)."""
-    lam, VR = sla.eig(A)
+def _modal(A: np.ndarray, lam: np.ndarray | None = None, VR: np.ndarray | None = None) -> tuple[np.ndarray,
+                                                                                               list[Block]]:
+    """Real modal basis of the block ``A`` (all eigenvalues simple and well conditioned); ``lam, VR`` its
+    eigen-decomposition when already computed."""
+    if lam is None or VR is None:
+        lam, VR = sla.eig(A)
     n = A.shape[0]
+    pairs = _pairs(lam)
+    lam_use = np.array([complex(lam[i].real, 0.0) if j is None else lam[i] for i, j in pairs])
+    Vuse = VR.astype(complex)
+    which = np.array([i for i, _ in pairs], dtype=int)
+    for k, (i, j) in enumerate(pairs):
+        if j is None:
+            Vuse[:, i] = np.real(VR[:, i])
+        lam[i] = lam_use[k]
+    hi, lo, Vk = refine_eigenpairs(A, lam, Vuse, which) if pairs else (np.zeros(0), np.zeros(0), np.zeros((n, 0)))
     cols: list[np.ndarray] = []
     blocks: list[Block] = []
-    for i, j in _pairs(lam):
+    for k, (_, j) in enumerate(pairs):
         if j is None:
-            hi, lo, vc = refine_eigenpair(A, complex(lam[i].real, 0.0), np.real(VR[:, i]).astype(complex))
-            v = np.real(vc)
-            blocks.append(Block(KIND_REAL, 1, (hi.real, lo.real)))
+            v = np.real(Vk[:, k])
+            blocks.append(Block(KIND_REAL, 1, (hi[k].real, lo[k].real)))
             cols.append(v / np.linalg.norm(v))
         else:
-            hi, lo, vc = refine_eigenpair(A, complex(lam[i]), VR[:, i])
-            v = vc / np.linalg.norm(vc)
+            v = Vk[:, k] / np.linalg.norm(Vk[:, k])
             # A a = σ a − ω b, A b = ω a + σ b for v = a + i b, λ = σ + i ω
-            blocks.append(Block(KIND_PAIR, 2, (hi.real, lo.real, hi.imag, lo.imag)))
+            blocks.append(Block(KIND_PAIR, 2, (hi[k].real, lo[k].real, hi[k].imag, lo[k].imag)))
             cols += [np.real(v), np.imag(v)]
     V = np.column_stack(cols) if cols else np.zeros((n, 0))
     return V, blocks
@@ -261,10 +311,10 @@ def _equilibrate(V: np.ndarray, blocks: list[Block], sweeps: int = 6) -> tuple[n
 
 def _try_blocks(As: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[Block]] | None:
     n = As.shape[0]
-    lam, _, cond = _eig_conditions(As)
+    lam, VR, cond = _eig_conditions(As)
     bad = cond > EIG_COND_LIMIT
     if not bad.any():
-        V, blocks = _modal(As)
+        V, blocks = _modal(As, lam.copy(), VR)
         W = np.linalg.solve(V, np.eye(n))
         return V, W, blocks
     if bad.all():
