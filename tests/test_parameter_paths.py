@@ -114,9 +114,11 @@ def test_both_users_refuse_malformed_paths_alike(path):
 
 ACCEPTED_BY_BOTH = ["chains[2].bars[*].section.circle", "chains[0].bars[0].section.A", "materials.steel.G",
                     "chains[2].material.E", "chains[0].bars[0].stiffness_length", "body.mass", "body.inertia[1]",
-                    "body.centre[0]"]
-SWEEP_ONLY = ["chains[1].rigid", "geometry.scale", "materials.steel.density", "chains[2].joints[0].stiffness",
-              "chains[2].joints[0].damping[2]"]
+                    "body.centre[0]", "chains[2].joints[0].stiffness[1]"]
+SWEEP_ONLY = ["chains[1].rigid", "geometry.scale", "chains[2].joints[0].damping[2]"]
+#: tunable in an FMU only where the file gives them a value: a massless bar or a released freedom is structural
+FMU_WHERE_SET = {"materials.steel.density": "massless bars", "chains[0].joints[0].stiffness": "has no spring",
+                 "chains[2].joints[0].stiffness": "different values"}
 FMU_ONLY = ["body.inertia", "body.centre", "damping.zeta", "chains[2].bars[0].section.tube"]
 
 
@@ -128,6 +130,9 @@ def test_the_users_differ_only_where_their_limits_say():
     for path in SWEEP_ONLY:
         assert message(resolve, P, path) is None, path
         assert message(resolve_parameter, P, path) == f"{path}: {LIMITS['fmu'][resolve_path(P, path).kind]}"
+    for path, text in FMU_WHERE_SET.items():
+        assert message(resolve, P, path) is None, path
+        assert text in message(resolve_parameter, P, path), path
     for path in FMU_ONLY:
         where = tube if path.endswith("tube") else P
         where_path = "chains[0].bars[1].section.tube" if path.endswith("tube") else path

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 import vibmodel
+from vibmodel.errors import InputError
 from vibmodel.analysis.transfer import frf, transmissibility
 from vibmodel.mechanics.bars import Bar, Material, Section
 from vibmodel.mechanics.body import Body
@@ -219,3 +220,30 @@ def test_hexapod_points_are_shared_by_the_presets():
     chains = hexapod_platform(density=RHO).chains
     for (P, B), ch in zip(legs, chains, strict=True):
         assert np.allclose(ch.bars[0].start, P) and np.allclose(ch.bars[-1].end, B)
+
+
+def test_joint_dashpot_on_massless_bars_is_refused_naming_the_joint():
+    """A dashpot in series with massless bars has no mass to follow it (a first-order element): refused,
+    never silently dropped."""
+    p = vibmodel.hexapod_platform(flexure=(1.2e8, 1.2e8, 1.2e8, 33.0, 33.0, 236.0), actuator_stiffness=2e6,
+                                  actuator_damping=50.0)
+    with pytest.raises(InputError, match=r"^chains\[0\]\.joints\[1\]\.damping: .*without mass"):
+        p.model()
+
+
+def test_joint_dashpot_of_a_rigid_chain_acts_on_its_joint_coordinates():
+    """One rigid chain's joint coordinates are the model's coordinates: its dashpots enter the damping
+    matrix as given, on those coordinates."""
+    from dataclasses import replace as _replace
+    p = vibmodel.paper_platform(0.2, rigid_chain=1)          # chain 1 of the paper: chains[0]
+    ch = p.chains[0]
+    assert ch.rigid
+    joints = (_replace(ch.joints[0], damping=(0.5, 0.7, 0.9)),) + ch.joints[1:]
+    p = _replace(p, chains=(_replace(ch, joints=joints),) + p.chains[1:])
+    m = p.model()
+    labels = list(m.coordinates)
+    names = [lab for lab in labels if "theta" in lab][:3]
+    idx = [labels.index(n) for n in names]
+    D = m.struts.damping
+    assert np.allclose(np.diag(D)[idx], [0.5, 0.7, 0.9], rtol=1e-12)
+    assert np.count_nonzero(np.abs(D) > 1e-12 * np.abs(D).max()) == 3

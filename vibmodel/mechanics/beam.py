@@ -50,12 +50,16 @@ class BeamElement:
         energy weight (exact, from the Legendre orthogonality).
     bubbles : int
         ``n``, the number of bubble functions per field.
+    inertia : tuple of two ndarray
+        ``mass`` split by the density that carries it: ``(ρA part, ρIp part)`` (axial and bending
+        fields, torsion field), so that a parametric build scales each by its own coefficient.
     """
 
     stiffness: np.ndarray
     mass: np.ndarray
     factor: np.ndarray
     bubbles: int
+    inertia: tuple[np.ndarray, np.ndarray] = (np.zeros((0, 0)), np.zeros((0, 0)))
 
 
 def _bubbles_first(x: np.ndarray, n: int) -> np.ndarray:
@@ -114,16 +118,25 @@ def beam_element(E: float, G: float, A: float, Ix: float, Iy: float, Iz: float, 
     unit = {f: np.concatenate([np.ones(N.shape[1] - n), 1.0 / np.sqrt(0.5 * (N[:, N.shape[1] - n:] ** 2).T @ wq)])
             for f, N in shapes.items()}
     density = {"u": rho * A, "p": rho * (Iy + Iz), "v": rho * A, "w": rho * A}
-    mass = np.zeros((size, size))
+    parts = {"A": np.zeros((size, size)), "p": np.zeros((size, size))}
     for f, N in shapes.items():
         ii = idx[f]
         Nu = N * unit[f][None, :]
-        mass[np.ix_(ii, ii)] += density[f] * jac * (Nu.T * wq) @ Nu
+        parts["p" if f == "p" else "A"][np.ix_(ii, ii)] += density[f] * jac * (Nu.T * wq) @ Nu
+    mass = parts["A"] + parts["p"]
     factor = _strain_factor(E * A, G * Ix, E * Iz, E * Iy, L, n, idx, size)
     for f in shapes:
         factor[idx[f]] *= unit[f][:, None]
     stiffness = factor @ factor.T
-    return BeamElement(0.5 * (stiffness + stiffness.T), 0.5 * (mass + mass.T), factor, n)
+    sym = lambda X: 0.5 * (X + X.T)  # noqa: E731
+    return BeamElement(sym(stiffness), sym(mass), factor, n, (sym(parts["A"]), sym(parts["p"])))
+
+
+def factor_fields(n: int) -> list[str]:
+    """The rigidity that scales each column of :attr:`BeamElement.factor` (``n`` bubbles): ``EA``
+    (axial), ``GJ`` (torsion, ``G Ix``), ``EIz`` (bending in local y), ``EIy`` (bending in local z);
+    each column is ``√(rigidity)`` times a function of the length alone."""
+    return ["EA"] * (1 + n) + ["GJ"] * (1 + n) + ["EIz"] * (2 + n) + ["EIy"] * (2 + n)
 
 
 def _strain_factor(EA: float, GJ: float, EIz: float, EIy: float, L: float, n: int, idx: dict, size: int) -> np.ndarray:

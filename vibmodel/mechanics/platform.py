@@ -15,7 +15,7 @@ from functools import cached_property
 import numpy as np
 from scipy.linalg import lapack
 
-from ..errors import LockedError
+from ..errors import InputError, LockedError
 from .body import Body, at_positive_origin
 from .chain_factor import chain_factor_basis
 from .chains import RANK_TOL, Chain, length_from_farthest, scaling, svd_full
@@ -522,12 +522,27 @@ def strut_model(platform: Platform, order: int | None = None) -> Model:
     """
     condition = Condition(*check_platform(platform)[:4], ())
     quasi = replace(_strut_arrays(platform, assemble_struts(platform, massless=True), None), condition=condition)
+    dampers = _damped_joints(platform)
     if not has_bar_mass(platform.chains):
-        return quasi
-    assert quasi.struts is not None
-    band = STRUT_BAND * platform_pulsation_max(quasi.struts) if order is None else None
-    model = _strut_arrays(platform, assemble_struts(platform, omega_max=band, order=order), quasi)
+        if not dampers:
+            return quasi
+        band = None                # massless bars: only the dampers differ from the quasi-static model
+    else:
+        assert quasi.struts is not None
+        band = STRUT_BAND * platform_pulsation_max(quasi.struts) if order is None else None
+    try:
+        model = _strut_arrays(platform, assemble_struts(platform, omega_max=band, order=order), quasi)
+    except InputError as exc:
+        if exc.path != "damping" or not dampers:
+            raise
+        raise InputError(f"{dampers[0]}.damping", exc.message) from None
     return replace(model, condition=condition)
+
+
+def _damped_joints(platform: Platform) -> list[str]:
+    """The paths of the joints that carry a dashpot."""
+    return [f"chains[{ci}].joints[{ji}]" for ci, ch in enumerate(platform.chains) for ji, j in enumerate(ch.joints)
+            if j.damping and np.any(j.damper_matrix())]
 
 
 def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> Model:

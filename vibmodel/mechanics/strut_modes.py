@@ -73,11 +73,12 @@ def strut_modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL,
     d = 1.0 / np.sqrt(np.diag(M))                      # unit mass diagonal: the pencil's scaling
     L = np.linalg.cholesky(M * d[:, None] * d[None, :])
     W = sla.solve_triangular(L, np.asarray(model.ref_factor) * d[:, None], lower=True)
-    _, V = np.linalg.eigh(W @ W.T)
-    # each p from its own vector through the factor, p = ‖Wᵀ v‖ (K = G Gᵀ, M = L Lᵀ, W = L⁻¹ G): a Rayleigh
-    # quotient, so its error is second order in the vector's (ε·p_max/p, squared), where the eigenvalue
-    # of the pencil would carry ε·p_max²/p² — the low modes keep their digits beside the very high ones
-    # that stiff joints and short bars bring
+    # the left singular vectors of W (K = G Gᵀ, M = L Lᵀ, W = L⁻¹ G), not the eigenvectors of W Wᵀ: their
+    # error is ε·p_max/gap, not ε·p_max²/gap², which keeps a cluster of close strut modes (six equal legs)
+    # apart; each p is then taken through the factor, p = ‖Wᵀ v‖, a Rayleigh quotient whose error is
+    # second order in the vector's — the low modes keep their digits beside the very high ones that
+    # stiff joints and short bars bring
+    V = np.linalg.svd(W, full_matrices=True)[0] if W.shape[1] else np.eye(n)
     p = np.linalg.norm(W.T @ V, axis=0)
     order = np.argsort(-p, kind="stable")
     p, V = p[order], V[:, order]

@@ -36,15 +36,17 @@ import scipy.linalg as sla
 
 from ..errors import InputError, LockedError
 from .bars import Bar
-from .beam import beam_element, bubbles_for
+from .beam import beam_element, bubbles_for, factor_fields
 from .body import Body
 from .chains import Chain, signal_name
 from .screws import DELTA_LABELS, DELTA_UNITS, screw_transform_inverse
-
-#: relative size below which a mass or stiffness eigenvalue of a scaled block counts as zero
-NULL_RTOL = 1e-11
-#: eigenvalues of a diagonally scaled stiffness below this fraction of the largest are zero energy
-ZERO_RTOL = 1e-12
+from .strut_condensation import (
+    free_motions,
+    internal_zeros,
+    massive_split,
+    sqrt_psd,
+    static_response,
+)
 
 
 class PlatformLike(Protocol):
@@ -111,8 +113,9 @@ class _Space:
 
 
 @dataclass(frozen=True)
-class _Term:
-    """A quadratic-form contribution ``½ (A z)ᵀ X (A z)``; ``A`` given as ``{z indices: block}``."""
+class EnergyTerm:
+    """A quadratic-form contribution ``½ (A z)ᵀ X (A z)``; ``A`` given as ``{z indices: block}``
+    (:func:`compact` gives it as a matrix)."""
 
     rows: dict                          # {index tuple: (k, len) block}
     matrix: np.ndarray                  # (k, k)
@@ -120,6 +123,10 @@ class _Term:
     owner: int                          # chain index, or -1 for the body
     rigid: np.ndarray | None = None     # mass terms: (k, 6), the term's coordinates under a rigid motion Δ_b
     factor: np.ndarray | None = None    # stiffness terms: (k, r) with matrix = factor factorᵀ
+    # what scales it (a parametric build): stiffness terms one (key, nominal) per factor column, a
+    # column being √(coefficient) times a constant; mass terms ((key, nominal, part), …), matrix = Σ part;
+    # key None: a constant
+    tags: tuple = ()
 
 
 def _screw_form(size: int, base: dict) -> np.ndarray:
@@ -148,8 +155,8 @@ def _chain_terms(ch: Chain, ci: int, space: _Space, omega_max: float | None, ord
     for k, bi in enumerate(elastic):                     # bar k joins segment k's bottom to segment k+1's top
         start = _combine({(0, 1, 2, 3, 4, 5): np.eye(6)}, drops[0], -1.0) if k == 0 else free[k]
         end = drops[m] if k == m - 1 else _combine(free[k + 1], drops[k + 1], 1.0)
-        terms += _bar_terms(ch.bars[bi], ci, space, start, end, omega_max, order, f"{path}.bars[{bi}]", massless,
-                            f"{ch.name}_bar{bi}")
+        terms += _bar_terms(ch.bars[bi], (ci, bi), space, start, end, omega_max, order, f"{path}.bars[{bi}]",
+                            massless, f"{ch.name}_bar{bi}")
     return terms, xi, None
 
 
@@ -171,10 +178,42 @@ def _joint_terms(ch: Chain, ci: int, xi: dict) -> list:
     for k, j in enumerate(ch.joints):
         S, D = j.spring_matrix(), j.damper_matrix()
         if np.any(S):
-            terms.append(_Term({tuple(xi[k]): np.eye(len(xi[k]))}, S, "K", ci, factor=_sqrt_psd(S)))
+            factor, tags = _spring_factor(S, ci, k)
+            terms.append(EnergyTerm({tuple(xi[k]): np.eye(len(xi[k]))}, S, "K", ci, factor=factor, tags=tags))
         if np.any(D):
-            terms.append(_Term({tuple(xi[k]): np.eye(len(xi[k]))}, D, "C", ci))
+            terms.append(EnergyTerm({tuple(xi[k]): np.eye(len(xi[k]))}, D, "C", ci))
     return terms
+
+
+def _spring_factor(S: np.ndarray, ci: int, k: int) -> tuple[np.ndarray, tuple]:
+    """A factor of a joint's spring matrix and its tags: a diagonal one column per sprung freedom (key
+    ``("joint", chain, joint, freedom)``), a full matrix its symmetric square root (constant)."""
+    d = np.diag(S)
+    if np.array_equal(S, np.diag(d)):
+        idx = np.flatnonzero(d)
+        F = np.zeros((S.shape[0], idx.size))
+        F[idx, np.arange(idx.size)] = np.sqrt(d[idx])
+        return F, tuple((("joint", ci, k, int(i)), float(d[i])) for i in idx)
+    F = sqrt_psd(S)
+    return F, ((None, 1.0),) * F.shape[1]
+
+
+def _massless_bar_factor(bar: Bar, ci: int, bi: int) -> tuple[np.ndarray, tuple]:
+    """A factor of a massless bar's relative stiffness ``K = C⁻¹`` (``C = T c Tᵀ``, eq. 9) by the blocks of
+    its local compliance ``c`` (torsion, axial, the two bending planes), each scaled by one rigidity."""
+    c = bar.local_compliance()
+    E, G, A, Ix, Iy, Iz, _ = bar.stiffness_properties()
+    Tinv_t = np.linalg.inv(bar.transform()).T
+    cols, tags = [], []
+    for block, key, value in (((0,), "GJ", G * Ix), ((3,), "EA", E * A), ((1, 5), "EIy", E * Iy),
+                              ((2, 4), "EIz", E * Iz)):
+        kb = np.linalg.inv(c[np.ix_(block, block)])
+        Lb = np.linalg.cholesky(0.5 * (kb + kb.T))
+        emb = np.zeros((6, len(block)))
+        emb[list(block)] = Lb
+        cols.append(Tinv_t @ emb)
+        tags += [(("bar", ci, bi, key), float(value))] * len(block)
+    return np.hstack(cols), tuple(tags)
 
 
 def _joint_sum(across: dict, lo: int, hi: int) -> dict:
@@ -194,16 +233,17 @@ def _combine(a: dict, b: dict, sign: float) -> dict:
     return out
 
 
-def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_max: float | None,
+def _bar_terms(bar: Bar, at: tuple[int, int], space: _Space, start: dict, end: dict, omega_max: float | None,
                order: int | None, path: str, massless: bool, prefix: str = "bar") -> list:
-    """Stiffness (and mass) terms of one elastic bar between the screw forms ``start`` and ``end``."""
+    """Stiffness (and mass) terms of one elastic bar (``at``: its chain and bar indices) between the
+    screw forms ``start`` and ``end``."""
+    ci, bi = at
     assert bar.material is not None and bar.section is not None
     rho = 0.0 if massless else float(bar.material.density)
     if rho <= 0.0:
-        K = np.linalg.inv(bar.compliance())           # 6×6 SPD; relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
-        rel = _combine(start, end, -1.0)
-        K = 0.5 * (K + K.T)
-        return [_Term(rel, K, "K", ci, factor=np.linalg.cholesky(K))]
+        factor, tags = _massless_bar_factor(bar, ci, bi)   # relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
+        K = factor @ factor.T
+        return [EnergyTerm(_combine(start, end, -1.0), 0.5 * (K + K.T), "K", ci, factor=factor, tags=tags)]
     if bar.stiffness_length is not None:
         raise InputError(f"{path}.stiffness_length", "cannot be combined with a material density")
     E, G, A, Ix, Iy, Iz, L = bar.stiffness_properties()
@@ -221,10 +261,14 @@ def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_m
         local[idx] = prev + np.vstack([np.zeros((6, blk.shape[1])), Tb @ blk, np.zeros((4 * n, blk.shape[1]))])
     local[bub] = np.vstack([np.zeros((12, 4 * n)), np.eye(4 * n)])
     rigid = np.vstack([Ta, Tb, np.zeros((4 * n, 6))])      # a rigid motion: the node screws in local axes
-    return [_Term(local, el.stiffness, "K", ci, factor=el.factor), _Term(local, el.mass, "M", ci, rigid)]
+    rigidity = {"EA": E * A, "GJ": G * Ix, "EIz": E * Iz, "EIy": E * Iy}
+    ktags = tuple((("bar", ci, bi, f), float(rigidity[f])) for f in factor_fields(n))
+    mtags = ((("bar", ci, bi, "rhoA"), rho * A, el.inertia[0]), (("bar", ci, bi, "rhoIp"), rho * (Iy + Iz), el.inertia[1]))
+    return [EnergyTerm(local, el.stiffness, "K", ci, factor=el.factor, tags=ktags), EnergyTerm(local, el.mass, "M", ci, rigid,
+                                                                                    tags=mtags)]
 
 
-def _compact(term: _Term) -> tuple[np.ndarray, np.ndarray]:
+def compact(term: EnergyTerm) -> tuple[np.ndarray, np.ndarray]:
     """The term's map on the coordinates it touches: ``(columns, A)`` with ``A`` of shape (k, len(columns))."""
     cols = sorted({c for idx in term.rows for c in idx})
     where = {c: i for i, c in enumerate(cols)}
@@ -322,10 +366,47 @@ def assemble_struts(platform: PlatformLike, omega_max: float | None = None, orde
     if P is not None:
         q = q.reduced(P)
     xi_maps = [_xi_map(xi, space.size, P) for xi in xis]
-    mech = _free_motions(q.Gz, U) if massless else None
+    mech = free_motions(q.Gz, U) if massless else None
     if massless:                       # the quasi-static model: statics and mechanisms, no dampers
         q.C = np.zeros_like(q.C)
     return _condensed(mech, platform, (labels, units, owner), p_dof, U, q, xi_maps)
+
+
+@dataclass(frozen=True)
+class StrutStructure:
+    """The energy terms of a strut assembly and the maps of its condensation, for a parametric build
+    (:mod:`vibmodel.system.parametric_struts`) that rescales each term by its tags.
+
+    Attributes
+    ----------
+    terms : tuple of EnergyTerm
+        In the redundant coordinates ``z`` (the body's mass first).
+    kept : ndarray (nz, n)
+        ``z`` of each kept coordinate (those of :class:`StrutAssembly`, platform first), the massless
+        directions at rest.
+    free : ndarray (nz, k)
+        ``z`` of each massless direction (condensed statically).
+    platform_dof : int
+    """
+
+    terms: tuple
+    kept: np.ndarray
+    free: np.ndarray
+    platform_dof: int
+
+
+def strut_structure(platform: PlatformLike, omega_max: float | None = None, order: int | None = None,
+                    massless: bool = False) -> StrutStructure:
+    """The terms and condensation maps :func:`assemble_struts` uses for the same arguments."""
+    space, terms, _, constraints = _walk_chains(platform, omega_max, order, massless)
+    q = _sum_terms(terms, space.size)
+    P, _, _, p_dof = _constraint_basis(platform, constraints, space)
+    if P is not None:
+        q = q.reduced(P)
+    B, Z = massive_split(q.M, p_dof)
+    if P is None:
+        return StrutStructure(tuple(terms), B, Z, p_dof)
+    return StrutStructure(tuple(terms), P @ B, P @ Z, p_dof)
 
 
 def _walk_chains(platform: PlatformLike, omega_max: float | None, order: int | None,
@@ -333,7 +414,7 @@ def _walk_chains(platform: PlatformLike, omega_max: float | None, order: int | N
     """Every chain's coordinates and energy terms (the body's mass first), their joint-coordinate
     indices, and the rigid chains' constraints ``(chain index, {ξ indices: U})``."""
     space = _Space(6, list(DELTA_LABELS), list(DELTA_UNITS), [-1] * 6)
-    terms: list = [_Term({(0, 1, 2, 3, 4, 5): np.eye(6)}, platform.body.mass_matrix(), "M", -1, np.eye(6))]
+    terms: list = [EnergyTerm({(0, 1, 2, 3, 4, 5): np.eye(6)}, platform.body.mass_matrix(), "M", -1, np.eye(6))]
     constraints, xis = [], []
     for ci, ch in enumerate(platform.chains):
         space.owner = ci
@@ -352,7 +433,7 @@ def _sum_terms(terms: list, nz: int) -> _Quadratics:
                     np.zeros((nz, 0)), {})
     factors = []
     for term in terms:
-        cols, A = _compact(term)
+        cols, A = compact(term)
         X = {"K": q.K, "M": q.M, "C": q.C}[term.kind]
         X[np.ix_(cols, cols)] += A.T @ term.matrix @ A
         if term.kind == "M":
@@ -438,49 +519,22 @@ def _xi_map(xi: dict, nz: int, P: np.ndarray | None) -> np.ndarray:
     return S if P is None else S @ P
 
 
-def _massive(M: np.ndarray, p_dof: int) -> tuple[np.ndarray, np.ndarray]:
-    """``(B, Z)``: a basis of the platform coordinates and the internal directions that carry mass, and
-    one of the internal directions that carry none (``M Z = 0``), together spanning every coordinate."""
-    n = M.shape[0]
-    d = np.diag(M)
-    idx = np.flatnonzero(d[p_dof:] > 0.0) + p_dof
-    none = np.setdiff1d(np.arange(p_dof, n), idx)
-    B = np.zeros((n, p_dof))
-    B[np.arange(p_dof), np.arange(p_dof)] = 1.0
-    Z = np.zeros((n, len(none)))
-    Z[none, np.arange(len(none))] = 1.0
-    if idx.size == 0:
-        return B, Z
-    w = 1.0 / np.sqrt(d[idx])
-    Mh = M[np.ix_(idx, idx)] * w[:, None] * w[None, :]
-    if _clearly_definite(Mh):                       # the usual case: the coordinates themselves
-        Bm = np.zeros((n, idx.size))
-        Bm[idx, np.arange(idx.size)] = 1.0
-        return np.hstack([B, Bm]), Z
-    lam, V = np.linalg.eigh(Mh)
-    heavy = lam > NULL_RTOL * lam[-1]
-    Bm, Zm = np.zeros((n, int(heavy.sum()))), np.zeros((n, int((~heavy).sum())))
-    Bm[idx] = V[:, heavy] * w[:, None]
-    Zm[idx] = V[:, ~heavy] * w[:, None]
-    return np.hstack([B, Bm]), np.hstack([Z, Zm])
-
-
 def _condensed(mechanism: np.ndarray | None, platform: PlatformLike, names: tuple, p_dof: int, U: np.ndarray,
                q: _Quadratics, xi_maps: list) -> StrutAssembly:
     """Static condensation of the massless directions ``Z`` (exact: they carry no inertia), ``q → B q + Z s(q)``."""
     labels, units, owner = names
-    B, Z = _massive(q.M, p_dof)
+    B, Z = massive_split(q.M, p_dof)
     kept_labels, kept_units = _kept_names(B, p_dof, labels, units)
-    T, flex = _static_response(q, B, Z)
+    T, flex = static_response(q, B, Z)
     sym = lambda A: 0.5 * (A + A.T)  # noqa: E731
     kinetic = tuple((("body" if o < 0 else platform.chains[o].name),
-                     np.hstack([(A @ T).T @ _sqrt_psd(X) for A, X in v])) for o, v in sorted(q.owners.items()))
+                     np.hstack([(A @ T).T @ sqrt_psd(X) for A, X in v])) for o, v in sorted(q.owners.items()))
     Kr = sym(T.T @ q.K @ T)
     kept_owner = [owner[int(np.argmax(np.abs(B[:, k])))] for k in range(B.shape[1])]
     return StrutAssembly(tuple(kept_labels), tuple(kept_units), p_dof, U @ T, sym(T.T @ q.M @ T), Kr,
                          sym(T.T @ q.C @ T), T.T @ q.Rb, kinetic, tuple(S_xi @ T for S_xi in xi_maps),
                          tuple(sym(S_xi @ flex @ S_xi.T) for S_xi in xi_maps), T.T @ q.Gz,
-                         _internal_zeros(Kr, p_dof, kept_owner), mechanism)
+                         internal_zeros(Kr, p_dof, kept_owner), mechanism)
 
 
 def _kept_names(B: np.ndarray, p_dof: int, labels: list, units: list) -> tuple[list, list]:
@@ -491,77 +545,6 @@ def _kept_names(B: np.ndarray, p_dof: int, labels: list, units: list) -> tuple[l
         return [labels[i] for i in kept], [units[i] for i in kept]
     extra = B.shape[1] - p_dof
     return labels[:p_dof] + [f"r{k + 1}" for k in range(extra)], units[:p_dof] + ["1"] * extra
-
-
-def _static_response(q: _Quadratics, B: np.ndarray, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(T, Z Kzz⁺ Zᵀ)``: the map of the kept coordinates onto all of them, the massless directions
-    following statically (zero-energy ones, which strain nothing, dropped), and those directions' own
-    compliance (the feedthrough of forces on them)."""
-    n = q.K.shape[0]
-    if not Z.shape[1]:
-        return B, np.zeros((n, n))
-    if np.any(Z.T @ q.C @ Z) or np.any(Z.T @ q.C @ B):
-        raise InputError("damping", "a joint damper acts on a coordinate without mass (massless bars on both "
-                                    "sides): give the bars' material a density, or use a damping ratio")
-    Kzz = Z.T @ q.K @ Z
-    lam, V = np.linalg.eigh(0.5 * (Kzz + Kzz.T))
-    pos = lam > NULL_RTOL * max(1.0, float(np.abs(lam).max()) if lam.size else 1.0)
-    Kzz_pinv = (V[:, pos] / lam[pos]) @ V[:, pos].T
-    return B - Z @ (Kzz_pinv @ (Z.T @ q.K @ B)), Z @ Kzz_pinv @ Z.T
-
-
-def _free_motions(Gz: np.ndarray, U: np.ndarray) -> np.ndarray:
-    r"""Basis (6, k) of the platform motions ``Δ = U w`` that strain nothing: ``Gzᵀ w = 0`` for some ``w``
-    (the strains of every element and spring vanish), decided on the uncondensed strains with each
-    coordinate and each strain normalised (rank tolerance 1e-9, as the chains' own span test)."""
-    A = Gz.T
-    cn = np.linalg.norm(A, axis=0)
-    cn = np.where(cn > 0, cn, 1.0)
-    A = A / cn[None, :]
-    rn = np.linalg.norm(A, axis=1)
-    A = A[rn > 0] / rn[rn > 0][:, None]
-    if A.shape[0] == 0:
-        null = np.eye(Gz.shape[0])
-    else:
-        _, sv, Vt = np.linalg.svd(A)
-        r = int(np.sum(sv > 1e-9 * sv[0]))
-        null = Vt[r:].T
-    if null.shape[1] == 0:
-        return np.zeros((6, 0))
-    # the platform part of each (unit, scaled) null vector: O(1) for a mechanism, rounding for a joint
-    # motion that leaves the platform at rest (a leg's spin)
-    u, sm, _ = np.linalg.svd((U / cn[None, :]) @ null, full_matrices=False)
-    return u[:, sm > 1e-9]
-
-
-def _internal_zeros(K: np.ndarray, p_dof: int, owner: list) -> int:
-    """Motions of the chains' internal coordinates, the platform held, that strain nothing (a leg
-    spinning about its own axis): the null spaces of each chain's internal stiffness block."""
-    count = 0
-    for ci in sorted(set(owner[p_dof:])):
-        idx = [k for k in range(p_dof, len(owner)) if owner[k] == ci]
-        block = K[np.ix_(idx, idx)]
-        d = np.sqrt(np.clip(np.diag(block), 0.0, None))
-        d = np.where(d > 0, d, 1.0)
-        lam = np.linalg.eigvalsh(block / d[:, None] / d[None, :])
-        count += int(np.sum(lam <= ZERO_RTOL * max(float(lam[-1]), 1e-300)))
-    return count
-
-
-def _clearly_definite(A: np.ndarray) -> bool:
-    """A unit-diagonal symmetric ``A`` is positive definite with its smallest pivot ratio above 1e-10
-    (one Cholesky factorisation; the eigen-decomposition decides otherwise)."""
-    try:
-        L = np.linalg.cholesky(A)
-    except np.linalg.LinAlgError:
-        return False
-    return float(np.min(np.diag(L))) ** 2 > 1e2 * NULL_RTOL
-
-
-def _sqrt_psd(X: np.ndarray) -> np.ndarray:
-    """``Y`` with ``Y Yᵀ = X`` for a symmetric PSD ``X``."""
-    lam, V = np.linalg.eigh(0.5 * (X + X.T))
-    return V * np.sqrt(np.clip(lam, 0.0, None))[None, :]
 
 
 def platform_pulsation_max(assembly: StrutAssembly) -> float:

@@ -2,6 +2,7 @@ r"""The tunable parameters of a parametric FMU: a parameter path (:mod:`vibmodel
 grammar the sweeps share) with its start value, unit, admissible values and the model fields it sets.
 
 A parameter sets *field keys*: ``(chain, bar, f)`` for a bar property ``f`` in ``E G A Ix Iy Iz L``,
+``(chain, bar, "rho")`` a bar's density, ``("joint", chain, joint, freedom)`` a joint spring,
 ``("m",)`` the mass, ``("J", i, j)`` an inertia entry, ``("c", k)`` a centre coordinate and
 ``("zeta",)``, ``("alpha",)``, ``("beta",)`` the damping; linked fields (``*``) share one parameter,
 so they must share one start value.
@@ -156,6 +157,32 @@ def _centre(platform: Platform, a: ParameterPath) -> TunableParameter:
     return TunableParameter(info, "scalar", (("c", k),))
 
 
+def _density(platform: Platform, a: ParameterPath) -> TunableParameter:
+    bars = _bars(platform, a)
+    start = _same([b.material.density for b in bars if b.material is not None], a.path, "densities")
+    if start <= 0.0:
+        raise InputError(a.path, "is 0 (massless bars, the paper's model): a parametric FMU tunes the density of "
+                                 "bars that have mass; give the material a density in the platform file")
+    info = ParameterInfo(a.path, a.shape, (start,), a.unit, "mass density of the bar(s)", rule="positive")
+    return TunableParameter(info, "scalar", _bar_keys(a, ("rho",)))
+
+
+def _joint_stiffness(platform: Platform, a: ParameterPath) -> TunableParameter:
+    """A joint spring: every freedom named must be sprung in the file (a released freedom is structural)."""
+    keys, starts = [], []
+    for ci, ji in a.joints:
+        S = platform.chains[ci].joints[ji].spring_matrix()
+        for k in (a.index or range(S.shape[0])):
+            if S[k, k] <= 0.0:
+                raise InputError(a.path, f"chains[{ci}].joints[{ji}] freedom {k} has no spring (a released freedom, "
+                                         "structural): give it a stiffness in the platform file to tune it")
+            keys.append(("joint", ci, ji, k))
+            starts.append(float(S[k, k]))
+    start = _same(starts, a.path, "joint stiffnesses")
+    info = ParameterInfo(a.path, a.shape, (start,), a.unit, "joint spring stiffness", rule="positive")
+    return TunableParameter(info, "scalar", tuple(keys))
+
+
 def _damping(a: ParameterPath, damping: Any) -> TunableParameter:
     d = parse_damping(damping)
     if a.kind == "zeta":
@@ -176,7 +203,7 @@ _BUILDERS: dict[str, Callable[[Platform, ParameterPath], TunableParameter]] = {
     "E": _modulus, "G": _modulus, "stiffness_length": _length, "circle": _round_section, "tube": _round_section,
     "A": _section_property, "Ix": _section_property, "Iy": _section_property, "Iz": _section_property,
     "mass": _mass, "inertia_tensor": _inertia_tensor, "inertia": _inertia_diagonal,
-    "centre_vector": _centre_vector, "centre": _centre,
+    "centre_vector": _centre_vector, "centre": _centre, "density": _density, "joint_stiffness": _joint_stiffness,
 }
 
 

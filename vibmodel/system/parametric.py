@@ -24,8 +24,10 @@ same matrices to rounding, which the tests check).
 Parameter paths are those of the one grammar the sweeps share, :mod:`vibmodel.system.paths`
 (resolved to start values and field keys by :mod:`vibmodel.system.parameters`): the body's mass,
 inertia and centre, the bars' sections, stiffness lengths and moduli, and ``damping.zeta|alpha|beta``;
-``*`` links every addressed field to one parameter. The joint springs and dashpots and the material
-densities are parsed but not yet tunable here (refused, naming the path).
+``*`` links every addressed field to one parameter. A platform with real struts (bar mass, joint
+springs) is built by :mod:`vibmodel.system.parametric_struts` from its strut assembly, which adds the
+material densities and the joint springs to the tunable fields; joint dashpots are not tunable (the
+parametric model's damping is modal).
 """
 from __future__ import annotations
 
@@ -50,7 +52,9 @@ from ..mechanics.platform import Model, Platform
 from ..mechanics.screws import DELTA_LABELS, ETA, WRENCH_LABELS, screw_transform, screw_transform_inverse, skew
 from .damping import parse_damping
 from .parameters import ParameterInfo, TunableParameter, resolve_parameters
+from .parametric_struts import strut_matrices
 from .state_space import OUTPUT_GROUPS, PointLoad, PointOutput, input_matrix
+from .symbolic import cholesky, forward, sparse_constant
 
 #: the contract's output names, in order
 OUTPUT_NAMES = ("M", "F", "G", "Cq", "Cv", "Ca", "zeta", "alpha", "beta", "checks")
@@ -155,11 +159,6 @@ def _bar_value(vals: dict, ci: int, bi: int, bar: Bar) -> tuple:
     return tuple(vals.get((ci, bi, f), v) for f, v in zip(("E", "G", "A", "Ix", "Iy", "Iz", "L"), nominal, strict=True))
 
 
-def _sparse(ca: Any, X: np.ndarray) -> Any:
-    """A float matrix as a sparse CasADi constant (structural zeros cost no instruction)."""
-    return ca.sparsify(ca.DM(np.asarray(X, dtype=float)))
-
-
 def _local_compliance(ca: Any, bar: Bar, ci: int, bi: int, vals: dict) -> Any:
     """Symmetric local compliance ``c = h η`` of an elastic bar (eq. 7), SX 6×6."""
     f = compliance_coefficients(*_bar_value(vals, ci, bi, bar))
@@ -183,34 +182,10 @@ def _chain_compliance(ca: Any, chain: Chain, ci: int, vals: dict, B: np.ndarray 
         if bar.rigid:
             continue
         T = np.array(bar.screw_columns()).T
-        P = _sparse(ca, T if B is None else T.T @ B)
+        P = sparse_constant(ca, T if B is None else T.T @ B)
         c = _local_compliance(ca, bar, ci, bi, vals)
         C += ca.mtimes(ca.mtimes(P, c), P.T) if B is None else ca.mtimes(ca.mtimes(P.T, c), P)
     return 0.5 * (C + C.T)
-
-
-def _cholesky(ca: Any, A: Any, n: int) -> tuple[Any, list]:
-    """Unrolled lower Cholesky factor of the symmetric SX ``A`` (n×n) and its pivots (each must be > 0)."""
-    L = ca.SX(n, n)
-    pivots = []
-    for j in range(n):
-        d = A[j, j] - sum((L[j, k] * L[j, k] for k in range(j)), ca.SX(0))
-        pivots.append(d)
-        L[j, j] = ca.sqrt(d)
-        for i in range(j + 1, n):
-            L[i, j] = (A[i, j] - sum((L[i, k] * L[j, k] for k in range(j)), ca.SX(0))) / L[j, j]
-    return L, pivots
-
-
-def _forward(ca: Any, L: Any, Bt: Any, n: int) -> Any:
-    """``L⁻¹ Bᵀ`` by forward substitution (L lower triangular SX, n×n)."""
-    X = ca.SX(n, Bt.shape[1])
-    for i in range(n):
-        acc = Bt[i, :]
-        for k in range(i):
-            acc = acc - L[i, k] * X[k, :]
-        X[i, :] = acc / L[i, i]
-    return X
 
 
 def _chain_factor(ca: Any, chain: Chain, ci: int, vals: dict) -> tuple[Any, Any, list, list]:
@@ -221,17 +196,17 @@ def _chain_factor(ca: Any, chain: Chain, ci: int, vals: dict) -> tuple[Any, Any,
     local = chain.about(chain.bars[0].start)
     Cp = _chain_compliance(ca, local, ci, vals)
     T = screw_transform(np.eye(3), p)                     # Δ_O = T Δ_p, C_O = T C_p Tᵀ
-    C_O = ca.mtimes(ca.mtimes(_sparse(ca, T), Cp), _sparse(ca, T.T))
+    C_O = ca.mtimes(ca.mtimes(sparse_constant(ca, T), Cp), sparse_constant(ca, T.T))
     if local.mobility() == 6:
         return ca.SX(6, 0), C_O, [], []
     D, N = local.constraint_basis_scaled()
     B = D[:, None] * N
     r = B.shape[1]
-    Bc = _sparse(ca, B)
+    Bc = sparse_constant(ca, B)
     Cr = _chain_compliance(ca, local, ci, vals, B)
-    L, pivots = _cholesky(ca, 0.5 * (Cr + Cr.T), r)
-    Gp = _forward(ca, L, Bc.T, r).T                       # G_p = B L⁻ᵀ: G_p G_pᵀ = B (Bᵀ C B)⁻¹ Bᵀ
-    G_O = ca.mtimes(_sparse(ca, screw_transform_inverse(np.eye(3), p).T), Gp)
+    L, pivots = cholesky(ca, 0.5 * (Cr + Cr.T), r)
+    Gp = forward(ca, L, Bc.T, r).T                       # G_p = B L⁻ᵀ: G_p G_pᵀ = B (Bᵀ C B)⁻¹ Bᵀ
+    G_O = ca.mtimes(sparse_constant(ca, screw_transform_inverse(np.eye(3), p).T), Gp)
     label = (f"chains[{ci}] ({chain.name}): the compliance it shows to the wrenches it carries is not finite and "
              "positive definite (the chain would leave a mechanism, or its compliance overflows)")
     return G_O, C_O, pivots, [label] * r
@@ -243,8 +218,8 @@ def _joint_rows(ca: Any, chain: Chain, C_O: Any, K_O: Any) -> Any:
     D = scaling(chain.characteristic_length())
     P = np.linalg.pinv(D[:, None] * U, rcond=RANK_TOL) * D[None, :]     # least squares in scaled screws
     if chain.rigid:
-        return _sparse(ca, P)
-    return ca.mtimes(_sparse(ca, P), ca.SX.eye(6) - ca.mtimes(C_O, K_O))
+        return sparse_constant(ca, P)
+    return ca.mtimes(sparse_constant(ca, P), ca.SX.eye(6) - ca.mtimes(C_O, K_O))
 
 
 def _damping(ca: Any, damping: Any, vals: dict) -> tuple[Any, Any, Any]:
@@ -284,7 +259,7 @@ def _wrench_blocks(ca: Any, model: Model, U: Any, chain_data: dict) -> tuple[lis
             continue
         _, G_O = chain_data[ci]
         Kc = ca.mtimes(G_O, G_O.T)
-        blocks.append((ca.mtimes(ca.mtimes(_sparse(ca, ETA), Kc), U), Z6, Z6))
+        blocks.append((ca.mtimes(ca.mtimes(sparse_constant(ca, ETA), Kc), U), Z6, Z6))
         names += [signal_name(f"{chain.name}_{s}") for s in WRENCH_LABELS]
     return blocks, names
 
@@ -292,7 +267,7 @@ def _wrench_blocks(ca: Any, model: Model, U: Any, chain_data: dict) -> tuple[lis
 def _output_rows(ca: Any, model: Model, groups: Sequence[str], chain_data: dict) -> tuple[list, list]:
     """``[(Cq, Cv, Ca), …]`` blocks and names of the output groups, as :func:`statespace` orders them."""
     n = model.dof
-    U = _sparse(ca, model.U)
+    U = sparse_constant(ca, model.U)
     Z6 = ca.SX(6, n)
     motion = {"displacement": ((U, Z6, Z6), ""), "rate": ((Z6, U, Z6), "_dot"), "acceleration": ((Z6, Z6, U), "_ddot")}
     blocks: list = []
@@ -346,14 +321,20 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     p = ca.SX.sym("p", sum(prm.info.size for prm in params))
     vals, checks, labels = _fields(params, p)
     zeta, alpha, beta = _damping(ca, damping, vals)
-    U = _sparse(ca, model.U)
-    M = ca.mtimes(ca.mtimes(U.T, _body_mass(ca, platform, vals)), U)
-    chain_data, factors = _chain_factors(ca, platform, vals, checks, labels)
-    F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
+    if model.struts is not None:           # real struts: the strut assembly's terms, rescaled
+        _strut_limits(params, groups)
+        chain_data: dict = {}
+        M, F = strut_matrices(ca, model, vals, checks, labels, _body_mass(ca, platform, vals))
+    else:
+        U = sparse_constant(ca, model.U)
+        M = ca.mtimes(ca.mtimes(U.T, _body_mass(ca, platform, vals)), U)
+        chain_data, factors = _chain_factors(ca, platform, vals, checks, labels)
+        F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
     Bw, _, _ = input_matrix(model, inputs)
-    G = ca.SX(ca.DM(np.asarray(model.U).T @ ETA @ Bw))
+    U = np.asarray(model.U)
+    G = ca.SX(ca.DM(U.T @ ETA @ Bw))
     blocks, names = _output_rows(ca, model, groups, chain_data)
-    for block, block_names in _point_rows(ca, model, points, "rate" in groups):
+    for block, block_names in _point_rows(ca, U, points, "rate" in groups):
         blocks.append(block)
         names += block_names
     Cq, Cv, Ca = (ca.vertcat(*[b[k] for b in blocks]) for k in range(3))
@@ -362,6 +343,19 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], list(OUTPUT_NAMES))
     return ParametricBuild(fn, tuple(prm.info for prm in params), tuple(labels), tuple(model.coordinates),
                            tuple(names))
+
+
+def _strut_limits(params: Sequence[TunableParameter], groups: Sequence[str]) -> None:
+    """Refuse what the strut build does not hold: stiffness lengths (a bar with mass has its own) and
+    the joint-motion and chain-wrench outputs (their static recovery depends on the values)."""
+    for prm in params:
+        if any(len(key) == 3 and key[2] == "L" for key in prm.targets):
+            raise InputError(prm.info.name, "a stiffness length cannot be tuned in a platform with joint springs or "
+                                            "bar mass: tune the section or the modulus")
+    for g in groups:
+        if g in ("joints", "chain_wrenches"):
+            raise InputError("outputs", f"the {g!r} outputs of a platform with joint springs or bar mass cannot be "
+                                        "parametric: export a plain FMU, or drop them")
 
 
 def _output_groups(outputs: str | Sequence[str]) -> list[str]:
@@ -407,15 +401,15 @@ def _chain_factors(ca: Any, platform: Platform, vals: dict, checks: list, labels
     return chain_data, factors
 
 
-def _point_rows(ca: Any, model: Model, points: Sequence[PointOutput], rates: bool) -> list[tuple[tuple, list]]:
-    """``[((Cq, Cv, Ca), names), …]`` of the point outputs: displacement, and velocity with ``rates``."""
-    n = model.dof
+def _point_rows(ca: Any, U: np.ndarray, points: Sequence[PointOutput], rates: bool) -> list[tuple[tuple, list]]:
+    """``[((Cq, Cv, Ca), names), …]`` of the point outputs (``Δ = U x``): displacement, and velocity with ``rates``."""
+    n = U.shape[1]
     out = []
     for pt in points:
-        Tp = np.hstack([-skew(np.asarray(pt.point, dtype=float)), np.eye(3)]) @ np.asarray(model.U)
-        out.append(((_sparse(ca, Tp), ca.SX(3, n), ca.SX(3, n)), [f"{pt.name}_d{a}" for a in "XYZ"]))
+        Tp = np.hstack([-skew(np.asarray(pt.point, dtype=float)), np.eye(3)]) @ U
+        out.append(((sparse_constant(ca, Tp), ca.SX(3, n), ca.SX(3, n)), [f"{pt.name}_d{a}" for a in "XYZ"]))
         if rates:
-            out.append(((ca.SX(3, n), _sparse(ca, Tp), ca.SX(3, n)), [f"{pt.name}_v{a}" for a in "XYZ"]))
+            out.append(((ca.SX(3, n), sparse_constant(ca, Tp), ca.SX(3, n)), [f"{pt.name}_v{a}" for a in "XYZ"]))
     return out
 
 

@@ -90,9 +90,8 @@ LIMITS: dict[str, dict[str, str]] = {
     },
     "fmu": {
         "rigid": _STRUCTURAL, "scale": _STRUCTURAL,
-        **dict.fromkeys(("joint_stiffness", "joint_damping", "density"),
-                        "cannot be tuned inside a parametric FMU yet (its build has no joint springs, dashpots or "
-                        "bar mass): export one FMU per value"),
+        "joint_damping": "cannot be tuned inside a parametric FMU (its damping is modal; joint dashpots make it "
+                         "non-proportional): export one FMU per value",
     },
 }
 

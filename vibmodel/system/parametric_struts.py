@@ -1,0 +1,179 @@
+r"""The parametric build of a platform with real struts: bar mass, joint springs (:mod:`vibmodel.mechanics.struts`).
+
+The strut assembly's energy is a sum of terms, each a constant matrix times one coefficient of the
+platform's fields: a beam's strain columns scale with ``√(EA)``, ``√(G Ix)``, ``√(E Iz)``, ``√(E Iy)``, its
+inertia with ``ρA`` and ``ρ(Iy + Iz)``, a joint spring's column with ``√k`` (the tags of
+:class:`~vibmodel.mechanics.struts.EnergyTerm`). Which coordinates carry mass does not depend on the
+values (a sum of semi-definite terms with positive weights has the null space of their intersection),
+so the kept coordinates ``x = B q`` and the massless directions ``Z`` are fixed at export, and
+
+* the mass is ``M(p) = Bᵀ ηM(p) B + Σ r_k(p) M_k`` (``r_k = c_k(p)/c_k``, the coefficient's ratio to its
+  nominal value, ``M_k`` the nominal part);
+* the condensed stiffness is ``K = G_b Π G_bᵀ`` with ``G = [G_b; G_z] = G₀ diag(√r)`` the strain factor in
+  the kept and massless rows and ``Π`` the projector onto the null space of ``G_z`` (the massless
+  directions take the state of least strain energy). With ``N`` an orthonormal basis of the null
+  space of the nominal ``G_z₀``, the null space of ``G_z`` is ``diag(1/√r) N``, so
+
+  ``K = (G_b₀ N) (Nᵀ diag(1/r) N)⁻¹ (G_b₀ N)ᵀ = F Fᵀ``,  ``F = G_b₀ N L⁻ᵀ``,  ``L Lᵀ = Nᵀ diag(1/r) N``:
+
+  a compliance sum and its Cholesky factor, as eq. 12 of the massless chains. Columns that touch no
+  massless direction give ``F`` columns ``G_b₀ √r`` directly; the others are split into independent
+  groups (the columns that share massless directions: in practice one per chain), each with its own
+  small Cholesky factor. At the nominal values ``r = 1`` and ``L = I``.
+
+The coefficients must stay positive (a zero density or spring would change which coordinates carry
+mass, or release a freedom): the parameters' rule is ``positive``.
+"""
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..errors import InputError
+from ..mechanics.platform import STRUT_BAND, Model, Platform
+from ..mechanics.struts import compact, has_bar_mass, platform_pulsation_max, strut_structure
+from .symbolic import cholesky, forward, sparse_constant
+
+#: relative size of a column's massless rows below which it touches none (rounding of a rotated basis)
+TOUCH_RTOL = 1e-13
+#: singular values of a group's massless rows below this fraction of the largest span no constraint
+RANK_RTOL = 1e-10
+
+
+def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list, body_mass: Any) -> tuple[Any, Any]:
+    """``(M, F)`` (SX, ``K = F Fᵀ``) of a strut model in its own coordinates, from the field values ``vals``
+    (floats or SX, keyed as :mod:`vibmodel.system.parameters` keys them); ``body_mass`` the body's ``ηM``
+    at O (6×6 SX). Appends the Cholesky pivots (each must be > 0) to ``checks``."""
+    platform = model.platform
+    for ci, ch in enumerate(platform.chains):
+        for ji, j in enumerate(ch.joints):
+            if j.damping and np.any(j.damper_matrix()):
+                raise InputError(f"chains[{ci}].joints[{ji}].damping", "a parametric FMU has modal damping only; "
+                                 "the joint's dashpots make the damping non-proportional: export a plain FMU")
+    structure = strut_structure(platform, *_discretisation(platform, model))
+    kept, free = structure.kept, structure.free
+    n = kept.shape[1]
+    M = ca.mtimes(ca.mtimes(sparse_constant(ca, kept[:6].T), body_mass), sparse_constant(ca, kept[:6]))
+    M0 = np.zeros((n, n))
+    cols_b, cols_z, ratios = [], [], []
+    for term in structure.terms:
+        cols, A = compact(term)
+        Ab, Az = A @ kept[cols], A @ free[cols]
+        if term.kind == "M" and term.tags:
+            for key, nominal, part in term.tags:
+                Mk = Ab.T @ part @ Ab
+                r = _ratio(key, nominal, platform, vals)
+                if r is None:
+                    M0 += Mk
+                else:
+                    M = M + r * sparse_constant(ca, 0.5 * (Mk + Mk.T))
+        elif term.kind == "K":
+            cols_b.append(Ab.T @ term.factor)
+            cols_z.append(Az.T @ term.factor)
+            ratios += [_ratio(key, nominal, platform, vals) for key, nominal in term.tags]
+    M = M + sparse_constant(ca, 0.5 * (M0 + M0.T))
+    Gb = np.hstack(cols_b) if cols_b else np.zeros((n, 0))
+    Gz = np.hstack(cols_z) if cols_z else np.zeros((free.shape[1], 0))
+    return M, _stiffness_factor(ca, Gb, Gz, ratios, checks, labels)
+
+
+def _discretisation(platform: Platform, model: Model) -> tuple[float | None, int | None, bool]:
+    """``(omega_max, order, massless)`` with which :func:`~vibmodel.mechanics.platform.strut_model` built
+    ``model``: the same bubbles per bar, hence the same coordinates."""
+    if not has_bar_mass(platform.chains):
+        return None, None, True
+    if platform.strut_order is not None:
+        return None, platform.strut_order, False
+    assert model.quasi_static is not None and model.quasi_static.struts is not None
+    return STRUT_BAND * platform_pulsation_max(model.quasi_static.struts), None, False
+
+
+def _ratio(key: tuple | None, nominal: float, platform: Platform, vals: dict) -> Any:
+    """``c(p)/c_nominal`` of a tagged coefficient as SX, or None when no tunable field enters it."""
+    if key is None:
+        return None
+    if key[0] == "joint":
+        v = vals.get(key)
+        return None if v is None else v / nominal
+    _, ci, bi, what = key
+    names = {"EA": ("E", "A"), "GJ": ("G", "Ix"), "EIy": ("E", "Iy"), "EIz": ("E", "Iz"),
+             "rhoA": ("rho", "A"), "rhoIp": ("rho", "Iy", "Iz")}[what]
+    if not any((ci, bi, f) in vals for f in names):
+        return None
+    bar = platform.chains[ci].bars[bi]
+    E, G, A, Ix, Iy, Iz, _ = bar.stiffness_properties()
+    assert bar.material is not None
+    base = {"E": E, "G": G, "A": A, "Ix": Ix, "Iy": Iy, "Iz": Iz, "rho": bar.material.density}
+    x = {f: vals.get((ci, bi, f), base[f]) for f in names}
+    value = x["rho"] * (x["Iy"] + x["Iz"]) if what == "rhoIp" else x[names[0]] * x[names[1]]
+    return value / nominal
+
+
+def _groups(Gz: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The columns that touch no massless direction, and the others grouped by the massless directions
+    they share (connected components of the column–direction incidence); ``norms`` the columns' norms
+    over every row."""
+    R = Gz.shape[1]
+    if Gz.shape[0] == 0 or R == 0:
+        return np.arange(R), []
+    touch = np.abs(Gz) > TOUCH_RTOL * np.maximum(norms, 1e-300)[None, :]
+    pure = np.flatnonzero(~touch.any(axis=0))
+    parent = list(range(R))
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for row in touch:
+        js = np.flatnonzero(row)
+        for j in js[1:]:
+            parent[find(int(j))] = find(int(js[0]))
+    roots: dict[int, list[int]] = {}
+    for j in range(R):
+        if touch[:, j].any():
+            roots.setdefault(find(j), []).append(j)
+    return pure, [np.array(v) for v in roots.values()]
+
+
+def _null_basis(Gz: np.ndarray) -> np.ndarray:
+    """Orthonormal basis of ``{x: Gz x = 0}``, the rank decided on columns scaled to unit norm."""
+    d = np.linalg.norm(Gz, axis=0)
+    d = np.where(d > 0, d, 1.0)
+    _, s, Vt = np.linalg.svd(Gz / d[None, :])
+    r = int(np.sum(s > RANK_RTOL * s[0])) if s.size else 0
+    Y = Vt[r:].T / d[:, None]                   # null space of Gz itself
+    if Y.shape[1] == 0:
+        return Y
+    Q, _ = np.linalg.qr(Y)
+    return Q
+
+
+def _stiffness_factor(ca: Any, Gb: np.ndarray, Gz: np.ndarray, ratios: list, checks: list, labels: list) -> Any:
+    """``F`` (SX, n × r) of the condensed stiffness (module docstring)."""
+    pure, groups = _groups(Gz, np.sqrt((Gb**2).sum(axis=0) + (Gz**2).sum(axis=0)))
+    blocks = []
+    scaled = [j for j in pure if ratios[j] is not None]
+    fixed = [j for j in pure if ratios[j] is None]
+    if fixed:
+        blocks.append(sparse_constant(ca, Gb[:, fixed]))
+    if scaled:
+        blocks.append(ca.mtimes(sparse_constant(ca, Gb[:, scaled]), ca.diag(ca.vertcat(*[ca.sqrt(ratios[j]) for j in scaled]))))
+    for g in groups:
+        N = _null_basis(Gz[:, g])
+        if N.shape[1] == 0:
+            continue
+        W = Gb[:, g] @ N
+        if all(ratios[j] is None for j in g):
+            blocks.append(sparse_constant(ca, W))
+            continue
+        inv_r = ca.vertcat(*[1.0 if ratios[j] is None else 1.0 / ratios[j] for j in g])
+        Y = ca.mtimes(ca.mtimes(sparse_constant(ca, N.T), ca.diag(inv_r)), sparse_constant(ca, N))
+        L, pivots = cholesky(ca, 0.5 * (Y + Y.T), N.shape[1])
+        blocks.append(forward(ca, L, sparse_constant(ca, W.T), N.shape[1]).T)     # W L⁻ᵀ
+        checks += pivots
+        labels += ["the joint springs and bars of a chain give no positive definite compliance"] * len(pivots)
+    n = Gb.shape[0]
+    return ca.horzcat(*blocks) if blocks else ca.SX(n, 0)
