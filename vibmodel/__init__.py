@@ -19,6 +19,7 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:  # the static view of the lazy names below (mypy, IDEs); never runs
+    from .analysis.calibration import calibrate
     from .analysis.frequency import frequency_response
     from .analysis.montecarlo import monte_carlo
     from .analysis.response import closed_form
@@ -39,7 +40,7 @@ __version__ = "0.1.0"
 
 #: public name → the module that defines it (imported on first access)
 _LAZY = {
-    "monte_carlo": ".analysis.montecarlo", "closed_form": ".analysis.response", "sweep": ".analysis.sweep",
+    "calibrate": ".analysis.calibration", "monte_carlo": ".analysis.montecarlo", "closed_form": ".analysis.response", "sweep": ".analysis.sweep",
     "transmissibility": ".analysis.transfer", "frequency_response": ".analysis.frequency",
     "dumps": ".config", "load": ".config", "loads": ".config", "save": ".config",
     "InputError": ".errors", "LockedError": ".errors", "MechanismError": ".errors", "VibmodelError": ".errors",
@@ -57,7 +58,7 @@ __all__ = [
     "load", "loads", "dumps", "save", "paper_platform", "paper_loads", "closed_form", "hexapod_platform", "statespace",
     "PointLoad", "PointOutput", "Loads", "Platform", "Model", "Body", "Chain", "Bar", "Joint", "Material", "Section",
     "InputError", "MechanismError", "LockedError", "VibmodelError", "sweep", "monte_carlo", "transmissibility",
-    "frequency_response",
+    "frequency_response", "calibrate",
 ]
 
 
