@@ -3,10 +3,10 @@ r"""The weighted least-squares problem of model updating: channels, weights, res
 Residuals (docs/calibration.md, "Weighting"):
 
 * FRF: ``r = (H_model − H_measured) / s_c(ω)`` at every frequency and channel, its real and imaginary
-  parts stacked; ``s_c(ω) = max(|H_measured(ω)|, floor · max_ω |H_measured|)``: a relative error, so each
-  point of each channel counts alike whatever its unit and level (homoscedastic for noise proportional
-  to the response), the floor keeping near-zero points (anti-resonances, decoupled channels) from
-  dominating.
+  parts stacked; ``s_c(ω) = max(|H_measured(ω)|, floor · P_u)``, ``P_u`` the largest measured magnitude of
+  the channels of the same unit (``m/N``, ``rad/N.m``, …): a relative error, so each point of each channel
+  counts alike whatever its unit and level (homoscedastic for noise proportional to the response), the
+  floor keeping near-zero points (anti-resonances, channels decoupled by symmetry) from dominating.
 * Natural frequencies: ``r = w_m (ω_model − ω_measured) / ω_measured`` for each measured mode, paired with
   a model mode by MAC of the given shape components (Hungarian assignment), or by frequency when no shape
   is given.
@@ -16,7 +16,7 @@ Parameters are scaled: ``u = p / s`` with ``s`` the start value's magnitude (1 w
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -25,7 +25,7 @@ from scipy.optimize import linear_sum_assignment
 from ...errors import InputError, quote
 from ...mechanics.screws import DELTA_LABELS, WRENCH_LABELS
 from ...system.parametric import parametric_model
-from .data import MeasuredFRF, MeasuredModes
+from .data import MeasuredFRF, MeasuredModes, channel_unit
 from .model import ModalState, derivative_function, frequencies_and_jacobian, frf_and_jacobian, modal_state
 
 #: the output groups tried first (motions), then all (joint motions, chain wrenches)
@@ -119,6 +119,13 @@ class Problem:
             self._cache = (key, st, H, dH)
         return self._cache[1], self._cache[2], self._cache[3]
 
+    def with_data(self, frf: MeasuredFRF, floor: float = DEFAULT_FLOOR) -> Problem:
+        """The same model and parameters against other measured FRFs on the same channels (a new problem;
+        the CasADi build is shared, not redone)."""
+        if self.frf is None or tuple(frf.channels) != tuple(self.frf.channels):
+            raise InputError("measured", "with_data needs the channels of the original data, in order")
+        return replace(self, frf=frf, weight=_weights(frf.H, floor, frf.channels), evaluations=0, _cache=None)
+
     def model_frf(self, p: np.ndarray) -> np.ndarray:
         """The model's FRF on the measured channels at the physical parameters ``p`` (no derivative)."""
         assert self.frf is not None
@@ -178,18 +185,31 @@ def check_build(platform: Any, prob: Problem, damping: Any, points: int = 16) ->
     except InputError:
         raise InputError("FILE", what) from None
     mine, _ = frf_and_jacobian(st, w, prob.out_idx, prob.in_idx, jacobian=False)
+    peak = np.abs(ref).max(axis=0)                   # (outputs, inputs)
+    family: dict = {}                                # a channel's unit → the largest peak of that unit
+    for a, o in enumerate(outs):
+        for b, i in enumerate(ins):
+            u = channel_unit(o, i) or f"{o}/{i}"
+            family[u] = max(family.get(u, 0.0), float(peak[a, b]))
     for c, (o, i) in enumerate(prob.frf.channels):
         r = ref[:, outs.index(o), ins.index(i)]
-        if np.max(np.abs(mine[:, c] - r)) > 1e-3 * max(np.max(np.abs(r)), np.max(np.abs(mine[:, c])), 1e-300):
+        # a channel decoupled by symmetry is rounding noise on both sides: judged against its unit's largest
+        scale = max(float(np.max(np.abs(r))), 1e-6 * family[channel_unit(o, i) or f"{o}/{i}"], 1e-300)
+        if np.max(np.abs(mine[:, c] - r)) > 1e-3 * scale:
             raise InputError("FILE", f"channel {o}/{i}: {what}")
 
 
-def _weights(H: np.ndarray, floor: float) -> np.ndarray:
+def _weights(H: np.ndarray, floor: float, channels: Sequence[tuple[str, str]]) -> np.ndarray:
+    """``1 / max(|H|, floor · peak)``, ``peak`` the largest measured magnitude among the channels of the same
+    unit (a channel decoupled by symmetry, all noise, then weighs like an absolute error at that level)."""
     mag = np.abs(H)
     top = mag.max(axis=0)
     for c in np.flatnonzero(~(top > 0)):
-        raise InputError("measured", f"channel {c + 1}: every value is zero")
-    return 1.0 / np.maximum(mag, floor * top[None, :])
+        raise InputError("measured", f"channel {channels[c][0]}/{channels[c][1]}: every value is zero")
+    units = [channel_unit(o, i) or f"{o}/{i}" for o, i in channels]
+    family = {u: max(t for v, t in zip(units, top, strict=True) if v == u) for u in units}
+    ref = np.array([family[u] for u in units])
+    return 1.0 / np.maximum(mag, floor * ref[None, :])
 
 
 def _check_modes(modes: MeasuredModes, n: int) -> None:
@@ -221,7 +241,7 @@ def make_problem(platform: Any, frf: MeasuredFRF | None, paths: Sequence[str], d
     out_names = list(build.output_names)
     out_idx = np.array([out_names.index(o) for o, _ in channels], dtype=int)
     in_idx = np.array([WRENCH_LABELS.index(i) for _, i in channels], dtype=int)
-    weight = _weights(frf.H, floor) if frf is not None else np.zeros((0, 0))
+    weight = _weights(frf.H, floor, frf.channels) if frf is not None else np.zeros((0, 0))
     rows = np.array([out_names.index(s) for s in (modes.shape_signals if modes else ())], dtype=int)
     if modes is not None:
         _check_modes(modes, len(build.coordinates))

@@ -27,6 +27,8 @@ from .problem import DEFAULT_FLOOR, Problem, make_problem
 IDENTIFIABILITY_LIMIT = 1e6
 #: a weak direction names the parameters whose component in it is at least this large
 WEAK_COMPONENT = 0.1
+#: lag-1 autocorrelation of the FRF residuals along frequency above which the misfit is called systematic
+AUTOCORRELATION_LIMIT = 0.5
 #: the solver's tolerances on the cost, the step and the gradient (scipy.optimize.least_squares)
 TOLERANCE = 1e-12
 #: the default modal damping ratio of every mode (the start of ``damping.zeta``)
@@ -77,6 +79,7 @@ class CalibrationResult:
     H_initial: np.ndarray | None = field(default=None, repr=False)
     H_final: np.ndarray | None = field(default=None, repr=False)
     modes: MeasuredModes | None = field(default=None, repr=False)
+    autocorrelation: float = math.nan
 
     @property
     def values(self) -> dict[str, np.ndarray]:
@@ -93,7 +96,7 @@ class CalibrationResult:
                 "status": self.status, "iterations": int(self.iterations), "cost": float(self.cost),
                 "initial_cost": float(self.initial_cost), "sigma": _num(self.sigma), "dof": int(self.dof),
                 "evaluations": int(self.evaluations), "condition": _num(self.condition),
-                "warnings": list(self.warnings), "non_identifiable": list(self.non_identifiable),
+                "residual_autocorrelation": _num(self.autocorrelation), "warnings": list(self.warnings), "non_identifiable": list(self.non_identifiable),
                 "message": self.message}
 
 
@@ -164,6 +167,21 @@ def _statistics(prob: Problem, J: np.ndarray, r: np.ndarray) -> tuple:
         warnings
 
 
+def residual_autocorrelation(prob: Problem, r: np.ndarray) -> float:
+    """Lag-1 autocorrelation along frequency of the FRF residuals, pooled over the real and imaginary parts of
+    every channel (``Σ e_k e_{k+1} / Σ e_k²``): ≈ 0 for independent errors, near 1 when the model misses
+    something systematic (a smooth misfit)."""
+    if prob.frf is None or prob.frf.omega.size < 3:
+        return math.nan
+    nf, nc = prob.frf.H.shape
+    e = r[: 2 * nf * nc].reshape(2, nf, nc)
+    e = e - e.mean(axis=1, keepdims=True)
+    num = np.sum(e[:, 1:] * e[:, :-1], axis=1)
+    den = np.sum(e**2, axis=1)
+    total = float(np.sum(den))
+    return float(np.sum(num)) / total if total > 0 else math.nan
+
+
 def _status(res: Any) -> str:
     return {0: "max_iterations", -1: "failed"}.get(int(res.status), "converged")
 
@@ -222,6 +240,13 @@ def calibrate(platform: Any, measured: Any = None, parameters: Sequence[str] | s
     frf = None if measured is None else as_frf(measured)
     md = read_modes_csv(modes) if isinstance(modes, str) else modes
     prob, u0 = make_problem(platform, frf, paths, damping, md, mode_weight, floor, start)
+    return fit(prob, u0, paths, bounds, max_iterations)
+
+
+def fit(prob: Problem, u0: np.ndarray, paths: Sequence[str], bounds: Mapping[str, tuple[float, float]] | None = None,
+        max_iterations: int = 100) -> CalibrationResult:
+    """Solve ``prob`` from the scaled start ``u0`` and compute the statistics (:func:`calibrate`'s second half;
+    call it directly to refit one problem against many data sets, :meth:`Problem.with_data`)."""
     lo, hi = _bounds(prob, u0, bounds)
     r0 = prob.residual(u0)
     res = optimize.least_squares(prob.residual, np.clip(u0, lo, hi), jac=prob.jacobian, bounds=(lo, hi),
@@ -238,10 +263,16 @@ def calibrate(platform: Any, measured: Any = None, parameters: Sequence[str] | s
     tq = float(stats.t.ppf(0.975, dof)) if dof > 0 else math.nan
     units = [info.unit for info in prob.build.parameters for _ in range(info.size)]
     warnings = list(warnings) + [f"{prob.names[j]}: ends at a bound" for j in np.flatnonzero(res.active_mask)]
+    rho = residual_autocorrelation(prob, r)
+    if rho > AUTOCORRELATION_LIMIT:
+        warnings.append(f"the residuals are correlated along frequency (lag-1 autocorrelation {rho:.2f} > "
+                        f"{AUTOCORRELATION_LIMIT}): the model misses a systematic effect, and the intervals, which "
+                        "assume independent errors, understate the uncertainty")
     est = tuple(Estimate(nm, u, float(a), float(b), float(s), (float(b - tq * s), float(b + tq * s)))
                 for nm, u, a, b, s in zip(prob.names, units, p0, p, std, strict=True))
+    frf = prob.frf
     H0 = prob.model_frf(p0) if frf is not None else None
     H1 = prob.model_frf(p) if frf is not None else None
     return CalibrationResult(tuple(paths), est, cov, corr, _status(res), str(res.message), int(res.njev or 0),
                              prob.evaluations, float(res.cost), 0.5 * float(r0 @ r0), sigma, dof, cond,
-                             tuple(warnings), weak, _sensitivity(prob, p), frf, H0, H1, md)
+                             tuple(warnings), weak, _sensitivity(prob, p), frf, H0, H1, prob.modes, rho)
