@@ -233,6 +233,12 @@ def _uff_sets(path: str | os.PathLike[str], field: str) -> list[dict]:
     return frf
 
 
+def _label(s: dict, key: str) -> str:
+    """A UFF axis-units label; ``NONE`` (pyuff's default) and blanks count as absent."""
+    text = str(s.get(key, "") or "").strip()
+    return "" if text.upper() == "NONE" else text
+
+
 def _uff_channel(s: dict, k: int, nodes: tuple[int, int], field: str) -> tuple[str, str, float]:
     """``(output, input, sign)`` of record ``k``."""
     where = f"record {k + 1}"
@@ -240,7 +246,7 @@ def _uff_channel(s: dict, k: int, nodes: tuple[int, int], field: str) -> tuple[s
         raise InputError(field, f"{where}: function type {s.get('func_type')} is not 4 (frequency response)")
     if int(s.get("abscissa_spec_data_type", 18)) != 18:
         raise InputError(field, f"{where}: abscissa type {s.get('abscissa_spec_data_type')} is not 18 (frequency)")
-    unit = str(s.get("abscissa_axis_units_lab", "") or "").strip()
+    unit = _label(s, "abscissa_axis_units_lab")
     if unit and unit.lower() != "hz":
         raise InputError(field, f"{where}: abscissa unit {unit!r}, expected 'Hz'")
     for key, node in (("rsp_node", nodes[0]), ("ref_node", nodes[1])):
@@ -255,7 +261,7 @@ def _uff_channel(s: dict, k: int, nodes: tuple[int, int], field: str) -> tuple[s
                                 "acceleration)")
     out = UFF_DIRECTIONS[abs(rd)][0] + UFF_ORDINATES[kind]
     inp = UFF_DIRECTIONS[abs(fd)][1]
-    ounit = str(s.get("ordinate_axis_units_lab", "") or "").strip()
+    ounit = _label(s, "ordinate_axis_units_lab")
     want = channel_unit(out, inp)
     if ounit and want and _norm_unit(ounit) != _norm_unit(want):
         raise InputError(field, f"{where}: ordinate unit {ounit!r}, expected the SI unit {want!r} of {out}/{inp}")
