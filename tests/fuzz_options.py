@@ -54,6 +54,8 @@ BASE = {
     "damp": ["paper:iv", "-o", "{tmp}/damp"],
     "ssp": ["paper:iv", "-o", "{tmp}/c.ssp"],
     "demo": ["-o", "{tmp}/demo"],
+    "calibrate": ["paper:i", "--measured", str(Path(__file__).resolve().parent / "data" / "calibrate_frf.csv"),
+                  "--parameters", "body.mass", "--json"],
 }
 #: the long computation of these commands is replaced by a stub in-process (see the module doc)
 STUBS = {
@@ -67,7 +69,7 @@ STUBS = {
 INPUTS = ("/dev/zero", "/dev/null", "/", "paper:", "paper:v", "paper:iv:rigid9", "paper:1:published:rigid",
           "missing.toml", "-")
 #: options whose value is an output path (get hostile paths too)
-PATH_OPTIONS = ("-o", "--output", "--plot", "--ssp")
+PATH_OPTIONS = ("-o", "--output", "--plot", "--ssp", "--report")
 #: the most wall time one run may take, s
 MAX_SECONDS = 60.0
 

@@ -22,6 +22,8 @@ LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distribute
                 # import python-control / CasADi at their top: `damp --help`, `ssp --help` and `demo --help`
                 # (whose stages include damp's) would pay seconds for them
                 "controllers", "fmu", "vibmodel.report.damping",
+                # the UFF reader (0.5 s to import): only UFF input needs it
+                "pyuff",
                 # each exists on one platform only: imported where it is used
                 "msvcrt", "fcntl")
 #: file → modules that only that file may import inside a function: the entry point imports NumPy only once

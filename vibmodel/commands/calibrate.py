@@ -8,10 +8,13 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 from typing import Any
 
+from ..analysis.calibration import calibrate, read_measured, read_modes_csv, updated_text
 from ..errors import InputError, quote
 from ..io import atomic_write_text
+from ..report.calibration import calibration_report
 from .common import DAMPING, PLATFORM_HELP, Count, Real, add_command, check_output_file, naming
 from .core import load_platform
 
@@ -80,33 +83,45 @@ def _nodes(text: str) -> tuple[int, int]:
     return int(parts[0]), int(parts[1])
 
 
-def _run(args: argparse.Namespace) -> int:
-    from ..analysis.calibration import calibrate, read_measured, read_modes_csv, updated_text
-    for path, option in ((args.out, "-o/--out"), (args.report, "--report")):
-        if path:
-            check_output_file(path, option)
+def _read_data(args: argparse.Namespace) -> tuple[Any, Any]:
+    """The measured FRFs and natural frequencies the options name (a file that cannot be read: named by its
+    option; a bad line: ``measured: line N: …``)."""
     if args.measured is None and args.modes is None:
         raise InputError("--measured", "give measured FRFs (--measured), natural frequencies (--modes), or both")
-    paths = [s.strip() for s in args.parameters.split(",") if s.strip()]
-    if not paths:
-        raise InputError("--parameters", "no parameter path given")
+    nodes = _nodes(args.uff_nodes)
+    with naming("--measured", [args.measured or ""]):
+        measured = read_measured(args.measured, nodes) if args.measured else None
+    with naming("--modes", [args.modes or ""]):
+        modes = read_modes_csv(args.modes) if args.modes else None
+    return measured, modes
+
+
+def _fit(args: argparse.Namespace, platform: Any, measured: Any, modes: Any, paths: list[str]) -> Any:
     bounds = parse_bounds(args.bounds)
-    platform = load_platform(args.file)
-    measured = read_measured(args.measured, _nodes(args.uff_nodes)) if args.measured else None
-    modes = read_modes_csv(args.modes) if args.modes else None
     try:
         with naming("--parameters", paths):
-            result = calibrate(platform, measured, paths, modes=modes, bounds=bounds, damping=args.damping,
-                               mode_weight=args.mode_weight, floor=args.floor, max_iterations=args.max_iterations)
+            return calibrate(platform, measured, paths, modes=modes, bounds=bounds, damping=args.damping,
+                             mode_weight=args.mode_weight, floor=args.floor, max_iterations=args.max_iterations)
     except InputError as e:
         if e.path != "bounds":
             raise
         raise InputError("--bounds", e.message) from None
+
+
+def _run(args: argparse.Namespace) -> int:
+    for path, option in ((args.out, "-o/--out"), (args.report, "--report")):
+        if path:
+            check_output_file(path, option)
+    paths = [s.strip() for s in args.parameters.split(",") if s.strip()]
+    if not paths:
+        raise InputError("--parameters", "no parameter path given")
+    parse_bounds(args.bounds)                       # a malformed bound is refused before any work
+    platform = load_platform(args.file)
+    measured, modes = _read_data(args)
+    result = _fit(args, platform, measured, modes, paths)
+    # every output is made before any is written: an error leaves no file behind
     text = updated_text(platform, result, args.measured or args.modes) if args.out else None
-    page = None
-    if args.report:
-        from ..report.calibration import calibration_report
-        page = calibration_report(result)
+    page = calibration_report(result) if args.report else None
     if text is not None:
         atomic_write_text(args.out, text, "-o/--out")
     if page is not None:
@@ -116,7 +131,6 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _print(result: Any, as_json: bool) -> None:
-    import sys
     for w in result.warnings:
         print(f"warning: {w}", file=sys.stderr)
     if as_json:

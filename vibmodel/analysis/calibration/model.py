@@ -83,7 +83,7 @@ class ModalState:
 
 
 def _unpack(res: Sequence[Any], n_p: int, check_labels: Sequence[str]) -> tuple[dict, dict]:
-    vals = {k: np.array(res[i], dtype=float) for i, k in enumerate(_MATS)}
+    vals: dict[str, Any] = {k: np.array(res[i], dtype=float) for i, k in enumerate(_MATS)}
     for k in ("zeta", "alpha", "beta"):
         vals[k] = float(vals[k].ravel()[0])
     checks = np.array(res[len(_MATS)], dtype=float).ravel()
@@ -134,10 +134,7 @@ def frf_and_jacobian(st: ModalState, w: np.ndarray, out_idx: np.ndarray, in_idx:
     ``H`` complex ``(len(w), n_ch)``, ``dH`` complex ``(len(w), n_ch, n_p)`` (module documentation)."""
     v, phi = st.values, st.phi
     iw, w2 = 1j * w[:, None, None], (w**2)[:, None, None]
-    def left_of(Cq: np.ndarray, Cv: np.ndarray, Ca: np.ndarray) -> np.ndarray:
-        rows = [X[..., out_idx, :] @ phi for X in (Cq, Cv, Ca)]          # (…, n_ch, n)
-        return rows[0], rows[1], rows[2]
-    lq, lv, la = left_of(v["Cq"], v["Cv"], v["Ca"])
+    lq, lv, la = (v[k][out_idx, :] @ phi for k in ("Cq", "Cv", "Ca"))    # (n_ch, n) each
     left = lq[None] + iw * lv[None] - w2 * la[None]                       # (f, c, n)
     right = (phi.T @ v["G"][:, in_idx]).T                                 # (c, n)
     d = st.omega[None, :] ** 2 - w[:, None] ** 2 + 1j * w[:, None] * st.damping[None, :]

@@ -25,6 +25,7 @@ from scipy.optimize import linear_sum_assignment
 from ...errors import InputError, quote
 from ...mechanics.screws import DELTA_LABELS, WRENCH_LABELS
 from ...system.parametric import parametric_model
+from ..transfer import frf as numeric_frf
 from .data import MeasuredFRF, MeasuredModes, channel_unit
 from .model import ModalState, derivative_function, frequencies_and_jacobian, frf_and_jacobian, modal_state
 
@@ -57,9 +58,9 @@ def build_for(platform: Any, paths: Sequence[str], channels: Sequence[tuple[str,
     build = parametric_model(platform, paths, outputs=_MOTIONS, damping=damping)
     if any(o not in build.output_names for o, _ in channels):
         build = parametric_model(platform, paths, outputs=_ALL, damping=damping)
-    for o, i in channels:
+    for o, name in channels:
         if o not in build.output_names:
-            raise InputError("measured", f"channel {o}/{i}: unknown output {o!r}; expected a model signal such as "
+            raise InputError("measured", f"channel {o}/{name}: unknown output {o!r}; expected a model signal such as "
                                          f"{list(build.output_names[:18])}")
     return build
 
@@ -173,7 +174,6 @@ def check_build(platform: Any, prob: Problem, damping: Any, points: int = 16) ->
     damping non-classical and are not in the build's contract."""
     if prob.frf is None:
         return
-    from ..transfer import frf as numeric_frf
     w = prob.frf.omega[np.unique(np.linspace(0, prob.frf.omega.size - 1, points).astype(int))]
     w = w[w > 0]
     groups = _ALL if len(prob.build.output_names) > 3 * len(DELTA_LABELS) else _MOTIONS
@@ -205,7 +205,8 @@ def _weights(H: np.ndarray, floor: float, channels: Sequence[tuple[str, str]]) -
     mag = np.abs(H)
     top = mag.max(axis=0)
     for c in np.flatnonzero(~(top > 0)):
-        raise InputError("measured", f"channel {channels[c][0]}/{channels[c][1]}: every value is zero")
+        o, i = channels[int(c)]
+        raise InputError("measured", f"channel {o}/{i}: every value is zero")
     units = [channel_unit(o, i) or f"{o}/{i}" for o, i in channels]
     family = {u: max(t for v, t in zip(units, top, strict=True) if v == u) for u in units}
     ref = np.array([family[u] for u in units])
@@ -215,6 +216,24 @@ def _weights(H: np.ndarray, floor: float, channels: Sequence[tuple[str, str]]) -
 def _check_modes(modes: MeasuredModes, n: int) -> None:
     if modes.omega.size > n:
         raise InputError("modes", f"{modes.omega.size} measured modes, the model has {n}")
+    if any(s not in DELTA_LABELS for s in modes.shape_signals):
+        raise InputError("modes", "shape components must be displacement signals")
+
+
+def start_values(build: Any, start: Mapping[str, Any] | None) -> np.ndarray:
+    """The build's start values (the platform's), with the parameters of ``start`` (path → value(s)) replaced."""
+    p0 = build.start()
+    names = [i.name for i in build.parameters]
+    for key, val in (start or {}).items():
+        if key not in names:
+            raise InputError("start", f"{quote(key)} is not one of the parameters {names}")
+        k = names.index(key)
+        lo, size = sum(i.size for i in build.parameters[:k]), build.parameters[k].size
+        v = np.atleast_1d(np.asarray(val, dtype=float)).ravel()
+        if v.size != size or not np.all(np.isfinite(v)):
+            raise InputError(f"start.{key}", f"needs {size} finite number(s), got {val!r}")
+        p0[lo: lo + size] = v
+    return p0
 
 
 def make_problem(platform: Any, frf: MeasuredFRF | None, paths: Sequence[str], damping: Any,
@@ -225,28 +244,16 @@ def make_problem(platform: Any, frf: MeasuredFRF | None, paths: Sequence[str], d
         raise InputError("measured", "no data: give measured FRFs, natural frequencies, or both")
     channels = list(frf.channels) if frf is not None else []
     build = build_for(platform, paths, channels, damping)
-    fn = derivative_function(build)
-    names = scalar_names(build)
-    p0 = build.start()
-    for key, val in (start or {}).items():
-        idx = [k for k, info in enumerate(build.parameters) if info.name == key]
-        if not idx:
-            raise InputError("start", f"{quote(key)} is not one of the parameters {[i.name for i in build.parameters]}")
-        lo = sum(i.size for i in build.parameters[: idx[0]])
-        v = np.atleast_1d(np.asarray(val, dtype=float)).ravel()
-        if v.size != build.parameters[idx[0]].size or not np.all(np.isfinite(v)):
-            raise InputError(f"start.{key}", f"needs {build.parameters[idx[0]].size} finite number(s), got {val!r}")
-        p0[lo: lo + v.size] = v
+    p0 = start_values(build, start)
     scale = np.where(np.abs(p0) > 0, np.abs(p0), 1.0)
     out_names = list(build.output_names)
     out_idx = np.array([out_names.index(o) for o, _ in channels], dtype=int)
     in_idx = np.array([WRENCH_LABELS.index(i) for _, i in channels], dtype=int)
     weight = _weights(frf.H, floor, frf.channels) if frf is not None else np.zeros((0, 0))
-    rows = np.array([out_names.index(s) for s in (modes.shape_signals if modes else ())], dtype=int)
     if modes is not None:
         _check_modes(modes, len(build.coordinates))
-        if any(s not in DELTA_LABELS for s in modes.shape_signals):
-            raise InputError("modes", "shape components must be displacement signals")
-    prob = Problem(build, fn, names, scale, frf, out_idx, in_idx, weight, modes, float(mode_weight), rows)
+    rows = np.array([out_names.index(s) for s in (modes.shape_signals if modes else ())], dtype=int)
+    prob = Problem(build, derivative_function(build), scalar_names(build), scale, frf, out_idx, in_idx, weight,
+                   modes, float(mode_weight), rows)
     check_build(platform, prob, damping)
     return prob, p0 / scale

@@ -108,8 +108,8 @@ def _path_of(name: str, paths: Sequence[str]) -> str:
     return name if name in paths else name[: name.rindex("[")]
 
 
-def _bounds(prob: Problem, u0: np.ndarray, bounds: Mapping[str, tuple[float, float]] | None) -> tuple:
-    """Scaled bounds: the parameters' rules (> 0: a millionth of the start; ≥ 0: 0), then the user's."""
+def _rule_bounds(prob: Problem, u0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Scaled bounds from the parameters' rules: > 0 → a millionth of the start, ≥ 0 → 0, finite → none."""
     lo, hi = np.full(u0.size, -np.inf), np.full(u0.size, np.inf)
     k = 0
     for info in prob.build.parameters:
@@ -119,23 +119,30 @@ def _bounds(prob: Problem, u0: np.ndarray, bounds: Mapping[str, tuple[float, flo
         elif info.rule == "nonnegative":
             lo[sl] = 0.0
         k += info.size
+    return lo, hi
+
+
+def _bounds(prob: Problem, u0: np.ndarray, bounds: Mapping[str, tuple[float, float]] | None) -> tuple:
+    """Scaled bounds: the parameters' rules, then the user's (physical units, every scalar of the path)."""
+    lo, hi = _rule_bounds(prob, u0)
     known = [i.name for i in prob.build.parameters]
-    k = 0
-    for info in prob.build.parameters:
-        if bounds and info.name in bounds:
-            b_lo, b_hi = (float(x) for x in bounds[info.name])
-            if not (b_lo < b_hi) or math.isnan(b_lo) or math.isnan(b_hi):
-                raise InputError("bounds", f"{info.name}: needs LO < HI, got {b_lo:g}:{b_hi:g}")
-            sl = slice(k, k + info.size)
-            start = u0[sl] * prob.scale[sl]
-            if np.any(start < b_lo) or np.any(start > b_hi):
-                raise InputError("bounds", f"{info.name}: the start {start.tolist()} is outside {b_lo:g}:{b_hi:g}")
-            lo[sl] = np.maximum(lo[sl], b_lo / prob.scale[sl])
-            hi[sl] = np.minimum(hi[sl], b_hi / prob.scale[sl])
-        k += info.size
     for key in bounds or {}:
         if key not in known:
             raise InputError("bounds", f"{quote(key)} is not one of the parameters {known}")
+    k = 0
+    for info in prob.build.parameters:
+        sl = slice(k, k + info.size)
+        k += info.size
+        if not bounds or info.name not in bounds:
+            continue
+        b_lo, b_hi = (float(x) for x in bounds[info.name])
+        if not b_lo < b_hi:                       # also refuses NaN
+            raise InputError("bounds", f"{info.name}: needs LO < HI, got {b_lo:g}:{b_hi:g}")
+        start = u0[sl] * prob.scale[sl]
+        if np.any(start < b_lo) or np.any(start > b_hi):
+            raise InputError("bounds", f"{info.name}: the start {start.tolist()} is outside {b_lo:g}:{b_hi:g}")
+        lo[sl] = np.maximum(lo[sl], b_lo / prob.scale[sl])
+        hi[sl] = np.minimum(hi[sl], b_hi / prob.scale[sl])
     return lo, hi
 
 

@@ -61,7 +61,7 @@ def _fmt(x: float | None) -> str:
 
 def header(result: Any, source: str = "") -> list[str]:
     """The comment block of an updated file: what was fitted, to what, how sure, from which data."""
-    now = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    now = datetime.datetime.now(datetime.UTC).strftime("%Y-%m-%d %H:%M UTC")
     lines = [f"# updated by vibmodel calibrate, {now}" + (f", from {source}" if source else ""),
              f"# status {result.status} after {result.iterations} iterations; cost {result.cost:.6g} "
              f"(start {result.initial_cost:.6g}); residual std {result.sigma:.4g}",
