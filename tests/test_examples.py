@@ -15,6 +15,7 @@ CASES = {
     "active_damping.py": (["{out}"], ["bode.svg", "controller.fmu", "plant.fmu"]),
     "parametric_doe.py": (["{out}"], ["parametric.fmu", "doe.csv", "doe.png"]),
     "real_struts.py": (["-o", "{out}/transmissibility.png"], ["transmissibility.png"]),
+    "calibrate_hexapod.py": (["{out}"], ["hexapod.toml", "frf.csv", "updated.toml", "calibration.html"]),
 }
 
 

@@ -59,7 +59,7 @@ COMMANDS: tuple[Command, ...] = (
             "write plant + active-damping controller as an SSP 1.0 archive (two FMI 2 FMUs, their connections, "
             "the design's parameter set)"),
     Command("calibrate", "calibrate:register",
-            "update platform parameters from measured FRFs / natural frequencies, with 95 % intervals"),
+            "update platform parameters from measured FRFs / natural frequencies, with confidence intervals"),
     Command("demo", "demo:register",
             "the main job: reproduce the paper, build and simulate the FMU, write the report"),
 )

@@ -69,7 +69,9 @@ def _sensitivity_table(result: Any) -> str:
     if result.frf is None or not result.sensitivity.size:
         return "<p>No FRF data: no sensitivity table.</p>"
     names = [e.name for e in result.estimates]
-    rows = [[f"{o}/{i}"] + [_g(float(x), ".3g") for x in row]
+    top = float(np.max(result.sensitivity))
+    # below 1e-9 of the largest entry a sensitivity is rounding (a channel a parameter cannot reach): 0
+    rows = [[f"{o}/{i}"] + [_g(float(x) if x > 1e-9 * top else 0.0, ".3g") for x in row]
             for (o, i), row in zip(result.frf.channels, result.sensitivity, strict=True)]
     return table(["channel", *names], rows, "sensitivity: RMS relative change of the channel per relative change "
                                             "of the parameter, at the fitted values")
