@@ -249,3 +249,19 @@ def test_vector_parameters_are_written_back_and_a_tube_is_found_non_identifiable
     back = vibmodel.loads(updated_text(nominal, r))
     assert np.allclose(back.body.centre, [0.004, -0.003, 0.01], rtol=1e-7)
     assert all(np.allclose(c.bars[1].section.shape[1:], (D, dd), rtol=1e-12) for c in back.chains)
+
+
+def test_a_platform_the_build_does_not_reproduce_is_refused():
+    """Joint dashpots make the damping non-classical, outside the differentiable build's contract (ζ, α, β):
+    the FRF check against the numeric model refuses the platform, naming FILE, instead of fitting a wrong model."""
+    hx = vibmodel.hexapod_platform(actuator_stiffness=1e7, actuator_damping=300.0)
+    d = measured(hx, 40)
+    with pytest.raises(vibmodel.InputError, match="^FILE: .*does not reproduce this platform's FRF"):
+        calibrate(hx, d, ["body.mass"])
+
+
+def test_fewer_residuals_than_parameters_is_named_not_identifiable(nominal):
+    modes = MeasuredModes(np.array([1631.3]), ("1",))
+    r = calibrate(nominal, None, ["body.mass", "chains[*].bars[*].material.E"], modes=modes)
+    assert set(r.non_identifiable) == {"body.mass", "chains[*].bars[*].material.E"}
+    assert all(e.to_dict()["std"] is None for e in r.estimates) and r.dof == -1

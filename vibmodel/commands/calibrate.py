@@ -136,8 +136,11 @@ def _print(result: Any, as_json: bool) -> None:
     if as_json:
         print(json.dumps(result.to_dict(), allow_nan=False))
         return
+    sigma = "undetermined" if not math.isfinite(result.sigma) else f"{result.sigma:.4g}"
     print(f"{result.status} after {result.iterations} iterations; cost {result.cost:.6g} "
-          f"(start {result.initial_cost:.6g}); residual std {result.sigma:.4g}")
+          f"(start {result.initial_cost:.6g}); residual std {sigma}")
     for e in result.estimates:
-        lo, hi = e.ci95
-        print(f"{e.name} = {e.value:.8g} {e.unit}  std {e.std:.3g}  95 % [{lo:.8g}, {hi:.8g}]  (start {e.initial:.8g})")
+        d = e.to_dict()
+        std = "undetermined" if d["std"] is None else f"{e.std:.3g}"
+        ci = "undetermined" if d["ci95"][0] is None else f"[{e.ci95[0]:.8g}, {e.ci95[1]:.8g}]"
+        print(f"{e.name} = {e.value:.8g} {e.unit}  std {std}  95 % {ci}  (start {e.initial:.8g})")

@@ -85,7 +85,8 @@ class Problem:
     """The least-squares problem: ``residual(u)`` and ``jacobian(u)`` in scaled parameters ``u = p / scale``.
 
     Build with :func:`make_problem`; one model evaluation is cached per ``u`` (the solver asks for the
-    residual and the Jacobian at the same point).
+    residual and the Jacobian at the same point). Not frozen for that cache and the evaluation count;
+    :meth:`with_data` gives a new problem rather than changing this one's data.
     """
 
     build: Any

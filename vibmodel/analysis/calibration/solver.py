@@ -146,15 +146,15 @@ def _bounds(prob: Problem, u0: np.ndarray, bounds: Mapping[str, tuple[float, flo
     return lo, hi
 
 
-def _statistics(prob: Problem, J: np.ndarray, r: np.ndarray) -> tuple:
-    """``(cov_u, σ, dof, condition, weak names, warnings)`` from the scaled Jacobian and residuals."""
-    m, n = J.shape
-    dof = m - n
-    sigma = math.sqrt(float(r @ r) / dof) if dof > 0 else math.nan
+def _weak_directions(prob: Problem, J: np.ndarray) -> tuple[float, set[str], list[str]]:
+    """``(condition, weak names, warnings)`` of the column-normalised information matrix ``J_nᵀ J_n``; fewer
+    residuals than parameters leave null directions (zero eigenvalues) too."""
+    n = J.shape[1]
     norms = np.linalg.norm(J, axis=0)
     warnings = [f"{prob.names[j]}: has no effect on the data (zero sensitivity)" for j in np.flatnonzero(norms == 0)]
-    Jn = J / np.where(norms > 0, norms, 1.0)
-    _, s, Vt = np.linalg.svd(Jn, full_matrices=False)
+    _, s_, Vt = np.linalg.svd(J / np.where(norms > 0, norms, 1.0), full_matrices=True)
+    s = np.zeros(n)
+    s[: min(s_.size, n)] = s_[:n]
     cond = float((s[0] / s[-1]) ** 2) if s[-1] > 0 else math.inf
     weak: set[str] = {prob.names[j] for j in np.flatnonzero(norms == 0)}
     for k in np.flatnonzero(~(s**2 * IDENTIFIABILITY_LIMIT > s[0] ** 2)):
@@ -163,15 +163,23 @@ def _statistics(prob: Problem, J: np.ndarray, r: np.ndarray) -> tuple:
         names = sorted(weak, key=prob.names.index)
         warnings.append(f"the information matrix is near-singular (condition {cond:.3g} > {IDENTIFIABILITY_LIMIT:g}): "
                         f"not identifiable from these data: {', '.join(names)}")
-    U_, sv, Vt2 = np.linalg.svd(J, full_matrices=False)
+    return cond, weak, warnings
+
+
+def _statistics(prob: Problem, J: np.ndarray, r: np.ndarray) -> tuple:
+    """``(cov_u, σ, dof, condition, weak names, warnings)`` from the scaled Jacobian and residuals."""
+    m, n = J.shape
+    dof = m - n
+    sigma = math.sqrt(float(r @ r) / dof) if dof > 0 else math.nan
+    cond, weak, warnings = _weak_directions(prob, J)
+    _, sv, Vt = np.linalg.svd(J, full_matrices=False)
     keep = sv > 1e-13 * sv[0] if sv.size and sv[0] > 0 else np.zeros(sv.size, bool)
-    inv = (Vt2[keep].T / sv[keep] ** 2) @ Vt2[keep]
-    cov = sigma**2 * inv
+    cov = sigma**2 * ((Vt[keep].T / sv[keep] ** 2) @ Vt[keep])
     for j, name in enumerate(prob.names):
         if name in weak and cond > 1e14:            # numerically singular: no finite standard error
             cov[j, :] = cov[:, j] = math.nan
-    return cov, sigma, dof, cond, tuple(sorted(weak, key=prob.names.index)) if cond > IDENTIFIABILITY_LIMIT else (), \
-        warnings
+    named = tuple(sorted(weak, key=prob.names.index)) if cond > IDENTIFIABILITY_LIMIT else ()
+    return cov, sigma, dof, cond, named, warnings
 
 
 def residual_autocorrelation(prob: Problem, r: np.ndarray) -> float:
