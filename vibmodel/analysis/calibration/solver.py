@@ -11,6 +11,7 @@ warning, and a parameter that changes no residual is named as having no effect.
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -253,7 +254,7 @@ def calibrate(platform: Any, measured: Any = None, parameters: Sequence[str] | s
     if not paths:
         raise InputError("parameters", "no parameter path given")
     frf = None if measured is None else as_frf(measured)
-    md = read_modes_csv(modes) if isinstance(modes, str) else modes
+    md = read_modes_csv(modes) if isinstance(modes, (str, os.PathLike)) else modes
     prob, u0 = make_problem(platform, frf, paths, damping, md, mode_weight, floor, start)
     return fit(prob, u0, paths, bounds, max_iterations)
 
