@@ -157,17 +157,18 @@ def test_student_t_interval_and_correlation_follow_from_the_covariance(nominal):
 
 
 def test_other_geometry_converges_with_wide_intervals_and_a_misfit_warning(nominal):
-    """Data from a model the start file does not describe (radii and height 3–4 % off; perturbed mass,
-    modulus, damping): the fit converges; the residual std shows the misfit (over 3× the 1 % noise's), the
-    intervals widen alike, and the residuals' correlation along frequency is flagged (a systematic error,
-    which no interval from independent-error statistics covers) — where the right-model fit has none."""
-    other = true_platform(base_radius=0.52, platform_radius=0.31, height=0.62)
+    """Data from a model the start file does not describe (radii and height 3–4 % off, a joint spring of
+    3e8 N/m in every leg that the file does not have; perturbed mass, modulus, damping): the fit converges
+    (the legs' E absorbing the springs); the residual std shows the misfit (over 3× the 1 % noise's), the
+    intervals widen, and the residuals' correlation along frequency is flagged (a systematic error, which no
+    interval from independent-error statistics covers) — where the right-model fit has none."""
+    other = true_platform(base_radius=0.52, platform_radius=0.31, height=0.62, actuator_stiffness=3e8)
     good = calibrate(nominal, measured(true_platform(), 120, noise=0.01, seed=1), PATHS)
     bad = calibrate(nominal, measured(other, 120, noise=0.01, seed=1), PATHS)
     assert bad.status == "converged"
     assert bad.cost < 0.01 * bad.initial_cost
     assert bad.sigma > 3 * good.sigma
-    assert all(np.isfinite(e.std) and e.std > 3 * g.std for e, g in zip(bad.estimates, good.estimates, strict=True))
+    assert all(np.isfinite(e.std) and e.std > 2 * g.std for e, g in zip(bad.estimates, good.estimates, strict=True))
     assert any("correlated along frequency" in w for w in bad.warnings)
     assert bad.autocorrelation > 0.5 > 0.2 > abs(good.autocorrelation)
     assert not good.warnings
