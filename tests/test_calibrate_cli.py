@@ -92,6 +92,13 @@ def test_uff58_input_with_signed_directions(files, run_cli, tmp_path):
     rc, _, err = run_cli(["calibrate", str(d / "hexapod.toml"), "--measured", str(path), "--uff-nodes", "2,1",
                           "--parameters", "body.mass"])
     assert rc == 2 and "measured: record 1: rsp_node 1 is not mapped (--uff-nodes 2,1)" in err
+    wrong = tmp_path / "mm.uff"
+    pyuff.UFF(str(wrong)).write_sets([pyuff.prepare_58(
+        func_type=4, rsp_node=1, rsp_dir=3, ref_node=1, ref_dir=3, ord_data_type=6, data=data.H[:, 1] * 1e3,
+        x=data.omega / (2 * np.pi), abscissa_spec_data_type=18, ordinate_spec_data_type=8, orddenom_spec_data_type=13,
+        abscissa_axis_units_lab="Hz", ordinate_axis_units_lab="mm/N", binary=1)], mode="add")
+    rc, _, err = run_cli(["calibrate", str(d / "hexapod.toml"), "--measured", str(wrong), "--parameters", "body.mass"])
+    assert rc == 2 and "measured: record 1: ordinate unit 'mm/N', expected the SI unit 'm/N' of delta_Z/F_Z" in err
 
 
 def test_natural_frequencies_alone(files, run_cli, tmp_path):

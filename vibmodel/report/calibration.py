@@ -30,9 +30,10 @@ def _frf_figures(result: Any) -> str:
     keep = w > 0
     figs = []
     for c, (o, i) in enumerate(d.channels[:MAX_PLOTS]):
-        curves = [Curve("measured", d.H[keep, c], PALETTE[6]), Curve("model, start", result.H_initial[keep, c],
-                                                                     PALETTE[1]),
-                  Curve("model, fitted", result.H_final[keep, c], PALETTE[0])]
+        # measured last: drawn on top of the fitted model it should match
+        curves = [Curve("model, start", result.H_initial[keep, c], PALETTE[1]),
+                  Curve("model, fitted", result.H_final[keep, c], PALETTE[0]),
+                  Curve("measured", d.H[keep, c], PALETTE[6])]
         figs.append(figure(bode_svg(w[keep], curves, _unit(o, i), title=f"{i} → {o}"),
                            f"{o}/{i}: measured, model at the start values and at the fitted values"))
     more = len(d.channels) - MAX_PLOTS
