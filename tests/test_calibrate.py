@@ -91,6 +91,34 @@ def test_jacobian_equals_central_differences():
         assert err.max() < 1e-6, (paths[j], err.max())
 
 
+def test_parameter_dependent_output_rows_joint_motions_and_chain_wrenches():
+    """Joint motions (eq. 24) and chain wrenches are outputs whose rows depend on the parameters (dCq ≠ 0):
+    their FRFs equal the numeric model's, and dH/dp equals central differences."""
+    hx = vibmodel.hexapod_platform(centre=(0.01, 0.02, 0.05))
+    groups = ("displacement", "rate", "acceleration", "joints", "chain_wrenches")
+    paths = ["chains[*].bars[*].material.E", "body.mass", "chains[0].bars[0].section.circle"]
+    b = parametric_model(hx, paths, outputs=groups, damping=0.02)
+    fn, x = derivative_function(b), b.start()
+    st = modal_state(fn, x)
+    assert np.abs(st.d_out["dCq"]).max() > 0
+    w = np.geomspace(300, 12000, 60)
+    ny = len(b.output_names)
+    oi, ii = np.repeat(np.arange(18, ny), 6), np.tile(np.arange(6), ny - 18)
+    H, dH = frf_and_jacobian(st, w, oi, ii)
+    ref, outs, ins = frf(hx.model(), w, outputs=groups, damping=0.02)
+    assert outs == list(b.output_names)
+    assert np.max(np.abs(H - ref[:, oi, ii])) <= 1e-12 * np.max(np.abs(ref[:, oi, ii]))
+    peak = np.abs(H).max(axis=0)
+    live = peak > 1e-6 * peak.max()
+    for j in range(x.size):
+        e = np.zeros_like(x)
+        e[j] = 1e-6 * x[j]
+        Hp, _ = frf_and_jacobian(modal_state(fn, x + e), w, oi, ii, jacobian=False)
+        Hm, _ = frf_and_jacobian(modal_state(fn, x - e), w, oi, ii, jacobian=False)
+        err = np.abs((Hp - Hm) / (2 * e[j]) - dH[:, :, j]).max(axis=0)[live] / (peak[live] / x[j])
+        assert err.max() < 1e-6, (paths[j], err.max())
+
+
 def test_jacobian_is_exact_on_the_symmetric_hexapod_with_repeated_modes(nominal):
     """The default hexapod has three pairs of equal eigenpulsations: the modal-damping derivative stays exact
     there (the residual Jacobian of the whole problem, weights and scaling included, against differences)."""
