@@ -27,7 +27,7 @@ from ._runtime import FMUBuildError, fmi_headers_dir
 from ._spec import ModelSpec, Variable, build_spec, signal_info
 
 __all__ = ["export", "FMUBuildError", "ModelSpec", "Variable", "value_references", "signal_info",
-           "fmi_headers_dir", "Parameter", "ParametricModel"]
+           "fmi_headers_dir", "Parameter", "ParametricModel", "parameter_file", "wasm_module"]
 
 
 def _version(fmi_version: object) -> int:
@@ -139,3 +139,34 @@ def value_references(sys: object, parametric: ParametricModel | None = None, fmi
     out = {v.name: v.vr for v in spec.variables}
     out.update({v.name: v.vr for v in (spec.param.variables if spec.param is not None else ())})
     return out
+
+
+def parameter_file(sys: object, parametric: ParametricModel) -> bytes:
+    """The ``lti_param.bin`` that :func:`export` would write for ``sys`` and ``parametric`` (FMI 2 layout).
+
+    Validated as at export (``parametric`` must reproduce ``sys`` at its start values); the WebAssembly
+    build of the runtime (:func:`wasm_module`) loads these bytes.
+
+    Raises
+    ------
+    ValueError
+        For invalid arguments (the message names the field).
+    """
+    spec = build_spec(sys, 2, "LTI", None, None, None, None)
+    spec = _with_parameters(spec, parametric, 2, lambda salt: build_spec(sys, 2, "LTI", None, None, None, None,
+                                                                         "1.0", salt))
+    assert spec.param is not None
+    return spec.param.file_bytes(spec.token, (spec.nu, spec.ny))
+
+
+def wasm_module() -> bytes:
+    """The parametric runtime compiled to WebAssembly (``runtime/lti_wasm.c``; exports in its header):
+    the shipped module when it matches the sources, else built now with zig.
+
+    Raises
+    ------
+    FMUBuildError
+        If the shipped module is stale and zig is missing.
+    """
+    from ._wasm import wasm_module as module
+    return module()

@@ -74,6 +74,20 @@ def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version:
     return Path(path), sys_
 
 
+def platform_parameter_file(platform: Platform, parameters: Sequence[str], inputs: Any = "wrench",
+                            outputs: Sequence[str] = ("displacement",), damping: Any = None
+                            ) -> tuple[bytes, ParametricBuild, control.StateSpace]:
+    """The parametric FMU's tape ``lti_param.bin`` of ``platform`` without an FMU around it.
+
+    Parameters as :func:`build_platform_fmu` takes them. Returns ``(bytes, build, sys)``: the file the
+    runtime (or its WebAssembly build, :func:`fmu.wasm_module`) loads, the CasADi build and the nominal
+    state space it reproduces.
+    """
+    sys_ = statespace(platform.model(), inputs=inputs, outputs=outputs, damping=damping)
+    build = parametric_model(platform, list(parameters), inputs=inputs, outputs=outputs, damping=damping)
+    return fmu.parameter_file(sys_, fmu_parametric_model(build)), build, sys_
+
+
 def fmu_parametric_model(build: ParametricBuild) -> fmu.ParametricModel:
     """The :class:`fmu.ParametricModel` of a :func:`vibmodel.system.parametric.parametric_model` build
     (the fmu package knows nothing of vibmodel: its parameters are copied field by field)."""

@@ -13,6 +13,7 @@ import numpy as np
 from ..presets.paper import parse_loads_spec
 from ..report import build_report, write_report
 from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
+from ..report.live import live_data
 from .common import DAMPING, DURATION, MAX_RECORD_SAMPLES, PLATFORM_HELP, add_command, check_implied, check_output_file
 from .response import load_platform
 
@@ -38,6 +39,10 @@ def register(sub: Any) -> None:
                    help="shortest time-history length, s (extended to 3 beat periods when a beat is predicted)")
     p.add_argument("--beat-window", type=DURATION, default=60.0, help="record length for the beating analysis, s")
     p.add_argument("--json", action="store_true", help="also print the report's numbers as JSON on stdout")
+    p.add_argument("--live", default=None, metavar="PATHS",
+                   help="comma-separated parameter paths of the parametric FMU (body.mass, "
+                        "'chains[0].bars[*].section.circle', damping.zeta, …): the page embeds the model "
+                        "compiled to WebAssembly and a slider per parameter (docs/report.md, Live report)")
 
 
 def check_beat_window(platform: Any, case: Any, window: float) -> None:
@@ -59,8 +64,14 @@ def _cmd(args: argparse.Namespace) -> int:
     case = parse_loads_spec(args.loads)
     check_beat_window(platform, case, args.beat_window)
     given = args.damping
+    zeta = DEFAULT_DAMPING if given is None else given
+    live = live_data(platform, args.live, zeta) if args.live is not None else None
     rep = build_report(platform, case, damping=DEFAULT_DAMPING if given is None else given,
                        response_damping=given, t_end=args.t_end, beat_window=args.beat_window, progress=progress)
+    if live is not None:
+        chosen = [tuple(x) for x in rep["data"]["bode"]["default_pairs"]]
+        live["default_pairs"] = [[i, o] for i, o in chosen if [i, o] in [p[:2] for p in live["pairs"]]] or live["default_pairs"]
+        rep["live"] = live
     write_report(Path(args.output), rep)
     if args.json:
         print(json.dumps(rep["data"], indent=1))

@@ -189,10 +189,12 @@ def animation_data(segments: list[Segment]) -> dict:
 
 
 #: page script: animates every ``svg.mode-svg`` (oscillating amplitude) and rotates the view on drag;
-#: it reads the segments from the embedded report data (``mode_shapes.modes[k].anim``)
+#: it reads the segments from the embedded report data (``mode_shapes.modes[k].anim``) into
+#: ``window.vibmodelModeShapes.modes[k]``, which the live report rewrites as the model changes
 ANIMATION_JS = """
 (function(){
 var rd=JSON.parse(document.getElementById('report-data').textContent),data={modes:{}};
+window.vibmodelModeShapes=data;
 rd.mode_shapes.modes.forEach(function(m){data.modes[m.mode]=m.anim;});
 var view={az:%AZ%,el:%EL%},t0=performance.now(),playing=true;
 var style={platform:['#1f5fa8',2.6],bar:['#d55e00',2],'rigid-bar':['#444',3]};

@@ -10,6 +10,7 @@ from typing import Any
 
 from ..io import atomic_write_text
 from . import modeshape
+from .live import live_parts
 from .style import esc, figure, page, png_img, section, table
 from .transmissibility import transmissibility_html
 
@@ -156,16 +157,22 @@ def _beating_html(d: dict, figs: dict) -> str:
 
 
 def render_html(report: dict) -> str:
-    """The report as one HTML document (inline CSS/SVG/JS, data: images, embedded JSON; no external references)."""
+    """The report as one HTML document (inline CSS/SVG/JS, data: images, embedded JSON; no external references).
+
+    With ``report["live"]`` (:func:`vibmodel.report.live.live_data`) the page also holds the live section:
+    the WebAssembly model, its sliders and plots (:mod:`vibmodel.report.live`)."""
     d, figs, svg = report["data"], report["figures"], report["svg"]
     s = d["summary"]
     reading = section("reading", "Reading", f"<p><b>{esc(d['reading']['reading'])}</b>: {esc(d['reading']['note'])}</p>")
-    parts = [_summary_html(d), reading, _modes_html(d), _shapes_html(d, svg["shapes"]), _resonances_html(d),
-             _bode_html(d, svg["bode"]), transmissibility_html(d["transmissibility"], svg["transmissibility"], d.get("struts")),
+    live = report.get("live")
+    live_html, live_script = live_parts(live) if live else ("", "")
+    parts = [_summary_html(d), *([live_html] if live else []), reading, _modes_html(d), _shapes_html(d, svg["shapes"]),
+             _resonances_html(d), _bode_html(d, svg["bode"]), transmissibility_html(d["transmissibility"], svg["transmissibility"], d.get("struts")),
              _time_html(d, figs), _beating_html(d, figs)]
     return page(f"vibmodel report — {s['name']}", parts,
                 subtitle=f"{s['situation']}, {d['reading']['reading']} reading, {s['dof']} degrees of freedom",
-                scripts=(BODE_JS, modeshape.ANIMATION_JS), data=d)
+                scripts=(BODE_JS, modeshape.ANIMATION_JS, *([live_script] if live else [])), data=d,
+                wasm=bool(live))
 
 
 def write_report(path: Any, report: dict) -> Path:

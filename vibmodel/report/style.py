@@ -23,6 +23,9 @@ from typing import Any
 #: forbids every fetch: only inline styles/scripts and data: images run
 CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'; script-src 'unsafe-inline'"
 
+#: added to the script source of a page that compiles embedded WebAssembly (the live report)
+WASM_CSP = " 'wasm-unsafe-eval'"
+
 CSS = """
 :root{--ink:#1d2430;--muted:#5b6575;--rule:#d5dae1;--accent:#1f5fa8;--bg:#fff;--band:#f4f6f9}
 body{font-family:system-ui,-apple-system,"Segoe UI",Roboto,sans-serif;margin:0 auto;padding:1.5em 2em;
@@ -100,7 +103,7 @@ document.querySelectorAll('a.json-download').forEach(function(a){a.addEventListe
 
 
 def page(title: str, sections: Sequence[str], subtitle: str = "", scripts: Sequence[str] = (),
-         data: Any = None) -> str:
+         data: Any = None, wasm: bool = False) -> str:
     """A complete, self-contained HTML document in the vibmodel style.
 
     Parameters
@@ -116,6 +119,9 @@ def page(title: str, sections: Sequence[str], subtitle: str = "", scripts: Seque
     data : JSON-serialisable, optional
         All the report's numbers, embedded with :func:`json_data` (id ``report-data``) and offered
         as a JSON download link.
+    wasm : bool
+        Allow the page's scripts to compile embedded WebAssembly (``'wasm-unsafe-eval'`` in the
+        content security policy; still no network, no other source).
 
     Returns
     -------
@@ -131,7 +137,7 @@ def page(title: str, sections: Sequence[str], subtitle: str = "", scripts: Seque
     js = "".join(f"<script>{s}</script>" for s in (*scripts, _JSON_LINK if data is not None else ""))
     sub = f"<p class='lead'>{esc(subtitle)}</p>" if subtitle else ""
     return (f"<!DOCTYPE html><html lang='en'><head><meta charset='utf-8'>"
-            f"<meta http-equiv='Content-Security-Policy' content=\"{CSP}\">"
+            f"<meta http-equiv='Content-Security-Policy' content=\"{CSP + WASM_CSP if wasm else CSP}\">"
             f"<meta name='viewport' content='width=device-width, initial-scale=1'>"
             f"<title>{esc(title)}</title><style>{CSS}</style></head><body><h1>{esc(title)}</h1>{sub}{nav}"
             + "".join(sections) + blob + js + "</body></html>\n")
