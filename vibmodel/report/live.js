@@ -56,7 +56,7 @@
   function frfRaw(ws) {
     var buf = ex.vm_alloc(8 * ws.length);
     f64(buf, ws.length).set(ws);
-    var out = ex.vm_frf(buf, ws.length), per = 2 * ny * nu, h = Array.from(f64(out, ws.length * per));
+    var out = ex.vm_frf(buf, ws.length), per = 2 * ny * nu, h = f64(out, ws.length * per).slice();
     ex.vm_free(buf);
     return h;
   }
@@ -75,13 +75,12 @@
             re: Array.isArray(omega) ? re : re[0], im: Array.isArray(omega) ? im : im[0]};
   }
   /* direct channels of T = U (I + w^2 Phi diag(1/(w_k^2 - w^2 + i w c_k)) Phi^T M) U^-1 (modal, the build's modes) */
-  function transmissibility(omega) {
-    var T = L.transmissibility;
-    if (!T) return {error: 'transmissibility: not available with a rigid chain'};
-    var ws = Array.isArray(omega) ? omega.map(Number) : [Number(omega)], m = T.U.length, A = [], B = [];
+  /* per channel r and pulsation s: (re, im) at out[2 * (s * m + r)] */
+  function transRaw(ws) {
+    var T = L.transmissibility, m = T.U.length, A = [], B = [], out = new Float64Array(2 * ws.length * m);
     for (var k = 0; k < n; k++) {
       var phi = modal.shapes[k], mp = [];
-      for (var i = 0; i < n; i++) { var s = 0; for (var j = 0; j < n; j++) s += phi[j] * modal.M[j * n + i]; mp.push(s); }
+      for (var i = 0; i < n; i++) { var acc = 0; for (var j = 0; j < n; j++) acc += phi[j] * modal.M[j * n + i]; mp.push(acc); }
       A.push([]); B.push([]);
       for (var r = 0; r < m; r++) {
         var a = 0, b = 0;
@@ -89,17 +88,27 @@
         A[k].push(a); B[k].push(b);
       }
     }
-    var re = [], im = [];
-    ws.forEach(function (w) {
-      var rr = [], ii = [];
-      for (var r = 0; r < m; r++) {
+    var w2 = modal.eigenpulsations.map(function (x) { return x * x; });
+    for (var s = 0; s < ws.length; s++) {
+      var w = ws[s];
+      for (r = 0; r < m; r++) {
         var x = 1, y = 0;
-        for (var k = 0; k < n; k++) {
-          var dr = modal.eigenpulsations[k] * modal.eigenpulsations[k] - w * w, di = w * modal.c[k], dd = dr * dr + di * di, g = w * w * A[k][r] * B[k][r];
+        for (k = 0; k < n; k++) {
+          var dr = w2[k] - w * w, di = w * modal.c[k], dd = dr * dr + di * di, g = w * w * A[k][r] * B[k][r];
           x += g * dr / dd; y -= g * di / dd;
         }
-        rr.push(x); ii.push(y);
+        out[2 * (s * m + r)] = x; out[2 * (s * m + r) + 1] = y;
       }
+    }
+    return out;
+  }
+  function transmissibility(omega) {
+    if (!L.transmissibility) return {error: 'transmissibility: not available with a rigid chain'};
+    var ws = Array.isArray(omega) ? omega.map(Number) : [Number(omega)], m = L.transmissibility.U.length, t = transRaw(ws);
+    var re = [], im = [];
+    ws.forEach(function (_, s) {
+      var rr = [], ii = [];
+      for (var r = 0; r < m; r++) { rr.push(t[2 * (s * m + r)]); ii.push(t[2 * (s * m + r) + 1]); }
       re.push(rr); im.push(ii);
     });
     return {omega: Array.isArray(omega) ? ws : ws[0], channels: L.outputs.slice(0, m), re: Array.isArray(omega) ? re : re[0],
@@ -108,13 +117,16 @@
   function grid(w) {
     var pos = w.filter(function (x) { return x > 0 && isFinite(x); });
     var lo = pos.length ? 0.05 * Math.min.apply(null, pos) : 1, hi = pos.length ? 3 * Math.max.apply(null, pos) : 10, g = [];
-    for (var i = 0; i < 300; i++) g.push(lo * Math.pow(hi / lo, i / 299));
+    for (var i = 0; i < GRID_POINTS; i++) g.push(lo * Math.pow(hi / lo, i / (GRID_POINTS - 1)));
     var half = Math.max(6 * L.zeta, 0.01);
-    pos.forEach(function (p) { for (var j = 0; j < 31; j++) g.push(p * (1 + half * (2 * j / 30 - 1))); });
+    pos.forEach(function (p) { for (var j = 0; j < PEAK_POINTS; j++) g.push(p * (1 + half * (2 * j / (PEAK_POINTS - 1) - 1))); });
     return g.sort(function (a, b) { return a - b; });
   }
 
   /* ---- SVG plots (log pulsation axis) ---- */
+  /* the plots' grid: log-spaced points from a twentieth of the lowest mode to three times the highest,
+     and points across each resonance, p (1 +- max(6 zeta, 0.01)) */
+  var GRID_POINTS = 200, PEAK_POINTS = 21;
   var COLORS = ['#0072b2', '#d55e00', '#009e73', '#cc79a7', '#e69f00', '#56b4e9'];
   function fmt(v) { return Math.abs(v) >= 1e4 || (Math.abs(v) < 1e-2 && v !== 0) ? v.toExponential(1) : String(+v.toPrecision(3)); }
   function panel(curves, y0, h, x0, x1, ylab, W, last, marks) {
@@ -136,10 +148,14 @@
     }
     (marks || []).forEach(function (w) { if (w > x0 && w < x1) s += '<line class="mark" x1="' + X(w) + '" y1="' + y0 + '" x2="' + X(w) + '" y2="' + (y0 + h) + '" stroke="#555" stroke-dasharray="2,3"/>'; });
     s += '<text x="14" y="' + (y0 + h / 2) + '" font-size="11" transform="rotate(-90 14 ' + (y0 + h / 2) + ')" text-anchor="middle">' + ylab + '</text>';
+    var lx0 = Math.log10(x0), kx = (W - L0 - R) / (Math.log10(x1) - lx0), ky = h / (hi - lo);
     curves.forEach(function (c) {
-      var d = '';
-      c.x.forEach(function (x, i) { if (isFinite(c.y[i]) && x >= x0 && x <= x1) d += (d ? 'L' : 'M') + X(x).toFixed(1) + ',' + Y(c.y[i]).toFixed(1); });
-      s += '<path class="curve" d="' + d + '" fill="none" stroke="' + c.color + '" stroke-width="1.4"' + (c.dash ? ' stroke-dasharray="5,3"' : '') + '/>';
+      var d = [];
+      for (var i = 0; i < c.x.length; i++) {
+        var x = c.x[i], y = c.y[i];
+        if (isFinite(y) && x >= x0 && x <= x1) d.push(Math.round(10 * (L0 + (Math.log10(x) - lx0) * kx)) / 10 + ',' + Math.round(10 * (y0 + h - (y - lo) * ky)) / 10);
+      }
+      s += '<path class="curve" d="M' + d.join('L') + '" fill="none" stroke="' + c.color + '" stroke-width="1.4"' + (c.dash ? ' stroke-dasharray="5,3"' : '') + '/>';
     });
     return s;
   }
@@ -173,8 +189,11 @@
   }
   function drawTrans() {
     if (!L.transmissibility) return;
-    var ws = grid(modal.eigenpulsations), T = transmissibility(ws), curves = [];
-    T.channels.forEach(function (c, r) { curves.push({x: ws, y: T.re.map(function (row, s) { return db(row[r], T.im[s][r]); }), color: COLORS[r % 6], label: 'base ' + c + ' → ' + c}); });
+    var ws = grid(modal.eigenpulsations), T = transRaw(ws), m = L.transmissibility.U.length, curves = [];
+    L.outputs.slice(0, m).forEach(function (c, r) {
+      var y = ws.map(function (_, s) { return db(T[2 * (s * m + r)], T[2 * (s * m + r) + 1]); });
+      curves.push({x: ws, y: y, color: COLORS[r % 6], label: 'base ' + c + ' → ' + c});
+    });
     el('live-trans').innerHTML = plotSVG('transmissibility, base → platform (absolute), live', [{curves: curves, ylab: 'dB re 1', marks: modal.eigenpulsations}], ws[0], ws[ws.length - 1], curves);
   }
   function drawModes() {
@@ -198,7 +217,13 @@
       if (cap) cap.textContent = 'mode ' + (j + 1) + ': p = ' + w[n - 1 - j].toPrecision(4) + ' 1/s (' + (w[n - 1 - j] / (2 * Math.PI)).toPrecision(4) + ' Hz), live';
     }
   }
-  function redraw() { drawModes(); drawBode(); drawTrans(); }
+  function redraw() {
+    var t = [performance.now()];
+    drawModes(); t.push(performance.now());
+    drawBode(); t.push(performance.now());
+    drawTrans(); t.push(performance.now());
+    api.lastTimings = {modes: t[1] - t[0], bode: t[2] - t[1], transmissibility: t[3] - t[2]};
+  }
   function showError(msg) { var e = el('live-error'); e.hidden = !msg; e.textContent = msg || ''; }
   function values() { return S.map(function (s, k) { return parseFloat(el('live-n' + k).value); }); }
   function apply(p) {
