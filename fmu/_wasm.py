@@ -72,6 +72,7 @@ def ship() -> Path:
     """Rebuild the shipped module and its manifest (``python -m fmu._wasm``)."""
     WASM_DIR.mkdir(exist_ok=True)
     path = build_wasm(WASM_DIR / WASM_FILE)
+    path.chmod(0o644)      # a data file of the package, not a program
     manifest = {"source_hash": wasm_source_hash(), "sha256": hashlib.sha256(path.read_bytes()).hexdigest(),
                 "target": WASM_TARGET, "flags": list(WASM_FLAGS)}
     (WASM_DIR / "MANIFEST.json").write_text(json.dumps(manifest, indent=1) + "\n", encoding="utf-8")

@@ -142,9 +142,10 @@
       s += '<line x1="' + xe + '" y1="' + y0 + '" x2="' + xe + '" y2="' + (y0 + h) + '" stroke="#ddd"/>';
       if (last) s += '<text x="' + xe + '" y="' + (y0 + h + 14) + '" font-size="11" text-anchor="middle">1e' + e + '</text>';
     }
-    for (var t = 0; t <= 4; t++) {
-      var yv = lo + (hi - lo) * t / 4;
-      s += '<text x="' + (L0 - 4) + '" y="' + (Y(yv) + 4) + '" font-size="11" text-anchor="end">' + fmt(yv) + '</text>';
+    var raw = (hi - lo) / 6, mag = Math.pow(10, Math.floor(Math.log10(raw))), step = [1, 2, 2.5, 5, 10].map(function (f) { return f * mag; }).find(function (v) { return v >= raw; });
+    for (var yv = Math.ceil(lo / step) * step; yv <= hi; yv += step) {     /* 1, 2, 5 x 10^k ticks */
+      s += '<line x1="' + L0 + '" y1="' + Y(yv) + '" x2="' + (W - R) + '" y2="' + Y(yv) + '" stroke="#eee"/>';
+      s += '<text x="' + (L0 - 4) + '" y="' + (Y(yv) + 4) + '" font-size="11" text-anchor="end">' + fmt(Math.round(yv / step) * step) + '</text>';
     }
     (marks || []).forEach(function (w) { if (w > x0 && w < x1) s += '<line class="mark" x1="' + X(w) + '" y1="' + y0 + '" x2="' + X(w) + '" y2="' + (y0 + h) + '" stroke="#555" stroke-dasharray="2,3"/>'; });
     s += '<text x="14" y="' + (y0 + h / 2) + '" font-size="11" transform="rotate(-90 14 ' + (y0 + h / 2) + ')" text-anchor="middle">' + ylab + '</text>';
