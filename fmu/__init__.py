@@ -25,6 +25,7 @@ from ._build import package
 from ._param import Parameter, ParametricModel, check_parametric
 from ._runtime import FMUBuildError, fmi_headers_dir
 from ._spec import ModelSpec, Variable, build_spec, signal_info
+from ._wasm import wasm_module
 
 __all__ = ["export", "FMUBuildError", "ModelSpec", "Variable", "value_references", "signal_info",
            "fmi_headers_dir", "Parameter", "ParametricModel", "parameter_file", "wasm_module"]
@@ -158,15 +159,3 @@ def parameter_file(sys: object, parametric: ParametricModel) -> bytes:
     assert spec.param is not None
     return spec.param.file_bytes(spec.token, (spec.nu, spec.ny))
 
-
-def wasm_module() -> bytes:
-    """The parametric runtime compiled to WebAssembly (``runtime/lti_wasm.c``; exports in its header):
-    the shipped module when it matches the sources, else built now with zig.
-
-    Raises
-    ------
-    FMUBuildError
-        If the shipped module is stale and zig is missing.
-    """
-    from ._wasm import wasm_module as module
-    return module()

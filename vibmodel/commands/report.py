@@ -13,7 +13,7 @@ import numpy as np
 from ..presets.paper import parse_loads_spec
 from ..report import build_report, write_report
 from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
-from ..report.live import live_data
+from ..report.live import live_data, with_default_pairs
 from .common import DAMPING, DURATION, MAX_RECORD_SAMPLES, PLATFORM_HELP, add_command, check_implied, check_output_file
 from .response import load_platform
 
@@ -69,9 +69,7 @@ def _cmd(args: argparse.Namespace) -> int:
     rep = build_report(platform, case, damping=DEFAULT_DAMPING if given is None else given,
                        response_damping=given, t_end=args.t_end, beat_window=args.beat_window, progress=progress)
     if live is not None:
-        chosen = [tuple(x) for x in rep["data"]["bode"]["default_pairs"]]
-        live["default_pairs"] = [[i, o] for i, o in chosen if [i, o] in [p[:2] for p in live["pairs"]]] or live["default_pairs"]
-        rep["live"] = live
+        rep["live"] = with_default_pairs(live, rep["data"].get("bode", {}).get("default_pairs", ()))
     write_report(Path(args.output), rep)
     if args.json:
         print(json.dumps(rep["data"], indent=1))

@@ -93,8 +93,28 @@ def _units() -> dict[str, str]:
     return out
 
 
-def live_data(platform: Any, paths: str | Sequence[str], damping: float | None,
-              default_pairs: Sequence[Sequence[str]] = ()) -> dict:
+def _path_list(paths: str | Sequence[str]) -> list[str]:
+    """The parameter paths of ``--live``: a comma-separated string or a sequence, blanks dropped."""
+    items = paths.split(",") if isinstance(paths, str) else [str(s) for s in paths]
+    return [s.strip() for s in items if s.strip()]
+
+
+def _pairs(ins: Sequence[str], outs: Sequence[str]) -> list[list[str]]:
+    """Every ``[input, output, unit]`` Bode channel (``rad/N``, ``m/(N·m)``, …)."""
+    units = _units()
+    return [[i, o, f"{units[o]}/({units[i]})" if "·" in units[i] else f"{units[o]}/{units[i]}"]
+            for i in ins for o in outs]
+
+
+def _transmissibility_map(U: np.ndarray) -> dict | None:
+    """``{"U", "Uinv"}`` for T = I + ω² U H Uᵀ ηM = U (I + ω² H M) U⁻¹; ``None`` when U is not invertible
+    (a rigid chain: the coordinates do not span the six platform motions)."""
+    if U.shape[0] != U.shape[1] or np.linalg.matrix_rank(U) < U.shape[0]:
+        return None
+    return {"U": U.tolist(), "Uinv": np.linalg.inv(U).tolist()}
+
+
+def live_data(platform: Any, paths: str | Sequence[str], damping: float | None) -> dict:
     """Everything the live section needs (JSON-ready).
 
     Parameters
@@ -104,35 +124,36 @@ def live_data(platform: Any, paths: str | Sequence[str], damping: float | None,
         Parameter paths of the parametric FMU (docs/sweeps.md; a string is split at commas).
     damping : float or None
         Modal damping ratio ζ of every mode (dimensionless), as the report's Bode diagrams use.
-    default_pairs : sequence of (input, output)
-        The Bode channels shown first (the report's default view).
 
     Raises
     ------
     InputError
         ``--live``, naming the path, for a path the parametric FMU refuses.
     """
-    items = [s.strip() for s in paths.split(",")] if isinstance(paths, str) else [str(s) for s in paths]
+    items = _path_list(paths)
     try:
-        tape, build, sys_ = platform_parameter_file(platform, [s for s in items if s], damping=damping or None)
+        tape, build, sys_ = platform_parameter_file(platform, items, damping=damping or None)
     except InputError as exc:
         raise InputError("--live", str(exc)) from None
     model = platform.model()
     U = np.asarray(model.U, dtype=float)
     shapes = shape_map(platform, U)
-    units = _units()
-    ins, outs = list(sys_.input_labels), list(build.output_names)
-    pairs = [[i, o, f"{units[o]}/({units[i]})" if "·" in units[i] else f"{units[o]}/{units[i]}"]
-             for i in ins for o in outs]
-    first = [list(p) for p in default_pairs if list(p)[:1] and p[0] in ins and p[1] in outs]
-    square = U.shape[0] == U.shape[1] and np.linalg.matrix_rank(U) == U.shape[0]
+    pairs = _pairs(list(sys_.input_labels), list(build.output_names))
     return {"wasm": base64.b64encode(fmu.wasm_module()).decode("ascii"),
             "tape": base64.b64encode(tape).decode("ascii"), "paths": items,
-            "sliders": _sliders(build.parameters, shapes["size"]), "inputs": ins, "outputs": outs,
-            "coordinates": list(build.coordinates), "pairs": pairs, "default_pairs": first or [pairs[0][:2]],
-            "zeta": float(damping or 0.0), "shapes": shapes, "check_labels": list(build.check_labels), "dof": int(model.dof),
-            # T = I + ω² U H Uᵀ ηM = U (I + ω² H M) U⁻¹ needs an invertible U (no rigid chain)
-            "transmissibility": {"U": U.tolist(), "Uinv": np.linalg.inv(U).tolist()} if square else None}
+            "sliders": _sliders(build.parameters, shapes["size"]), "inputs": list(sys_.input_labels),
+            "outputs": list(build.output_names), "coordinates": list(build.coordinates), "pairs": pairs,
+            "default_pairs": [pairs[0][:2]], "zeta": float(damping or 0.0), "shapes": shapes,
+            "check_labels": list(build.check_labels), "dof": int(model.dof),
+            "transmissibility": _transmissibility_map(U)}
+
+
+def with_default_pairs(live: dict, pairs: Sequence[Sequence[str]]) -> dict:
+    """``live`` whose Bode channel shown first is the first of ``pairs`` (the report's default view) that
+    it has."""
+    have = [p[:2] for p in live["pairs"]]
+    chosen = [[str(i), str(o)] for i, o in pairs if [i, o] in have]
+    return {**live, "default_pairs": chosen or live["default_pairs"]}
 
 
 def live_js() -> str:
