@@ -21,11 +21,19 @@ PAPER_PATHS = "body.mass,chains[0].bars[*].section.circle,damping.zeta"
 HEXAPOD_PATHS = "body.mass,materials.steel.E,body.centre,chains[1].bars[1].section.tube"
 
 
-def platform_files(folder: Path) -> dict[str, Path]:
-    """The paper's platform (consistent reading) and the UPS hexapod as platform files in ``folder``."""
+#: the paper's platform with chain 1 rigid (4 coordinates: no live transmissibility)
+RIGID_PATHS = "body.mass,body.inertia,chains[1].material.E"
+
+
+def platform_files(folder: Path, rigid: bool = False) -> dict[str, Path]:
+    """The paper's platform (consistent reading) and the UPS hexapod as platform files in ``folder``
+    (with ``rigid`` also ``"rigid"``: the paper's platform with chain 1 rigid)."""
     out = {"paper": folder / "paper.toml", "hexapod": folder / "hexapod.toml"}
     assert main(["paper-config", "-o", str(out["paper"])]) == 0
     assert main(["hexapod-config", "-o", str(out["hexapod"])]) == 0
+    if rigid:
+        out["rigid"] = folder / "rigid.toml"
+        assert main(["paper-config", "--rigid-chain", "1", "-o", str(out["rigid"])]) == 0
     return out
 
 
@@ -33,6 +41,8 @@ def _set(doc: dict, name: str, value: float) -> None:
     """Write one scalar, named as the parametric FMU names it, into the platform file's TOML tree."""
     if name == "body.mass":
         doc["body"]["mass"] = value
+    elif m := re.fullmatch(r"body\.inertia\[(\d),\1\]", name):     # the file gives the diagonal
+        doc["body"]["inertia"][int(m[1]) - 1] = value
     elif m := re.fullmatch(r"body\.centre\[(\d)\]", name):
         doc["body"]["centre"][int(m[1]) - 1] = value
     elif m := re.fullmatch(r"chains\[(\d+)\]\.bars\[\*\]\.section\.circle", name):
@@ -40,6 +50,11 @@ def _set(doc: dict, name: str, value: float) -> None:
             bar["section"] = {"circle": value}
     elif m := re.fullmatch(r"chains\[(\d+)\]\.bars\[(\d+)\]\.section\.tube\[(\d)\]", name):
         doc["chains"][int(m[1])]["bars"][int(m[2])]["section"]["tube"][int(m[3]) - 1] = value
+    elif m := re.fullmatch(r"chains\[(\d+)\]\.material\.E", name):     # every bar of the chain
+        for bar in doc["chains"][int(m[1])]["bars"]:           # a material of its own for the chain's bars
+            own = f"{bar['material']}_chain{m[1]}"
+            doc["materials"][own] = {**doc["materials"][bar["material"]], "E": value}
+            bar["material"] = own
     elif m := re.fullmatch(r"materials\.(\w+)\.E", name):
         doc["materials"][m[1]]["E"] = value
     elif name == "damping.zeta":

@@ -12,7 +12,16 @@ import statistics
 import numpy as np
 import pytest
 from ci_tools import need_module, require_tool
-from live_tools import HEXAPOD_PATHS, PAPER_PATHS, cli_error, edited_file, file_modes, platform_files, relative_error
+from live_tools import (
+    HEXAPOD_PATHS,
+    PAPER_PATHS,
+    RIGID_PATHS,
+    cli_error,
+    edited_file,
+    file_modes,
+    platform_files,
+    relative_error,
+)
 
 from vibmodel.analysis.transfer import frf, transmissibility
 from vibmodel.cli import main
@@ -20,6 +29,7 @@ from vibmodel.commands.response import load_platform
 
 CHROMIUM = "/usr/bin/chromium"
 PATHS = {"paper": PAPER_PATHS, "hexapod": HEXAPOD_PATHS}
+ALL_PATHS = {**PATHS, "rigid": RIGID_PATHS}
 MAX_BYTES = 3 * 1024 * 1024
 ZETA = 0.005                   # the report's default modal damping
 
@@ -37,11 +47,11 @@ def browser():
 @pytest.fixture(scope="module")
 def reports(tmp_path_factory):
     folder = tmp_path_factory.mktemp("live-report")
-    files = platform_files(folder)
+    files = platform_files(folder, rigid=True)
     out = {}
     for name, src in files.items():
         html = folder / f"{name}.html"
-        assert main(["report", str(src), "--live", PATHS[name], "-o", str(html)]) == 0
+        assert main(["report", str(src), "--live", ALL_PATHS[name], "-o", str(html)]) == 0
         out[name] = (src, html)
     return out
 
@@ -184,3 +194,21 @@ def test_update_time_is_measured(opened):
     assert all(t > 0 for t in times) and rebuild >= 0
     print(f"\nlive update ({name}): median {statistics.median(times):.1f} ms, max {max(times):.1f} ms "
           f"over 30 slider steps; model rebuild alone {rebuild:.2f} ms")
+
+
+def test_a_rigid_chain_and_a_failed_check(browser, reports, tmp_path, run_cli):
+    """Chain 1 rigid (4 coordinates, no live transmissibility) with the inertia tensor tuned: the
+    eigenpulsations follow the edited file, and an inertia breaking the triangle inequality shows the
+    command line's words for that file."""
+    src, html = reports["rigid"]
+    pg = Page(browser, html)
+    assert [m for m in pg.console if m[0] in ("error", "pageerror")] == []
+    assert pg.js("document.getElementById('live-trans')") is None
+    values = {"body.inertia[1,1]": 0.02, "body.inertia[3,3]": 0.03, "chains[1].material.E": 1.5e11}
+    r = pg.rebuild(values)
+    truth = file_modes(edited_file(src, values, tmp_path / "r.toml"))
+    assert len(truth) == 4 and relative_error(r["eigenpulsations"], truth) < 1e-10
+    want = cli_error(run_cli, edited_file(src, {"body.inertia[1,1]": 100.0}, tmp_path / "bad.toml"))
+    got = pg.rebuild({"body.inertia[1,1]": 100.0})["error"]
+    assert want.startswith(got + ", got "), (got, want)
+    pg.page.close()

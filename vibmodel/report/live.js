@@ -39,7 +39,13 @@
   function failure(p, status) {
     if (status === -1) { var k = ex.vm_bad(); return S[k].name + ': ' + cstr(ex.vm_error()) + ', got ' + pyrepr(p[k]); }
     var msg = cstr(ex.vm_error());
-    if (L.check_labels.some(function (l) { return msg.indexOf(l) === 0; })) return msg;   /* a check names its field */
+    if (L.check_labels.some(function (l) { return msg.indexOf(l) === 0; })) {
+      /* a check's label names its field: "body.inertia violates ..." reads as the command line's
+         "body.inertia: violates ..." (the check value the FMU logs is left out) */
+      msg = msg.replace(/ \(check value [^)]*\)$/, '');
+      var p = S.map(function (s) { return s.parameter; }).find(function (q) { return msg.indexOf(q + ' ') === 0; });
+      return p ? p + ': ' + msg.slice(p.length + 1) : msg;
+    }
     var changed = S.filter(function (s, k) { return p[k] !== cur[k]; }).map(function (s) { return s.name; });
     return (changed.length ? changed.join(', ') : 'parameters') + ': ' + msg;
   }

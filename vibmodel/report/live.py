@@ -31,20 +31,22 @@ POSITIVE_SPAN = (0.2, 5.0)
 NONNEGATIVE_FACTOR = 5.0
 #: half-span of a finite parameter, as a fraction of the structure's size (metres) or of its largest entry
 FINITE_FRACTION = 0.2
+#: half-span of a finite parameter, as a fraction of its own start value (a diagonal inertia entry stays > 0)
+FINITE_SPAN = 0.8
 
 
 def slider_bounds(rule: str, start: float, scale: float) -> tuple[float, float, bool]:
     """``(low, high, logarithmic)`` of a slider (the number box beside it takes any value).
 
     Positive: ``start × POSITIVE_SPAN`` on a log scale; nonnegative: ``[0, NONNEGATIVE_FACTOR × start]``
-    (``[0, 1]`` from 0); finite: ``start ± max(|start|, scale)``, ``scale`` a typical size of the entry
-    (its parameter's largest entry, or ``FINITE_FRACTION`` of the structure's size in metres).
+    (``[0, 1]`` from 0); finite: ``start ± max(FINITE_SPAN |start|, scale)``, ``scale`` a typical size of
+    the entry (``FINITE_FRACTION`` of its parameter's largest entry, or of the structure's size in metres).
     """
     if rule == "positive":
         return start * POSITIVE_SPAN[0], start * POSITIVE_SPAN[1], True
     if rule == "nonnegative":
         return 0.0, NONNEGATIVE_FACTOR * start if start > 0 else 1.0, False
-    half = max(abs(start), scale) or 1.0
+    half = max(FINITE_SPAN * abs(start), scale) or 1.0
     return start - half, start + half, False
 
 
