@@ -156,6 +156,7 @@ def parameter_file(sys: object, parametric: ParametricModel) -> bytes:
     spec = build_spec(sys, 2, "LTI", None, None, None, None)
     spec = _with_parameters(spec, parametric, 2, lambda salt: build_spec(sys, 2, "LTI", None, None, None, None,
                                                                          "1.0", salt))
-    assert spec.param is not None
+    if spec.param is None:   # pragma: no cover - _with_parameters always sets it for a model
+        raise ValueError("parametric: expected a fmu.ParametricModel, got None")
     return spec.param.file_bytes(spec.token, (spec.nu, spec.ny))
 

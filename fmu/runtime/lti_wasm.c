@@ -88,7 +88,7 @@ VM_EXPORT(vm_load) int vm_load(const unsigned char *buf, size_t len) {
     const ltip_tape *t = &vm_tape;
     const char *why;
     size_t n, k;
-    if (vm_loaded) { vm_why[0] = '\0'; snprintf(vm_why, sizeof vm_why, "a tape is already loaded"); return 0; }
+    if (vm_loaded) { snprintf(vm_why, sizeof vm_why, "a tape is already loaded"); return 0; }
     memset(&vm_tape, 0, sizeof vm_tape);
     if (!vm_file_model(buf, len)) { snprintf(vm_why, sizeof vm_why, "not a parameter file"); return 0; }
     why = parse(&vm_tape, buf, len, &vm_file, vm_calloc);
