@@ -10,6 +10,7 @@ import json
 
 import numpy as np
 import pytest
+import rtoml
 from ci_tools import need_module
 from live_tools import (
     HEXAPOD_PATHS,
@@ -140,3 +141,21 @@ def test_bad_values_are_refused_naming_the_parameter_and_the_model_is_kept(files
     assert vm.error().startswith("the platform is a mechanism")
     assert np.array_equal(vm.omega(), good)
     assert np.array_equal(vm.params(), start)
+
+
+def test_live_option_refusals_name_the_option(files, tmp_path, run_cli):
+    """A path the parametric FMU refuses, and a platform it cannot represent (joint dashpots are not modal
+    damping), end in one line naming ``--live``, exit 2, before the report is computed."""
+    out = str(tmp_path / "r.html")
+    rc, _, err = run_cli(["report", str(files["paper"]), "--live", "body.mas", "-o", out])
+    assert rc == 2 and "--live: body.mas: unknown parameter path" in err
+    rc, _, err = run_cli(["report", str(files["paper"]), "--live", "chains[0].rigid", "-o", out])
+    assert rc == 2 and "--live: chains[0].rigid: is a structural parameter" in err
+    doc = rtoml.loads(files["hexapod"].read_text())
+    for chain in doc["chains"]:
+        chain["joints"][0].update(stiffness=50.0, damping=0.01)
+    damped = tmp_path / "dashpots.toml"
+    damped.write_text(rtoml.dumps(doc))
+    rc, _, err = run_cli(["report", str(damped), "--live", "body.mass", "-o", out])
+    assert rc == 2 and "--live: the parametric model cannot represent this platform" in err
+    assert not (tmp_path / "r.html").exists()

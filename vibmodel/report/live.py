@@ -130,13 +130,17 @@ def live_data(platform: Any, paths: str | Sequence[str], damping: float | None) 
     Raises
     ------
     InputError
-        ``--live``, naming the path, for a path the parametric FMU refuses.
+        ``--live``, naming the path, for a path the parametric FMU refuses, or saying why the parametric
+        build cannot represent the platform (bars with mass, joint dampers: what ``vibmodel fmu
+        --parameters`` refuses too).
     """
     items = _path_list(paths)
     try:
         tape, build, sys_ = platform_parameter_file(platform, items, damping=damping or None)
     except InputError as exc:
         raise InputError("--live", str(exc)) from None
+    except ValueError as exc:      # fmu's refusal: the parametric build cannot represent this platform
+        raise InputError("--live", f"the parametric model cannot represent this platform: {exc}") from None
     model = platform.model()
     U = np.asarray(model.U, dtype=float)
     shapes = shape_map(platform, U)
