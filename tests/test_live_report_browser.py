@@ -72,14 +72,14 @@ class Page:
         return self.page.evaluate(code, arg)
 
     def rebuild(self, values):
-        return self.js("v => { window.vibmodel.reset(); return window.vibmodel.rebuild(v); }", values)
+        return self.js("v => window.vibmodel.rebuild(v)", values)
 
     def snapshot(self):
         return self.js("""() => ({table: document.querySelector('#live-modes').textContent,
             bode: document.querySelector('#live-bode svg').innerHTML,
             trans: document.querySelector('#live-trans svg').innerHTML,
             shape: JSON.stringify(window.vibmodelModeShapes.modes[1].ua),
-            omega: window.vibmodel.rebuild({}).eigenpulsations})""")
+            omega: window.vibmodel.state().eigenpulsations})""")
 
 
 @pytest.fixture(params=sorted(PATHS))
@@ -173,7 +173,7 @@ def test_bad_values_show_the_command_lines_field_error(opened, tmp_path, run_cli
     box.press("Enter")
     assert pg.page.locator("#live-error").is_visible()
     assert pg.page.locator("#live-error").text_content() == want
-    assert pg.js("window.vibmodel.rebuild({}).eigenpulsations") == good      # the last good model is kept
+    assert pg.js("window.vibmodel.state().eigenpulsations") == good      # the last good model is kept
     assert pg.rebuild({"body.mass": float("nan")})["error"] == "body.mass: must be finite, got nan"
     if name == "paper":
         err = pg.rebuild({"chains[0].bars[*].section.circle": 1e-7})["error"]

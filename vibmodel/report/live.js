@@ -1,5 +1,5 @@
 /* vibmodel live report: the parametric FMU's C runtime (WebAssembly) rebuilt as sliders move.
- * window.vibmodel: ready (Promise), parameters(), rebuild(values), frf(omega), transmissibility(omega),
+ * window.vibmodel: ready (Promise), parameters(), rebuild(values), state(), frf(omega), transmissibility(omega),
  * reset(), lastUpdateMs (docs/report.md, "Live report"). No network: the module and the tape are
  * embedded in the page (base64, element #live-data). */
 (function () {
@@ -36,7 +36,7 @@
     var c = Array.from(f64(ex.vm_damping(), n)), M = Array.from(f64(ex.vm_mass(), n * n));
     return {eigenpulsations: w, shapes: shapes, c: c, M: M};
   }
-  function failure(p, status) {
+  function failure(p, status, touched) {
     if (status === -1) { var k = ex.vm_bad(); return S[k].name + ': ' + cstr(ex.vm_error()) + ', got ' + pyrepr(p[k]); }
     var msg = cstr(ex.vm_error());
     if (L.check_labels.some(function (l) { return msg.indexOf(l) === 0; })) {
@@ -46,15 +46,17 @@
       var p = S.map(function (s) { return s.parameter; }).find(function (q) { return msg.indexOf(q + ' ') === 0; });
       return p ? p + ': ' + msg.slice(p.length + 1) : msg;
     }
-    var changed = S.filter(function (s, k) { return p[k] !== cur[k]; }).map(function (s) { return s.name; });
+    /* no field in the message: name the scalars just set (else those that differ from the last good build) */
+    var changed = (touched && touched.length ? touched : S.map(function (s, k) { return k; }).filter(function (k) { return p[k] !== cur[k]; }))
+      .map(function (k) { return S[k].name; });
     return (changed.length ? changed.join(', ') : 'parameters') + ': ' + msg;
   }
-  function build(p) {
+  function build(p, touched) {
     var t0 = performance.now(), v = f64(ex.vm_params(), NP);
     for (var k = 0; k < NP; k++) v[k] = p[k];
     var status = ex.vm_rebuild();
     api.lastRebuildMs = performance.now() - t0;
-    if (status !== 1) return {error: failure(p, status)};
+    if (status !== 1) return {error: failure(p, status, touched)};
     cur = p.slice();
     modal = readModal();
     return {eigenpulsations: modal.eigenpulsations.slice(), shapes: modal.shapes.map(function (s) { return s.slice(); })};
@@ -233,8 +235,8 @@
   }
   function showError(msg) { var e = el('live-error'); e.hidden = !msg; e.textContent = msg || ''; }
   function values() { return S.map(function (s, k) { return parseFloat(el('live-n' + k).value); }); }
-  function apply(p) {
-    var t0 = performance.now(), r = build(p);
+  function apply(p, touched) {
+    var t0 = performance.now(), r = build(p, touched);
     showError(r.error);
     if (!r.error) redraw();
     api.lastUpdateMs = performance.now() - t0;
@@ -244,18 +246,23 @@
   function setInputs(p) { p.forEach(function (v, k) { el('live-n' + k).value = String(v); el('live-s' + k).value = Math.max(0, Math.min(1000, pos(k, v))); }); }
 
   api.parameters = function () { return S.map(function (s, k) { return Object.assign({value: cur[k]}, s); }); };
+  /* the file's values with those given: the result depends on the argument alone */
   api.rebuild = function (given) {
-    var p = cur.slice();
+    var p = api.start.slice(), touched = [];
     for (var key in given) {
       var ks = [];
       S.forEach(function (s, k) { if (s.name === key || s.parameter === key) ks.push(k); });
       if (!ks.length) return {error: key + ': unknown live parameter; expected one of ' + S.map(function (s) { return s.name; }).join(', ')};
       var v = [].concat(given[key]);
       if (v.length !== 1 && v.length !== ks.length) return {error: key + ': expected 1 or ' + ks.length + ' values, got ' + v.length};
-      ks.forEach(function (k, i) { p[k] = Number(v.length === 1 ? v[0] : v[i]); });
+      ks.forEach(function (k, i) { p[k] = Number(v.length === 1 ? v[0] : v[i]); touched.push(k); });
     }
     setInputs(p);
-    return apply(p);
+    return apply(p, touched);
+  };
+  api.state = function () {
+    return {eigenpulsations: modal.eigenpulsations.slice(), shapes: modal.shapes.map(function (s) { return s.slice(); }),
+            values: Object.fromEntries(S.map(function (s, k) { return [s.name, cur[k]]; }))};
   };
   api.frf = frf;
   api.transmissibility = transmissibility;
@@ -279,8 +286,8 @@
     el('live-channel').value = String(L.pairs.findIndex(function (p) { return p[0] === first[0] && p[1] === first[1]; }));
     el('live-channel').addEventListener('change', drawBode);
     S.forEach(function (s, k) {
-      el('live-s' + k).addEventListener('input', function () { var p = values(); p[k] = val(k, +this.value); el('live-n' + k).value = +p[k].toPrecision(6); p[k] = parseFloat(el('live-n' + k).value); apply(p); });
-      el('live-n' + k).addEventListener('change', function () { var p = values(); el('live-s' + k).value = Math.max(0, Math.min(1000, pos(k, p[k]))); apply(p); });
+      el('live-s' + k).addEventListener('input', function () { var p = values(); p[k] = val(k, +this.value); el('live-n' + k).value = +p[k].toPrecision(6); p[k] = parseFloat(el('live-n' + k).value); apply(p, [k]); });
+      el('live-n' + k).addEventListener('change', function () { var p = values(); el('live-s' + k).value = Math.max(0, Math.min(1000, pos(k, p[k]))); apply(p, [k]); });
     });
     el('live-reset').addEventListener('click', function () { setInputs(api.start); apply(api.start.slice()); });
     setInputs(api.start);
