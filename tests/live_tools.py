@@ -38,18 +38,18 @@ def platform_files(folder: Path, rigid: bool = False) -> dict[str, Path]:
 
 
 def _set(doc: dict, name: str, value: float) -> None:
-    """Write one scalar, named as the parametric FMU names it, into the platform file's TOML tree."""
+    """Write one scalar, named as the live report names it (0-based indices), into the file's TOML tree."""
     if name == "body.mass":
         doc["body"]["mass"] = value
-    elif m := re.fullmatch(r"body\.inertia\[(\d),\1\]", name):     # the file gives the diagonal
-        doc["body"]["inertia"][int(m[1]) - 1] = value
+    elif m := re.fullmatch(r"body\.inertia\[(\d)\]\[\1\]", name):     # the file gives the diagonal
+        doc["body"]["inertia"][int(m[1])] = value
     elif m := re.fullmatch(r"body\.centre\[(\d)\]", name):
-        doc["body"]["centre"][int(m[1]) - 1] = value
+        doc["body"]["centre"][int(m[1])] = value
     elif m := re.fullmatch(r"chains\[(\d+)\]\.bars\[\*\]\.section\.circle", name):
         for bar in doc["chains"][int(m[1])]["bars"]:
             bar["section"] = {"circle": value}
     elif m := re.fullmatch(r"chains\[(\d+)\]\.bars\[(\d+)\]\.section\.tube\[(\d)\]", name):
-        doc["chains"][int(m[1])]["bars"][int(m[2])]["section"]["tube"][int(m[3]) - 1] = value
+        doc["chains"][int(m[1])]["bars"][int(m[2])]["section"]["tube"][int(m[3])] = value
     elif m := re.fullmatch(r"chains\[(\d+)\]\.material\.E", name):     # every bar of the chain
         for bar in doc["chains"][int(m[1])]["bars"]:           # a material of its own for the chain's bars
             own = f"{bar['material']}_chain{m[1]}"

@@ -126,9 +126,9 @@ def test_each_slider_moves_and_the_page_redraws(opened):
 VALUES = {
     "paper": [{"body.mass": 12.5}, {"chains[0].bars[*].section.circle": 0.0072},
               {"body.mass": 4.0, "chains[0].bars[*].section.circle": 0.02, "damping.zeta": 0.03}],
-    "hexapod": [{"body.mass": 14.0}, {"materials.steel.E": 1.1e11, "body.centre[3]": 0.04},
-                {"chains[1].bars[1].section.tube[1]": 0.045, "chains[1].bars[1].section.tube[2]": 0.02,
-                 "body.centre[2]": -0.03, "body.mass": 25.0}],
+    "hexapod": [{"body.mass": 14.0}, {"materials.steel.E": 1.1e11, "body.centre[2]": 0.04},
+                {"chains[1].bars[1].section.tube[0]": 0.045, "chains[1].bars[1].section.tube[1]": 0.02,
+                 "body.centre[1]": -0.03, "body.mass": 25.0}],
 }
 
 
@@ -175,6 +175,9 @@ def test_bad_values_show_the_command_lines_field_error(opened, tmp_path, run_cli
     assert pg.page.locator("#live-error").text_content() == want
     assert pg.js("window.vibmodel.state().eigenpulsations") == good      # the last good model is kept
     assert pg.rebuild({"body.mass": float("nan")})["error"] == "body.mass: must be finite, got nan"
+    if name == "hexapod":                                # a vector entry is named as the file indexes it
+        want = cli_error(run_cli, edited_file(src, {"body.centre[0]": float("nan")}, tmp_path / "nan.toml"))
+        assert pg.rebuild({"body.centre[0]": float("nan")}) == {"error": want}
     if name == "paper":
         err = pg.rebuild({"chains[0].bars[*].section.circle": 1e-7})["error"]
         assert err.startswith("chains[0].bars[*].section.circle: the platform is a mechanism"), err
@@ -204,11 +207,11 @@ def test_a_rigid_chain_and_a_failed_check(browser, reports, tmp_path, run_cli):
     pg = Page(browser, html)
     assert [m for m in pg.console if m[0] in ("error", "pageerror")] == []
     assert pg.js("document.getElementById('live-trans')") is None
-    values = {"body.inertia[1,1]": 0.02, "body.inertia[3,3]": 0.03, "chains[1].material.E": 1.5e11}
+    values = {"body.inertia[0][0]": 0.02, "body.inertia[2][2]": 0.03, "chains[1].material.E": 1.5e11}
     r = pg.rebuild(values)
     truth = file_modes(edited_file(src, values, tmp_path / "r.toml"))
     assert len(truth) == 4 and relative_error(r["eigenpulsations"], truth) < 1e-10
-    want = cli_error(run_cli, edited_file(src, {"body.inertia[1,1]": 100.0}, tmp_path / "bad.toml"))
-    got = pg.rebuild({"body.inertia[1,1]": 100.0})["error"]
+    want = cli_error(run_cli, edited_file(src, {"body.inertia[0][0]": 100.0}, tmp_path / "bad.toml"))
+    got = pg.rebuild({"body.inertia[0][0]": 100.0})["error"]
     assert want.startswith(got + ", got "), (got, want)
     pg.page.close()

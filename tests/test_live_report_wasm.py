@@ -22,10 +22,12 @@ from live_tools import (
     relative_error,
 )
 
+import fmu
 from fmu._wasm import WASM_DIR, WASM_FILE, build_wasm, wasm_module, wasm_source_hash
 from vibmodel.analysis.transfer import frf
 from vibmodel.commands.response import load_platform
 from vibmodel.exporting import platform_parameter_file
+from vibmodel.report.live import scalar_names
 
 ZETA = 0.005
 
@@ -38,7 +40,11 @@ def files(tmp_path_factory):
 
 def _model(path, paths):
     tape, build, _ = platform_parameter_file(load_platform(str(path)), paths.split(","), damping=ZETA)
-    return WasmModel(wasm_module(), tape), build
+    vm = WasmModel(wasm_module(), tape)
+    # the tape keeps the FMU's names (body.centre[1] ... [3]); the page names them as the file does
+    assert vm.names() == [e for p in build.parameters for e in fmu.Parameter(p.name, p.shape, p.start).element_names()]
+    vm.names = lambda: [e for p in build.parameters for e in scalar_names(p.name, p.shape)]
+    return vm, build
 
 
 def test_shipped_module_matches_its_sources_and_imports_nothing():
@@ -62,9 +68,9 @@ def test_zig_rebuilds_the_module_byte_for_byte(tmp_path):
 CASES = {
     "paper": (PAPER_PATHS, [{"body.mass": 12.5}, {"chains[0].bars[*].section.circle": 0.004},
                             {"body.mass": 3.0, "chains[0].bars[*].section.circle": 0.03, "damping.zeta": 0.05}]),
-    "hexapod": (HEXAPOD_PATHS, [{"body.mass": 31.0}, {"materials.steel.E": 7.0e10, "body.centre[3]": -0.05},
-                                {"chains[1].bars[1].section.tube[1]": 0.05, "chains[1].bars[1].section.tube[2]": 0.01,
-                                 "body.centre[1]": 0.02}]),
+    "hexapod": (HEXAPOD_PATHS, [{"body.mass": 31.0}, {"materials.steel.E": 7.0e10, "body.centre[2]": -0.05},
+                                {"chains[1].bars[1].section.tube[0]": 0.05, "chains[1].bars[1].section.tube[1]": 0.01,
+                                 "body.centre[0]": 0.02}]),
 }
 
 
@@ -90,9 +96,9 @@ def test_shapes_are_mass_normalised_for_the_files_mass_matrix(files, tmp_path):
     names = vm.names()
     p = vm.params()
     p[names.index("body.mass")] = 27.0
-    p[names.index("body.centre[2]")] = 0.03
+    p[names.index("body.centre[1]")] = 0.03
     assert vm.rebuild(p) == 1
-    path = edited_file(files["hexapod"], {"body.mass": 27.0, "body.centre[2]": 0.03}, tmp_path / "h.toml")
+    path = edited_file(files["hexapod"], {"body.mass": 27.0, "body.centre[1]": 0.03}, tmp_path / "h.toml")
     model = load_platform(str(path)).model()
     Phi, M, K = vm.shapes(), np.asarray(model.mass), np.asarray(model.stiffness)
     assert np.allclose(Phi.T @ M @ Phi, np.eye(6), atol=1e-10)

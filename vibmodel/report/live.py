@@ -50,12 +50,10 @@ def slider_bounds(rule: str, start: float, scale: float) -> tuple[float, float, 
     return start - half, start + half, False
 
 
-def _element_names(name: str, shape: tuple[int, ...]) -> list[str]:
-    """FMI 2 names of a parameter's scalars, row-major (as the tape stores them): ``x``, ``x[i]``, ``x[i,j]``."""
-    if not shape:
-        return [name]
-    idx = np.ndindex(*shape)
-    return [f"{name}[{','.join(str(i + 1) for i in k)}]" for k in idx]
+def scalar_names(name: str, shape: tuple[int, ...]) -> list[str]:
+    """Names of a parameter's scalars, row-major (the tape's order), indexed as the platform file and the
+    command line's messages index them (0-based): ``x``, ``x[i]``, ``x[i][j]`` (``body.centre[2]`` is z)."""
+    return [name + "".join(f"[{i}]" for i in k) for k in np.ndindex(*shape)] if shape else [name]
 
 
 def _sliders(parameters: Sequence[Any], size: float) -> list[dict]:
@@ -64,7 +62,7 @@ def _sliders(parameters: Sequence[Any], size: float) -> list[dict]:
     for p in parameters:
         big = max((abs(v) for v in p.start), default=0.0)
         scale = FINITE_FRACTION * (size if p.unit == "m" else big)
-        for name, v in zip(_element_names(p.name, p.shape), p.start, strict=True):
+        for name, v in zip(scalar_names(p.name, p.shape), p.start, strict=True):
             lo, hi, log = slider_bounds(p.rule, float(v), scale)
             out.append({"name": name, "parameter": p.name, "unit": p.unit, "rule": p.rule, "start": float(v),
                         "min": lo, "max": hi, "log": log})
