@@ -27,7 +27,7 @@ from fmu._wasm import WASM_DIR, WASM_FILE, build_wasm, wasm_module, wasm_source_
 from vibmodel.analysis.transfer import frf
 from vibmodel.commands.response import load_platform
 from vibmodel.exporting import platform_parameter_file
-from vibmodel.report.live import scalar_names
+from vibmodel.report.live import scalar_names, slider_bounds
 
 ZETA = 0.005
 
@@ -165,3 +165,17 @@ def test_live_option_refusals_name_the_option(files, tmp_path, run_cli):
     rc, _, err = run_cli(["report", str(damped), "--live", "body.mass", "-o", out])
     assert rc == 2 and "--live: the parametric model cannot represent this platform" in err
     assert not (tmp_path / "r.html").exists()
+
+
+def test_slider_ranges_and_scalar_names():
+    """The documented ranges (docs/report.md): positive 0.2–5× on a log scale, nonnegative 0–5× (0–1 from
+    0), finite ± max(0.8 |start|, scale); scalars named 0-based, row-major, as the platform file indexes."""
+
+    assert slider_bounds("positive", 10.0, 0.0) == (2.0, 50.0, True)
+    assert slider_bounds("nonnegative", 0.01, 0.0) == (0.0, 0.05, False)
+    assert slider_bounds("nonnegative", 0.0, 0.0) == (0.0, 1.0, False)
+    assert slider_bounds("finite", 0.5, 0.1) == (0.09999999999999998, 0.9, False)
+    assert slider_bounds("finite", 0.0, 0.1) == (-0.1, 0.1, False)
+    assert scalar_names("body.centre", (3,)) == ["body.centre[0]", "body.centre[1]", "body.centre[2]"]
+    assert scalar_names("body.inertia", (3, 3))[1] == "body.inertia[0][1]"
+    assert scalar_names("body.mass", ()) == ["body.mass"]
