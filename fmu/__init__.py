@@ -25,9 +25,10 @@ from ._build import package
 from ._param import Parameter, ParametricModel, check_parametric
 from ._runtime import FMUBuildError, fmi_headers_dir
 from ._spec import ModelSpec, Variable, build_spec, signal_info
+from ._wasm import wasm_module
 
 __all__ = ["export", "FMUBuildError", "ModelSpec", "Variable", "value_references", "signal_info",
-           "fmi_headers_dir", "Parameter", "ParametricModel"]
+           "fmi_headers_dir", "Parameter", "ParametricModel", "parameter_file", "wasm_module"]
 
 
 def _version(fmi_version: object) -> int:
@@ -139,3 +140,23 @@ def value_references(sys: object, parametric: ParametricModel | None = None, fmi
     out = {v.name: v.vr for v in spec.variables}
     out.update({v.name: v.vr for v in (spec.param.variables if spec.param is not None else ())})
     return out
+
+
+def parameter_file(sys: object, parametric: ParametricModel) -> bytes:
+    """The ``lti_param.bin`` that :func:`export` would write for ``sys`` and ``parametric`` (FMI 2 layout).
+
+    Validated as at export (``parametric`` must reproduce ``sys`` at its start values); the WebAssembly
+    build of the runtime (:func:`wasm_module`) loads these bytes.
+
+    Raises
+    ------
+    ValueError
+        For invalid arguments (the message names the field).
+    """
+    spec = build_spec(sys, 2, "LTI", None, None, None, None)
+    spec = _with_parameters(spec, parametric, 2, lambda salt: build_spec(sys, 2, "LTI", None, None, None, None,
+                                                                         "1.0", salt))
+    if spec.param is None:   # pragma: no cover - _with_parameters always sets it for a model
+        raise ValueError("parametric: expected a fmu.ParametricModel, got None")
+    return spec.param.file_bytes(spec.token, (spec.nu, spec.ny))
+
