@@ -180,3 +180,15 @@ def test_parametric_strut_fmu_equals_reexported_fmu(tmp_path: Path, name: str, h
         assert np.max(np.abs(np.sort(omega) - w_ref) / w_ref) < 1e-10
         assert trajectory_error(y, y_ref) < 1e-10
     par.close()
+
+
+def test_cli_parametric_fmu_with_the_default_inputs_and_refused_base_inputs(tmp_path: Path, run_cli) -> None:
+    """``--inputs`` reaches the build as a list (``["wrench"]`` by default): the wrench alone is the
+    parametric load; base motion is refused naming ``inputs``, and nothing is written."""
+    rc, out, err = run_cli(["fmu", "paper:iv", "--parameters", "body.mass", "-o", str(tmp_path / "a.fmu")])
+    assert rc == 0, err
+    assert (tmp_path / "a.fmu").is_file()
+    rc, out, err = run_cli(["fmu", "paper:iv", "--parameters", "body.mass", "--inputs", "wrench,base",
+                            "-o", str(tmp_path / "b.fmu")])
+    assert rc == 2 and "inputs: base-motion inputs cannot be parametric" in err
+    assert not (tmp_path / "b.fmu").exists()

@@ -330,7 +330,7 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
         M = ca.mtimes(ca.mtimes(U.T, _body_mass(ca, platform, vals)), U)
         chain_data, factors = _chain_factors(ca, platform, vals, checks, labels)
         F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
-    Bw, _, _ = input_matrix(model, inputs)
+    Bw, _, _ = input_matrix(model, _wrench_inputs(inputs))
     U = np.asarray(model.U)
     G = ca.SX(ca.DM(U.T @ ETA @ Bw))
     blocks, names = _output_rows(ca, model, groups, chain_data)
@@ -343,6 +343,22 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], list(OUTPUT_NAMES))
     return ParametricBuild(fn, tuple(prm.info for prm in params), tuple(labels), tuple(model.coordinates),
                            tuple(names))
+
+
+def _wrench_inputs(inputs: str | Sequence[Any]) -> str | Sequence[PointLoad]:
+    """The inputs as :func:`~vibmodel.system.state_space.input_matrix` takes them: ``"wrench"`` given alone or
+    as a one-item list (the CLI's form) is the wrench; base-motion inputs are refused (the parametric model's
+    load matrix is the wrench's)."""
+    if isinstance(inputs, str):
+        items: list = [inputs]
+    else:
+        items = list(inputs)
+    if any(isinstance(x, str) and x == "base" for x in items):
+        raise InputError("inputs", "base-motion inputs cannot be parametric (their load matrix depends on the masses): "
+                                   "export a plain FMU for base motion")
+    if items == ["wrench"]:
+        return "wrench"
+    return inputs
 
 
 def _strut_limits(params: Sequence[TunableParameter], groups: Sequence[str]) -> None:
