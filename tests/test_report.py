@@ -291,3 +291,22 @@ def test_style_module_builds_a_self_contained_page():
     with pytest.raises(ValueError):
         table(["x"], [])
     assert Path(__file__).exists()
+
+
+def test_beat_window_of_a_report_with_bar_mass_counts_the_quasi_static_modes():
+    """The report's time histories and beats of a platform whose bars have mass come from its quasi-static
+    model: the default 60 s window must pass the sample limit, although the strut modes reach 1e7 1/s."""
+    from dataclasses import replace
+
+    import vibmodel
+    from vibmodel.commands.common import MAX_RECORD_SAMPLES
+    from vibmodel.commands.report import check_beat_window
+    from vibmodel.presets.paper import parse_loads_spec
+
+    steel = replace(vibmodel.hexapod_platform(density=7850.0, flexure=(1.2e8, 1.2e8, 1.2e8, 33.0, 33.0, 236.0),
+                                              actuator_stiffness=2e6), strut_order=2)
+    model = steel.model()
+    w_full = float(np.max(model.modes().eigenpulsations))
+    w_quasi = float(np.max(model.quasi_static.modes().eigenpulsations))
+    assert 60.0 * 8 * w_full / np.pi > MAX_RECORD_SAMPLES > 60.0 * 8 * w_quasi / np.pi
+    check_beat_window(steel, parse_loads_spec("paper:1"), 60.0)     # the report's defaults

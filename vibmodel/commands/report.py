@@ -49,8 +49,11 @@ def check_beat_window(platform: Any, case: Any, window: float) -> None:
     """Refuse, before anything is allocated, a ``--beat-window`` (s) whose records exceed
     :data:`~vibmodel.commands.common.MAX_RECORD_SAMPLES`: the report samples the beat record at π / (4 ω_max)
     and the time histories (at most as long) at π / (8 ω_max), ω_max the largest of the
-    eigenpulsations and the load pulsations (1/s; at least 1)."""
-    w = [float(np.max(platform.model().modes().eigenpulsations, initial=0.0))]
+    eigenpulsations and the load pulsations (1/s; at least 1). With bars of mass the records are those of
+    the quasi-static model (the report's time histories and beats), so its pulsations count."""
+    model = platform.model()
+    model = model.quasi_static if model.quasi_static is not None else model
+    w = [float(np.max(model.modes().eigenpulsations, initial=0.0))]
     w += [float(x) for x in np.ravel(case.loads.frequencies)]
     check_implied("--beat-window", window * 8 * max(max(w), 1.0) / math.pi, MAX_RECORD_SAMPLES,
                   "time-history samples (--beat-window × 8 ω_max / π)")
