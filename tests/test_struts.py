@@ -247,3 +247,42 @@ def test_joint_dashpot_of_a_rigid_chain_acts_on_its_joint_coordinates():
     D = m.struts.damping
     assert np.allclose(np.diag(D)[idx], [0.5, 0.7, 0.9], rtol=1e-12)
     assert np.count_nonzero(np.abs(D) > 1e-12 * np.abs(D).max()) == 3
+
+
+def test_condensation_keeps_a_soft_actuator_behind_stiff_bars_exact():
+    """A soft prismatic spring (30 N/m) in series with stiff steel bars and stiff spherical springs (1e6
+    N·m/rad): the condensed stiffness in every mode direction equals the Schur complement
+    ``Kbb − Kbz Kzz⁻¹ Kzb`` of the strain factor computed in 40-digit arithmetic (mpmath), to 2e-13 — the
+    condensation subtracts no large stiffness from another (a pseudo-inverse of ``Kzz`` was 4.4e-12 off,
+    9.2e-10 on the flexure hexapod)."""
+    from dataclasses import replace as _replace
+
+    import mpmath
+    import scipy.linalg as sla
+
+    from vibmodel.mechanics.struts import compact, strut_structure
+
+    p = vibmodel.paper_platform(0.2)
+    chains = tuple(_replace(ch, joints=tuple(_replace(j, stiffness=(1e6,) if j.type == "spherical" else (30.0,))
+                                             for j in ch.joints)) for ch in p.chains)
+    p = _replace(p, chains=chains)
+    model = p.model()
+    st = strut_structure(p, massless=True)
+    cols_b, cols_z = [], []
+    for term in st.terms:
+        if term.kind == "K":
+            cols, A = compact(term)
+            cols_b.append((A @ st.kept[cols]).T @ term.factor)
+            cols_z.append((A @ st.free[cols]).T @ term.factor)
+    with mpmath.workdps(40):
+        Gb, Gz = mpmath.matrix(np.hstack(cols_b).tolist()), mpmath.matrix(np.hstack(cols_z).tolist())
+        Kzz, Kzb = Gz * Gz.T, Gz * Gb.T
+        X = mpmath.matrix(Kzz.rows, Kzb.cols)
+        for j in range(Kzb.cols):
+            c = mpmath.lu_solve(Kzz, Kzb[:, j])
+            for i in range(Kzz.rows):
+                X[i, j] = c[i]
+        Kref = np.array((Gb * Gb.T - Kzb.T * X).tolist(), dtype=float)
+    lam, V = sla.eigh(Kref, model.mass)
+    err = np.abs(np.einsum("ij,ij->j", V, model.stiffness @ V) - lam) / lam
+    assert np.max(err) < 2e-13, np.max(err)

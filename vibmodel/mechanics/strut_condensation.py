@@ -45,21 +45,86 @@ def massive_split(M: np.ndarray, p_dof: int) -> tuple[np.ndarray, np.ndarray]:
     return np.hstack([B, Bm]), np.hstack([Z, Zm])
 
 
-def static_response(q: Any, B: np.ndarray, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """``(T, Z Kzz⁺ Zᵀ)``: the map of the kept coordinates onto all of them, the massless directions
-    following statically (zero-energy ones, which strain nothing, dropped), and those directions' own
-    compliance (the feedthrough of forces on them)."""
+def static_response(q: Any, B: np.ndarray, Z: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(T, Z Kzz⁺ Zᵀ, F)``: the map of the kept coordinates onto all of them, the massless directions
+    following statically (zero-energy ones, which strain nothing, dropped), those directions' own
+    compliance (the feedthrough of forces on them), and a factor ``F`` of the condensed stiffness
+    ``K = F Fᵀ``.
+
+    Everything is taken from the strain factor ``G`` (``K = G Gᵀ``), never from ``Kzz = G_z G_zᵀ``: the
+    massless directions take ``s = −(G_zᵀ)⁺ G_bᵀ q`` (a least-squares solve, conditioned as ``G_z`` and not
+    as its square), and ``F = G_b N`` with ``N`` an orthonormal basis of the null space of ``G_z`` (the
+    strains the massless directions cannot relieve), which subtracts no large stiffness from another —
+    a soft actuator in series with stiff flexures keeps its digits."""
     n = q.K.shape[0]
+    Gb, Gz = B.T @ q.Gz, Z.T @ q.Gz
     if not Z.shape[1]:
-        return B, np.zeros((n, n))
+        return B, np.zeros((n, n)), Gb
     if np.any(Z.T @ q.C @ Z) or np.any(Z.T @ q.C @ B):
         raise InputError("damping", "a joint damper acts on a coordinate without mass (massless bars on both "
                                     "sides): give the bars' material a density, or use a damping ratio")
-    Kzz = Z.T @ q.K @ Z
-    lam, V = np.linalg.eigh(0.5 * (Kzz + Kzz.T))
-    pos = lam > NULL_RTOL * max(1.0, float(np.abs(lam).max()) if lam.size else 1.0)
-    Kzz_pinv = (V[:, pos] / lam[pos]) @ V[:, pos].T
-    return B - Z @ (Kzz_pinv @ (Z.T @ q.K @ B)), Z @ Kzz_pinv @ Z.T
+    Y = _pinv_transpose(Gz)                       # (nz, r): (G_zᵀ)⁺
+    T = B - Z @ (Y @ Gb.T)
+    pure, groups = strain_groups(Gz, np.sqrt((Gb**2).sum(axis=0) + (Gz**2).sum(axis=0)))
+    blocks = [Gb[:, pure]] + [Gb[:, g] @ null_basis(Gz[:, g]) for g in groups]
+    return T, Z @ (Y @ Y.T) @ Z.T, np.hstack(blocks)
+
+
+def _pinv_transpose(Gz: np.ndarray) -> np.ndarray:
+    """``(G_zᵀ)⁺`` (nz × r) by an SVD of the row-scaled ``G_z``, singular values below ``√NULL_RTOL`` of the
+    largest dropped (the zero-energy directions, as an eigenvalue ``NULL_RTOL`` of ``Kzz``)."""
+    d = np.linalg.norm(Gz, axis=1)
+    d = np.where(d > 0, d, 1.0)
+    U, s, Vt = np.linalg.svd(Gz / d[:, None], full_matrices=False)
+    keep = s > np.sqrt(NULL_RTOL) * (s[0] if s.size else 1.0)
+    return (U[:, keep] / s[keep][None, :]) @ Vt[keep] / d[:, None]
+
+
+#: relative size of a strain column's massless rows below which it touches none (rounding of a rotated basis)
+TOUCH_RTOL = 1e-13
+#: singular values of a group's massless rows below this fraction of the largest span no constraint
+RANK_RTOL = 1e-10
+
+
+def strain_groups(Gz: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """The strain columns that touch no massless direction, and the others grouped by the massless
+    directions they share (connected components of the column–direction incidence: in practice one
+    group per chain); ``norms`` the columns' norms over every row."""
+    R = Gz.shape[1]
+    if Gz.shape[0] == 0 or R == 0:
+        return np.arange(R), []
+    touch = np.abs(Gz) > TOUCH_RTOL * np.maximum(norms, 1e-300)[None, :]
+    pure = np.flatnonzero(~touch.any(axis=0))
+    parent = list(range(R))
+
+    def find(a: int) -> int:
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    for row in touch:
+        js = np.flatnonzero(row)
+        for j in js[1:]:
+            parent[find(int(j))] = find(int(js[0]))
+    roots: dict[int, list[int]] = {}
+    for j in range(R):
+        if touch[:, j].any():
+            roots.setdefault(find(j), []).append(j)
+    return pure, [np.array(v) for v in roots.values()]
+
+
+def null_basis(Gz: np.ndarray) -> np.ndarray:
+    """Orthonormal basis of ``{x: G_z x = 0}``, the rank decided on columns scaled to unit norm."""
+    d = np.linalg.norm(Gz, axis=0)
+    d = np.where(d > 0, d, 1.0)
+    _, s, Vt = np.linalg.svd(Gz / d[None, :])
+    r = int(np.sum(s > RANK_RTOL * s[0])) if s.size else 0
+    Y = Vt[r:].T / d[:, None]                   # the null space of G_z itself
+    if Y.shape[1] == 0:
+        return Y
+    Q, _ = np.linalg.qr(Y)
+    return Q
 
 
 def free_motions(Gz: np.ndarray, U: np.ndarray) -> np.ndarray:

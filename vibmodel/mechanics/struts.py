@@ -525,15 +525,15 @@ def _condensed(mechanism: np.ndarray | None, platform: PlatformLike, names: tupl
     labels, units, owner = names
     B, Z = massive_split(q.M, p_dof)
     kept_labels, kept_units = _kept_names(B, p_dof, labels, units)
-    T, flex = static_response(q, B, Z)
+    T, flex, factor = static_response(q, B, Z)
     sym = lambda A: 0.5 * (A + A.T)  # noqa: E731
     kinetic = tuple((("body" if o < 0 else platform.chains[o].name),
                      np.hstack([(A @ T).T @ sqrt_psd(X) for A, X in v])) for o, v in sorted(q.owners.items()))
-    Kr = sym(T.T @ q.K @ T)
+    Kr = sym(factor @ factor.T)
     kept_owner = [owner[int(np.argmax(np.abs(B[:, k])))] for k in range(B.shape[1])]
     return StrutAssembly(tuple(kept_labels), tuple(kept_units), p_dof, U @ T, sym(T.T @ q.M @ T), Kr,
                          sym(T.T @ q.C @ T), T.T @ q.Rb, kinetic, tuple(S_xi @ T for S_xi in xi_maps),
-                         tuple(sym(S_xi @ flex @ S_xi.T) for S_xi in xi_maps), T.T @ q.Gz,
+                         tuple(sym(S_xi @ flex @ S_xi.T) for S_xi in xi_maps), factor,
                          internal_zeros(Kr, p_dof, kept_owner), mechanism)
 
 

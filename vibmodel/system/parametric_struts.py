@@ -32,13 +32,9 @@ import numpy as np
 
 from ..errors import InputError
 from ..mechanics.platform import STRUT_BAND, Model, Platform
+from ..mechanics.strut_condensation import null_basis, strain_groups
 from ..mechanics.struts import compact, has_bar_mass, platform_pulsation_max, strut_structure
 from .symbolic import cholesky, forward, sparse_constant
-
-#: relative size of a column's massless rows below which it touches none (rounding of a rotated basis)
-TOUCH_RTOL = 1e-13
-#: singular values of a group's massless rows below this fraction of the largest span no constraint
-RANK_RTOL = 1e-10
 
 
 def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list, body_mass: Any) -> tuple[Any, Any]:
@@ -110,50 +106,9 @@ def _ratio(key: tuple | None, nominal: float, platform: Platform, vals: dict) ->
     return value / nominal
 
 
-def _groups(Gz: np.ndarray, norms: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-    """The columns that touch no massless direction, and the others grouped by the massless directions
-    they share (connected components of the column–direction incidence); ``norms`` the columns' norms
-    over every row."""
-    R = Gz.shape[1]
-    if Gz.shape[0] == 0 or R == 0:
-        return np.arange(R), []
-    touch = np.abs(Gz) > TOUCH_RTOL * np.maximum(norms, 1e-300)[None, :]
-    pure = np.flatnonzero(~touch.any(axis=0))
-    parent = list(range(R))
-
-    def find(a: int) -> int:
-        while parent[a] != a:
-            parent[a] = parent[parent[a]]
-            a = parent[a]
-        return a
-
-    for row in touch:
-        js = np.flatnonzero(row)
-        for j in js[1:]:
-            parent[find(int(j))] = find(int(js[0]))
-    roots: dict[int, list[int]] = {}
-    for j in range(R):
-        if touch[:, j].any():
-            roots.setdefault(find(j), []).append(j)
-    return pure, [np.array(v) for v in roots.values()]
-
-
-def _null_basis(Gz: np.ndarray) -> np.ndarray:
-    """Orthonormal basis of ``{x: Gz x = 0}``, the rank decided on columns scaled to unit norm."""
-    d = np.linalg.norm(Gz, axis=0)
-    d = np.where(d > 0, d, 1.0)
-    _, s, Vt = np.linalg.svd(Gz / d[None, :])
-    r = int(np.sum(s > RANK_RTOL * s[0])) if s.size else 0
-    Y = Vt[r:].T / d[:, None]                   # null space of Gz itself
-    if Y.shape[1] == 0:
-        return Y
-    Q, _ = np.linalg.qr(Y)
-    return Q
-
-
 def _stiffness_factor(ca: Any, Gb: np.ndarray, Gz: np.ndarray, ratios: list, checks: list, labels: list) -> Any:
     """``F`` (SX, n × r) of the condensed stiffness (module docstring)."""
-    pure, groups = _groups(Gz, np.sqrt((Gb**2).sum(axis=0) + (Gz**2).sum(axis=0)))
+    pure, groups = strain_groups(Gz, np.sqrt((Gb**2).sum(axis=0) + (Gz**2).sum(axis=0)))
     blocks = []
     scaled = [j for j in pure if ratios[j] is not None]
     fixed = [j for j in pure if ratios[j] is None]
@@ -162,7 +117,7 @@ def _stiffness_factor(ca: Any, Gb: np.ndarray, Gz: np.ndarray, ratios: list, che
     if scaled:
         blocks.append(ca.mtimes(sparse_constant(ca, Gb[:, scaled]), ca.diag(ca.vertcat(*[ca.sqrt(ratios[j]) for j in scaled]))))
     for g in groups:
-        N = _null_basis(Gz[:, g])
+        N = null_basis(Gz[:, g])
         if N.shape[1] == 0:
             continue
         W = Gb[:, g] @ N
