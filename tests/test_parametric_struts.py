@@ -153,24 +153,28 @@ def test_released_joint_stays_structural() -> None:
     parametric_model(p, ["chains[0].joints[0].stiffness[2]"])      # a sprung freedom alone is tunable
 
 
-@pytest.mark.parametrize("name,h", [("hexapod-flexure", 1e-3), ("paper-mass", 2e-5)])
-def test_parametric_strut_fmu_equals_reexported_fmu(tmp_path: Path, name: str, h: float) -> None:
+@pytest.mark.parametrize("name,h,base", [("hexapod-flexure", 1e-3, False), ("paper-mass", 2e-5, False),
+                                         ("hexapod-flexure", 1e-3, True), ("paper-sprung", 1e-3, True)])
+def test_parametric_strut_fmu_equals_reexported_fmu(tmp_path: Path, name: str, h: float, base: bool) -> None:
+    """Point loads, or wrench + base accelerations with the absolute accelerations among the outputs (the
+    base inertia ``B_b`` and the feedthrough ``D0`` rebuilt in C)."""
     from test_parametric_fmu import Slave, loads, trajectory_error
 
     make, ranges = CASES[name]
     platform = make()
-    inputs = loads(platform)
+    inputs = ["wrench", "base"] if base else loads(platform)
+    outputs = ("displacement", "rate", "absolute_acceleration") if base else ("displacement", "rate")
     par_path, _ = build_platform_fmu(platform, tmp_path / "param.fmu", damping=0.01, inputs=inputs,
-                                     outputs=("displacement", "rate"), parameters=list(ranges))
+                                     outputs=outputs, parameters=list(ranges))
     par = Slave(par_path)
     rng = np.random.default_rng(7)
     for k in range(2):
         values = {p: float(rng.uniform(*r)) for p, r in ranges.items()}
         plat = rebuilt(platform, values)
         ref_path, _ = build_platform_fmu(plat, tmp_path / f"ref{k}.fmu", damping=0.01, inputs=inputs,
-                                         outputs=("displacement", "rate"))
+                                         outputs=outputs)
         ref = Slave(ref_path)
-        u = rng.normal(size=(40, len(inputs)))
+        u = rng.normal(size=(40, len(par.inputs)))
         omega = par.start(values)
         y = par.steps(u, h=h)
         ref.start({})
@@ -182,13 +186,13 @@ def test_parametric_strut_fmu_equals_reexported_fmu(tmp_path: Path, name: str, h
     par.close()
 
 
-def test_cli_parametric_fmu_with_the_default_inputs_and_refused_base_inputs(tmp_path: Path, run_cli) -> None:
-    """``--inputs`` reaches the build as a list (``["wrench"]`` by default): the wrench alone is the
-    parametric load; base motion is refused naming ``inputs``, and nothing is written."""
+def test_cli_parametric_fmu_with_the_default_and_base_inputs(tmp_path: Path, run_cli) -> None:
+    """``--inputs`` reaches the build as a list (``["wrench"]`` by default, or with ``base``)."""
     rc, out, err = run_cli(["fmu", "paper:iv", "--parameters", "body.mass", "-o", str(tmp_path / "a.fmu")])
     assert rc == 0, err
     assert (tmp_path / "a.fmu").is_file()
     rc, out, err = run_cli(["fmu", "paper:iv", "--parameters", "body.mass", "--inputs", "wrench,base",
                             "-o", str(tmp_path / "b.fmu")])
-    assert rc == 2 and "inputs: base-motion inputs cannot be parametric" in err
-    assert not (tmp_path / "b.fmu").exists()
+    assert rc == 0, err
+    assert "base_delta_Z_ddot" in {v.name for v in __import__("fmpy").read_model_description(
+        str(tmp_path / "b.fmu")).modelVariables}

@@ -53,7 +53,7 @@ from ..mechanics.screws import DELTA_LABELS, ETA, WRENCH_LABELS, screw_transform
 from .damping import parse_damping
 from .parameters import ParameterInfo, TunableParameter, resolve_parameters
 from .parametric_struts import strut_matrices
-from .state_space import OUTPUT_GROUPS, PointLoad, PointOutput, input_matrix
+from .state_space import ABSOLUTE_OUTPUTS, OUTPUT_GROUPS, PointLoad, PointOutput, input_kinds, input_matrix
 from .symbolic import cholesky, forward, sparse_constant
 
 #: the contract's output names, in order
@@ -90,7 +90,7 @@ class ParametricBuild:
         """The function's outputs at ``p`` (default: the start values) as numpy arrays."""
         x = self.start() if p is None else np.asarray(p, dtype=float)
         out = self.function(p=x)
-        return {k: np.array(out[k], dtype=float) for k in OUTPUT_NAMES}
+        return {k: np.array(out[k], dtype=float) for k in self.function.name_out()}
 
 
 # ------------------------------------------------------------------ the symbolic build
@@ -269,14 +269,15 @@ def _output_rows(ca: Any, model: Model, groups: Sequence[str], chain_data: dict)
     n = model.dof
     U = sparse_constant(ca, model.U)
     Z6 = ca.SX(6, n)
-    motion = {"displacement": ((U, Z6, Z6), ""), "rate": ((Z6, U, Z6), "_dot"), "acceleration": ((Z6, Z6, U), "_ddot")}
+    motion = {"displacement": ((U, Z6, Z6), ""), "rate": ((Z6, U, Z6), "_dot"), "acceleration": ((Z6, Z6, U), "_ddot"),
+              "absolute_acceleration": ((Z6, Z6, U), "")}
     blocks: list = []
     names: list = []
     for g in groups:
         if g in motion:
             block, suffix = motion[g]
             blocks.append(block)
-            names += [f"{s}{suffix}" for s in DELTA_LABELS]
+            names += list(ABSOLUTE_OUTPUTS) if g == "absolute_acceleration" else [f"{s}{suffix}" for s in DELTA_LABELS]
         elif g == "coordinates":
             blocks.append((ca.SX.eye(n), ca.SX(n, n), ca.SX(n, n)))
             names += list(model.coordinates)
@@ -321,44 +322,68 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     p = ca.SX.sym("p", sum(prm.info.size for prm in params))
     vals, checks, labels = _fields(params, p)
     zeta, alpha, beta = _damping(ca, damping, vals)
+    body_mass = _body_mass(ca, platform, vals)
     if model.struts is not None:           # real struts: the strut assembly's terms, rescaled
         _strut_limits(params, groups)
         chain_data: dict = {}
-        M, F = strut_matrices(ca, model, vals, checks, labels, _body_mass(ca, platform, vals))
+        M, F, Bb = strut_matrices(ca, model, vals, checks, labels, body_mass)
     else:
         U = sparse_constant(ca, model.U)
-        M = ca.mtimes(ca.mtimes(U.T, _body_mass(ca, platform, vals)), U)
+        M = ca.mtimes(ca.mtimes(U.T, body_mass), U)
+        Bb = ca.mtimes(U.T, body_mass)     # B_b = Uᵀ ηM: only the platform has mass
         chain_data, factors = _chain_factors(ca, platform, vals, checks, labels)
         F = ca.mtimes(U.T, ca.horzcat(*factors)) if factors else ca.SX(model.dof, 0)
-    Bw, _, _ = input_matrix(model, _wrench_inputs(inputs))
-    U = np.asarray(model.U)
-    G = ca.SX(ca.DM(U.T @ ETA @ Bw))
+    G, E = _load_columns(ca, model, inputs, Bb)
+    if E.any() and "absolute_acceleration" not in groups:     # as statespace: base motion adds them
+        groups.append("absolute_acceleration")
     blocks, names = _output_rows(ca, model, groups, chain_data)
-    for block, block_names in _point_rows(ca, U, points, "rate" in groups):
+    for block, block_names in _point_rows(ca, np.asarray(model.U), points, "rate" in groups):
         blocks.append(block)
         names += block_names
     Cq, Cv, Ca = (ca.vertcat(*[b[k] for b in blocks]) for k in range(3))
     chk = ca.vertcat(*checks) if checks else ca.SX(0, 1)
     outs = [ca.densify(X) for X in (M, F, G, Cq, Cv, Ca, zeta, alpha, beta, chk)]
-    fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], list(OUTPUT_NAMES))
+    out_names = list(OUTPUT_NAMES)
+    D0 = _feedthrough(names, E)
+    if D0 is not None:                     # the absolute accelerations: relative plus the base's own
+        outs.append(ca.densify(ca.DM(D0)))
+        out_names.append("D0")
+    fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], out_names)
     return ParametricBuild(fn, tuple(prm.info for prm in params), tuple(labels), tuple(model.coordinates),
                            tuple(names))
 
 
-def _wrench_inputs(inputs: str | Sequence[Any]) -> str | Sequence[PointLoad]:
-    """The inputs as :func:`~vibmodel.system.state_space.input_matrix` takes them: ``"wrench"`` given alone or
-    as a one-item list (the CLI's form) is the wrench; base-motion inputs are refused (the parametric model's
-    load matrix is the wrench's)."""
-    if isinstance(inputs, str):
-        items: list = [inputs]
-    else:
-        items = list(inputs)
-    if any(isinstance(x, str) and x == "base" for x in items):
-        raise InputError("inputs", "base-motion inputs cannot be parametric (their load matrix depends on the masses): "
-                                   "export a plain FMU for base motion")
-    if items == ["wrench"]:
-        return "wrench"
-    return inputs
+def _load_columns(ca: Any, model: Model, inputs: Any, Bb: Any) -> tuple[Any, np.ndarray]:
+    """``(G, E)``: the generalised load per unit input (SX, n × m; ``−B_b`` for base accelerations, as
+    :func:`~vibmodel.system.state_space.generalized_inputs` orders them) and the base acceleration per
+    unit input (6 × m)."""
+    items = input_kinds(inputs)
+    loads = [it for it in items if isinstance(it, PointLoad)]
+    wrench_to_q = np.asarray(model.U).T @ ETA
+    cols, E = [], []
+    for it in items:
+        if isinstance(it, PointLoad):
+            if it is loads[0]:
+                Bw, _, _ = input_matrix(model, loads)
+                cols.append(ca.SX(ca.DM(wrench_to_q @ Bw)))
+                E.append(np.zeros((6, Bw.shape[1])))
+        elif it == "wrench":
+            cols.append(ca.SX(ca.DM(wrench_to_q)))
+            E.append(np.zeros((6, 6)))
+        else:
+            cols.append(-Bb)
+            E.append(np.eye(6))
+    return ca.horzcat(*cols), np.hstack(E)
+
+
+def _feedthrough(names: Sequence[str], E: np.ndarray) -> np.ndarray | None:
+    """``D0`` (ny × m): ``E`` on the rows of the absolute accelerations ``abs_*_ddot``; None when zero."""
+    rows = [names.index(s) for s in ABSOLUTE_OUTPUTS if s in names]
+    if not rows or not np.any(E):
+        return None
+    D0 = np.zeros((len(names), E.shape[1]))
+    D0[rows] = E
+    return D0
 
 
 def _strut_limits(params: Sequence[TunableParameter], groups: Sequence[str]) -> None:

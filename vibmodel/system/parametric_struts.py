@@ -37,10 +37,12 @@ from ..mechanics.struts import compact, has_bar_mass, platform_pulsation_max, st
 from .symbolic import cholesky, forward, sparse_constant
 
 
-def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list, body_mass: Any) -> tuple[Any, Any]:
-    """``(M, F)`` (SX, ``K = F Fᵀ``) of a strut model in its own coordinates, from the field values ``vals``
-    (floats or SX, keyed as :mod:`vibmodel.system.parameters` keys them); ``body_mass`` the body's ``ηM``
-    at O (6×6 SX). Appends the Cholesky pivots (each must be > 0) to ``checks``."""
+def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list,
+                   body_mass: Any) -> tuple[Any, Any, Any]:
+    """``(M, F, B_b)`` (SX; ``K = F Fᵀ``, ``B_b`` the base-motion inertia ``Pᵀ M R``, n × 6) of a strut model
+    in its own coordinates, from the field values ``vals`` (floats or SX, keyed as
+    :mod:`vibmodel.system.parameters` keys them); ``body_mass`` the body's ``ηM`` at O (6×6 SX). Appends
+    the Cholesky pivots (each must be > 0) to ``checks``."""
     platform = model.platform
     for ci, ch in enumerate(platform.chains):
         for ji, j in enumerate(ch.joints):
@@ -50,28 +52,33 @@ def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list
     structure = strut_structure(platform, *_discretisation(platform, model))
     kept, free = structure.kept, structure.free
     n = kept.shape[1]
-    M = ca.mtimes(ca.mtimes(sparse_constant(ca, kept[:6].T), body_mass), sparse_constant(ca, kept[:6]))
+    Bb = ca.mtimes(sparse_constant(ca, kept[:6].T), body_mass)      # the body moves rigidly with Δ_b at O
+    M = ca.mtimes(Bb, sparse_constant(ca, kept[:6]))
     M0 = np.zeros((n, n))
+    R0 = np.zeros((n, 6))
     cols_b, cols_z, ratios = [], [], []
     for term in structure.terms:
         cols, A = compact(term)
         Ab, Az = A @ kept[cols], A @ free[cols]
         if term.kind == "M" and term.tags:
             for key, nominal, part in term.tags:
-                Mk = Ab.T @ part @ Ab
+                Mk, Rk = Ab.T @ part @ Ab, Ab.T @ part @ term.rigid
                 r = _ratio(key, nominal, platform, vals)
                 if r is None:
                     M0 += Mk
+                    R0 += Rk
                 else:
                     M = M + r * sparse_constant(ca, 0.5 * (Mk + Mk.T))
+                    Bb = Bb + r * sparse_constant(ca, Rk)
         elif term.kind == "K":
             cols_b.append(Ab.T @ term.factor)
             cols_z.append(Az.T @ term.factor)
             ratios += [_ratio(key, nominal, platform, vals) for key, nominal in term.tags]
     M = M + sparse_constant(ca, 0.5 * (M0 + M0.T))
+    Bb = Bb + sparse_constant(ca, R0)
     Gb = np.hstack(cols_b) if cols_b else np.zeros((n, 0))
     Gz = np.hstack(cols_z) if cols_z else np.zeros((free.shape[1], 0))
-    return M, _stiffness_factor(ca, Gb, Gz, ratios, checks, labels)
+    return M, _stiffness_factor(ca, Gb, Gz, ratios, checks, labels), Bb
 
 
 def _discretisation(platform: Platform, model: Model) -> tuple[float | None, int | None, bool]:
