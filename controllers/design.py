@@ -113,16 +113,12 @@ def _order(plant: Plant, order: int | None) -> int:
 def _design_struts(plant: Plant | StrutPlant, structure: str, objective: str,
                    robust: Sequence[Plant] | Sequence[StrutPlant], mass_scales: Sequence[float] | None,
                    corner: float | None) -> StrutDesign:
-    """:func:`design` for a strut structure: check the objective and the plants, then
-    :func:`controllers.iff.design_struts`."""
-    if objective != "min-damping":
-        raise InputError("objective", f"the strut structures maximise the smallest damping ratio: use "
-                         f"'min-damping', got {objective!r}")
+    """:func:`design` for a strut structure: check the plants, then :func:`controllers.iff.design_struts`."""
     if not isinstance(plant, (StrutPlant, Model)) or not all(isinstance(r, StrutPlant) for r in robust):
         raise InputError("plant", f"the {structure!r} structure needs a strut plant (controllers.strut_plant), "
                                   f"got {type(plant).__name__}")
     return design_struts(plant, structure, mass_scales=mass_scales,
-                         robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner)
+                         robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner, objective=objective)
 
 
 def _joint_plants(plant: Plant | StrutPlant, robust: Sequence[Plant] | Sequence[StrutPlant],

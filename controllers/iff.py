@@ -33,6 +33,7 @@ from vibmodel.errors import InputError
 from vibmodel.mechanics.platform import Model
 
 from .root_locus import (
+    PASSIVE_STRUCTURES,
     STRUT_STRUCTURES,
     RootLocus,
     controller_matrices,
@@ -44,6 +45,7 @@ from .root_locus import (
     worst_min_damping,
     zero_threshold,
 )
+from .strut_objectives import Criterion, criterion
 from .struts import StrutPlant, force_free_stiffness, iff_zeros, strut_plant
 
 MASS_SCALES = (0.5, 1.0, 2.0)
@@ -107,6 +109,16 @@ class StrutDesign:
         Closed-loop eigenvalue computations of the search.
     solve_time : float
         Whole design, s.
+    objective : str
+        ``"min-damping"``, ``"h2"`` or ``"transmissibility"`` (:mod:`controllers.strut_objectives`).
+    objective_value : float
+        Worst case over the robust set of the objective's figure at the chosen gain: the smallest damping
+        ratio, the H2 relative to the open loop's, or the transmissibility peak (dimensionless).
+    band : (float, float) or None
+        Transmissibility band, 1/s.
+    unstable_gains : (float, float) or None
+        Lowest and highest gain of the nominal root locus (±3 decades about the chosen gain) with an
+        unstable pole; None when every gain there is stable.
     """
 
     structure: str
@@ -124,10 +136,14 @@ class StrutDesign:
     root_locus: RootLocus
     evaluations: int
     solve_time: float
+    objective: str = "min-damping"
+    objective_value: float = float("nan")
+    band: tuple | None = None
+    unstable_gains: tuple | None = None
 
     @property
     def gain_unit(self) -> str:
-        return "N.s/m" if self.structure == "dvf" else "1/s"
+        return "N.s/m" if self.structure in ("dvf", "inertial") else "1/s"
 
     def to_dict(self) -> dict:
         """JSON-ready (an infinite ``zeta_max`` is ``None``)."""
@@ -141,6 +157,10 @@ class StrutDesign:
                                 pole=[m.pole.real, m.pole.imag]) for m in self.modes],
                     zero_frequency_poles=[[p.real, p.imag] for p in self.zero_frequency_poles],
                     static_stiffness_ratio=self.static_stiffness_ratio, evaluations=self.evaluations,
+                    objective=self.objective, objective_value=fin(self.objective_value),
+                    band=None if self.band is None else list(self.band),
+                    unstable_gains=None if self.unstable_gains is None else list(self.unstable_gains),
+                    guaranteed_stable=self.structure in PASSIVE_STRUCTURES,
                     solve_time=self.solve_time, controls=list(self.controller.output_labels),
                     measurements=list(self.controller.input_labels))
 
@@ -162,18 +182,21 @@ def _maximise_1d(f: Any, lo: float, hi: float, per_decade: int) -> tuple[float, 
 
 @dataclass
 class _Search:
-    """The objective with its evaluation count."""
+    """The objective (larger is better) with its evaluation count (closed loops formed)."""
 
     plants: Sequence[StrutPlant]
     structure: str
     w_zero: float
+    crit: Criterion | None = None
     corner: float | None = None
     evaluations: int = 0
 
     def value(self, gain: float, corner: float | None = None) -> float:
         self.evaluations += len(self.plants)
         c = self.corner if corner is None else corner
-        return worst_min_damping(self.plants, self.structure, gain, c, self.w_zero)[0]
+        if self.crit is None or self.crit.objective == "min-damping":
+            return worst_min_damping(self.plants, self.structure, gain, c, self.w_zero)[0]
+        return -max(self.crit.cost(p, k, self.structure, gain, c) for k, p in enumerate(self.plants))
 
 
 def _bounds(plants: Sequence[StrutPlant], structure: str) -> tuple[float, float]:
@@ -181,7 +204,7 @@ def _bounds(plants: Sequence[StrutPlant], structure: str) -> tuple[float, float]
     w = w[w > 0]
     if not w.size:
         raise InputError("plant", "the open loop has no non-zero pulsation")
-    if structure == "dvf":
+    if structure in ("dvf", "inertial"):
         k = float(np.mean(plants[0].k))
         return 1e-4 * k / float(w.max()), 1e4 * k / float(w.min())
     return 1e-2 * float(w.min()), 1e2 * float(w.max())
@@ -210,7 +233,7 @@ def _search(s: _Search, corner: float | None, per_decade: int) -> tuple[float, f
 
 def _static_ratio(plant: StrutPlant, structure: str, gain: float, corner: float | None) -> float:
     """Smallest generalised eigenvalue of (static closed-loop stiffness, open-loop stiffness)."""
-    phi = {"iff": 1.0, "iff-hpf": gain / (gain + (corner or 0.0)) if corner else 1.0, "dvf": 0.0}[structure]
+    phi = {"iff": 1.0, "iff-hpf": gain / (gain + (corner or 0.0)) if corner else 1.0}.get(structure, 0.0)
     Ks = force_free_stiffness(plant, phi)
     try:
         lam = sla.eigh(Ks, plant.stiffness, eigvals_only=True)
@@ -235,7 +258,7 @@ def _modes(plant: StrutPlant, locus: RootLocus) -> tuple[ModeFigures, ...]:
 def strut_controller(plant: StrutPlant, structure: str, gain: float, corner: float | None = None) -> control.StateSpace:
     """The named controller (inputs ``N_*`` or ``v_*``, outputs ``u_*``; states ``xc_*``)."""
     Ac, Bc, Cc, Dc = controller_matrices(plant, structure, gain, corner)
-    ins = plant.rates if measurement(structure) == "v" else plant.forces
+    ins = {"v": plant.rates, "a": plant.absolute_rates, "N": plant.forces}[measurement(structure)]
     return control.ss(Ac, Bc, Cc, Dc, inputs=list(ins), outputs=list(plant.controls),
                       states=[f"xc_{i}" for i in range(Ac.shape[0])], name=f"controller_{structure}")
 
@@ -269,9 +292,16 @@ def _robust_set(plant: StrutPlant, robust: Sequence[StrutPlant],
     return [plant if s == plant.scale else plant.scaled(s) for s in scales], scales
 
 
+def _unstable_gains(locus: RootLocus, w_zero: float) -> tuple | None:
+    """Lowest and highest gain of ``locus`` with a pole right of ``w_zero`` (1/s), or None."""
+    bad = np.max(locus.poles.real, axis=1) > w_zero
+    return (float(locus.gains[bad][0]), float(locus.gains[bad][-1])) if np.any(bad) else None
+
+
 def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales: Sequence[float] | None = None,
                   robust: Sequence[StrutPlant] = (), corner: float | None = None, per_decade: int = 12,
-                  locus_points: int = 20) -> StrutDesign:
+                  locus_points: int = 20, objective: str = "min-damping",
+                  band: tuple[float, float] | None = None) -> StrutDesign:
     r"""Design one decentralised gain for every actuated strut (module docstring).
 
     Parameters
@@ -279,8 +309,8 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
     plant : StrutPlant or Model
         From :func:`controllers.strut_plant` (a Model is turned into one with its defaults: every sprung
         prismatic joint actuated, structural damping 0.005).
-    structure : {"iff", "iff-hpf", "dvf"}
-        ``u = (g/s) N``, ``u = g/(s + ω_c) N`` or ``u = −c ẋ`` (:mod:`controllers.root_locus`).
+    structure : {"iff", "iff-hpf", "dvf", "inertial"}
+        ``u = (g/s) N``, ``u = g/(s + ω_c) N``, ``u = −c ẋ`` or ``u = −g v_a`` (:mod:`controllers.root_locus`).
     mass_scales : sequence of float, optional
         Body mass and inertia factors of the robust set (default 0.5, 1, 2; ``(1,)``: nominal only).
         Ignored when ``robust`` is given.
@@ -292,6 +322,13 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
         Grid points a decade of the gain search.
     locus_points : int
         Root-locus gains a decade (±3 decades about the chosen gain).
+    objective : {"min-damping", "h2", "transmissibility"}
+        What the gain maximises or minimises over the robust set (:class:`controllers.strut_objectives.Criterion`);
+        ``h2`` needs the plant's wrench inputs only through the model, ``transmissibility`` a plant built with
+        ``inputs=["wrench", "base"]`` (or ``"base"``).
+    band : (float, float), optional
+        Transmissibility band (1/s); default a third of the lowest to three times the highest open-loop
+        pulsation of the set.
 
     Returns
     -------
@@ -301,14 +338,18 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
     plant = _checked_strut_plant(plant, structure, corner)
     plants, scales = _robust_set(plant, robust, mass_scales)
     nominal = plant
-    s = _Search(plants, structure, zero_threshold(nominal))
+    w_zero = zero_threshold(nominal)
+    crit = criterion(plants, objective, w_zero, band, np.concatenate([open_loop_pulsations(p) for p in plants]))
+    s = _Search(plants, structure, w_zero, crit)
     gain, corner = _search(s, corner, per_decade)
-    worst, per = worst_min_damping(plants, structure, gain, corner, s.w_zero)
+    worst, per = worst_min_damping(plants, structure, gain, corner, w_zero)
+    value = worst if objective == "min-damping" else -s.value(gain, corner)
     locus = root_locus(nominal, structure, gain, corner, per_decade=locus_points)
-    _, zeros = split_zero(poles(nominal, structure, gain, corner), s.w_zero)
-    nom = worst_min_damping([nominal], structure, gain, corner, s.w_zero)[0]
+    _, zeros = split_zero(poles(nominal, structure, gain, corner), w_zero)
+    nom = worst_min_damping([nominal], structure, gain, corner, w_zero)[0]
+    used_band = (float(crit.omega[0]), float(crit.omega[-1])) if crit.omega.size else None
     return StrutDesign(structure, float(gain), corner, strut_controller(nominal, structure, gain, corner), nom, worst,
                        float(plants[int(np.argmin(per))].scale),
                        scales, tuple(per), _modes(nominal, locus), tuple(complex(z) for z in zeros),
                        _static_ratio(nominal, structure, gain, corner), locus, s.evaluations + len(plants),
-                       time.perf_counter() - t0)
+                       time.perf_counter() - t0, objective, float(value), used_band, _unstable_gains(locus, w_zero))

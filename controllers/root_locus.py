@@ -9,6 +9,12 @@ Laws (SI; ``N`` the strut's tension, ``x`` its extension, :mod:`controllers.stru
 * ``iff-hpf``: ``u = g/(s + ω_c)·N`` — the strut keeps ``ω_c/(ω_c + g)`` of ``k_a`` at DC.
 * ``dvf``: ``u = −c·ẋ`` on the true relative velocity, realised on the frozen-force rate ``v = R q̇`` as
   ``u = −c (I + c C_a s)⁻¹ v`` (``ẋ = v + C_a u̇``); a dashpot ``c`` in parallel with ``k_a``.
+* ``inertial``: ``u = −g·v_a``, ``v_a`` the absolute velocity along the strut at its platform end (a
+  geophone on the platform; ``g`` in N·s/m). The force ``u`` acts inside the strut, not on the platform:
+  the pair is collocated only when nothing elastic with mass or moment stiffness sits between the
+  actuator and the sensor (massless two-force legs: then ``M Δ̈ + Jᵀ diag(β g) J Δ̇ + … = 0``, a skyhook
+  damper). Strut mass and flexure joints break that, so stability is not guaranteed: the root locus
+  and the margins show where it is lost.
 
 Poles of magnitude ≤ ``1e-6 ω_1`` (``ω_1`` the lowest non-zero open-loop pulsation) are
 *zero-frequency poles* (pure IFF on struts that alone hold a motion leaves one per lost static
@@ -27,7 +33,9 @@ from vibmodel.errors import InputError
 
 from .struts import StrutPlant, undamped_modes
 
-STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf")
+STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf", "inertial")
+#: the structures whose loop is passive (collocated dual pairs): stable for every gain > 0
+PASSIVE_STRUCTURES = ("iff", "iff-hpf", "dvf")
 #: zero-frequency poles: |λ| below this fraction of the lowest non-zero open-loop pulsation
 ZERO_POLE_RTOL = 1e-6
 
@@ -58,12 +66,15 @@ def controller_matrices(plant: StrutPlant, structure: str, gain: float, corner: 
         return -corner * eye, eye, gain * eye, np.zeros((na, na))
     if structure == "dvf":
         return dvf_controller(plant.Ca, gain)
+    if structure == "inertial":
+        return np.zeros((0, 0)), np.zeros((0, na)), np.zeros((na, 0)), -gain * eye
     raise InputError("structure", f"must be one of {list(STRUT_STRUCTURES)}, got {structure!r}")
 
 
 def measurement(structure: str) -> str:
-    """The sensor a structure feeds back: ``"N"`` (force) or ``"v"`` (rate)."""
-    return "v" if structure == "dvf" else "N"
+    """The sensor a structure feeds back: ``"N"`` (force), ``"v"`` (relative rate) or ``"a"`` (the
+    platform-end velocity along the strut)."""
+    return {"dvf": "v", "inertial": "a"}.get(structure, "N")
 
 
 def closed_loop_matrix(plant: StrutPlant, structure: str, ctrl: Matrices) -> np.ndarray:

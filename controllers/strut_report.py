@@ -1,26 +1,22 @@
-"""``vibmodel damp FILE --structure iff|iff-hpf|dvf``: the strut design's files (SI units).
+"""Files of a strut design (SI units): the root-locus PNG, ``controller.npz``, the python-control closed loop.
 
-Writes into the output folder: ``damp.json`` (:meth:`controllers.StrutDesign.to_dict` plus the
-platform's name and the structural damping), ``root_locus.json`` (:meth:`controllers.RootLocus.to_dict`),
-``root_locus.png`` (the locus, chosen gain marked) and ``controller.npz`` (``A B C D inputs outputs``).
+The command that writes them with the report, the FMUs and the SSP archive is
+``vibmodel damp FILE --structure iff|iff-hpf|dvf|inertial`` (:mod:`vibmodel.commands.damp_struts`).
 """
 from __future__ import annotations
 
 import io
-import json
 from collections.abc import Sequence
-from pathlib import Path
-from typing import Any
 
+import control
 import numpy as np
 
-from vibmodel.io import atomic_write_bytes, atomic_write_text
-
-from .iff import StrutDesign, design_struts
-from .struts import strut_plant
+from .iff import StrutDesign
+from .struts import StrutPlant
 
 
-def _png(d: StrutDesign, title: str) -> bytes:
+def locus_png(d: StrutDesign, title: str) -> bytes:
+    """The root locus of ``d`` as PNG bytes (chosen gain marked)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -32,29 +28,28 @@ def _png(d: StrutDesign, title: str) -> bytes:
     return buf.getvalue()
 
 
-def _npz(d: StrutDesign) -> bytes:
-    K = d.controller
+def matrices(K: control.StateSpace) -> dict:
+    """``A B C D`` of ``K`` as 2-D arrays (empty ones shaped)."""
+    nx, ny, nu = K.nstates, K.ninputs, K.noutputs
+    return dict(A=np.asarray(K.A, dtype=float).reshape(nx, nx), B=np.asarray(K.B, dtype=float).reshape(nx, ny),
+                C=np.asarray(K.C, dtype=float).reshape(nu, nx), D=np.asarray(K.D, dtype=float).reshape(nu, ny))
+
+
+def npz_bytes(K: control.StateSpace) -> bytes:
+    """``controller.npz``: ``A B C D inputs outputs`` (and ``states`` for a closed loop)."""
     buf = io.BytesIO()
-    np.savez(buf, A=np.asarray(K.A).reshape(K.nstates, K.nstates), B=np.asarray(K.B).reshape(K.nstates, K.ninputs),
-             C=np.asarray(K.C).reshape(K.noutputs, K.nstates), D=np.asarray(K.D).reshape(K.noutputs, K.ninputs),
-             inputs=np.array(K.input_labels), outputs=np.array(K.output_labels))
+    extra = dict(states=np.array(K.state_labels)) if K.nstates else {}
+    np.savez(buf, **matrices(K), inputs=np.array(K.input_labels), outputs=np.array(K.output_labels), **extra)
     return buf.getvalue()
 
 
-def run_strut_damp(platform: Any, out: Path, structure: str, structural_damping: float = 0.005,
-                   mass_scales: Sequence[float] | None = None, corner: float | None = None,
-                   actuators: Sequence[str] | None = None) -> dict:
-    """Design ``structure`` on every sprung prismatic joint of ``platform`` (or ``actuators``), write the
-    files (module docstring) into ``out`` and return the JSON summary."""
-    plant = strut_plant(platform.model(), actuators=actuators, damping=structural_damping)
-    d = design_struts(plant, structure, mass_scales=mass_scales, corner=corner)
-    summary = d.to_dict()
-    summary.update(platform=getattr(platform, "name", ""), structural_damping=structural_damping,
-                   design_time_s=d.solve_time, files=["damp.json", "root_locus.json", "root_locus.png", "controller.npz"])
-    out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
-    atomic_write_bytes(out / "controller.npz", _npz(d))
-    atomic_write_bytes(out / "root_locus.png", _png(d, f"{structure}: gain {d.gain:.4g} {d.gain_unit}"))
-    atomic_write_text(out / "root_locus.json", json.dumps(d.root_locus.to_dict()))
-    atomic_write_text(out / "damp.json", json.dumps(summary, indent=2))
-    return summary
+def strut_closed_loop(plant: StrutPlant, controller: control.StateSpace,
+                      inputs: Sequence[str] | None = None) -> control.StateSpace:
+    """The closed loop by python-control's ``interconnect`` (signals joined by name): inputs ``inputs``
+    (default the plant's disturbances), outputs the platform motion ``theta_X … delta_Z``, the forces
+    ``u_*`` and the controller's measurements."""
+    ins = list(plant.disturbances if inputs is None else inputs)
+    P = plant.sys[list(controller.input_labels) + list(plant.performance), ins + list(plant.controls)]
+    return control.interconnect([P, controller], inputs=ins,
+                                outputs=list(plant.performance) + list(plant.controls) + list(controller.input_labels),
+                                name="closed_loop")

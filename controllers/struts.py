@@ -50,6 +50,8 @@ from vibmodel.mechanics.platform import Model
 from vibmodel.mechanics.screws import DELTA_LABELS, DELTA_UNITS
 from vibmodel.system.state_space import generalized_inputs
 
+from .strut_geometry import extension_sign, platform_end_rows
+
 #: default structural damping ratio of every open-loop mode (the ``vibmodel damp`` default)
 STRUCTURAL_DAMPING = 0.005
 #: relative size below which a pulsation squared counts as zero (mechanisms, lost static stiffness)
@@ -81,16 +83,6 @@ class StrutActuator:
     stiffness: float
     damping: float
     sign: float
-
-
-def _extension_sign(chain: Any, joint: Any) -> float:
-    """``sign(a · e)``: +1 when the joint coordinate extends the chain (base end → body end)."""
-    a = np.asarray(joint.screws()[3:, 0], dtype=float)
-    if not chain.bars:
-        return 1.0
-    e = np.asarray(chain.bars[0].start, dtype=float) - np.asarray(chain.bars[-1].end, dtype=float)
-    d = float(a @ e)
-    return -1.0 if d < -1e-9 * float(np.linalg.norm(e)) else 1.0
 
 
 def _sprung_prismatic(model: Model) -> list[tuple[int, int, int]]:
@@ -176,7 +168,7 @@ def _strut_actuator(model: Model, c: int, j: int, row: int, label: str) -> Strut
     k = float(jt.spring_matrix()[0, 0])
     if not (k > 0.0 and math.isfinite(k)):
         raise InputError(f"chains[{c}].joints[{j}].stiffness", f"an actuated strut needs k_a > 0 N/m, got {k}")
-    return StrutActuator(c, j, row, label, k, float(jt.damper_matrix()[0, 0]), _extension_sign(chains[c], jt))
+    return StrutActuator(c, j, row, label, k, float(jt.damper_matrix()[0, 0]), extension_sign(chains[c], jt))
 
 
 def strut_maps(model: Model, acts: Sequence[StrutActuator]) -> tuple[np.ndarray, np.ndarray]:
@@ -276,7 +268,8 @@ class StrutPlant:
 
     @cached_property
     def matrices(self) -> dict:
-        """``A, Bu, Bd`` of the states ``[q, q̇]`` and the sensor rows ``(C, D_u)`` of ``N``, ``x``, ``v``."""
+        """``A, Bu, Bd`` of the states ``[q, q̇]`` and the sensor rows ``(C, D_u)`` of ``N``, ``x``, ``v`` and
+        ``a`` (the platform-end velocity along each strut, ``J U q̇``)."""
         n = self.mass.shape[0]
         cho = sla.cho_factor(self.mass)
         MiK, MiC = sla.cho_solve(cho, self.stiffness), sla.cho_solve(cho, self.damping)
@@ -284,9 +277,25 @@ class StrutPlant:
         Bu = np.vstack([np.zeros((n, len(self.actuators))), sla.cho_solve(cho, self.R.T)])
         Bd = np.vstack([np.zeros((n, self.G.shape[1])), sla.cho_solve(cho, self.G)])
         k, c, Z = self.k, self.c, np.zeros_like(self.R)
-        return dict(A=A, Bu=Bu, Bd=Bd,
+        JU = self.J @ np.asarray(self.model.U)
+        return dict(A=A, Bu=Bu, Bd=Bd, a=(np.hstack([Z, JU]), np.zeros_like(self.Ca)),
                     N=(np.hstack([k[:, None] * self.R, c[:, None] * self.R]), k[:, None] * self.Ca - np.eye(len(k))),
                     x=(np.hstack([self.R, Z]), self.Ca), v=(np.hstack([Z, self.R]), np.zeros_like(self.Ca)))
+
+    @cached_property
+    def J(self) -> np.ndarray:
+        """``J`` (na × 6): platform-end velocity along each strut per platform twist (:mod:`controllers.strut_geometry`)."""
+        chains = self.model.platform.chains
+        return platform_end_rows(chains, [(a.chain, chains[a.chain].joints[a.joint], a.sign) for a in self.actuators])
+
+    @property
+    def absolute_rates(self) -> tuple:
+        return tuple(f"va_{a.label}" for a in self.actuators)
+
+    @property
+    def performance(self) -> tuple:
+        """The platform displacement outputs ``theta_X … delta_Z`` (rad, m)."""
+        return tuple(DELTA_LABELS)
 
     @cached_property
     def force_feedback_blocks(self) -> tuple[np.ndarray, np.ndarray]:
@@ -301,17 +310,18 @@ class StrutPlant:
 
     @cached_property
     def sys(self) -> control.StateSpace:
-        """Named ``control.StateSpace``: inputs ``disturbances + u_*``, outputs ``N_*, x_*, v_*`` and
-        ``theta_X … delta_Z``."""
+        """Named ``control.StateSpace``: inputs ``disturbances + u_*``, outputs ``N_*, x_*, v_*, va_*`` and
+        ``theta_X … delta_Z`` (``va_*``: the platform-end velocity along each strut relative to the base)."""
         m = self.matrices
         U = np.asarray(self.model.U)
-        C = np.vstack([m["N"][0], m["x"][0], m["v"][0], np.hstack([U, np.zeros_like(U)])])
-        Du = np.vstack([m["N"][1], m["x"][1], m["v"][1], np.zeros((6, len(self.actuators)))])
+        C = np.vstack([m["N"][0], m["x"][0], m["v"][0], m["a"][0], np.hstack([U, np.zeros_like(U)])])
+        Du = np.vstack([m["N"][1], m["x"][1], m["v"][1], m["a"][1], np.zeros((6, len(self.actuators)))])
         D = np.hstack([np.zeros((C.shape[0], self.G.shape[1])), Du])
         coords = list(self.model.coordinates)
         return control.ss(m["A"], np.hstack([m["Bd"], m["Bu"]]), C, D,
                           inputs=list(self.disturbances) + list(self.controls),
-                          outputs=list(self.forces) + list(self.extensions) + list(self.rates) + list(DELTA_LABELS),
+                          outputs=list(self.forces) + list(self.extensions) + list(self.rates) + list(self.absolute_rates)
+                          + list(DELTA_LABELS),
                           states=coords + [f"{s}_dot" for s in coords], name="strut_plant")
 
     @property
@@ -320,7 +330,7 @@ class StrutPlant:
         out = dict(zip(self.disturbances, self.disturbance_units, strict=True))
         out.update({s: "N" for s in self.controls + self.forces})
         out.update({s: "m" for s in self.extensions})
-        out.update({s: "m/s" for s in self.rates})
+        out.update({s: "m/s" for s in self.rates + self.absolute_rates})
         out.update(dict(zip(DELTA_LABELS, DELTA_UNITS, strict=True)))
         return out
 

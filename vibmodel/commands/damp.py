@@ -13,19 +13,15 @@ import dataclasses
 import io
 import json
 import math
-import os
 import sys
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
-from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
 
 from ..errors import InputError
-from ..exporting import SSPParameter, gain_name, static_gain_parametric, write_ssp
-from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text, preflight_output
+from ..io import atomic_write_bytes, atomic_write_json, atomic_write_text
 from ..presets.paper import (
     actuator_points_at,
     eq29_loads,
@@ -34,15 +30,27 @@ from ..presets.paper import (
     platform_load_points,
     point_loads_at,
 )
-from .common import PLATFORM_HELP, Count, Real, add_command, write_via_file
+from .common import PLATFORM_HELP, Count, Real, Reals, add_command
 from .core import load_platform
+from .damp_export import (
+    check_number,
+    controller_fmu,
+    design_parameters,
+    plant_fmu,
+    preflight_folder,
+    preflight_ssp,
+    write_closed_loop_ssp,
+)
+
+__all__ = ["DampOptions", "controller_fmu", "design_parameters", "plant_fmu", "preflight_folder", "preflight_ssp",
+           "run_damp", "write_closed_loop_ssp"]
 
 #: mass factors of the robust set (shell mass × 0.5, 1, 2)
 MASS_FACTORS = (0.5, 1.0, 2.0)
 STRUCTURAL_DAMPING = 0.005
 STRUCTURES = ("static", "decentralised", "dynamic")
 #: decentralised designs on the platform's sprung prismatic joints (controllers.design_struts)
-STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf")
+STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf", "inertial")
 OBJECTIVES = ("h2", "min-damping")
 SENSORS = ("platform-points", "rates")
 
@@ -93,7 +101,10 @@ class DampOptions:
         """Self, or InputError naming the option (checked before any long computation)."""
         _choice("--actuators", self.actuators, ("joints", "points"))
         _choice("--structure", self.structure, STRUCTURES + STRUT_STRUCTURES)
-        _choice("--objective", self.objective, OBJECTIVES)
+        if self.objective not in OBJECTIVES:
+            raise InputError("--objective", f"--structure {self.structure} takes {', '.join(OBJECTIVES)} "
+                             f"(transmissibility is for the strut structures {', '.join(STRUT_STRUCTURES)}), "
+                             f"got {self.objective!r}")
         if self.sensors is not None:
             _choice("--sensors", self.sensors, SENSORS)
         if self.resolved_sensors() == "platform-points" and (self.structure, self.objective) != ("static", "h2"):
@@ -102,57 +113,16 @@ class DampOptions:
         if self.order is not None and (self.structure != "dynamic" or self.order < 1):
             raise InputError("--order", f"is an integer >= 1 for --structure dynamic, got {self.order} "
                              f"with --structure {self.structure}")
-        _number("--max-force", self.max_force, 0.0, math.inf, optional=True, open_low=True, open_high=True)
-        _number("--structural-damping", self.structural_damping, 0.0, 1.0, open_high=True)
-        _number("--peak-reduction-db", self.peak_reduction_db, 0.0, 200.0)
-        _number("--min-damping", self.min_damping, 0.0, 0.9, open_high=True)
+        check_number("--max-force", self.max_force, 0.0, math.inf, optional=True, open_low=True, open_high=True)
+        check_number("--structural-damping", self.structural_damping, 0.0, 1.0, open_high=True)
+        check_number("--peak-reduction-db", self.peak_reduction_db, 0.0, 200.0)
+        check_number("--min-damping", self.min_damping, 0.0, 0.9, open_high=True)
         return self
 
 
 def _choice(field: str, value: Any, allowed: tuple) -> None:
     if value not in allowed:
         raise InputError(field, f"must be one of {', '.join(allowed)}, got {value!r}")
-
-
-def _number(field: str, value: Any, lo: float, hi: float, optional: bool = False, open_low: bool = False,
-            open_high: bool = False) -> None:
-    if value is None and optional:
-        return
-    ok = isinstance(value, (int, float)) and math.isfinite(value) and \
-        (value > lo if open_low else value >= lo) and (value < hi if open_high else value <= hi)
-    if not ok:
-        lo_s, hi_s = ("(" if open_low else "[") + f"{lo:g}", f"{hi:g}" + (")" if open_high else "]")
-        raise InputError(field, f"must be a finite number in {lo_s}, {hi_s}, got {value!r}")
-
-
-def preflight_folder(path: Path) -> Path:
-    """Check, before the design, that ``path`` is (or can be created as) a writable folder."""
-    preflight_output(path, "-o/--output", directory=True)     # loops, files, permissions: named errors
-    p = Path(os.path.abspath(path))
-    anc = p
-    while not anc.exists() and anc != anc.parent:
-        anc = anc.parent
-    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
-        raise InputError("-o/--output", f"cannot create or write the folder {str(path)[:80]} "
-                         f"({str(anc)[:80]} is not a writable folder)")
-    return p
-
-
-def preflight_ssp(path: Path, field: str) -> Path:
-    """Check, before the design, that ``path`` names a ``.ssp`` file in a writable folder."""
-    preflight_output(path, field)
-    p = Path(os.path.abspath(path))
-    if p.suffix != ".ssp":
-        raise InputError(field, f"must end in .ssp (libcosim unpacks only such archives), got {str(path)[:80]}")
-    if p.is_dir():
-        raise InputError(field, f"is a folder, not a file: {str(path)[:80]}")
-    anc = p.parent
-    while not anc.exists() and anc != anc.parent:    # missing folders are created when it is written
-        anc = anc.parent
-    if not anc.is_dir() or not os.access(anc, os.W_OK | os.X_OK):
-        raise InputError(field, f"cannot create or write the folder {str(p.parent)[:80]} "
-                         f"({str(anc)[:80]} is not a writable folder)")
-    return p
 
 
 def scaled_mass(platform: Any, factor: float) -> Any:
@@ -220,83 +190,6 @@ def _npz(**arrays: Any) -> bytes:
     return buf.getvalue()
 
 
-def plant_fmu(plant: Any, K: Any, path: Path) -> Any:
-    """The plant as an FMI 2 FMU: inputs disturbances then actuator forces, outputs the controller's
-    measurements then the performance outputs (units of :attr:`controllers.Plant.units`); returns its system."""
-    import fmu
-    psys = plant.sys[list(K.input_labels) + list(plant.performance), list(plant.disturbances) + list(plant.controls)]
-    units = {s: plant.units[s] for s in list(psys.input_labels) + list(psys.output_labels) if plant.units.get(s)}
-    fmu.export(psys, path, fmi_version=2, model_name="plant", units=units,
-               description="vibmodel plant: platform with actuators (inputs: disturbances, actuator forces; "
-               "outputs: the controller's measurements, then the performance outputs)")
-    return psys
-
-
-def design_parameters(K: Any, plant: Any, opts: DampOptions, mass: float) -> list:
-    """The design's numbers for the SSP parameter set: the controller's matrices entry by entry
-    (``D_c[u,y]`` in N per sensor unit, ``A_c``, ``B_c``, ``C_c`` of a dynamic controller) and the
-    design options. The gains ``D_c[u,y]`` of a static controller are the controller FMU's tunable parameters
-    of the same names (:func:`controller_fmu`), so the SSP binds them to it; the other numbers document the
-    design (a dynamic controller's FMU has no parameters: its matrices are fixed at export)."""
-    nx, ny, nu = K.nstates, K.ninputs, K.noutputs
-    A, B, C, D = (np.asarray(m, dtype=float).reshape(s) for m, s in ((K.A, (nx, nx)), (K.B, (nx, ny)),
-                                                                       (K.C, (nu, nx)), (K.D, (nu, ny))))
-    ys, us = list(K.input_labels), list(K.output_labels)
-    unit = {s: plant.units.get(s) or None for s in ys + us}
-    out = [SSPParameter(gain_name(u, y), D[i, j], unit[u], unit[y], f"feedthrough gain from {y} to {u}")
-           for i, u in enumerate(us) for j, y in enumerate(ys)]
-    out += [SSPParameter(f"A_c[{i},{j}]", A[i, j], None, "s", "controller state matrix (1/s)")
-            for i in range(nx) for j in range(nx)]
-    out += [SSPParameter(f"B_c[{i},{y}]", B[i, j], None, unit[y], f"input matrix, from {y}")
-            for i in range(nx) for j, y in enumerate(ys)]
-    out += [SSPParameter(f"C_c[{u},{j}]", C[i, j], unit[u], None, f"output matrix, to {u}")
-            for i, u in enumerate(us) for j in range(nx)]
-    out += [SSPParameter("structural_damping", opts.structural_damping, None, None, "modal damping ratio of the plant"),
-            SSPParameter("min_damping", opts.min_damping, None, None, "damping ratio required of every mode"),
-            SSPParameter("peak_reduction_db", opts.peak_reduction_db, None, None, "required peak reduction, dB"),
-            SSPParameter("nominal_mass", mass, None, None, "nominal shell mass of the design, kg")]
-    return out
-
-
-def write_closed_loop_ssp(path: Path, plant: Any, K: Any, opts: DampOptions, mass: float, label: str,
-                          step: float = 1e-4, stop_time: float = 0.5) -> Any:
-    """Plant and controller FMUs (FMI 2) with the design's parameter set as an SSP archive at ``path``."""
-    with tempfile.TemporaryDirectory(prefix="vibmodel-ssp-") as tmp:
-        plant_fmu(plant, K, Path(tmp) / "plant.fmu")
-        controller_fmu(K, plant, Path(tmp) / "controller.fmu", SimpleNamespace(structure=label, objective=""))
-        return write_ssp(path, {"plant": Path(tmp) / "plant.fmu", "controller": Path(tmp) / "controller.fmu"},
-                         design_parameters(K, plant, opts, mass), name="closed_loop", step=step, stop_time=stop_time,
-                         description=f"vibmodel closed loop: plant + {label} controller; the disturbance inputs "
-                         f"{' '.join(plant.disturbances)} are left unconnected for the importer to drive")
-
-
-def controller_fmu(K: Any, plant: Any, path: Path, d: Any) -> None:
-    """The controller as an FMI 2 FMU, every variable with its unit and a description.
-
-    A static controller (``u = D y``, no states) becomes a parametric FMU whose tunable parameters are its
-    gains ``D_c[u,y]`` (:func:`vibmodel.exporting.static_gain_parametric`: an FMI tool or an SSP parameter
-    set changes the controller); a dynamic controller's matrices are fixed at export."""
-    import fmu
-    units, desc = {}, {}
-    for y in K.input_labels:
-        units[y] = plant.units.get(y, "")
-        desc[y] = f"measurement {y} ({units[y]}): input of the controller"
-    D = np.asarray(K.D, dtype=float).reshape(K.noutputs, K.ninputs)
-    for i, u in enumerate(K.output_labels):
-        units[u] = plant.units.get(u, "N")
-        terms = " + ".join(f"({v:.6g} {units[u]}/{units[y]})*{y}" for v, y in zip(D[i], K.input_labels, strict=True))
-        desc[u] = (f"actuator force {u} ({units[u]}; > 0 extends its joint / pushes along its direction); "
-                   + (f"= {terms} (the start values of the tunable gains D_c[{u},*])" if not K.nstates
-                      else "dynamic controller, see controller.npz"))
-    for s in K.state_labels:      # a dynamic controller's states have no physical unit of their own
-        desc[s] = "controller state"
-    parametric = None if K.nstates else static_gain_parametric(D, list(K.input_labels), list(K.output_labels), units)
-    write_via_file(path, lambda tmp: fmu.export(
-        K, tmp, fmi_version=2, model_name="controller", units=units, descriptions=desc, parametric=parametric,
-        description=f"vibmodel active damping controller ({d.structure}, {d.objective}, {K.nstates} states): "
-        "u = C x_c + D y, the gains in controller.npz and in the table of damp_report.html"))
-
-
 def write_outputs(out: Path, plants: list, d: Any, analysis: dict, html: str) -> None:
     """controller.npz, closed_loop.npz, controller.fmu, damp_report.html, damp.json (atomic writes)."""
     from controllers import closed_loop
@@ -354,11 +247,14 @@ def add_design_arguments(p: argparse.ArgumentParser) -> None:
                    "and a tangential force at each load point (6 forces, N) (default: joints)")
     p.add_argument("--structure", choices=STRUCTURES + STRUT_STRUCTURES, default="static",
                    help="controller structure: static gain u = -K y, decentralised joint dampers, or dynamic "
-                   "of order --order; or on the sprung prismatic joints (actuator stiffness): iff "
-                   "u = (g/s) N (N the strut tension), iff-hpf u = g/(s + w_c) N, dvf u = -c dx/dt (default: static)")
-    p.add_argument("--objective", choices=OBJECTIVES, default="h2",
+                   "of order --order; or one gain on the sprung prismatic joints (actuated struts): iff "
+                   "u = (g/s) N (N the strut tension), iff-hpf u = g/(s + w_c) N, dvf u = -c dx/dt, inertial "
+                   "u = -g v_a (v_a: absolute velocity along the strut at its platform end) (default: static)")
+    p.add_argument("--objective", choices=OBJECTIVES + ("transmissibility",), default=None,
                    help="h2: smallest H2 norm from the loads to the platform motion with every mode damped "
-                   ">= --min-damping; min-damping: largest smallest damping ratio (default: h2)")
+                   ">= --min-damping (strut structures: wrench -> platform velocity); min-damping: largest smallest "
+                   "damping ratio; transmissibility (strut structures): smallest peak of the base -> platform "
+                   "transmissibility over --band (default: h2; min-damping for the strut structures)")
     p.add_argument("--sensors", choices=SENSORS, default=None,
                    help="platform-points: displacement (m) and velocity (m/s) of the three load points (static "
                    "H2 only); rates: the collocated joint rates (m/s) or point velocities (m/s) "
@@ -378,7 +274,7 @@ def add_design_arguments(p: argparse.ArgumentParser) -> None:
 
 def design_options(args: argparse.Namespace) -> DampOptions:
     """The validated :class:`DampOptions` of parsed :func:`add_design_arguments` options."""
-    return DampOptions(args.actuators, args.structure, args.objective, args.sensors, args.order, args.max_force,
+    return DampOptions(args.actuators, args.structure, args.objective or "h2", args.sensors, args.order, args.max_force,
                        args.structural_damping, args.peak_reduction_db, args.min_damping).validated()
 
 
@@ -393,30 +289,34 @@ def register(sub: Any) -> None:
     p.add_argument("--ssp", default=None, help="also write plant + controller as an SSP 1.0 archive (.ssp) at this "
                    "path (see vibmodel ssp; communication step 1e-4 s)")
     p.add_argument("--json", action="store_true", help="print the JSON summary instead of one line")
-    p.add_argument("--mass-scales", default="0.5,1,2",
-                   help="iff/iff-hpf/dvf: body mass and inertia factors of the robust set, comma-separated "
-                   "(default: 0.5,1,2; 1 = nominal only)")
-    p.add_argument("--corner", type=float, default=None,
+    p.add_argument("--mass-scales", type=Reals(Real("dimensionless", 0.0, 1e3, lo_open=True), tuple(range(1, 11))),
+                   default="0.5,1,2", help="strut structures: body mass and inertia factors of the robust set, "
+                   "comma-separated (default: 0.5,1,2; 1 = nominal only)")
+    p.add_argument("--corner", type=Real("1/s", 0.0, 1e12, lo_open=True), default=None,
                    help="iff-hpf: high-pass corner pulsation w_c, 1/s (default: optimised)")
+    p.add_argument("--band", type=Reals(Real("1/s", 0.0, 1e12, lo_open=True), (2,)), default=None,
+                   help="--objective transmissibility: band LOW,HIGH (1/s) of the peak (default: a third of the lowest "
+                   "to three times the highest open-loop pulsation)")
+    p.add_argument("--struts", default=None,
+                   help="strut structures: the actuated prismatic joints, comma-separated names or chain.joint "
+                   "(default: every prismatic joint with a stiffness)")
 
 
 def _strut_cmd(args: argparse.Namespace) -> int:
-    from controllers.strut_report import run_strut_damp
-    try:
-        scales = [float(v) for v in str(args.mass_scales).split(",")]
-    except ValueError:
-        raise InputError("--mass-scales", f"must be comma-separated numbers, got {args.mass_scales!r}") from None
-    if not scales or not all(math.isfinite(v) and v > 0 for v in scales):
-        raise InputError("--mass-scales", f"every factor must be > 0, got {args.mass_scales!r}")
-    _number("--corner", args.corner, 0.0, math.inf, optional=True, open_low=True, open_high=True)
-    _number("--structural-damping", args.structural_damping, 0.0, 1.0, open_high=True)
+    from .damp_struts import StrutOptions, run_strut_damp
+    scales = args.mass_scales if isinstance(args.mass_scales, tuple) else \
+        Reals(Real("dimensionless", 0.0, 1e3, lo_open=True), tuple(range(1, 11)))(args.mass_scales)
+    struts = tuple(v.strip() for v in args.struts.split(",")) if args.struts else None
+    opts = StrutOptions(args.structure, args.objective or "min-damping", args.structural_damping, tuple(scales),
+                        args.corner, args.band, struts).validated()
     out = preflight_folder(Path(args.output))
-    s = run_strut_damp(load_platform(args.file), out, args.structure, args.structural_damping, scales, args.corner)
+    ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
+    s = run_strut_damp(load_platform(args.file), out, opts, ssp=ssp)
     print(json.dumps(s, indent=2) if args.json else
-          f"{args.structure}: gain {s['gain']:.6g} {s['gain_unit']}, worst-case min damping ratio "
+          f"{args.structure} ({opts.objective}): gain {s['gain']:.6g} {s['gain_unit']}, worst-case min damping ratio "
           f"{s['worst_case_min_damping_ratio']:.4f} (mass scale {s['worst_case_scale']:g}; nominal "
           f"{s['nominal_min_damping_ratio']:.4f}), {len(s['zero_frequency_poles'])} zero-frequency poles; "
-          f"wrote {args.output}")
+          f"stability {s['stability']}; wrote {args.output}")
     return 0
 
 
