@@ -117,8 +117,8 @@ class StrutDesign:
     band : (float, float) or None
         Transmissibility band, 1/s.
     unstable_gains : (float, float) or None
-        Lowest and highest gain of the nominal root locus (±3 decades about the chosen gain) with an
-        unstable pole; None when every gain there is stable.
+        ``inertial``: the lowest and highest gain of the search range (8 a decade) where the nominal loop is
+        unstable; None when every gain there is stable, and for the passive structures.
     """
 
     structure: str
@@ -292,10 +292,17 @@ def _robust_set(plant: StrutPlant, robust: Sequence[StrutPlant],
     return [plant if s == plant.scale else plant.scaled(s) for s in scales], scales
 
 
-def _unstable_gains(locus: RootLocus, w_zero: float) -> tuple | None:
-    """Lowest and highest gain of ``locus`` with a pole right of ``w_zero`` (1/s), or None."""
-    bad = np.max(locus.poles.real, axis=1) > w_zero
-    return (float(locus.gains[bad][0]), float(locus.gains[bad][-1])) if np.any(bad) else None
+def _unstable_gains(plant: StrutPlant, structure: str, corner: float | None, w_zero: float,
+                    per_decade: int = 8) -> tuple | None:
+    """Lowest and highest gain of the search range (:func:`_bounds`, ``per_decade`` a decade) where the nominal
+    loop has a pole right of ``w_zero`` (1/s), or None. Only the structures without a passivity guarantee are
+    scanned (the others are stable for every gain: tested, not re-checked here)."""
+    if structure in PASSIVE_STRUCTURES:
+        return None
+    lo, hi = _bounds([plant], structure)
+    gains = np.geomspace(lo, hi, int(np.ceil(np.log10(hi / lo) * per_decade)) + 1)
+    bad = [float(g) for g in gains if float(np.max(poles(plant, structure, float(g), corner).real)) > w_zero]
+    return (bad[0], bad[-1]) if bad else None
 
 
 def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales: Sequence[float] | None = None,
@@ -352,4 +359,4 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
                        float(plants[int(np.argmin(per))].scale),
                        scales, tuple(per), _modes(nominal, locus), tuple(complex(z) for z in zeros),
                        _static_ratio(nominal, structure, gain, corner), locus, s.evaluations + len(plants),
-                       time.perf_counter() - t0, objective, float(value), used_band, _unstable_gains(locus, w_zero))
+                       time.perf_counter() - t0, objective, float(value), used_band, _unstable_gains(nominal, structure, corner, w_zero))

@@ -148,6 +148,14 @@ class CosimResult:
         return dict(steps=int(self.t.size), max_rel_error=self.max_rel_error)
 
 
+def controller_first(plant_sys: control.StateSpace, controller: control.StateSpace) -> bool:
+    """True when the exchange must read the controller first: the plant's outputs have feedthrough (a load
+    cell reads the actuator force) and the controller has none (it has states: IFF)."""
+    Dp = np.asarray(plant_sys.D, dtype=float)
+    Dc = np.asarray(controller.D, dtype=float)
+    return bool(np.any(Dp)) and controller.nstates > 0 and not np.any(Dc)
+
+
 def discrete_reference(plant_sys: control.StateSpace, controller: control.StateSpace, h: float, D: np.ndarray,
                        n_steps: int) -> np.ndarray:
     r"""The FMU master loop's exact counterpart (sample-and-hold exchange every ``h`` s).
@@ -155,15 +163,18 @@ def discrete_reference(plant_sys: control.StateSpace, controller: control.StateS
     Plant (inputs: disturbances then controls; outputs beginning with the controller's inputs,
     no feedthrough) and controller are ZOH-discretised with ``control.c2d``; at each ``t_k``:
     ``y_k = C_p x_k``, ``u_k = C_c ξ_k + D_c y_k``, then
-    ``x_{k+1} = Φ_p x_k + Γ_p [d_k; u_k]``, ``ξ_{k+1} = Φ_c ξ_k + Γ_c y_k``.
+    ``x_{k+1} = Φ_p x_k + Γ_p [d_k; u_k]``, ``ξ_{k+1} = Φ_c ξ_k + Γ_c y_k``. A plant with feedthrough
+    (load cells) and a strictly proper controller (:func:`controller_first`): ``u_k = C_c ξ_k`` first, then
+    ``y_k = C_p x_k + D_p [d_k; u_k]``.
     Returns rows ``[all plant outputs, u]`` at ``t_0 … t_{n−1}``.
     """
     Pd = control.c2d(plant_sys, h, "zoh")
     Ap, Bp, Cp, Dp = (np.asarray(x, dtype=float) for x in (Pd.A, Pd.B, Pd.C, Pd.D))
-    if np.any(Dp):
-        raise InputError("plant", "the co-simulated plant outputs must have no feedthrough")
     nk = controller.nstates
     Dc = np.asarray(controller.D, dtype=float).reshape(controller.noutputs, controller.ninputs)
+    first = controller_first(plant_sys, controller)
+    if np.any(Dp) and not first:
+        raise InputError("plant", "the co-simulated plant outputs must have no feedthrough (or the controller none)")
     if nk:
         Kd = control.c2d(controller, h, "zoh")
         Ak, Bk, Ck = (np.asarray(x, dtype=float) for x in (Kd.A, Kd.B, Kd.C))
@@ -171,8 +182,12 @@ def discrete_reference(plant_sys: control.StateSpace, controller: control.StateS
     xp, xk = np.zeros(Ap.shape[0]), np.zeros(nk)
     out = []
     for k in range(n_steps):
-        y = Cp @ xp
-        u = Dc @ y[:ny] + (Ck @ xk if nk else 0.0)
+        if first:       # u from the controller's state, then the plant's outputs with their feedthrough
+            u = Ck @ xk
+            y = Cp @ xp + Dp @ np.concatenate([D[:, k], u])
+        else:
+            y = Cp @ xp
+            u = Dc @ y[:ny] + (Ck @ xk if nk else 0.0)
         out.append(np.concatenate([y, u]))
         xp = Ap @ xp + Bp @ np.concatenate([D[:, k], u])
         if nk:
@@ -230,13 +245,21 @@ def cosimulate(plant_fmu: Any, controller_fmu: Any, plant_sys: control.StateSpac
         vpd = [pvr[m] for m in din]
         vpu = [pvr[m] for m in u_names]
         rec = []
+        first = controller_first(plant_sys, controller)
         for k in range(n):
-            y = ps.getReal(vy)
-            ks.setReal(vcy, list(y[:len(c_in)]))
-            u = ks.getReal(vu)
+            if first:
+                u = ks.getReal(vu)
+                ps.setReal(vpd, list(D[:, k]))
+                ps.setReal(vpu, list(u))
+                y = ps.getReal(vy)
+                ks.setReal(vcy, list(y[:len(c_in)]))
+            else:
+                y = ps.getReal(vy)
+                ks.setReal(vcy, list(y[:len(c_in)]))
+                u = ks.getReal(vu)
+                ps.setReal(vpd, list(D[:, k]))
+                ps.setReal(vpu, list(u))
             rec.append(np.concatenate([y, u]))
-            ps.setReal(vpd, list(D[:, k]))
-            ps.setReal(vpu, list(u))
             ps.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
             ks.doStep(currentCommunicationPoint=k * h, communicationStepSize=h)
         out = np.array(rec)

@@ -127,19 +127,21 @@ def test_bad_choices_are_field_errors():
     with pytest.raises(InputError, match="actuators"):
         strut_plant(m, actuators=["P1"])
     with pytest.raises(InputError, match="structure"):
-        design_struts(strut_plant(m), "inertial")
+        design_struts(strut_plant(m), "geophone")
     with pytest.raises(InputError, match="actuators"):
         strut_plant(hexapod_platform().model())
     with pytest.raises(InputError, match="objective"):
-        design(strut_plant(m), "iff", "h2")
+        design(strut_plant(m), "iff", "lqg")
+    with pytest.raises(InputError, match="objective"):       # the transmissibility needs the base inputs
+        design(strut_plant(m), "iff", "transmissibility")
 
 
 def test_damp_files_through_the_python_api(tmp_path):
     import json
 
-    from controllers.strut_report import run_strut_damp
+    from vibmodel.commands.damp_struts import StrutOptions, run_strut_damp
     plat = hexapod_platform(actuator_stiffness=1e7)
-    s = run_strut_damp(plat, tmp_path, "dvf", structural_damping=0.0, mass_scales=(1.0,))
+    s = run_strut_damp(plat, tmp_path, StrutOptions("dvf", structural_damping=0.0, mass_scales=(1.0,)))
     on_disk = json.loads((tmp_path / "damp.json").read_text())
     assert on_disk["gain"] == s["gain"] and on_disk["gain_unit"] == "N.s/m"
     assert {"nominal_min_damping_ratio", "worst_case_min_damping_ratio", "modes", "zero_frequency_poles"} <= set(on_disk)

@@ -16,7 +16,7 @@ from ..io import atomic_write_text
 from ..mechanics.platform import DELTA_LABELS
 from ..presets.hexapod import hexapod_platform
 from ..presets.paper import PUBLISHED, paper_case, paper_platform
-from .common import ANGLE, LENGTH, MASS, MODULUS, PLATFORM_HELP, WRENCH, Reals, add_command, check_output_file
+from .common import ANGLE, LENGTH, MASS, MODULUS, PLATFORM_HELP, WRENCH, Real, Reals, add_command, check_output_file
 
 #: the readings of the paper's example
 READINGS = ("consistent", "published")
@@ -112,7 +112,9 @@ def _cmd_hexapod_config(args: argparse.Namespace) -> int:
     plat = hexapod_platform(base_radius=args.base_radius, platform_radius=args.platform_radius, height=args.height,
                             base_half_angle=np.radians(args.base_half_angle),
                             platform_half_angle=np.radians(args.platform_half_angle),
-                            legs=args.legs, strut_diameter=args.strut_diameter, mass=args.mass)
+                            legs=args.legs, strut_diameter=args.strut_diameter, mass=args.mass,
+                            actuator_stiffness=args.actuator_stiffness, actuator_damping=args.actuator_damping,
+                            flexure=args.flexure, density=args.density)
     _write_or_print(config.dumps(plat), args.output)
     return 0
 
@@ -217,6 +219,18 @@ def register_hexapod_config(sub: Any) -> None:
                    help="base joint universal (UPS) or spherical (SPS)")
     p.add_argument("--strut-diameter", type=LENGTH, default=d["strut_diameter"], help="piston-rod diameter, m")
     p.add_argument("--mass", type=MASS, default=d["mass"], help="platform mass, kg")
+    p.add_argument("--actuator-stiffness", type=Real("N/m", 0.0, 1e13, lo_open=True), default=None,
+                   help="make every leg's mid-stroke prismatic joint an actuated strut of this stiffness k_a, N/m, in "
+                   "series with the bars (what vibmodel damp --structure iff|iff-hpf|dvf|inertial actuates; "
+                   "default: locked legs, no actuator)")
+    p.add_argument("--actuator-damping", type=Real("N.s/m", 0.0, 1e13), default=0.0,
+                   help="the actuated strut's own damper, N.s/m (with --actuator-stiffness)")
+    p.add_argument("--flexure", type=Reals(Real("N.m/rad or N/m", 0.0, 1e13), (6,)), default=None,
+                   metavar="KT,KB,KB,KA,KS,KS",
+                   help="flexure joints at both leg ends instead of the universal/spherical joints: stiffnesses "
+                   "torsion, bending, bending (N.m/rad), axial, shear, shear (N/m) (default: ideal joints)")
+    p.add_argument("--density", type=Real("kg/m3", 0.0, 1e5), default=0.0,
+                   help="density of the legs' steel, kg/m3 (default 0: massless legs)")
     p.add_argument("-o", "--output", help="output file (default: stdout)")
 
 

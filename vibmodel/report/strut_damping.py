@@ -19,7 +19,7 @@ from controllers import StrutDesign, StrutPlant
 from controllers.root_locus import open_loop_pulsations
 from controllers.strut_objectives import compliance, length_scale, loop_io, scaled_peak, transmissibility
 
-from .damping import finite_or_none, frequency_grid, margins
+from .damping import disk_margins, finite_or_none, frequency_grid, loop_transfer, margins
 from .style import esc, figure, page, png_img, section, table
 from .svgplot import PALETTE, Curve, Marker, bode_svg
 
@@ -58,6 +58,24 @@ def static_stiffness_note(d: StrutDesign) -> str:
     return f"{d.structure} leaves the static stiffness unchanged (ratio {r:.3g})."
 
 
+def safe_margins(plant: StrutPlant, d: StrutDesign, omega: np.ndarray) -> dict:
+    """:func:`vibmodel.report.damping.margins`; where python-control's per-loop search finds no bracket (a loop
+    gain that never crosses 1 on a lossless mechanism), the disk margin and the sensitivity peak alone."""
+    try:
+        return margins(plant, d.controller, omega)
+    except RuntimeError as e:
+        import control
+        L = loop_transfer(plant, d.controller, omega)
+        sv = np.linalg.svd(np.linalg.inv(np.eye(L.shape[1])[None] + L), compute_uv=False)[:, 0]
+        k = int(np.argmax(sv))
+        G = plant.sys[list(d.controller.input_labels), list(plant.controls)]
+        loop = -1 * control.series(control.ss(G.A, G.B, G.C, G.D), control.ss(
+            *(np.asarray(m, dtype=float) for m in (d.controller.A, d.controller.B, d.controller.C, d.controller.D)))
+            if d.controller.nstates else control.ss([], [], [], np.asarray(d.controller.D, dtype=float)))
+        return dict(**disk_margins(loop, omega), sensitivity_peak=float(sv[k]), sensitivity_peak_omega=float(omega[k]),
+                    loops=[], loops_note=f"per-loop margins not computed ({e})")
+
+
 def analyse_struts(plant: StrutPlant, d: StrutDesign) -> dict:
     """Every number of the strut damping report (JSON-ready; ``plant`` the nominal plant, with wrench and,
     for the transmissibility, base inputs)."""
@@ -67,7 +85,7 @@ def analyse_struts(plant: StrutPlant, d: StrutDesign) -> dict:
     L = length_scale(plant)
     r = _responses(plant, d, omega)
     a = d.to_dict()
-    a.update(margins=margins(plant, d.controller, omega), static_stiffness=static_stiffness_note(d), length_scale=L,
+    a.update(margins=safe_margins(plant, d, omega), static_stiffness=static_stiffness_note(d), length_scale=L,
              compliance=dict(open=_peaks(r["C_open"], omega, L), closed=_peaks(r["C_closed"], omega, L)),
              resonances=[float(v) for v in w])
     if "T_open" in r:
@@ -75,9 +93,9 @@ def analyse_struts(plant: StrutPlant, d: StrutDesign) -> dict:
     a["stability"] = ("guaranteed for every gain > 0 (collocated dual actuator/sensor pairs: a passive loop)"
                       if a["guaranteed_stable"] else
                       "not guaranteed (the force acts inside the strut, the geophone on the platform: not a dual pair)"
-                      + ("; unstable on the root locus for gains in [{:.4g}, {:.4g}] {}".format(
+                      + ("; unstable for gains in [{:.4g}, {:.4g}] {} of the scanned range".format(
                           *d.unstable_gains, d.gain_unit) if d.unstable_gains else
-                         "; stable at every gain of the root locus (±3 decades)"))
+                         "; stable at every gain of the scanned range (8 a decade over the search range)"))
     return finite_or_none(a)
 
 
@@ -104,6 +122,8 @@ def _margin_rows(a: dict) -> str:
             f"phase ±{fmt(m.get('disk_phase_margin_deg'), '.3g')}° {esc(m.get('disk_margin_note', ''))}; "
             f"input-sensitivity peak {m['sensitivity_peak']:.4g} at {m['sensitivity_peak_omega']:.4g} 1/s.</p>")
     rows = [[lp["actuator"], fmt(lp["gain_margin"], ".4g"), fmt(lp["phase_margin_deg"], ".4g")] for lp in m["loops"]]
+    if not rows:
+        return head + f"<p>{esc(m.get('loops_note', 'no per-loop margins'))}</p>"
     return head + table(["loop (others closed)", "gain margin (×)", "phase margin (°)"], rows)
 
 
