@@ -57,7 +57,10 @@ OBJECTIVES = ("min-damping", "h2")
 
 
 def collocated_measurements(plant: Plant) -> list:
-    """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured."""
+    """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured — or the
+    plant's own ``collocated`` measurements."""
+    if plant.collocated:
+        return list(plant.collocated)
     out = []
     for u, a in zip(plant.controls, plant.actuators, strict=True):
         name = f"xi_{a.label}_dot" if isinstance(a, JointActuator) else f"v_{a.label}"

@@ -76,6 +76,9 @@ class Plant:
     model : Model
     units : dict
         SI unit of every input and output signal (``"m"``, ``"m/s"``, ``"N"``, ``"rad"`` …).
+    collocated : tuple of str
+        The measurement collocated with each control, when not the actuators' own rates (the strut
+        plants of :mod:`controllers.strut_casadi`); empty: ``xi_<a>_dot`` / ``v_<a>``.
     """
 
     sys: control.StateSpace
@@ -87,6 +90,7 @@ class Plant:
     actuator_stiffness: np.ndarray
     model: Model = field(repr=False)
     units: dict = field(default_factory=dict, repr=False)
+    collocated: tuple = ()
 
     @property
     def nd(self) -> int:

@@ -217,7 +217,7 @@ def criterion(plants: list[StrutPlant], objective: str, w_zero: float, band: tup
         raise InputError("objective", f"must be one of {list(OBJECTIVES)}, got {objective!r}")
     L = length_scale(plants[0])
     omega = np.zeros(0)
-    h2 = ()
+    h2: tuple[float, ...] = ()
     if objective == "transmissibility":
         if base_columns(plants[0]) is None:
             raise InputError("objective", "transmissibility needs a plant with base inputs: strut_plant(model, "

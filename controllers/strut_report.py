@@ -38,8 +38,10 @@ def matrices(K: control.StateSpace) -> dict:
 def npz_bytes(K: control.StateSpace) -> bytes:
     """``controller.npz``: ``A B C D inputs outputs`` (and ``states`` for a closed loop)."""
     buf = io.BytesIO()
-    extra = dict(states=np.array(K.state_labels)) if K.nstates else {}
-    np.savez(buf, **matrices(K), inputs=np.array(K.input_labels), outputs=np.array(K.output_labels), **extra)
+    arrays: dict[str, np.ndarray] = dict(matrices(K), inputs=np.array(K.input_labels), outputs=np.array(K.output_labels))
+    if K.nstates:
+        arrays["states"] = np.array(K.state_labels)
+    np.savez(buf, **arrays)  # type: ignore[arg-type]
     return buf.getvalue()
 
 

@@ -21,7 +21,7 @@ PACKAGES = ("vibmodel", "fmu", "controllers")
 LAZY_ALLOWED = ("control", "matplotlib", "scipy.optimize", "casadi", "distributed", "fmpy", "tqdm",
                 # import python-control / CasADi at their top: `damp --help`, `ssp --help` and `demo --help`
                 # (whose stages include damp's) would pay seconds for them
-                "controllers", "fmu", "vibmodel.report.damping",
+                "controllers", "fmu", "vibmodel.report.damping", "vibmodel.report.strut_damping",
                 # each exists on one platform only: imported where it is used
                 "msvcrt", "fcntl")
 #: file → modules that only that file may import inside a function: the entry point imports NumPy only once

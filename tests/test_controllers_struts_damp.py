@@ -54,7 +54,7 @@ def test_inertial_poles_equal_the_strut_level_skyhook(seed):
 def strut_with_mass(density):
     """One mass on a guide spring and one actuated strut whose platform-side bar has mass (Preumont's
     non-collocated case: the actuator drives the bar's mass, the geophone sits on the platform)."""
-    from test_controllers_iff import KA, KP, L, M_
+    from test_controllers_iff import KA, KP, M_, L
 
     from vibmodel.mechanics.bars import Bar, Material, Section
     from vibmodel.mechanics.body import Body
@@ -219,3 +219,35 @@ def test_cosimulation_equals_the_python_control_loop(tmp_path, structure):
     r = cosimulate(tmp_path / "plant.fmu", tmp_path / "controller.fmu", psys, d.controller, loads, h=1e-5, t_end=0.01)
     assert r.max_rel_error <= 1e-10
     assert np.max(np.abs(r.reference_outputs)) > 0
+
+
+# ------------------------------------------------------------------ CasADi structures on the strut sensors
+STIFF_FLEX = [3e4, 3e4, 3e4, 1.2e8, 1e7, 1e7]      # stiff flexures: IFF's ζ_max is 1.8–4, it cannot overdamp all
+
+
+def test_dynamic_on_force_sensors_reaches_at_least_iff():
+    from controllers.strut_casadi import strut_design
+    P = strut_plant(hexapod_platform(actuator_stiffness=1e7, flexure=STIFF_FLEX).model(), inputs=["wrench"])
+    iff = design_struts(P, "iff", mass_scales=(1,))
+    d, K = strut_design(P, "dynamic", mass_scales=(1,), order=1, max_iter=30)
+    assert d.min_damping_ratio >= iff.worst_case_min_damping_ratio - 1e-9
+    assert list(K.input_labels) == list(P.forces) and K.nstates == 6 + 1
+    # the exported controller reads the load cells: python-control's interconnection gives the same damping
+    cl = strut_closed_loop(P, K, ["F_Z"])
+    lam = np.linalg.eigvals(np.asarray(cl.A))
+    lam = lam[np.abs(lam) > 1e-6 * iff.modes[0].omega]
+    assert float(np.min(-lam.real / np.abs(lam))) == pytest.approx(d.min_damping_ratio, abs=1e-7)
+    # IFF itself is the decentralised special case on the integrated compression
+    from controllers.result import static_controller
+    from controllers.strut_casadi import augmented_plant, force_controller
+    p = augmented_plant(P)
+    Kiff = force_controller(static_controller(iff.gain * np.eye(6), p.measurements, p.controls), P)
+    lam_iff = np.linalg.eigvals(np.asarray(strut_closed_loop(P, Kiff, ["F_Z"]).A))
+    assert same_poles(lam_iff, poles(P, "iff", iff.gain), 1e3) <= 1e-9
+
+
+def test_casadi_structures_refuse_force_sensors_on_struts_alone():
+    from controllers.strut_casadi import strut_design
+    from vibmodel.errors import InputError
+    with pytest.raises(InputError, match="sensors"):
+        strut_design(strut_plant(hexapod_platform(actuator_stiffness=1e7).model()), "static")

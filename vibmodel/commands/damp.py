@@ -41,6 +41,7 @@ from .damp_export import (
     preflight_ssp,
     write_closed_loop_ssp,
 )
+from .damp_struts import StrutOptions, run_strut_damp
 
 __all__ = ["DampOptions", "controller_fmu", "design_parameters", "plant_fmu", "preflight_folder", "preflight_ssp",
            "run_damp", "write_closed_loop_ssp"]
@@ -303,7 +304,6 @@ def register(sub: Any) -> None:
 
 
 def _strut_cmd(args: argparse.Namespace) -> int:
-    from .damp_struts import StrutOptions, run_strut_damp
     scales = args.mass_scales if isinstance(args.mass_scales, tuple) else \
         Reals(Real("dimensionless", 0.0, 1e3, lo_open=True), tuple(range(1, 11)))(args.mass_scales)
     struts = tuple(v.strip() for v in args.struts.split(",")) if args.struts else None

@@ -19,6 +19,7 @@ a plant FMU with base-acceleration inputs alone could not).
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass
@@ -110,7 +111,6 @@ def _write(out: Path, plant: Any, d: Any, a: dict, html: str, png: bytes) -> Non
 
 def wrench_plant(plant: Any) -> Any:
     """``plant`` restricted to its wrench inputs (for the FMU and the SSP archive)."""
-    import dataclasses
     keep = [i for i, s in enumerate(plant.disturbances) if not s.startswith("base_")]
     return dataclasses.replace(plant, G=plant.G[:, keep], base_acceleration=plant.base_acceleration[:, keep],
                                disturbances=tuple(plant.disturbances[i] for i in keep),

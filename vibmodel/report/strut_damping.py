@@ -62,10 +62,10 @@ def safe_margins(plant: StrutPlant, d: StrutDesign, omega: np.ndarray) -> dict:
     """:func:`vibmodel.report.damping.margins`; where python-control's per-loop search finds no bracket (a loop
     gain that never crosses 1 on a lossless mechanism), the disk margin and the sensitivity peak alone."""
     try:
-        return margins(plant, d.controller, omega)
+        return margins(plant, d.controller, omega)  # type: ignore[arg-type]  # duck-typed: sys, controls
     except RuntimeError as e:
         import control
-        L = loop_transfer(plant, d.controller, omega)
+        L = loop_transfer(plant, d.controller, omega)  # type: ignore[arg-type]
         sv = np.linalg.svd(np.linalg.inv(np.eye(L.shape[1])[None] + L), compute_uv=False)[:, 0]
         k = int(np.argmax(sv))
         G = plant.sys[list(d.controller.input_labels), list(plant.controls)]
@@ -93,8 +93,8 @@ def analyse_struts(plant: StrutPlant, d: StrutDesign) -> dict:
     a["stability"] = ("guaranteed for every gain > 0 (collocated dual actuator/sensor pairs: a passive loop)"
                       if a["guaranteed_stable"] else
                       "not guaranteed (the force acts inside the strut, the geophone on the platform: not a dual pair)"
-                      + ("; unstable for gains in [{:.4g}, {:.4g}] {} of the scanned range".format(
-                          *d.unstable_gains, d.gain_unit) if d.unstable_gains else
+                      + (f"; unstable for gains in [{d.unstable_gains[0]:.4g}, {d.unstable_gains[1]:.4g}] "
+                         f"{d.gain_unit} of the scanned range" if d.unstable_gains else
                          "; stable at every gain of the scanned range (8 a decade over the search range)"))
     return finite_or_none(a)
 
