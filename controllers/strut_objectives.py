@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import control
 import numpy as np
 import scipy.linalg as sla
 
@@ -68,13 +69,14 @@ def base_columns(plant: StrutPlant) -> np.ndarray | None:
     return plant.G[:, idx] if len(idx) == 6 else None
 
 
-def _closed(plant: StrutPlant, structure: str, gain: float, corner: float | None,
+def _closed(plant: StrutPlant, meas: str, ctrl: tuple,
             cols: list[tuple[np.ndarray, np.ndarray]]) -> tuple[np.ndarray, list[np.ndarray]]:
-    """``A_cl`` and, for each ``(B_d, D_yd)``, the closed-loop input matrix (module docstring)."""
+    """``A_cl`` and, for each ``(B_d, D_yd)``, the closed-loop input matrix (module docstring); ``meas`` the
+    sensor key of :attr:`StrutPlant.matrices`, ``ctrl`` the controller's ``(A_c, B_c, C_c, D_c)``."""
     m = plant.matrices
     A, Bu = m["A"], m["Bu"]
-    Cy, Dyu = m[measurement(structure)]
-    Ac, Bc, Cc, Dc = controller_matrices(plant, structure, gain, corner)
+    Cy, Dyu = m[meas]
+    Ac, Bc, Cc, Dc = ctrl
     E = np.eye(Dc.shape[0]) - Dc @ Dyu
     Fx, Fc = np.linalg.solve(E, Dc @ Cy), np.linalg.solve(E, Cc)
     Acl = np.block([[A + Bu @ Fx, Bu @ Fc], [Bc @ (Cy + Dyu @ Fx), Ac + Bc @ Dyu @ Fc]])
@@ -85,8 +87,23 @@ def _closed(plant: StrutPlant, structure: str, gain: float, corner: float | None
     return Acl, out
 
 
-def loop_io(plant: StrutPlant, structure: str | None, gain: float = 0.0, corner: float | None = None) -> LoopIO:
-    """:class:`LoopIO` of ``plant`` under ``structure`` (None: the open loop)."""
+def controller_key(K: control.StateSpace, plant: StrutPlant) -> tuple[str, tuple]:
+    """``(sensor key, (A_c, B_c, C_c, D_c))`` of a named controller reading ``N_*``, ``v_*`` or ``va_*``."""
+    ins = tuple(K.input_labels)
+    keys = {plant.forces: "N", plant.rates: "v", plant.absolute_rates: "a"}
+    if ins not in keys or tuple(K.output_labels) != plant.controls:
+        raise InputError("controller", f"must read {list(plant.forces)}, {list(plant.rates)} or "
+                         f"{list(plant.absolute_rates)} and drive {list(plant.controls)}, got {list(ins)}")
+    nx, na = K.nstates, len(ins)
+    mats = (np.asarray(K.A, dtype=float).reshape(nx, nx), np.asarray(K.B, dtype=float).reshape(nx, na),
+            np.asarray(K.C, dtype=float).reshape(na, nx), np.asarray(K.D, dtype=float).reshape(na, na))
+    return keys[ins], mats
+
+
+def loop_io(plant: StrutPlant, structure: str | None, gain: float = 0.0, corner: float | None = None,
+            controller: control.StateSpace | None = None) -> LoopIO:
+    """:class:`LoopIO` of ``plant`` under ``structure`` (None: the open loop, unless ``controller``, any named
+    controller on the strut sensors, is given)."""
     n = plant.mass.shape[0]
     cho = sla.cho_factor(plant.mass)
     U = np.asarray(plant.model.U)
@@ -96,13 +113,15 @@ def loop_io(plant: StrutPlant, structure: str | None, gain: float = 0.0, corner:
     Gb = base_columns(plant)
     if Gb is not None:
         cols += [(lift(Gb), np.zeros((na, 6))), (np.zeros((2 * n, 6)), plant.J)]
-    if structure is None:
+    if structure is None and controller is None:
         A = plant.matrices["A"]
         mats = [c[0] for c in cols]
     else:
-        if structure != "inertial" and Gb is not None:
+        key, ctrl = controller_key(controller, plant) if controller is not None else \
+            (measurement(str(structure)), controller_matrices(plant, str(structure), gain, corner))
+        if key != "a" and Gb is not None:
             cols[-1] = (cols[-1][0], np.zeros((na, 6)))     # only the geophone sees the base velocity
-        A, mats = _closed(plant, structure, gain, corner, cols)
+        A, mats = _closed(plant, key, ctrl, cols)
     nx = A.shape[0]
     Cq = np.zeros((6, nx))
     Cv = np.zeros((6, nx))

@@ -251,3 +251,27 @@ def test_casadi_structures_refuse_force_sensors_on_struts_alone():
     from vibmodel.errors import InputError
     with pytest.raises(InputError, match="sensors"):
         strut_design(strut_plant(hexapod_platform(actuator_stiffness=1e7).model()), "static")
+
+
+def test_damp_cli_casadi_structure_on_strut_sensors(tmp_path, capsys):
+    f = tmp_path / "stiff.toml"
+    assert main(["hexapod-config", "--actuator-stiffness", "1e7", "--flexure", ",".join(map(str, STIFF_FLEX)),
+                 "-o", str(f)]) == 0
+    capsys.readouterr()
+    out = tmp_path / "dyn"
+    assert main(["damp", str(f), "--structure", "dynamic", "--sensors", "forces", "--order", "1", "--mass-scales", "1",
+                 "--json", "-o", str(out), "--ssp", str(tmp_path / "cl.ssp")]) == 0
+    s = json.loads(capsys.readouterr().out)
+    assert s["worst_case_min_damping_ratio"] >= s["one_gain_reference_worst_case"] - 1e-9
+    assert s["measurements"] == [f"N_L{i}" for i in range(1, 7)] and s["controller_states"] == 7
+    assert (tmp_path / "cl.ssp").stat().st_size > 0 and (out / "controller.fmu").stat().st_size > 0
+    # the written closed loop (python-control interconnect) has the damping the JSON reports
+    npz = np.load(out / "closed_loop.npz")
+    lam = np.linalg.eigvals(npz["A"])
+    lam = lam[np.abs(lam) > 1e-3]
+    assert float(np.min(-lam.real / np.abs(lam))) == pytest.approx(s["nominal_min_damping_ratio"], abs=1e-7)
+    assert main(["damp", str(f), "--structure", "iff", "--sensors", "forces", "-o", str(out)]) == 2
+    assert "--sensors" in capsys.readouterr().err
+    assert main(["damp", str(f), "--structure", "static", "--sensors", "forces", "--objective", "transmissibility",
+                 "-o", str(out)]) == 2
+    assert "--objective" in capsys.readouterr().err

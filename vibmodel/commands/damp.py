@@ -54,6 +54,8 @@ STRUCTURES = ("static", "decentralised", "dynamic")
 STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf", "inertial")
 OBJECTIVES = ("h2", "min-damping")
 SENSORS = ("platform-points", "rates")
+#: sensors of the CasADi structures on a platform's actuated struts (vibmodel.commands.damp_struts)
+STRUT_SENSOR_CHOICES = ("forces", "strut-rates")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -256,10 +258,12 @@ def add_design_arguments(p: argparse.ArgumentParser) -> None:
                    ">= --min-damping (strut structures: wrench -> platform velocity); min-damping: largest smallest "
                    "damping ratio; transmissibility (strut structures): smallest peak of the base -> platform "
                    "transmissibility over --band (default: h2; min-damping for the strut structures)")
-    p.add_argument("--sensors", choices=SENSORS, default=None,
+    p.add_argument("--sensors", choices=SENSORS + STRUT_SENSOR_CHOICES, default=None,
                    help="platform-points: displacement (m) and velocity (m/s) of the three load points (static "
                    "H2 only); rates: the collocated joint rates (m/s) or point velocities (m/s) "
-                   "(default: platform-points for static h2, rates otherwise)")
+                   "(default: platform-points for static h2, rates otherwise); on actuated struts, with --structure "
+                   "static/decentralised/dynamic: forces (the load cells, integrated: decentralised = IFF) or "
+                   "strut-rates (the struts' relative velocities)")
     p.add_argument("--order", type=Count(1, 100, "states"), default=None,
                    help="number of states of a dynamic controller (default: number of actuators)")
     p.add_argument("--max-force", type=Real("N", 0.0, 1e12, lo_open=True), default=None,
@@ -308,10 +312,16 @@ def _strut_cmd(args: argparse.Namespace) -> int:
         Reals(Real("dimensionless", 0.0, 1e3, lo_open=True), tuple(range(1, 11)))(args.mass_scales)
     struts = tuple(v.strip() for v in args.struts.split(",")) if args.struts else None
     opts = StrutOptions(args.structure, args.objective or "min-damping", args.structural_damping, tuple(scales),
-                        args.corner, args.band, struts).validated()
+                        args.corner, args.band, struts, args.sensors, args.order).validated()
     out = preflight_folder(Path(args.output))
     ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
     s = run_strut_damp(load_platform(args.file), out, opts, ssp=ssp)
+    if opts.sensors is not None:
+        print(json.dumps(s, indent=2) if args.json else
+              f"{args.structure} on {opts.sensors} ({opts.objective}): worst-case min damping ratio "
+              f"{s['worst_case_min_damping_ratio']:.4f} (one-gain design {s['one_gain_reference_worst_case']:.4f}); "
+              f"IPOPT {s['status']}; wrote {args.output}")
+        return 0
     print(json.dumps(s, indent=2) if args.json else
           f"{args.structure} ({opts.objective}): gain {s['gain']:.6g} {s['gain_unit']}, worst-case min damping ratio "
           f"{s['worst_case_min_damping_ratio']:.4f} (mass scale {s['worst_case_scale']:g}; nominal "
@@ -321,7 +331,7 @@ def _strut_cmd(args: argparse.Namespace) -> int:
 
 
 def _cmd(args: argparse.Namespace) -> int:
-    if args.structure in STRUT_STRUCTURES:
+    if args.structure in STRUT_STRUCTURES or args.sensors in STRUT_SENSOR_CHOICES:
         return _strut_cmd(args)
     opts = design_options(args)
     out = preflight_folder(Path(args.output))

@@ -33,6 +33,9 @@ from .damp_export import check_number, controller_fmu, write_closed_loop_ssp
 
 STRUT_STRUCTURES = ("iff", "iff-hpf", "dvf", "inertial")
 STRUT_OBJECTIVES = ("min-damping", "h2", "transmissibility")
+#: the CasADi structures on the struts' own sensors (controllers.strut_casadi) and those sensors
+CASADI_STRUCTURES = ("static", "decentralised", "dynamic")
+STRUT_SENSORS = {"forces": "forces", "strut-rates": "rates"}
 DISTURBANCES = ("wrench", "base")
 
 
@@ -54,6 +57,11 @@ class StrutOptions:
         Transmissibility band, 1/s (None: a third of the lowest to 3× the highest open-loop pulsation).
     actuators : tuple of str or None
         Actuated prismatic joints (names or ``chain.joint``); None: every sprung one.
+    sensors : str or None
+        ``static``/``decentralised``/``dynamic`` only: ``"forces"`` (the load cells, integrated) or
+        ``"strut-rates"`` (``v``).
+    order : int or None
+        ``dynamic``: controller order (default the number of struts).
     """
 
     structure: str = "iff"
@@ -63,11 +71,12 @@ class StrutOptions:
     corner: float | None = None
     band: tuple | None = None
     actuators: tuple | None = None
+    sensors: str | None = None
+    order: int | None = None
 
     def validated(self) -> StrutOptions:
         """Self, or InputError naming the CLI option."""
-        if self.structure not in STRUT_STRUCTURES:
-            raise InputError("--structure", f"must be one of {', '.join(STRUT_STRUCTURES)}, got {self.structure!r}")
+        self._check_structure()
         if self.objective not in STRUT_OBJECTIVES:
             raise InputError("--objective", f"the strut structures take {', '.join(STRUT_OBJECTIVES)}, "
                              f"got {self.objective!r}")
@@ -81,6 +90,22 @@ class StrutOptions:
         if self.band is not None and not (len(self.band) == 2 and 0 < self.band[0] < self.band[1] < math.inf):
             raise InputError("--band", f"must be two pulsations 0 < low < high (1/s), got {self.band!r}")
         return self
+
+    def _check_structure(self) -> None:
+        casadi = self.structure in CASADI_STRUCTURES
+        if self.structure not in STRUT_STRUCTURES + CASADI_STRUCTURES:
+            raise InputError("--structure", f"must be one of {', '.join(STRUT_STRUCTURES + CASADI_STRUCTURES)}, "
+                             f"got {self.structure!r}")
+        if casadi != (self.sensors is not None):
+            raise InputError("--sensors", f"on actuated struts, --structure {'/'.join(CASADI_STRUCTURES)} needs "
+                             f"--sensors {' or '.join(STRUT_SENSORS)} and {'/'.join(STRUT_STRUCTURES)} take none, "
+                             f"got --structure {self.structure} --sensors {self.sensors}")
+        if self.sensors is not None and self.sensors not in STRUT_SENSORS:
+            raise InputError("--sensors", f"must be {' or '.join(STRUT_SENSORS)}, got {self.sensors!r}")
+        if casadi and self.objective == "transmissibility":
+            raise InputError("--objective", f"--structure {self.structure} takes min-damping or h2, got transmissibility")
+        if self.order is not None and self.structure != "dynamic":
+            raise InputError("--order", f"is for --structure dynamic, got --structure {self.structure}")
 
 
 def _plant(platform: Any, o: StrutOptions) -> Any:
@@ -124,6 +149,8 @@ def run_strut_damp(platform: Any, out: Path, opts: StrutOptions | None = None, s
     from vibmodel.report.strut_damping import analyse_struts, render_struts
     o = (opts or StrutOptions()).validated()
     plant = _plant(platform, o)
+    if o.structure in CASADI_STRUCTURES:
+        return _run_casadi(platform, plant, Path(out), o, ssp)
     try:
         d = design_struts(plant, o.structure, mass_scales=o.mass_scales, corner=o.corner, objective=o.objective,
                           band=o.band)
@@ -143,5 +170,39 @@ def run_strut_damp(platform: Any, out: Path, opts: StrutOptions | None = None, s
         write_closed_loop_ssp(ssp, wrench_plant(plant), d.controller,
                               SimpleNamespace(structural_damping=o.structural_damping, min_damping=0.0,
                                               peak_reduction_db=0.0), platform.body.mass, f"{o.structure} {o.objective}")
+        a["ssp"] = str(ssp)
+    return a
+
+
+def _run_casadi(platform: Any, plant: Any, out: Path, o: StrutOptions, ssp: Path | None) -> dict:
+    """The CasADi structures on the strut sensors (:func:`controllers.strut_casadi.strut_design`)."""
+    from controllers import design_struts
+    from controllers.strut_casadi import strut_design
+    from controllers.strut_report import npz_bytes, strut_closed_loop
+    from vibmodel.report.strut_damping import analyse_general, render_general
+    sensors = STRUT_SENSORS[str(o.sensors)]
+    try:
+        d, K = strut_design(plant, o.structure, o.objective, sensors, order=o.order, mass_scales=o.mass_scales)
+    except InputError as e:
+        raise InputError({"sensors": "--sensors", "order": "--order"}.get(e.path, e.path), e.message) from None
+    plants = [plant if s == 1.0 else plant.scaled(s) for s in o.mass_scales]
+    nominal = int(min(range(len(plants)), key=lambda k: abs(math.log(o.mass_scales[k]))))
+    ref = design_struts(plant, "iff" if sensors == "forces" else "dvf", mass_scales=o.mass_scales)
+    a = analyse_general(plants, nominal, K, d, str(o.sensors), ref.worst_case_min_damping_ratio)
+    a.update(platform=getattr(platform, "name", ""), structural_damping=o.structural_damping,
+             files=["damp.json", "damp_report.html", "controller.npz", "controller.fmu", "closed_loop.npz"]
+             + ([str(ssp)] if ssp is not None else []), controller_fmu="controller.fmu")
+    out.mkdir(parents=True, exist_ok=True)
+    controller_fmu(K, plant, out / "controller.fmu", SimpleNamespace(structure=d.structure, objective=d.objective))
+    atomic_write_bytes(out / "controller.npz", npz_bytes(K))
+    wrench = [s for s in plant.disturbances if not s.startswith("base_")]
+    atomic_write_bytes(out / "closed_loop.npz", npz_bytes(strut_closed_loop(plant, K, wrench)))
+    atomic_write_text(out / "damp_report.html", render_general(a, plant, K, f"Active damping of the struts: "
+                                                               f"{o.structure} on {o.sensors}, {o.objective}"))
+    atomic_write_json(out / "damp.json", a)
+    if ssp is not None:
+        write_closed_loop_ssp(ssp, wrench_plant(plant), K, SimpleNamespace(
+            structural_damping=o.structural_damping, min_damping=0.0, peak_reduction_db=0.0), platform.body.mass,
+            f"{o.structure} {o.objective}")
         a["ssp"] = str(ssp)
     return a

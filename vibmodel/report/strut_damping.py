@@ -12,11 +12,12 @@ frequency responses as inline SVG).
 from __future__ import annotations
 
 import base64
+from typing import Any
 
 import numpy as np
 
 from controllers import StrutDesign, StrutPlant
-from controllers.root_locus import open_loop_pulsations
+from controllers.root_locus import min_damping, open_loop_pulsations, zero_threshold
 from controllers.strut_objectives import compliance, length_scale, loop_io, scaled_peak, transmissibility
 
 from .damping import disk_margins, finite_or_none, frequency_grid, loop_transfer, margins
@@ -27,9 +28,9 @@ from .svgplot import PALETTE, Curve, Marker, bode_svg
 VERTICAL = 5
 
 
-def _responses(plant: StrutPlant, d: StrutDesign, omega: np.ndarray) -> dict:
-    """Open- and closed-loop transmissibility and compliance on ``omega`` (complex arrays)."""
-    io_o, io_c = loop_io(plant, None), loop_io(plant, d.structure, d.gain, d.corner)
+def _responses(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
+    """Open- and closed-loop (controller ``K``) transmissibility and compliance on ``omega`` (complex arrays)."""
+    io_o, io_c = loop_io(plant, None), loop_io(plant, None, controller=K)
     out = dict(C_open=compliance(io_o, omega), C_closed=compliance(io_c, omega))
     if io_o.Ba is not None:
         out.update(T_open=transmissibility(io_o, omega), T_closed=transmissibility(io_c, omega))
@@ -58,20 +59,20 @@ def static_stiffness_note(d: StrutDesign) -> str:
     return f"{d.structure} leaves the static stiffness unchanged (ratio {r:.3g})."
 
 
-def safe_margins(plant: StrutPlant, d: StrutDesign, omega: np.ndarray) -> dict:
+def safe_margins(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
     """:func:`vibmodel.report.damping.margins`; where python-control's per-loop search finds no bracket (a loop
     gain that never crosses 1 on a lossless mechanism), the disk margin and the sensitivity peak alone."""
     try:
-        return margins(plant, d.controller, omega)  # type: ignore[arg-type]  # duck-typed: sys, controls
+        return margins(plant, K, omega)  # type: ignore[arg-type]  # duck-typed: sys, controls
     except RuntimeError as e:
         import control
-        L = loop_transfer(plant, d.controller, omega)  # type: ignore[arg-type]
+        L = loop_transfer(plant, K, omega)  # type: ignore[arg-type]
         sv = np.linalg.svd(np.linalg.inv(np.eye(L.shape[1])[None] + L), compute_uv=False)[:, 0]
         k = int(np.argmax(sv))
-        G = plant.sys[list(d.controller.input_labels), list(plant.controls)]
+        G = plant.sys[list(K.input_labels), list(plant.controls)]
         loop = -1 * control.series(control.ss(G.A, G.B, G.C, G.D), control.ss(
-            *(np.asarray(m, dtype=float) for m in (d.controller.A, d.controller.B, d.controller.C, d.controller.D)))
-            if d.controller.nstates else control.ss([], [], [], np.asarray(d.controller.D, dtype=float)))
+            *(np.asarray(m, dtype=float) for m in (K.A, K.B, K.C, K.D)))
+            if K.nstates else control.ss([], [], [], np.asarray(K.D, dtype=float)))
         return dict(**disk_margins(loop, omega), sensitivity_peak=float(sv[k]), sensitivity_peak_omega=float(omega[k]),
                     loops=[], loops_note=f"per-loop margins not computed ({e})")
 
@@ -83,9 +84,9 @@ def analyse_struts(plant: StrutPlant, d: StrutDesign) -> dict:
     w = w[w > 0]
     omega = frequency_grid(list(w), n=600)
     L = length_scale(plant)
-    r = _responses(plant, d, omega)
+    r = _responses(plant, d.controller, omega)
     a = d.to_dict()
-    a.update(margins=safe_margins(plant, d, omega), static_stiffness=static_stiffness_note(d), length_scale=L,
+    a.update(margins=safe_margins(plant, d.controller, omega), static_stiffness=static_stiffness_note(d), length_scale=L,
              compliance=dict(open=_peaks(r["C_open"], omega, L), closed=_peaks(r["C_closed"], omega, L)),
              resonances=[float(v) for v in w])
     if "T_open" in r:
@@ -140,7 +141,18 @@ def _summary(a: dict) -> str:
 def render_struts(a: dict, plant: StrutPlant, d: StrutDesign, locus_png: bytes, title: str) -> str:
     """The self-contained HTML page of :func:`analyse_struts`'s ``a``."""
     omega = frequency_grid(a["resonances"], n=600)
-    r = _responses(plant, d, omega)
+    sections = [section("summary", "Summary", _summary(a)),
+                section("modes", "Modes: open loop, IFF zeros, achievable and achieved damping", _mode_table(a)),
+                section("locus", "Root locus", figure(png_img(base64.b64encode(locus_png).decode(), "root locus"),
+                        f"root locus: poles against the gain ({a['gain_unit']}), chosen gain marked")),
+                section("responses", "Transmissibility and compliance", _figures(plant, d.controller, omega, a)),
+                section("margins", "Stability margins (loop broken at the actuators)", _margin_rows(a))]
+    return page(title, sections, subtitle="vibmodel damp (actuated struts)", data=a)
+
+
+def _figures(plant: StrutPlant, K: Any, omega: np.ndarray, a: dict) -> str:
+    """Transmissibility and compliance, open vs closed loop (inline SVG)."""
+    r = _responses(plant, K, omega)
     figs = [figure(_response_figure(omega, r["C_open"][:, VERTICAL, VERTICAL], r["C_closed"][:, VERTICAL, VERTICAL],
                                     "m/N", "compliance δZ / F_Z", a["resonances"]),
                    "platform vertical displacement per vertical force at O, open vs closed loop")]
@@ -149,11 +161,49 @@ def render_struts(a: dict, plant: StrutPlant, d: StrutDesign, locus_png: bytes, 
                                                r["T_closed"][:, VERTICAL, VERTICAL], "m/m",
                                                "transmissibility δZ / δZ_base", a["resonances"]),
                               "platform vertical motion per vertical base motion, open vs closed loop"))
-    locus = figure(png_img(base64.b64encode(locus_png).decode(), "root locus"),
-                   f"root locus: poles against the gain ({a['gain_unit']}), chosen gain marked")
-    sections = [section("summary", "Summary", _summary(a)),
-                section("modes", "Modes: open loop, IFF zeros, achievable and achieved damping", _mode_table(a)),
-                section("locus", "Root locus", locus),
-                section("responses", "Transmissibility and compliance", "".join(figs)),
+    return "".join(figs)
+
+
+def _loop_figures(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
+    L = length_scale(plant)
+    r = _responses(plant, K, omega)
+    out = dict(compliance=dict(open=_peaks(r["C_open"], omega, L), closed=_peaks(r["C_closed"], omega, L)))
+    if "T_open" in r:
+        out["transmissibility"] = dict(open=_peaks(r["T_open"], omega, L), closed=_peaks(r["T_closed"], omega, L))
+    return out
+
+
+def analyse_general(plants: list, nominal: int, K: Any, design: Any, sensors: str, reference: float) -> dict:
+    """The numbers of a CasADi design on the strut sensors (``K`` reads ``N_*`` or ``v_*``; ``plants`` the
+    robust set, ``plants[nominal]`` the nominal one; ``reference`` the one-gain design's worst ζ)."""
+    p = plants[nominal]
+    w = open_loop_pulsations(p)
+    w = w[w > 0]
+    omega = frequency_grid(list(w), n=600)
+    wz = zero_threshold(p)
+    per = [min_damping(np.linalg.eigvals(loop_io(q, None, controller=K).A), wz) for q in plants]
+    a = dict(structure=design.structure, objective=design.objective, sensors=sensors, order=int(design.controller.nstates),
+             controller_states=int(K.nstates), mass_scales=[float(q.scale) for q in plants],
+             min_damping_by_scale=per, worst_case_min_damping_ratio=float(min(per)),
+             worst_case_scale=float(plants[int(np.argmin(per))].scale), nominal_min_damping_ratio=float(per[nominal]),
+             one_gain_reference_worst_case=reference, h2=list(design.h2), status=design.status,
+             iterations=design.iterations, design_time_s=design.solve_time, resonances=[float(v) for v in w],
+             margins=safe_margins(p, K, omega), controls=list(K.output_labels), measurements=list(K.input_labels),
+             guaranteed_stable=False, length_scale=length_scale(p), **_loop_figures(p, K, omega))
+    return finite_or_none(a)
+
+
+def render_general(a: dict, plant: StrutPlant, K: Any, title: str) -> str:
+    """The HTML page of :func:`analyse_general`."""
+    omega = frequency_grid(a["resonances"], n=600)
+    head = (f"<p class='note'>{esc(a['structure'])} controller ({esc(a['objective'])}) on the struts' "
+            f"{esc(a['sensors'])}, {a['controller_states']} states: worst smallest damping ratio over the mass scales "
+            f"{a['mass_scales']} <b>{a['worst_case_min_damping_ratio']:.4f}</b> (scale {a['worst_case_scale']:g}); "
+            f"nominal {a['nominal_min_damping_ratio']:.4f}; the one-gain design on the same sensors "
+            f"{a['one_gain_reference_worst_case']:.4f}. IPOPT {esc(a['status'])}, {a['iterations']} iterations, "
+            f"{a['design_time_s']:.1f} s. Not a passive loop: stability holds for this plant set, checked, not "
+            f"guaranteed.</p>")
+    sections = [section("summary", "Summary", head),
+                section("responses", "Transmissibility and compliance", _figures(plant, K, omega, a)),
                 section("margins", "Stability margins (loop broken at the actuators)", _margin_rows(a))]
-    return page(title, sections, subtitle="vibmodel damp (actuated struts)", data=a)
+    return page(title, sections, subtitle="vibmodel damp (actuated struts, CasADi)", data=a)
