@@ -97,6 +97,12 @@ def test_transmissibility_open_loop_and_closed_loop_by_interconnect():
     T0 = transmissibility(loop_io(P, None), omega)
     ref = model_transmissibility(model, omega, 0.005)
     assert np.max(np.abs(T0 - ref)) <= 1e-10 * np.max(np.abs(ref))
+    from controllers.strut_objectives import compliance
+    from vibmodel.analysis.transfer import frf
+    H, outs, ins = frf(model, omega, inputs="wrench", outputs=("displacement",), damping=0.005)
+    C0 = compliance(loop_io(P, None), omega)
+    assert list(ins) == ["F_X", "F_Y", "F_Z", "M_X", "M_Y", "M_Z"] and len(outs) == 6
+    assert np.max(np.abs(C0 - H)) <= 1e-10 * np.max(np.abs(H))
     base = [s for s in P.disturbances if s.startswith("base_")]
     for structure, gain in (("iff", 3000.0), ("dvf", 2e4)):
         d = design_struts(P, structure, mass_scales=(1,))

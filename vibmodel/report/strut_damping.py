@@ -24,8 +24,10 @@ from .damping import disk_margins, finite_or_none, frequency_grid, loop_transfer
 from .style import esc, figure, page, png_img, section, table
 from .svgplot import PALETTE, Curve, Marker, bode_svg
 
-#: the vertical channel shown: platform δZ per base δZ (transmissibility), per F_Z (compliance)
+#: the vertical channel shown: platform δZ (output 5) per base δZ (input 5, transmissibility) or per F_Z (wrench
+#: input 2, compliance)
 VERTICAL = 5
+F_Z = 2
 
 
 def _responses(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
@@ -37,9 +39,15 @@ def _responses(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
     return out
 
 
-def _peaks(H: np.ndarray, omega: np.ndarray, L: float) -> dict:
-    pk, k = scaled_peak(H, L)
-    v = np.abs(H[:, VERTICAL, VERTICAL])
+def _peaks(H: np.ndarray, omega: np.ndarray, L: float, wrench: bool = False) -> dict:
+    """Peak of the scaled σ_max and of the vertical channel; ``wrench``: ``H`` per wrench ``[F; M]`` (compliance,
+    scaled to m/N with moments as ``M/L``), else per motion screw (transmissibility, dimensionless)."""
+    if wrench:
+        pk, k = scaled_peak(L * H, L)      # S (L H) S⁻¹ = S H diag(1, 1, 1, L, L, L): moments per M/L
+        v = np.abs(H[:, VERTICAL, F_Z])
+    else:
+        pk, k = scaled_peak(H, L)
+        v = np.abs(H[:, VERTICAL, VERTICAL])
     j = int(np.argmax(v))
     return dict(peak=pk, peak_omega=float(omega[k]), vertical_peak=float(v[j]), vertical_peak_omega=float(omega[j]))
 
@@ -59,9 +67,16 @@ def static_stiffness_note(d: StrutDesign) -> str:
     return f"{d.structure} leaves the static stiffness unchanged (ratio {r:.3g})."
 
 
+def margin_grid(resonances: list[float], n: int = 240) -> np.ndarray:
+    """Pulsations (1/s) of the margins: a log grid from a third of the lowest to 3× the highest resonance with
+    the resonances themselves (the MIMO disk margin costs one SLICOT ``ab13md`` per point)."""
+    return np.unique(np.concatenate([np.geomspace(min(resonances) / 3, 3 * max(resonances), n), resonances]))
+
+
 def safe_margins(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
-    """:func:`vibmodel.report.damping.margins`; where python-control's per-loop search finds no bracket (a loop
-    gain that never crosses 1 on a lossless mechanism), the disk margin and the sensitivity peak alone."""
+    """:func:`vibmodel.report.damping.margins` on ``omega``; where python-control's per-loop search finds no
+    bracket (a loop gain that never crosses 1 on a lossless mechanism), the disk margin and the
+    sensitivity peak alone."""
     try:
         return margins(plant, K, omega)  # type: ignore[arg-type]  # duck-typed: sys, controls
     except RuntimeError as e:
@@ -86,8 +101,8 @@ def analyse_struts(plant: StrutPlant, d: StrutDesign) -> dict:
     L = length_scale(plant)
     r = _responses(plant, d.controller, omega)
     a = d.to_dict()
-    a.update(margins=safe_margins(plant, d.controller, omega), static_stiffness=static_stiffness_note(d), length_scale=L,
-             compliance=dict(open=_peaks(r["C_open"], omega, L), closed=_peaks(r["C_closed"], omega, L)),
+    a.update(margins=safe_margins(plant, d.controller, margin_grid(list(w))), static_stiffness=static_stiffness_note(d), length_scale=L,
+             compliance=dict(open=_peaks(r["C_open"], omega, L, True), closed=_peaks(r["C_closed"], omega, L, True)),
              resonances=[float(v) for v in w])
     if "T_open" in r:
         a["transmissibility"] = dict(open=_peaks(r["T_open"], omega, L), closed=_peaks(r["T_closed"], omega, L))
@@ -153,7 +168,7 @@ def render_struts(a: dict, plant: StrutPlant, d: StrutDesign, locus_png: bytes, 
 def _figures(plant: StrutPlant, K: Any, omega: np.ndarray, a: dict) -> str:
     """Transmissibility and compliance, open vs closed loop (inline SVG)."""
     r = _responses(plant, K, omega)
-    figs = [figure(_response_figure(omega, r["C_open"][:, VERTICAL, VERTICAL], r["C_closed"][:, VERTICAL, VERTICAL],
+    figs = [figure(_response_figure(omega, r["C_open"][:, VERTICAL, F_Z], r["C_closed"][:, VERTICAL, F_Z],
                                     "m/N", "compliance δZ / F_Z", a["resonances"]),
                    "platform vertical displacement per vertical force at O, open vs closed loop")]
     if "T_open" in r:
@@ -167,7 +182,7 @@ def _figures(plant: StrutPlant, K: Any, omega: np.ndarray, a: dict) -> str:
 def _loop_figures(plant: StrutPlant, K: Any, omega: np.ndarray) -> dict:
     L = length_scale(plant)
     r = _responses(plant, K, omega)
-    out = dict(compliance=dict(open=_peaks(r["C_open"], omega, L), closed=_peaks(r["C_closed"], omega, L)))
+    out = dict(compliance=dict(open=_peaks(r["C_open"], omega, L, True), closed=_peaks(r["C_closed"], omega, L, True)))
     if "T_open" in r:
         out["transmissibility"] = dict(open=_peaks(r["T_open"], omega, L), closed=_peaks(r["T_closed"], omega, L))
     return out
@@ -188,7 +203,7 @@ def analyse_general(plants: list, nominal: int, K: Any, design: Any, sensors: st
              worst_case_scale=float(plants[int(np.argmin(per))].scale), nominal_min_damping_ratio=float(per[nominal]),
              one_gain_reference_worst_case=reference, h2=list(design.h2), status=design.status,
              iterations=design.iterations, design_time_s=design.solve_time, resonances=[float(v) for v in w],
-             margins=safe_margins(p, K, omega), controls=list(K.output_labels), measurements=list(K.input_labels),
+             margins=safe_margins(p, K, margin_grid(list(w))), controls=list(K.output_labels), measurements=list(K.input_labels),
              guaranteed_stable=False, length_scale=length_scale(p), **_loop_figures(p, K, omega))
     return finite_or_none(a)
 
