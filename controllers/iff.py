@@ -351,7 +351,10 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
     gain, corner = _search(s, corner, per_decade)
     worst, per = worst_min_damping(plants, structure, gain, corner, w_zero)
     value = worst if objective == "min-damping" else -s.value(gain, corner)
-    locus = root_locus(nominal, structure, gain, corner, per_decade=locus_points)
+    unstable = _unstable_gains(nominal, structure, corner, w_zero)
+    # the locus reaches into the unstable range when there is one (±3 decades otherwise)
+    decades = 3.0 if unstable is None else min(8.0, max(3.0, math.log10(10 * unstable[0] / gain)))
+    locus = root_locus(nominal, structure, gain, corner, decades=decades, per_decade=locus_points)
     _, zeros = split_zero(poles(nominal, structure, gain, corner), w_zero)
     nom = worst_min_damping([nominal], structure, gain, corner, w_zero)[0]
     used_band = (float(crit.omega[0]), float(crit.omega[-1])) if crit.omega.size else None
@@ -359,4 +362,4 @@ def design_struts(plant: StrutPlant | Model, structure: str = "iff", mass_scales
                        float(plants[int(np.argmin(per))].scale),
                        scales, tuple(per), _modes(nominal, locus), tuple(complex(z) for z in zeros),
                        _static_ratio(nominal, structure, gain, corner), locus, s.evaluations + len(plants),
-                       time.perf_counter() - t0, objective, float(value), used_band, _unstable_gains(nominal, structure, corner, w_zero))
+                       time.perf_counter() - t0, objective, float(value), used_band, unstable)

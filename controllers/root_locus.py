@@ -176,8 +176,10 @@ class RootLocus:
         ax.plot(P[0].real, P[0].imag, "x", color="k", label=f"open loop (gain {self.gains[0]:.3g})")
         c = self.at_chosen()
         ax.plot(c.real, c.imag, "o", color="C3", ms=5, label=f"chosen gain {self.chosen:.4g}")
-        if lim:
-            ax.set_xlim(-lim, 0.05 * lim)
+        if lim:     # the right half-plane shown as far as an unstable branch goes (up to the same scale)
+            right = float(np.max(P[:, keep].real)) if np.any(keep) else 0.0
+            ax.set_xlim(-lim, max(0.05 * lim, min(lim, 1.2 * right)))
+            ax.axvline(0.0, color="k", lw=0.6)
             ax.set_ylim(0.0, lim)
         ax.set_xlabel("Re s (1/s)")
         ax.set_ylabel("Im s (1/s)")

@@ -19,6 +19,8 @@ from .common import DURATION, PLATFORM_HELP, Real, add_command
 from .core import load_platform
 from .damp import (
     MASS_FACTORS,
+    STRUT_SENSOR_CHOICES,
+    STRUT_STRUCTURES,
     add_design_arguments,
     design_options,
     design_plants,
@@ -56,6 +58,10 @@ def check_controller(K: Any, plant: Any) -> None:
 
 
 def _cmd(args: argparse.Namespace) -> int:
+    if args.structure in STRUT_STRUCTURES or args.sensors in STRUT_SENSOR_CHOICES:
+        what = f"--structure {args.structure}" + (f" --sensors {args.sensors}" if args.sensors else "")
+        raise InputError("--structure", f"the actuated-strut designs ({what}) write their SSP archive with "
+                         f"vibmodel damp FILE {what} -o DIR --ssp PATH")
     opts = design_options(args)
     out = preflight_ssp(Path(args.output), "--output")
     if not (math.isfinite(args.stop_time) and args.stop_time >= args.step):
