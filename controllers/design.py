@@ -127,6 +127,9 @@ def _design_struts(plant: Plant | StrutPlant, structure: str, objective: str,
 def _joint_plants(plant: Plant | StrutPlant, robust: Sequence[Plant] | Sequence[StrutPlant],
                   structure: str) -> tuple[Plant, list[Plant]]:
     """``(plant, robust)`` checked to be plants of :func:`controllers.plant` (the joint structures)."""
+    if isinstance(plant, StrutPlant):
+        raise InputError("plant", f"the {structure!r} structure on a strut plant's own sensors (load cells or strut "
+                         "rates) is controllers.strut_design(plant, structure, objective, sensors=...)")
     if not isinstance(plant, Plant) or not all(isinstance(r, Plant) for r in robust):
         raise InputError("plant", f"the {structure!r} structure needs a plant of controllers.plant, "
                                   f"got {type(plant).__name__}")

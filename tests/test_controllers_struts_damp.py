@@ -157,6 +157,9 @@ def test_design_entry_point_takes_every_strut_structure_and_objective():
         d = design(P, st, "min-damping", mass_scales=(1,))
         assert d.structure == st and d.worst_case_min_damping_ratio > 0
     assert design(P, "iff", "h2", mass_scales=(1,)).objective == "h2"
+    from vibmodel.errors import InputError
+    with pytest.raises(InputError, match="strut_design"):
+        design(P, "static", "min-damping")
 
 
 # ------------------------------------------------------------------------------ the CLI, end to end
@@ -199,6 +202,11 @@ def test_hexapod_config_flexures_and_a_locked_file(tmp_path, capsys):
     s = json.loads(capsys.readouterr().out)
     assert s["objective"] == "transmissibility" and s["transmissibility"]["closed"]["peak"] < \
         s["transmissibility"]["open"]["peak"]
+    assert main(["damp", str(f), "--structure", "iff", "--struts", "L1,L3,L5", "--mass-scales", "1", "--json",
+                 "-o", str(tmp_path / "three")]) == 0
+    assert json.loads(capsys.readouterr().out)["controls"] == ["u_L1", "u_L3", "u_L5"]
+    assert main(["damp", str(f), "--structure", "iff", "--struts", "L9", "-o", str(tmp_path / "bad")]) == 2
+    assert "L9" in capsys.readouterr().err
     locked = tmp_path / "locked.toml"
     assert main(["hexapod-config", "-o", str(locked)]) == 0
     assert main(["damp", str(locked), "--structure", "iff", "-o", str(tmp_path / "x")]) == 2
