@@ -170,7 +170,8 @@ def test_hexapod_config_then_damp_every_strut_structure(tmp_path, capsys):
     for st in ("iff", "iff-hpf", "dvf", "inertial"):
         out = tmp_path / st
         capsys.readouterr()
-        assert main(["damp", str(f), "--structure", st, "--json", "-o", str(out)]) == 0
+        ssp = ["--ssp", str(tmp_path / f"{st}.ssp")] if st == "iff" else []
+        assert main(["damp", str(f), "--structure", st, "--json", "-o", str(out), *ssp]) == 0
         s = json.loads(capsys.readouterr().out)
         on_disk = json.loads((out / "damp.json").read_text())
         assert on_disk["gain"] == s["gain"]
@@ -190,6 +191,9 @@ def test_hexapod_config_then_damp_every_strut_structure(tmp_path, capsys):
             P0 = strut_plant(plat.model(), damping=0)
             assert same_poles(poles(P0, st, s["gain"]), ref(plat, 1e7, s["gain"]), 1e3) <= 1e-9
     assert "static stiffness" in json.loads((tmp_path / "iff" / "damp.json").read_text())["static_stiffness"]
+    import zipfile
+    names = zipfile.ZipFile(tmp_path / "iff.ssp").namelist()
+    assert "SystemStructure.ssd" in names and sum(n.endswith(".fmu") for n in names) == 2
 
 
 def test_hexapod_config_flexures_and_a_locked_file(tmp_path, capsys):
@@ -216,21 +220,25 @@ def test_hexapod_config_flexures_and_a_locked_file(tmp_path, capsys):
 
 
 # ---------------------------------------------------------------------------------- FMU co-simulation
-@pytest.mark.parametrize("structure", ["iff", "inertial"])
+@pytest.mark.parametrize("structure", ["iff", "iff-hpf", "dvf", "inertial", "static-forces"])
 def test_cosimulation_equals_the_python_control_loop(tmp_path, structure):
     pytest.importorskip("fmpy")
     from controllers.verify import cosimulate
     from vibmodel.commands.damp_export import controller_fmu, plant_fmu
     from vibmodel.commands.damp_struts import wrench_plant
     P = wrench_plant(base_plant(flexure=FLEX))
-    d = design_struts(P, structure, mass_scales=(1,))
-    psys = plant_fmu(P, d.controller, tmp_path / "plant.fmu")
-    controller_fmu(d.controller, P, tmp_path / "controller.fmu", SimpleNamespace(structure=structure, objective="x"))
+    if structure == "static-forces":       # a CasADi design on the load cells (integrator folded in)
+        from controllers import strut_design
+        _, K = strut_design(P, "static", mass_scales=(1,), max_iter=10)
+    else:
+        K = design_struts(P, structure, mass_scales=(1,)).controller
+    psys = plant_fmu(P, K, tmp_path / "plant.fmu")
+    controller_fmu(K, P, tmp_path / "controller.fmu", SimpleNamespace(structure=structure, objective="x"))
     # every wrench component loaded (a signal that symmetry keeps at round-off would make a relative error meaningless)
     loads = SimpleNamespace(constant={"F_Z": 5.0}, sinusoids=(("F_X", 3.0, 400.0), ("F_Y", 2.0, 700.0),
                                                               ("M_X", 0.5, 1300.0), ("M_Y", 0.7, 500.0),
                                                               ("M_Z", 1.0, 900.0)))
-    r = cosimulate(tmp_path / "plant.fmu", tmp_path / "controller.fmu", psys, d.controller, loads, h=1e-5, t_end=0.01)
+    r = cosimulate(tmp_path / "plant.fmu", tmp_path / "controller.fmu", psys, K, loads, h=1e-5, t_end=0.01)
     assert r.max_rel_error <= 1e-10
     assert np.max(np.abs(r.reference_outputs)) > 0
 
