@@ -297,3 +297,14 @@ def test_damp_cli_casadi_structure_on_strut_sensors(tmp_path, capsys):
     assert main(["damp", str(f), "--structure", "static", "--sensors", "forces", "--objective", "transmissibility",
                  "-o", str(out)]) == 2
     assert "--objective" in capsys.readouterr().err
+
+
+def test_casadi_h2_on_strut_rates_is_python_controls_h2():
+    from controllers import strut_design
+    from controllers.strut_casadi import augmented_plant
+    P = strut_plant(hexapod_platform(actuator_stiffness=1e7, flexure=STIFF_FLEX).model(), inputs=["wrench"])
+    d, K = strut_design(P, "decentralised", "h2", sensors="rates", mass_scales=(1,), max_iter=20)
+    p = augmented_plant(P, "rates")
+    cl = control.interconnect([p.sys, K], inputs=list(p.disturbances), outputs=list(p.performance))
+    assert d.h2[0] == pytest.approx(float(control.norm(cl, p=2)), rel=1e-6)
+    assert list(K.input_labels) == list(P.rates)
