@@ -57,7 +57,10 @@ OBJECTIVES = ("min-damping", "h2")
 
 
 def collocated_measurements(plant: Plant) -> list:
-    """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured."""
+    """For each control ``u_<a>``: ``xi_<a>_dot`` (joint) or ``v_<a>`` (point) — must be measured — or the
+    plant's own ``collocated`` measurements."""
+    if plant.collocated:
+        return list(plant.collocated)
     out = []
     for u, a in zip(plant.controls, plant.actuators, strict=True):
         name = f"xi_{a.label}_dot" if isinstance(a, JointActuator) else f"v_{a.label}"
@@ -113,21 +116,20 @@ def _order(plant: Plant, order: int | None) -> int:
 def _design_struts(plant: Plant | StrutPlant, structure: str, objective: str,
                    robust: Sequence[Plant] | Sequence[StrutPlant], mass_scales: Sequence[float] | None,
                    corner: float | None) -> StrutDesign:
-    """:func:`design` for a strut structure: check the objective and the plants, then
-    :func:`controllers.iff.design_struts`."""
-    if objective != "min-damping":
-        raise InputError("objective", f"the strut structures maximise the smallest damping ratio: use "
-                         f"'min-damping', got {objective!r}")
+    """:func:`design` for a strut structure: check the plants, then :func:`controllers.iff.design_struts`."""
     if not isinstance(plant, (StrutPlant, Model)) or not all(isinstance(r, StrutPlant) for r in robust):
         raise InputError("plant", f"the {structure!r} structure needs a strut plant (controllers.strut_plant), "
                                   f"got {type(plant).__name__}")
     return design_struts(plant, structure, mass_scales=mass_scales,
-                         robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner)
+                         robust=[r for r in robust if isinstance(r, StrutPlant)], corner=corner, objective=objective)
 
 
 def _joint_plants(plant: Plant | StrutPlant, robust: Sequence[Plant] | Sequence[StrutPlant],
                   structure: str) -> tuple[Plant, list[Plant]]:
     """``(plant, robust)`` checked to be plants of :func:`controllers.plant` (the joint structures)."""
+    if isinstance(plant, StrutPlant):
+        raise InputError("plant", f"the {structure!r} structure on a strut plant's own sensors (load cells or strut "
+                         "rates) is controllers.strut_design(plant, structure, objective, sensors=...)")
     if not isinstance(plant, Plant) or not all(isinstance(r, Plant) for r in robust):
         raise InputError("plant", f"the {structure!r} structure needs a plant of controllers.plant, "
                                   f"got {type(plant).__name__}")
