@@ -282,10 +282,13 @@ def test_vector_parameters_are_written_back_and_a_tube_is_found_non_identifiable
 
 def test_a_platform_the_build_does_not_reproduce_is_refused():
     """Joint dashpots make the damping non-classical, outside the differentiable build's contract (ζ, α, β):
-    the FRF check against the numeric model refuses the platform, naming FILE, instead of fitting a wrong model."""
-    hx = vibmodel.hexapod_platform(actuator_stiffness=1e7, actuator_damping=300.0)
+    the platform is refused, naming the dashpot, instead of fitting a wrong model."""
+    from dataclasses import replace
+    hx = replace(vibmodel.hexapod_platform(actuator_stiffness=1e7, actuator_damping=300.0, density=7850.0),
+                 strut_order=2)
     d = measured(hx, 40)
-    with pytest.raises(vibmodel.InputError, match="^FILE: .*does not reproduce this platform's FRF"):
+    with pytest.raises(vibmodel.InputError, match=r"^chains\[0\]\.joints\[1\]\.damping: the parametric model has "
+                                                  "modal damping only"):
         calibrate(hx, d, ["body.mass"])
 
 

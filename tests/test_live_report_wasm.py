@@ -160,10 +160,13 @@ def test_live_option_refusals_name_the_option(files, tmp_path, run_cli):
     doc = rtoml.loads(files["hexapod"].read_text())
     for chain in doc["chains"]:
         chain["joints"][0].update(stiffness=50.0, damping=0.01)
+    for material in doc["materials"].values():        # bars with mass: the dashpots act on coordinates
+        material["density"] = 7850.0                  # that carry mass, so the platform itself is valid
+    doc["strut_order"] = 2
     damped = tmp_path / "dashpots.toml"
     damped.write_text(rtoml.dumps(doc))
     rc, _, err = run_cli(["report", str(damped), "--live", "body.mass", "-o", out])
-    assert rc == 2 and "--live: the parametric model cannot represent this platform" in err
+    assert rc == 2 and "--live: chains[0].joints[0].damping: the parametric model has modal damping only" in err
     assert not (tmp_path / "r.html").exists()
 
 

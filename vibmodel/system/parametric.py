@@ -346,7 +346,7 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
     out_names = list(OUTPUT_NAMES)
     D0 = _feedthrough(names, E)
     if D0 is not None:                     # the absolute accelerations: relative plus the base's own
-        outs.append(ca.densify(ca.DM(D0)))
+        outs.append(ca.densify(ca.SX(ca.DM(D0))))
         out_names.append("D0")
     fn = ca.Function("vibmodel_parametric", [p], outs, ["p"], out_names)
     return ParametricBuild(fn, tuple(prm.info for prm in params), tuple(labels), tuple(model.coordinates),

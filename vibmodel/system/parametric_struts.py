@@ -47,8 +47,9 @@ def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list
     for ci, ch in enumerate(platform.chains):
         for ji, j in enumerate(ch.joints):
             if j.damping and np.any(j.damper_matrix()):
-                raise InputError(f"chains[{ci}].joints[{ji}].damping", "a parametric FMU has modal damping only; "
-                                 "the joint's dashpots make the damping non-proportional: export a plain FMU")
+                raise InputError(f"chains[{ci}].joints[{ji}].damping", "the parametric model has modal damping only "
+                                 "(FMU parameters, calibration, live report); the joint's dashpots make the damping "
+                                 "non-proportional: export a plain FMU, or replace them by a damping ratio")
     structure = strut_structure(platform, *_discretisation(platform, model))
     kept, free = structure.kept, structure.free
     n = kept.shape[1]
