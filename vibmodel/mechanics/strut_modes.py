@@ -78,7 +78,8 @@ def strut_modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL,
     # apart; each p is then taken through the factor, p = ‖Wᵀ v‖, a Rayleigh quotient whose error is
     # second order in the vector's — the low modes keep their digits beside the very high ones that
     # stiff joints and short bars bring
-    V = np.linalg.svd(W, full_matrices=True)[0] if W.shape[1] else np.eye(n)
+    # (thin when W has at least n columns: U is then n × n already, and the thin SVD costs as a W Wᵀ eigh)
+    V = np.linalg.svd(W, full_matrices=W.shape[1] < n)[0] if W.shape[1] else np.eye(n)
     p = np.linalg.norm(W.T @ V, axis=0)
     order = np.argsort(-p, kind="stable")
     p, V = p[order], V[:, order]
