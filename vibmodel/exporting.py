@@ -26,7 +26,7 @@ import fmu
 
 from .errors import InputError
 from .io import atomic_write_bytes
-from .mechanics.platform import Platform
+from .mechanics.platform import Model, Platform
 from .mechanics.screws import WRENCH_LABELS
 from .system import Loads, PointLoad, statespace
 from .system.parametric import ParametricBuild, parametric_model
@@ -38,7 +38,7 @@ if TYPE_CHECKING:
 def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version: int = 2, damping: Any = None,
                        inputs: str | Sequence[PointLoad] = "wrench",
                        outputs: Sequence[str] = ("displacement", "rate"),
-                       parameters: Sequence[str] | None = None) -> tuple[Path, control.StateSpace]:
+                       parameters: Sequence[str] | None = None, model: Model | None = None) -> tuple[Path, control.StateSpace]:
     """Platform → state space → FMU at ``path``, validated by fmpy.
 
     Parameters
@@ -53,13 +53,15 @@ def build_platform_fmu(platform: Platform, path: str | os.PathLike, fmi_version:
         Parameter paths (``body.mass``, ``chains[0].bars[*].section.circle``, ``damping.zeta``, …;
         :mod:`vibmodel.system.parametric`) to expose as tunable FMI parameters: the FMU then rebuilds
         its model from them (docs/fmu.md "Parametric FMUs"). ``None``: a plain FMU of fixed matrices.
+    model : Model, optional
+        ``platform.model()`` when the caller has it (the CLI, which consulted its verdict first).
 
     Returns
     -------
     (Path, control.StateSpace)
         The FMU's path and the state space it holds (units and descriptions travel into the FMU).
     """
-    model = platform.model()
+    model = platform.model() if model is None else model
     sys_ = statespace(model, inputs=inputs, outputs=outputs, damping=damping)
     parametric = None if not parameters else fmu_parametric_model(
         parametric_model(platform, list(parameters), inputs=inputs, outputs=outputs, damping=damping))

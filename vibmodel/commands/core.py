@@ -85,6 +85,23 @@ def load_platform(spec: str, reading: str | None = None) -> Any:
     return paper_platform(l, d, rigid_chain=rigid, reading=rd or reading or "consistent")
 
 
+def load_model(spec: str, reading: str | None = None, strut_order: int | None = None) -> tuple[Any, Any]:
+    """``(platform, model)``: :func:`load_platform`'s platform, assembled, and its one conditioning verdict
+    required (:attr:`Model.verdict <vibmodel.mechanics.platform.Model.verdict>`) — every command that
+    analyses a platform comes through here, so they all accept a model or all refuse it with the same
+    field-named reason.
+
+    Raises
+    ------
+    InputError
+        From the file, the assembly's checks or the verdict, naming the field.
+    """
+    platform = load_platform(spec, reading)
+    model = platform.model(strut_order=strut_order)
+    model.verdict.require()
+    return platform, model
+
+
 def _write_or_print(text: str, output: str | None) -> None:
     if output:
         check_output_file(output)
@@ -129,7 +146,7 @@ def _format_modes(md: Any) -> str:
 
 
 def _cmd_modes(args: argparse.Namespace) -> int:
-    model = load_platform(args.file).model()
+    _, model = load_model(args.file)
     md = model.modes()
     if md.mechanism_dof:
         print(f"vibmodel modes: warning: the platform is a mechanism with {md.mechanism_dof} zero-frequency "
@@ -139,6 +156,7 @@ def _cmd_modes(args: argparse.Namespace) -> int:
         d["mechanism_motions"] = [[float(v) for v in z] for z in model.mechanism.T]
         d["redundant_joints"] = {c.name: c.redundancy() for c in model.platform.chains if c.redundancy()}
         d["condition"] = model.condition.to_dict() if model.condition is not None else None
+        d["verdict"] = model.verdict.to_dict()
         print(json.dumps(d, indent=2, allow_nan=False))
     else:
         sys.stdout.write(_format_modes(md))
@@ -172,7 +190,7 @@ def format_static(res: Any, model: Any) -> str:
 
 
 def _cmd_static(args: argparse.Namespace) -> int:
-    model = load_platform(args.file).model()
+    _, model = load_model(args.file)
     res = model.static(np.array(args.wrench))
     if args.json:
         print(json.dumps(res.to_dict(), indent=2, allow_nan=False))

@@ -35,7 +35,7 @@ from ..presets.paper import (
     point_loads_at,
 )
 from .common import PLATFORM_HELP, Count, Real, add_command, write_via_file
-from .core import load_platform
+from .core import load_model
 
 #: mass factors of the robust set (shell mass × 0.5, 1, 2)
 MASS_FACTORS = (0.5, 1.0, 2.0)
@@ -411,7 +411,7 @@ def _strut_cmd(args: argparse.Namespace) -> int:
     _number("--corner", args.corner, 0.0, math.inf, optional=True, open_low=True, open_high=True)
     _number("--structural-damping", args.structural_damping, 0.0, 1.0, open_high=True)
     out = preflight_folder(Path(args.output))
-    s = run_strut_damp(load_platform(args.file), out, args.structure, args.structural_damping, scales, args.corner)
+    s = run_strut_damp(load_model(args.file)[0], out, args.structure, args.structural_damping, scales, args.corner)
     print(json.dumps(s, indent=2) if args.json else
           f"{args.structure}: gain {s['gain']:.6g} {s['gain_unit']}, worst-case min damping ratio "
           f"{s['worst_case_min_damping_ratio']:.4f} (mass scale {s['worst_case_scale']:g}; nominal "
@@ -426,7 +426,7 @@ def _cmd(args: argparse.Namespace) -> int:
     opts = design_options(args)
     out = preflight_folder(Path(args.output))
     ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
-    s = run_damp(load_platform(args.file), out, opts, ssp=ssp)
+    s = run_damp(load_model(args.file)[0], out, opts, ssp=ssp)
     if s["margins"].get("disk_margin_note"):
         print(f"vibmodel damp: warning: disk margin {s['margins']['disk_margin_note']}", file=sys.stderr)
     print(json.dumps(s, indent=2) if args.json else

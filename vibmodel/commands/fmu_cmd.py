@@ -29,7 +29,7 @@ from .common import (
     naming,
     write_via_file,
 )
-from .core import load_platform
+from .core import load_model
 
 
 def write_csv(path: str | Path, result: Any) -> Path:
@@ -66,13 +66,13 @@ def _cmd_fmu(args: argparse.Namespace) -> int:
     check_output_file(args.output, "-o/--output")
     if not args.output.endswith(".fmu") and not is_stream(args.output):
         raise InputError("-o/--output", f"must end in .fmu, got {args.output!r}")
-    platform = load_platform(args.file)
+    platform, model = load_model(args.file)
     inputs: Any = platform_point_loads(platform) if args.inputs == "paper-points" else args.inputs.split(",")
     parameters = parse_parameter_list(args.parameters)
 
     def build(tmp: Path) -> tuple[Any, list[str]]:
         _, sys_ = build_platform_fmu(platform, tmp, fmi_version=int(args.fmi), damping=args.damping, inputs=inputs,
-                                     parameters=parameters)
+                                     parameters=parameters, model=model)
         tunable = sorted(k for k, v in fmu_parameters(tmp).items() if v.variability == "tunable") if parameters else []
         return sys_, tunable
 

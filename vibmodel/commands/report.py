@@ -8,13 +8,11 @@ import sys
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from ..presets.paper import parse_loads_spec
 from ..report import build_report, write_report
-from ..report.html import DEFAULT_DAMPING, step_report  # noqa: F401  (step_report: the demo stage)
+from ..report.html import DEFAULT_DAMPING, record_pulsation, step_report  # noqa: F401  (step_report: the demo stage)
 from .common import DAMPING, DURATION, MAX_RECORD_SAMPLES, PLATFORM_HELP, add_command, check_implied, check_output_file
-from .response import load_platform
+from .core import load_model
 
 
 def register(sub: Any) -> None:
@@ -36,31 +34,50 @@ def register(sub: Any) -> None:
     p.add_argument("-o", "--output", default="report.html", help="HTML file to write (its folder must exist)")
     p.add_argument("--t-end", type=DURATION, default=1.0,
                    help="shortest time-history length, s (extended to 3 beat periods when a beat is predicted)")
-    p.add_argument("--beat-window", type=DURATION, default=60.0, help="record length for the beating analysis, s")
+    p.add_argument("--beat-window", type=DURATION, default=None,
+                   help=f"record length for the beating analysis, s (default: {DEFAULT_BEAT_WINDOW:g}, shortened for a "
+                        f"model whose highest eigenpulsation would need more than {MAX_RECORD_SAMPLES:,} samples)")
     p.add_argument("--json", action="store_true", help="also print the report's numbers as JSON on stdout")
 
 
-def check_beat_window(platform: Any, case: Any, window: float) -> None:
-    """Refuse, before anything is allocated, a ``--beat-window`` (s) whose records exceed
-    :data:`~vibmodel.commands.common.MAX_RECORD_SAMPLES`: the report samples the beat record at π / (4 ω_max)
-    and the time histories (at most as long) at π / (8 ω_max), ω_max the largest of the
-    eigenpulsations and the load pulsations (1/s; at least 1)."""
-    w = [float(np.max(platform.model().modes().eigenpulsations, initial=0.0))]
-    w += [float(x) for x in np.ravel(case.loads.frequencies)]
-    check_implied("--beat-window", window * 8 * max(max(w), 1.0) / math.pi, MAX_RECORD_SAMPLES,
+#: the beat record's length when ``--beat-window`` is not given, s (shortened for a fast model, see
+#: :func:`beat_window`)
+DEFAULT_BEAT_WINDOW = 60.0
+
+
+def beat_window(model: Any, case: Any, window: float | None) -> float:
+    """The record length for the beating analysis (s), decided before anything is allocated.
+
+    The report samples its records by ω_max (:func:`~vibmodel.report.html.record_pulsation`): the beat
+    record at π / (4 ω_max) and the time histories (at most as long) at π / (8 ω_max), so a window of ``w``
+    seconds takes ``w · 8 ω_max / π`` samples, at most :data:`~vibmodel.commands.common.MAX_RECORD_SAMPLES`.
+    A ``window`` given (``--beat-window``) beyond that is refused naming the option; without one the
+    report takes :data:`DEFAULT_BEAT_WINDOW`, shortened to the limit for a model too fast for it (every
+    model the verdict accepts has a report).
+
+    Raises
+    ------
+    InputError
+        Naming ``--beat-window``.
+    """
+    per_second = 8 * record_pulsation(model, case.loads) / math.pi
+    if window is None:
+        return min(DEFAULT_BEAT_WINDOW, MAX_RECORD_SAMPLES / per_second)
+    check_implied("--beat-window", window * per_second, MAX_RECORD_SAMPLES,
                   "time-history samples (--beat-window × 8 ω_max / π)")
+    return window
 
 
 def _cmd(args: argparse.Namespace) -> int:
     check_output_file(args.output)
     tty = sys.stderr.isatty()
     progress = (lambda m: print(f"report: {m} ...", file=sys.stderr, flush=True)) if tty else None
-    platform = load_platform(args.file, args.reading)
+    platform, model = load_model(args.file, args.reading)
     case = parse_loads_spec(args.loads)
-    check_beat_window(platform, case, args.beat_window)
+    window = beat_window(model, case, args.beat_window)
     given = args.damping
     rep = build_report(platform, case, damping=DEFAULT_DAMPING if given is None else given,
-                       response_damping=given, t_end=args.t_end, beat_window=args.beat_window, progress=progress)
+                       response_damping=given, t_end=args.t_end, beat_window=window, progress=progress, model=model)
     write_report(Path(args.output), rep)
     if args.json:
         print(json.dumps(rep["data"], indent=1))

@@ -14,6 +14,7 @@ from ..errors import InputError
 from ..io import atomic_write_bytes
 from ..presets.paper import parse_loads_spec
 from .common import DAMPING, DURATION, PLATFORM_HELP, POINTS, add_command, check_output_file
+from .core import load_model
 from .core import load_platform as _load
 
 #: limit of the time grid: phase resolution of sin(ω t) in double precision
@@ -49,9 +50,8 @@ def register(sub: Any) -> None:
 def _cmd(args: argparse.Namespace) -> int:
     if args.output:
         check_output_file(args.output)
-    platform = load_platform(args.file, args.reading)
+    platform, model = load_model(args.file, args.reading)
     case = parse_loads_spec(args.loads)
-    model = platform.model()
     outs = ("coordinates",) if platform.rigid_chains() else ("displacement",)
     # beyond ~1e10 rad, sin(ω t) keeps fewer than 6 digits in double precision: refuse, never print noise
     omega = max([float(np.max(model.modes().eigenpulsations, initial=0.0))]

@@ -16,7 +16,7 @@ import numpy as np
 
 from ..errors import InputError
 from .common import DURATION, PLATFORM_HELP, Real, add_command
-from .core import load_platform
+from .core import load_model
 from .damp import (
     MASS_FACTORS,
     add_design_arguments,
@@ -60,7 +60,7 @@ def _cmd(args: argparse.Namespace) -> int:
     out = preflight_ssp(Path(args.output), "--output")
     if not (math.isfinite(args.stop_time) and args.stop_time >= args.step):
         raise InputError("--stop-time", f"must be >= --step ({args.step:g} s), got {args.stop_time!r}")
-    platform = load_platform(args.file)
+    platform, _ = load_model(args.file)
     plants, loads = design_plants(platform, opts)
     plant = plants[MASS_FACTORS.index(1.0)]
     if args.controller is not None:

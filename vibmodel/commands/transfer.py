@@ -20,7 +20,7 @@ from ..errors import InputError
 from ..io import atomic_write_bytes, atomic_write_text
 from ..mechanics.screws import DELTA_LABELS
 from .common import DAMPING, PLATFORM_HELP, Count, Real, add_command, check_output_file
-from .core import load_platform
+from .core import load_model
 
 OMEGA = Real("1/s", 0.0, 1e9, lo_open=True)
 N_POINTS = Count(2, 100_000, "pulsations")
@@ -61,7 +61,7 @@ def _setup(args: argparse.Namespace) -> tuple[Any, Any, np.ndarray]:
     for path, option in ((args.csv, "-o/--out"), (args.plot, "--plot")):
         if path:
             check_output_file(path, option)
-    model = load_platform(args.file).model(strut_order=args.strut_order)
+    _, model = load_model(args.file, strut_order=args.strut_order)
     md = model.modes()
     p = np.asarray(md.eigenpulsations)
     nonzero = p[p > 0]

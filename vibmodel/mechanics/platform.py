@@ -35,6 +35,7 @@ from .screws import (
 from .statics import StaticResult, static
 from .strut_modes import strut_modes
 from .struts import StrutAssembly, assemble_struts, has_bar_mass, needs_strut_model, platform_pulsation_max
+from .verdict import Verdict, verdict
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
            "WRENCH_LABELS", "WRENCH_UNITS"]
@@ -223,7 +224,25 @@ class Model:
         >>> modes.blocks
         (('theta_X', 'delta_Y'), ('theta_Y', 'delta_X'), ('theta_Z',), ('delta_Z',))
         """
+        if not kwargs:
+            return self._modes
         return modes(self, **kwargs) if self.struts is None else strut_modes(self, **kwargs)
+
+    @cached_property
+    def _modes(self) -> Modes:
+        """The default :meth:`modes`, computed once (its arrays read-only: a model's results cannot change
+        behind its back), shared by the verdict and every analysis."""
+        md = modes(self) if self.struts is None else strut_modes(self)
+        for a in (md.eigenpulsations, md.shapes, md.shapes_delta):
+            a.setflags(write=False)
+        return md
+
+    @cached_property
+    def verdict(self) -> Verdict:
+        """The one conditioning verdict every command consults before analysing the model (see
+        :mod:`vibmodel.mechanics.verdict`): whether statics, responses, reports and FMUs can all trust it,
+        else the field to blame. ``model.verdict.require()`` raises the refusal."""
+        return verdict(self)
 
     def static(self, wrench: Vector) -> StaticResult:
         """Static response to a wrench ``[FX FY FZ MX MY MZ]`` at O (N, N·m; eqs. 20–22); see

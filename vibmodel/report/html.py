@@ -273,9 +273,20 @@ def _beat_figure(resp: Any, pred: Any) -> str | None:
 # ----------------------------------------------------------------------------------------------
 # the report
 # ----------------------------------------------------------------------------------------------
+def record_pulsation(full: Any, loads: Loads) -> float:
+    """``ω_max`` (1/s, at least 1) by which the report samples its time records: the highest eigenpulsation of
+    the platform (of the quasi-static model when bars have mass: the strut modes are not in the records) or of
+    the loads. The beat record has ``window · 4 ω_max / π`` samples, the time histories at most twice as many
+    per second over at most the same window (:func:`build_report`)."""
+    model = full if full.quasi_static is None else full.quasi_static
+    p = model.modes().eigenpulsations
+    top = float(np.max(p, initial=0.0))
+    return max(top, float(np.max(loads.frequencies, initial=0.0)), 1.0)
+
+
 def build_report(platform: Any, case: Any = None, damping: float | None = DEFAULT_DAMPING, t_end: float = 1.0,
                  beat_window: float = 60.0, progress: Callable[[str], None] | None = None,
-                 response_damping: float | None = None) -> dict:
+                 response_damping: float | None = None, model: Any = None) -> dict:
     """Compute the report's content.
 
     Parameters
@@ -296,6 +307,8 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         Record length for the beating analysis (predicted and detected), s.
     progress : callable, optional
         Called with a short message before each stage.
+    model : Model, optional
+        ``platform.model()`` when the caller has it (the CLI, which consulted its verdict first).
 
     Returns
     -------
@@ -311,7 +324,7 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
         case = paper_case(1)
     loads = case if isinstance(case, Loads) else case.loads
     say("model and modes")
-    full, full_md, model, md = _models(platform)
+    full, full_md, model, md = _models(platform, model)
     outs = ("coordinates",) if platform.rigid_chains() else ("displacement",)
     zr = float(response_damping) if response_damping else 0.0
     ms = modal_system(model, loads.system_inputs(), outs, zr or None)
@@ -323,11 +336,11 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
     say("transmissibility")
     trans = transmissibility_data(full, full_md, zeta or None)
     say("beating")
-    pmax = max(float(md.eigenpulsations.max()), float(loads.frequencies.max()) if loads.frequencies.size else 0.0)
+    pmax = record_pulsation(full, loads)
     pred, det = _beats(model, loads, ms, beat_window, pmax)
     say("time histories")
     t_win = _beat_window(pred, t_end, beat_window)
-    h = min(np.pi / (8 * max(pmax, 1.0)), t_win / 2000)
+    h = min(np.pi / (8 * pmax), t_win / 2000)
     t = np.arange(0.0, t_win + h / 2, h)
     resp = closed_form(model, loads, t, modal=ms)
     figs = _response_figures(resp, pred, f"{loads.name}, {model.situation} ({platform.reading} reading), "
@@ -350,11 +363,12 @@ def build_report(platform: Any, case: Any = None, damping: float | None = DEFAUL
             "objects": {"resonances": b["res"], "predicted": pred, "detected": det}}
 
 
-def _models(platform: Any) -> tuple[Any, Any, Any, Any]:
+def _models(platform: Any, full: Any = None) -> tuple[Any, Any, Any, Any]:
     """``(full, its modes, model, its modes)``: with bars of mass, the resonances, Bode diagrams, time
     histories and beats of the platform come from the quasi-static ``model`` (massless bars, springs
-    kept), the strut modes from the ``full`` one (their table and the transmissibility section)."""
-    full = platform.model()
+    kept), the strut modes from the ``full`` one (their table and the transmissibility section); ``full``:
+    ``platform.model()`` when the caller has it."""
+    full = platform.model() if full is None else full
     full_md = full.modes()
     if full.quasi_static is None:
         return full, full_md, full, full_md
@@ -405,7 +419,7 @@ def _beats(model: Any, loads: Loads, ms: Any, window: float, pmax: float) -> tup
     """Predicted beats, and those detected in the exact response over ``window`` (s) sampled at
     ``π/(4 p_max)``."""
     pred = predict_beats(model, loads, window=window, modal=ms)
-    tb = np.arange(0.0, window, np.pi / (4 * max(pmax, 1.0)))
+    tb = np.arange(0.0, window, np.pi / (4 * pmax))
     long = closed_form(model, loads, tb, modal=ms)
     return pred, detect_beats(tb, long.outputs, long.output_names)
 
