@@ -26,6 +26,13 @@ import tempfile
 import time
 from collections import Counter
 
+# The packages first, then the test helpers: tests/fmu (a folder of FMU tests, no __init__.py) would
+# otherwise be imported as the namespace package `fmu` whenever the real one is found only through an
+# editable install's finder (`pip install -e`, as CI does): every in-process export then failed with
+# "internal error: AttributeError: module 'fmu' has no attribute 'export'".
+import fmu  # noqa: E402,F401
+import vibmodel  # noqa: E402,F401
+
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "tests"))
 
 from fuzz_platform import (  # noqa: E402

@@ -227,7 +227,7 @@ def run_subprocess(option: tuple[str, ...], argv: Sequence[str], cwd: Path, memo
     """Run ``vibmodel argv`` in a fresh interpreter in ``cwd`` under an address-space limit of ``memory`` bytes."""
     code = (f"import resource, sys; resource.setrlimit(resource.RLIMIT_AS, ({memory}, {memory})); "
             "from vibmodel.cli import main; sys.exit(main(sys.argv[1:]))")
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(os.path.abspath(p) for p in sys.path if p)}
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(package_roots() + [os.path.abspath(p) for p in sys.path if p])}
     t0 = time.perf_counter()
     try:
         proc = subprocess.run([sys.executable, "-c", code, *argv], capture_output=True, text=True, env=env, cwd=cwd,
@@ -237,6 +237,17 @@ def run_subprocess(option: tuple[str, ...], argv: Sequence[str], cwd: Path, memo
         status, out, err = -9, "", "timeout"
     dt = time.perf_counter() - t0
     return Run(classify(option, status, out, err, dt, argv), tuple(argv), status, out, err, dt)
+
+
+def package_roots() -> list[str]:
+    """The folders holding the ``vibmodel`` and ``fmu`` packages this process imported, for a child's
+    ``PYTHONPATH``: ahead of ``tests/``, whose ``fmu`` folder of tests (no ``__init__.py``) would otherwise
+    be imported as the namespace package ``fmu`` when the real one comes from an editable install."""
+    import fmu
+
+    import vibmodel
+    return list(dict.fromkeys(os.path.dirname(os.path.dirname(os.path.abspath(m.__file__ or "")))
+                              for m in (vibmodel, fmu)))
 
 
 def cases(rng: object, n: int, tmp: Path, fmu: str, commands: Sequence[str] | None = None) -> list[tuple]:
@@ -260,6 +271,9 @@ def small_fmu(tmp: Path) -> str:
     path = tmp / "base.fmu"
     if not path.exists():
         from vibmodel.cli import main
-        with redirect_stdout(io.StringIO()):
-            assert main(["fmu", "paper:1", "-o", str(path), "--inputs", "paper-points"]) == 0
+        err = io.StringIO()
+        with redirect_stdout(io.StringIO()), redirect_stderr(err):
+            status = main(["fmu", "paper:1", "-o", str(path), "--inputs", "paper-points"])
+        if status != 0:
+            raise RuntimeError(f"the fuzzer's FMU could not be built (exit {status}): {err.getvalue().strip()}")
     return str(path)

@@ -297,7 +297,8 @@ def run_in_process(argv: Sequence[str], read_fd: Callable[[], tuple[str, str]] |
 
 def run_subprocess(argv: Sequence[str], timeout: float = 120) -> Outcome:
     """Run ``python -m vibmodel.cli argv`` in a fresh interpreter (same ``sys.path``)."""
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(p for p in sys.path if p)}
+    from fuzz_options import package_roots
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(package_roots() + [p for p in sys.path if p])}
     proc = subprocess.run([sys.executable, "-m", "vibmodel.cli", *argv], capture_output=True, text=True,
                           timeout=timeout, env=env, errors="replace")
     return Outcome(classify(argv, proc.returncode, proc.stdout, proc.stderr), tuple(argv), proc.returncode,

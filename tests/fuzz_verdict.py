@@ -2,8 +2,9 @@
 
 Every file here loads (each field within its documented range); what is hostile is the *model*: a chain
 moved 1e3…1e12 m from the body, the whole platform far from O, stiffness ratios between chains of
-1e±12, body masses (and inertias) scaled by 1e±30, near-singular hexapods, bars with density and joints
-with stiffness spanning 1e-6…1e12. The contract (:func:`agreement`): ``modes``, ``static``,
+1e±12, body masses (and inertias) scaled by 1e±30, near-singular hexapods, bars with density 1e-6…1e4 kg/m³ and
+joints with stiffness spanning 1e-6…1e12 (heavier bars are correct but slow: 1e6 kg/m³ puts 2,472
+coordinates in the hexapod's model, 37 s to assemble). The contract (:func:`agreement`): ``modes``, ``static``,
 ``response``, ``fmu`` and ``report`` either all succeed — with finite results that agree (static
 equals the modes' K⁻¹ w, checked by its residual on the model's own M, K) — or all exit 2 with the same
 one-line field-named message; a mechanism is the one documented exception (``modes`` exits 0 with a
@@ -138,7 +139,7 @@ def families() -> dict[str, dict]:
     out["rigid-body*1e-12"] = body_scale(b["paper-rigid"], 1e-12)
     for a in (1e-2, 1e-5, 1e-8):
         out[f"near-mechanism-{a:g}"] = near_mechanism(a)
-    for e in (-6, 3, 12):
+    for e in (-6, 3, 4):     # heavier bars put thousands of strut modes in the band: minutes a command
         out[f"density-1e{e}"] = density(b["hexapod-mass"], 10.0 ** e)
     for e in (-6, 0, 6, 12):
         out[f"joint-k-1e{e}"] = joint_stiffness(b["hexapod"], 10.0 ** e)
@@ -258,10 +259,12 @@ def check_ok(doc: dict, runs: Sequence[Run], rtol: float = 1e-6) -> list[str]:
     if np.linalg.norm(K @ phi - M @ phi * p ** 2) > 1e-7 * scale * np.linalg.norm(phi):
         problems.append("modes: K φ ≠ p² M φ")
     if model.mechanism_dof == 0:
+        sm = model if model.quasi_static is None else model.quasi_static     # statics: massless bars
+        Ks = np.asarray(sm.stiffness)
         q = np.array(_finite_json(by["static"].out)["coordinates"])
-        w = model.generalized_load([0, 0, -1, 0, 0, 0])
+        w = sm.generalized_load([0, 0, -1, 0, 0, 0])
         # the backward error of the solve: q solves a system within 1e-9 of K
-        if np.linalg.norm(K @ q - w) > 1e-9 * np.linalg.norm(K, 2) * np.linalg.norm(q) + 1e-12 * np.linalg.norm(w):
+        if np.linalg.norm(Ks @ q - w) > 1e-9 * np.linalg.norm(Ks, 2) * np.linalg.norm(q) + 1e-12 * np.linalg.norm(w):
             problems.append("static: K q ≠ Uᵀ η w")
         if model.struts is None and p.size and p.min() > 0:
             # response: ζ = 0.7 on every mode, a constant unit load; at 40 / (0.7 p_min) the transient is e^-40
@@ -305,7 +308,7 @@ def _draws() -> list[tuple[str, Callable[[dict, Any], dict]]]:
         ("all-shift", lambda d, r: all_shift(d, e(r, 0, 9))),
         ("modulus", lambda d, r: chain_modulus(d, r.randrange(6), e(r, -12, 12))),
         ("body", lambda d, r: body_scale(d, e(r, -30, 30), r.random() < 0.8)),
-        ("density", lambda d, r: density(d, e(r, -6, 12))),
+        ("density", lambda d, r: density(d, e(r, -6, 4))),
         ("joint-k", lambda d, r: joint_stiffness(d, e(r, -6, 12))),
     ]
 
