@@ -3,7 +3,9 @@
 Shared by tests/test_fuzz_cli.py (a seeded sample in CI) and benchmarks/fuzz_cli.py ``--options N``
 (long runs). The options are read from the CLI's own parser (every command of
 ``vibmodel.commands.COMMANDS``, every option that takes a value), so a command added to the table is
-fuzzed without a change here; only its cheap base arguments go in :data:`BASE`.
+fuzzed without a change here: its cheap base arguments go in :data:`BASE`, and a command missing there
+gets a base derived from its parser (:func:`base_args`) — the hook for the commands being added
+(``calibrate``, live-report parameters): they are fuzzed from the day they enter the table.
 
 Every run must end in an allowed class:
 
@@ -54,7 +56,11 @@ BASE = {
     "damp": ["paper:iv", "-o", "{tmp}/damp"],
     "ssp": ["paper:iv", "-o", "{tmp}/c.ssp"],
     "demo": ["-o", "{tmp}/demo"],
+    "frf": ["paper:i", "--input", "F_Z", "--output", "delta_Z", "--points", "20", "--json"],
+    "transmissibility": ["paper:i", "--points", "20", "--json"],
 }
+#: a cheap platform for a derived base (:func:`base_args`): the paper's case i
+DERIVED_FILE = "paper:i"
 #: the long computation of these commands is replaced by a stub in-process (see the module doc)
 STUBS = {
     "report": [("vibmodel.commands.report", "build_report"), ("vibmodel.commands.report", "write_report")],
@@ -102,13 +108,35 @@ def options(command: str) -> list[tuple[str, ...]]:
             + [tuple(a.option_strings) for a in acts if a.option_strings and a.nargs != 0 and "-h" not in a.option_strings])
 
 
+def base_args(command: str) -> list[str]:
+    """``BASE[command]``, or for a command not listed there (one added to ``vibmodel.commands.COMMANDS``
+    later, e.g. ``calibrate``) a base derived from its parser: a platform (:data:`DERIVED_FILE`) for a
+    ``FILE`` argument, the small FMU for ``FMU``, ``{tmp}/<command>.out`` for a required output option and
+    ``1`` for any other required option. Such a command is fuzzed without an edit here; its runs may all
+    end in *error-option* (a derived value the command refuses, named), never in a failure class."""
+    if command in BASE:
+        return list(BASE[command])
+    from vibmodel.cli import build_parser
+    parser = build_parser(command)
+    sub = next(a for a in parser._actions if a.dest == "command")
+    out: list[str] = []
+    for a in sub.choices[command]._actions:
+        if not a.option_strings:
+            out.append("{fmu}" if a.dest == "fmu" else "{tmp}/" + a.dest if a.dest.endswith(("dir", "folder"))
+                       else DERIVED_FILE)
+        elif a.required:
+            wants_path = set(a.option_strings) & set(PATH_OPTIONS)
+            out += [a.option_strings[-1], f"{{tmp}}/{command}.out" if wants_path else "1"]
+    return out
+
+
 def _positional(option: tuple[str, ...]) -> bool:
     return not option[0].startswith("-")
 
 
 def mutated_argv(command: str, option: tuple[str, ...], value: str, tmp: Path, fmu: str) -> list[str]:
     """``BASE[command]`` with ``option`` set to ``value`` (replacing a value the base gives)."""
-    base = [a.replace("{tmp}", str(tmp)).replace("{fmu}", fmu) for a in BASE[command]]
+    base = [a.replace("{tmp}", str(tmp)).replace("{fmu}", fmu) for a in base_args(command)]
     if _positional(option):                       # the positional argument: the base's first word
         return [command, value, *base[1:]] if base and not base[0].startswith("-") else [command, value, *base]
     for i, a in enumerate(base):
@@ -244,7 +272,6 @@ def package_roots() -> list[str]:
     ``PYTHONPATH``: ahead of ``tests/``, whose ``fmu`` folder of tests (no ``__init__.py``) would otherwise
     be imported as the namespace package ``fmu`` when the real one comes from an editable install."""
     import fmu
-
     import vibmodel
     return list(dict.fromkeys(os.path.dirname(os.path.dirname(os.path.abspath(m.__file__ or "")))
                               for m in (vibmodel, fmu)))
@@ -254,7 +281,7 @@ def cases(rng: object, n: int, tmp: Path, fmu: str, commands: Sequence[str] | No
     """``n`` seeded ``(command, option, argv)`` draws: every (command, option) pair in turn, a random
     hostile value (a hostile path for output options half of the time)."""
     from vibmodel.commands import COMMANDS
-    names = [c.name for c in COMMANDS if c.name in BASE and (commands is None or c.name in commands)]
+    names = [c.name for c in COMMANDS if commands is None or c.name in commands]
     pairs = [(c, o) for c in names for o in options(c)]
     paths = hostile_paths(tmp)
     out = []

@@ -44,6 +44,12 @@ HOSTILE: tuple = (
     [], [0], [1.0, 2.0, 3.0], [0.0, 0.0, 0.0], [1, 2, 3, 4], [[1.0, 0.0, 0.0]] * 3, [[1.0, 0.0, 0.0]] * 2,
     {}, {"circle": 0.01}, {"tube": [0.02, 0.01]}, {"rectangle": [0.01, 0.02]}, 2**63 - 1, -(2**63),
     [1e308, 1e308, 1e308], [1e-300, 0.0, 0.0], [1e200, 0.0, 0.0], ["a", "b", "c"],
+    # the fields of this round: joint stiffness / damping shapes, 6×6 flexure matrices, densities, orders
+    "flexure", 1e100, 1e101, -1e-300, [1.0] * 6, [0.0] * 6, [-1.0, 1.0, 1.0, 1.0, 1.0, 1.0], [math.nan] * 6,
+    [[1.0 if i == j else 0.0 for j in range(6)] for i in range(6)],
+    [[1.0 if i == j else (0.5 if j == i + 1 else 0.0) for j in range(6)] for i in range(6)],   # not symmetric
+    [[1.0 if i == j else 2.0 for j in range(6)] for i in range(6)],                            # not PSD
+    [[1e308] * 6 for _ in range(6)], [[1.0] * 5 for _ in range(6)], 64, 65, 1.5, 2**70,
 )
 
 
@@ -95,7 +101,41 @@ def base_documents() -> list[dict]:
     off["body"]["centre"] = [0.01, -0.02, 0.03]
     off["body"]["inertia"] = [[0.0125, 0.001, 0.0], [0.001, 0.0125, 0.0], [0.0, 0.0, 0.025]]
     docs.append(off)
-    return docs
+    return docs + new_field_documents()
+
+
+def new_field_documents() -> list[dict]:
+    """Starting points with the fields of this round (docs/file-format.md): the page's tripod with steel of
+    ``density`` 7850 kg/m³, a spherical joint's ``stiffness``/``damping`` and a ``flexure`` (``strut_order``
+    4: its model takes 0.2 s); the same massless with a universal joint's two springs, a flexure given as a
+    6×6 ``stiffness`` matrix with a 6×6 ``damping``, and a per-freedom damping list."""
+    mass = {
+        "schema": "vibmodel/1", "name": "tripod with mass and flexures", "strut_order": 4,
+        "body": {"mass": 10.0, "inertia": [0.1, 0.1, 0.15]},
+        "materials": {"steel": {"E": 2.1e11, "G": 8.1e10, "density": 7850.0}},
+        "chains": [
+            {"name": "leg1", "joints": [{"type": "spherical", "at": [0.2, 0.0, 0.0], "stiffness": 50.0,
+                                         "damping": [0.01, 0.01, 0.01]}],
+             "bars": [{"from": [0.2, 0.0, 0.0], "to": [0.3, 0.0, -0.4], "material": "steel", "section": {"circle": 0.01}}]},
+            {"name": "leg2", "joints": [{"type": "spherical", "at": [-0.1, 0.17320508075688773, 0.0]}],
+             "bars": [{"from": [-0.1, 0.17320508075688773, 0.0], "to": [-0.15, 0.2598076211353316, -0.4],
+                       "material": "steel", "section": {"circle": 0.01}}]},
+            {"name": "leg3", "joints": [{"type": "flexure", "at": [-0.1, -0.17320508075688773, 0.0],
+                                         "axes": [[0.0, 0.0, 1.0]], "stiffness": [20.0, 20.0, 5.0, 1e7, 1e7, 1e8]}],
+             "bars": [{"from": [-0.1, -0.17320508075688773, 0.0], "to": [-0.15, -0.2598076211353316, -0.4],
+                       "material": "steel", "section": {"circle": 0.01}}]},
+        ],
+    }
+    massless = copy.deepcopy(mass)
+    del massless["strut_order"]
+    massless["materials"]["steel"]["density"] = 0.0
+    massless["chains"][1]["joints"] = [{"type": "universal", "at": [-0.1, 0.17320508075688773, 0.0],
+                                        "axes": [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], "stiffness": [30.0, 40.0],
+                                        "damping": 0.02}]
+    flex = massless["chains"][2]["joints"][0]
+    flex["stiffness"] = [[20.0 if i == j else 0.0 for j in range(6)] for i in range(6)]
+    flex["damping"] = [[0.01 if i == j else 0.0 for j in range(6)] for i in range(6)]
+    return [mass, massless]
 
 
 def doc_paths(node: Any, prefix: tuple = ()) -> list[tuple]:
@@ -137,7 +177,8 @@ def _mutate_dict(doc: dict, ch: Chooser) -> None:
         else:
             parent.pop(path[-1])
     elif op == 3 and isinstance(value, dict):
-        value[ch.choice(["extra", "mass", "axis", "y", "rigid", "x" * 120])] = copy.deepcopy(ch.choice(HOSTILE))
+        value[ch.choice(["extra", "mass", "axis", "y", "rigid", "x" * 120, "stiffness", "damping", "density",
+                         "strut_order", "type"])] = copy.deepcopy(ch.choice(HOSTILE))
     elif op == 4 and isinstance(value, list) and value:
         value.append(copy.deepcopy(ch.choice(value)))
     elif op == 5 and isinstance(value, (int, float)) and not isinstance(value, bool):

@@ -120,7 +120,8 @@ def test_fuzz_options_in_process(tmp_path):
     _report("options-in-process", counts)
     assert _option_failures(runs) == []
     covered = {(c, o) for c, o, _ in cases}
-    assert {c for c, _ in covered} == set(fuzz_options.BASE)          # every command reached
+    from vibmodel.commands import COMMANDS
+    assert {c for c, _ in covered} == {c.name for c in COMMANDS}     # every command of the table reached
     assert counts["ok"] > N_OPTIONS // 20 and counts["error-option"] > N_OPTIONS // 2
 
 

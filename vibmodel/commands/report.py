@@ -33,7 +33,8 @@ def register(sub: Any) -> None:
                    help="reading of a paper: preset (default: the one in FILE, else consistent)")
     p.add_argument("-o", "--output", default="report.html", help="HTML file to write (its folder must exist)")
     p.add_argument("--t-end", type=DURATION, default=1.0,
-                   help="shortest time-history length, s (extended to 3 beat periods when a beat is predicted)")
+                   help="shortest time-history length, s (extended to 3 beat periods when a beat is predicted; at most "
+                        "the beat window)")
     p.add_argument("--beat-window", type=DURATION, default=None,
                    help=f"record length for the beating analysis, s (default: {DEFAULT_BEAT_WINDOW:g}, shortened for a "
                         f"model whose highest eigenpulsation would need more than {MAX_RECORD_SAMPLES:,} samples)")

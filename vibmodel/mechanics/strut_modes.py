@@ -19,6 +19,7 @@ import scipy.linalg as sla
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import connected_components
 
+from .conditioning import NumericalRangeError
 from .modes import COUPLING_RTOL, DEGENERACY_RTOL, Modes, coupling_blocks, degenerate_groups
 
 
@@ -64,6 +65,21 @@ def mode_kinds(model: Model, shapes: np.ndarray, pulsations: np.ndarray) -> tupl
     return tuple(out)
 
 
+def _mass_culprit(model: Model) -> tuple[str, str]:
+    """``(field, why)`` when the mass matrix of bars with mass is not positive definite in double precision:
+    the heaviest bar (ρ A L, kg) against the body's mass — a bar thousands of kilometres long or of a
+    density far beyond any material makes the body's inertia vanish beside its own."""
+    best, path = -1.0, "chains"
+    for i, ch in enumerate(model.platform.chains):
+        for j, b in enumerate(ch.bars):
+            rho = getattr(b.material, "density", 0.0) if b.material is not None else 0.0
+            m = rho * b.section.A * b.length if rho and b.section is not None else 0.0
+            if m > best:
+                best, path = m, f"chains[{i}].bars[{j}]"
+    return path, (f"weighs {best:.3g} kg beside a body of {float(model.platform.body.mass):.3g} kg: the mass matrix "
+                  "of the platform and its bars is not positive definite in double precision")
+
+
 def strut_modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL,
                 coupling_rtol: float = COUPLING_RTOL) -> Modes:
     """Eigenpulsations (1/s, descending), mass-normalised shapes and kinds of a real-strut model."""
@@ -71,7 +87,10 @@ def strut_modes(model: Model, degeneracy_rtol: float = DEGENERACY_RTOL,
     M, K = model.mass, model.stiffness
     n = M.shape[0]
     d = 1.0 / np.sqrt(np.diag(M))                      # unit mass diagonal: the pencil's scaling
-    L = np.linalg.cholesky(M * d[:, None] * d[None, :])
+    try:
+        L = np.linalg.cholesky(M * d[:, None] * d[None, :])
+    except np.linalg.LinAlgError:
+        raise NumericalRangeError(*_mass_culprit(model)) from None
     W = sla.solve_triangular(L, np.asarray(model.ref_factor) * d[:, None], lower=True)
     _, V = np.linalg.eigh(W @ W.T)
     # each p from its own vector through the factor, p = ‖Wᵀ v‖ (K = G Gᵀ, M = L Lᵀ, W = L⁻¹ G): a Rayleigh

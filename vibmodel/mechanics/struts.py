@@ -426,7 +426,10 @@ def _moving_first(N: np.ndarray, ell: float) -> tuple[np.ndarray, int]:
 
 
 def _single_rigid(drop: dict) -> bool:
-    """One rigid chain whose released screws are independent (its ξ are then the coordinates)."""
+    """One rigid chain whose released screws are independent (its ξ are then the coordinates); False for a
+    chain that releases nothing (the null space then finds the platform locked, as without bar mass)."""
+    if not drop:
+        return False
     U = np.hstack(list(drop.values()))
     return U.shape[1] <= 6 and np.linalg.matrix_rank(U, tol=1e-9 * max(1.0, np.abs(U).max())) == U.shape[1]
 

@@ -223,9 +223,10 @@ def _bode_svgs(b: dict) -> dict:
 
 
 def _beat_window(pred: Any, t_end: float, beat_window: float) -> float:
-    """Time-history length (s): ``t_end``, or at least 3.2 of the longest observable beat period."""
+    """Time-history length (s): ``t_end``, or at least 3.2 of the longest observable beat period; never
+    longer than the beat record (``beat_window``), whose length bounds the samples (docs/robustness.md)."""
     periods = [b.period for b in pred.beats if b.observable and np.isfinite(b.period)]
-    return float(min(max(t_end, 3.2 * max(periods)), beat_window)) if periods else float(t_end)
+    return float(min(max(t_end, 3.2 * max(periods)) if periods else t_end, beat_window))
 
 
 def pair_component(t: np.ndarray, y: np.ndarray, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray]:
