@@ -258,8 +258,9 @@ def _consistent(argv: Sequence[str], d: dict) -> bool:
     if argv[0] == "modes":
         p = d["eigenpulsations"]
         zeros = sum(1 for v in p if v == 0.0)
+        # a zero is a mechanism motion, or (bars with mass) a leg spinning about its own axis: each labelled
         return (len(p) == d["dof"] and all(a >= b for a, b in zip(p, p[1:], strict=False)) and min(p) >= 0
-                and zeros == d["mechanism_dof"] and len(d["shapes"]) == d["dof"])
+                and zeros == d["kinds"].count("zero") >= d["mechanism_dof"] and len(d["shapes"]) == d["dof"])
     if argv[0] == "static":
         return len(d["delta"]) == 6
     return bool(d["outputs"]) and all(len(v) == len(d["t"]) for v in d["outputs"].values())

@@ -69,6 +69,33 @@ def test_fuzz_cli_in_process(tmp_path, capfd):
     assert counts["ok"] > N_CLI // 20 and counts["error-field"] > N_CLI // 5     # the mutations reach both sides
 
 
+def test_fuzz_new_fields(tmp_path):
+    """The fields of this round (density, joint stiffness and damping as a number, a list and a 6×6 flexure
+    matrix, strut_order, flexure joints): 500 seeded mutations of the two documents holding them through
+    modes/static/response; only the allowed classes, and hostile values reached every one of those fields
+    (each is named by some refusal)."""
+    import random
+
+    from fuzz_platform import RandomChooser, new_field_documents
+    ch = RandomChooser(random.Random(25))
+    docs = new_field_documents()
+    counts: Counter = Counter()
+    named: set = set()
+    path = str(tmp_path / "f.toml")
+    for _ in range(500):
+        with open(path, "w", encoding="utf-8", errors="surrogatepass") as fh:
+            fh.write(mutated_file(ch, docs))
+        o = run_in_process(command_for(ch, path))
+        counts[o.cls] += 1
+        assert o.cls in ALLOWED, (o.cls, o.argv, o.status, o.err[:300], open(path).read()[:3000])
+        if o.cls == "error-field":
+            named |= {f for f in ("density", "stiffness", "damping", "strut_order", "type") if f"].{f}" in o.err
+                      or f".{f}:" in o.err or o.err.split("error: ")[-1].startswith(f"{path}: {f}")}
+    _report("new-fields", counts)
+    assert named == {"density", "stiffness", "damping", "strut_order", "type"}, named
+    assert counts["ok"] > 20
+
+
 def test_fuzz_api(tmp_path):
     """The library path: ``loads → model → modes`` raises a VibmodelError or returns finite, consistent
     modes (no other exception type, no NaN, no uncounted zero)."""
@@ -132,4 +159,18 @@ def test_fuzz_options_subprocess_sample(tmp_path):
     cases = fuzz_options.cases(random.Random(2024), 8, tmp_path, fmu, commands=cheap)
     runs = [fuzz_options.run_subprocess(o, argv, tmp_path) for c, o, argv in cases]
     _report("options-subprocess", Counter(r.cls for r in runs))
+    assert _option_failures(runs) == []
+
+
+def test_option_fuzzer_covers_a_command_missing_from_base(tmp_path, monkeypatch):
+    """The hook for commands added later (calibrate, live-report parameters): a command of the table without
+    an entry in fuzz_options.BASE is fuzzed on a base derived from its parser — here `frf` with its entry
+    removed: a platform, and a value for each required option (--input, --output)."""
+    monkeypatch.delitem(fuzz_options.BASE, "frf")
+    args = fuzz_options.base_args("frf")
+    assert args[0] == fuzz_options.DERIVED_FILE and {"--input", "--output"} <= set(args)
+    fmu = fuzz_options.small_fmu(tmp_path)
+    cases = fuzz_options.cases(random.Random(7), 40, tmp_path, fmu, commands=("frf",))
+    assert {c for c, _, _ in cases} == {"frf"} and len({o for _, o, _ in cases}) == len(fuzz_options.options("frf"))
+    runs = [fuzz_options.run_in_process(c, o, argv, tmp_path) for c, o, argv in cases]
     assert _option_failures(runs) == []

@@ -39,6 +39,7 @@ from .bars import Bar
 from .beam import beam_element, bubbles_for
 from .body import Body
 from .chains import Chain, signal_name
+from .conditioning import NumericalRangeError
 from .screws import DELTA_LABELS, DELTA_UNITS, screw_transform_inverse
 
 #: relative size below which a mass or stiffness eigenvalue of a scaled block counts as zero
@@ -200,10 +201,14 @@ def _bar_terms(bar: Bar, ci: int, space: _Space, start: dict, end: dict, omega_m
     assert bar.material is not None and bar.section is not None
     rho = 0.0 if massless else float(bar.material.density)
     if rho <= 0.0:
-        K = np.linalg.inv(bar.compliance())           # 6×6 SPD; relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
-        rel = _combine(start, end, -1.0)
-        K = 0.5 * (K + K.T)
-        return [_Term(rel, K, "K", ci, factor=np.linalg.cholesky(K))]
+        try:    # 6×6 SPD; relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
+            K = np.linalg.inv(bar.compliance())
+            K = 0.5 * (K + K.T)
+            factor = np.linalg.cholesky(K)
+        except np.linalg.LinAlgError:   # coefficients tens of decades apart (E = 1e251 beside G = 8e10)
+            raise NumericalRangeError(path, "its compliance coefficients (material, section, length) cannot be "
+                                            "inverted in double precision") from None
+        return [_Term(_combine(start, end, -1.0), K, "K", ci, factor=factor)]
     if bar.stiffness_length is not None:
         raise InputError(f"{path}.stiffness_length", "cannot be combined with a material density")
     E, G, A, Ix, Iy, Iz, L = bar.stiffness_properties()
