@@ -2,6 +2,12 @@
 
     python benchmarks/fuzz_cli.py [--files N] [--seed S] [--subprocess K] [--show F]
     python benchmarks/fuzz_cli.py --options N [--seed S] [--subprocess K]     # the option fuzzer
+    python benchmarks/fuzz_cli.py --verdict N [--seed S]                      # the commands' agreement
+
+With ``--verdict N`` it runs the agreement fuzzer of tests/fuzz_verdict.py: N hostile-but-loadable
+platform files (far chains and platforms, stiffness ratios, body scales, densities, joint springs)
+through modes, static, response and report (its long computation stubbed), each file's outcome one of
+ok (all succeed, results consistent), refused (all exit 2 with the same field-named line) or mechanism.
 
 With ``--options N`` it runs the option fuzzer of tests/fuzz_options.py instead (every option and the
 FILE argument of every sub-command, hostile values and paths; N runs in-process, K in fresh
@@ -55,7 +61,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--show", type=int, default=3)
     ap.add_argument("--save", default=None, help="folder to keep the files of failing runs")
     ap.add_argument("--options", type=int, default=0, help="run the option fuzzer with this many runs instead")
+    ap.add_argument("--verdict", type=int, default=0, help="run the agreement fuzzer with this many files instead")
     a = ap.parse_args(argv)
+    if a.verdict:
+        return fuzz_verdict_campaign(a.verdict, a.seed, a.show)
     if a.options:
         return fuzz_options_campaign(a.options, a.seed, a.subprocess, a.show)
     ch = RandomChooser(random.Random(a.seed))
@@ -118,6 +127,36 @@ def fuzz_options_campaign(n: int, seed: int, n_sub: int, show: int) -> int:
     nbad = sum(v for k, v in counts.items() if k not in fo.ALLOWED)
     print(f'BENCH name=fuzz_options_disallowed value={nbad:.1f} unit=runs baseline={total:.1f} '
           f'ratio={nbad / max(1, total):.6f} goal="0 runs outside ok/error-option/error-field" '
+          f'pass={"yes" if nbad == 0 else "no"}')
+    return 0 if nbad == 0 else 1
+
+
+def fuzz_verdict_campaign(n: int, seed: int, show: int) -> int:
+    """The agreement fuzzer (tests/fuzz_verdict.py) on ``n`` seeded files."""
+    from pathlib import Path
+
+    import fuzz_verdict as fv
+    counts: Counter = Counter()
+    bad: list = []
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="vibmodel-fuzz-verdict-") as tmp:
+        for desc, doc in fv.fuzz_documents(random.Random(seed), n):
+            if not fv.loadable(doc):
+                counts["not-loadable"] += 1
+                continue
+            cls, runs, problems = fv.agreement(doc, Path(tmp))
+            counts[cls] += 1
+            if cls not in fv.ALLOWED and len(bad) < show * 10:
+                bad.append((desc, cls, problems, [(r.command, r.status, r.err[:300]) for r in runs]))
+    dt = time.perf_counter() - t0
+    print("FUZZ verdict " + ", ".join(f"{k}={v}" for k, v in sorted(counts.items())) + f"  ({sum(counts.values())} "
+          f"files, {dt:.0f} s, seed {seed})")
+    for b in bad:
+        print("---", *b)
+    total = sum(counts.values())
+    nbad = sum(v for k, v in counts.items() if k not in fv.ALLOWED | {"not-loadable"})
+    print(f'BENCH name=fuzz_verdict_disallowed value={nbad:.1f} unit=files baseline={total:.1f} '
+          f'ratio={nbad / max(1, total):.6f} goal="0 files outside ok/refused/mechanism" '
           f'pass={"yes" if nbad == 0 else "no"}')
     return 0 if nbad == 0 else 1
 

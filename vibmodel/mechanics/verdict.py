@@ -13,8 +13,10 @@ holds it and every command consults it (``vibmodel.commands.core.load_model``) b
   central moment): the mass matrix about O is ``[[J + m c̃ᵀc̃, m c̃], [m c̃ᵀ, m I]]``, whose factorisation
   recovers ``J`` only to about ``ε · origin_ratio`` relative. Beyond :data:`ORIGIN_RATIO_LIMIT` (10¹⁰:
   ``J`` kept to ~2·10⁻⁶, so the state space's eigenpulsations to ~10⁻⁶) the model is refused, naming
-  ``body.centre``. Only where the analyses work at O (no rigid chain; with rigid chains the coordinates
-  are the joints' and the mass matrix is formed about the centre).
+  ``body.centre``. With rigid chains too: their coordinates are the joints' and the mass matrix is formed
+  about the centre, but statics recovers every chain's joint motions from its stiffness at O (the paper
+  platform with a rigid chain moved 1.4·10⁷ m from O gave finite modes, responses and report, and
+  "LinAlgError: matrix is not positive definite" in ``static``).
 * ``pulsation_max`` — the highest eigenpulsation, 1/s. Time histories resolve ``sin(p t)`` only while
   ``p t ≤ 10¹⁰`` rad (``vibmodel response``): beyond :data:`PULSATION_LIMIT` (10¹⁰ 1/s) not even the default
   1 s could be shown, so the model is refused, naming what makes the mode that fast (a chain that carries
@@ -48,7 +50,7 @@ class Verdict:
     Attributes
     ----------
     origin_ratio : float
-        ``m |c|² / J_min`` (dimensionless; 0 when the analyses do not work at O).
+        ``m |c|² / J_min`` (dimensionless; 0 with the centre of mass at O).
     pulsation_max : float
         Highest eigenpulsation, 1/s.
     field : str
@@ -80,9 +82,9 @@ class Verdict:
 
 
 def origin_ratio(model: Any) -> float:
-    """``m |c|² / J_min`` of the model's body when its analyses work at O (no rigid chain), else 0."""
+    """``m |c|² / J_min`` of the model's body (0 with the centre of mass at O)."""
     body = model.platform.body
-    if model.platform.rigid_chains() or not any(body.centre):
+    if not any(body.centre):
         return 0.0
     c2 = math.fsum(float(v) * float(v) for v in body.centre)
     J = np.asarray(body.inertia, dtype=float)
