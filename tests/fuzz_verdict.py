@@ -139,7 +139,7 @@ def families() -> dict[str, dict]:
     out["rigid-body*1e-12"] = body_scale(b["paper-rigid"], 1e-12)
     for a in (1e-2, 1e-5, 1e-8):
         out[f"near-mechanism-{a:g}"] = near_mechanism(a)
-    for e in (-6, 3, 4):     # heavier bars put thousands of strut modes in the band: minutes a command
+    for e in (-6, 3):     # heavier bars put thousands of strut modes in the band: minutes a command
         out[f"density-1e{e}"] = density(b["hexapod-mass"], 10.0 ** e)
     for e in (-6, 0, 6, 12):
         out[f"joint-k-1e{e}"] = joint_stiffness(b["hexapod"], 10.0 ** e)

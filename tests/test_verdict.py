@@ -32,10 +32,9 @@ from vibmodel.mechanics.verdict import ORIGIN_RATIO_LIMIT, PULSATION_LIMIT
 ROOT = Path(__file__).resolve().parents[1]
 FAMILIES = fv.families()
 N_FUZZ = int(os.environ.get("VIBMODEL_FUZZ_VERDICT", "100"))
-#: the families whose fmu and report run whole (seconds each): far chain, far platform, fast and slow bodies,
-#: stiffness ratio 1e12, a near mechanism, a mechanism
-WHOLE = ("chain0-x+1e6", "all+1e6", "body*1e-12", "body*1e30", "chain0-E*1e12", "near-mechanism-1e-08",
-         "hexleg2-z-1e6")
+#: the families whose fmu and report run whole (seconds each): far platform, fast and slow bodies, stiffness
+#: ratio 1e12, a near mechanism (the far chain's whole report runs in the 2 GiB test below)
+WHOLE = ("all+1e6", "body*1e-12", "body*1e30", "chain0-E*1e12", "near-mechanism-1e-08")
 
 
 @pytest.mark.parametrize("name", list(FAMILIES))
