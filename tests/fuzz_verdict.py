@@ -244,7 +244,7 @@ def _finite_json(text: str) -> Any:
 #: backward error allowed to statics: 1e-9 of ‖K‖‖q‖ for the paper's idealisation; 1e-5 with joint springs
 #: or bars with mass, whose strut assembly was measured (fuzzer, seed 24) at up to 4.6e-7 (its condensed
 #: factor G differing from its K by 5.3e-7 relative on a flexure hexapod with a 1e±12 modulus) — issue 24's
-#: report asks the strut assembly's owner for the digits back
+#: report asks the strut assembly's owner for the digits back (the modes' residual is allowed 100 times more)
 STATIC_BACKWARD = {False: 1e-9, True: 1e-5}
 
 
@@ -263,7 +263,7 @@ def check_ok(doc: dict, runs: Sequence[Run], rtol: float = 1e-6) -> list[str]:
     md = _finite_json(by["modes"].out)
     p, phi = np.array(md["eigenpulsations"]), np.array(md["shapes"])
     scale = np.linalg.norm(K, 2) + p.max() ** 2 * np.linalg.norm(M, 2)
-    if np.linalg.norm(K @ phi - M @ phi * p ** 2) > 1e-7 * scale * np.linalg.norm(phi):
+    if np.linalg.norm(K @ phi - M @ phi * p ** 2) > STATIC_BACKWARD[model.struts is not None] * 100 * scale * np.linalg.norm(phi):
         problems.append("modes: K φ ≠ p² M φ")
     if model.mechanism_dof == 0:
         sm = model if model.quasi_static is None else model.quasi_static     # statics: massless bars

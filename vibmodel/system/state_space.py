@@ -211,8 +211,13 @@ def _first_order(M: np.ndarray, K: np.ndarray, C: np.ndarray, G: np.ndarray) -> 
     """``(A, B)`` of ``M q̈ + C q̇ + K q = G u`` in the states ``[q, q̇]``: ``A = [[0, I], [−M⁻¹K, −M⁻¹C]]``,
     ``B = [[0], [M⁻¹G]]``."""
     n = M.shape[0]
-    cho = sla.cho_factor(M)
-    Minv = lambda X: sla.cho_solve(cho, X)  # noqa: E731 — solves, never an inverse
+    try:
+        cho = sla.cho_factor(M)
+        Minv = lambda X: sla.cho_solve(cho, X)  # noqa: E731 — solves, never an inverse
+    except np.linalg.LinAlgError:   # bars with mass beside a light body: the pencil's unit-diagonal scaling,
+        d = 1.0 / np.sqrt(np.diag(M))     # as the modes take it (strut_modes), keeps M positive definite
+        chs = sla.cho_factor(M * d[:, None] * d[None, :])
+        Minv = lambda X: d[:, None] * sla.cho_solve(chs, d[:, None] * X)  # noqa: E731
     A = np.block([[np.zeros((n, n)), np.eye(n)], [-Minv(K), -Minv(C)]])
     B = np.vstack([np.zeros((n, G.shape[1])), Minv(G)])
     return A, B
