@@ -300,7 +300,7 @@ def test_beat_window_of_a_report_with_bar_mass_counts_the_quasi_static_modes():
 
     import vibmodel
     from vibmodel.commands.common import MAX_RECORD_SAMPLES
-    from vibmodel.commands.report import check_beat_window
+    from vibmodel.commands.report import beat_window
     from vibmodel.presets.paper import parse_loads_spec
 
     steel = replace(vibmodel.hexapod_platform(density=7850.0, flexure=(1.2e8, 1.2e8, 1.2e8, 33.0, 33.0, 236.0),
@@ -309,4 +309,4 @@ def test_beat_window_of_a_report_with_bar_mass_counts_the_quasi_static_modes():
     w_full = float(np.max(model.modes().eigenpulsations))
     w_quasi = float(np.max(model.quasi_static.modes().eigenpulsations))
     assert 60.0 * 8 * w_full / np.pi > MAX_RECORD_SAMPLES > 60.0 * 8 * w_quasi / np.pi
-    check_beat_window(steel, parse_loads_spec("paper:1"), 60.0)     # the report's defaults
+    assert beat_window(model, parse_loads_spec("paper:1"), 60.0) == 60.0     # the report's default, given

@@ -31,7 +31,7 @@ from ..presets.paper import (
     point_loads_at,
 )
 from .common import PLATFORM_HELP, Count, Real, Reals, add_command
-from .core import load_platform
+from .core import load_model
 from .damp_export import (
     check_number,
     controller_fmu,
@@ -315,7 +315,7 @@ def _strut_cmd(args: argparse.Namespace) -> int:
                         args.corner, args.band, struts, args.sensors, args.order).validated()
     out = preflight_folder(Path(args.output))
     ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
-    s = run_strut_damp(load_platform(args.file), out, opts, ssp=ssp)
+    s = run_strut_damp(load_model(args.file)[0], out, opts, ssp=ssp)
     if opts.sensors is not None:
         print(json.dumps(s, indent=2) if args.json else
               f"{args.structure} on {opts.sensors} ({opts.objective}): worst-case min damping ratio "
@@ -336,7 +336,7 @@ def _cmd(args: argparse.Namespace) -> int:
     opts = design_options(args)
     out = preflight_folder(Path(args.output))
     ssp = preflight_ssp(Path(args.ssp), "--ssp") if args.ssp is not None else None
-    s = run_damp(load_platform(args.file), out, opts, ssp=ssp)
+    s = run_damp(load_model(args.file)[0], out, opts, ssp=ssp)
     if s["margins"].get("disk_margin_note"):
         print(f"vibmodel damp: warning: disk margin {s['margins']['disk_margin_note']}", file=sys.stderr)
     print(json.dumps(s, indent=2) if args.json else

@@ -39,6 +39,7 @@ from .bars import Bar
 from .beam import beam_element, bubbles_for, factor_fields
 from .body import Body
 from .chains import Chain, signal_name
+from .conditioning import NumericalRangeError
 from .screws import DELTA_LABELS, DELTA_UNITS, screw_transform_inverse
 from .strut_condensation import (
     free_motions,
@@ -241,7 +242,11 @@ def _bar_terms(bar: Bar, at: tuple[int, int], space: _Space, start: dict, end: d
     assert bar.material is not None and bar.section is not None
     rho = 0.0 if massless else float(bar.material.density)
     if rho <= 0.0:
-        factor, tags = _massless_bar_factor(bar, ci, bi)   # relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
+        try:    # relative form ½ (X_a − X_b)ᵀ K (X_a − X_b)
+            factor, tags = _massless_bar_factor(bar, ci, bi)
+        except np.linalg.LinAlgError:   # coefficients tens of decades apart (E = 1e251 beside G = 8e10)
+            raise NumericalRangeError(path, "its compliance coefficients (material, section, length) cannot be "
+                                            "inverted in double precision") from None
         K = factor @ factor.T
         return [EnergyTerm(_combine(start, end, -1.0), 0.5 * (K + K.T), "K", ci, factor=factor, tags=tags)]
     if bar.stiffness_length is not None:
@@ -507,7 +512,10 @@ def _moving_first(N: np.ndarray, ell: float) -> tuple[np.ndarray, int]:
 
 
 def _single_rigid(drop: dict) -> bool:
-    """One rigid chain whose released screws are independent (its ξ are then the coordinates)."""
+    """One rigid chain whose released screws are independent (its ξ are then the coordinates); False for a
+    chain that releases nothing (the null space then finds the platform locked, as without bar mass)."""
+    if not drop:
+        return False
     U = np.hstack(list(drop.values()))
     return U.shape[1] <= 6 and np.linalg.matrix_rank(U, tol=1e-9 * max(1.0, np.abs(U).max())) == U.shape[1]
 
