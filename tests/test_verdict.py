@@ -155,3 +155,16 @@ def test_fuzz_verdict_agreement(tmp_path):
 def test_api_verdict_of_the_paper_is_accepted():
     v = vibmodel.paper_platform(0.2).model().verdict
     assert v.accepted and v.origin_ratio == 0.0
+
+
+def test_far_chains_with_mass_are_refused_by_every_command_alike(run_cli):
+    """Found by the verdict fuzzer (seed 13, hexapod with mass + all-shift + density + chain-shift): bars with
+    mass far from O whose mass matrix about O loses a coordinate to rounding (a negative diagonal) — an
+    internal error in ``modes`` before; now every command refuses it, naming ``chains``."""
+    path = str(Path(__file__).parent / "data" / "far_chains_with_mass.toml")
+    errs = set()
+    for argv in (["modes", path], ["static", path, "--wrench", "0,0,1,0,0,0"], ["response", path, "--t-end", "0.01"]):
+        rc, _, err = run_cli(argv)
+        assert rc == 2, err
+        errs.add(err.split("error: ", 1)[1].strip())
+    assert len(errs) == 1 and next(iter(errs)).startswith("chains: the mass matrix about O loses the coordinate")

@@ -37,7 +37,7 @@ import numpy as np
 
 from ..errors import InputError
 from .body import Body
-from .chains import Chain
+from .chains import Chain, signal_name
 
 
 class PlatformView(Protocol):
@@ -339,3 +339,19 @@ def require_finite(path: str, what: str, *arrays: np.ndarray) -> None:
 
 _ZEROS_36 = np.zeros(36)         # a 6×6 matrix's worth (read-only)
 _ZEROS_36.setflags(write=False)
+
+
+def require_positive_mass(chains: Sequence[Chain], labels: Sequence[str], M: np.ndarray) -> None:
+    """Every kept coordinate of a strut assembly carries mass (that is why it is kept): a diagonal entry of
+    ``M`` (kg, kg·m²) that is not positive is rounding — bars whose inertia about O is computed with lever
+    arms too long for double precision — refused naming the chain that owns the coordinate (``chains``
+    when a combination of coordinates is lost)."""
+    bad = np.flatnonzero(~(np.diag(M) > 0.0))
+    if not bad.size:
+        return
+    label = labels[int(bad[0])]
+    where = next((f"chains[{ci}]" for ci, ch in enumerate(chains) if label.startswith(signal_name(ch.name) + "_")),
+                 "chains")
+    raise NumericalRangeError(where, f"the mass matrix about O loses the coordinate {label!r} to rounding (diagonal "
+                                     f"{float(M[bad[0], bad[0]]):.3g}): a chain is too far from O for double precision; "
+                                     "move the origin O closer to the platform")

@@ -19,7 +19,14 @@ from ..errors import InputError, LockedError
 from .body import Body, at_positive_origin
 from .chain_factor import chain_factor_basis
 from .chains import RANK_TOL, Chain, length_from_farthest, scaling, svd_full
-from .conditioning import Condition, chain_geometries, check_compliance, check_platform, require_finite
+from .conditioning import (
+    Condition,
+    chain_geometries,
+    check_compliance,
+    check_platform,
+    require_finite,
+    require_positive_mass,
+)
 from .modes import Modes, modes
 from .screws import (
     DELTA_LABELS,
@@ -34,7 +41,14 @@ from .screws import (
 )
 from .statics import StaticResult, static
 from .strut_modes import strut_modes
-from .struts import StrutAssembly, assemble_struts, has_bar_mass, needs_strut_model, platform_pulsation_max
+from .struts import (
+    StrutAssembly,
+    assemble_struts,
+    damped_joints,
+    has_bar_mass,
+    needs_strut_model,
+    platform_pulsation_max,
+)
 from .verdict import Verdict, verdict
 
 __all__ = ["Platform", "Model", "assemble", "translated", "intersect_motion_spaces", "DELTA_LABELS", "DELTA_UNITS",
@@ -541,7 +555,7 @@ def strut_model(platform: Platform, order: int | None = None) -> Model:
     """
     condition = Condition(*check_platform(platform)[:4], ())
     quasi = replace(_strut_arrays(platform, assemble_struts(platform, massless=True), None), condition=condition)
-    dampers = _damped_joints(platform)
+    dampers = damped_joints(platform.chains)
     if not has_bar_mass(platform.chains):
         if not dampers:
             return quasi
@@ -557,11 +571,6 @@ def strut_model(platform: Platform, order: int | None = None) -> Model:
         raise InputError(f"{dampers[0]}.damping", exc.message) from None
     return replace(model, condition=condition)
 
-
-def _damped_joints(platform: Platform) -> list[str]:
-    """The paths of the joints that carry a dashpot."""
-    return [f"chains[{ci}].joints[{ji}]" for ci, ch in enumerate(platform.chains) for ji, j in enumerate(ch.joints)
-            if j.damping and np.any(j.damper_matrix())]
 
 
 def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> Model:
@@ -579,8 +588,10 @@ def _strut_arrays(platform: Platform, a: StrutAssembly, quasi: Model | None) -> 
                                    a.factor, np.zeros(3), np.eye(a.mass.shape[0]))]
     U, M, K, eta_M, eta_K, chain_factor, mech, G, c, Q = arrays
     require_finite("chains", "the assembled mass and stiffness matrices", M, K)
+    require_positive_mass(platform.chains, a.coordinates, M)
     return Model(platform, a.coordinates, a.units, U, M, K, eta_M, eta_K, columns, chain_factor, mech, G, c, M, G, Q,
                  None, a, quasi)
+
 
 
 def _chain_factors(platform: Platform) -> list:

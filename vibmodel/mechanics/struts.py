@@ -82,6 +82,12 @@ def has_bar_mass(chains: Sequence[Chain]) -> bool:
     return False
 
 
+def damped_joints(chains: Sequence[Chain]) -> list[str]:
+    """The paths (``chains[i].joints[j]``) of the joints that carry a dashpot."""
+    return [f"chains[{ci}].joints[{ji}]" for ci, ch in enumerate(chains) for ji, j in enumerate(ch.joints)
+            if j.damping and np.any(j.damper_matrix())]
+
+
 def joint_slots(chain: Chain) -> list[int]:
     """For each joint, the index of the bar-boundary point it sits at (0: first bar's start, ``k``: the
     end of bar ``k − 1``), the nearest to its ``at`` (ties: the body side)."""
