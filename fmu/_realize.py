@@ -144,7 +144,8 @@ def _residuals(A: np.ndarray, lam: np.ndarray, V: np.ndarray) -> np.ndarray:
     return total(parts_re) + 1j * total(parts_im)
 
 
-def refine_eigenpairs(A: np.ndarray, lam: np.ndarray, V: np.ndarray, which: np.ndarray) -> tuple[
+def refine_eigenpairs(A: np.ndarray, lam: np.ndarray, V: np.ndarray, which: np.ndarray,
+                      W: np.ndarray | None = None) -> tuple[
         np.ndarray, np.ndarray, np.ndarray]:
     """Newton steps on ``(A − λI) v = 0, eᵀv = 1`` for the eigenpairs ``which`` of the complete
     eigen-decomposition ``A V = V diag(λ)``; returns ``(λ_hi, λ_lo, v)`` (1/s), one column per pair.
@@ -157,18 +158,19 @@ def refine_eigenpairs(A: np.ndarray, lam: np.ndarray, V: np.ndarray, which: np.n
     multiple eigenvalue) keeps its double values, as a simple eigenvalue's Newton step would be
     meaningless there; within a cluster of relative width 1e-8 no component is corrected.
     """
-    W = np.linalg.solve(V, np.eye(V.shape[0], dtype=complex))
+    if W is None:
+        W = np.linalg.solve(V, np.eye(V.shape[0], dtype=complex))
     hi = lam[which].astype(complex)
     lo = np.zeros_like(hi)
     Vk = V[:, which].astype(complex)
     ok = np.ones(hi.size, dtype=bool)
     for _ in range(2):
-        hi, lo, Vk, ok = _newton_all(A, lam, V, W, which, hi, Vk, ok, lo)
+        hi, lo, Vk, ok = _newton_all(A, lam, V, W, which, hi, Vk, ok)
     return hi, lo, Vk
 
 
 def _newton_all(A: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarray, which: np.ndarray, mu: np.ndarray,
-                Vk: np.ndarray, ok: np.ndarray, lo: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
+                Vk: np.ndarray, ok: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray,
                                                                           np.ndarray]:
     m = mu.size
     cols = np.arange(m)
@@ -193,16 +195,17 @@ def _newton_all(A: np.ndarray, lam: np.ndarray, V: np.ndarray, W: np.ndarray, wh
     return hr + 1j * hi_, new_lo, np.where(ok[None, :], Vk + D, Vk), ok
 
 
-def _eig_conditions(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eigenvalues, right eigenvectors and each eigenvalue's condition number ``‖w_i‖ ‖v_i‖``, the
-    left eigenvectors ``w_i`` being the rows of ``V⁻¹`` (normalised so that ``w_iᵀ v_i = 1``)."""
+def _eig_conditions(A: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, np.ndarray]:
+    """Eigenvalues, right eigenvectors ``V``, ``W = V⁻¹`` (None when ``V`` is singular) and each eigenvalue's
+    condition number ``‖w_i‖ ‖v_i‖``, the left eigenvectors ``w_i`` being the rows of ``W`` (normalised so
+    that ``w_iᵀ v_i = 1``)."""
     lam, VR = sla.eig(A)
     try:
         W = np.linalg.solve(VR, np.eye(A.shape[0], dtype=complex))
     except np.linalg.LinAlgError:
-        return lam, VR, np.full(lam.shape, np.inf)
+        return lam, VR, None, np.full(lam.shape, np.inf)
     cond = np.linalg.norm(W, axis=1) * np.linalg.norm(VR, axis=0)
-    return lam, VR, np.where(np.isfinite(cond), cond, np.inf)
+    return lam, VR, W, np.where(np.isfinite(cond), cond, np.inf)
 
 
 def _pairs(lam: np.ndarray) -> list[tuple[int, int | None]]:
@@ -223,10 +226,10 @@ def _pairs(lam: np.ndarray) -> list[tuple[int, int | None]]:
     return out
 
 
-def _modal(A: np.ndarray, lam: np.ndarray | None = None, VR: np.ndarray | None = None) -> tuple[np.ndarray,
-                                                                                               list[Block]]:
+def _modal(A: np.ndarray, lam: np.ndarray | None = None, VR: np.ndarray | None = None,
+           W: np.ndarray | None = None) -> tuple[np.ndarray, list[Block]]:
     """Real modal basis of the block ``A`` (all eigenvalues simple and well conditioned); ``lam, VR`` its
-    eigen-decomposition when already computed."""
+    eigen-decomposition and ``W = VR⁻¹`` when already computed."""
     if lam is None or VR is None:
         lam, VR = sla.eig(A)
     n = A.shape[0]
@@ -238,7 +241,8 @@ def _modal(A: np.ndarray, lam: np.ndarray | None = None, VR: np.ndarray | None =
         if j is None:
             Vuse[:, i] = np.real(VR[:, i])
         lam[i] = lam_use[k]
-    hi, lo, Vk = refine_eigenpairs(A, lam, Vuse, which) if pairs else (np.zeros(0), np.zeros(0), np.zeros((n, 0)))
+    W = W if W is not None and np.array_equal(Vuse, VR) else None     # real vectors already real: V⁻¹ holds
+    hi, lo, Vk = refine_eigenpairs(A, lam, Vuse, which, W) if pairs else (np.zeros(0), np.zeros(0), np.zeros((n, 0)))
     cols: list[np.ndarray] = []
     blocks: list[Block] = []
     for k, (_, j) in enumerate(pairs):
@@ -311,10 +315,10 @@ def _equilibrate(V: np.ndarray, blocks: list[Block], sweeps: int = 6) -> tuple[n
 
 def _try_blocks(As: np.ndarray) -> tuple[np.ndarray, np.ndarray, list[Block]] | None:
     n = As.shape[0]
-    lam, VR, cond = _eig_conditions(As)
+    lam, VR, Winv, cond = _eig_conditions(As)
     bad = cond > EIG_COND_LIMIT
     if not bad.any():
-        V, blocks = _modal(As, lam.copy(), VR)
+        V, blocks = _modal(As, lam.copy(), VR, Winv)
         W = np.linalg.solve(V, np.eye(n))
         return V, W, blocks
     if bad.all():
