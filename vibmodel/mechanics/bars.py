@@ -137,6 +137,13 @@ def compliance_coefficients(E: Any, G: Any, A: Any, Ix: Any, Iy: Any, Iz: Any, L
             L2 / (2 * EIz))
 
 
+def rigidities(E: Any, G: Any, A: Any, Ix: Any, Iy: Any, Iz: Any, rho: Any = 0.0) -> dict[str, Any]:
+    """The coefficients that scale a bar's energy terms (the strut assembly's tags): ``EA``, ``GJ = G Ix``,
+    ``EIy``, ``EIz`` (N, N·m²) and ``rhoA``, ``rhoIp = ρ (Iy + Iz)`` (kg/m, kg·m). Plain products, so floats
+    or symbolic (CasADi) scalars pass through."""
+    return {"EA": E * A, "GJ": G * Ix, "EIy": E * Iy, "EIz": E * Iz, "rhoA": rho * A, "rhoIp": rho * (Iy + Iz)}
+
+
 def compliance_patterns() -> np.ndarray:
     """The eight 6×6 patterns ``P_k`` with ``c = Σ_k f_k P_k`` (``f_k`` of :func:`compliance_coefficients`), (8, 6, 6)."""
     P = np.zeros((len(COMPLIANCE_ENTRIES), 6, 6))

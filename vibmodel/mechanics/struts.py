@@ -35,7 +35,7 @@ import numpy as np
 import scipy.linalg as sla
 
 from ..errors import InputError, LockedError
-from .bars import Bar
+from .bars import Bar, rigidities
 from .beam import beam_element, bubbles_for, factor_fields
 from .body import Body
 from .chains import Chain, signal_name
@@ -209,17 +209,16 @@ def _massless_bar_factor(bar: Bar, ci: int, bi: int) -> tuple[np.ndarray, tuple]
     """A factor of a massless bar's relative stiffness ``K = C⁻¹`` (``C = T c Tᵀ``, eq. 9) by the blocks of
     its local compliance ``c`` (torsion, axial, the two bending planes), each scaled by one rigidity."""
     c = bar.local_compliance()
-    E, G, A, Ix, Iy, Iz, _ = bar.stiffness_properties()
+    rigidity = rigidities(*bar.stiffness_properties()[:6])
     Tinv_t = np.linalg.inv(bar.transform()).T
     cols, tags = [], []
-    for block, key, value in (((0,), "GJ", G * Ix), ((3,), "EA", E * A), ((1, 5), "EIy", E * Iy),
-                              ((2, 4), "EIz", E * Iz)):
+    for block, key in (((0,), "GJ"), ((3,), "EA"), ((1, 5), "EIy"), ((2, 4), "EIz")):
         kb = np.linalg.inv(c[np.ix_(block, block)])
         Lb = np.linalg.cholesky(0.5 * (kb + kb.T))
         emb = np.zeros((6, len(block)))
         emb[list(block)] = Lb
         cols.append(Tinv_t @ emb)
-        tags += [(("bar", ci, bi, key), float(value))] * len(block)
+        tags += [(("bar", ci, bi, key), float(rigidity[key]))] * len(block)
     return np.hstack(cols), tuple(tags)
 
 
@@ -272,9 +271,10 @@ def _bar_terms(bar: Bar, at: tuple[int, int], space: _Space, start: dict, end: d
         local[idx] = prev + np.vstack([np.zeros((6, blk.shape[1])), Tb @ blk, np.zeros((4 * n, blk.shape[1]))])
     local[bub] = np.vstack([np.zeros((12, 4 * n)), np.eye(4 * n)])
     rigid = np.vstack([Ta, Tb, np.zeros((4 * n, 6))])      # a rigid motion: the node screws in local axes
-    rigidity = {"EA": E * A, "GJ": G * Ix, "EIz": E * Iz, "EIy": E * Iy}
+    rigidity = rigidities(E, G, A, Ix, Iy, Iz, rho)
     ktags = tuple((("bar", ci, bi, f), float(rigidity[f])) for f in factor_fields(n))
-    mtags = ((("bar", ci, bi, "rhoA"), rho * A, el.inertia[0]), (("bar", ci, bi, "rhoIp"), rho * (Iy + Iz), el.inertia[1]))
+    mtags = tuple((("bar", ci, bi, f), float(rigidity[f]), part) for f, part in zip(("rhoA", "rhoIp"), el.inertia,
+                                                                                  strict=True))
     return [EnergyTerm(local, el.stiffness, "K", ci, factor=el.factor, tags=ktags), EnergyTerm(local, el.mass, "M", ci, rigid,
                                                                                     tags=mtags)]
 

@@ -53,7 +53,7 @@ from ..mechanics.screws import DELTA_LABELS, ETA, WRENCH_LABELS, screw_transform
 from .damping import parse_damping
 from .parameters import ParameterInfo, TunableParameter, resolve_parameters
 from .parametric_struts import strut_matrices
-from .state_space import ABSOLUTE_OUTPUTS, OUTPUT_GROUPS, PointLoad, PointOutput, input_kinds, input_matrix
+from .state_space import ABSOLUTE_OUTPUTS, OUTPUT_GROUPS, PointLoad, PointOutput, generalized_inputs
 from .symbolic import cholesky, forward, sparse_constant
 
 #: the contract's output names, in order
@@ -354,26 +354,14 @@ def parametric_model(platform: Platform, parameters: Sequence[str], inputs: str 
 
 
 def _load_columns(ca: Any, model: Model, inputs: Any, Bb: Any) -> tuple[Any, np.ndarray]:
-    """``(G, E)``: the generalised load per unit input (SX, n × m; ``−B_b`` for base accelerations, as
-    :func:`~vibmodel.system.state_space.generalized_inputs` orders them) and the base acceleration per
-    unit input (6 × m)."""
-    items = input_kinds(inputs)
-    loads = [it for it in items if isinstance(it, PointLoad)]
-    wrench_to_q = np.asarray(model.U).T @ ETA
-    cols, E = [], []
-    for it in items:
-        if isinstance(it, PointLoad):
-            if it is loads[0]:
-                Bw, _, _ = input_matrix(model, loads)
-                cols.append(ca.SX(ca.DM(wrench_to_q @ Bw)))
-                E.append(np.zeros((6, Bw.shape[1])))
-        elif it == "wrench":
-            cols.append(ca.SX(ca.DM(wrench_to_q)))
-            E.append(np.zeros((6, 6)))
-        else:
-            cols.append(-Bb)
-            E.append(np.eye(6))
-    return ca.horzcat(*cols), np.hstack(E)
+    """``(G, E)`` of :func:`~vibmodel.system.state_space.generalized_inputs` (the same inputs, in the same
+    order), the base accelerations' columns ``−B_b`` taken from the symbolic ``Bb`` (they depend on the
+    masses); ``E`` (6 × m) the base acceleration per unit input."""
+    G0, _, _, E = generalized_inputs(model, inputs)
+    G = ca.SX(ca.DM(G0))
+    for j in np.flatnonzero(E[0] == 1.0):          # each base block starts with base_theta_X_ddot
+        G[:, int(j):int(j) + 6] = -Bb
+    return G, E
 
 
 def _feedthrough(names: Sequence[str], E: np.ndarray) -> np.ndarray | None:

@@ -31,9 +31,10 @@ from typing import Any
 import numpy as np
 
 from ..errors import InputError
+from ..mechanics.bars import rigidities
 from ..mechanics.platform import STRUT_BAND, Model, Platform
 from ..mechanics.strut_condensation import null_basis, strain_groups
-from ..mechanics.struts import compact, has_bar_mass, platform_pulsation_max, strut_structure
+from ..mechanics.struts import compact, damped_joints, has_bar_mass, platform_pulsation_max, strut_structure
 from .symbolic import cholesky, forward, sparse_constant
 
 
@@ -44,12 +45,11 @@ def strut_matrices(ca: Any, model: Model, vals: dict, checks: list, labels: list
     :mod:`vibmodel.system.parameters` keys them); ``body_mass`` the body's ``ηM`` at O (6×6 SX). Appends
     the Cholesky pivots (each must be > 0) to ``checks``."""
     platform = model.platform
-    for ci, ch in enumerate(platform.chains):
-        for ji, j in enumerate(ch.joints):
-            if j.damping and np.any(j.damper_matrix()):
-                raise InputError(f"chains[{ci}].joints[{ji}].damping", "the parametric model has modal damping only "
-                                 "(FMU parameters, calibration, live report); the joint's dashpots make the damping "
-                                 "non-proportional: export a plain FMU, or replace them by a damping ratio")
+    dampers = damped_joints(platform.chains)
+    if dampers:
+        raise InputError(f"{dampers[0]}.damping", "the parametric model has modal damping only (FMU parameters, "
+                         "calibration, live report); the joint's dashpots make the damping non-proportional: "
+                         "export a plain FMU, or replace them by a damping ratio")
     structure = strut_structure(platform, *_discretisation(platform, model))
     kept, free = structure.kept, structure.free
     n = kept.shape[1]
@@ -101,17 +101,12 @@ def _ratio(key: tuple | None, nominal: float, platform: Platform, vals: dict) ->
         v = vals.get(key)
         return None if v is None else v / nominal
     _, ci, bi, what = key
-    names = {"EA": ("E", "A"), "GJ": ("G", "Ix"), "EIy": ("E", "Iy"), "EIz": ("E", "Iz"),
-             "rhoA": ("rho", "A"), "rhoIp": ("rho", "Iy", "Iz")}[what]
-    if not any((ci, bi, f) in vals for f in names):
-        return None
     bar = platform.chains[ci].bars[bi]
-    E, G, A, Ix, Iy, Iz, _ = bar.stiffness_properties()
     assert bar.material is not None
-    base = {"E": E, "G": G, "A": A, "Ix": Ix, "Iy": Iy, "Iz": Iz, "rho": bar.material.density}
-    x = {f: vals.get((ci, bi, f), base[f]) for f in names}
-    value = x["rho"] * (x["Iy"] + x["Iz"]) if what == "rhoIp" else x[names[0]] * x[names[1]]
-    return value / nominal
+    nominal_fields = (*bar.stiffness_properties()[:6], bar.material.density)
+    x = [vals.get((ci, bi, f), v) for f, v in zip(("E", "G", "A", "Ix", "Iy", "Iz", "rho"), nominal_fields, strict=True)]
+    value = rigidities(*x)[what]
+    return None if isinstance(value, (float, int)) else value / nominal    # floats: no tunable field enters it
 
 
 def _stiffness_factor(ca: Any, Gb: np.ndarray, Gz: np.ndarray, ratios: list, checks: list, labels: list) -> Any:

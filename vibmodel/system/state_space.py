@@ -76,7 +76,7 @@ def base_inertia(model: Model) -> np.ndarray:
     return np.asarray(model.U).T @ np.asarray(model.eta_M)
 
 
-def input_kinds(inputs: object) -> list:
+def _input_kinds(inputs: object) -> list:
     """``inputs`` as a list of ``"wrench"``, ``"base"`` and PointLoad items."""
     if isinstance(inputs, str):
         if inputs not in ("wrench", "base"):
@@ -96,7 +96,7 @@ def generalized_inputs(model: Model, inputs: object) -> tuple[np.ndarray, list[s
     r"""``(G, names, units, E)``: generalised load per unit input (n × m) — ``Uᵀ η B_w`` for loads (eq. 25),
     ``−B_b`` for the base accelerations ``base_theta_X_ddot … base_delta_Z_ddot`` — and ``E`` (6 × m), the
     base acceleration per unit input (the absolute acceleration is ``U q̈ + E u``)."""
-    items = input_kinds(inputs)
+    items = _input_kinds(inputs)
     loads = [it for it in items if isinstance(it, PointLoad)]
     cols, names, units, E = [], [], [], []
     wrench_to_q = np.asarray(model.U).T @ ETA
